@@ -1,0 +1,16 @@
+# Quick start: `make demo` runs the main job on the default crowd; `make test` runs every test.
+CARGO ?= cargo
+CLIP ?= keyframes/walk.clip.xml
+
+.PHONY: demo test deps
+
+deps:
+	@bash scripts/vulkan-deps.sh
+
+demo: deps
+	$(CARGO) build --release
+	./target/release/crowd inspect $(CLIP)
+	./target/release/crowd poses $(CLIP) --times 0,0.1,0.5
+
+test: deps
+	$(CARGO) test --release

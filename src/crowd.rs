@@ -1,0 +1,197 @@
+//! The crowd model: agents made from a seed, each playing a clip with its own phase, rate,
+//! start, heading and body scale. Locomotion is stateless, so any frame can be computed alone.
+
+use glam::{Mat4, Quat, Vec2, Vec3};
+
+use crate::clip::Clip;
+use crate::error::{Error, Result};
+use crate::sampling::{clip_local_time, LocalToModelJob, SamplingJob};
+use crate::skeleton::Skeleton;
+use crate::transform::Transform;
+
+/// One member of the crowd. Its character faces +Z in model space.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Agent {
+    /// Index into the crowd's clips.
+    pub clip: usize,
+    /// Where in its clip the agent starts, as a fraction of the clip's duration.
+    pub phase: f32,
+    /// Playback rate; it also scales the ground speed.
+    pub rate: f32,
+    /// Root position at time 0 on the ground plane (x, z).
+    pub start: Vec2,
+    /// Radians about +Y; 0 walks towards +Z.
+    pub heading: f32,
+    /// Uniform body scale; it scales the stride, and so the ground speed, too.
+    pub scale: f32,
+}
+
+impl Agent {
+    /// Unit walking direction on the ground (x, z).
+    pub fn direction(&self) -> Vec2 {
+        Vec2::new(self.heading.sin(), self.heading.cos())
+    }
+
+    pub fn rotation(&self) -> Quat {
+        Quat::from_rotation_y(self.heading)
+    }
+}
+
+#[derive(Debug, Clone)]
+pub struct Crowd {
+    pub skeleton: Skeleton,
+    pub clips: Vec<Clip>,
+    pub agents: Vec<Agent>,
+    /// Side of the square ground, centred on the origin, in metres. Agents wrap around it.
+    pub ground_size: f32,
+}
+
+/// What to make a crowd of.
+#[derive(Debug, Clone)]
+pub struct CrowdConfig {
+    pub humans: usize,
+    pub seed: u64,
+    /// Side of the square ground; `None` picks [`default_ground_size`].
+    pub ground_size: Option<f32>,
+}
+
+/// 60 m, or more for large crowds so that each agent keeps about 4 square metres.
+pub fn default_ground_size(humans: usize) -> f32 {
+    (2.0 * (humans as f32).sqrt()).max(60.0)
+}
+
+impl Crowd {
+    /// A crowd of `config.humans` agents, each playing one of `clips` (chosen evenly at random),
+    /// reproducible from the seed.
+    pub fn generate(skeleton: Skeleton, clips: Vec<Clip>, config: &CrowdConfig) -> Result<Crowd> {
+        if clips.is_empty() {
+            return Err(Error::Invalid("a crowd needs at least one clip".into()));
+        }
+        if let Some(c) = clips.iter().find(|c| c.joint_count() != skeleton.len()) {
+            return Err(Error::Invalid(format!(
+                "clip '{}' animates {} joints, skeleton '{}' has {}",
+                c.name,
+                c.joint_count(),
+                skeleton.name,
+                skeleton.len()
+            )));
+        }
+        let ground_size = config
+            .ground_size
+            .unwrap_or_else(|| default_ground_size(config.humans));
+        if !(ground_size.is_finite() && ground_size > 0.0) {
+            return Err(Error::Invalid(format!(
+                "ground size {ground_size} must be a positive number of metres"
+            )));
+        }
+        let mut rng = SplitMix64(config.seed);
+        let half = ground_size / 2.0;
+        let agents = (0..config.humans)
+            .map(|_| Agent {
+                clip: rng.below(clips.len()),
+                phase: rng.unit(),
+                rate: rng.range(0.9, 1.1),
+                start: Vec2::new(rng.range(-half, half), rng.range(-half, half)),
+                heading: rng.range(0.0, std::f32::consts::TAU),
+                scale: rng.range(0.9, 1.1),
+            })
+            .collect();
+        Ok(Crowd {
+            skeleton,
+            clips,
+            agents,
+            ground_size,
+        })
+    }
+
+    /// The clip-local time of agent `i` at crowd time `t`.
+    pub fn agent_clip_time(&self, i: usize, t: f32) -> f32 {
+        let a = &self.agents[i];
+        let clip = &self.clips[a.clip];
+        clip_local_time(clip, t * a.rate + a.phase * clip.duration())
+    }
+
+    /// The agent's root placement on the ground at time `t`: it walks along its heading at its
+    /// clip's ground speed (times rate and scale), wrapping around the square ground.
+    pub fn placement(&self, i: usize, t: f32) -> Mat4 {
+        let a = &self.agents[i];
+        let speed = self.clips[a.clip].ground_speed * a.rate * a.scale;
+        let p = wrap_square(a.start + a.direction() * (speed * t), self.ground_size);
+        Transform {
+            translation: Vec3::new(p.x, 0.0, p.y),
+            rotation: a.rotation(),
+            scale: Vec3::splat(a.scale),
+        }
+        .to_mat4()
+    }
+
+    /// World matrices of agent `i` at time `t` into `out` (one per joint), using `locals` as
+    /// scratch space for the sampled local transforms.
+    pub fn animate_agent(&self, i: usize, t: f32, locals: &mut [Transform], out: &mut [Mat4]) {
+        let clip = &self.clips[self.agents[i].clip];
+        SamplingJob {
+            clip,
+            time: self.agent_clip_time(i, t),
+            output: locals,
+        }
+        .run()
+        .expect("scratch space holds every joint");
+        LocalToModelJob {
+            skeleton: &self.skeleton,
+            input: locals,
+            root: self.placement(i, t),
+            output: out,
+        }
+        .run()
+        .expect("output holds every joint");
+    }
+
+    /// World matrices of every joint of every agent at time `t`, agent-major. This is the CPU
+    /// reference the GPU is checked against.
+    pub fn animate(&self, t: f32) -> Vec<Mat4> {
+        let joints = self.skeleton.len();
+        let mut out = vec![Mat4::IDENTITY; joints * self.agents.len()];
+        let mut locals = vec![Transform::IDENTITY; joints];
+        for (i, chunk) in out.chunks_exact_mut(joints).enumerate() {
+            self.animate_agent(i, t, &mut locals, chunk);
+        }
+        out
+    }
+}
+
+/// Wraps a ground position into the square `[-size/2, size/2)` on both axes.
+pub fn wrap_square(p: Vec2, size: f32) -> Vec2 {
+    let half = size / 2.0;
+    let wrap = |v: f32| {
+        let s = v + half;
+        s - (s / size).floor() * size - half
+    };
+    Vec2::new(wrap(p.x), wrap(p.y))
+}
+
+/// SplitMix64: a seed names the same crowd on every platform and with every dependency version,
+/// which a general-purpose RNG crate does not promise.
+struct SplitMix64(u64);
+
+impl SplitMix64 {
+    fn next(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform in `[0, 1)`.
+    fn unit(&mut self) -> f32 {
+        (self.next() >> 40) as f32 / (1u64 << 24) as f32
+    }
+
+    fn range(&mut self, lo: f32, hi: f32) -> f32 {
+        lo + (hi - lo) * self.unit()
+    }
+
+    fn below(&mut self, n: usize) -> usize {
+        (((self.next() >> 32) * n as u64) >> 32) as usize
+    }
+}

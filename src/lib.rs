@@ -1,0 +1,16 @@
+//! crowd: keyframe animation of crowds. The CPU model here (skeleton, clips, interpolation,
+//! sampling, forward kinematics, crowd) has no GPU dependency and is the reference that the
+//! Vulkan compute path is checked against.
+
+pub mod assets;
+pub mod clip;
+pub mod crowd;
+pub mod error;
+pub mod format;
+pub mod interp;
+pub mod poses;
+pub mod sampling;
+pub mod skeleton;
+pub mod transform;
+
+pub use error::{Error, Result};

@@ -1,0 +1,267 @@
+//! Skeletons: named joints in a tree, each with a rest transform relative to its parent and a
+//! bone box for drawing.
+
+use std::collections::HashMap;
+
+use glam::{Mat4, Vec3};
+
+use crate::transform::Transform;
+
+/// The cuboid drawn for a joint, in the joint's own space.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BoneBox {
+    pub center: Vec3,
+    /// Full edge lengths along the joint's x, y and z axes.
+    pub size: Vec3,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Joint {
+    pub name: String,
+    /// Index of the parent joint, always lower than this joint's own index; `None` for the root.
+    pub parent: Option<usize>,
+    /// Rest pose relative to the parent: the pose a clip gives a joint it does not mention.
+    pub rest: Transform,
+    pub bone: Option<BoneBox>,
+}
+
+/// A joint as a file or an importer describes it: the parent by name, in any order.
+#[derive(Debug, Clone, PartialEq)]
+pub struct JointDesc {
+    pub name: String,
+    pub parent: Option<String>,
+    pub rest: Transform,
+    pub bone: Option<BoneBox>,
+}
+
+/// Why a list of joints does not make a skeleton. Indices refer to the list as given, so a
+/// loader can point at the offending line.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SkeletonError {
+    #[error("the skeleton has no joints")]
+    Empty,
+    #[error("joint name '{name}' is used twice")]
+    DuplicateName { name: String, index: usize },
+    #[error("joint '{joint}' names parent '{parent}', which is not a joint of this skeleton")]
+    MissingParent {
+        joint: String,
+        parent: String,
+        index: usize,
+    },
+    #[error("joint '{joint}' is its own parent")]
+    SelfParent { joint: String, index: usize },
+    #[error("two roots, '{first}' and '{second}': give every joint but one a parent")]
+    TwoRoots {
+        first: String,
+        second: String,
+        index: usize,
+    },
+    #[error("no root joint: every joint has a parent, so the parents form a cycle")]
+    NoRoot,
+    #[error("the parents form a cycle: {}", cycle.join(" -> "))]
+    Cycle { cycle: Vec<String>, index: usize },
+    #[error("joint '{joint}' has a {what} that is not a finite number")]
+    NotFinite {
+        joint: String,
+        what: &'static str,
+        index: usize,
+    },
+}
+
+impl SkeletonError {
+    /// The index, in the list given to [`Skeleton::new`], of the joint to point at.
+    pub fn joint_index(&self) -> Option<usize> {
+        match self {
+            SkeletonError::Empty | SkeletonError::NoRoot => None,
+            SkeletonError::DuplicateName { index, .. }
+            | SkeletonError::MissingParent { index, .. }
+            | SkeletonError::SelfParent { index, .. }
+            | SkeletonError::TwoRoots { index, .. }
+            | SkeletonError::Cycle { index, .. }
+            | SkeletonError::NotFinite { index, .. } => Some(*index),
+        }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Skeleton {
+    pub name: String,
+    /// Parents first: every joint comes after its parent.
+    pub joints: Vec<Joint>,
+}
+
+impl Skeleton {
+    /// Checks the joints (unique names, existing parents, one root, no cycle, finite numbers)
+    /// and orders them parents first, keeping the given order among siblings.
+    pub fn new(name: impl Into<String>, descs: Vec<JointDesc>) -> Result<Skeleton, SkeletonError> {
+        if descs.is_empty() {
+            return Err(SkeletonError::Empty);
+        }
+        let mut by_name = HashMap::with_capacity(descs.len());
+        for (index, d) in descs.iter().enumerate() {
+            if by_name.insert(d.name.as_str(), index).is_some() {
+                return Err(SkeletonError::DuplicateName {
+                    name: d.name.clone(),
+                    index,
+                });
+            }
+            let finite = [
+                ("rest offset", d.rest.translation.is_finite()),
+                ("rest rotation", d.rest.rotation.is_finite()),
+                ("rest scale", d.rest.scale.is_finite()),
+                (
+                    "bone box",
+                    d.bone
+                        .is_none_or(|b| b.center.is_finite() && b.size.is_finite()),
+                ),
+            ];
+            if let Some((what, _)) = finite.iter().find(|(_, ok)| !ok) {
+                return Err(SkeletonError::NotFinite {
+                    joint: d.name.clone(),
+                    what,
+                    index,
+                });
+            }
+        }
+
+        let mut parent_of = Vec::with_capacity(descs.len());
+        let mut root: Option<usize> = None;
+        for (index, d) in descs.iter().enumerate() {
+            let parent = match &d.parent {
+                None => {
+                    if let Some(first) = root {
+                        return Err(SkeletonError::TwoRoots {
+                            first: descs[first].name.clone(),
+                            second: d.name.clone(),
+                            index,
+                        });
+                    }
+                    root = Some(index);
+                    None
+                }
+                Some(p) if *p == d.name => {
+                    return Err(SkeletonError::SelfParent {
+                        joint: d.name.clone(),
+                        index,
+                    })
+                }
+                Some(p) => match by_name.get(p.as_str()) {
+                    Some(&pi) => Some(pi),
+                    None => {
+                        return Err(SkeletonError::MissingParent {
+                            joint: d.name.clone(),
+                            parent: p.clone(),
+                            index,
+                        })
+                    }
+                },
+            };
+            parent_of.push(parent);
+        }
+        let Some(root) = root else {
+            return Err(SkeletonError::NoRoot);
+        };
+
+        // Depth-first from the root, children in the given order: a file already listed parents
+        // first keeps its order. Joints never reached sit on a cycle (or hang from one).
+        let mut children: Vec<Vec<usize>> = vec![Vec::new(); descs.len()];
+        for (i, p) in parent_of.iter().enumerate() {
+            if let Some(p) = p {
+                children[*p].push(i);
+            }
+        }
+        let mut order = Vec::with_capacity(descs.len());
+        let mut stack = vec![root];
+        while let Some(j) = stack.pop() {
+            order.push(j);
+            stack.extend(children[j].iter().rev());
+        }
+        if order.len() < descs.len() {
+            let mut reached = vec![false; descs.len()];
+            order.iter().for_each(|&i| reached[i] = true);
+            let start = (0..descs.len()).find(|&i| !reached[i]).unwrap_or(0);
+            return Err(cycle_from(start, &parent_of, &descs));
+        }
+
+        let mut new_index = vec![0; descs.len()];
+        for (new, &old) in order.iter().enumerate() {
+            new_index[old] = new;
+        }
+        let joints = order
+            .iter()
+            .map(|&old| Joint {
+                name: descs[old].name.clone(),
+                parent: parent_of[old].map(|p| new_index[p]),
+                rest: descs[old].rest,
+                bone: descs[old].bone,
+            })
+            .collect();
+        Ok(Skeleton {
+            name: name.into(),
+            joints,
+        })
+    }
+
+    pub fn len(&self) -> usize {
+        self.joints.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.joints.is_empty()
+    }
+
+    pub fn find(&self, name: &str) -> Option<usize> {
+        self.joints.iter().position(|j| j.name == name)
+    }
+
+    /// The rest pose of every joint, in joint order.
+    pub fn rest_pose(&self) -> Vec<Transform> {
+        self.joints.iter().map(|j| j.rest).collect()
+    }
+
+    /// The eight corners of every bone box, placed by the joints' matrices (`model[j]` for
+    /// joint `j`).
+    pub fn bone_corners<'a>(&'a self, model: &'a [Mat4]) -> impl Iterator<Item = Vec3> + 'a {
+        self.joints.iter().zip(model).flat_map(|(joint, m)| {
+            joint.bone.into_iter().flat_map(move |b| {
+                (0..8).map(move |c| {
+                    let sign = Vec3::new(
+                        if c & 1 == 0 { -0.5 } else { 0.5 },
+                        if c & 2 == 0 { -0.5 } else { 0.5 },
+                        if c & 4 == 0 { -0.5 } else { 0.5 },
+                    );
+                    m.transform_point3(b.center + sign * b.size)
+                })
+            })
+        })
+    }
+
+    /// Parent indices with -1 for the root, as the JSON output and the GPU layout store them.
+    pub fn parent_indices(&self) -> Vec<i32> {
+        self.joints
+            .iter()
+            .map(|j| j.parent.map_or(-1, |p| p as i32))
+            .collect()
+    }
+}
+
+/// Follows parents from a joint that the root never reaches until a joint repeats.
+fn cycle_from(start: usize, parent_of: &[Option<usize>], descs: &[JointDesc]) -> SkeletonError {
+    let mut path = vec![start];
+    let mut at = start;
+    while let Some(p) = parent_of[at] {
+        if let Some(pos) = path.iter().position(|&i| i == p) {
+            let mut cycle: Vec<String> =
+                path[pos..].iter().map(|&i| descs[i].name.clone()).collect();
+            cycle.push(descs[p].name.clone());
+            return SkeletonError::Cycle {
+                cycle,
+                index: path[pos],
+            };
+        }
+        path.push(p);
+        at = p;
+    }
+    // Unreachable joints always lead into a cycle, since the only joint without a parent is the root.
+    SkeletonError::NoRoot
+}

@@ -1,0 +1,111 @@
+//! The `crowd` command line: the `poses` JSON contract and `inspect`.
+
+use std::process::Command;
+
+use crowd::assets;
+use crowd::poses::model_poses;
+
+fn crowd(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_crowd"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn poses_prints_the_documented_json() {
+    let out = crowd(&["poses", "keyframes/walk.clip.xml", "--times", "0,0.1,0.5"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).expect("valid JSON");
+
+    let (skeleton, clip) = assets::load_clip(&assets::clip_path("walk"), None).unwrap();
+    let names: Vec<&str> = doc["joints"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap())
+        .collect();
+    let expected: Vec<&str> = skeleton.joints.iter().map(|j| j.name.as_str()).collect();
+    assert_eq!(names, expected);
+    let parents: Vec<i64> = doc["parents"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_i64().unwrap())
+        .collect();
+    assert_eq!(parents[0], -1);
+    assert!(parents
+        .iter()
+        .enumerate()
+        .skip(1)
+        .all(|(i, &p)| p >= 0 && (p as usize) < i));
+
+    let frames = doc["frames"].as_array().unwrap();
+    assert_eq!(frames.len(), 3);
+    let times = [0.0f32, 0.1, 0.5];
+    let reference = model_poses(&skeleton, &clip, &times);
+    for (f, frame) in frames.iter().enumerate() {
+        assert_eq!(frame["time"].as_f64().unwrap() as f32, times[f]);
+        let model = frame["model"].as_array().unwrap();
+        assert_eq!(model.len(), skeleton.len());
+        for (j, m) in model.iter().enumerate() {
+            let values: Vec<f32> = m
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|v| v.as_f64().unwrap() as f32)
+                .collect();
+            // Column-major, and exactly the reference (the printed decimals read back as the same f32).
+            assert_eq!(
+                values,
+                reference[f][j].to_cols_array(),
+                "frame {f} joint {j}"
+            );
+        }
+    }
+}
+
+#[test]
+fn poses_wraps_looping_clips() {
+    let a = crowd(&["poses", "walk", "--times", "0.3"]);
+    let b = crowd(&["poses", "walk", "--times", "1.42"]); // 0.3 + the 1.12 s cycle
+    let json = |o: &std::process::Output| -> serde_json::Value {
+        serde_json::from_slice(&o.stdout).unwrap()
+    };
+    let (a, b) = (json(&a), json(&b));
+    for (ma, mb) in a["frames"][0]["model"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(b["frames"][0]["model"].as_array().unwrap())
+    {
+        for (x, y) in ma.as_array().unwrap().iter().zip(mb.as_array().unwrap()) {
+            assert!((x.as_f64().unwrap() - y.as_f64().unwrap()).abs() < 1e-5);
+        }
+    }
+}
+
+#[test]
+fn inspect_summarises_clips_and_skeletons() {
+    let out = crowd(&["inspect", "keyframes/walk.clip.xml"]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success());
+    for needle in [
+        "keys        9",
+        "loop        yes",
+        "ground      1.07 m/s",
+        "duration    1.120 s",
+    ] {
+        assert!(text.contains(needle), "missing {needle:?} in\n{text}");
+    }
+    let out = crowd(&["inspect", "keyframes/humanoid.skeleton.xml"]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains("joints      17") && text.contains("l_ankle"),
+        "{text}"
+    );
+}
