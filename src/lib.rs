@@ -7,10 +7,12 @@ pub mod clip;
 pub mod crowd;
 pub mod error;
 pub mod format;
+pub mod gpu;
 pub mod interp;
 pub mod poses;
 pub mod sampling;
 pub mod skeleton;
 pub mod transform;
+pub mod verify;
 
 pub use error::{Error, Result};

@@ -6,8 +6,12 @@ use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand};
 
 use crowd::assets;
+use crowd::clip::Clip;
+use crowd::crowd::{Crowd, CrowdConfig};
 use crowd::format::keyframes::KeyframeFile;
+use crowd::gpu::{AnimatePass, GpuContext, GpuOptions};
 use crowd::skeleton::Skeleton;
+use crowd::verify::{self, Comparison};
 
 /// Keyframe crowd animation: quaternion slerp and forward kinematics for thousands of humans.
 #[derive(Parser)]
@@ -15,6 +19,35 @@ use crowd::skeleton::Skeleton;
 struct Cli {
     #[command(subcommand)]
     command: Command,
+}
+
+/// Vulkan options shared by the commands that use the GPU.
+#[derive(clap::Args, Clone)]
+struct GpuArgs {
+    /// Vulkan device to use: the first whose name contains this (default: a real GPU if there
+    /// is one, else lavapipe). Also CROWD_DEVICE.
+    #[arg(long)]
+    device: Option<String>,
+    /// Turn on the Khronos validation layer with synchronization validation; any validation
+    /// error makes the command fail. Also CROWD_VALIDATION=1.
+    #[arg(long)]
+    validation: bool,
+}
+
+impl GpuArgs {
+    fn options(&self) -> GpuOptions {
+        let env = GpuOptions::from_env();
+        GpuOptions {
+            validation: self.validation || env.validation,
+            device: self.device.clone().or(env.device),
+        }
+    }
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum Backend {
+    Cpu,
+    Gpu,
 }
 
 #[derive(Subcommand)]
@@ -39,6 +72,28 @@ enum Command {
         /// Skeleton file to use instead of the one the clip names.
         #[arg(long)]
         skeleton: Option<PathBuf>,
+        /// Where to animate: the CPU reference or the Vulkan compute shader.
+        #[arg(long, value_enum, default_value = "cpu")]
+        backend: Backend,
+        #[command(flatten)]
+        gpu: GpuArgs,
+    },
+    /// Animate a crowd on the CPU and on the GPU and compare every joint matrix.
+    Verify {
+        /// Number of humans.
+        #[arg(long, default_value_t = 1000)]
+        humans: usize,
+        /// Seed for the crowd's random parameters.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Crowd times in seconds, comma-separated.
+        #[arg(long, value_delimiter = ',', default_value = "0,0.37,1.5,4.2,30")]
+        times: Vec<f32>,
+        /// Clips the crowd plays: shipped names or files, comma-separated.
+        #[arg(long, value_delimiter = ',', default_value = "walk,run")]
+        clips: Vec<String>,
+        #[command(flatten)]
+        gpu: GpuArgs,
     },
 }
 
@@ -70,7 +125,22 @@ fn run(cli: Cli) -> Result<()> {
             clip,
             times,
             skeleton,
-        } => poses(&assets::clip_path(&clip), &times, skeleton.as_deref()),
+            backend,
+            gpu,
+        } => poses(
+            &assets::clip_path(&clip),
+            &times,
+            skeleton.as_deref(),
+            backend,
+            &gpu,
+        ),
+        Command::Verify {
+            humans,
+            seed,
+            times,
+            clips,
+            gpu,
+        } => verify(humans, seed, &times, &clips, &gpu),
     }
 }
 
@@ -79,16 +149,125 @@ fn load_skeleton_override(path: Option<&Path>) -> Result<Option<Skeleton>> {
         .transpose()
 }
 
-fn poses(clip_path: &Path, times: &[f32], skeleton: Option<&Path>) -> Result<()> {
-    if let Some(t) = times.iter().find(|t| !t.is_finite()) {
-        bail!("--times: {t} is not a finite number of seconds");
+fn check_times(times: &[f32]) -> Result<()> {
+    match times.iter().find(|t| !t.is_finite()) {
+        Some(t) => bail!("--times: {t} is not a finite number of seconds"),
+        None => Ok(()),
     }
+}
+
+fn poses(
+    clip_path: &Path,
+    times: &[f32],
+    skeleton: Option<&Path>,
+    backend: Backend,
+    gpu: &GpuArgs,
+) -> Result<()> {
+    check_times(times)?;
     let skeleton = load_skeleton_override(skeleton)?;
     let (skeleton, clip) = assets::load_clip(clip_path, skeleton.as_ref())?;
-    let frames = crowd::poses::model_poses(&skeleton, &clip, times);
+    let frames = match backend {
+        Backend::Cpu => crowd::poses::model_poses(&skeleton, &clip, times),
+        Backend::Gpu => {
+            let ctx = GpuContext::new(&gpu.options())?;
+            let frames = crowd::poses::gpu_model_poses(&ctx, &skeleton, &clip, times);
+            check_validation(&ctx)?;
+            frames?
+        }
+    };
     let mut out = std::io::stdout().lock();
     crowd::poses::write_json(&mut out, &skeleton, times, &frames)?;
     out.flush().context("writing to stdout")
+}
+
+fn check_validation(ctx: &GpuContext) -> Result<()> {
+    match ctx.validation_errors() {
+        0 => Ok(()),
+        n => bail!("{n} Vulkan validation errors (printed above)"),
+    }
+}
+
+/// Loads the clips a crowd plays; they share the first clip's skeleton.
+fn load_crowd_clips(names: &[String]) -> Result<(Skeleton, Vec<Clip>)> {
+    let Some((first, rest)) = names.split_first() else {
+        bail!("--clips: name at least one clip");
+    };
+    let (skeleton, clip) = assets::load_clip(&assets::clip_path(first), None)?;
+    let mut clips = vec![clip];
+    for name in rest {
+        clips.push(assets::load_clip(&assets::clip_path(name), Some(&skeleton))?.1);
+    }
+    Ok((skeleton, clips))
+}
+
+fn verify(humans: usize, seed: u64, times: &[f32], clips: &[String], gpu: &GpuArgs) -> Result<()> {
+    check_times(times)?;
+    let (skeleton, clips) = load_crowd_clips(clips)?;
+    let config = CrowdConfig {
+        humans,
+        seed,
+        ground_size: None,
+    };
+    let crowd = Crowd::generate(skeleton, clips, &config)?;
+    let ctx = GpuContext::new(&gpu.options())?;
+    println!(
+        "device      {}{}",
+        ctx.device_name(),
+        if ctx.validation_enabled() {
+            " (validation on)"
+        } else {
+            ""
+        }
+    );
+    println!(
+        "crowd       {} humans x {} joints, seed {seed}, ground {:.0} m",
+        humans,
+        crowd.skeleton.len(),
+        crowd.ground_size
+    );
+    let mut pass = AnimatePass::new(&ctx, &crowd, true)?;
+    let mut total = Comparison::default();
+    let result = (|| -> Result<()> {
+        for &t in times {
+            let timing = pass.dispatch(&ctx, t, true)?;
+            let comparison = verify::compare(&crowd.animate(t), &pass.world_matrices());
+            let dispatch = timing
+                .compute_ns
+                .map_or("-".into(), |ns| format!("{:.3} ms", ns / 1e6));
+            println!(
+                "t = {t:<8} dispatch {dispatch:>11}   rotation {:.2e}   translation {:.2e} ({:.2e} x (1 + |p|))",
+                comparison.max_rotation_error, comparison.max_translation_error, comparison.max_translation_ratio
+            );
+            total.merge(&comparison);
+        }
+        Ok(())
+    })();
+    pass.destroy(&ctx);
+    result?;
+    check_validation(&ctx)?;
+    println!("compared    {} matrices", total.matrices);
+    println!(
+        "max error   rotation {:.3e} (tolerance {:.0e}), translation {:.3e} x (1 + |p|) (tolerance {:.0e})",
+        total.max_rotation_error,
+        verify::ROTATION_TOLERANCE,
+        total.max_translation_ratio,
+        verify::TRANSLATION_TOLERANCE
+    );
+    if !total.within_tolerance() {
+        let joints = crowd.skeleton.len();
+        let (frame, index) = (
+            total.worst / crowd.agents.len().max(1) / joints,
+            total.worst % (crowd.agents.len() * joints),
+        );
+        bail!(
+            "GPU and CPU disagree beyond tolerance; worst at time {}, agent {}, joint {}",
+            times[frame.min(times.len() - 1)],
+            index / joints,
+            crowd.skeleton.joints[index % joints].name
+        );
+    }
+    println!("ok          GPU matches the CPU reference");
+    Ok(())
 }
 
 fn inspect(path: &Path) -> Result<()> {

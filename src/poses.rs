@@ -5,9 +5,11 @@
 
 use std::io::{self, Write};
 
-use glam::Mat4;
+use glam::{Mat4, Vec2};
 
 use crate::clip::Clip;
+use crate::crowd::{Agent, Crowd};
+use crate::gpu::{AnimatePass, GpuContext, GpuError};
 use crate::sampling::{clip_local_time, LocalToModelJob, SamplingJob};
 use crate::skeleton::Skeleton;
 use crate::transform::Transform;
@@ -37,6 +39,41 @@ pub fn model_poses(skeleton: &Skeleton, clip: &Clip, times: &[f32]) -> Vec<Vec<M
             model
         })
         .collect()
+}
+
+/// The same matrices as [`model_poses`], computed by the GPU compute pass: one agent at the
+/// origin with no locomotion, playing the clip from its start at rate 1.
+pub fn gpu_model_poses(
+    ctx: &GpuContext,
+    skeleton: &Skeleton,
+    clip: &Clip,
+    times: &[f32],
+) -> Result<Vec<Vec<Mat4>>, GpuError> {
+    let mut in_place = clip.clone();
+    in_place.ground_speed = 0.0;
+    let crowd = Crowd {
+        skeleton: skeleton.clone(),
+        clips: vec![in_place],
+        agents: vec![Agent {
+            clip: 0,
+            phase: 0.0,
+            rate: 1.0,
+            start: Vec2::ZERO,
+            heading: 0.0,
+            scale: 1.0,
+        }],
+        ground_size: 1.0,
+    };
+    let mut pass = AnimatePass::new(ctx, &crowd, true)?;
+    let frames = times
+        .iter()
+        .map(|&t| {
+            pass.dispatch(ctx, t, true)?;
+            Ok(pass.world_matrices())
+        })
+        .collect();
+    pass.destroy(ctx);
+    frames
 }
 
 /// Writes the JSON document. Numbers are printed as the shortest decimal that reads back as the

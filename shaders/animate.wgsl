@@ -1,0 +1,234 @@
+// Animates the whole crowd: per agent, the clip-local time, the key interval, slerp / nlerp /
+// step per joint, forward kinematics in parents-first order and the agent's placement.
+//
+// This mirrors the CPU reference step for step (src/interp.rs, src/sampling.rs, src/crowd.rs,
+// src/transform.rs): the same shortest-path flip, small-angle threshold, polynomial acos and
+// formulas, so the two agree to f32 rounding. The struct layouts are defined once in Rust
+// (src/gpu/layout.rs); a test checks that these match them.
+
+struct Params {
+    time: f32,
+    agent_count: u32,
+    joint_count: u32,
+    ground_size: f32,
+}
+
+struct GpuClip {
+    first_key: u32,
+    key_count: u32,
+    looping: u32,
+    duration: f32,
+}
+
+struct GpuPose {
+    rotation: vec4<f32>,
+    translation: vec4<f32>,
+    scale: vec4<f32>,
+}
+
+struct GpuAgent {
+    start: vec2<f32>,
+    direction: vec2<f32>,
+    // sin and cos of half the heading: the placement quaternion is (0, s, 0, c).
+    half_heading: vec2<f32>,
+    clip: u32,
+    time_offset: f32,
+    rate: f32,
+    speed: f32,
+    scale: f32,
+    pad: u32,
+}
+
+// The top three rows of a joint's world matrix; the bottom row is (0, 0, 0, 1).
+struct JointMatrix {
+    rows: array<vec4<f32>, 3>,
+}
+
+// Storage arrays are wrapped in structs: synchronization validation does not see writes through
+// a bare runtime-sized array in naga's output.
+struct Parents { data: array<i32> }
+struct Clips { data: array<GpuClip> }
+struct KeyTimes { data: array<f32> }
+struct Poses { data: array<GpuPose> }
+struct Modes { data: array<u32> }
+struct Agents { data: array<GpuAgent> }
+struct Output { data: array<JointMatrix> }
+
+var<immediate> params: Params;
+@group(0) @binding(0) var<storage, read> parents: Parents;
+@group(0) @binding(1) var<storage, read> clips: Clips;
+@group(0) @binding(2) var<storage, read> key_times: KeyTimes;
+// Key-major per clip: pose of joint j at key k of a clip is poses[(first_key + k) * joints + j].
+@group(0) @binding(3) var<storage, read> poses: Poses;
+// Interpolation mode of joint j in clip c: modes[c * joints + j] (0 slerp, 1 nlerp, 2 step).
+@group(0) @binding(4) var<storage, read> modes: Modes;
+@group(0) @binding(5) var<storage, read> agents: Agents;
+@group(0) @binding(6) var<storage, read_write> output: Output;
+
+const SLERP_NLERP_DOT: f32 = 1.0 - 1e-6;
+const MODE_SLERP: u32 = 0u;
+const MODE_STEP: u32 = 2u;
+
+// acos(x) for x in [0, 1], Abramowitz and Stegun 4.4.46 (see acos_unit in src/interp.rs).
+fn acos_unit(x_in: f32) -> f32 {
+    let x = clamp(x_in, 0.0, 1.0);
+    var p = -0.0012624911;
+    p = p * x + 0.0066700901;
+    p = p * x - 0.0170881256;
+    p = p * x + 0.0308918810;
+    p = p * x - 0.0501743046;
+    p = p * x + 0.0889789874;
+    p = p * x - 0.2145988016;
+    p = p * x + 1.5707963050;
+    return sqrt(1.0 - x) * p;
+}
+
+fn nlerp_quat(a: vec4<f32>, b_in: vec4<f32>, t: f32) -> vec4<f32> {
+    var b = b_in;
+    if dot(a, b) < 0.0 {
+        b = -b;
+    }
+    return normalize(a * (1.0 - t) + b * t);
+}
+
+fn slerp_quat(a: vec4<f32>, b_in: vec4<f32>, t: f32) -> vec4<f32> {
+    var b = b_in;
+    var d = dot(a, b);
+    if d < 0.0 {
+        b = -b;
+        d = -d;
+    }
+    if d > SLERP_NLERP_DOT {
+        return normalize(a * (1.0 - t) + b * t);
+    }
+    let theta = acos_unit(d);
+    let sin_theta = sin(theta);
+    let wa = sin((1.0 - t) * theta) / sin_theta;
+    let wb = sin(t * theta) / sin_theta;
+    return normalize(a * wa + b * wb);
+}
+
+// T * R * S, as Transform::to_mat4.
+fn trs_matrix(t: vec3<f32>, q: vec4<f32>, s: vec3<f32>) -> mat4x4<f32> {
+    let x2 = q.x + q.x;
+    let y2 = q.y + q.y;
+    let z2 = q.z + q.z;
+    let xx = q.x * x2;
+    let xy = q.x * y2;
+    let xz = q.x * z2;
+    let yy = q.y * y2;
+    let yz = q.y * z2;
+    let zz = q.z * z2;
+    let wx = q.w * x2;
+    let wy = q.w * y2;
+    let wz = q.w * z2;
+    return mat4x4<f32>(
+        vec4<f32>(1.0 - (yy + zz), xy + wz, xz - wy, 0.0) * s.x,
+        vec4<f32>(xy - wz, 1.0 - (xx + zz), yz + wx, 0.0) * s.y,
+        vec4<f32>(xz + wy, yz - wx, 1.0 - (xx + yy), 0.0) * s.z,
+        vec4<f32>(t, 1.0),
+    );
+}
+
+fn wrap_ground(v: f32, size: f32) -> f32 {
+    let s = v + size * 0.5;
+    return s - floor(s / size) * size - size * 0.5;
+}
+
+fn store(index: u32, m: mat4x4<f32>) {
+    let t = transpose(m);
+    output.data[index].rows[0] = t[0];
+    output.data[index].rows[1] = t[1];
+    output.data[index].rows[2] = t[2];
+}
+
+fn load(index: u32) -> mat4x4<f32> {
+    let r = output.data[index].rows;
+    return transpose(mat4x4<f32>(r[0], r[1], r[2], vec4<f32>(0.0, 0.0, 0.0, 1.0)));
+}
+
+@compute @workgroup_size(64)
+fn animate(@builtin(global_invocation_id) id: vec3<u32>) {
+    let agent_index = id.x;
+    if agent_index >= params.agent_count {
+        return;
+    }
+    let agent = agents.data[agent_index];
+    let clip = clips.data[agent.clip];
+    let joints = params.joint_count;
+
+    // Clip-local time (clip_local_time).
+    var time = params.time * agent.rate + agent.time_offset;
+    if clip.looping != 0u {
+        time = time - floor(time / clip.duration) * clip.duration;
+    }
+
+    // Key interval (key_interval): the number of keys at or before `time`, by binary search.
+    var lo = 0u;
+    var hi = clip.key_count;
+    while lo < hi {
+        let mid = (lo + hi) / 2u;
+        if key_times.data[clip.first_key + mid] <= time {
+            lo = mid + 1u;
+        } else {
+            hi = mid;
+        }
+    }
+    var first = 0u;
+    var second = 0u;
+    var alpha = 0.0;
+    if lo > 0u {
+        first = lo - 1u;
+        second = first;
+        if first + 1u < clip.key_count {
+            second = first + 1u;
+            let t0 = key_times.data[clip.first_key + first];
+            let t1 = key_times.data[clip.first_key + second];
+            alpha = (time - t0) / (t1 - t0);
+        }
+    }
+
+    // Placement (Crowd::placement).
+    let p = agent.start + agent.direction * (agent.speed * params.time);
+    let placement = trs_matrix(
+        vec3<f32>(wrap_ground(p.x, params.ground_size), 0.0, wrap_ground(p.y, params.ground_size)),
+        vec4<f32>(0.0, agent.half_heading.x, 0.0, agent.half_heading.y),
+        vec3<f32>(agent.scale),
+    );
+
+    let pose_a = (clip.first_key + first) * joints;
+    let pose_b = (clip.first_key + second) * joints;
+    let base = agent_index * joints;
+    for (var j = 0u; j < joints; j++) {
+        let a = poses.data[pose_a + j];
+        let b = poses.data[pose_b + j];
+        let mode = modes.data[agent.clip * joints + j];
+        var local: mat4x4<f32>;
+        if mode == MODE_STEP {
+            if alpha < 1.0 {
+                local = trs_matrix(a.translation.xyz, a.rotation, a.scale.xyz);
+            } else {
+                local = trs_matrix(b.translation.xyz, b.rotation, b.scale.xyz);
+            }
+        } else {
+            var q: vec4<f32>;
+            if mode == MODE_SLERP {
+                q = slerp_quat(a.rotation, b.rotation, alpha);
+            } else {
+                q = nlerp_quat(a.rotation, b.rotation, alpha);
+            }
+            let t = a.translation.xyz + (b.translation.xyz - a.translation.xyz) * alpha;
+            let s = a.scale.xyz + (b.scale.xyz - a.scale.xyz) * alpha;
+            local = trs_matrix(t, q, s);
+        }
+        // Forward kinematics: the parent comes first and is already in the output.
+        let parent = parents.data[j];
+        var world: mat4x4<f32>;
+        if parent < 0 {
+            world = placement * local;
+        } else {
+            world = load(base + u32(parent)) * local;
+        }
+        store(base + j, world);
+    }
+}

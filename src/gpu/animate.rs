@@ -1,0 +1,415 @@
+//! The animation compute pass: one thread per agent samples its clip, interpolates every joint
+//! and runs forward kinematics, writing world matrices to a storage buffer that the render pass
+//! can draw from directly.
+
+use ash::vk;
+use glam::Mat4;
+
+use super::buffer::{Buffer, Location};
+use super::layout::{CrowdData, JointMatrix, Params};
+use super::{shader, GpuContext, GpuError, VkContext};
+use crate::crowd::Crowd;
+
+/// Threads per workgroup; `@workgroup_size` in animate.wgsl.
+const WORKGROUP_SIZE: u32 = 64;
+const BINDINGS: u32 = 7;
+
+pub struct AnimatePass {
+    pipeline: vk::Pipeline,
+    pipeline_layout: vk::PipelineLayout,
+    set_layout: vk::DescriptorSetLayout,
+    descriptor_pool: vk::DescriptorPool,
+    descriptor_set: vk::DescriptorSet,
+    query_pool: Option<vk::QueryPool>,
+    inputs: Vec<Buffer>,
+    /// World matrices, agent-major: `agent * joints + joint`.
+    pub output: Buffer,
+    readback: Option<Buffer>,
+    pub agent_count: u32,
+    pub joint_count: u32,
+    ground_size: f32,
+}
+
+/// GPU time of one dispatch, when the device has timestamps.
+#[derive(Debug, Clone, Copy)]
+pub struct DispatchTiming {
+    pub compute_ns: Option<f64>,
+}
+
+/// Bytes of world matrices for a crowd, and the largest crowd whose output fits the device's
+/// storage-buffer range.
+pub fn check_crowd_fits(ctx: &GpuContext, humans: usize, joints: usize) -> Result<u64, GpuError> {
+    let per_agent = (joints * std::mem::size_of::<JointMatrix>()) as u64;
+    let bytes = humans as u64 * per_agent;
+    let limits = &ctx.properties.limits;
+    let range = u64::from(limits.max_storage_buffer_range);
+    if bytes > range {
+        return Err(GpuError::CrowdTooLarge {
+            humans,
+            joints,
+            bytes,
+            limit_name: "maxStorageBufferRange",
+            limit: range,
+            max_humans: range / per_agent,
+        });
+    }
+    let groups = u64::from(limits.max_compute_work_group_count[0]);
+    let max_by_groups = groups * u64::from(WORKGROUP_SIZE);
+    if humans as u64 > max_by_groups {
+        return Err(GpuError::CrowdTooLarge {
+            humans,
+            joints,
+            bytes,
+            limit_name: "maxComputeWorkGroupCount[0] x 64 threads (in agents)",
+            limit: max_by_groups,
+            max_humans: max_by_groups,
+        });
+    }
+    Ok(bytes)
+}
+
+impl AnimatePass {
+    /// Uploads the crowd's clips and agents once and builds the pipeline. With `readback`, a
+    /// host buffer is kept for copying the output back after a dispatch.
+    pub fn new(ctx: &GpuContext, crowd: &Crowd, readback: bool) -> Result<AnimatePass, GpuError> {
+        let joints = crowd.skeleton.len();
+        let output_bytes = check_crowd_fits(ctx, crowd.agents.len(), joints)?;
+        let data = CrowdData::pack(crowd);
+        let storage = vk::BufferUsageFlags::STORAGE_BUFFER;
+        let inputs = vec![
+            Buffer::with_data(ctx, "parents", storage, &data.parents)?,
+            Buffer::with_data(ctx, "clips", storage, &data.clips)?,
+            Buffer::with_data(ctx, "key times", storage, &data.key_times)?,
+            Buffer::with_data(ctx, "key poses", storage, &data.poses)?,
+            Buffer::with_data(ctx, "interpolation modes", storage, &data.modes)?,
+            Buffer::with_data(ctx, "agents", storage, &data.agents)?,
+        ];
+        let output = Buffer::new(
+            ctx,
+            "world matrices",
+            output_bytes,
+            storage | vk::BufferUsageFlags::TRANSFER_SRC,
+            Location::Device,
+        )?;
+        let readback = readback
+            .then(|| {
+                Buffer::new(
+                    ctx,
+                    "world matrices readback",
+                    output_bytes,
+                    vk::BufferUsageFlags::TRANSFER_DST,
+                    Location::Host,
+                )
+            })
+            .transpose()?;
+
+        let device = &ctx.device;
+        let bindings: Vec<_> = (0..BINDINGS)
+            .map(|b| {
+                vk::DescriptorSetLayoutBinding::default()
+                    .binding(b)
+                    .descriptor_type(vk::DescriptorType::STORAGE_BUFFER)
+                    .descriptor_count(1)
+                    .stage_flags(vk::ShaderStageFlags::COMPUTE)
+            })
+            .collect();
+        let push = [vk::PushConstantRange::default()
+            .stage_flags(vk::ShaderStageFlags::COMPUTE)
+            .size(std::mem::size_of::<Params>() as u32)];
+        // SAFETY: every create info lives until its call returns; all objects are destroyed in
+        // `destroy`, after the GPU is done with them.
+        unsafe {
+            let set_layout = device
+                .create_descriptor_set_layout(
+                    &vk::DescriptorSetLayoutCreateInfo::default().bindings(&bindings),
+                    None,
+                )
+                .context("vkCreateDescriptorSetLayout")?;
+            ctx.label(set_layout, "animate set layout");
+            let set_layouts = [set_layout];
+            let pipeline_layout = device
+                .create_pipeline_layout(
+                    &vk::PipelineLayoutCreateInfo::default()
+                        .set_layouts(&set_layouts)
+                        .push_constant_ranges(&push),
+                    None,
+                )
+                .context("vkCreatePipelineLayout")?;
+            ctx.label(pipeline_layout, "animate pipeline layout");
+            let module = shader::create_module(ctx, "animate.wgsl", shader::ANIMATE_SPV)?;
+            let stage = vk::PipelineShaderStageCreateInfo::default()
+                .stage(vk::ShaderStageFlags::COMPUTE)
+                .module(module)
+                .name(c"animate");
+            let pipeline_info = [vk::ComputePipelineCreateInfo::default()
+                .stage(stage)
+                .layout(pipeline_layout)];
+            let pipeline = device
+                .create_compute_pipelines(vk::PipelineCache::null(), &pipeline_info, None)
+                .map_err(|(_, result)| GpuError::Vulkan {
+                    what: "vkCreateComputePipelines",
+                    result,
+                })?[0];
+            device.destroy_shader_module(module, None);
+            ctx.label(pipeline, "animate pipeline");
+
+            let pool_sizes = [vk::DescriptorPoolSize::default()
+                .ty(vk::DescriptorType::STORAGE_BUFFER)
+                .descriptor_count(BINDINGS)];
+            let descriptor_pool = device
+                .create_descriptor_pool(
+                    &vk::DescriptorPoolCreateInfo::default()
+                        .max_sets(1)
+                        .pool_sizes(&pool_sizes),
+                    None,
+                )
+                .context("vkCreateDescriptorPool")?;
+            ctx.label(descriptor_pool, "animate descriptor pool");
+            let descriptor_set = device
+                .allocate_descriptor_sets(
+                    &vk::DescriptorSetAllocateInfo::default()
+                        .descriptor_pool(descriptor_pool)
+                        .set_layouts(&set_layouts),
+                )
+                .context("vkAllocateDescriptorSets")?[0];
+            ctx.label(descriptor_set, "animate descriptor set");
+            let buffer_infos: Vec<[vk::DescriptorBufferInfo; 1]> = inputs
+                .iter()
+                .chain(std::iter::once(&output))
+                .map(|b| {
+                    [vk::DescriptorBufferInfo::default()
+                        .buffer(b.buffer)
+                        .range(vk::WHOLE_SIZE)]
+                })
+                .collect();
+            let writes: Vec<_> = buffer_infos
+                .iter()
+                .enumerate()
+                .map(|(i, info)| {
+                    vk::WriteDescriptorSet::default()
+                        .dst_set(descriptor_set)
+                        .dst_binding(i as u32)
+                        .descriptor_type(vk::DescriptorType::STORAGE_BUFFER)
+                        .buffer_info(info)
+                })
+                .collect();
+            device.update_descriptor_sets(&writes, &[]);
+
+            let query_pool = match ctx.timestamp_period {
+                Some(_) => {
+                    let pool = device
+                        .create_query_pool(
+                            &vk::QueryPoolCreateInfo::default()
+                                .query_type(vk::QueryType::TIMESTAMP)
+                                .query_count(2),
+                            None,
+                        )
+                        .context("vkCreateQueryPool")?;
+                    ctx.label(pool, "animate timestamps");
+                    Some(pool)
+                }
+                None => None,
+            };
+
+            Ok(AnimatePass {
+                pipeline,
+                pipeline_layout,
+                set_layout,
+                descriptor_pool,
+                descriptor_set,
+                query_pool,
+                inputs,
+                output,
+                readback,
+                agent_count: crowd.agents.len() as u32,
+                joint_count: joints as u32,
+                ground_size: crowd.ground_size,
+            })
+        }
+    }
+
+    /// Records the dispatch for time `t` into `cmd`, with the barriers around it: earlier reads
+    /// and writes of the output (a previous frame's copy or draw) finish before the shader
+    /// writes it again.
+    pub fn record(&self, ctx: &GpuContext, cmd: vk::CommandBuffer, t: f32) {
+        let device = &ctx.device;
+        let params = Params {
+            time: t,
+            agent_count: self.agent_count,
+            joint_count: self.joint_count,
+            ground_size: self.ground_size,
+        };
+        let before = [vk::MemoryBarrier::default()
+            .src_access_mask(vk::AccessFlags::SHADER_WRITE | vk::AccessFlags::TRANSFER_READ)
+            .dst_access_mask(vk::AccessFlags::SHADER_READ | vk::AccessFlags::SHADER_WRITE)];
+        // SAFETY: `cmd` is recording; every bound object belongs to this pass and outlives the
+        // submission (the caller waits for it).
+        unsafe {
+            device.cmd_pipeline_barrier(
+                cmd,
+                vk::PipelineStageFlags::COMPUTE_SHADER
+                    | vk::PipelineStageFlags::TRANSFER
+                    | vk::PipelineStageFlags::VERTEX_SHADER,
+                vk::PipelineStageFlags::COMPUTE_SHADER,
+                vk::DependencyFlags::empty(),
+                &before,
+                &[],
+                &[],
+            );
+            if let Some(pool) = self.query_pool {
+                device.cmd_reset_query_pool(cmd, pool, 0, 2);
+                device.cmd_write_timestamp(cmd, vk::PipelineStageFlags::TOP_OF_PIPE, pool, 0);
+            }
+            device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::COMPUTE, self.pipeline);
+            device.cmd_bind_descriptor_sets(
+                cmd,
+                vk::PipelineBindPoint::COMPUTE,
+                self.pipeline_layout,
+                0,
+                &[self.descriptor_set],
+                &[],
+            );
+            device.cmd_push_constants(
+                cmd,
+                self.pipeline_layout,
+                vk::ShaderStageFlags::COMPUTE,
+                0,
+                bytemuck::bytes_of(&params),
+            );
+            device.cmd_dispatch(cmd, self.agent_count.div_ceil(WORKGROUP_SIZE), 1, 1);
+            if let Some(pool) = self.query_pool {
+                device.cmd_write_timestamp(cmd, vk::PipelineStageFlags::BOTTOM_OF_PIPE, pool, 1);
+            }
+        }
+    }
+
+    /// Animates the crowd at time `t` and waits for the GPU. With `read_back`, the output is
+    /// copied into the host buffer (see [`AnimatePass::world_matrices`]).
+    pub fn dispatch(
+        &self,
+        ctx: &GpuContext,
+        t: f32,
+        read_back: bool,
+    ) -> Result<DispatchTiming, GpuError> {
+        let readback = if read_back {
+            Some(
+                self.readback
+                    .as_ref()
+                    .expect("the pass was made with readback"),
+            )
+        } else {
+            None
+        };
+        ctx.submit_and_wait(|cmd| {
+            self.record(ctx, cmd, t);
+            if let Some(readback) = readback {
+                let to_copy = [vk::MemoryBarrier::default()
+                    .src_access_mask(vk::AccessFlags::SHADER_WRITE)
+                    .dst_access_mask(vk::AccessFlags::TRANSFER_READ)];
+                let to_host = [vk::MemoryBarrier::default()
+                    .src_access_mask(vk::AccessFlags::TRANSFER_WRITE)
+                    .dst_access_mask(vk::AccessFlags::HOST_READ)];
+                let region = [vk::BufferCopy::default().size(self.output.size)];
+                // SAFETY: `cmd` is recording; both buffers are alive and large enough.
+                unsafe {
+                    let d = &ctx.device;
+                    d.cmd_pipeline_barrier(
+                        cmd,
+                        vk::PipelineStageFlags::COMPUTE_SHADER,
+                        vk::PipelineStageFlags::TRANSFER,
+                        vk::DependencyFlags::empty(),
+                        &to_copy,
+                        &[],
+                        &[],
+                    );
+                    d.cmd_copy_buffer(cmd, self.output.buffer, readback.buffer, &region);
+                    d.cmd_pipeline_barrier(
+                        cmd,
+                        vk::PipelineStageFlags::TRANSFER,
+                        vk::PipelineStageFlags::HOST,
+                        vk::DependencyFlags::empty(),
+                        &to_host,
+                        &[],
+                        &[],
+                    );
+                }
+            }
+        })?;
+        Ok(DispatchTiming {
+            compute_ns: self.read_timestamps(ctx)?,
+        })
+    }
+
+    fn read_timestamps(&self, ctx: &GpuContext) -> Result<Option<f64>, GpuError> {
+        let (Some(pool), Some(period)) = (self.query_pool, ctx.timestamp_period) else {
+            return Ok(None);
+        };
+        let mut ticks = [0u64; 2];
+        // SAFETY: both queries were written by the submission the caller waited for.
+        unsafe {
+            ctx.device
+                .get_query_pool_results(
+                    pool,
+                    0,
+                    &mut ticks,
+                    vk::QueryResultFlags::TYPE_64 | vk::QueryResultFlags::WAIT,
+                )
+                .context("vkGetQueryPoolResults")?;
+        }
+        Ok(Some(
+            ticks[1].saturating_sub(ticks[0]) as f64 * f64::from(period),
+        ))
+    }
+
+    /// The raw output of the last dispatch with read-back.
+    pub fn joint_matrices(&self) -> &[JointMatrix] {
+        let readback = self
+            .readback
+            .as_ref()
+            .expect("the pass was made with readback");
+        bytemuck::cast_slice(readback.read())
+    }
+
+    /// The world matrices of the last dispatch with read-back, agent-major.
+    pub fn world_matrices(&self) -> Vec<Mat4> {
+        self.joint_matrices()
+            .iter()
+            .map(JointMatrix::to_mat4)
+            .collect()
+    }
+
+    /// Overwrites the read-back copy: lets a test show that a corrupted GPU result is caught.
+    pub fn corrupt_readback(&self, index: usize, row: usize, col: usize, delta: f32) {
+        let mut m = self.joint_matrices()[index];
+        m.rows[row][col] += delta;
+        let readback = self
+            .readback
+            .as_ref()
+            .expect("the pass was made with readback");
+        readback.write(
+            index * std::mem::size_of::<JointMatrix>(),
+            bytemuck::bytes_of(&m),
+        );
+    }
+
+    pub fn destroy(&mut self, ctx: &GpuContext) {
+        // SAFETY: the caller waited for every submission that used this pass.
+        unsafe {
+            let d = &ctx.device;
+            if let Some(pool) = self.query_pool.take() {
+                d.destroy_query_pool(pool, None);
+            }
+            d.destroy_descriptor_pool(self.descriptor_pool, None);
+            d.destroy_pipeline(self.pipeline, None);
+            d.destroy_pipeline_layout(self.pipeline_layout, None);
+            d.destroy_descriptor_set_layout(self.set_layout, None);
+        }
+        for b in &mut self.inputs {
+            b.destroy(ctx);
+        }
+        self.output.destroy(ctx);
+        if let Some(b) = &mut self.readback {
+            b.destroy(ctx);
+        }
+    }
+}

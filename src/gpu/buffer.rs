@@ -1,0 +1,153 @@
+//! Buffers with their own memory: host-visible ones are mapped for their whole life.
+
+use ash::vk;
+
+use super::{GpuContext, GpuError, VkContext};
+
+pub struct Buffer {
+    pub buffer: vk::Buffer,
+    pub size: u64,
+    memory: vk::DeviceMemory,
+    mapped: Option<*mut u8>,
+}
+
+/// Where a buffer lives.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Location {
+    /// Written or read by the CPU (mapped, coherent).
+    Host,
+    /// Used by the GPU only (device-local where there is such memory).
+    Device,
+}
+
+impl Buffer {
+    pub fn new(
+        ctx: &GpuContext,
+        label: &str,
+        size: u64,
+        usage: vk::BufferUsageFlags,
+        location: Location,
+    ) -> Result<Buffer, GpuError> {
+        let info = vk::BufferCreateInfo::default()
+            .size(size.max(4))
+            .usage(usage)
+            .sharing_mode(vk::SharingMode::EXCLUSIVE);
+        let device = &ctx.device;
+        // SAFETY: valid device and create info; the buffer is destroyed in `destroy`.
+        let buffer = unsafe { device.create_buffer(&info, None) }.context("vkCreateBuffer")?;
+        ctx.label(buffer, label);
+        // SAFETY: the buffer was just created on this device.
+        let req = unsafe { device.get_buffer_memory_requirements(buffer) };
+        let wanted = match location {
+            Location::Host => {
+                vk::MemoryPropertyFlags::HOST_VISIBLE | vk::MemoryPropertyFlags::HOST_COHERENT
+            }
+            Location::Device => vk::MemoryPropertyFlags::DEVICE_LOCAL,
+        };
+        let type_index = memory_type(ctx, req.memory_type_bits, wanted)
+            .or_else(|| {
+                (location == Location::Device)
+                    .then(|| {
+                        memory_type(ctx, req.memory_type_bits, vk::MemoryPropertyFlags::empty())
+                    })
+                    .flatten()
+            })
+            .ok_or(GpuError::NoMemoryType(wanted));
+        let type_index = match type_index {
+            Ok(i) => i,
+            Err(e) => {
+                // SAFETY: the buffer is unused.
+                unsafe { device.destroy_buffer(buffer, None) };
+                return Err(e);
+            }
+        };
+        let alloc = vk::MemoryAllocateInfo::default()
+            .allocation_size(req.size)
+            .memory_type_index(type_index);
+        // SAFETY: the allocation matches the buffer's requirements; both are freed in `destroy`.
+        unsafe {
+            let memory = match device.allocate_memory(&alloc, None) {
+                Ok(m) => m,
+                Err(result) => {
+                    device.destroy_buffer(buffer, None);
+                    return Err(GpuError::Vulkan {
+                        what: "vkAllocateMemory",
+                        result,
+                    });
+                }
+            };
+            ctx.label(memory, label);
+            device
+                .bind_buffer_memory(buffer, memory, 0)
+                .context("vkBindBufferMemory")?;
+            let mapped = if location == Location::Host {
+                Some(
+                    device
+                        .map_memory(memory, 0, vk::WHOLE_SIZE, vk::MemoryMapFlags::empty())
+                        .context("vkMapMemory")? as *mut u8,
+                )
+            } else {
+                None
+            };
+            Ok(Buffer {
+                buffer,
+                size,
+                memory,
+                mapped,
+            })
+        }
+    }
+
+    /// A host buffer holding `data`.
+    pub fn with_data<T: bytemuck::Pod>(
+        ctx: &GpuContext,
+        label: &str,
+        usage: vk::BufferUsageFlags,
+        data: &[T],
+    ) -> Result<Buffer, GpuError> {
+        let bytes: &[u8] = bytemuck::cast_slice(data);
+        let buffer = Buffer::new(ctx, label, bytes.len() as u64, usage, Location::Host)?;
+        buffer.write(0, bytes);
+        Ok(buffer)
+    }
+
+    /// Copies bytes into a host buffer at `offset`. The caller makes sure the GPU is not using it.
+    pub fn write(&self, offset: usize, bytes: &[u8]) {
+        let ptr = self.mapped.expect("write goes to a host buffer");
+        assert!(
+            (offset + bytes.len()) as u64 <= self.size,
+            "write past the end of a buffer"
+        );
+        // SAFETY: the mapping covers `size` bytes and does not overlap `bytes`.
+        unsafe { std::ptr::copy_nonoverlapping(bytes.as_ptr(), ptr.add(offset), bytes.len()) };
+    }
+
+    /// The contents of a host buffer. The caller makes sure the GPU is done writing it.
+    pub fn read(&self) -> &[u8] {
+        let ptr = self.mapped.expect("read comes from a host buffer");
+        // SAFETY: the mapping covers `size` bytes and lives as long as `self`.
+        unsafe { std::slice::from_raw_parts(ptr, self.size as usize) }
+    }
+
+    /// Frees the buffer and its memory. The GPU must be done with it.
+    pub fn destroy(&mut self, ctx: &GpuContext) {
+        // SAFETY: the caller guarantees the GPU no longer uses the buffer; unmapping happens
+        // with the free.
+        unsafe {
+            ctx.device.destroy_buffer(self.buffer, None);
+            ctx.device.free_memory(self.memory, None);
+        }
+        self.buffer = vk::Buffer::null();
+        self.memory = vk::DeviceMemory::null();
+        self.mapped = None;
+    }
+}
+
+fn memory_type(ctx: &GpuContext, bits: u32, wanted: vk::MemoryPropertyFlags) -> Option<u32> {
+    (0..ctx.memory.memory_type_count).find(|&i| {
+        bits & (1 << i) != 0
+            && ctx.memory.memory_types[i as usize]
+                .property_flags
+                .contains(wanted)
+    })
+}

@@ -1,0 +1,145 @@
+//! The GPU data layout, defined once here. `shaders/animate.wgsl` declares the same structs; a
+//! test reads the WGSL with naga and checks sizes and offsets against these.
+
+use bytemuck::{Pod, Zeroable};
+use glam::{Mat4, Vec4};
+
+use crate::crowd::Crowd;
+
+/// Push constants: the only thing that changes per frame is `time`.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable)]
+pub struct Params {
+    pub time: f32,
+    pub agent_count: u32,
+    pub joint_count: u32,
+    pub ground_size: f32,
+}
+
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable)]
+pub struct GpuClip {
+    /// Index of the clip's first key in the key-time table (and, times the joint count, in
+    /// the pose table).
+    pub first_key: u32,
+    pub key_count: u32,
+    pub looping: u32,
+    pub duration: f32,
+}
+
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable)]
+pub struct GpuPose {
+    pub rotation: [f32; 4],
+    /// xyz used; w is padding.
+    pub translation: [f32; 4],
+    /// xyz used; w is padding.
+    pub scale: [f32; 4],
+}
+
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable)]
+pub struct GpuAgent {
+    pub start: [f32; 2],
+    pub direction: [f32; 2],
+    /// sin and cos of half the heading.
+    pub half_heading: [f32; 2],
+    pub clip: u32,
+    /// `phase * duration` of the agent's clip.
+    pub time_offset: f32,
+    pub rate: f32,
+    /// `ground_speed * rate * scale`.
+    pub speed: f32,
+    pub scale: f32,
+    pub pad: u32,
+}
+
+/// The top three rows of a joint's world matrix, as the compute shader writes them and the
+/// render pass reads them.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable, PartialEq)]
+pub struct JointMatrix {
+    pub rows: [[f32; 4]; 3],
+}
+
+impl JointMatrix {
+    pub fn to_mat4(&self) -> Mat4 {
+        Mat4::from_cols(
+            Vec4::from(self.rows[0]),
+            Vec4::from(self.rows[1]),
+            Vec4::from(self.rows[2]),
+            Vec4::W,
+        )
+        .transpose()
+    }
+
+    pub fn from_mat4(m: &Mat4) -> JointMatrix {
+        let t = m.transpose();
+        JointMatrix {
+            rows: [t.x_axis.into(), t.y_axis.into(), t.z_axis.into()],
+        }
+    }
+}
+
+/// Everything the compute shader reads, packed from a crowd.
+pub struct CrowdData {
+    pub parents: Vec<i32>,
+    pub clips: Vec<GpuClip>,
+    pub key_times: Vec<f32>,
+    pub poses: Vec<GpuPose>,
+    pub modes: Vec<u32>,
+    pub agents: Vec<GpuAgent>,
+}
+
+impl CrowdData {
+    /// Packs the crowd. The derived agent values are computed with the same f32 expressions as
+    /// the CPU reference (`Crowd::agent_clip_time`, `Crowd::placement`).
+    pub fn pack(crowd: &Crowd) -> CrowdData {
+        let mut clips = Vec::new();
+        let mut key_times = Vec::new();
+        let mut poses = Vec::new();
+        let mut modes = Vec::new();
+        for clip in &crowd.clips {
+            clips.push(GpuClip {
+                first_key: key_times.len() as u32,
+                key_count: clip.key_count() as u32,
+                looping: clip.looping as u32,
+                duration: clip.duration(),
+            });
+            key_times.extend_from_slice(clip.key_times());
+            poses.extend(clip.poses().iter().map(|t| GpuPose {
+                rotation: t.rotation.to_array(),
+                translation: t.translation.extend(0.0).to_array(),
+                scale: t.scale.extend(0.0).to_array(),
+            }));
+            modes.extend(clip.interpolation.iter().map(|m| m.code()));
+        }
+        let agents = crowd
+            .agents
+            .iter()
+            .map(|a| {
+                let clip = &crowd.clips[a.clip];
+                let rotation = a.rotation();
+                GpuAgent {
+                    start: a.start.to_array(),
+                    direction: a.direction().to_array(),
+                    half_heading: [rotation.y, rotation.w],
+                    clip: a.clip as u32,
+                    time_offset: a.phase * clip.duration(),
+                    rate: a.rate,
+                    speed: clip.ground_speed * a.rate * a.scale,
+                    scale: a.scale,
+                    pad: 0,
+                }
+            })
+            .collect();
+        CrowdData {
+            parents: crowd.skeleton.parent_indices(),
+            clips,
+            key_times,
+            poses,
+            modes,
+            agents,
+        }
+    }
+}

@@ -1,0 +1,66 @@
+//! The Vulkan side: it owns Vulkan objects only. One module per concern: the context (instance,
+//! device, validation), buffers, shaders, the GPU data layout, and one module per pass.
+
+pub mod animate;
+pub mod buffer;
+pub mod context;
+pub mod layout;
+pub mod shader;
+
+pub use animate::AnimatePass;
+pub use context::{GpuContext, GpuOptions};
+
+use ash::vk;
+
+/// What can go wrong on the GPU side. Each message says what to do about it.
+#[derive(Debug, thiserror::Error)]
+pub enum GpuError {
+    #[error(
+        "the Vulkan loader (libvulkan.so.1) could not be loaded ({0}); install it and a driver: \
+         `apt-get install libvulkan1 mesa-vulkan-drivers` (Mesa lavapipe runs on the CPU), or your GPU's driver"
+    )]
+    NoLoader(String),
+    #[error(
+        "no Vulkan device found; install a driver: `apt-get install mesa-vulkan-drivers` (Mesa lavapipe, on the CPU) or your GPU's driver"
+    )]
+    NoDevice,
+    #[error("no Vulkan device matches '{wanted}'; available: {}", available.join(", "))]
+    DeviceNotFound {
+        wanted: String,
+        available: Vec<String>,
+    },
+    #[error(
+        "validation was asked for, but the Khronos validation layer is not installed: `apt-get install vulkan-validationlayers`"
+    )]
+    NoValidationLayer,
+    #[error("{what} failed: {result}")]
+    Vulkan {
+        what: &'static str,
+        result: vk::Result,
+    },
+    #[error(
+        "a crowd of {humans} humans of {joints} joints needs a {bytes}-byte output buffer, over this device's \
+         {limit_name} of {limit} bytes; the largest crowd that fits is {max_humans} humans"
+    )]
+    CrowdTooLarge {
+        humans: usize,
+        joints: usize,
+        bytes: u64,
+        limit_name: &'static str,
+        limit: u64,
+        max_humans: u64,
+    },
+    #[error("no memory type on this device is {0:?}")]
+    NoMemoryType(vk::MemoryPropertyFlags),
+}
+
+/// Adds what was being done to a Vulkan error code.
+pub(crate) trait VkContext<T> {
+    fn context(self, what: &'static str) -> Result<T, GpuError>;
+}
+
+impl<T> VkContext<T> for Result<T, vk::Result> {
+    fn context(self, what: &'static str) -> Result<T, GpuError> {
+        self.map_err(|result| GpuError::Vulkan { what, result })
+    }
+}
