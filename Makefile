@@ -12,5 +12,8 @@ demo: deps
 	./target/release/crowd inspect $(CLIP)
 	./target/release/crowd poses $(CLIP) --times 0,0.1,0.5
 
+# The GPU tests run on whatever Vulkan device there is (lavapipe in CI) with validation on;
+# no device fails them. The last line checks a 10k crowd and names the device it ran on.
 test: deps
 	$(CARGO) test --release
+	./target/release/crowd verify --humans 10000 --validation

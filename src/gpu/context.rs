@@ -43,6 +43,7 @@ pub struct GpuContext {
     debug: Option<(debug_utils::Instance, vk::DebugUtilsMessengerEXT)>,
     debug_device: Option<debug_utils::Device>,
     validation_errors: Box<AtomicU32>,
+    closed: bool,
     _entry: ash::Entry,
 }
 
@@ -166,6 +167,7 @@ impl GpuContext {
             debug,
             debug_device,
             validation_errors,
+            closed: false,
             _entry: entry,
         })
     }
@@ -243,8 +245,18 @@ impl GpuContext {
     }
 }
 
-impl Drop for GpuContext {
-    fn drop(&mut self) {
+impl GpuContext {
+    /// Destroys the device and instance and returns the validation errors reported over the
+    /// context's whole life, teardown included (objects left alive are reported then).
+    pub fn close(mut self) -> u32 {
+        self.teardown();
+        self.validation_errors()
+    }
+
+    fn teardown(&mut self) {
+        if std::mem::replace(&mut self.closed, true) {
+            return;
+        }
         // SAFETY: every object made from the device is destroyed by its owner before the
         // context (owners borrow the context); waiting idle makes sure nothing is in flight.
         unsafe {
@@ -256,6 +268,12 @@ impl Drop for GpuContext {
             }
             self.instance.destroy_instance(None);
         }
+    }
+}
+
+impl Drop for GpuContext {
+    fn drop(&mut self) {
+        self.teardown();
     }
 }
 

@@ -1,0 +1,260 @@
+//! The GPU compute pass against the CPU reference, on whatever Vulkan device there is (lavapipe
+//! in CI), with validation (synchronization validation included) on and fatal. No device is a
+//! failure, never a skip.
+
+mod common;
+
+use crowd::assets::{self, SHIPPED_CLIPS};
+use crowd::clip::Clip;
+use crowd::crowd::{Crowd, CrowdConfig};
+use crowd::gpu::animate::check_crowd_fits;
+use crowd::gpu::{AnimatePass, GpuContext, GpuError, GpuOptions};
+use crowd::interp::Interpolation;
+use crowd::poses::{gpu_model_poses, model_poses};
+use crowd::skeleton::{JointDesc, Skeleton};
+use crowd::transform::Transform;
+use crowd::verify::{compare, Comparison};
+use glam::{Mat4, Quat, Vec3};
+
+fn context() -> GpuContext {
+    let options = GpuOptions {
+        validation: true,
+        device: std::env::var("CROWD_DEVICE").ok(),
+    };
+    let ctx =
+        GpuContext::new(&options).unwrap_or_else(|e| panic!("GPU tests need a Vulkan device: {e}"));
+    eprintln!("GPU tests on {} (validation on)", ctx.device_name());
+    ctx
+}
+
+fn close(ctx: GpuContext) {
+    let errors = ctx.close();
+    assert_eq!(
+        errors, 0,
+        "{errors} Vulkan validation errors (printed above)"
+    );
+}
+
+fn shipped_clips() -> (Skeleton, Vec<Clip>) {
+    let (skeleton, first) = assets::load_clip(&assets::clip_path(SHIPPED_CLIPS[0]), None).unwrap();
+    let mut clips = vec![first];
+    for name in &SHIPPED_CLIPS[1..] {
+        clips.push(
+            assets::load_clip(&assets::clip_path(name), Some(&skeleton))
+                .unwrap()
+                .1,
+        );
+    }
+    (skeleton, clips)
+}
+
+fn compare_frames(cpu: &[Vec<Mat4>], gpu: &[Vec<Mat4>]) -> Comparison {
+    let mut total = Comparison::default();
+    for (c, g) in cpu.iter().zip(gpu) {
+        total.merge(&compare(c, g));
+    }
+    total
+}
+
+/// Key times, midpoints between keys, the loop wrap and times before the start.
+fn interesting_times(clip: &Clip) -> Vec<f32> {
+    let keys = clip.key_times();
+    let d = clip.duration();
+    let mut times = keys.to_vec();
+    times.extend(keys.windows(2).map(|w| (w[0] + w[1]) / 2.0));
+    times.extend(keys.windows(2).map(|w| w[0] + (w[1] - w[0]) * 0.137));
+    times.extend([d - 1e-3, d, d + 1e-3, 2.0 * d + 0.01, -0.25, -d - 0.1, 57.3]);
+    times
+}
+
+#[test]
+fn gpu_matches_cpu_for_every_shipped_clip_at_keys_between_keys_and_across_the_wrap() {
+    let ctx = context();
+    let (skeleton, clips) = shipped_clips();
+    for clip in &clips {
+        let times = interesting_times(clip);
+        let cpu = model_poses(&skeleton, clip, &times);
+        let gpu = gpu_model_poses(&ctx, &skeleton, clip, &times).unwrap();
+        let c = compare_frames(&cpu, &gpu);
+        assert_eq!(c.matrices, times.len() * skeleton.len());
+        assert!(c.within_tolerance(), "{}: {c:?}", clip.name);
+    }
+    close(ctx);
+}
+
+#[test]
+fn gpu_matches_cpu_for_a_crowd_of_10000_with_random_parameters() {
+    let ctx = context();
+    let (skeleton, clips) = shipped_clips();
+    let config = CrowdConfig {
+        humans: 10_000,
+        seed: 42,
+        ground_size: Some(80.0),
+    };
+    let crowd = Crowd::generate(skeleton, clips, &config).unwrap();
+    let mut pass = AnimatePass::new(&ctx, &crowd, true).unwrap();
+    for t in [0.0f32, 0.5, 1.23, 7.77, 123.4] {
+        pass.dispatch(&ctx, t, true).unwrap();
+        let c = compare(&crowd.animate(t), &pass.world_matrices());
+        assert_eq!(c.matrices, 10_000 * crowd.skeleton.len());
+        assert!(c.within_tolerance(), "t = {t}: {c:?}");
+    }
+    pass.destroy(&ctx);
+    close(ctx);
+}
+
+/// A two-joint skeleton and a clip whose keys are chosen to be awkward.
+fn edge_case_clip(looping: bool, mode: Interpolation, rotations: &[Quat]) -> (Skeleton, Clip) {
+    let skeleton = Skeleton::new(
+        "edge",
+        vec![
+            JointDesc {
+                name: "root".into(),
+                parent: None,
+                rest: Transform::IDENTITY,
+                bone: None,
+            },
+            JointDesc {
+                name: "child".into(),
+                parent: Some("root".into()),
+                rest: Transform::from_translation_rotation(
+                    Vec3::new(0.0, 0.5, 0.0),
+                    Quat::IDENTITY,
+                ),
+                bone: None,
+            },
+        ],
+    )
+    .unwrap();
+    let keys = rotations
+        .iter()
+        .enumerate()
+        .map(|(k, &q)| {
+            let root = Transform {
+                translation: Vec3::new(0.1 * k as f32, 1.0, 0.0),
+                rotation: q,
+                scale: Vec3::ONE,
+            };
+            let child =
+                Transform::from_translation_rotation(Vec3::new(0.0, 0.5, 0.0), q.conjugate());
+            (0.25 + 0.5 * k as f32, vec![root, child])
+        })
+        .collect();
+    let clip = Clip::new("edge", "edge", looping, 0.0, vec![mode; 2], keys).unwrap();
+    (skeleton, clip)
+}
+
+#[test]
+fn gpu_matches_cpu_on_edge_cases() {
+    let ctx = context();
+    let q = Quat::from_axis_angle(Vec3::new(0.2, 0.9, -0.4).normalize(), 1.3);
+    let cases = [
+        ("identical neighbours", vec![q, q, q]),
+        ("antipodal neighbours", vec![q, -q, q]),
+        (
+            "nearly identical",
+            vec![
+                q,
+                q * Quat::from_rotation_x(2e-4),
+                q * Quat::from_rotation_x(3e-3),
+            ],
+        ),
+        (
+            "almost opposite rotations",
+            vec![
+                Quat::IDENTITY,
+                Quat::from_rotation_y(3.1),
+                Quat::from_rotation_y(-3.1),
+            ],
+        ),
+        (
+            "right angles",
+            vec![
+                Quat::IDENTITY,
+                Quat::from_rotation_z(std::f32::consts::FRAC_PI_2),
+                Quat::from_rotation_x(std::f32::consts::PI),
+            ],
+        ),
+    ];
+    for (name, rotations) in cases {
+        for mode in [
+            Interpolation::Slerp,
+            Interpolation::Nlerp,
+            Interpolation::Step,
+        ] {
+            for looping in [false, true] {
+                let (skeleton, clip) = edge_case_clip(looping, mode, &rotations);
+                // The first key is at 0.25 s: earlier times hold it.
+                let times: Vec<f32> = (-8..=40).map(|i| i as f32 * 0.0625).collect();
+                let cpu = model_poses(&skeleton, &clip, &times);
+                let gpu = gpu_model_poses(&ctx, &skeleton, &clip, &times).unwrap();
+                let c = compare_frames(&cpu, &gpu);
+                assert!(
+                    c.within_tolerance(),
+                    "{name}, {mode:?}, loop {looping}: {c:?}"
+                );
+                assert!(
+                    gpu.iter().flatten().all(|m| m.is_finite()),
+                    "{name}: non-finite output"
+                );
+            }
+        }
+    }
+    close(ctx);
+}
+
+#[test]
+fn a_perturbed_gpu_result_is_caught() {
+    let ctx = context();
+    let (skeleton, clips) = shipped_clips();
+    let config = CrowdConfig {
+        humans: 64,
+        seed: 5,
+        ground_size: None,
+    };
+    let crowd = Crowd::generate(skeleton, clips, &config).unwrap();
+    let pass = AnimatePass::new(&ctx, &crowd, true).unwrap();
+    let reference = crowd.animate(2.0);
+    pass.dispatch(&ctx, 2.0, true).unwrap();
+    assert!(compare(&reference, &pass.world_matrices()).within_tolerance());
+
+    // Just over the rotation tolerance in one element of one matrix.
+    pass.corrupt_readback(300, 1, 2, 5e-6);
+    let c = compare(&reference, &pass.world_matrices());
+    assert!(!c.within_tolerance() && c.worst == 300, "{c:?}");
+
+    // A translation error relative to the position, in another matrix.
+    pass.dispatch(&ctx, 2.0, true).unwrap();
+    let p = reference[700].w_axis.truncate().length();
+    pass.corrupt_readback(700, 0, 3, 3e-6 * (1.0 + p));
+    let c = compare(&reference, &pass.world_matrices());
+    assert!(!c.within_tolerance() && c.worst == 700, "{c:?}");
+    let mut pass = pass;
+    pass.destroy(&ctx);
+    close(ctx);
+}
+
+#[test]
+fn a_crowd_too_large_for_the_device_names_the_limit() {
+    let ctx = context();
+    let joints = 17;
+    let err = check_crowd_fits(&ctx, 100_000_000, joints).unwrap_err();
+    let GpuError::CrowdTooLarge {
+        max_humans,
+        limit_name,
+        ..
+    } = &err
+    else {
+        panic!("{err}")
+    };
+    assert_eq!(*limit_name, "maxStorageBufferRange");
+    let message = err.to_string();
+    assert!(
+        message.contains("maxStorageBufferRange")
+            && message.contains(&format!("{max_humans} humans")),
+        "{message}"
+    );
+    assert!(check_crowd_fits(&ctx, *max_humans as usize, joints).is_ok());
+    assert!(check_crowd_fits(&ctx, *max_humans as usize + 1, joints).is_err());
+    close(ctx);
+}
