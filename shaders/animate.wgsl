@@ -156,71 +156,18 @@ fn animate(@builtin(global_invocation_id) id: vec3<u32>) {
     let agent = agents.data[agent_index];
     let clip = clips.data[agent.clip];
     let joints = params.joint_count;
-
-    // Clip-local time (clip_local_time).
-    var time = params.time * agent.rate + agent.time_offset;
-    if clip.looping != 0u {
-        time = time - floor(time / clip.duration) * clip.duration;
-    }
-
-    // Key interval (key_interval): the number of keys at or before `time`, by binary search.
-    var lo = 0u;
-    var hi = clip.key_count;
-    while lo < hi {
-        let mid = (lo + hi) / 2u;
-        if key_times.data[clip.first_key + mid] <= time {
-            lo = mid + 1u;
-        } else {
-            hi = mid;
-        }
-    }
-    var first = 0u;
-    var second = 0u;
-    var alpha = 0.0;
-    if lo > 0u {
-        first = lo - 1u;
-        second = first;
-        if first + 1u < clip.key_count {
-            second = first + 1u;
-            let t0 = key_times.data[clip.first_key + first];
-            let t1 = key_times.data[clip.first_key + second];
-            alpha = (time - t0) / (t1 - t0);
-        }
-    }
-
-    // Placement (Crowd::placement).
-    let p = agent.start + agent.direction * (agent.speed * params.time);
-    let placement = trs_matrix(
-        vec3<f32>(wrap_ground(p.x, params.ground_size), 0.0, wrap_ground(p.y, params.ground_size)),
-        vec4<f32>(0.0, agent.half_heading.x, 0.0, agent.half_heading.y),
-        vec3<f32>(agent.scale),
-    );
-
-    let pose_a = (clip.first_key + first) * joints;
-    let pose_b = (clip.first_key + second) * joints;
+    let interval = key_interval_of(agent);
+    let placement = placement_of(agent);
+    let pose_a = (clip.first_key + interval.first) * joints;
+    let pose_b = (clip.first_key + interval.second) * joints;
     let base = agent_index * joints;
     for (var j = 0u; j < joints; j++) {
-        let a = poses.data[pose_a + j];
-        let b = poses.data[pose_b + j];
-        let mode = modes.data[agent.clip * joints + j];
-        var local: mat4x4<f32>;
-        if mode == MODE_STEP {
-            if alpha < 1.0 {
-                local = trs_matrix(a.translation.xyz, a.rotation, a.scale.xyz);
-            } else {
-                local = trs_matrix(b.translation.xyz, b.rotation, b.scale.xyz);
-            }
-        } else {
-            var q: vec4<f32>;
-            if mode == MODE_SLERP {
-                q = slerp_quat(a.rotation, b.rotation, alpha);
-            } else {
-                q = nlerp_quat(a.rotation, b.rotation, alpha);
-            }
-            let t = a.translation.xyz + (b.translation.xyz - a.translation.xyz) * alpha;
-            let s = a.scale.xyz + (b.scale.xyz - a.scale.xyz) * alpha;
-            local = trs_matrix(t, q, s);
-        }
+        let local = local_matrix(
+            poses.data[pose_a + j],
+            poses.data[pose_b + j],
+            interval.alpha,
+            modes.data[agent.clip * joints + j],
+        );
         // Forward kinematics: the parent comes first and is already in the output.
         let parent = parents.data[j];
         var world: mat4x4<f32>;
@@ -231,4 +178,118 @@ fn animate(@builtin(global_invocation_id) id: vec3<u32>) {
         }
         store(base + j, world);
     }
+}
+
+// The other dispatch shape: one thread per (agent, joint). A workgroup holds
+// floor(64 / joints) agents; each thread samples its joint into workgroup memory, then forward
+// kinematics runs level by level of the hierarchy with a barrier between levels.
+const GROUP_THREADS: u32 = 64u;
+var<workgroup> group_world: array<mat4x4<f32>, GROUP_THREADS>;
+
+@compute @workgroup_size(64)
+fn animate_joints(
+    @builtin(local_invocation_index) lane: u32,
+    @builtin(workgroup_id) group: vec3<u32>,
+) {
+    let joints = params.joint_count;
+    let agents_per_group = GROUP_THREADS / joints;
+    let slot = lane / joints;
+    let j = lane % joints;
+    let agent_index = group.x * agents_per_group + slot;
+    let in_use = slot < agents_per_group && agent_index < params.agent_count;
+
+    var depth = 0u;
+    var parent = -1;
+    if in_use {
+        parent = parents.data[j];
+        var up = parent;
+        while up >= 0 {
+            depth += 1u;
+            up = parents.data[u32(up)];
+        }
+        let agent = agents.data[agent_index];
+        let interval = key_interval_of(agent);
+        let clip = clips.data[agent.clip];
+        let a = poses.data[(clip.first_key + interval.first) * joints + j];
+        let b = poses.data[(clip.first_key + interval.second) * joints + j];
+        let local = local_matrix(a, b, interval.alpha, modes.data[agent.clip * joints + j]);
+        if parent < 0 {
+            group_world[lane] = placement_of(agent) * local;
+        } else {
+            group_world[lane] = local;
+        }
+    }
+    for (var level = 1u; level < joints; level++) {
+        workgroupBarrier();
+        if in_use && depth == level {
+            group_world[lane] = group_world[lane - j + u32(parent)] * group_world[lane];
+        }
+    }
+    if in_use {
+        store(agent_index * joints + j, group_world[lane]);
+    }
+}
+
+struct Interval {
+    first: u32,
+    second: u32,
+    alpha: f32,
+}
+
+// Clip-local time and key interval of an agent, as in `animate`.
+fn key_interval_of(agent: GpuAgent) -> Interval {
+    let clip = clips.data[agent.clip];
+    var time = params.time * agent.rate + agent.time_offset;
+    if clip.looping != 0u {
+        time = time - floor(time / clip.duration) * clip.duration;
+    }
+    var lo = 0u;
+    var hi = clip.key_count;
+    while lo < hi {
+        let mid = (lo + hi) / 2u;
+        if key_times.data[clip.first_key + mid] <= time {
+            lo = mid + 1u;
+        } else {
+            hi = mid;
+        }
+    }
+    var out = Interval(0u, 0u, 0.0);
+    if lo > 0u {
+        out.first = lo - 1u;
+        out.second = out.first;
+        if out.first + 1u < clip.key_count {
+            out.second = out.first + 1u;
+            let t0 = key_times.data[clip.first_key + out.first];
+            let t1 = key_times.data[clip.first_key + out.second];
+            out.alpha = (time - t0) / (t1 - t0);
+        }
+    }
+    return out;
+}
+
+fn placement_of(agent: GpuAgent) -> mat4x4<f32> {
+    let p = agent.start + agent.direction * (agent.speed * params.time);
+    return trs_matrix(
+        vec3<f32>(wrap_ground(p.x, params.ground_size), 0.0, wrap_ground(p.y, params.ground_size)),
+        vec4<f32>(0.0, agent.half_heading.x, 0.0, agent.half_heading.y),
+        vec3<f32>(agent.scale),
+    );
+}
+
+fn local_matrix(a: GpuPose, b: GpuPose, alpha: f32, mode: u32) -> mat4x4<f32> {
+    if mode == MODE_STEP {
+        if alpha < 1.0 {
+            return trs_matrix(a.translation.xyz, a.rotation, a.scale.xyz);
+        }
+        return trs_matrix(b.translation.xyz, b.rotation, b.scale.xyz);
+    }
+    var q: vec4<f32>;
+    if mode == MODE_SLERP {
+        q = slerp_quat(a.rotation, b.rotation, alpha);
+    } else {
+        q = nlerp_quat(a.rotation, b.rotation, alpha);
+    }
+    let t = a.translation.xyz + (b.translation.xyz - a.translation.xyz) * alpha;
+    let s = a.scale.xyz + (b.scale.xyz - a.scale.xyz) * alpha;
+    return trs_matrix(t, q, s);
 }

@@ -9,6 +9,7 @@ use crowd::assets;
 use crowd::clip::Clip;
 use crowd::crowd::{Crowd, CrowdConfig};
 use crowd::format::keyframes::KeyframeFile;
+use crowd::gpu::animate::DispatchShape;
 use crowd::gpu::{AnimatePass, GpuContext, GpuOptions};
 use crowd::skeleton::Skeleton;
 use crowd::verify::{self, Comparison};
@@ -92,9 +93,18 @@ enum Command {
         /// Clips the crowd plays: shipped names or files, comma-separated.
         #[arg(long, value_delimiter = ',', default_value = "walk,run")]
         clips: Vec<String>,
+        /// Dispatch shape: a thread per agent, or a thread per joint of each agent.
+        #[arg(long, value_enum, default_value = "agent")]
+        shape: Shape,
         #[command(flatten)]
         gpu: GpuArgs,
     },
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum Shape {
+    Agent,
+    Joint,
 }
 
 fn main() -> ExitCode {
@@ -139,8 +149,15 @@ fn run(cli: Cli) -> Result<()> {
             seed,
             times,
             clips,
+            shape,
             gpu,
-        } => verify(humans, seed, &times, &clips, &gpu),
+        } => {
+            let shape = match shape {
+                Shape::Agent => DispatchShape::AgentPerThread,
+                Shape::Joint => DispatchShape::JointPerThread,
+            };
+            verify(humans, seed, &times, &clips, shape, &gpu)
+        }
     }
 }
 
@@ -200,7 +217,14 @@ fn load_crowd_clips(names: &[String]) -> Result<(Skeleton, Vec<Clip>)> {
     Ok((skeleton, clips))
 }
 
-fn verify(humans: usize, seed: u64, times: &[f32], clips: &[String], gpu: &GpuArgs) -> Result<()> {
+fn verify(
+    humans: usize,
+    seed: u64,
+    times: &[f32],
+    clips: &[String],
+    shape: DispatchShape,
+    gpu: &GpuArgs,
+) -> Result<()> {
     check_times(times)?;
     let (skeleton, clips) = load_crowd_clips(clips)?;
     let config = CrowdConfig {
@@ -225,7 +249,7 @@ fn verify(humans: usize, seed: u64, times: &[f32], clips: &[String], gpu: &GpuAr
         crowd.skeleton.len(),
         crowd.ground_size
     );
-    let mut pass = AnimatePass::new(&ctx, &crowd, true)?;
+    let mut pass = AnimatePass::with_shape(&ctx, &crowd, true, shape)?;
     let mut total = Comparison::default();
     let result = (|| -> Result<()> {
         for &t in times {

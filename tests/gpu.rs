@@ -7,7 +7,7 @@ mod common;
 use crowd::assets::{self, SHIPPED_CLIPS};
 use crowd::clip::Clip;
 use crowd::crowd::{Crowd, CrowdConfig};
-use crowd::gpu::animate::check_crowd_fits;
+use crowd::gpu::animate::{check_crowd_fits, DispatchShape};
 use crowd::gpu::{AnimatePass, GpuContext, GpuError, GpuOptions};
 use crowd::interp::Interpolation;
 use crowd::poses::{gpu_model_poses, model_poses};
@@ -83,7 +83,7 @@ fn gpu_matches_cpu_for_every_shipped_clip_at_keys_between_keys_and_across_the_wr
 }
 
 #[test]
-fn gpu_matches_cpu_for_a_crowd_of_10000_with_random_parameters() {
+fn gpu_matches_cpu_for_a_crowd_of_10000_with_random_parameters_in_both_dispatch_shapes() {
     let ctx = context();
     let (skeleton, clips) = shipped_clips();
     let config = CrowdConfig {
@@ -92,14 +92,18 @@ fn gpu_matches_cpu_for_a_crowd_of_10000_with_random_parameters() {
         ground_size: Some(80.0),
     };
     let crowd = Crowd::generate(skeleton, clips, &config).unwrap();
-    let mut pass = AnimatePass::new(&ctx, &crowd, true).unwrap();
-    for t in [0.0f32, 0.5, 1.23, 7.77, 123.4] {
-        pass.dispatch(&ctx, t, true).unwrap();
-        let c = compare(&crowd.animate(t), &pass.world_matrices());
-        assert_eq!(c.matrices, 10_000 * crowd.skeleton.len());
-        assert!(c.within_tolerance(), "t = {t}: {c:?}");
+    let times = [0.0f32, 0.5, 1.23, 7.77, 123.4];
+    let references: Vec<Vec<Mat4>> = times.iter().map(|&t| crowd.animate(t)).collect();
+    for shape in [DispatchShape::AgentPerThread, DispatchShape::JointPerThread] {
+        let mut pass = AnimatePass::with_shape(&ctx, &crowd, true, shape).unwrap();
+        for (&t, reference) in times.iter().zip(&references) {
+            pass.dispatch(&ctx, t, true).unwrap();
+            let c = compare(reference, &pass.world_matrices());
+            assert_eq!(c.matrices, 10_000 * crowd.skeleton.len());
+            assert!(c.within_tolerance(), "{shape:?}, t = {t}: {c:?}");
+        }
+        pass.destroy(&ctx);
     }
-    pass.destroy(&ctx);
     close(ctx);
 }
 

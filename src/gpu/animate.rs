@@ -1,6 +1,6 @@
-//! The animation compute pass: one thread per agent samples its clip, interpolates every joint
-//! and runs forward kinematics, writing world matrices to a storage buffer that the render pass
-//! can draw from directly.
+//! The animation compute pass: it samples each agent's clip, interpolates every joint and runs
+//! forward kinematics, writing world matrices to a storage buffer that the render pass can draw
+//! from directly.
 
 use ash::vk;
 use glam::Mat4;
@@ -13,6 +13,34 @@ use crate::crowd::Crowd;
 /// Threads per workgroup; `@workgroup_size` in animate.wgsl.
 const WORKGROUP_SIZE: u32 = 64;
 const BINDINGS: u32 = 7;
+
+/// How the work is spread over GPU threads.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum DispatchShape {
+    /// One thread per agent walks the whole skeleton (entry point `animate`). The default: it
+    /// measured faster (see the README).
+    #[default]
+    AgentPerThread,
+    /// One thread per (agent, joint), forward kinematics level by level in workgroup memory
+    /// (entry point `animate_joints`); skeletons of up to 64 joints.
+    JointPerThread,
+}
+
+impl DispatchShape {
+    fn entry_point(self) -> &'static std::ffi::CStr {
+        match self {
+            DispatchShape::AgentPerThread => c"animate",
+            DispatchShape::JointPerThread => c"animate_joints",
+        }
+    }
+
+    fn agents_per_group(self, joints: u32) -> u32 {
+        match self {
+            DispatchShape::AgentPerThread => WORKGROUP_SIZE,
+            DispatchShape::JointPerThread => WORKGROUP_SIZE / joints,
+        }
+    }
+}
 
 pub struct AnimatePass {
     pipeline: vk::Pipeline,
@@ -28,6 +56,7 @@ pub struct AnimatePass {
     pub agent_count: u32,
     pub joint_count: u32,
     ground_size: f32,
+    shape: DispatchShape,
 }
 
 /// GPU time of one dispatch, when the device has timestamps.
@@ -72,7 +101,22 @@ impl AnimatePass {
     /// Uploads the crowd's clips and agents once and builds the pipeline. With `readback`, a
     /// host buffer is kept for copying the output back after a dispatch.
     pub fn new(ctx: &GpuContext, crowd: &Crowd, readback: bool) -> Result<AnimatePass, GpuError> {
+        AnimatePass::with_shape(ctx, crowd, readback, DispatchShape::default())
+    }
+
+    pub fn with_shape(
+        ctx: &GpuContext,
+        crowd: &Crowd,
+        readback: bool,
+        shape: DispatchShape,
+    ) -> Result<AnimatePass, GpuError> {
         let joints = crowd.skeleton.len();
+        if shape == DispatchShape::JointPerThread && joints > WORKGROUP_SIZE as usize {
+            return Err(GpuError::TooManyJoints {
+                joints,
+                limit: WORKGROUP_SIZE as usize,
+            });
+        }
         let output_bytes = check_crowd_fits(ctx, crowd.agents.len(), joints)?;
         let data = CrowdData::pack(crowd);
         let storage = vk::BufferUsageFlags::STORAGE_BUFFER;
@@ -140,7 +184,7 @@ impl AnimatePass {
             let stage = vk::PipelineShaderStageCreateInfo::default()
                 .stage(vk::ShaderStageFlags::COMPUTE)
                 .module(module)
-                .name(c"animate");
+                .name(shape.entry_point());
             let pipeline_info = [vk::ComputePipelineCreateInfo::default()
                 .stage(stage)
                 .layout(pipeline_layout)];
@@ -224,6 +268,7 @@ impl AnimatePass {
                 agent_count: crowd.agents.len() as u32,
                 joint_count: joints as u32,
                 ground_size: crowd.ground_size,
+                shape,
             })
         }
     }
@@ -276,7 +321,10 @@ impl AnimatePass {
                 0,
                 bytemuck::bytes_of(&params),
             );
-            device.cmd_dispatch(cmd, self.agent_count.div_ceil(WORKGROUP_SIZE), 1, 1);
+            let groups = self
+                .agent_count
+                .div_ceil(self.shape.agents_per_group(self.joint_count));
+            device.cmd_dispatch(cmd, groups, 1, 1);
             if let Some(pool) = self.query_pool {
                 device.cmd_write_timestamp(cmd, vk::PipelineStageFlags::BOTTOM_OF_PIPE, pool, 1);
             }

@@ -50,6 +50,8 @@ pub enum GpuError {
         limit: u64,
         max_humans: u64,
     },
+    #[error("the per-joint dispatch shape handles skeletons of up to {limit} joints, this one has {joints}")]
+    TooManyJoints { joints: usize, limit: usize },
     #[error("no memory type on this device is {0:?}")]
     NoMemoryType(vk::MemoryPropertyFlags),
 }
