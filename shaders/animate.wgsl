@@ -1,5 +1,7 @@
 // Animates the whole crowd: per agent, the clip-local time, the key interval, slerp / nlerp /
-// step per joint, forward kinematics in parents-first order and the agent's placement.
+// step per joint, forward kinematics in parents-first order and the agent's placement. Two
+// entry points, two dispatch shapes: `animate` (a thread per agent, the default) and
+// `animate_joints` (a thread per joint of each agent).
 //
 // This mirrors the CPU reference step for step (src/interp.rs, src/sampling.rs, src/crowd.rs,
 // src/transform.rs): the same shortest-path flip, small-angle threshold, polynomial acos and
