@@ -433,3 +433,37 @@ fn a_joint_world_transform_is_placement_times_model() {
         }
     }
 }
+
+#[test]
+fn a_slerped_joint_turns_at_constant_angular_velocity_between_two_keys() {
+    // Walk keys 2 and 3 (0.14 s and 0.28 s): the right knee goes from 50 to 4 degrees.
+    let (skeleton, clip) = shipped("walk");
+    let knee = skeleton.find("r_knee").unwrap();
+    let (t0, t1) = (clip.key_times()[1], clip.key_times()[2]);
+    let (a, b) = (
+        clip.key_pose(1)[knee].rotation,
+        clip.key_pose(2)[knee].rotation,
+    );
+    let total = common::angle_between(a, b);
+    assert!(
+        (total.to_degrees() - 46.0).abs() < 1e-3,
+        "the keys are 46 degrees apart"
+    );
+    let mut locals = vec![Transform::IDENTITY; skeleton.len()];
+    for i in 0..=14 {
+        let t = t0 + (t1 - t0) * i as f32 / 14.0;
+        SamplingJob {
+            clip: &clip,
+            time: t,
+            output: &mut locals,
+        }
+        .run()
+        .unwrap();
+        let turned = common::angle_between(a, locals[knee].rotation);
+        let expected = total * ((t - t0) / (t1 - t0)) as f64;
+        assert!(
+            (turned - expected).abs() < 2e-6,
+            "at {t} s the knee has turned {turned} rad, expected {expected}"
+        );
+    }
+}
