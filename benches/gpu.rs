@@ -9,8 +9,7 @@ use crowd::gpu::{AnimatePass, GpuContext, GpuOptions};
 
 fn gpu_compute(c: &mut Criterion) {
     let ctx = GpuContext::new(&GpuOptions::from_env()).expect("a Vulkan device");
-    let (skeleton, walk) = assets::load_clip(&assets::clip_path("walk"), None).unwrap();
-    let (_, run) = assets::load_clip(&assets::clip_path("run"), None).unwrap();
+    let (skeleton, clips) = assets::load_clips(&["walk", "run"]).unwrap();
     let mut group = c.benchmark_group(format!("gpu_compute ({})", ctx.device_name()));
     group.sample_size(10);
     for humans in [1_000usize, 10_000, 100_000] {
@@ -19,8 +18,7 @@ fn gpu_compute(c: &mut Criterion) {
             seed: 1,
             ground_size: None,
         };
-        let crowd =
-            Crowd::generate(skeleton.clone(), vec![walk.clone(), run.clone()], &config).unwrap();
+        let crowd = Crowd::generate(skeleton.clone(), clips.clone(), &config).unwrap();
         group.throughput(Throughput::Elements((humans * crowd.skeleton.len()) as u64));
         for (name, shape) in [
             ("agent", DispatchShape::AgentPerThread),

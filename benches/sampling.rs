@@ -7,8 +7,7 @@ use glam::Mat4;
 use std::hint::black_box;
 
 fn cpu_reference(c: &mut Criterion) {
-    let (skeleton, walk) = assets::load_clip(&assets::clip_path("walk"), None).unwrap();
-    let (_, run) = assets::load_clip(&assets::clip_path("run"), None).unwrap();
+    let (skeleton, clips) = assets::load_clips(&["walk", "run"]).unwrap();
     let mut group = c.benchmark_group("cpu_reference");
     for humans in [1_000usize, 10_000] {
         let config = CrowdConfig {
@@ -16,8 +15,7 @@ fn cpu_reference(c: &mut Criterion) {
             seed: 1,
             ground_size: None,
         };
-        let crowd =
-            Crowd::generate(skeleton.clone(), vec![walk.clone(), run.clone()], &config).unwrap();
+        let crowd = Crowd::generate(skeleton.clone(), clips.clone(), &config).unwrap();
         let joints = crowd.skeleton.len();
         let mut out = vec![Mat4::IDENTITY; humans * joints];
         let mut locals = vec![crowd::transform::Transform::IDENTITY; joints];

@@ -52,9 +52,9 @@ pub fn clip_path(name_or_path: &str) -> PathBuf {
 pub fn read_text(path: &Path) -> Result<String> {
     match std::fs::read_to_string(path) {
         Ok(text) => Ok(text),
-        Err(source) => shipped(path).map(str::to_string).ok_or(Error::Io {
+        Err(reason) => shipped(path).map(str::to_string).ok_or(Error::Io {
             file: path.to_path_buf(),
-            source,
+            reason,
         }),
     }
 }
@@ -84,8 +84,8 @@ pub fn load_clip(path: &Path, skeleton: Option<&Skeleton>) -> Result<(Skeleton, 
         None => {
             let skeleton_path = doc.skeleton_path()?;
             let text = read_text(&skeleton_path).map_err(|e| match e {
-                Error::Io { source, .. } => doc.skeleton_error(format!(
-                    "cannot read the skeleton file {}: {source}; fix the 'skeleton' attribute or pass --skeleton FILE",
+                Error::Io { reason, .. } => doc.skeleton_error(format!(
+                    "cannot read the skeleton file {}: {reason}; fix the 'skeleton' attribute or pass --skeleton FILE",
                     skeleton_path.display()
                 )),
                 other => other,
@@ -95,4 +95,21 @@ pub fn load_clip(path: &Path, skeleton: Option<&Skeleton>) -> Result<(Skeleton, 
     };
     let clip = doc.build(&skeleton)?;
     Ok((skeleton, clip))
+}
+
+/// Loads the clips a crowd plays (shipped names or paths); they share the first clip's skeleton.
+pub fn load_clips<S: AsRef<str>>(names: &[S]) -> Result<(Skeleton, Vec<Clip>)> {
+    if names.is_empty() || names.iter().any(|n| n.as_ref().trim().is_empty()) {
+        return Err(Error::Invalid(format!(
+            "name one or more clips: shipped ones ({}) or clip files",
+            SHIPPED_CLIPS.join(", ")
+        )));
+    }
+    let (first, rest) = names.split_first().expect("checked above");
+    let (skeleton, clip) = load_clip(&clip_path(first.as_ref()), None)?;
+    let mut clips = vec![clip];
+    for name in rest {
+        clips.push(load_clip(&clip_path(name.as_ref()), Some(&skeleton))?.1);
+    }
+    Ok((skeleton, clips))
 }

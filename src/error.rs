@@ -6,10 +6,11 @@ use std::path::PathBuf;
 /// Errors from loading, validating and animating.
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
-    #[error("{}: cannot read: {source}", file.display())]
+    // `reason`, not `source`: the message already holds it, and error chains would print it twice.
+    #[error("{}: cannot read: {reason}", file.display())]
     Io {
         file: PathBuf,
-        source: std::io::Error,
+        reason: std::io::Error,
     },
 
     /// A problem at a known place in a text file.

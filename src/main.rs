@@ -6,7 +6,6 @@ use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand};
 
 use crowd::assets;
-use crowd::clip::Clip;
 use crowd::crowd::{Crowd, CrowdConfig};
 use crowd::format::keyframes::KeyframeFile;
 use crowd::gpu::animate::DispatchShape;
@@ -204,19 +203,6 @@ fn check_validation(ctx: &GpuContext) -> Result<()> {
     }
 }
 
-/// Loads the clips a crowd plays; they share the first clip's skeleton.
-fn load_crowd_clips(names: &[String]) -> Result<(Skeleton, Vec<Clip>)> {
-    let Some((first, rest)) = names.split_first() else {
-        bail!("--clips: name at least one clip");
-    };
-    let (skeleton, clip) = assets::load_clip(&assets::clip_path(first), None)?;
-    let mut clips = vec![clip];
-    for name in rest {
-        clips.push(assets::load_clip(&assets::clip_path(name), Some(&skeleton))?.1);
-    }
-    Ok((skeleton, clips))
-}
-
 fn verify(
     humans: usize,
     seed: u64,
@@ -226,7 +212,7 @@ fn verify(
     gpu: &GpuArgs,
 ) -> Result<()> {
     check_times(times)?;
-    let (skeleton, clips) = load_crowd_clips(clips)?;
+    let (skeleton, clips) = assets::load_clips(clips).context("--clips")?;
     let config = CrowdConfig {
         humans,
         seed,

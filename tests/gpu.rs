@@ -36,16 +36,7 @@ fn close(ctx: GpuContext) {
 }
 
 fn shipped_clips() -> (Skeleton, Vec<Clip>) {
-    let (skeleton, first) = assets::load_clip(&assets::clip_path(SHIPPED_CLIPS[0]), None).unwrap();
-    let mut clips = vec![first];
-    for name in &SHIPPED_CLIPS[1..] {
-        clips.push(
-            assets::load_clip(&assets::clip_path(name), Some(&skeleton))
-                .unwrap()
-                .1,
-        );
-    }
-    (skeleton, clips)
+    assets::load_clips(SHIPPED_CLIPS).unwrap()
 }
 
 fn compare_frames(cpu: &[Vec<Mat4>], gpu: &[Vec<Mat4>]) -> Comparison {
