@@ -9,9 +9,13 @@ use crowd::assets;
 use crowd::crowd::{Crowd, CrowdConfig};
 use crowd::format::keyframes::KeyframeFile;
 use crowd::gpu::animate::DispatchShape;
-use crowd::gpu::{AnimatePass, GpuContext, GpuOptions};
+use crowd::gpu::{AnimatePass, DrawPass, GpuContext, GpuOptions};
+use crowd::output::GifWriter;
+use crowd::scene::CameraRig;
 use crowd::skeleton::Skeleton;
 use crowd::verify::{self, Comparison};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::time::Instant;
 
 /// Keyframe crowd animation: quaternion slerp and forward kinematics for thousands of humans.
 #[derive(Parser)]
@@ -98,6 +102,71 @@ enum Command {
         #[command(flatten)]
         gpu: GpuArgs,
     },
+    /// Animate and draw a crowd on the GPU into PNG frames and an animated GIF.
+    Render {
+        /// Number of humans.
+        #[arg(long, default_value_t = 1000)]
+        humans: usize,
+        /// Clips the crowd plays: shipped names or files, comma-separated.
+        #[arg(long, value_delimiter = ',', default_value = "walk,run")]
+        clips: Vec<String>,
+        /// Number of frames.
+        #[arg(long, default_value_t = 90)]
+        frames: u32,
+        /// Frames per second of crowd time.
+        #[arg(long, default_value_t = 30.0)]
+        fps: f32,
+        /// Image size, WIDTHxHEIGHT.
+        #[arg(long, default_value = "1280x720", value_parser = parse_size)]
+        size: (u32, u32),
+        /// Folder for frame_0000.png, frame_0001.png, ...
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+        /// Animated GIF to write (default: OUT/crowd.gif).
+        #[arg(long)]
+        gif: Option<PathBuf>,
+        /// Write no GIF, only the PNG frames.
+        #[arg(long, conflicts_with = "gif")]
+        no_gif: bool,
+        /// Seed for the crowd's random parameters.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        #[command(flatten)]
+        camera: CameraArgs,
+        #[command(flatten)]
+        gpu: GpuArgs,
+    },
+}
+
+fn parse_size(s: &str) -> Result<(u32, u32), String> {
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .ok_or_else(|| format!("\"{s}\" is not WIDTHxHEIGHT, e.g. 1280x720"))?;
+    let parse = |v: &str| v.trim().parse::<u32>().ok().filter(|&n| n > 0);
+    match (parse(w), parse(h)) {
+        (Some(w), Some(h)) => Ok((w, h)),
+        _ => Err(format!(
+            "\"{s}\" is not WIDTHxHEIGHT with positive whole numbers, e.g. 1280x720"
+        )),
+    }
+}
+
+/// Camera placement for `crowd render`.
+#[derive(clap::Args, Clone)]
+struct CameraArgs {
+    /// Camera angle about the vertical, in degrees (when following: from the agent's front).
+    #[arg(long, allow_negative_numbers = true)]
+    orbit: Option<f32>,
+    /// Camera height in metres.
+    #[arg(long)]
+    height: Option<f32>,
+    /// Camera distance from its target in metres.
+    #[arg(long)]
+    distance: Option<f32>,
+    /// Follow this agent (0-based index) instead of framing the crowd; a crowd of one is
+    /// followed anyway.
+    #[arg(long)]
+    follow: Option<usize>,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -156,6 +225,38 @@ fn run(cli: Cli) -> Result<()> {
                 Shape::Joint => DispatchShape::JointPerThread,
             };
             verify(humans, seed, &times, &clips, shape, &gpu)
+        }
+        Command::Render {
+            humans,
+            clips,
+            frames,
+            fps,
+            size,
+            out,
+            gif,
+            no_gif,
+            seed,
+            camera,
+            gpu,
+        } => {
+            let gif = (!no_gif).then(|| gif.unwrap_or_else(|| out.join("crowd.gif")));
+            let job = RenderJob {
+                humans,
+                clips,
+                frames,
+                fps,
+                size,
+                out,
+                gif,
+                seed,
+                rig: CameraRig {
+                    orbit: camera.orbit,
+                    height: camera.height,
+                    distance: camera.distance,
+                    follow: camera.follow,
+                },
+            };
+            render(&job, &gpu)
         }
     }
 }
@@ -278,6 +379,143 @@ fn verify(
     }
     println!("ok          GPU matches the CPU reference");
     Ok(())
+}
+
+struct RenderJob {
+    humans: usize,
+    clips: Vec<String>,
+    frames: u32,
+    fps: f32,
+    size: (u32, u32),
+    out: PathBuf,
+    gif: Option<PathBuf>,
+    seed: u64,
+    rig: CameraRig,
+}
+
+fn render(job: &RenderJob, gpu: &GpuArgs) -> Result<()> {
+    if !(job.fps.is_finite() && job.fps > 0.0) {
+        bail!("--fps {} must be a positive number", job.fps);
+    }
+    if job.humans == 0 {
+        bail!("--humans must be at least 1");
+    }
+    if let Some(i) = job.rig.follow.filter(|&i| i >= job.humans) {
+        bail!("--follow {i}: the crowd has agents 0 to {}", job.humans - 1);
+    }
+    let (skeleton, clips) = assets::load_clips(&job.clips).context("--clips")?;
+    let config = CrowdConfig {
+        humans: job.humans,
+        seed: job.seed,
+        ground_size: None,
+    };
+    let crowd = Crowd::generate(skeleton, clips, &config)?;
+    crowd::output::create_dir(&job.out)?;
+    let ctx = GpuContext::new(&gpu.options())?;
+    eprintln!(
+        "rendering {} humans ({}) on {}: {} frames at {} fps, {}x{}",
+        job.humans,
+        job.clips.join(", "),
+        ctx.device_name(),
+        job.frames,
+        job.fps,
+        job.size.0,
+        job.size.1
+    );
+    let mut animate = AnimatePass::new(&ctx, &crowd, false)?;
+    let draw = DrawPass::new(&ctx, &crowd, &animate, job.size.0, job.size.1);
+    let mut draw = match draw {
+        Ok(d) => d,
+        Err(e) => {
+            animate.destroy(&ctx);
+            return Err(e.into());
+        }
+    };
+    let result = render_frames(job, &ctx, &crowd, &animate, &draw);
+    draw.destroy(&ctx);
+    animate.destroy(&ctx);
+    let stats = result?;
+    check_validation(&ctx)?;
+
+    let median = |v: &mut Vec<f64>| -> Option<f64> {
+        v.sort_by(f64::total_cmp);
+        (!v.is_empty()).then(|| v[v.len() / 2])
+    };
+    let ms = |v: Option<f64>| v.map_or("-".into(), |ns| format!("{:.2} ms", ns / 1e6));
+    let (mut compute, mut draw_times) = (stats.compute_ns, stats.draw_ns);
+    println!(
+        "per frame   compute {} , draw {} (GPU timestamps, median of {} frames)",
+        ms(median(&mut compute)),
+        ms(median(&mut draw_times)),
+        job.frames
+    );
+    println!(
+        "encoding    PNG {:.1} ms per frame{}",
+        stats.png_s * 1e3 / f64::from(job.frames.max(1)),
+        if job.gif.is_some() {
+            format!(
+                ", GIF {:.1} ms per frame",
+                stats.gif_s * 1e3 / f64::from(job.frames.max(1))
+            )
+        } else {
+            String::new()
+        }
+    );
+    println!(
+        "frames      {}/frame_0000.png ... frame_{:04}.png",
+        job.out.display(),
+        job.frames.saturating_sub(1)
+    );
+    if let Some(gif) = &job.gif {
+        println!("gif         {}", gif.display());
+    }
+    Ok(())
+}
+
+#[derive(Default)]
+struct RenderStats {
+    compute_ns: Vec<f64>,
+    draw_ns: Vec<f64>,
+    png_s: f64,
+    gif_s: f64,
+}
+
+fn render_frames(
+    job: &RenderJob,
+    ctx: &GpuContext,
+    crowd: &Crowd,
+    animate: &AnimatePass,
+    draw: &DrawPass,
+) -> Result<RenderStats> {
+    let mut gif = job
+        .gif
+        .as_deref()
+        .map(|path| GifWriter::create(path, draw.width(), draw.height(), job.fps))
+        .transpose()?;
+    let progress = ProgressBar::new(u64::from(job.frames)).with_style(
+        ProgressStyle::with_template("{bar:40} {pos}/{len} frames, {eta} left")
+            .expect("a valid template"),
+    );
+    let mut stats = RenderStats::default();
+    for frame in 0..job.frames {
+        let t = frame as f32 / job.fps;
+        let camera = job.rig.camera(crowd, t);
+        let timing = draw.render(ctx, animate, t, &camera)?;
+        stats.compute_ns.extend(timing.compute_ns);
+        stats.draw_ns.extend(timing.draw_ns);
+        let started = Instant::now();
+        let path = job.out.join(format!("frame_{frame:04}.png"));
+        crowd::output::write_png(&path, draw.width(), draw.height(), draw.pixels())?;
+        stats.png_s += started.elapsed().as_secs_f64();
+        if let Some(gif) = &mut gif {
+            let started = Instant::now();
+            gif.add_frame(draw.pixels())?;
+            stats.gif_s += started.elapsed().as_secs_f64();
+        }
+        progress.inc(1);
+    }
+    progress.finish_and_clear();
+    Ok(stats)
 }
 
 fn inspect(path: &Path) -> Result<()> {

@@ -388,25 +388,9 @@ impl AnimatePass {
         })
     }
 
-    fn read_timestamps(&self, ctx: &GpuContext) -> Result<Option<f64>, GpuError> {
-        let (Some(pool), Some(period)) = (self.query_pool, ctx.timestamp_period) else {
-            return Ok(None);
-        };
-        let mut ticks = [0u64; 2];
-        // SAFETY: both queries were written by the submission the caller waited for.
-        unsafe {
-            ctx.device
-                .get_query_pool_results(
-                    pool,
-                    0,
-                    &mut ticks,
-                    vk::QueryResultFlags::TYPE_64 | vk::QueryResultFlags::WAIT,
-                )
-                .context("vkGetQueryPoolResults")?;
-        }
-        Ok(Some(
-            ticks[1].saturating_sub(ticks[0]) as f64 * f64::from(period),
-        ))
+    /// GPU time of the last dispatch, once its submission has finished.
+    pub(crate) fn read_timestamps(&self, ctx: &GpuContext) -> Result<Option<f64>, GpuError> {
+        super::render::read_timestamps(ctx, self.query_pool)
     }
 
     /// The raw output of the last dispatch with read-back.

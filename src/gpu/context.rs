@@ -39,6 +39,8 @@ pub struct GpuContext {
     pub memory: vk::PhysicalDeviceMemoryProperties,
     /// Whether the queue can write timestamps, and the nanoseconds per tick.
     pub timestamp_period: Option<f32>,
+    /// Vulkan 1.3 dynamic rendering, which the draw pass needs.
+    pub dynamic_rendering: bool,
     pub command_pool: vk::CommandPool,
     debug: Option<(debug_utils::Instance, vk::DebugUtilsMessengerEXT)>,
     debug_device: Option<debug_utils::Device>,
@@ -68,7 +70,7 @@ impl GpuContext {
 
         let app_info = vk::ApplicationInfo::default()
             .application_name(c"crowd")
-            .api_version(vk::API_VERSION_1_2);
+            .api_version(vk::API_VERSION_1_3);
         let layers = [VALIDATION_LAYER.as_ptr()];
         let extensions = [debug_utils::NAME.as_ptr()];
         let enabled_features = [vk::ValidationFeatureEnableEXT::SYNCHRONIZATION_VALIDATION];
@@ -137,7 +139,14 @@ impl GpuContext {
         let queue_info = [vk::DeviceQueueCreateInfo::default()
             .queue_family_index(queue_family)
             .queue_priorities(&priorities)];
-        let device_info = vk::DeviceCreateInfo::default().queue_create_infos(&queue_info);
+        // Drawing uses dynamic rendering (core in Vulkan 1.3); compute needs nothing beyond 1.1.
+        let dynamic_rendering = vk::api_version_major(properties.api_version) > 1
+            || vk::api_version_minor(properties.api_version) >= 3;
+        let mut features13 = vk::PhysicalDeviceVulkan13Features::default().dynamic_rendering(true);
+        let mut device_info = vk::DeviceCreateInfo::default().queue_create_infos(&queue_info);
+        if dynamic_rendering {
+            device_info = device_info.push_next(&mut features13);
+        }
         // SAFETY: the create info lives until the call returns; the queue family exists.
         let device = unsafe { instance.create_device(physical_device, &device_info, None) }
             .context("vkCreateDevice")?;
@@ -163,6 +172,7 @@ impl GpuContext {
             properties,
             memory,
             timestamp_period,
+            dynamic_rendering,
             command_pool,
             debug,
             debug_device,

@@ -143,3 +143,36 @@ impl CrowdData {
         }
     }
 }
+
+/// Push constants of the draw pass.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable)]
+pub struct DrawParams {
+    pub view_proj: [[f32; 4]; 4],
+    /// xyz: unit direction towards the light; w: ambient light.
+    pub light: [f32; 4],
+    pub bone_count: u32,
+    pub joint_count: u32,
+    pub ground_size: f32,
+    pub checker_size: f32,
+}
+
+/// A bone box to draw: which joint carries it, where in the joint's space, and its colour.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable)]
+pub struct GpuBone {
+    pub center: [f32; 3],
+    pub joint: u32,
+    pub size: [f32; 3],
+    pub pad: u32,
+    pub color: [f32; 4],
+}
+
+/// Ground colours (linear RGBA, alpha 1).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable)]
+pub struct Palette {
+    pub ground_light: [f32; 4],
+    pub ground_dark: [f32; 4],
+    pub surroundings: [f32; 4],
+}

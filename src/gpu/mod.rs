@@ -4,11 +4,14 @@
 pub mod animate;
 pub mod buffer;
 pub mod context;
+pub mod image;
 pub mod layout;
+pub mod render;
 pub mod shader;
 
 pub use animate::AnimatePass;
 pub use context::{GpuContext, GpuOptions};
+pub use render::DrawPass;
 
 use ash::vk;
 
@@ -52,6 +55,10 @@ pub enum GpuError {
     },
     #[error("the per-joint dispatch shape handles skeletons of up to {limit} joints, this one has {joints}")]
     TooManyJoints { joints: usize, limit: usize },
+    #[error("drawing needs Vulkan 1.3 (dynamic rendering); {0} does not have it: update its driver, or pick another with --device")]
+    NeedsVulkan13(String),
+    #[error("image size {width}x{height} is not between 1 and this device's maximum of {max} pixels a side")]
+    ImageSize { width: u32, height: u32, max: u32 },
     #[error("no memory type on this device is {0:?}")]
     NoMemoryType(vk::MemoryPropertyFlags),
 }

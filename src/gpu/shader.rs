@@ -7,6 +7,10 @@ use super::{GpuContext, GpuError, VkContext};
 /// `shaders/animate.wgsl`, entry point `animate`.
 pub const ANIMATE_SPV: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/animate.spv"));
 
+/// `shaders/draw.wgsl`, entry points `bone_vertex`, `bone_fragment`, `ground_vertex`,
+/// `ground_fragment`.
+pub const DRAW_SPV: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/draw.spv"));
+
 pub fn create_module(
     ctx: &GpuContext,
     label: &str,

@@ -1,0 +1,121 @@
+// Draws the crowd: every bone of every agent as a lit box, read straight from the animation
+// pass's world matrices, and the ground as a two-colour checker on the crowd's square, set in
+// darker surroundings. Colours come from src/scene.rs.
+// Layouts are defined once in Rust (src/gpu/layout.rs); a test checks these against them.
+
+struct DrawParams {
+    view_proj: mat4x4<f32>,
+    // xyz: unit direction towards the light; w: ambient light.
+    light: vec4<f32>,
+    bone_count: u32,
+    joint_count: u32,
+    ground_size: f32,
+    checker_size: f32,
+}
+
+struct JointMatrix {
+    rows: array<vec4<f32>, 3>,
+}
+
+struct GpuBone {
+    center: vec3<f32>,
+    joint: u32,
+    size: vec3<f32>,
+    pad: u32,
+    color: vec4<f32>,
+}
+
+struct Palette {
+    ground_light: vec4<f32>,
+    ground_dark: vec4<f32>,
+    surroundings: vec4<f32>,
+}
+
+struct Matrices { data: array<JointMatrix> }
+struct Bones { data: array<GpuBone> }
+struct Tints { data: array<vec4<f32>> }
+
+var<immediate> params: DrawParams;
+@group(0) @binding(0) var<storage, read> matrices: Matrices;
+@group(0) @binding(1) var<storage, read> bones: Bones;
+@group(0) @binding(2) var<storage, read> tints: Tints;
+@group(0) @binding(3) var<storage, read> palette: Palette;
+
+struct BoneOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) color: vec3<f32>,
+}
+
+// Corner `c` (0..7) of the unit cube centred on the origin: bit 0 is x, bit 1 y, bit 2 z.
+fn corner(c: u32) -> vec3<f32> {
+    return vec3<f32>(f32(c & 1u), f32((c >> 1u) & 1u), f32((c >> 2u) & 1u)) - vec3<f32>(0.5);
+}
+
+// 6 faces x 2 triangles, counter-clockwise seen from outside: corner indices and normals.
+const FACE_CORNERS: array<u32, 36> = array<u32, 36>(
+    1u, 3u, 7u, 1u, 7u, 5u, // +x
+    0u, 4u, 6u, 0u, 6u, 2u, // -x
+    2u, 6u, 7u, 2u, 7u, 3u, // +y
+    0u, 1u, 5u, 0u, 5u, 4u, // -y
+    4u, 5u, 7u, 4u, 7u, 6u, // +z
+    0u, 2u, 3u, 0u, 3u, 1u, // -z
+);
+const FACE_NORMALS: array<vec3<f32>, 6> = array<vec3<f32>, 6>(
+    vec3<f32>(1.0, 0.0, 0.0), vec3<f32>(-1.0, 0.0, 0.0),
+    vec3<f32>(0.0, 1.0, 0.0), vec3<f32>(0.0, -1.0, 0.0),
+    vec3<f32>(0.0, 0.0, 1.0), vec3<f32>(0.0, 0.0, -1.0),
+);
+
+@vertex
+fn bone_vertex(@builtin(vertex_index) vertex: u32, @builtin(instance_index) instance: u32) -> BoneOut {
+    let agent = instance / params.bone_count;
+    let bone = bones.data[instance % params.bone_count];
+    let rows = matrices.data[agent * params.joint_count + bone.joint].rows;
+    let world_from_joint = transpose(mat4x4<f32>(rows[0], rows[1], rows[2], vec4<f32>(0.0, 0.0, 0.0, 1.0)));
+    let local = bone.center + corner(FACE_CORNERS[vertex]) * bone.size;
+    let world = world_from_joint * vec4<f32>(local, 1.0);
+    let normal = normalize((world_from_joint * vec4<f32>(FACE_NORMALS[vertex / 6u], 0.0)).xyz);
+    let diffuse = max(dot(normal, params.light.xyz), 0.0);
+    let light = params.light.w + (1.0 - params.light.w) * diffuse;
+    var out: BoneOut;
+    out.clip = params.view_proj * world;
+    out.color = bone.color.rgb * tints.data[agent].rgb * light;
+    return out;
+}
+
+@fragment
+fn bone_fragment(in: BoneOut) -> @location(0) vec4<f32> {
+    return vec4<f32>(in.color, 1.0);
+}
+
+struct GroundOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) ground: vec2<f32>,
+}
+
+// A quad three times the crowd's square, from six vertex indices.
+@vertex
+fn ground_vertex(@builtin(vertex_index) vertex: u32) -> GroundOut {
+    let quad = array<vec2<f32>, 6>(
+        vec2<f32>(-1.0, -1.0), vec2<f32>(-1.0, 1.0), vec2<f32>(1.0, 1.0),
+        vec2<f32>(-1.0, -1.0), vec2<f32>(1.0, 1.0), vec2<f32>(1.0, -1.0),
+    );
+    let p = quad[vertex] * params.ground_size * 1.5;
+    var out: GroundOut;
+    out.clip = params.view_proj * vec4<f32>(p.x, 0.0, p.y, 1.0);
+    out.ground = p;
+    return out;
+}
+
+@fragment
+fn ground_fragment(in: GroundOut) -> @location(0) vec4<f32> {
+    let half = params.ground_size * 0.5;
+    if abs(in.ground.x) > half || abs(in.ground.y) > half {
+        return palette.surroundings;
+    }
+    let cell = vec2<i32>(floor((in.ground + vec2<f32>(half)) / params.checker_size));
+    if ((cell.x + cell.y) & 1) == 0 {
+        return palette.ground_light;
+    }
+    return palette.ground_dark;
+}

@@ -1,0 +1,593 @@
+//! The draw pass: every bone of every agent as an instanced box, read in the vertex shader
+//! straight from the animation pass's output buffer (no copy through the CPU), over a
+//! two-colour ground, into an offscreen RGBA8 target with a depth buffer, copied back to the
+//! host for writing images.
+
+use ash::vk;
+
+use super::animate::AnimatePass;
+use super::buffer::{Buffer, Location};
+use super::image::{subresource_range, Image};
+use super::layout::{DrawParams, GpuBone, Palette};
+use super::{shader, GpuContext, GpuError, VkContext};
+use crate::crowd::Crowd;
+use crate::scene::{self, Camera};
+
+pub const COLOR_FORMAT: vk::Format = vk::Format::R8G8B8A8_UNORM;
+const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
+/// Vertices of a box drawn from `vertex_index` (6 faces x 2 triangles).
+const BOX_VERTICES: u32 = 36;
+
+pub struct DrawPass {
+    bone_pipeline: vk::Pipeline,
+    ground_pipeline: vk::Pipeline,
+    pipeline_layout: vk::PipelineLayout,
+    set_layout: vk::DescriptorSetLayout,
+    descriptor_pool: vk::DescriptorPool,
+    descriptor_set: vk::DescriptorSet,
+    query_pool: Option<vk::QueryPool>,
+    buffers: Vec<Buffer>,
+    color: Image,
+    depth: Image,
+    readback: Buffer,
+    bone_count: u32,
+    agent_count: u32,
+    joint_count: u32,
+    ground_size: f32,
+}
+
+/// GPU times of one rendered frame, when the device has timestamps.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct FrameTiming {
+    pub compute_ns: Option<f64>,
+    pub draw_ns: Option<f64>,
+}
+
+impl DrawPass {
+    pub fn new(
+        ctx: &GpuContext,
+        crowd: &Crowd,
+        animate: &AnimatePass,
+        width: u32,
+        height: u32,
+    ) -> Result<DrawPass, GpuError> {
+        if !ctx.dynamic_rendering {
+            return Err(GpuError::NeedsVulkan13(ctx.device_name()));
+        }
+        let limits = &ctx.properties.limits;
+        if width == 0
+            || height == 0
+            || width > limits.max_image_dimension2_d
+            || height > limits.max_image_dimension2_d
+        {
+            return Err(GpuError::ImageSize {
+                width,
+                height,
+                max: limits.max_image_dimension2_d,
+            });
+        }
+        let bones: Vec<GpuBone> = scene::bone_colors(&crowd.skeleton)
+            .into_iter()
+            .map(|(j, color)| {
+                let b = crowd.skeleton.joints[j]
+                    .bone
+                    .expect("bone_colors lists joints with boxes");
+                GpuBone {
+                    center: b.center.to_array(),
+                    joint: j as u32,
+                    size: b.size.to_array(),
+                    pad: 0,
+                    color,
+                }
+            })
+            .collect();
+        let tints: Vec<[f32; 4]> = (0..crowd.agents.len()).map(scene::agent_tint).collect();
+        let palette = Palette {
+            ground_light: scene::GROUND_LIGHT,
+            ground_dark: scene::GROUND_DARK,
+            surroundings: scene::SURROUNDINGS,
+        };
+        let storage = vk::BufferUsageFlags::STORAGE_BUFFER;
+        let buffers = vec![
+            Buffer::with_data(ctx, "bones", storage, &bones)?,
+            Buffer::with_data(ctx, "agent tints", storage, &tints)?,
+            Buffer::with_data(ctx, "palette", storage, &[palette])?,
+        ];
+        let extent = vk::Extent2D { width, height };
+        let color = Image::new(
+            ctx,
+            "colour target",
+            extent,
+            COLOR_FORMAT,
+            vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC,
+            vk::ImageAspectFlags::COLOR,
+        )?;
+        let depth = Image::new(
+            ctx,
+            "depth target",
+            extent,
+            DEPTH_FORMAT,
+            vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
+            vk::ImageAspectFlags::DEPTH,
+        )?;
+        let readback = Buffer::new(
+            ctx,
+            "frame readback",
+            u64::from(width) * u64::from(height) * 4,
+            vk::BufferUsageFlags::TRANSFER_DST,
+            Location::Host,
+        )?;
+
+        let device = &ctx.device;
+        let stages = vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT;
+        let bindings: Vec<_> = (0..4)
+            .map(|b| {
+                vk::DescriptorSetLayoutBinding::default()
+                    .binding(b)
+                    .descriptor_type(vk::DescriptorType::STORAGE_BUFFER)
+                    .descriptor_count(1)
+                    .stage_flags(stages)
+            })
+            .collect();
+        let push = [vk::PushConstantRange::default()
+            .stage_flags(stages)
+            .size(std::mem::size_of::<DrawParams>() as u32)];
+        // SAFETY: create infos live until their calls return; all objects are destroyed in
+        // `destroy`, after the GPU is done with them.
+        unsafe {
+            let set_layout = device
+                .create_descriptor_set_layout(
+                    &vk::DescriptorSetLayoutCreateInfo::default().bindings(&bindings),
+                    None,
+                )
+                .context("vkCreateDescriptorSetLayout")?;
+            ctx.label(set_layout, "draw set layout");
+            let set_layouts = [set_layout];
+            let pipeline_layout = device
+                .create_pipeline_layout(
+                    &vk::PipelineLayoutCreateInfo::default()
+                        .set_layouts(&set_layouts)
+                        .push_constant_ranges(&push),
+                    None,
+                )
+                .context("vkCreatePipelineLayout")?;
+            ctx.label(pipeline_layout, "draw pipeline layout");
+            let module = shader::create_module(ctx, "draw.wgsl", shader::DRAW_SPV)?;
+            let bone_pipeline = create_pipeline(
+                ctx,
+                module,
+                pipeline_layout,
+                c"bone_vertex",
+                c"bone_fragment",
+                vk::CullModeFlags::BACK,
+            );
+            let ground_pipeline = create_pipeline(
+                ctx,
+                module,
+                pipeline_layout,
+                c"ground_vertex",
+                c"ground_fragment",
+                vk::CullModeFlags::NONE,
+            );
+            device.destroy_shader_module(module, None);
+            let (bone_pipeline, ground_pipeline) = (bone_pipeline?, ground_pipeline?);
+            ctx.label(bone_pipeline, "bone pipeline");
+            ctx.label(ground_pipeline, "ground pipeline");
+
+            let pool_sizes = [vk::DescriptorPoolSize::default()
+                .ty(vk::DescriptorType::STORAGE_BUFFER)
+                .descriptor_count(4)];
+            let descriptor_pool = device
+                .create_descriptor_pool(
+                    &vk::DescriptorPoolCreateInfo::default()
+                        .max_sets(1)
+                        .pool_sizes(&pool_sizes),
+                    None,
+                )
+                .context("vkCreateDescriptorPool")?;
+            ctx.label(descriptor_pool, "draw descriptor pool");
+            let descriptor_set = device
+                .allocate_descriptor_sets(
+                    &vk::DescriptorSetAllocateInfo::default()
+                        .descriptor_pool(descriptor_pool)
+                        .set_layouts(&set_layouts),
+                )
+                .context("vkAllocateDescriptorSets")?[0];
+            ctx.label(descriptor_set, "draw descriptor set");
+            let infos: Vec<[vk::DescriptorBufferInfo; 1]> = std::iter::once(&animate.output)
+                .chain(&buffers)
+                .map(|b| {
+                    [vk::DescriptorBufferInfo::default()
+                        .buffer(b.buffer)
+                        .range(vk::WHOLE_SIZE)]
+                })
+                .collect();
+            let writes: Vec<_> = infos
+                .iter()
+                .enumerate()
+                .map(|(i, info)| {
+                    vk::WriteDescriptorSet::default()
+                        .dst_set(descriptor_set)
+                        .dst_binding(i as u32)
+                        .descriptor_type(vk::DescriptorType::STORAGE_BUFFER)
+                        .buffer_info(info)
+                })
+                .collect();
+            device.update_descriptor_sets(&writes, &[]);
+            let query_pool = match ctx.timestamp_period {
+                Some(_) => {
+                    let pool = device
+                        .create_query_pool(
+                            &vk::QueryPoolCreateInfo::default()
+                                .query_type(vk::QueryType::TIMESTAMP)
+                                .query_count(2),
+                            None,
+                        )
+                        .context("vkCreateQueryPool")?;
+                    ctx.label(pool, "draw timestamps");
+                    Some(pool)
+                }
+                None => None,
+            };
+            Ok(DrawPass {
+                bone_pipeline,
+                ground_pipeline,
+                pipeline_layout,
+                set_layout,
+                descriptor_pool,
+                descriptor_set,
+                query_pool,
+                buffers,
+                color,
+                depth,
+                readback,
+                bone_count: bones.len() as u32,
+                agent_count: crowd.agents.len() as u32,
+                joint_count: crowd.skeleton.len() as u32,
+                ground_size: crowd.ground_size,
+            })
+        }
+    }
+
+    pub fn width(&self) -> u32 {
+        self.color.extent.width
+    }
+
+    pub fn height(&self) -> u32 {
+        self.color.extent.height
+    }
+
+    /// Animates the crowd at time `t` and draws it from `camera`, in one submission: compute,
+    /// a barrier, the draw, the copy to the host. Waits for the GPU; the pixels are then in
+    /// [`DrawPass::pixels`].
+    pub fn render(
+        &self,
+        ctx: &GpuContext,
+        animate: &AnimatePass,
+        t: f32,
+        camera: &Camera,
+    ) -> Result<FrameTiming, GpuError> {
+        let extent = self.color.extent;
+        let params = DrawParams {
+            view_proj: camera
+                .view_proj(extent.width as f32 / extent.height as f32)
+                .to_cols_array_2d(),
+            light: scene::LIGHT_DIRECTION
+                .normalize()
+                .extend(scene::AMBIENT)
+                .to_array(),
+            bone_count: self.bone_count,
+            joint_count: self.joint_count,
+            ground_size: self.ground_size,
+            checker_size: checker_size(self.ground_size),
+        };
+        ctx.submit_and_wait(|cmd| {
+            animate.record(ctx, cmd, t);
+            // SAFETY: `cmd` is recording; every object used belongs to these passes, which
+            // outlive the submission (the caller waits for it).
+            unsafe { self.record_draw(ctx, cmd, &params) };
+        })?;
+        Ok(FrameTiming {
+            compute_ns: animate.read_timestamps(ctx)?,
+            draw_ns: read_timestamps(ctx, self.query_pool)?,
+        })
+    }
+
+    unsafe fn record_draw(&self, ctx: &GpuContext, cmd: vk::CommandBuffer, params: &DrawParams) {
+        let d = &ctx.device;
+        let extent = self.color.extent;
+        let color_range = subresource_range(vk::ImageAspectFlags::COLOR);
+        let depth_range = subresource_range(vk::ImageAspectFlags::DEPTH);
+        // SAFETY: the caller records into `cmd`; see `render`.
+        unsafe {
+            // The compute shader's matrices are read by the vertex shader; the previous frame's
+            // copy and depth writes finish before this frame overwrites the targets.
+            let matrices = [vk::MemoryBarrier::default()
+                .src_access_mask(vk::AccessFlags::SHADER_WRITE)
+                .dst_access_mask(vk::AccessFlags::SHADER_READ)];
+            let targets = [
+                vk::ImageMemoryBarrier::default()
+                    .src_access_mask(vk::AccessFlags::empty())
+                    .dst_access_mask(vk::AccessFlags::COLOR_ATTACHMENT_WRITE)
+                    .old_layout(vk::ImageLayout::UNDEFINED)
+                    .new_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
+                    .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+                    .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+                    .image(self.color.image)
+                    .subresource_range(color_range),
+                vk::ImageMemoryBarrier::default()
+                    .src_access_mask(vk::AccessFlags::DEPTH_STENCIL_ATTACHMENT_WRITE)
+                    .dst_access_mask(
+                        vk::AccessFlags::DEPTH_STENCIL_ATTACHMENT_READ
+                            | vk::AccessFlags::DEPTH_STENCIL_ATTACHMENT_WRITE,
+                    )
+                    .old_layout(vk::ImageLayout::UNDEFINED)
+                    .new_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
+                    .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+                    .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+                    .image(self.depth.image)
+                    .subresource_range(depth_range),
+            ];
+            d.cmd_pipeline_barrier(
+                cmd,
+                vk::PipelineStageFlags::COMPUTE_SHADER
+                    | vk::PipelineStageFlags::TRANSFER
+                    | vk::PipelineStageFlags::LATE_FRAGMENT_TESTS,
+                vk::PipelineStageFlags::VERTEX_SHADER
+                    | vk::PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT
+                    | vk::PipelineStageFlags::EARLY_FRAGMENT_TESTS
+                    | vk::PipelineStageFlags::LATE_FRAGMENT_TESTS,
+                vk::DependencyFlags::empty(),
+                &matrices,
+                &[],
+                &targets,
+            );
+            if let Some(pool) = self.query_pool {
+                d.cmd_reset_query_pool(cmd, pool, 0, 2);
+                d.cmd_write_timestamp(cmd, vk::PipelineStageFlags::TOP_OF_PIPE, pool, 0);
+            }
+            let color_attachment = [vk::RenderingAttachmentInfo::default()
+                .image_view(self.color.view)
+                .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
+                .load_op(vk::AttachmentLoadOp::CLEAR)
+                .store_op(vk::AttachmentStoreOp::STORE)
+                .clear_value(vk::ClearValue {
+                    color: vk::ClearColorValue {
+                        float32: scene::SKY,
+                    },
+                })];
+            let depth_attachment = vk::RenderingAttachmentInfo::default()
+                .image_view(self.depth.view)
+                .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
+                .load_op(vk::AttachmentLoadOp::CLEAR)
+                .store_op(vk::AttachmentStoreOp::DONT_CARE)
+                .clear_value(vk::ClearValue {
+                    depth_stencil: vk::ClearDepthStencilValue {
+                        depth: 1.0,
+                        stencil: 0,
+                    },
+                });
+            let area = vk::Rect2D {
+                offset: vk::Offset2D::default(),
+                extent,
+            };
+            let rendering = vk::RenderingInfo::default()
+                .render_area(area)
+                .layer_count(1)
+                .color_attachments(&color_attachment)
+                .depth_attachment(&depth_attachment);
+            d.cmd_begin_rendering(cmd, &rendering);
+            d.cmd_set_viewport(
+                cmd,
+                0,
+                &[vk::Viewport {
+                    x: 0.0,
+                    y: 0.0,
+                    width: extent.width as f32,
+                    height: extent.height as f32,
+                    min_depth: 0.0,
+                    max_depth: 1.0,
+                }],
+            );
+            d.cmd_set_scissor(cmd, 0, &[area]);
+            d.cmd_bind_descriptor_sets(
+                cmd,
+                vk::PipelineBindPoint::GRAPHICS,
+                self.pipeline_layout,
+                0,
+                &[self.descriptor_set],
+                &[],
+            );
+            d.cmd_push_constants(
+                cmd,
+                self.pipeline_layout,
+                vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT,
+                0,
+                bytemuck::bytes_of(params),
+            );
+            d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, self.ground_pipeline);
+            d.cmd_draw(cmd, 6, 1, 0, 0);
+            d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, self.bone_pipeline);
+            d.cmd_draw(cmd, BOX_VERTICES, self.agent_count * self.bone_count, 0, 0);
+            d.cmd_end_rendering(cmd);
+            if let Some(pool) = self.query_pool {
+                d.cmd_write_timestamp(cmd, vk::PipelineStageFlags::BOTTOM_OF_PIPE, pool, 1);
+            }
+
+            let to_copy = [vk::ImageMemoryBarrier::default()
+                .src_access_mask(vk::AccessFlags::COLOR_ATTACHMENT_WRITE)
+                .dst_access_mask(vk::AccessFlags::TRANSFER_READ)
+                .old_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
+                .new_layout(vk::ImageLayout::TRANSFER_SRC_OPTIMAL)
+                .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+                .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+                .image(self.color.image)
+                .subresource_range(color_range)];
+            d.cmd_pipeline_barrier(
+                cmd,
+                vk::PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT,
+                vk::PipelineStageFlags::TRANSFER,
+                vk::DependencyFlags::empty(),
+                &[],
+                &[],
+                &to_copy,
+            );
+            let region = [vk::BufferImageCopy::default()
+                .image_subresource(
+                    vk::ImageSubresourceLayers::default()
+                        .aspect_mask(vk::ImageAspectFlags::COLOR)
+                        .layer_count(1),
+                )
+                .image_extent(vk::Extent3D {
+                    width: extent.width,
+                    height: extent.height,
+                    depth: 1,
+                })];
+            d.cmd_copy_image_to_buffer(
+                cmd,
+                self.color.image,
+                vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                self.readback.buffer,
+                &region,
+            );
+            let to_host = [vk::MemoryBarrier::default()
+                .src_access_mask(vk::AccessFlags::TRANSFER_WRITE)
+                .dst_access_mask(vk::AccessFlags::HOST_READ)];
+            d.cmd_pipeline_barrier(
+                cmd,
+                vk::PipelineStageFlags::TRANSFER,
+                vk::PipelineStageFlags::HOST,
+                vk::DependencyFlags::empty(),
+                &to_host,
+                &[],
+                &[],
+            );
+        }
+    }
+
+    /// The last rendered frame: RGBA8, rows top to bottom.
+    pub fn pixels(&self) -> &[u8] {
+        self.readback.read()
+    }
+
+    pub fn destroy(&mut self, ctx: &GpuContext) {
+        // SAFETY: the caller waited for every submission that used this pass.
+        unsafe {
+            let d = &ctx.device;
+            if let Some(pool) = self.query_pool.take() {
+                d.destroy_query_pool(pool, None);
+            }
+            d.destroy_descriptor_pool(self.descriptor_pool, None);
+            d.destroy_pipeline(self.bone_pipeline, None);
+            d.destroy_pipeline(self.ground_pipeline, None);
+            d.destroy_pipeline_layout(self.pipeline_layout, None);
+            d.destroy_descriptor_set_layout(self.set_layout, None);
+        }
+        for b in &mut self.buffers {
+            b.destroy(ctx);
+        }
+        self.readback.destroy(ctx);
+        self.color.destroy(ctx);
+        self.depth.destroy(ctx);
+    }
+}
+
+/// Checker cells of about 1/15 of the ground, rounded to whole metres.
+pub fn checker_size(ground_size: f32) -> f32 {
+    (ground_size / 15.0).round().max(1.0)
+}
+
+/// Nanoseconds between the two timestamps of a pool, after the submission that wrote them.
+pub(crate) fn read_timestamps(
+    ctx: &GpuContext,
+    pool: Option<vk::QueryPool>,
+) -> Result<Option<f64>, GpuError> {
+    let (Some(pool), Some(period)) = (pool, ctx.timestamp_period) else {
+        return Ok(None);
+    };
+    let mut ticks = [0u64; 2];
+    // SAFETY: both queries were written by the submission the caller waited for.
+    unsafe {
+        ctx.device
+            .get_query_pool_results(
+                pool,
+                0,
+                &mut ticks,
+                vk::QueryResultFlags::TYPE_64 | vk::QueryResultFlags::WAIT,
+            )
+            .context("vkGetQueryPoolResults")?;
+    }
+    Ok(Some(
+        ticks[1].saturating_sub(ticks[0]) as f64 * f64::from(period),
+    ))
+}
+
+unsafe fn create_pipeline(
+    ctx: &GpuContext,
+    module: vk::ShaderModule,
+    layout: vk::PipelineLayout,
+    vertex: &std::ffi::CStr,
+    fragment: &std::ffi::CStr,
+    cull: vk::CullModeFlags,
+) -> Result<vk::Pipeline, GpuError> {
+    let stages = [
+        vk::PipelineShaderStageCreateInfo::default()
+            .stage(vk::ShaderStageFlags::VERTEX)
+            .module(module)
+            .name(vertex),
+        vk::PipelineShaderStageCreateInfo::default()
+            .stage(vk::ShaderStageFlags::FRAGMENT)
+            .module(module)
+            .name(fragment),
+    ];
+    let vertex_input = vk::PipelineVertexInputStateCreateInfo::default();
+    let input_assembly = vk::PipelineInputAssemblyStateCreateInfo::default()
+        .topology(vk::PrimitiveTopology::TRIANGLE_LIST);
+    let viewport = vk::PipelineViewportStateCreateInfo::default()
+        .viewport_count(1)
+        .scissor_count(1);
+    // Box faces are counter-clockwise seen from outside. Vulkan's framebuffer y points down and
+    // the projection flips y to match, which leaves that winding counter-clockwise on screen.
+    let raster = vk::PipelineRasterizationStateCreateInfo::default()
+        .polygon_mode(vk::PolygonMode::FILL)
+        .cull_mode(cull)
+        .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
+        .line_width(1.0);
+    let multisample = vk::PipelineMultisampleStateCreateInfo::default()
+        .rasterization_samples(vk::SampleCountFlags::TYPE_1);
+    let depth = vk::PipelineDepthStencilStateCreateInfo::default()
+        .depth_test_enable(true)
+        .depth_write_enable(true)
+        .depth_compare_op(vk::CompareOp::LESS);
+    let blend_attachment = [vk::PipelineColorBlendAttachmentState::default()
+        .color_write_mask(vk::ColorComponentFlags::RGBA)];
+    let blend = vk::PipelineColorBlendStateCreateInfo::default().attachments(&blend_attachment);
+    let dynamic_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
+    let dynamic = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dynamic_states);
+    let color_formats = [COLOR_FORMAT];
+    let mut rendering = vk::PipelineRenderingCreateInfo::default()
+        .color_attachment_formats(&color_formats)
+        .depth_attachment_format(DEPTH_FORMAT);
+    let info = [vk::GraphicsPipelineCreateInfo::default()
+        .stages(&stages)
+        .vertex_input_state(&vertex_input)
+        .input_assembly_state(&input_assembly)
+        .viewport_state(&viewport)
+        .rasterization_state(&raster)
+        .multisample_state(&multisample)
+        .depth_stencil_state(&depth)
+        .color_blend_state(&blend)
+        .dynamic_state(&dynamic)
+        .layout(layout)
+        .push_next(&mut rendering)];
+    // SAFETY: the create info and everything it points to live until the call returns.
+    unsafe {
+        ctx.device
+            .create_graphics_pipelines(vk::PipelineCache::null(), &info, None)
+    }
+    .map(|p| p[0])
+    .map_err(|(_, result)| GpuError::Vulkan {
+        what: "vkCreateGraphicsPipelines",
+        result,
+    })
+}
