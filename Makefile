@@ -1,16 +1,15 @@
 # Quick start: `make demo` runs the main job on the default crowd; `make test` runs every test.
 CARGO ?= cargo
-CLIP ?= keyframes/walk.clip.xml
 
 .PHONY: demo test deps
 
 deps:
 	@bash scripts/vulkan-deps.sh
 
+# 1000 humans walking and running, 3 s at 30 fps, 1280x720: out/frame_*.png and out/crowd.gif.
 demo: deps
 	$(CARGO) build --release
-	./target/release/crowd inspect $(CLIP)
-	./target/release/crowd poses $(CLIP) --times 0,0.1,0.5
+	./target/release/crowd render
 
 # The GPU tests run on whatever Vulkan device there is (lavapipe in CI) with validation on;
 # no device fails them. The last line checks a 10k crowd and names the device it ran on.

@@ -121,7 +121,7 @@ impl CameraRig {
                 let a = &crowd.agents[i.min(crowd.agents.len() - 1)];
                 let root = crowd.placement(i, t).w_axis.truncate();
                 let target = Vec3::new(root.x, 0.9 * a.scale, root.z);
-                let orbit = a.heading + self.orbit.unwrap_or(55.0).to_radians();
+                let orbit = a.heading + self.orbit.unwrap_or(-35.0).to_radians();
                 let distance = self.distance.unwrap_or(4.2);
                 let height = self.height.unwrap_or(1.5);
                 Camera {

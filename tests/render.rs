@@ -1,0 +1,410 @@
+//! The draw pass on lavapipe with validation fatal: pixels where bones, ground and sky must be,
+//! predicted on the CPU by casting a ray per pixel through the same boxes; reproducibility;
+//! a large crowd; the files `crowd render` writes.
+
+mod common;
+
+use crowd::assets;
+use crowd::clip::Clip;
+use crowd::crowd::{Agent, Crowd, CrowdConfig};
+use crowd::gpu::render::checker_size;
+use crowd::gpu::{AnimatePass, DrawPass, GpuContext, GpuOptions};
+use crowd::scene::{self, Camera};
+use glam::{Mat4, Vec2, Vec3, Vec4};
+
+fn context() -> GpuContext {
+    let options = GpuOptions {
+        validation: true,
+        device: std::env::var("CROWD_DEVICE").ok(),
+    };
+    GpuContext::new(&options).unwrap_or_else(|e| panic!("render tests need a Vulkan device: {e}"))
+}
+
+fn close(ctx: GpuContext) {
+    let errors = ctx.close();
+    assert_eq!(
+        errors, 0,
+        "{errors} Vulkan validation errors (printed above)"
+    );
+}
+
+/// Renders one frame and returns its RGBA8 pixels.
+fn render(
+    ctx: &GpuContext,
+    crowd: &Crowd,
+    t: f32,
+    camera: &Camera,
+    width: u32,
+    height: u32,
+) -> Vec<u8> {
+    let mut animate = AnimatePass::new(ctx, crowd, false).unwrap();
+    let mut draw = DrawPass::new(ctx, crowd, &animate, width, height).unwrap();
+    draw.render(ctx, &animate, t, camera).unwrap();
+    let pixels = draw.pixels().to_vec();
+    draw.destroy(ctx);
+    animate.destroy(ctx);
+    pixels
+}
+
+fn one_human(clip: &str) -> Crowd {
+    let (skeleton, clip): (_, Clip) = assets::load_clip(&assets::clip_path(clip), None).unwrap();
+    Crowd {
+        skeleton,
+        clips: vec![clip],
+        agents: vec![Agent {
+            clip: 0,
+            phase: 0.0,
+            rate: 1.0,
+            start: Vec2::ZERO,
+            heading: 0.4,
+            scale: 1.0,
+        }],
+        ground_size: 20.0,
+    }
+}
+
+/// What a ray meets first: a bone face (agent, joint, world normal) or the ground at a point.
+enum Hit {
+    Bone { joint: usize, normal: Vec3 },
+    Ground(Vec2),
+    Sky,
+}
+
+/// Casts a ray from the camera through a pixel centre against every bone box and the ground.
+fn cast(
+    crowd: &Crowd,
+    world: &[Mat4],
+    view_proj: Mat4,
+    eye: Vec3,
+    px: f32,
+    py: f32,
+    size: (u32, u32),
+) -> (Hit, f32) {
+    let ndc = Vec2::new(
+        px / size.0 as f32 * 2.0 - 1.0,
+        py / size.1 as f32 * 2.0 - 1.0,
+    );
+    let far = view_proj.inverse() * Vec4::new(ndc.x, ndc.y, 1.0, 1.0);
+    let dir = (far.truncate() / far.w - eye).normalize();
+    let mut best = (Hit::Sky, f32::INFINITY);
+    let mut margin = f32::INFINITY; // how far the ray passes from a box edge, in box units
+    for (j, joint) in crowd.skeleton.joints.iter().enumerate() {
+        let Some(b) = joint.bone else { continue };
+        let inv = world[j].inverse();
+        let o = inv.transform_point3(eye);
+        let d = inv.transform_vector3(dir);
+        let (lo, hi) = (b.center - b.size / 2.0, b.center + b.size / 2.0);
+        let (mut t_in, mut t_out, mut axis) = (f32::NEG_INFINITY, f32::INFINITY, 0);
+        for a in 0..3 {
+            let (t0, t1) = ((lo[a] - o[a]) / d[a], (hi[a] - o[a]) / d[a]);
+            let (near, far) = (t0.min(t1), t0.max(t1));
+            if near > t_in {
+                t_in = near;
+                axis = a;
+            }
+            t_out = t_out.min(far);
+        }
+        if t_in <= t_out && t_in > 0.0 {
+            let p = o + d * t_in;
+            let inside = (0..3)
+                .filter(|&a| a != axis)
+                .map(|a| ((p[a] - lo[a]).min(hi[a] - p[a])) / b.size[a])
+                .fold(f32::INFINITY, f32::min);
+            if t_in < best.1 {
+                let mut n = Vec3::ZERO;
+                n[axis] = if d[axis] > 0.0 { -1.0 } else { 1.0 };
+                best = (
+                    Hit::Bone {
+                        joint: j,
+                        normal: world[j].transform_vector3(n).normalize(),
+                    },
+                    t_in,
+                );
+                margin = inside;
+            }
+        }
+    }
+    if matches!(best.0, Hit::Sky) && dir.y < 0.0 {
+        let t = -eye.y / dir.y;
+        let p = eye + dir * t;
+        best = (Hit::Ground(Vec2::new(p.x, p.z)), t);
+    }
+    (best.0, margin)
+}
+
+fn pixel(pixels: &[u8], width: u32, x: u32, y: u32) -> [f32; 3] {
+    let i = ((y * width + x) * 4) as usize;
+    [
+        pixels[i] as f32 / 255.0,
+        pixels[i + 1] as f32 / 255.0,
+        pixels[i + 2] as f32 / 255.0,
+    ]
+}
+
+fn assert_color(got: [f32; 3], want: [f32; 3], what: &str) {
+    let err = got
+        .iter()
+        .zip(want)
+        .map(|(g, w)| (g - w).abs())
+        .fold(0.0f32, f32::max);
+    assert!(
+        err <= 1.5 / 255.0,
+        "{what}: pixel {got:?}, expected {want:?}"
+    );
+}
+
+#[test]
+fn bones_ground_and_sky_are_where_the_cpu_says() {
+    let ctx = context();
+    let crowd = one_human("greet");
+    let (width, height) = (320u32, 240u32);
+    let camera = Camera {
+        eye: Vec3::new(1.2, 1.3, 3.6),
+        target: Vec3::new(0.0, 0.9, 0.0),
+        fov_y: 45f32.to_radians(),
+    };
+    let t = 0.0;
+    let pixels = render(&ctx, &crowd, t, &camera, width, height);
+    let view_proj = camera.view_proj(width as f32 / height as f32);
+    let world = crowd.animate(t);
+    let light = scene::LIGHT_DIRECTION.normalize();
+    let tint = scene::agent_tint(0);
+    let colors: std::collections::HashMap<usize, [f32; 4]> =
+        scene::bone_colors(&crowd.skeleton).into_iter().collect();
+    let cell = checker_size(crowd.ground_size);
+
+    // Every bone's centre: the pixel it projects to shows that bone's lit colour, unless
+    // another bone is in front of it or the pixel is at a box edge.
+    let mut bones_checked = 0;
+    for (j, joint) in crowd.skeleton.joints.iter().enumerate() {
+        let b = joint.bone.unwrap();
+        let clip = view_proj * world[j].transform_point3(b.center).extend(1.0);
+        let (px, py) = (
+            (clip.x / clip.w + 1.0) / 2.0 * width as f32,
+            (clip.y / clip.w + 1.0) / 2.0 * height as f32,
+        );
+        let (x, y) = (px.floor() as u32, py.floor() as u32);
+        let (hit, margin) = cast(
+            &crowd,
+            &world,
+            view_proj,
+            camera.eye,
+            x as f32 + 0.5,
+            y as f32 + 0.5,
+            (width, height),
+        );
+        let Hit::Bone {
+            joint: first,
+            normal,
+        } = hit
+        else {
+            continue;
+        };
+        if first != j || margin < 0.1 {
+            continue;
+        }
+        let shade = scene::AMBIENT + (1.0 - scene::AMBIENT) * normal.dot(light).max(0.0);
+        let c = colors[&j];
+        let want = [
+            c[0] * tint[0] * shade,
+            c[1] * tint[1] * shade,
+            c[2] * tint[2] * shade,
+        ];
+        assert_color(
+            pixel(&pixels, width, x, y),
+            want,
+            &format!("bone {}", joint.name),
+        );
+        bones_checked += 1;
+    }
+    eprintln!("{bones_checked} bone centres checked");
+    assert!(
+        bones_checked >= 12,
+        "only {bones_checked} bone centres were visible to check"
+    );
+
+    // A grid of pixels: ground where no bone is in the way, sky above the horizon.
+    let (mut ground, mut sky) = (0, 0);
+    for y in (4..height).step_by(9) {
+        for x in (4..width).step_by(11) {
+            let (hit, _) = cast(
+                &crowd,
+                &world,
+                view_proj,
+                camera.eye,
+                x as f32 + 0.5,
+                y as f32 + 0.5,
+                (width, height),
+            );
+            let got = pixel(&pixels, width, x, y);
+            match hit {
+                Hit::Ground(p) => {
+                    let half = crowd.ground_size / 2.0;
+                    let q = (p + Vec2::splat(half)) / cell;
+                    // The ground quad reaches 1.5 ground sizes from the centre; sky beyond it.
+                    let extent = 1.5 * crowd.ground_size;
+                    let r = p.abs().max_element();
+                    let near_edge = (q - q.round()).abs().min_element() < 0.02
+                        || (r - half).abs() < 0.05
+                        || (r - extent).abs() < 0.5;
+                    if near_edge {
+                        continue;
+                    }
+                    let want = if r > extent {
+                        scene::SKY
+                    } else if r > half {
+                        scene::SURROUNDINGS
+                    } else if (q.x.floor() as i32 + q.y.floor() as i32) & 1 == 0 {
+                        scene::GROUND_LIGHT
+                    } else {
+                        scene::GROUND_DARK
+                    };
+                    assert_color(
+                        got,
+                        [want[0], want[1], want[2]],
+                        &format!("ground at {p} (pixel {x},{y})"),
+                    );
+                    ground += 1;
+                }
+                Hit::Sky => {
+                    assert_color(
+                        got,
+                        [scene::SKY[0], scene::SKY[1], scene::SKY[2]],
+                        &format!("sky (pixel {x},{y})"),
+                    );
+                    sky += 1;
+                }
+                Hit::Bone { .. } => {}
+            }
+        }
+    }
+    eprintln!("{ground} ground and {sky} sky pixels checked");
+    assert!(
+        ground > 200 && sky > 100,
+        "{ground} ground and {sky} sky pixels checked"
+    );
+    close(ctx);
+}
+
+#[test]
+fn the_same_seed_renders_the_same_bytes() {
+    let ctx = context();
+    let (skeleton, clips) = assets::load_clips(&["walk", "run"]).unwrap();
+    let make = |seed| {
+        Crowd::generate(
+            skeleton.clone(),
+            clips.clone(),
+            &CrowdConfig {
+                humans: 300,
+                seed,
+                ground_size: None,
+            },
+        )
+        .unwrap()
+    };
+    let camera = scene::CameraRig::default().camera(&make(9), 1.0);
+    let a = render(&ctx, &make(9), 1.0, &camera, 256, 144);
+    let b = render(&ctx, &make(9), 1.0, &camera, 256, 144);
+    let c = render(&ctx, &make(10), 1.0, &camera, 256, 144);
+    assert!(a == b, "two renders of seed 9 differ");
+    assert!(a != c, "seeds 9 and 10 render the same picture");
+    let dir = common::temp_dir("same-seed");
+    crowd::output::write_png(&dir.join("a.png"), 256, 144, &a).unwrap();
+    crowd::output::write_png(&dir.join("b.png"), 256, 144, &b).unwrap();
+    assert_eq!(
+        std::fs::read(dir.join("a.png")).unwrap(),
+        std::fs::read(dir.join("b.png")).unwrap()
+    );
+    close(ctx);
+}
+
+#[test]
+fn ten_thousand_humans_render_without_validation_errors() {
+    let ctx = context();
+    let (skeleton, clips) = assets::load_clips(&["walk", "run"]).unwrap();
+    let crowd = Crowd::generate(
+        skeleton,
+        clips,
+        &CrowdConfig {
+            humans: 10_000,
+            seed: 3,
+            ground_size: None,
+        },
+    )
+    .unwrap();
+    let camera = scene::CameraRig::default().camera(&crowd, 0.5);
+    let pixels = render(&ctx, &crowd, 0.5, &camera, 320, 180);
+    let sky = [
+        (scene::SKY[0] * 255.0).round() as u8,
+        (scene::SKY[1] * 255.0).round() as u8,
+    ];
+    let not_sky = pixels
+        .chunks_exact(4)
+        .filter(|p| p[0] != sky[0] || p[1] != sky[1])
+        .count();
+    assert!(
+        not_sky > 320 * 180 / 3,
+        "the crowd and ground cover only {not_sky} pixels"
+    );
+    close(ctx);
+}
+
+#[test]
+fn crowd_render_writes_png_frames_and_a_gif_of_the_asked_size() {
+    let dir = common::temp_dir("cli-render");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_crowd"))
+        .args([
+            "render",
+            "--humans",
+            "20",
+            "--frames",
+            "3",
+            "--fps",
+            "10",
+            "--size",
+            "160x90",
+            "--validation",
+        ])
+        .arg("--out")
+        .arg(&dir)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}{stdout}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        stdout.contains("crowd.gif") && stdout.contains("frame_0000.png"),
+        "{stdout}"
+    );
+    for f in 0..3 {
+        let file = std::fs::File::open(dir.join(format!("frame_{f:04}.png"))).unwrap();
+        let reader = png::Decoder::new(std::io::BufReader::new(file))
+            .read_info()
+            .unwrap();
+        let info = reader.info();
+        assert_eq!((info.width, info.height), (160, 90));
+        assert_eq!(
+            (info.color_type, info.bit_depth),
+            (png::ColorType::Rgb, png::BitDepth::Eight)
+        );
+    }
+    assert!(!dir.join("frame_0003.png").exists());
+    let mut options = gif::DecodeOptions::new();
+    options.set_color_output(gif::ColorOutput::RGBA);
+    let mut decoder = options
+        .read_info(std::fs::File::open(dir.join("crowd.gif")).unwrap())
+        .unwrap();
+    assert_eq!((decoder.width(), decoder.height()), (160, 90));
+    let mut frames = 0;
+    while let Some(frame) = decoder.read_next_frame().unwrap() {
+        assert_eq!(
+            frame.delay, 10,
+            "10 fps is 10 hundredths of a second a frame"
+        );
+        frames += 1;
+    }
+    assert_eq!(frames, 3);
+}
