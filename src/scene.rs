@@ -11,9 +11,9 @@ pub const SKY: [f32; 4] = [0.62, 0.76, 0.92, 1.0];
 pub const GROUND_LIGHT: [f32; 4] = [0.80, 0.78, 0.70, 1.0];
 pub const GROUND_DARK: [f32; 4] = [0.38, 0.55, 0.36, 1.0];
 pub const SURROUNDINGS: [f32; 4] = [0.24, 0.27, 0.24, 1.0];
-/// Direction towards the light (normalised on use) and the ambient share of the light.
-pub const LIGHT_DIRECTION: Vec3 = Vec3::new(0.4, 1.0, 0.6);
-pub const AMBIENT: f32 = 0.45;
+/// The ambient share of the light; the rest comes from a light over the camera's shoulder
+/// ([`Camera::light_direction`]), so the faces the camera sees are lit.
+pub const AMBIENT: f32 = 0.4;
 
 /// A body part, from the joint's name, for its colour.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -151,6 +151,13 @@ impl CameraRig {
 }
 
 impl Camera {
+    /// Unit direction towards the light: above the camera, a little to its left.
+    pub fn light_direction(&self) -> Vec3 {
+        let back = (self.eye - self.target).normalize();
+        let left = Vec3::Y.cross(back).normalize_or_zero();
+        (back + Vec3::Y * 1.2 + left * 0.5).normalize()
+    }
+
     /// World to Vulkan clip space (y down, depth 0..1) for an image of this aspect ratio.
     pub fn view_proj(&self, aspect: f32) -> Mat4 {
         let distance = (self.eye - self.target).length();

@@ -167,7 +167,7 @@ fn bones_ground_and_sky_are_where_the_cpu_says() {
     let pixels = render(&ctx, &crowd, t, &camera, width, height);
     let view_proj = camera.view_proj(width as f32 / height as f32);
     let world = crowd.animate(t);
-    let light = scene::LIGHT_DIRECTION.normalize();
+    let light = camera.light_direction();
     let tint = scene::agent_tint(0);
     let colors: std::collections::HashMap<usize, [f32; 4]> =
         scene::bone_colors(&crowd.skeleton).into_iter().collect();

@@ -272,10 +272,7 @@ impl DrawPass {
             view_proj: camera
                 .view_proj(extent.width as f32 / extent.height as f32)
                 .to_cols_array_2d(),
-            light: scene::LIGHT_DIRECTION
-                .normalize()
-                .extend(scene::AMBIENT)
-                .to_array(),
+            light: camera.light_direction().extend(scene::AMBIENT).to_array(),
             bone_count: self.bone_count,
             joint_count: self.joint_count,
             ground_size: self.ground_size,
