@@ -1,9 +1,11 @@
-//! The WGSL structs in shaders/animate.wgsl have the sizes and member offsets of the Rust
+//! The WGSL structs in shaders/animate.wgsl and shaders/draw.wgsl have the sizes and member offsets of the Rust
 //! structs in src/gpu/layout.rs (read from the shader with naga's module reflection).
 
 use std::mem::{offset_of, size_of};
 
-use crowd::gpu::layout::{GpuAgent, GpuClip, GpuPose, JointMatrix, Params};
+use crowd::gpu::layout::{
+    DrawParams, GpuAgent, GpuBone, GpuClip, GpuPose, JointMatrix, Palette, Params,
+};
 
 /// Size and member (name, offset) pairs of a struct in the shader.
 fn wgsl_struct(module: &naga::Module, name: &str) -> (u32, Vec<(String, u32)>) {
@@ -63,6 +65,28 @@ fn wgsl_structs_match_the_rust_layout() {
             pad
         ]
     );
+    assert_layout!(&module, JointMatrix, [rows]);
+}
+
+#[test]
+fn draw_wgsl_structs_match_the_rust_layout() {
+    let source =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/shaders/draw.wgsl")).unwrap();
+    let module = naga::front::wgsl::parse_str(&source).expect("draw.wgsl parses");
+    assert_layout!(
+        &module,
+        DrawParams,
+        [
+            view_proj,
+            light,
+            bone_count,
+            joint_count,
+            ground_size,
+            checker_size
+        ]
+    );
+    assert_layout!(&module, GpuBone, [center, joint, size, pad, color]);
+    assert_layout!(&module, Palette, [ground_light, ground_dark, surroundings]);
     assert_layout!(&module, JointMatrix, [rows]);
 }
 

@@ -7,6 +7,7 @@ use glam::Mat4;
 
 use super::buffer::{Buffer, Location};
 use super::layout::{CrowdData, JointMatrix, Params};
+use super::timer::Timer;
 use super::{shader, GpuContext, GpuError, VkContext};
 use crate::crowd::Crowd;
 
@@ -48,7 +49,7 @@ pub struct AnimatePass {
     set_layout: vk::DescriptorSetLayout,
     descriptor_pool: vk::DescriptorPool,
     descriptor_set: vk::DescriptorSet,
-    query_pool: Option<vk::QueryPool>,
+    timer: Timer,
     inputs: Vec<Buffer>,
     /// World matrices, agent-major: `agent * joints + joint`.
     pub output: Buffer,
@@ -239,21 +240,7 @@ impl AnimatePass {
                 .collect();
             device.update_descriptor_sets(&writes, &[]);
 
-            let query_pool = match ctx.timestamp_period {
-                Some(_) => {
-                    let pool = device
-                        .create_query_pool(
-                            &vk::QueryPoolCreateInfo::default()
-                                .query_type(vk::QueryType::TIMESTAMP)
-                                .query_count(2),
-                            None,
-                        )
-                        .context("vkCreateQueryPool")?;
-                    ctx.label(pool, "animate timestamps");
-                    Some(pool)
-                }
-                None => None,
-            };
+            let timer = Timer::new(ctx, "animate timestamps")?;
 
             Ok(AnimatePass {
                 pipeline,
@@ -261,7 +248,7 @@ impl AnimatePass {
                 set_layout,
                 descriptor_pool,
                 descriptor_set,
-                query_pool,
+                timer,
                 inputs,
                 output,
                 readback,
@@ -301,10 +288,7 @@ impl AnimatePass {
                 &[],
                 &[],
             );
-            if let Some(pool) = self.query_pool {
-                device.cmd_reset_query_pool(cmd, pool, 0, 2);
-                device.cmd_write_timestamp(cmd, vk::PipelineStageFlags::TOP_OF_PIPE, pool, 0);
-            }
+            self.timer.start(ctx, cmd);
             device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::COMPUTE, self.pipeline);
             device.cmd_bind_descriptor_sets(
                 cmd,
@@ -325,9 +309,7 @@ impl AnimatePass {
                 .agent_count
                 .div_ceil(self.shape.agents_per_group(self.joint_count));
             device.cmd_dispatch(cmd, groups, 1, 1);
-            if let Some(pool) = self.query_pool {
-                device.cmd_write_timestamp(cmd, vk::PipelineStageFlags::BOTTOM_OF_PIPE, pool, 1);
-            }
+            self.timer.stop(ctx, cmd);
         }
     }
 
@@ -390,7 +372,7 @@ impl AnimatePass {
 
     /// GPU time of the last dispatch, once its submission has finished.
     pub(crate) fn read_timestamps(&self, ctx: &GpuContext) -> Result<Option<f64>, GpuError> {
-        super::render::read_timestamps(ctx, self.query_pool)
+        self.timer.read_ns(ctx)
     }
 
     /// The raw output of the last dispatch with read-back.
@@ -425,12 +407,10 @@ impl AnimatePass {
     }
 
     pub fn destroy(&mut self, ctx: &GpuContext) {
+        self.timer.destroy(ctx);
         // SAFETY: the caller waited for every submission that used this pass.
         unsafe {
             let d = &ctx.device;
-            if let Some(pool) = self.query_pool.take() {
-                d.destroy_query_pool(pool, None);
-            }
             d.destroy_descriptor_pool(self.descriptor_pool, None);
             d.destroy_pipeline(self.pipeline, None);
             d.destroy_pipeline_layout(self.pipeline_layout, None);

@@ -8,6 +8,7 @@ pub mod image;
 pub mod layout;
 pub mod render;
 pub mod shader;
+pub mod timer;
 
 pub use animate::AnimatePass;
 pub use context::{GpuContext, GpuOptions};

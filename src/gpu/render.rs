@@ -9,6 +9,7 @@ use super::animate::AnimatePass;
 use super::buffer::{Buffer, Location};
 use super::image::{subresource_range, Image};
 use super::layout::{DrawParams, GpuBone, Palette};
+use super::timer::Timer;
 use super::{shader, GpuContext, GpuError, VkContext};
 use crate::crowd::Crowd;
 use crate::scene::{self, Camera};
@@ -25,7 +26,7 @@ pub struct DrawPass {
     set_layout: vk::DescriptorSetLayout,
     descriptor_pool: vk::DescriptorPool,
     descriptor_set: vk::DescriptorSet,
-    query_pool: Option<vk::QueryPool>,
+    timer: Timer,
     buffers: Vec<Buffer>,
     color: Image,
     depth: Image,
@@ -214,21 +215,7 @@ impl DrawPass {
                 })
                 .collect();
             device.update_descriptor_sets(&writes, &[]);
-            let query_pool = match ctx.timestamp_period {
-                Some(_) => {
-                    let pool = device
-                        .create_query_pool(
-                            &vk::QueryPoolCreateInfo::default()
-                                .query_type(vk::QueryType::TIMESTAMP)
-                                .query_count(2),
-                            None,
-                        )
-                        .context("vkCreateQueryPool")?;
-                    ctx.label(pool, "draw timestamps");
-                    Some(pool)
-                }
-                None => None,
-            };
+            let timer = Timer::new(ctx, "draw timestamps")?;
             Ok(DrawPass {
                 bone_pipeline,
                 ground_pipeline,
@@ -236,7 +223,7 @@ impl DrawPass {
                 set_layout,
                 descriptor_pool,
                 descriptor_set,
-                query_pool,
+                timer,
                 buffers,
                 color,
                 depth,
@@ -286,7 +273,7 @@ impl DrawPass {
         })?;
         Ok(FrameTiming {
             compute_ns: animate.read_timestamps(ctx)?,
-            draw_ns: read_timestamps(ctx, self.query_pool)?,
+            draw_ns: self.timer.read_ns(ctx)?,
         })
     }
 
@@ -339,10 +326,7 @@ impl DrawPass {
                 &[],
                 &targets,
             );
-            if let Some(pool) = self.query_pool {
-                d.cmd_reset_query_pool(cmd, pool, 0, 2);
-                d.cmd_write_timestamp(cmd, vk::PipelineStageFlags::TOP_OF_PIPE, pool, 0);
-            }
+            self.timer.start(ctx, cmd);
             let color_attachment = [vk::RenderingAttachmentInfo::default()
                 .image_view(self.color.view)
                 .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
@@ -407,9 +391,7 @@ impl DrawPass {
             d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, self.bone_pipeline);
             d.cmd_draw(cmd, BOX_VERTICES, self.agent_count * self.bone_count, 0, 0);
             d.cmd_end_rendering(cmd);
-            if let Some(pool) = self.query_pool {
-                d.cmd_write_timestamp(cmd, vk::PipelineStageFlags::BOTTOM_OF_PIPE, pool, 1);
-            }
+            self.timer.stop(ctx, cmd);
 
             let to_copy = [vk::ImageMemoryBarrier::default()
                 .src_access_mask(vk::AccessFlags::COLOR_ATTACHMENT_WRITE)
@@ -468,12 +450,10 @@ impl DrawPass {
     }
 
     pub fn destroy(&mut self, ctx: &GpuContext) {
+        self.timer.destroy(ctx);
         // SAFETY: the caller waited for every submission that used this pass.
         unsafe {
             let d = &ctx.device;
-            if let Some(pool) = self.query_pool.take() {
-                d.destroy_query_pool(pool, None);
-            }
             d.destroy_descriptor_pool(self.descriptor_pool, None);
             d.destroy_pipeline(self.bone_pipeline, None);
             d.destroy_pipeline(self.ground_pipeline, None);
@@ -492,31 +472,6 @@ impl DrawPass {
 /// Checker cells of about 1/15 of the ground, rounded to whole metres.
 pub fn checker_size(ground_size: f32) -> f32 {
     (ground_size / 15.0).round().max(1.0)
-}
-
-/// Nanoseconds between the two timestamps of a pool, after the submission that wrote them.
-pub(crate) fn read_timestamps(
-    ctx: &GpuContext,
-    pool: Option<vk::QueryPool>,
-) -> Result<Option<f64>, GpuError> {
-    let (Some(pool), Some(period)) = (pool, ctx.timestamp_period) else {
-        return Ok(None);
-    };
-    let mut ticks = [0u64; 2];
-    // SAFETY: both queries were written by the submission the caller waited for.
-    unsafe {
-        ctx.device
-            .get_query_pool_results(
-                pool,
-                0,
-                &mut ticks,
-                vk::QueryResultFlags::TYPE_64 | vk::QueryResultFlags::WAIT,
-            )
-            .context("vkGetQueryPoolResults")?;
-    }
-    Ok(Some(
-        ticks[1].saturating_sub(ticks[0]) as f64 * f64::from(period),
-    ))
 }
 
 unsafe fn create_pipeline(

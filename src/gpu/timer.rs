@@ -1,0 +1,78 @@
+//! GPU timestamps: a pair of queries around a stretch of commands.
+
+use ash::vk;
+
+use super::{GpuContext, GpuError, VkContext};
+
+/// Two timestamp queries, when the device's queue can write timestamps.
+pub struct Timer {
+    pool: Option<vk::QueryPool>,
+}
+
+impl Timer {
+    pub fn new(ctx: &GpuContext, label: &str) -> Result<Timer, GpuError> {
+        if ctx.timestamp_period.is_none() {
+            return Ok(Timer { pool: None });
+        }
+        let info = vk::QueryPoolCreateInfo::default()
+            .query_type(vk::QueryType::TIMESTAMP)
+            .query_count(2);
+        // SAFETY: valid device and create info; destroyed in `destroy`.
+        let pool =
+            unsafe { ctx.device.create_query_pool(&info, None) }.context("vkCreateQueryPool")?;
+        ctx.label(pool, label);
+        Ok(Timer { pool: Some(pool) })
+    }
+
+    /// Resets the queries and writes the first one, before the commands to time.
+    pub fn start(&self, ctx: &GpuContext, cmd: vk::CommandBuffer) {
+        if let Some(pool) = self.pool {
+            // SAFETY: `cmd` is recording, outside a render pass; the pool belongs to this device.
+            unsafe {
+                ctx.device.cmd_reset_query_pool(cmd, pool, 0, 2);
+                ctx.device
+                    .cmd_write_timestamp(cmd, vk::PipelineStageFlags::TOP_OF_PIPE, pool, 0);
+            }
+        }
+    }
+
+    /// Writes the second query, after the commands to time.
+    pub fn stop(&self, ctx: &GpuContext, cmd: vk::CommandBuffer) {
+        if let Some(pool) = self.pool {
+            // SAFETY: as in `start`.
+            unsafe {
+                ctx.device
+                    .cmd_write_timestamp(cmd, vk::PipelineStageFlags::BOTTOM_OF_PIPE, pool, 1)
+            };
+        }
+    }
+
+    /// Nanoseconds between the two queries, once the submission that wrote them has finished.
+    pub fn read_ns(&self, ctx: &GpuContext) -> Result<Option<f64>, GpuError> {
+        let (Some(pool), Some(period)) = (self.pool, ctx.timestamp_period) else {
+            return Ok(None);
+        };
+        let mut ticks = [0u64; 2];
+        // SAFETY: both queries were written by the submission the caller waited for.
+        unsafe {
+            ctx.device
+                .get_query_pool_results(
+                    pool,
+                    0,
+                    &mut ticks,
+                    vk::QueryResultFlags::TYPE_64 | vk::QueryResultFlags::WAIT,
+                )
+                .context("vkGetQueryPoolResults")?;
+        }
+        Ok(Some(
+            ticks[1].saturating_sub(ticks[0]) as f64 * f64::from(period),
+        ))
+    }
+
+    pub fn destroy(&mut self, ctx: &GpuContext) {
+        if let Some(pool) = self.pool.take() {
+            // SAFETY: the caller waited for every submission that used the queries.
+            unsafe { ctx.device.destroy_query_pool(pool, None) };
+        }
+    }
+}
