@@ -22,7 +22,14 @@ struct GpuBone {
     joint: u32,
     size: vec3<f32>,
     pad: u32,
+    rotation: vec4<f32>,
     color: vec4<f32>,
+}
+
+// Rotates v by the unit quaternion q.
+fn rotate(q: vec4<f32>, v: vec3<f32>) -> vec3<f32> {
+    let t = 2.0 * cross(q.xyz, v);
+    return v + q.w * t + cross(q.xyz, t);
 }
 
 struct Palette {
@@ -72,9 +79,10 @@ fn bone_vertex(@builtin(vertex_index) vertex: u32, @builtin(instance_index) inst
     let bone = bones.data[instance % params.bone_count];
     let rows = matrices.data[agent * params.joint_count + bone.joint].rows;
     let world_from_joint = transpose(mat4x4<f32>(rows[0], rows[1], rows[2], vec4<f32>(0.0, 0.0, 0.0, 1.0)));
-    let local = bone.center + corner(FACE_CORNERS[vertex]) * bone.size;
+    let local = bone.center + rotate(bone.rotation, corner(FACE_CORNERS[vertex]) * bone.size);
     let world = world_from_joint * vec4<f32>(local, 1.0);
-    let normal = normalize((world_from_joint * vec4<f32>(FACE_NORMALS[vertex / 6u], 0.0)).xyz);
+    let face_normal = rotate(bone.rotation, FACE_NORMALS[vertex / 6u]);
+    let normal = normalize((world_from_joint * vec4<f32>(face_normal, 0.0)).xyz);
     let diffuse = max(dot(normal, params.light.xyz), 0.0);
     let light = params.light.w + (1.0 - params.light.w) * diffuse;
     var out: BoneOut;

@@ -3,16 +3,26 @@
 
 use std::collections::HashMap;
 
-use glam::{Mat4, Vec3};
+use glam::{Mat4, Quat, Vec3};
 
 use crate::transform::Transform;
 
-/// The cuboid drawn for a joint, in the joint's own space.
+/// The cuboid drawn for a joint, in the joint's own space: a box of `size` turned by
+/// `rotation` and centred on `center`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BoneBox {
     pub center: Vec3,
-    /// Full edge lengths along the joint's x, y and z axes.
+    /// Full edge lengths along the box's own x, y and z axes.
     pub size: Vec3,
+    /// The box's axes in the joint's space (identity for boxes given in joint axes).
+    pub rotation: Quat,
+}
+
+impl BoneBox {
+    /// Where corner `sign` (each component -0.5 or 0.5) of the box lies in the joint's space.
+    pub fn corner(&self, sign: Vec3) -> Vec3 {
+        self.center + self.rotation * (sign * self.size)
+    }
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -230,7 +240,7 @@ impl Skeleton {
                         if c & 2 == 0 { -0.5 } else { 0.5 },
                         if c & 4 == 0 { -0.5 } else { 0.5 },
                     );
-                    m.transform_point3(b.center + sign * b.size)
+                    m.transform_point3(b.corner(sign))
                 })
             })
         })

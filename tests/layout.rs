@@ -85,7 +85,11 @@ fn draw_wgsl_structs_match_the_rust_layout() {
             checker_size
         ]
     );
-    assert_layout!(&module, GpuBone, [center, joint, size, pad, color]);
+    assert_layout!(
+        &module,
+        GpuBone,
+        [center, joint, size, pad, rotation, color]
+    );
     assert_layout!(&module, Palette, [ground_light, ground_dark, surroundings]);
     assert_layout!(&module, JointMatrix, [rows]);
 }

@@ -90,10 +90,12 @@ fn cast(
     let mut margin = f32::INFINITY; // how far the ray passes from a box edge, in box units
     for (j, joint) in crowd.skeleton.joints.iter().enumerate() {
         let Some(b) = joint.bone else { continue };
-        let inv = world[j].inverse();
+        // Into the box's own frame: the joint's, then the box's rotation about its centre.
+        let box_frame = world[j] * Mat4::from_rotation_translation(b.rotation, b.center);
+        let inv = box_frame.inverse();
         let o = inv.transform_point3(eye);
         let d = inv.transform_vector3(dir);
-        let (lo, hi) = (b.center - b.size / 2.0, b.center + b.size / 2.0);
+        let (lo, hi) = (-b.size / 2.0, b.size / 2.0);
         let (mut t_in, mut t_out, mut axis) = (f32::NEG_INFINITY, f32::INFINITY, 0);
         for a in 0..3 {
             let (t0, t1) = ((lo[a] - o[a]) / d[a], (hi[a] - o[a]) / d[a]);

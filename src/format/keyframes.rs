@@ -123,7 +123,11 @@ fn skeleton_from(doc: &Document) -> Result<Skeleton> {
                         Some(a) => Vec3::from(a.floats::<3>(doc)?),
                         None => Vec3::ZERO,
                     };
-                    bone = Some(BoneBox { center, size });
+                    bone = Some(BoneBox {
+                        center,
+                        size,
+                        rotation: Quat::IDENTITY,
+                    });
                 }
                 "rest" => {
                     child.check_attrs(doc, &["x", "y", "z", "order", "quat"])?;

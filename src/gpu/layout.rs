@@ -165,6 +165,8 @@ pub struct GpuBone {
     pub joint: u32,
     pub size: [f32; 3],
     pub pad: u32,
+    /// The box's axes in the joint's space, as a quaternion (x, y, z, w).
+    pub rotation: [f32; 4],
     pub color: [f32; 4],
 }
 

@@ -78,6 +78,7 @@ impl DrawPass {
                     joint: j as u32,
                     size: b.size.to_array(),
                     pad: 0,
+                    rotation: b.rotation.to_array(),
                     color,
                 }
             })
