@@ -5,7 +5,9 @@ use std::path::{Path, PathBuf};
 
 use crate::clip::Clip;
 use crate::error::{Error, Result};
+use crate::format::import::ImportOptions;
 use crate::format::keyframes::{self, KeyframeFile};
+use crate::format::{bvh, gltf};
 use crate::skeleton::Skeleton;
 
 /// The shipped keyframe files, by their path in the repository.
@@ -76,8 +78,49 @@ pub fn load_keyframe_file(path: &Path) -> Result<KeyframeFile> {
     keyframes::parse(&read_text(path)?, path)
 }
 
+/// The kinds of file a clip can come from, by extension.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ClipFormat {
+    Keyframes,
+    Gltf,
+    Bvh,
+}
+
+impl ClipFormat {
+    pub fn of(path: &Path) -> ClipFormat {
+        match path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase)
+            .as_deref()
+        {
+            Some("glb" | "gltf") => ClipFormat::Gltf,
+            Some("bvh") => ClipFormat::Bvh,
+            _ => ClipFormat::Keyframes,
+        }
+    }
+}
+
 /// Loads a clip and its skeleton: the one given, or the one the clip names.
 pub fn load_clip(path: &Path, skeleton: Option<&Skeleton>) -> Result<(Skeleton, Clip)> {
+    load_clip_with(path, skeleton, &ImportOptions::default())
+}
+
+/// Loads a clip of any format. `skeleton` replaces the skeleton a keyframe clip names; glTF and
+/// BVH files carry their own.
+pub fn load_clip_with(
+    path: &Path,
+    skeleton: Option<&Skeleton>,
+    options: &ImportOptions,
+) -> Result<(Skeleton, Clip)> {
+    match ClipFormat::of(path) {
+        ClipFormat::Gltf => gltf::load(path, options),
+        ClipFormat::Bvh => bvh::load(path, options),
+        ClipFormat::Keyframes => load_keyframe_clip(path, skeleton),
+    }
+}
+
+fn load_keyframe_clip(path: &Path, skeleton: Option<&Skeleton>) -> Result<(Skeleton, Clip)> {
     let doc = keyframes::parse_clip(&read_text(path)?, path)?;
     let skeleton = match skeleton {
         Some(s) => s.clone(),
@@ -97,19 +140,77 @@ pub fn load_clip(path: &Path, skeleton: Option<&Skeleton>) -> Result<(Skeleton, 
     Ok((skeleton, clip))
 }
 
-/// Loads the clips a crowd plays (shipped names or paths); they share the first clip's skeleton.
+/// Loads the clips a crowd plays (shipped names or paths) with default import options.
 pub fn load_clips<S: AsRef<str>>(names: &[S]) -> Result<(Skeleton, Vec<Clip>)> {
+    load_crowd_clips(names, &ImportOptions::default())
+}
+
+/// Loads the clips a crowd plays; they share the first clip's skeleton. Imported motion (glTF,
+/// BVH) is made to loop in place: its root's travel becomes the clip's ground speed, pointing
+/// along +Z (see [`crate::locomotion::make_in_place`]).
+pub fn load_crowd_clips<S: AsRef<str>>(
+    names: &[S],
+    options: &ImportOptions,
+) -> Result<(Skeleton, Vec<Clip>)> {
     if names.is_empty() || names.iter().any(|n| n.as_ref().trim().is_empty()) {
         return Err(Error::Invalid(format!(
             "name one or more clips: shipped ones ({}) or clip files",
             SHIPPED_CLIPS.join(", ")
         )));
     }
-    let (first, rest) = names.split_first().expect("checked above");
-    let (skeleton, clip) = load_clip(&clip_path(first.as_ref()), None)?;
-    let mut clips = vec![clip];
-    for name in rest {
-        clips.push(load_clip(&clip_path(name.as_ref()), Some(&skeleton))?.1);
+    let mut skeleton: Option<Skeleton> = None;
+    let mut clips = Vec::with_capacity(names.len());
+    for name in names {
+        let path = clip_path(name.as_ref());
+        let (mut own, mut clip) = load_clip_with(&path, skeleton.as_ref(), options)?;
+        if ClipFormat::of(&path) != ClipFormat::Keyframes {
+            let height = first_key_height(&own, &clip);
+            if options.scale.is_none() && height > MAX_HUMAN_HEIGHT {
+                eprintln!(
+                    "note: {} is {height:.0} units tall, too tall for metres: taking it to be in centimetres (--scale 0.01); pass --scale to choose",
+                    path.display()
+                );
+                let centimetres = ImportOptions {
+                    scale: Some(0.01),
+                    ..options.clone()
+                };
+                (own, clip) = load_clip_with(&path, None, &centimetres)?;
+            }
+            crate::locomotion::make_in_place(&mut clip, &own);
+        }
+        match &skeleton {
+            None => skeleton = Some(own),
+            Some(first) if !same_joints(first, &own) => {
+                return Err(Error::in_file(
+                    &path,
+                    format!("this clip animates skeleton '{}', the crowd's first clip '{}': a crowd plays clips of one skeleton", own.name, first.name),
+                ))
+            }
+            Some(_) => {}
+        }
+        clips.push(clip);
     }
-    Ok((skeleton, clips))
+    Ok((skeleton.expect("at least one clip"), clips))
+}
+
+/// Taller than this (in file units at scale 1), a crowd member is not in metres.
+const MAX_HUMAN_HEIGHT: f32 = 10.0;
+
+/// From the lowest to the highest bone box at the clip's first key.
+pub fn first_key_height(skeleton: &Skeleton, clip: &Clip) -> f32 {
+    let first = &crate::poses::model_poses(skeleton, clip, &[clip.key_times()[0]])[0];
+    let (low, high) = skeleton
+        .bone_corners(first)
+        .fold((f32::MAX, f32::MIN), |(lo, hi), c| {
+            (lo.min(c.y), hi.max(c.y))
+        });
+    high - low
+}
+
+fn same_joints(a: &Skeleton, b: &Skeleton) -> bool {
+    a.len() == b.len()
+        && a.joints
+            .iter()
+            .zip(&b.joints)
+            .all(|(x, y)| x.name == y.name && x.parent == y.parent)
 }

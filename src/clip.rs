@@ -139,6 +139,14 @@ impl Clip {
         &self.poses
     }
 
+    /// Calls `f` with the time and the root joint's transform (joint 0: skeletons are parents
+    /// first) of every key, to change them.
+    pub fn map_root(&mut self, mut f: impl FnMut(f32, &mut Transform)) {
+        for (k, &t) in self.key_times.iter().enumerate() {
+            f(t, &mut self.poses[k * self.joint_count]);
+        }
+    }
+
     /// Time of the last key: the loop period of a looping clip.
     pub fn duration(&self) -> f32 {
         *self.key_times.last().expect("a clip has at least one key")

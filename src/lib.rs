@@ -9,6 +9,7 @@ pub mod error;
 pub mod format;
 pub mod gpu;
 pub mod interp;
+pub mod locomotion;
 pub mod output;
 pub mod poses;
 pub mod sampling;

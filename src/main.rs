@@ -7,6 +7,7 @@ use clap::{Parser, Subcommand};
 
 use crowd::assets;
 use crowd::crowd::{Crowd, CrowdConfig};
+use crowd::format::import::{ImportOptions, UpAxis};
 use crowd::format::keyframes::KeyframeFile;
 use crowd::gpu::animate::DispatchShape;
 use crowd::gpu::{AnimatePass, DrawPass, GpuContext, GpuOptions};
@@ -48,6 +49,71 @@ impl GpuArgs {
     }
 }
 
+/// How to read glTF and BVH files.
+#[derive(clap::Args, Clone)]
+struct ImportArgs {
+    /// Animation to use, by name or index, in files with several (glTF).
+    #[arg(long)]
+    anim: Option<String>,
+    /// Metres per file unit (default: 1 for glTF; for BVH chosen from the skeleton's height:
+    /// 0.01 for centimetres, 0.056444 for CMU units).
+    #[arg(long)]
+    scale: Option<f32>,
+    /// The file's up axis.
+    #[arg(long, value_enum, default_value = "y")]
+    up: Up,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum Up {
+    Y,
+    Z,
+}
+
+impl ImportArgs {
+    fn options(&self) -> Result<ImportOptions> {
+        if let Some(s) = self.scale.filter(|s| !(s.is_finite() && *s > 0.0)) {
+            bail!("--scale {s} must be a positive number of metres per unit");
+        }
+        Ok(ImportOptions {
+            animation: self.anim.clone(),
+            scale: self.scale,
+            up: match self.up {
+                Up::Y => UpAxis::Y,
+                Up::Z => UpAxis::Z,
+            },
+        })
+    }
+}
+
+/// The clips a crowd plays.
+#[derive(clap::Args, Clone)]
+struct ClipArgs {
+    /// Clips the crowd plays: shipped names (walk, run, greet, box, jump) or files (keyframe
+    /// XML, .glb, .gltf, .bvh), comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "walk,run")]
+    clips: Vec<String>,
+    /// One clip file for the whole crowd (the same as --clips FILE).
+    #[arg(long, conflicts_with = "clips")]
+    clip: Option<String>,
+    #[command(flatten)]
+    import: ImportArgs,
+}
+
+impl ClipArgs {
+    fn names(&self) -> Vec<String> {
+        match &self.clip {
+            Some(c) => vec![c.clone()],
+            None => self.clips.clone(),
+        }
+    }
+
+    fn load(&self) -> Result<(Skeleton, Vec<crowd::clip::Clip>)> {
+        let options = self.import.options()?;
+        assets::load_crowd_clips(&self.names(), &options).context("--clips")
+    }
+}
+
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 enum Backend {
     Cpu,
@@ -58,8 +124,11 @@ enum Backend {
 enum Command {
     /// Summarise a skeleton or clip file.
     Inspect {
-        /// A keyframe file (skeleton or clip), or a shipped clip's name (walk, run, greet, box, jump).
+        /// A keyframe file (skeleton or clip), a .glb/.gltf/.bvh file, or a shipped clip's name
+        /// (walk, run, greet, box, jump).
         file: String,
+        #[command(flatten)]
+        import: ImportArgs,
     },
     /// Print model-space joint matrices of one character as JSON.
     Poses {
@@ -79,6 +148,11 @@ enum Command {
         /// Where to animate: the CPU reference or the Vulkan compute shader.
         #[arg(long, value_enum, default_value = "cpu")]
         backend: Backend,
+        /// Loop the clip (keyframe clips loop when their file says so; imported ones only with this).
+        #[arg(long = "loop")]
+        looping: bool,
+        #[command(flatten)]
+        import: ImportArgs,
         #[command(flatten)]
         gpu: GpuArgs,
     },
@@ -93,9 +167,8 @@ enum Command {
         /// Crowd times in seconds, comma-separated.
         #[arg(long, value_delimiter = ',', default_value = "0,0.37,1.5,4.2,30")]
         times: Vec<f32>,
-        /// Clips the crowd plays: shipped names or files, comma-separated.
-        #[arg(long, value_delimiter = ',', default_value = "walk,run")]
-        clips: Vec<String>,
+        #[command(flatten)]
+        clips: ClipArgs,
         /// Dispatch shape: a thread per agent, or a thread per joint of each agent.
         #[arg(long, value_enum, default_value = "agent")]
         shape: Shape,
@@ -107,9 +180,8 @@ enum Command {
         /// Number of humans.
         #[arg(long, default_value_t = 1000)]
         humans: usize,
-        /// Clips the crowd plays: shipped names or files, comma-separated.
-        #[arg(long, value_delimiter = ',', default_value = "walk,run")]
-        clips: Vec<String>,
+        #[command(flatten)]
+        clips: ClipArgs,
         /// Number of frames.
         #[arg(long, default_value_t = 90)]
         frames: u32,
@@ -198,20 +270,24 @@ fn is_broken_pipe(e: &anyhow::Error) -> bool {
 
 fn run(cli: Cli) -> Result<()> {
     match cli.command {
-        Command::Inspect { file } => inspect(&assets::clip_path(&file)),
+        Command::Inspect { file, import } => inspect(&assets::clip_path(&file), &import.options()?),
         Command::Poses {
             clip,
             times,
             skeleton,
             backend,
+            looping,
+            import,
             gpu,
-        } => poses(
-            &assets::clip_path(&clip),
-            &times,
-            skeleton.as_deref(),
-            backend,
-            &gpu,
-        ),
+        } => {
+            let source = ClipSource {
+                path: assets::clip_path(&clip),
+                skeleton,
+                looping,
+                import: import.options()?,
+            };
+            poses(&source, &times, backend, &gpu)
+        }
         Command::Verify {
             humans,
             seed,
@@ -273,16 +349,34 @@ fn check_times(times: &[f32]) -> Result<()> {
     }
 }
 
-fn poses(
-    clip_path: &Path,
-    times: &[f32],
-    skeleton: Option<&Path>,
-    backend: Backend,
-    gpu: &GpuArgs,
-) -> Result<()> {
+/// Where `crowd poses` takes its clip from.
+struct ClipSource {
+    path: PathBuf,
+    skeleton: Option<PathBuf>,
+    looping: bool,
+    import: ImportOptions,
+}
+
+fn poses(source: &ClipSource, times: &[f32], backend: Backend, gpu: &GpuArgs) -> Result<()> {
     check_times(times)?;
-    let skeleton = load_skeleton_override(skeleton)?;
-    let (skeleton, clip) = assets::load_clip(clip_path, skeleton.as_ref())?;
+    let skeleton = load_skeleton_override(source.skeleton.as_deref())?;
+    if skeleton.is_some() && assets::ClipFormat::of(&source.path) != assets::ClipFormat::Keyframes {
+        bail!(
+            "--skeleton is for keyframe XML clips; {} carries its own skeleton",
+            source.path.display()
+        );
+    }
+    let (skeleton, mut clip) =
+        assets::load_clip_with(&source.path, skeleton.as_ref(), &source.import)?;
+    if source.looping {
+        if clip.key_count() < 2 {
+            bail!(
+                "--loop: {} has a single key, there is nothing to loop",
+                source.path.display()
+            );
+        }
+        clip.looping = true;
+    }
     let frames = match backend {
         Backend::Cpu => crowd::poses::model_poses(&skeleton, &clip, times),
         Backend::Gpu => {
@@ -308,12 +402,12 @@ fn verify(
     humans: usize,
     seed: u64,
     times: &[f32],
-    clips: &[String],
+    clips: &ClipArgs,
     shape: DispatchShape,
     gpu: &GpuArgs,
 ) -> Result<()> {
     check_times(times)?;
-    let (skeleton, clips) = assets::load_clips(clips).context("--clips")?;
+    let (skeleton, clips) = clips.load()?;
     let config = CrowdConfig {
         humans,
         seed,
@@ -383,7 +477,7 @@ fn verify(
 
 struct RenderJob {
     humans: usize,
-    clips: Vec<String>,
+    clips: ClipArgs,
     frames: u32,
     fps: f32,
     size: (u32, u32),
@@ -403,7 +497,7 @@ fn render(job: &RenderJob, gpu: &GpuArgs) -> Result<()> {
     if let Some(i) = job.rig.follow.filter(|&i| i >= job.humans) {
         bail!("--follow {i}: the crowd has agents 0 to {}", job.humans - 1);
     }
-    let (skeleton, clips) = assets::load_clips(&job.clips).context("--clips")?;
+    let (skeleton, clips) = job.clips.load()?;
     let config = CrowdConfig {
         humans: job.humans,
         seed: job.seed,
@@ -415,7 +509,7 @@ fn render(job: &RenderJob, gpu: &GpuArgs) -> Result<()> {
     eprintln!(
         "rendering {} humans ({}) on {}: {} frames at {} fps, {}x{}",
         job.humans,
-        job.clips.join(", "),
+        job.clips.names().join(", "),
         ctx.device_name(),
         job.frames,
         job.fps,
@@ -518,22 +612,36 @@ fn render_frames(
     Ok(stats)
 }
 
-fn inspect(path: &Path) -> Result<()> {
-    match assets::load_keyframe_file(path)? {
-        KeyframeFile::Skeleton(skeleton) => {
-            print_skeleton(path, &skeleton);
+fn inspect(path: &Path, import: &ImportOptions) -> Result<()> {
+    let is_skeleton = assets::ClipFormat::of(path) == assets::ClipFormat::Keyframes
+        && matches!(assets::load_keyframe_file(path)?, KeyframeFile::Skeleton(_));
+    match is_skeleton {
+        true => {
+            print_skeleton(path, &assets::load_skeleton(path)?);
             Ok(())
         }
-        KeyframeFile::Clip(_) => {
-            let (skeleton, clip) = assets::load_clip(path, None)?;
+        false => {
+            let (skeleton, clip) = assets::load_clip_with(path, None, import)?;
+            let height = assets::first_key_height(&skeleton, &clip);
             println!("clip        {} ({})", clip.name, path.display());
-            println!("skeleton    {} ({} joints)", skeleton.name, skeleton.len());
+            println!(
+                "skeleton    {} ({} joints, {:.2} m from lowest to highest bone at the first key)",
+                skeleton.name,
+                skeleton.len(),
+                height
+            );
             println!("keys        {}", clip.key_count());
             println!("duration    {:.3} s", clip.duration());
             println!("loop        {}", if clip.looping { "yes" } else { "no" });
             println!("ground      {:.2} m/s", clip.ground_speed);
-            let times: Vec<String> = clip.key_times().iter().map(|t| format!("{t:.3}")).collect();
-            println!("key times   {}", times.join(" "));
+            let times: Vec<String> = clip
+                .key_times()
+                .iter()
+                .take(12)
+                .map(|t| format!("{t:.3}"))
+                .collect();
+            let more = if clip.key_count() > 12 { " ..." } else { "" };
+            println!("key times   {}{more}", times.join(" "));
             let mut modes: Vec<(&str, Vec<&str>)> = Vec::new();
             for (joint, mode) in skeleton.joints.iter().zip(&clip.interpolation) {
                 match modes.iter_mut().find(|(m, _)| *m == mode.name()) {
