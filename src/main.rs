@@ -634,6 +634,14 @@ fn inspect(path: &Path, import: &ImportOptions) -> Result<()> {
             println!("duration    {:.3} s", clip.duration());
             println!("loop        {}", if clip.looping { "yes" } else { "no" });
             println!("ground      {:.2} m/s", clip.ground_speed);
+            if assets::ClipFormat::of(path) != assets::ClipFormat::Keyframes {
+                let mut in_place = clip.clone();
+                crowd::locomotion::make_in_place(&mut in_place, &skeleton);
+                println!(
+                    "in a crowd  loops in place at {:.2} m/s",
+                    in_place.ground_speed
+                );
+            }
             let times: Vec<String> = clip
                 .key_times()
                 .iter()

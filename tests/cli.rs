@@ -109,3 +109,69 @@ fn inspect_summarises_clips_and_skeletons() {
         "{text}"
     );
 }
+
+#[test]
+fn poses_reads_gltf_and_bvh_with_their_own_joint_names() {
+    let json = |args: &[&str]| -> serde_json::Value {
+        let out = crowd(args);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        serde_json::from_slice(&out.stdout).unwrap()
+    };
+    let fox = "tests/data/gltf/Fox.glb";
+    let walk = json(&["poses", fox, "--anim", "Walk", "--times", "0.2,0.9"]);
+    assert_eq!(walk["joints"][0], "_rootJoint");
+    assert_eq!(walk["frames"].as_array().unwrap().len(), 2);
+    // Without --loop the last key holds after the end; with it the clip wraps.
+    let d = 0.7083333f32; // Fox's Walk ends at 0.708 s
+    let held = json(&[
+        "poses",
+        fox,
+        "--anim",
+        "Walk",
+        "--times",
+        &format!("{d},{}", d + 0.3),
+    ]);
+    assert_eq!(held["frames"][0]["model"], held["frames"][1]["model"]);
+    let looped = json(&[
+        "poses",
+        fox,
+        "--anim",
+        "Walk",
+        "--loop",
+        "--times",
+        &format!("0.2,{}", 0.2 + d),
+    ]);
+    let (a, b) = (&looped["frames"][0]["model"], &looped["frames"][1]["model"]);
+    let max_diff = a
+        .as_array()
+        .unwrap()
+        .iter()
+        .flat_map(|m| m.as_array().unwrap())
+        .zip(
+            b.as_array()
+                .unwrap()
+                .iter()
+                .flat_map(|m| m.as_array().unwrap()),
+        )
+        .map(|(x, y)| (x.as_f64().unwrap() - y.as_f64().unwrap()).abs())
+        .fold(0.0, f64::max);
+    assert!(max_diff < 1e-3, "a loop of the walk differs by {max_diff}");
+
+    let bvh = json(&[
+        "poses",
+        "tests/data/bvh/cmu_cgspeed/02_01.bvh",
+        "--times",
+        "0.5",
+    ]);
+    assert_eq!(bvh["joints"][0], "Hips");
+    assert_eq!(bvh["joints"].as_array().unwrap().len(), 31);
+
+    let out = crowd(&["poses", fox, "--anim", "Dance", "--times", "0"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr)
+        .contains("no animation 'Dance'; the file has: 0 (Survey), 1 (Walk), 2 (Run)"));
+}
