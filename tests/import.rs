@@ -290,8 +290,7 @@ fn bvh_frames_compose_to_the_files_numbers() {
         "LeftFoot",
         "LeftToeBase",
     ] {
-        expected =
-            expected * Mat4::from_rotation_translation(zyx(start(name)), offset(name) * scale);
+        expected *= Mat4::from_rotation_translation(zyx(start(name)), offset(name) * scale);
         assert_close(&ours[skeleton.find(name).unwrap()], &expected, 1e-5, name);
     }
 }
