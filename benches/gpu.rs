@@ -1,5 +1,6 @@
 //! GPU compute: one dispatch animating the whole crowd (submit and wait, no readback), in both
-//! dispatch shapes, on the default Vulkan device (CROWD_DEVICE picks another).
+//! dispatch shapes, for the shipped humanoid's walk and CesiumMan, on the default Vulkan device
+//! (CROWD_DEVICE picks another). Throughput is agents x joints per second.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use crowd::assets;
@@ -9,34 +10,40 @@ use crowd::gpu::{AnimatePass, GpuContext, GpuOptions};
 
 fn gpu_compute(c: &mut Criterion) {
     let ctx = GpuContext::new(&GpuOptions::from_env()).expect("a Vulkan device");
-    let (skeleton, clips) = assets::load_clips(&["walk", "run"]).unwrap();
-    let mut group = c.benchmark_group(format!("gpu_compute ({})", ctx.device_name()));
-    group.sample_size(10);
-    for humans in [1_000usize, 10_000, 100_000] {
-        let config = CrowdConfig {
-            humans,
-            seed: 1,
-            ground_size: None,
-        };
-        let crowd = Crowd::generate(skeleton.clone(), clips.clone(), &config).unwrap();
-        group.throughput(Throughput::Elements((humans * crowd.skeleton.len()) as u64));
-        for (name, shape) in [
-            ("agent", DispatchShape::AgentPerThread),
-            ("joint", DispatchShape::JointPerThread),
-        ] {
-            let mut pass = AnimatePass::with_shape(&ctx, &crowd, false, shape).unwrap();
-            pass.dispatch(&ctx, 0.0, false).unwrap(); // compiles the pipeline on first use
-            let mut t = 0.0f32;
-            group.bench_with_input(BenchmarkId::new(name, humans), &humans, |b, _| {
-                b.iter(|| {
-                    t += 1.0 / 60.0;
-                    pass.dispatch(&ctx, t, false).unwrap()
-                })
-            });
-            pass.destroy(&ctx);
+    eprintln!("gpu_compute on {}", ctx.device_name());
+    for (clip, file) in [
+        ("humanoid_walk", "walk"),
+        ("cesium_man", "tests/data/gltf/CesiumMan.glb"),
+    ] {
+        let (skeleton, clips) = assets::load_clips(&[file]).expect("bench clips load");
+        let mut group = c.benchmark_group(format!("gpu_compute/{clip}"));
+        group.sample_size(10);
+        for humans in [1_000usize, 10_000, 100_000] {
+            let config = CrowdConfig {
+                humans,
+                seed: 1,
+                ground_size: None,
+            };
+            let crowd = Crowd::generate(skeleton.clone(), clips.clone(), &config).unwrap();
+            group.throughput(Throughput::Elements((humans * crowd.skeleton.len()) as u64));
+            for (name, shape) in [
+                ("agent", DispatchShape::AgentPerThread),
+                ("joint", DispatchShape::JointPerThread),
+            ] {
+                let mut pass = AnimatePass::with_shape(&ctx, &crowd, false, shape).unwrap();
+                pass.dispatch(&ctx, 0.0, false).unwrap(); // compiles the pipeline on first use
+                let mut t = 0.0f32;
+                group.bench_with_input(BenchmarkId::new(name, humans), &humans, |b, _| {
+                    b.iter(|| {
+                        t += 1.0 / 60.0;
+                        pass.dispatch(&ctx, t, false).unwrap()
+                    })
+                });
+                pass.destroy(&ctx);
+            }
         }
+        group.finish();
     }
-    group.finish();
 }
 
 criterion_group!(benches, gpu_compute);

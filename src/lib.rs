@@ -3,9 +3,11 @@
 //! Vulkan compute path is checked against.
 
 pub mod assets;
+pub mod bench;
 pub mod clip;
 pub mod crowd;
 pub mod error;
+pub mod fast;
 pub mod format;
 pub mod gpu;
 pub mod interp;

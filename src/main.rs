@@ -175,6 +175,28 @@ enum Command {
         #[command(flatten)]
         gpu: GpuArgs,
     },
+    /// Measure every backend (CPU reference, fast CPU, GPU) on crowds of several sizes.
+    Bench {
+        /// Crowd sizes, comma-separated.
+        #[arg(long, value_delimiter = ',', default_value = "1000,10000,100000")]
+        humans: Vec<usize>,
+        /// Frames measured per backend and size (whole rendered frames: a tenth, at least 3).
+        #[arg(long, default_value_t = 50)]
+        frames: usize,
+        #[command(flatten)]
+        clips: ClipArgs,
+        /// CSV file of the results.
+        #[arg(long, default_value = "out/bench.csv")]
+        csv: PathBuf,
+        /// PNG chart of time per frame against crowd size.
+        #[arg(long, default_value = "out/bench.png")]
+        plot: PathBuf,
+        /// Image size of the rendered frames, WIDTHxHEIGHT.
+        #[arg(long, default_value = "1280x720", value_parser = parse_size)]
+        size: (u32, u32),
+        #[command(flatten)]
+        gpu: GpuArgs,
+    },
     /// Animate and draw a crowd on the GPU into PNG frames and an animated GIF.
     Render {
         /// Number of humans.
@@ -302,6 +324,15 @@ fn run(cli: Cli) -> Result<()> {
             };
             verify(humans, seed, &times, &clips, shape, &gpu)
         }
+        Command::Bench {
+            humans,
+            frames,
+            clips,
+            csv,
+            plot,
+            size,
+            gpu,
+        } => bench(&humans, frames, &clips, &csv, &plot, size, &gpu),
         Command::Render {
             humans,
             clips,
@@ -472,6 +503,67 @@ fn verify(
         );
     }
     println!("ok          GPU matches the CPU reference");
+    Ok(())
+}
+
+fn bench(
+    humans: &[usize],
+    frames: usize,
+    clips: &ClipArgs,
+    csv: &Path,
+    plot: &Path,
+    size: (u32, u32),
+    gpu: &GpuArgs,
+) -> Result<()> {
+    if humans.is_empty() || humans.contains(&0) {
+        bail!("--humans: give crowd sizes of at least 1");
+    }
+    if frames == 0 {
+        bail!("--frames must be at least 1");
+    }
+    let (skeleton, clips_loaded) = clips.load()?;
+    let ctx = GpuContext::new(&gpu.options())?;
+    let cpu = crowd::bench::cpu_name();
+    let threads = rayon::current_num_threads();
+    println!("cpu         {cpu} ({threads} threads)");
+    println!("device      {}", ctx.device_name());
+    println!(
+        "crowd       {} ({} joints), time advancing 1/60 s a frame, median of {frames} frames",
+        clips.names().join(", "),
+        skeleton.len()
+    );
+    let config = crowd::bench::BenchConfig {
+        humans: humans.to_vec(),
+        frames,
+        frame_size: size,
+    };
+    let rows = crowd::bench::run(&ctx, &skeleton, &clips_loaded, &config, |row| {
+        eprintln!(
+            "  {:<22} {:>8} humans: {:>10.3} ms per frame",
+            row.backend,
+            row.humans,
+            row.frame_ns / 1e6
+        );
+    })?;
+    check_validation(&ctx)?;
+    println!();
+    print!("{}", crowd::bench::table(&rows));
+    for path in [csv, plot] {
+        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            crowd::output::create_dir(dir)?;
+        }
+    }
+    crowd::bench::write_csv(csv, &rows, &cpu, &ctx.device_name())?;
+    let title = format!(
+        "crowd: {} on {} / {}",
+        clips.names().join(", "),
+        cpu,
+        ctx.device_name()
+    );
+    crowd::bench::plot(plot, &rows, &title)?;
+    println!();
+    println!("csv         {}", csv.display());
+    println!("chart       {}", plot.display());
     Ok(())
 }
 

@@ -175,3 +175,58 @@ fn poses_reads_gltf_and_bvh_with_their_own_joint_names() {
     assert!(String::from_utf8_lossy(&out.stderr)
         .contains("no animation 'Dance'; the file has: 0 (Survey), 1 (Walk), 2 (Run)"));
 }
+
+#[test]
+fn bench_prints_a_table_and_writes_csv_and_chart() {
+    let dir = std::env::temp_dir().join(format!("crowd-test-{}-bench", std::process::id()));
+    let (csv, png) = (dir.join("b.csv"), dir.join("b.png"));
+    let out = Command::new(env!("CARGO_BIN_EXE_crowd"))
+        .args([
+            "bench",
+            "--humans",
+            "16,64",
+            "--frames",
+            "3",
+            "--size",
+            "160x90",
+            "--validation",
+        ])
+        .arg("--csv")
+        .arg(&csv)
+        .arg("--plot")
+        .arg(&png)
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}{text}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        text.contains("device ") && text.contains("cpu "),
+        "names the CPU and the device:\n{text}"
+    );
+    let backends = [
+        "cpu_reference",
+        "cpu_fast_1thread",
+        "cpu_fast_threads",
+        "gpu_compute_readback",
+        "gpu_frame",
+    ];
+    let csv_text = std::fs::read_to_string(&csv).unwrap();
+    for backend in backends {
+        assert!(text.contains(backend), "table lacks {backend}:\n{text}");
+        for humans in ["16", "64"] {
+            let row = csv_text
+                .lines()
+                .find(|l| l.starts_with(&format!("{backend},{humans},")))
+                .unwrap_or_else(|| panic!("no CSV row for {backend} at {humans}:\n{csv_text}"));
+            let ms: f64 = row.split(',').nth(4).unwrap().parse().unwrap();
+            assert!(ms > 0.0 && ms.is_finite(), "{row}");
+        }
+    }
+    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&png).unwrap()));
+    let info = decoder.read_info().unwrap().info().clone();
+    assert!(info.width >= 800 && info.height >= 500);
+}

@@ -1,0 +1,321 @@
+//! `crowd bench`: every backend on the same crowds in one run, as a table, a CSV file and a
+//! chart. Medians of per-frame times, with time advancing 1/60 s per frame.
+
+use std::path::Path;
+use std::time::Instant;
+
+use plotters::prelude::*;
+
+use crate::crowd::{Crowd, CrowdConfig};
+use crate::error::{Error, Result};
+use crate::fast::FastCrowd;
+use crate::gpu::layout::JointMatrix;
+use crate::gpu::{AnimatePass, DrawPass, GpuContext};
+use crate::scene::CameraRig;
+use crate::skeleton::Skeleton;
+use crate::transform::Transform;
+
+/// What to measure.
+pub struct BenchConfig {
+    pub humans: Vec<usize>,
+    pub frames: usize,
+    pub frame_size: (u32, u32),
+}
+
+/// One backend at one crowd size.
+#[derive(Debug, Clone)]
+pub struct BenchRow {
+    pub backend: &'static str,
+    pub humans: usize,
+    pub joints: usize,
+    /// Median time of one frame, in nanoseconds.
+    pub frame_ns: f64,
+    /// Frames measured.
+    pub frames: usize,
+}
+
+impl BenchRow {
+    pub fn ns_per_agent(&self) -> f64 {
+        self.frame_ns / self.humans as f64
+    }
+
+    pub fn joints_per_second(&self) -> f64 {
+        (self.humans * self.joints) as f64 / (self.frame_ns * 1e-9)
+    }
+}
+
+pub const BACKENDS: [&str; 6] = [
+    "cpu_reference",
+    "cpu_fast_1thread",
+    "cpu_fast_threads",
+    "gpu_compute",
+    "gpu_compute_readback",
+    "gpu_frame",
+];
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+/// Runs `frame` for each of `frames` frames (after one untimed warm-up) and returns the median
+/// of what it reports, in nanoseconds.
+fn measure(frames: usize, mut frame: impl FnMut(f32) -> Result<f64>) -> Result<f64> {
+    frame(0.0)?;
+    let times = (1..=frames)
+        .map(|f| frame(f as f32 / 60.0))
+        .collect::<Result<Vec<f64>>>()?;
+    Ok(median(times))
+}
+
+fn wall(f: impl FnOnce() -> Result<()>) -> Result<f64> {
+    let start = Instant::now();
+    f()?;
+    Ok(start.elapsed().as_nanos() as f64)
+}
+
+/// Measures every backend on a crowd of each size, calling `progress` after each measurement.
+pub fn run(
+    ctx: &GpuContext,
+    skeleton: &Skeleton,
+    clips: &[crate::clip::Clip],
+    config: &BenchConfig,
+    mut progress: impl FnMut(&BenchRow),
+) -> Result<Vec<BenchRow>> {
+    let mut rows = Vec::new();
+    let crowds = config
+        .humans
+        .iter()
+        .map(|&humans| {
+            let crowd = CrowdConfig {
+                humans,
+                seed: 1,
+                ground_size: None,
+            };
+            Crowd::generate(skeleton.clone(), clips.to_vec(), &crowd)
+        })
+        .collect::<Result<Vec<Crowd>>>()?;
+    let mut push = |backend, crowd: &Crowd, frame_ns, frames| {
+        let row = BenchRow {
+            backend,
+            humans: crowd.agents.len(),
+            joints: crowd.skeleton.len(),
+            frame_ns,
+            frames,
+        };
+        progress(&row);
+        rows.push(row);
+    };
+    for crowd in &crowds {
+        let (humans, joints) = (crowd.agents.len(), crowd.skeleton.len());
+        let mut world = vec![glam::Mat4::IDENTITY; humans * joints];
+        let mut locals = vec![Transform::IDENTITY; joints];
+        let reference_frames = config.frames.min((20_000_000 / humans).max(3));
+        let ns = measure(reference_frames, |t| {
+            wall(|| {
+                for (i, chunk) in world.chunks_exact_mut(joints).enumerate() {
+                    crowd.animate_agent(i, t, &mut locals, chunk);
+                }
+                Ok(())
+            })
+        })?;
+        push("cpu_reference", crowd, ns, reference_frames);
+
+        let fast = FastCrowd::new(crowd);
+        let mut out = vec![
+            JointMatrix {
+                rows: [[0.0; 4]; 3]
+            };
+            humans * joints
+        ];
+        let ns = measure(config.frames, |t| {
+            wall(|| {
+                fast.animate(t, &mut out);
+                Ok(())
+            })
+        })?;
+        push("cpu_fast_1thread", crowd, ns, config.frames);
+        let ns = measure(config.frames, |t| {
+            wall(|| {
+                fast.animate_parallel(t, &mut out);
+                Ok(())
+            })
+        })?;
+        push("cpu_fast_threads", crowd, ns, config.frames);
+    }
+    // All compute measurements before any drawing: on Mesa lavapipe 22.3 the timestamps of a
+    // compute pass made after a draw pass has been destroyed come out far too short.
+    for crowd in &crowds {
+        let mut animate = AnimatePass::new(ctx, crowd, true)?;
+        let result = (|| -> Result<()> {
+            if ctx.timestamp_period.is_some() {
+                let ns = measure(config.frames, |t| {
+                    let timing = animate.dispatch(ctx, t, false)?;
+                    Ok(timing.compute_ns.expect("the device has timestamps"))
+                })?;
+                push("gpu_compute", crowd, ns, config.frames);
+            }
+            let ns = measure(config.frames, |t| {
+                wall(|| {
+                    animate
+                        .dispatch(ctx, t, true)
+                        .map(|_| ())
+                        .map_err(Error::from)
+                })
+            })?;
+            push("gpu_compute_readback", crowd, ns, config.frames);
+            Ok(())
+        })();
+        animate.destroy(ctx);
+        result?;
+    }
+    // Whole frames (compute, draw, copy to the host) are slow on a CPU driver: fewer of them.
+    let render_frames = (config.frames / 10).max(3);
+    for crowd in &crowds {
+        let mut animate = AnimatePass::new(ctx, crowd, false)?;
+        let result = (|| -> Result<f64> {
+            let (w, h) = config.frame_size;
+            let mut draw = DrawPass::new(ctx, crowd, &animate, w, h)?;
+            let rig = CameraRig::default();
+            let ns = measure(render_frames, |t| {
+                wall(|| {
+                    draw.render(ctx, &animate, t, &rig.camera(crowd, t))
+                        .map(|_| ())
+                        .map_err(Error::from)
+                })
+            });
+            draw.destroy(ctx);
+            ns
+        })();
+        animate.destroy(ctx);
+        push("gpu_frame", crowd, result?, render_frames);
+    }
+    rows.sort_by_key(|r| (r.humans, BACKENDS.iter().position(|b| *b == r.backend)));
+    Ok(rows)
+}
+
+/// Speed-up of a row over the CPU reference at the same crowd size.
+pub fn speedup(rows: &[BenchRow], row: &BenchRow) -> f64 {
+    rows.iter()
+        .find(|r| r.backend == "cpu_reference" && r.humans == row.humans)
+        .map_or(f64::NAN, |r| r.frame_ns / row.frame_ns)
+}
+
+/// The table `crowd bench` prints.
+pub fn table(rows: &[BenchRow]) -> String {
+    let mut s = format!(
+        "{:<22} {:>8} {:>14} {:>14} {:>16} {:>9}\n",
+        "backend", "humans", "ms per frame", "ns per agent", "joints per s", "speed-up"
+    );
+    for r in rows {
+        s += &format!(
+            "{:<22} {:>8} {:>14.3} {:>14.1} {:>16.3e} {:>8.1}x\n",
+            r.backend,
+            r.humans,
+            r.frame_ns / 1e6,
+            r.ns_per_agent(),
+            r.joints_per_second(),
+            speedup(rows, r)
+        );
+    }
+    s
+}
+
+pub fn write_csv(path: &Path, rows: &[BenchRow], cpu: &str, device: &str) -> Result<()> {
+    let mut s = String::from("backend,humans,joints,frames,ms_per_frame,ns_per_agent_per_frame,joints_per_second,speedup_over_reference,cpu,device\n");
+    for r in rows {
+        s += &format!(
+            "{},{},{},{},{:.6},{:.3},{:.6e},{:.3},\"{cpu}\",\"{device}\"\n",
+            r.backend,
+            r.humans,
+            r.joints,
+            r.frames,
+            r.frame_ns / 1e6,
+            r.ns_per_agent(),
+            r.joints_per_second(),
+            speedup(rows, r)
+        );
+    }
+    std::fs::write(path, s).map_err(|e| Error::in_file(path, format!("cannot write: {e}")))
+}
+
+/// A chart of milliseconds per frame against crowd size, one line per backend, log-log.
+pub fn plot(path: &Path, rows: &[BenchRow], title: &str) -> Result<()> {
+    let fail = |e: String| Error::in_file(path, format!("cannot draw the chart: {e}"));
+    // The chart's text uses a font compiled in, so that it draws the same on every machine.
+    let _ =
+        plotters::style::register_font("sans-serif", FontStyle::Normal, dejavu::sans::regular());
+    let root = BitMapBackend::new(path, (1100, 700)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| fail(e.to_string()))?;
+    let humans: Vec<f64> = rows.iter().map(|r| r.humans as f64).collect();
+    let ms: Vec<f64> = rows.iter().map(|r| r.frame_ns / 1e6).collect();
+    let (x0, x1) = bounds(&humans);
+    let (y0, y1) = bounds(&ms);
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 22))
+        .margin(20)
+        .x_label_area_size(50)
+        .y_label_area_size(70)
+        .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
+        .map_err(|e| fail(e.to_string()))?;
+    chart
+        .configure_mesh()
+        .x_desc("humans")
+        .y_desc("ms per frame")
+        .x_labels(6)
+        .y_labels(8)
+        .x_label_formatter(&|x| format!("{}", x.round() as u64))
+        .y_label_formatter(&|y| format!("{y}"))
+        .label_style(("sans-serif", 15))
+        .draw()
+        .map_err(|e| fail(e.to_string()))?;
+    for (i, backend) in BACKENDS.iter().enumerate() {
+        let points: Vec<(f64, f64)> = rows
+            .iter()
+            .filter(|r| r.backend == *backend)
+            .map(|r| (r.humans as f64, r.frame_ns / 1e6))
+            .collect();
+        if points.is_empty() {
+            continue;
+        }
+        let color = Palette99::pick(i).to_rgba();
+        chart
+            .draw_series(LineSeries::new(points.clone(), color.stroke_width(3)))
+            .map_err(|e| fail(e.to_string()))?
+            .label(*backend)
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(3))
+            });
+        chart
+            .draw_series(points.iter().map(|&p| Circle::new(p, 5, color.filled())))
+            .map_err(|e| fail(e.to_string()))?;
+    }
+    chart
+        .configure_series_labels()
+        .label_font(("sans-serif", 15))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::UpperLeft)
+        .draw()
+        .map_err(|e| fail(e.to_string()))?;
+    root.present().map_err(|e| fail(e.to_string()))
+}
+
+/// A log axis range around the values, with some room.
+fn bounds(v: &[f64]) -> (f64, f64) {
+    let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = v.iter().copied().fold(0.0, f64::max);
+    (lo / 1.6, hi * 1.6)
+}
+
+/// The CPU's model name, where the system says it.
+pub fn cpu_name() -> String {
+    std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("model name"))
+                .map(|l| l.split(':').nth(1).unwrap_or("").trim().to_string())
+        })
+        .unwrap_or_else(|| "unknown CPU".into())
+}

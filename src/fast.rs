@@ -1,0 +1,686 @@
+//! The fast CPU path: the same sampling, interpolation and forward kinematics as the reference,
+//! laid out for the CPU, in the manner of ozz-animation's SoA runtime.
+//!
+//! - Key data is prepared once per key interval and joint: both end rotations (the second on
+//!   the first one's hemisphere), both translations, the angle between the rotations and the
+//!   inverse of its sine. A frame then needs two sines per joint, not an arc cosine and three.
+//! - Agents go eight at a time through every step as arrays of eight lanes, which the compiler
+//!   turns into 8-wide SIMD (AVX2 with FMA, chosen at run time; SSE2 otherwise). Each lane's
+//!   record is one 64-byte line, brought into lanes by a transpose.
+//! - Threads take groups of 64 agents (rayon).
+//!
+//! Like the reference it is stateless: each frame finds every agent's key interval afresh, so a
+//! random time costs what time moving forward does. It differs from the reference by rounding:
+//! a polynomial sine (error <= 6e-8 on [0, pi/2]), fused multiply-adds and the order of
+//! operations, well inside the GPU tolerance (a test holds it to that).
+
+use rayon::prelude::*;
+
+use crate::crowd::Crowd;
+use crate::gpu::layout::JointMatrix;
+use crate::interp::{acos_unit, Interpolation, SLERP_NLERP_DOT};
+
+const LANES: usize = 8;
+type Lanes = [f32; LANES];
+/// Agents per rayon task.
+const TASK_GROUPS: usize = 8;
+
+/// Marks in a segment's angle for joints that do not slerp.
+const LINEAR_WEIGHTS: f32 = -1.0;
+const STEP_WEIGHTS: f32 = -2.0;
+
+/// One joint over one key interval, in one 64-byte line:
+/// `[a.xyzw, b.xyzw, ta.xyz, tb.xyz, theta, 1 / sin(theta)]`, with `b` on `a`'s hemisphere and
+/// `theta` < 0 marking nlerp (linear weights) or step.
+#[derive(Debug, Clone, Copy)]
+#[repr(C, align(64))]
+struct Segment([f32; 16]);
+
+/// Scales at both ends of a segment, kept apart since most clips never scale:
+/// `[sa.xyz, sb.xyz, 0, ...]`.
+#[derive(Debug, Clone, Copy)]
+#[repr(C, align(32))]
+struct ScaleSegment([f32; 8]);
+
+#[derive(Debug, Clone, Copy)]
+struct ClipInfo {
+    first_key: u32,
+    key_count: u32,
+    /// Index of the clip's first segment; segment `k` of joint `j` is at
+    /// `(first_segment + k) * joints + j`.
+    first_segment: u32,
+    looping: bool,
+    duration: f32,
+}
+
+/// A crowd repacked for the fast path. Build it once; `animate` any time.
+pub struct FastCrowd {
+    joints: usize,
+    parents: Vec<i32>,
+    clips: Vec<ClipInfo>,
+    key_times: Vec<f32>,
+    segments: Vec<Segment>,
+    /// Empty when no key scales a joint.
+    scale_segments: Vec<ScaleSegment>,
+    agents: AgentLanes,
+    ground_size: f32,
+}
+
+/// Agent parameters as arrays, padded to whole groups of eight; derived values are the
+/// reference's own expressions, computed once.
+#[derive(Default)]
+struct AgentLanes {
+    count: usize,
+    clip: Vec<u32>,
+    rate: Vec<f32>,
+    time_offset: Vec<f32>,
+    start_x: Vec<f32>,
+    start_z: Vec<f32>,
+    dir_x: Vec<f32>,
+    dir_z: Vec<f32>,
+    speed: Vec<f32>,
+    /// Rotation-and-scale part of the placement: rows (r00, r02), (r20, r22); r11 = scale.
+    r00: Vec<f32>,
+    r02: Vec<f32>,
+    r20: Vec<f32>,
+    r22: Vec<f32>,
+    scale: Vec<f32>,
+}
+
+impl FastCrowd {
+    pub fn new(crowd: &Crowd) -> FastCrowd {
+        let joints = crowd.skeleton.len();
+        let scales = crowd
+            .clips
+            .iter()
+            .any(|c| c.poses().iter().any(|p| p.scale != glam::Vec3::ONE));
+        let mut clips = Vec::new();
+        let mut key_times = Vec::new();
+        let mut segments = Vec::new();
+        let mut scale_segments = Vec::new();
+        for clip in &crowd.clips {
+            clips.push(ClipInfo {
+                first_key: key_times.len() as u32,
+                key_count: clip.key_count() as u32,
+                first_segment: (segments.len() / joints.max(1)) as u32,
+                looping: clip.looping,
+                duration: clip.duration(),
+            });
+            key_times.extend_from_slice(clip.key_times());
+            // A clip of one key gets one segment from that key to itself.
+            let intervals = (clip.key_count() - 1).max(1);
+            for k in 0..intervals {
+                let next = (k + 1).min(clip.key_count() - 1);
+                for (j, (a, b)) in clip.key_pose(k).iter().zip(clip.key_pose(next)).enumerate() {
+                    segments.push(segment(a, b, clip.interpolation[j]));
+                    if scales {
+                        let (sa, sb) = (a.scale, b.scale);
+                        scale_segments
+                            .push(ScaleSegment([sa.x, sa.y, sa.z, sb.x, sb.y, sb.z, 0.0, 0.0]));
+                    }
+                }
+            }
+        }
+        let mut a = AgentLanes {
+            count: crowd.agents.len(),
+            ..AgentLanes::default()
+        };
+        let padded = crowd.agents.len().div_ceil(LANES) * LANES;
+        for i in 0..padded {
+            // Padding lanes repeat agent 0 and are never written out.
+            let agent = &crowd.agents[if i < crowd.agents.len() { i } else { 0 }];
+            let clip = &crowd.clips[agent.clip];
+            // The placement rotation as Transform::to_mat4 computes it from the quaternion.
+            let q = agent.rotation();
+            let (yy, wy) = (q.y * (q.y + q.y), q.w * (q.y + q.y));
+            let s = agent.scale;
+            let dir = agent.direction();
+            a.clip.push(agent.clip as u32);
+            a.rate.push(agent.rate);
+            a.time_offset.push(agent.phase * clip.duration());
+            a.start_x.push(agent.start.x);
+            a.start_z.push(agent.start.y);
+            a.dir_x.push(dir.x);
+            a.dir_z.push(dir.y);
+            a.speed.push(clip.ground_speed * agent.rate * agent.scale);
+            a.r00.push((1.0 - yy) * s);
+            a.r02.push(wy * s);
+            a.r20.push(-wy * s);
+            a.r22.push((1.0 - yy) * s);
+            a.scale.push(s);
+        }
+        FastCrowd {
+            joints,
+            parents: crowd.skeleton.parent_indices(),
+            clips,
+            key_times,
+            segments,
+            scale_segments,
+            agents: a,
+            ground_size: crowd.ground_size,
+        }
+    }
+
+    pub fn agent_count(&self) -> usize {
+        self.agents.count
+    }
+
+    pub fn joint_count(&self) -> usize {
+        self.joints
+    }
+
+    /// World matrices of every joint of every agent at time `t`, agent-major, on this thread.
+    pub fn animate(&self, t: f32, out: &mut [JointMatrix]) {
+        let per_group = LANES * self.joints;
+        assert!(
+            out.len() >= self.agents.count * self.joints,
+            "output holds every joint of every agent"
+        );
+        let mut scratch = Scratch::new(self.joints);
+        for (g, chunk) in out[..self.agents.count * self.joints]
+            .chunks_mut(per_group)
+            .enumerate()
+        {
+            self.animate_group_dispatch(t, g, chunk, &mut scratch);
+        }
+    }
+
+    /// The same as [`FastCrowd::animate`], spread over rayon's threads.
+    pub fn animate_parallel(&self, t: f32, out: &mut [JointMatrix]) {
+        let per_group = LANES * self.joints;
+        assert!(
+            out.len() >= self.agents.count * self.joints,
+            "output holds every joint of every agent"
+        );
+        out[..self.agents.count * self.joints]
+            .par_chunks_mut(per_group * TASK_GROUPS)
+            .enumerate()
+            .for_each_init(
+                || Scratch::new(self.joints),
+                |scratch, (task, chunk)| {
+                    for (g, group) in chunk.chunks_mut(per_group).enumerate() {
+                        self.animate_group_dispatch(t, task * TASK_GROUPS + g, group, scratch);
+                    }
+                },
+            );
+    }
+
+    fn animate_group_dispatch(
+        &self,
+        t: f32,
+        group: usize,
+        out: &mut [JointMatrix],
+        scratch: &mut Scratch,
+    ) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx2")
+                && std::arch::is_x86_feature_detected!("fma")
+            {
+                // SAFETY: the CPU has the features the function is compiled for.
+                unsafe { self.animate_group_avx2(t, group, out, scratch) };
+                return;
+            }
+        }
+        self.animate_group::<false>(t, group, out, scratch);
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn animate_group_avx2(
+        &self,
+        t: f32,
+        group: usize,
+        out: &mut [JointMatrix],
+        scratch: &mut Scratch,
+    ) {
+        self.animate_group::<true>(t, group, out, scratch);
+    }
+
+    /// Eight agents (fewer in the last group) through sampling and forward kinematics.
+    #[inline(always)]
+    fn animate_group<const AVX2: bool>(
+        &self,
+        t: f32,
+        group: usize,
+        out: &mut [JointMatrix],
+        scratch: &mut Scratch,
+    ) {
+        let a = &self.agents;
+        let base = group * LANES;
+        let lanes_out = out.len() / self.joints;
+        let lane = |v: &Vec<f32>| -> Lanes {
+            v[base..base + LANES]
+                .try_into()
+                .expect("padded to whole groups")
+        };
+
+        // Clip-local time, key interval (as a segment) and position in it, per lane.
+        let (rate, offset) = (lane(&a.rate), lane(&a.time_offset));
+        let mut segment = [0usize; LANES];
+        let mut alpha: Lanes = [0.0; LANES];
+        for l in 0..LANES {
+            let clip = &self.clips[a.clip[base + l] as usize];
+            let mut time = t * rate[l] + offset[l];
+            if clip.looping {
+                time -= floor(time / clip.duration) * clip.duration;
+            }
+            let keys = &self.key_times
+                [clip.first_key as usize..(clip.first_key + clip.key_count) as usize];
+            let at_or_before = keys.partition_point(|&k| k <= time);
+            // Before the first key: the first segment's start; after the last: the last one's end.
+            let (k, al) = if at_or_before == 0 || keys.len() == 1 {
+                (0, 0.0)
+            } else if at_or_before == keys.len() {
+                (keys.len() - 2, 1.0)
+            } else {
+                let f = at_or_before - 1;
+                (f, (time - keys[f]) / (keys[f + 1] - keys[f]))
+            };
+            segment[l] = (clip.first_segment as usize + k) * self.joints;
+            alpha[l] = al;
+        }
+
+        // Placement of each lane, wrapped around the ground.
+        let (sx, sz, dx, dz, sp) = (
+            lane(&a.start_x),
+            lane(&a.start_z),
+            lane(&a.dir_x),
+            lane(&a.dir_z),
+            lane(&a.speed),
+        );
+        let size = self.ground_size;
+        let half = size / 2.0;
+        let mut px: Lanes = [0.0; LANES];
+        let mut pz: Lanes = [0.0; LANES];
+        for l in 0..LANES {
+            let d = sp[l] * t;
+            let (x, z) = (sx[l] + dx[l] * d + half, sz[l] + dz[l] * d + half);
+            px[l] = x - floor(x / size) * size - half;
+            pz[l] = z - floor(z / size) * size - half;
+        }
+        let placement = Affine {
+            m: [
+                [lane(&a.r00), [0.0; LANES], lane(&a.r02), px],
+                [[0.0; LANES], lane(&a.scale), [0.0; LANES], [0.0; LANES]],
+                [lane(&a.r20), [0.0; LANES], lane(&a.r22), pz],
+            ],
+        };
+
+        for j in 0..self.joints {
+            let seg = self.gather(&segment, j, AVX2);
+            let scale =
+                (!self.scale_segments.is_empty()).then(|| self.gather_scales(&segment, j, AVX2));
+            let local = local_matrix::<AVX2>(&seg, scale.as_ref(), &alpha);
+            let world = match self.parents[j] {
+                p if p < 0 => placement.mul::<AVX2>(&local),
+                p => scratch.world[p as usize].mul::<AVX2>(&local),
+            };
+            scatter(&world, out, j, self.joints, lanes_out, AVX2);
+            scratch.world[j] = world;
+        }
+    }
+
+    /// The sixteen components of joint `j`'s segment in each lane (segment `index[l] + j`).
+    #[inline(always)]
+    fn gather(&self, index: &[usize; LANES], j: usize, avx2: bool) -> [Lanes; 16] {
+        let rows: [&[f32; 16]; LANES] = std::array::from_fn(|l| &self.segments[index[l] + j].0);
+        let mut out = [[0.0f32; LANES]; 16];
+        #[cfg(target_arch = "x86_64")]
+        if avx2 {
+            // SAFETY: `avx2` is true only in code compiled for and running on AVX2.
+            unsafe { simd::transpose16(&rows, &mut out) };
+            return out;
+        }
+        let _ = avx2;
+        for (l, row) in rows.iter().enumerate() {
+            for (c, v) in row.iter().enumerate() {
+                out[c][l] = *v;
+            }
+        }
+        out
+    }
+
+    /// Scales at both ends of joint `j`'s segment in each lane: `[sa.xyz, sb.xyz, ...]`.
+    #[inline(always)]
+    fn gather_scales(&self, index: &[usize; LANES], j: usize, avx2: bool) -> [Lanes; 8] {
+        let rows: [&[f32; 8]; LANES] =
+            std::array::from_fn(|l| &self.scale_segments[index[l] + j].0);
+        let mut out = [[0.0f32; LANES]; 8];
+        #[cfg(target_arch = "x86_64")]
+        if avx2 {
+            // SAFETY: `avx2` is true only in code compiled for and running on AVX2.
+            unsafe { simd::transpose8_records(&rows, &mut out) };
+            return out;
+        }
+        let _ = avx2;
+        for (l, row) in rows.iter().enumerate() {
+            for (c, v) in row.iter().enumerate() {
+                out[c][l] = *v;
+            }
+        }
+        out
+    }
+}
+
+/// The segment of one joint from key pose `a` to `b`.
+fn segment(
+    a: &crate::transform::Transform,
+    b: &crate::transform::Transform,
+    mode: Interpolation,
+) -> Segment {
+    let (qa, mut qb) = (glam::Vec4::from(a.rotation), glam::Vec4::from(b.rotation));
+    let mut d = qa.dot(qb);
+    if d < 0.0 {
+        qb = -qb;
+        d = -d;
+    }
+    let (theta, inv_sin) = match mode {
+        Interpolation::Step => (STEP_WEIGHTS, 0.0),
+        Interpolation::Nlerp => (LINEAR_WEIGHTS, 0.0),
+        Interpolation::Slerp if d > SLERP_NLERP_DOT => (LINEAR_WEIGHTS, 0.0),
+        Interpolation::Slerp => {
+            let theta = acos_unit(d);
+            (theta, 1.0 / sin_quadrant(theta))
+        }
+    };
+    let (ta, tb) = (a.translation, b.translation);
+    Segment([
+        qa.x, qa.y, qa.z, qa.w, qb.x, qb.y, qb.z, qb.w, ta.x, ta.y, ta.z, tb.x, tb.y, tb.z, theta,
+        inv_sin,
+    ])
+}
+
+/// World matrices of one group's joints, kept for their children.
+struct Scratch {
+    world: Vec<Affine>,
+}
+
+impl Scratch {
+    fn new(joints: usize) -> Scratch {
+        Scratch {
+            world: vec![
+                Affine {
+                    m: [[[0.0; LANES]; 4]; 3]
+                };
+                joints
+            ],
+        }
+    }
+}
+
+/// Eight 3x4 affine matrices (the bottom row is 0 0 0 1): `m[row][col][lane]`.
+#[derive(Clone, Copy)]
+struct Affine {
+    m: [[Lanes; 4]; 3],
+}
+
+/// `a * b + c`, fused where the code is compiled for FMA (elsewhere `mul_add` is a library call).
+#[inline(always)]
+fn mad<const FMA: bool>(a: f32, b: f32, c: f32) -> f32 {
+    if FMA {
+        a.mul_add(b, c)
+    } else {
+        a * b + c
+    }
+}
+
+impl Affine {
+    #[inline(always)]
+    fn mul<const FMA: bool>(&self, b: &Affine) -> Affine {
+        let mut out = Affine {
+            m: [[[0.0; LANES]; 4]; 3],
+        };
+        for r in 0..3 {
+            for c in 0..4 {
+                for l in 0..LANES {
+                    let start = if c == 3 { self.m[r][3][l] } else { 0.0 };
+                    let v = mad::<FMA>(self.m[r][0][l], b.m[0][c][l], start);
+                    let v = mad::<FMA>(self.m[r][1][l], b.m[1][c][l], v);
+                    out.m[r][c][l] = mad::<FMA>(self.m[r][2][l], b.m[2][c][l], v);
+                }
+            }
+        }
+        out
+    }
+}
+
+/// `floor` from a truncation, so that it vectorises without SSE4.1.
+#[inline(always)]
+fn floor(x: f32) -> f32 {
+    let t = x as i32 as f32;
+    if t > x {
+        t - 1.0
+    } else {
+        t
+    }
+}
+
+/// sin(x) for x in [0, pi/2]: Taylor to x^11, error <= 6e-8 there.
+#[inline(always)]
+fn sin_quadrant(x: f32) -> f32 {
+    sin_quadrant_with::<false>(x)
+}
+
+#[inline(always)]
+fn sin_quadrant_with<const FMA: bool>(x: f32) -> f32 {
+    let x2 = x * x;
+    let p = mad::<FMA>(-x2, 1.0 / 39_916_800.0, 1.0 / 362_880.0);
+    let p = mad::<FMA>(x2, p, -1.0 / 5_040.0);
+    let p = mad::<FMA>(x2, p, 1.0 / 120.0);
+    let p = mad::<FMA>(x2, p, -1.0 / 6.0);
+    x * mad::<FMA>(x2, p, 1.0)
+}
+
+/// The local matrices of one joint in eight lanes: the rotation weighted by slerp's sines (or
+/// linearly, for nlerp and step), then normalised; translation and scale by lerp (step under
+/// step); then `T * R * S`.
+#[inline(always)]
+fn local_matrix<const FMA: bool>(
+    seg: &[Lanes; 16],
+    scale: Option<&[Lanes; 8]>,
+    alpha: &Lanes,
+) -> Affine {
+    let mut q = [[0.0f32; LANES]; 4];
+    let mut tr = [[0.0f32; LANES]; 3];
+    let mut sc = [[1.0f32; LANES]; 3];
+    let mut ts: Lanes = [0.0; LANES];
+    for l in 0..LANES {
+        let theta = seg[14][l];
+        let step = theta < -1.5;
+        let t = if step {
+            if alpha[l] < 1.0 {
+                0.0
+            } else {
+                1.0
+            }
+        } else {
+            alpha[l]
+        };
+        // Both weightings are computed and one is picked, which keeps the lanes in step.
+        let slerp_a = sin_quadrant_with::<FMA>((1.0 - t) * theta) * seg[15][l];
+        let slerp_b = sin_quadrant_with::<FMA>(t * theta) * seg[15][l];
+        let (wa, wb) = if theta >= 0.0 {
+            (slerp_a, slerp_b)
+        } else {
+            (1.0 - t, t)
+        };
+        let mut len2 = 0.0;
+        for c in 0..4 {
+            let v = mad::<FMA>(seg[c][l], wa, seg[4 + c][l] * wb);
+            q[c][l] = v;
+            len2 = mad::<FMA>(v, v, len2);
+        }
+        let inv = 1.0 / len2.sqrt();
+        for c in &mut q {
+            c[l] *= inv;
+        }
+        for c in 0..3 {
+            tr[c][l] = mad::<FMA>(seg[11 + c][l] - seg[8 + c][l], t, seg[8 + c][l]);
+        }
+        ts[l] = t;
+    }
+    // Outside the loop above, so that it stays free of per-lane conditions.
+    if let Some(s) = scale {
+        for c in 0..3 {
+            for l in 0..LANES {
+                sc[c][l] = mad::<FMA>(s[3 + c][l] - s[c][l], ts[l], s[c][l]);
+            }
+        }
+    }
+    let mut m = Affine {
+        m: [[[0.0; LANES]; 4]; 3],
+    };
+    for l in 0..LANES {
+        let (x, y, z, w) = (q[0][l], q[1][l], q[2][l], q[3][l]);
+        let (x2, y2, z2) = (x + x, y + y, z + z);
+        let (xx, xy, xz) = (x * x2, x * y2, x * z2);
+        let (yy, yz, zz) = (y * y2, y * z2, z * z2);
+        let (wx, wy, wz) = (w * x2, w * y2, w * z2);
+        let (sx, sy, sz) = (sc[0][l], sc[1][l], sc[2][l]);
+        m.m[0][0][l] = (1.0 - (yy + zz)) * sx;
+        m.m[1][0][l] = (xy + wz) * sx;
+        m.m[2][0][l] = (xz - wy) * sx;
+        m.m[0][1][l] = (xy - wz) * sy;
+        m.m[1][1][l] = (1.0 - (xx + zz)) * sy;
+        m.m[2][1][l] = (yz + wx) * sy;
+        m.m[0][2][l] = (xz + wy) * sz;
+        m.m[1][2][l] = (yz - wx) * sz;
+        m.m[2][2][l] = (1.0 - (xx + yy)) * sz;
+        m.m[0][3][l] = tr[0][l];
+        m.m[1][3][l] = tr[1][l];
+        m.m[2][3][l] = tr[2][l];
+    }
+    m
+}
+
+/// Writes joint `j` of the group's lanes into their agents' output, as three rows each.
+#[inline(always)]
+fn scatter(
+    world: &Affine,
+    out: &mut [JointMatrix],
+    j: usize,
+    joints: usize,
+    lanes: usize,
+    avx2: bool,
+) {
+    #[cfg(target_arch = "x86_64")]
+    if avx2 && lanes == LANES {
+        // SAFETY: `avx2` is true only in code compiled for and running on AVX2; `out` holds
+        // `LANES * joints` matrices.
+        unsafe { simd::scatter_rows(world, out, j, joints) };
+        return;
+    }
+    let _ = avx2;
+    for l in 0..lanes {
+        out[l * joints + j] = JointMatrix {
+            rows: std::array::from_fn(|r| std::array::from_fn(|c| world.m[r][c][l])),
+        };
+    }
+}
+
+/// AVX2 transposes between eight lanes' records and per-component vectors.
+#[cfg(target_arch = "x86_64")]
+mod simd {
+    use std::arch::x86_64::*;
+
+    use super::{Affine, JointMatrix, Lanes, LANES};
+
+    /// Transposes eight rows of eight floats (one per lane) into eight vectors (one per column).
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn transpose8(r: [__m256; 8]) -> [__m256; 8] {
+        let t0 = _mm256_unpacklo_ps(r[0], r[1]);
+        let t1 = _mm256_unpackhi_ps(r[0], r[1]);
+        let t2 = _mm256_unpacklo_ps(r[2], r[3]);
+        let t3 = _mm256_unpackhi_ps(r[2], r[3]);
+        let t4 = _mm256_unpacklo_ps(r[4], r[5]);
+        let t5 = _mm256_unpackhi_ps(r[4], r[5]);
+        let t6 = _mm256_unpacklo_ps(r[6], r[7]);
+        let t7 = _mm256_unpackhi_ps(r[6], r[7]);
+        let u0 = _mm256_shuffle_ps::<0x44>(t0, t2);
+        let u1 = _mm256_shuffle_ps::<0xEE>(t0, t2);
+        let u2 = _mm256_shuffle_ps::<0x44>(t1, t3);
+        let u3 = _mm256_shuffle_ps::<0xEE>(t1, t3);
+        let u4 = _mm256_shuffle_ps::<0x44>(t4, t6);
+        let u5 = _mm256_shuffle_ps::<0xEE>(t4, t6);
+        let u6 = _mm256_shuffle_ps::<0x44>(t5, t7);
+        let u7 = _mm256_shuffle_ps::<0xEE>(t5, t7);
+        [
+            _mm256_permute2f128_ps::<0x20>(u0, u4),
+            _mm256_permute2f128_ps::<0x20>(u1, u5),
+            _mm256_permute2f128_ps::<0x20>(u2, u6),
+            _mm256_permute2f128_ps::<0x20>(u3, u7),
+            _mm256_permute2f128_ps::<0x31>(u0, u4),
+            _mm256_permute2f128_ps::<0x31>(u1, u5),
+            _mm256_permute2f128_ps::<0x31>(u2, u6),
+            _mm256_permute2f128_ps::<0x31>(u3, u7),
+        ]
+    }
+
+    /// The sixteen components of eight 16-float records (one per lane), one vector each.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn transpose16(rows: &[&[f32; 16]; LANES], out: &mut [Lanes; 16]) {
+        // SAFETY: each record holds 16 floats; unaligned loads and stores of 8 of them.
+        unsafe {
+            for half in 0..2 {
+                let cols = transpose8(std::array::from_fn(|l| {
+                    _mm256_loadu_ps(rows[l].as_ptr().add(8 * half))
+                }));
+                for (c, v) in cols.iter().enumerate() {
+                    _mm256_storeu_ps(out[8 * half + c].as_mut_ptr(), *v);
+                }
+            }
+        }
+    }
+
+    /// The eight components of eight 8-float records (one per lane), one vector each.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn transpose8_records(rows: &[&[f32; 8]; LANES], out: &mut [Lanes; 8]) {
+        // SAFETY: each record holds 8 floats.
+        unsafe {
+            let cols = transpose8(std::array::from_fn(|l| _mm256_loadu_ps(rows[l].as_ptr())));
+            for (c, v) in cols.iter().enumerate() {
+                _mm256_storeu_ps(out[c].as_mut_ptr(), *v);
+            }
+        }
+    }
+
+    /// Writes each lane's three rows of `world` to `out[lane * joints + j]`.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn scatter_rows(
+        world: &Affine,
+        out: &mut [JointMatrix],
+        j: usize,
+        joints: usize,
+    ) {
+        assert!(out.len() > (LANES - 1) * joints + j);
+        // SAFETY: the assert above keeps every store inside `out`; rows are 16 bytes each.
+        unsafe {
+            for r in 0..3 {
+                let c: [__m256; 4] =
+                    std::array::from_fn(|k| _mm256_loadu_ps(world.m[r][k].as_ptr()));
+                let t0 = _mm256_unpacklo_ps(c[0], c[1]);
+                let t1 = _mm256_unpackhi_ps(c[0], c[1]);
+                let t2 = _mm256_unpacklo_ps(c[2], c[3]);
+                let t3 = _mm256_unpackhi_ps(c[2], c[3]);
+                // Lane pairs (0, 4), (1, 5), (2, 6), (3, 7) in the two halves.
+                let pairs = [
+                    _mm256_shuffle_ps::<0x44>(t0, t2),
+                    _mm256_shuffle_ps::<0xEE>(t0, t2),
+                    _mm256_shuffle_ps::<0x44>(t1, t3),
+                    _mm256_shuffle_ps::<0xEE>(t1, t3),
+                ];
+                for (l, v) in pairs.iter().enumerate() {
+                    let low = out.as_mut_ptr().add(l * joints + j);
+                    let high = out.as_mut_ptr().add((l + 4) * joints + j);
+                    _mm_storeu_ps((*low).rows[r].as_mut_ptr(), _mm256_castps256_ps128(*v));
+                    _mm_storeu_ps((*high).rows[r].as_mut_ptr(), _mm256_extractf128_ps::<1>(*v));
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,100 @@
+//! The fast CPU path matches the reference within the GPU tolerance, on the shipped clips and on
+//! real motion, at random times, on one thread and on all.
+
+mod common;
+
+use crowd::assets::{self, SHIPPED_CLIPS};
+use crowd::crowd::{Crowd, CrowdConfig};
+use crowd::fast::FastCrowd;
+use crowd::gpu::layout::JointMatrix;
+use crowd::verify::compare;
+
+fn check(crowd: &Crowd, times: &[f32], what: &str) {
+    let fast = FastCrowd::new(crowd);
+    let n = crowd.agents.len() * crowd.skeleton.len();
+    // Poisoned, so that a matrix the fast path forgets to write cannot pass.
+    let mut one = vec![
+        JointMatrix {
+            rows: [[f32::NAN; 4]; 3]
+        };
+        n
+    ];
+    let mut all = one.clone();
+    for &t in times {
+        fast.animate(t, &mut one);
+        fast.animate_parallel(t, &mut all);
+        assert!(
+            one == all,
+            "{what}: one thread and all threads differ at t = {t}"
+        );
+        let got: Vec<glam::Mat4> = one.iter().map(JointMatrix::to_mat4).collect();
+        let c = compare(&crowd.animate(t), &got);
+        assert!(c.within_tolerance(), "{what} at t = {t}: {c:?}");
+    }
+}
+
+#[test]
+fn fast_path_matches_the_reference_on_the_shipped_clips() {
+    let (skeleton, clips) = assets::load_clips(SHIPPED_CLIPS).unwrap();
+    // 1003 agents: the last group of eight is partly filled.
+    let crowd = Crowd::generate(
+        skeleton,
+        clips,
+        &CrowdConfig {
+            humans: 1003,
+            seed: 21,
+            ground_size: None,
+        },
+    )
+    .unwrap();
+    check(
+        &crowd,
+        &[0.0, 0.016, 0.5, 1.37, 12.9, 345.6],
+        "shipped clips",
+    );
+}
+
+#[test]
+fn fast_path_matches_the_reference_on_real_motion() {
+    for file in [
+        "tests/data/gltf/CesiumMan.glb",
+        "tests/data/bvh/cmu_cgspeed/02_01.bvh",
+    ] {
+        let (skeleton, clips) =
+            assets::load_clips(&[common::repo_path(file).to_string_lossy()]).unwrap();
+        let crowd = Crowd::generate(
+            skeleton,
+            clips,
+            &CrowdConfig {
+                humans: 200,
+                seed: 4,
+                ground_size: None,
+            },
+        )
+        .unwrap();
+        check(&crowd, &[0.0, 0.33, 1.9, 7.25], file);
+    }
+}
+
+#[test]
+fn fast_path_handles_nlerp_and_step_joints() {
+    let (skeleton, mut clips) = assets::load_clips(&["walk", "greet"]).unwrap();
+    for (j, mode) in clips[0].interpolation.iter_mut().enumerate() {
+        *mode = [
+            crowd::interp::Interpolation::Slerp,
+            crowd::interp::Interpolation::Nlerp,
+            crowd::interp::Interpolation::Step,
+        ][j % 3];
+    }
+    let crowd = Crowd::generate(
+        skeleton,
+        clips,
+        &CrowdConfig {
+            humans: 77,
+            seed: 8,
+            ground_size: None,
+        },
+    )
+    .unwrap();
+    check(&crowd, &[0.1, 0.28, 0.9, 3.3], "mixed modes");
+}
