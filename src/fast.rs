@@ -42,6 +42,24 @@ struct Segment([f32; 16]);
 #[repr(C, align(32))]
 struct ScaleSegment([f32; 8]);
 
+/// A joint's scale over every key of every clip.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum JointScale {
+    One,
+    /// The same in every key (a lerp between equal values is that value, exactly).
+    Constant([f32; 3]),
+    Animated,
+}
+
+/// A joint's scale in one group's lanes.
+#[derive(Clone, Copy)]
+enum ScaleLanes<'a> {
+    One,
+    Constant([f32; 3]),
+    /// Both ends of the segment in each lane: `[sa.xyz, sb.xyz, ...]`.
+    Lerp(&'a [Lanes; 8]),
+}
+
 #[derive(Debug, Clone, Copy)]
 struct ClipInfo {
     first_key: u32,
@@ -60,7 +78,8 @@ pub struct FastCrowd {
     clips: Vec<ClipInfo>,
     key_times: Vec<f32>,
     segments: Vec<Segment>,
-    /// Empty when no key scales a joint.
+    /// How each joint is scaled; scale segments exist only when some joint's scale changes.
+    joint_scale: Vec<JointScale>,
     scale_segments: Vec<ScaleSegment>,
     agents: AgentLanes,
     ground_size: f32,
@@ -90,10 +109,21 @@ struct AgentLanes {
 impl FastCrowd {
     pub fn new(crowd: &Crowd) -> FastCrowd {
         let joints = crowd.skeleton.len();
-        let scales = crowd
-            .clips
-            .iter()
-            .any(|c| c.poses().iter().any(|p| p.scale != glam::Vec3::ONE));
+        let joint_scale: Vec<JointScale> = (0..joints)
+            .map(|j| {
+                let mut all = crowd
+                    .clips
+                    .iter()
+                    .flat_map(|c| (0..c.key_count()).map(move |k| c.key_pose(k)[j].scale));
+                let first = all.next().unwrap_or(glam::Vec3::ONE);
+                match (all.all(|s| s == first), first == glam::Vec3::ONE) {
+                    (true, true) => JointScale::One,
+                    (true, false) => JointScale::Constant(first.to_array()),
+                    (false, _) => JointScale::Animated,
+                }
+            })
+            .collect();
+        let scales = joint_scale.contains(&JointScale::Animated);
         let mut clips = Vec::new();
         let mut key_times = Vec::new();
         let mut segments = Vec::new();
@@ -155,6 +185,7 @@ impl FastCrowd {
             clips,
             key_times,
             segments,
+            joint_scale,
             scale_segments,
             agents: a,
             ground_size: crowd.ground_size,
@@ -309,9 +340,16 @@ impl FastCrowd {
 
         for j in 0..self.joints {
             let seg = self.gather(&segment, j, AVX2);
-            let scale =
-                (!self.scale_segments.is_empty()).then(|| self.gather_scales(&segment, j, AVX2));
-            let local = local_matrix::<AVX2>(&seg, scale.as_ref(), &alpha);
+            let animated;
+            let scale = match self.joint_scale[j] {
+                JointScale::One => ScaleLanes::One,
+                JointScale::Constant(s) => ScaleLanes::Constant(s),
+                JointScale::Animated => {
+                    animated = self.gather_scales(&segment, j, AVX2);
+                    ScaleLanes::Lerp(&animated)
+                }
+            };
+            let local = local_matrix::<AVX2>(&seg, scale, &alpha);
             let world = match self.parents[j] {
                 p if p < 0 => placement.mul::<AVX2>(&local),
                 p => scratch.world[p as usize].mul::<AVX2>(&local),
@@ -476,11 +514,7 @@ fn sin_quadrant_with<const FMA: bool>(x: f32) -> f32 {
 /// linearly, for nlerp and step), then normalised; translation and scale by lerp (step under
 /// step); then `T * R * S`.
 #[inline(always)]
-fn local_matrix<const FMA: bool>(
-    seg: &[Lanes; 16],
-    scale: Option<&[Lanes; 8]>,
-    alpha: &Lanes,
-) -> Affine {
+fn local_matrix<const FMA: bool>(seg: &[Lanes; 16], scale: ScaleLanes, alpha: &Lanes) -> Affine {
     let mut q = [[0.0f32; LANES]; 4];
     let mut tr = [[0.0f32; LANES]; 3];
     let mut sc = [[1.0f32; LANES]; 3];
@@ -521,10 +555,18 @@ fn local_matrix<const FMA: bool>(
         ts[l] = t;
     }
     // Outside the loop above, so that it stays free of per-lane conditions.
-    if let Some(s) = scale {
-        for c in 0..3 {
-            for l in 0..LANES {
-                sc[c][l] = mad::<FMA>(s[3 + c][l] - s[c][l], ts[l], s[c][l]);
+    match scale {
+        ScaleLanes::One => {}
+        ScaleLanes::Constant(s) => {
+            for c in 0..3 {
+                sc[c] = [s[c]; LANES];
+            }
+        }
+        ScaleLanes::Lerp(s) => {
+            for c in 0..3 {
+                for l in 0..LANES {
+                    sc[c][l] = mad::<FMA>(s[3 + c][l] - s[c][l], ts[l], s[c][l]);
+                }
             }
         }
     }
@@ -586,51 +628,44 @@ mod simd {
 
     use super::{Affine, JointMatrix, Lanes, LANES};
 
-    /// Transposes eight rows of eight floats (one per lane) into eight vectors (one per column).
+    /// Components `4 * group .. 4 * group + 4` of eight records (one per lane), one vector
+    /// each. Lanes l and l + 4 share a register from the start (a 128-bit load into each half),
+    /// which leaves a 4x4 transpose within the halves: 8 shuffles for 4 components.
     #[inline]
     #[target_feature(enable = "avx2")]
-    fn transpose8(r: [__m256; 8]) -> [__m256; 8] {
-        let t0 = _mm256_unpacklo_ps(r[0], r[1]);
-        let t1 = _mm256_unpackhi_ps(r[0], r[1]);
-        let t2 = _mm256_unpacklo_ps(r[2], r[3]);
-        let t3 = _mm256_unpackhi_ps(r[2], r[3]);
-        let t4 = _mm256_unpacklo_ps(r[4], r[5]);
-        let t5 = _mm256_unpackhi_ps(r[4], r[5]);
-        let t6 = _mm256_unpacklo_ps(r[6], r[7]);
-        let t7 = _mm256_unpackhi_ps(r[6], r[7]);
-        let u0 = _mm256_shuffle_ps::<0x44>(t0, t2);
-        let u1 = _mm256_shuffle_ps::<0xEE>(t0, t2);
-        let u2 = _mm256_shuffle_ps::<0x44>(t1, t3);
-        let u3 = _mm256_shuffle_ps::<0xEE>(t1, t3);
-        let u4 = _mm256_shuffle_ps::<0x44>(t4, t6);
-        let u5 = _mm256_shuffle_ps::<0xEE>(t4, t6);
-        let u6 = _mm256_shuffle_ps::<0x44>(t5, t7);
-        let u7 = _mm256_shuffle_ps::<0xEE>(t5, t7);
-        [
-            _mm256_permute2f128_ps::<0x20>(u0, u4),
-            _mm256_permute2f128_ps::<0x20>(u1, u5),
-            _mm256_permute2f128_ps::<0x20>(u2, u6),
-            _mm256_permute2f128_ps::<0x20>(u3, u7),
-            _mm256_permute2f128_ps::<0x31>(u0, u4),
-            _mm256_permute2f128_ps::<0x31>(u1, u5),
-            _mm256_permute2f128_ps::<0x31>(u2, u6),
-            _mm256_permute2f128_ps::<0x31>(u3, u7),
-        ]
+    unsafe fn transpose4<const N: usize>(
+        rows: &[&[f32; N]; LANES],
+        group: usize,
+        out: &mut [Lanes],
+    ) {
+        // SAFETY: each record holds N >= 4 * group + 4 floats; 16-byte unaligned loads.
+        unsafe {
+            let at = |l: usize| rows[l].as_ptr().add(4 * group);
+            let r: [__m256; 4] = std::array::from_fn(|l| _mm256_loadu2_m128(at(l + 4), at(l)));
+            let t0 = _mm256_unpacklo_ps(r[0], r[1]);
+            let t1 = _mm256_unpackhi_ps(r[0], r[1]);
+            let t2 = _mm256_unpacklo_ps(r[2], r[3]);
+            let t3 = _mm256_unpackhi_ps(r[2], r[3]);
+            let c = [
+                _mm256_shuffle_ps::<0x44>(t0, t2),
+                _mm256_shuffle_ps::<0xEE>(t0, t2),
+                _mm256_shuffle_ps::<0x44>(t1, t3),
+                _mm256_shuffle_ps::<0xEE>(t1, t3),
+            ];
+            for (k, v) in c.iter().enumerate() {
+                _mm256_storeu_ps(out[4 * group + k].as_mut_ptr(), *v);
+            }
+        }
     }
 
     /// The sixteen components of eight 16-float records (one per lane), one vector each.
     #[inline]
     #[target_feature(enable = "avx2")]
     pub(super) unsafe fn transpose16(rows: &[&[f32; 16]; LANES], out: &mut [Lanes; 16]) {
-        // SAFETY: each record holds 16 floats; unaligned loads and stores of 8 of them.
+        // SAFETY: the records hold 16 floats, four groups of four.
         unsafe {
-            for half in 0..2 {
-                let cols = transpose8(std::array::from_fn(|l| {
-                    _mm256_loadu_ps(rows[l].as_ptr().add(8 * half))
-                }));
-                for (c, v) in cols.iter().enumerate() {
-                    _mm256_storeu_ps(out[8 * half + c].as_mut_ptr(), *v);
-                }
+            for group in 0..4 {
+                transpose4(rows, group, out);
             }
         }
     }
@@ -639,11 +674,10 @@ mod simd {
     #[inline]
     #[target_feature(enable = "avx2")]
     pub(super) unsafe fn transpose8_records(rows: &[&[f32; 8]; LANES], out: &mut [Lanes; 8]) {
-        // SAFETY: each record holds 8 floats.
+        // SAFETY: the records hold 8 floats, two groups of four.
         unsafe {
-            let cols = transpose8(std::array::from_fn(|l| _mm256_loadu_ps(rows[l].as_ptr())));
-            for (c, v) in cols.iter().enumerate() {
-                _mm256_storeu_ps(out[c].as_mut_ptr(), *v);
+            for group in 0..2 {
+                transpose4(rows, group, out);
             }
         }
     }
