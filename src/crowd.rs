@@ -125,6 +125,25 @@ impl Crowd {
         .to_mat4()
     }
 
+    /// Changes agent `i`'s heading, playback rate and clip at time `t` so that it carries on
+    /// from where it is: its position and (for the same clip) its clip time stay continuous,
+    /// and locomotion stays a function of time from there on. A new clip starts from its
+    /// beginning.
+    pub fn steer(&mut self, i: usize, t: f32, heading: f32, rate: f32, clip: usize) {
+        let here = self.placement(i, t).w_axis;
+        let old = self.agents[i];
+        let clip_time = self.agent_clip_time(i, t);
+        let a = &mut self.agents[i];
+        a.heading = heading.rem_euclid(std::f32::consts::TAU);
+        a.rate = rate;
+        let duration = self.clips[clip].duration();
+        let resume = if clip == old.clip { clip_time } else { 0.0 };
+        a.clip = clip;
+        a.phase = (resume - t * rate) / duration;
+        let speed = self.clips[clip].ground_speed * rate * a.scale;
+        a.start = Vec2::new(here.x, here.z) - a.direction() * (speed * t);
+    }
+
     /// World matrices of agent `i` at time `t` into `out` (one per joint), using `locals` as
     /// scratch space for the sampled local transforms.
     pub fn animate_agent(&self, i: usize, t: f32, locals: &mut [Transform], out: &mut [Mat4]) {

@@ -19,5 +19,6 @@ pub mod scene;
 pub mod skeleton;
 pub mod transform;
 pub mod verify;
+pub mod view;
 
 pub use error::{Error, Result};

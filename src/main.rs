@@ -197,6 +197,31 @@ enum Command {
         #[command(flatten)]
         gpu: GpuArgs,
     },
+    /// Watch the crowd live in a window and steer the selected agent.
+    #[command(after_help = format!("Controls:\n{}", crowd::view::CONTROLS))]
+    View {
+        /// Number of humans.
+        #[arg(long, default_value_t = 200)]
+        humans: usize,
+        #[command(flatten)]
+        clips: ClipArgs,
+        /// Seed for the crowd's random parameters.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Window size, WIDTHxHEIGHT.
+        #[arg(long, default_value = "1280x720", value_parser = parse_size)]
+        size: (u32, u32),
+        /// Act out keys instead of reading them, with a fixed 1/30 s step, for example
+        /// "wait 0.5; hold Left 1; press Tab; resize 640x480; press Escape"; the window closes
+        /// when the script ends.
+        #[arg(long)]
+        script: Option<String>,
+        /// Write the last frame to this PNG file when the window closes.
+        #[arg(long)]
+        screenshot: Option<PathBuf>,
+        #[command(flatten)]
+        gpu: GpuArgs,
+    },
     /// Animate and draw a crowd on the GPU into PNG frames and an animated GIF.
     Render {
         /// Number of humans.
@@ -333,6 +358,23 @@ fn run(cli: Cli) -> Result<()> {
             size,
             gpu,
         } => bench(&humans, frames, &clips, &csv, &plot, size, &gpu),
+        Command::View {
+            humans,
+            clips,
+            seed,
+            size,
+            script,
+            screenshot,
+            gpu,
+        } => view(
+            humans,
+            &clips,
+            seed,
+            size,
+            script.as_deref(),
+            screenshot,
+            &gpu,
+        ),
         Command::Render {
             humans,
             clips,
@@ -564,6 +606,60 @@ fn bench(
     println!();
     println!("csv         {}", csv.display());
     println!("chart       {}", plot.display());
+    Ok(())
+}
+
+fn view(
+    humans: usize,
+    clips: &ClipArgs,
+    seed: u64,
+    size: (u32, u32),
+    script: Option<&str>,
+    screenshot: Option<PathBuf>,
+    gpu: &GpuArgs,
+) -> Result<()> {
+    if humans == 0 {
+        bail!("--humans must be at least 1");
+    }
+    let script = script
+        .map(crowd::view::parse_script)
+        .transpose()
+        .map_err(|e| anyhow::anyhow!("--script: {e}"))?;
+    let (skeleton, clips) = clips.load()?;
+    let crowd = Crowd::generate(
+        skeleton,
+        clips,
+        &CrowdConfig {
+            humans,
+            seed,
+            ground_size: None,
+        },
+    )?;
+    let report = crowd::view::run(crowd::view::ViewOptions {
+        crowd,
+        gpu: gpu.options(),
+        size,
+        script,
+        screenshot,
+    })?;
+    println!(
+        "presented   {} frames; swapchain built {} times",
+        report.frames, report.swapchain_builds
+    );
+    println!(
+        "selected    agent {}: heading {:.2} deg (was {:.2}), rate {:.2}, clip {}",
+        report.selected,
+        report.heading_degrees,
+        report.start_heading_degrees,
+        report.rate,
+        report.clip
+    );
+    if report.validation_errors > 0 {
+        bail!(
+            "{} Vulkan validation errors (printed above)",
+            report.validation_errors
+        );
+    }
     Ok(())
 }
 

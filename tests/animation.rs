@@ -467,3 +467,35 @@ fn a_slerped_joint_turns_at_constant_angular_velocity_between_two_keys() {
         );
     }
 }
+
+#[test]
+fn steering_carries_on_from_where_the_agent_is() {
+    let mut crowd = walk_and_run_crowd(10, 5);
+    let t = 7.3;
+    let before = crowd.placement(3, t).w_axis;
+    let clip_time = crowd.agent_clip_time(3, t);
+    let heading = crowd.agents[3].heading + 1.0;
+    let clip = crowd.agents[3].clip;
+    crowd.steer(3, t, heading, 1.4, clip);
+    let after = crowd.placement(3, t).w_axis;
+    assert!(
+        (after - before).truncate().length() < 1e-3,
+        "the agent jumped from {before} to {after}"
+    );
+    assert!(
+        (crowd.agent_clip_time(3, t) - clip_time).abs() < 1e-4,
+        "the clip time jumped"
+    );
+    // It walks on along the new heading at the new rate.
+    let a = crowd.agents[3];
+    let later = crowd.placement(3, t + 0.5).w_axis;
+    let speed = crowd.clips[a.clip].ground_speed * 1.4 * a.scale;
+    let expected = Vec2::new(after.x, after.z) + a.direction() * speed * 0.5;
+    assert!(
+        (Vec2::new(later.x, later.z) - wrap_square(expected, crowd.ground_size)).length() < 1e-3
+    );
+    // Switching clips keeps the place and starts the new clip from its beginning.
+    crowd.steer(3, t, heading, 1.0, 1 - clip);
+    assert!((crowd.placement(3, t).w_axis - before).truncate().length() < 1e-3);
+    assert!(crowd.agent_clip_time(3, t).abs() < 1e-3);
+}

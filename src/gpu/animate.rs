@@ -14,6 +14,8 @@ use crate::crowd::Crowd;
 /// Threads per workgroup; `@workgroup_size` in animate.wgsl.
 const WORKGROUP_SIZE: u32 = 64;
 const BINDINGS: u32 = 7;
+/// Index of the agent buffer among the inputs (binding 5).
+const AGENTS: usize = 5;
 
 /// How the work is spread over GPU threads.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -373,6 +375,14 @@ impl AnimatePass {
     /// GPU time of the last dispatch, once its submission has finished.
     pub(crate) fn read_timestamps(&self, ctx: &GpuContext) -> Result<Option<f64>, GpuError> {
         self.timer.read_ns(ctx)
+    }
+
+    /// Uploads agent `i` of `crowd` again, after its parameters changed (steering). The GPU must
+    /// not be using the agent buffer (wait for the last frame first).
+    pub fn update_agent(&self, crowd: &Crowd, i: usize) {
+        let agent = super::layout::GpuAgent::of(crowd, i);
+        let size = std::mem::size_of::<super::layout::GpuAgent>();
+        self.inputs[AGENTS].write(i * size, bytemuck::bytes_of(&agent));
     }
 
     /// The raw output of the last dispatch with read-back.

@@ -5,6 +5,7 @@ use std::ffi::{c_void, CStr};
 use std::sync::atomic::{AtomicU32, Ordering};
 
 use ash::{ext::debug_utils, vk};
+use raw_window_handle::{RawDisplayHandle, RawWindowHandle};
 
 use super::{GpuError, VkContext};
 
@@ -46,11 +47,30 @@ pub struct GpuContext {
     debug_device: Option<debug_utils::Device>,
     validation_errors: Box<AtomicU32>,
     closed: bool,
+    surface_loader: Option<ash::khr::surface::Instance>,
     _entry: ash::Entry,
 }
 
 impl GpuContext {
     pub fn new(options: &GpuOptions) -> Result<GpuContext, GpuError> {
+        GpuContext::create(options, None).map(|(ctx, _)| ctx)
+    }
+
+    /// A context that can present to a window, and the window's surface (destroy it with
+    /// [`GpuContext::destroy_surface`] before the context goes).
+    pub fn with_window(
+        options: &GpuOptions,
+        display: RawDisplayHandle,
+        window: RawWindowHandle,
+    ) -> Result<(GpuContext, vk::SurfaceKHR), GpuError> {
+        let (ctx, surface) = GpuContext::create(options, Some((display, window)))?;
+        Ok((ctx, surface.expect("a surface was asked for")))
+    }
+
+    fn create(
+        options: &GpuOptions,
+        window: Option<(RawDisplayHandle, RawWindowHandle)>,
+    ) -> Result<(GpuContext, Option<vk::SurfaceKHR>), GpuError> {
         // SAFETY: loading the system's Vulkan loader runs its initialisation code; that is what
         // any Vulkan program does.
         let entry = unsafe { ash::Entry::load() }.map_err(|e| GpuError::NoLoader(e.to_string()))?;
@@ -72,16 +92,26 @@ impl GpuContext {
             .application_name(c"crowd")
             .api_version(vk::API_VERSION_1_3);
         let layers = [VALIDATION_LAYER.as_ptr()];
-        let extensions = [debug_utils::NAME.as_ptr()];
+        let mut extensions = Vec::new();
+        if options.validation {
+            extensions.push(debug_utils::NAME.as_ptr());
+        }
+        if let Some((display, _)) = window {
+            extensions.extend_from_slice(
+                ash_window::enumerate_required_extensions(display)
+                    .context("vkEnumerateInstanceExtensionProperties")?,
+            );
+        }
         let enabled_features = [vk::ValidationFeatureEnableEXT::SYNCHRONIZATION_VALIDATION];
         let mut validation_features =
             vk::ValidationFeaturesEXT::default().enabled_validation_features(&enabled_features);
         let mut instance_debug_info = messenger_info(&validation_errors);
-        let mut instance_info = vk::InstanceCreateInfo::default().application_info(&app_info);
+        let mut instance_info = vk::InstanceCreateInfo::default()
+            .application_info(&app_info)
+            .enabled_extension_names(&extensions);
         if options.validation {
             instance_info = instance_info
                 .enabled_layer_names(&layers)
-                .enabled_extension_names(&extensions)
                 .push_next(&mut validation_features)
                 // Also reports problems in vkCreateInstance and vkDestroyInstance themselves.
                 .push_next(&mut instance_debug_info);
@@ -109,11 +139,36 @@ impl GpuContext {
             None
         };
 
-        let picked = pick_device(&instance, options.device.as_deref());
-        let (physical_device, queue_family) = match picked {
+        let surface_loader = window.map(|_| ash::khr::surface::Instance::new(&entry, &instance));
+        let surface = match window {
+            // SAFETY: the handles come from a live window that outlives the surface.
+            Some((display, handle)) => Some(
+                unsafe { ash_window::create_surface(&entry, &instance, display, handle, None) }
+                    .map_err(|result| GpuError::Vulkan {
+                        what: "vkCreate*SurfaceKHR",
+                        result,
+                    }),
+            )
+            .transpose(),
+            None => Ok(None),
+        };
+        let picked = surface.and_then(|surface| {
+            let can_present = |pd: vk::PhysicalDevice, family: u32| match (&surface_loader, surface)
+            {
+                // SAFETY: a plain query on a valid device, family and surface.
+                (Some(loader), Some(s)) => {
+                    unsafe { loader.get_physical_device_surface_support(pd, family, s) }
+                        .unwrap_or(false)
+                }
+                _ => true,
+            };
+            pick_device(&instance, options.device.as_deref(), can_present).map(|p| (p, surface))
+        });
+        let ((physical_device, queue_family), surface) = match picked {
             Ok(p) => p,
             Err(e) => {
-                // SAFETY: nothing was created from the instance but the messenger.
+                // SAFETY: nothing was created from the instance but the messenger (and the
+                // surface, which `picked` does not hold on failure).
                 unsafe {
                     if let Some((loader, messenger)) = &debug {
                         loader.destroy_debug_utils_messenger(*messenger, None);
@@ -143,7 +198,11 @@ impl GpuContext {
         let dynamic_rendering = vk::api_version_major(properties.api_version) > 1
             || vk::api_version_minor(properties.api_version) >= 3;
         let mut features13 = vk::PhysicalDeviceVulkan13Features::default().dynamic_rendering(true);
+        let device_extensions = [ash::khr::swapchain::NAME.as_ptr()];
         let mut device_info = vk::DeviceCreateInfo::default().queue_create_infos(&queue_info);
+        if surface.is_some() {
+            device_info = device_info.enabled_extension_names(&device_extensions);
+        }
         if dynamic_rendering {
             device_info = device_info.push_next(&mut features13);
         }
@@ -163,7 +222,7 @@ impl GpuContext {
             .as_ref()
             .map(|_| debug_utils::Device::new(&instance, &device));
 
-        Ok(GpuContext {
+        let ctx = GpuContext {
             instance,
             physical_device,
             device,
@@ -178,8 +237,26 @@ impl GpuContext {
             debug_device,
             validation_errors,
             closed: false,
+            surface_loader,
             _entry: entry,
-        })
+        };
+        Ok((ctx, surface))
+    }
+
+    pub fn surface_loader(&self) -> &ash::khr::surface::Instance {
+        self.surface_loader
+            .as_ref()
+            .expect("the context was made for a window")
+    }
+
+    pub fn entry(&self) -> &ash::Entry {
+        &self._entry
+    }
+
+    /// Destroys a window surface made with this context; the swapchain goes first.
+    pub fn destroy_surface(&self, surface: vk::SurfaceKHR) {
+        // SAFETY: the caller destroyed the swapchain on the surface.
+        unsafe { self.surface_loader().destroy_surface(surface, None) };
     }
 
     pub fn device_name(&self) -> String {
@@ -293,6 +370,7 @@ impl Drop for GpuContext {
 fn pick_device(
     instance: &ash::Instance,
     wanted: Option<&str>,
+    can_present: impl Fn(vk::PhysicalDevice, u32) -> bool,
 ) -> Result<(vk::PhysicalDevice, u32), GpuError> {
     // SAFETY: plain queries on a valid instance.
     let devices =
@@ -309,9 +387,10 @@ fn pick_device(
         let name = props
             .device_name_as_c_str()
             .map_or_else(|_| String::new(), |n| n.to_string_lossy().into_owned());
-        let family = families.iter().position(|f| {
+        let family = families.iter().enumerate().position(|(i, f)| {
             f.queue_flags
                 .contains(vk::QueueFlags::COMPUTE | vk::QueueFlags::GRAPHICS)
+                && can_present(pd, i as u32)
         });
         if let Some(family) = family {
             let rank = match props.device_type {

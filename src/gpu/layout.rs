@@ -54,6 +54,27 @@ pub struct GpuAgent {
     pub pad: u32,
 }
 
+impl GpuAgent {
+    /// Agent `i` of a crowd, with its derived values computed by the same f32 expressions as
+    /// the CPU reference (`Crowd::agent_clip_time`, `Crowd::placement`).
+    pub fn of(crowd: &Crowd, i: usize) -> GpuAgent {
+        let a = &crowd.agents[i];
+        let clip = &crowd.clips[a.clip];
+        let rotation = a.rotation();
+        GpuAgent {
+            start: a.start.to_array(),
+            direction: a.direction().to_array(),
+            half_heading: [rotation.y, rotation.w],
+            clip: a.clip as u32,
+            time_offset: a.phase * clip.duration(),
+            rate: a.rate,
+            speed: clip.ground_speed * a.rate * a.scale,
+            scale: a.scale,
+            pad: 0,
+        }
+    }
+}
+
 /// The top three rows of a joint's world matrix, as the compute shader writes them and the
 /// render pass reads them.
 #[repr(C)]
@@ -92,8 +113,7 @@ pub struct CrowdData {
 }
 
 impl CrowdData {
-    /// Packs the crowd. The derived agent values are computed with the same f32 expressions as
-    /// the CPU reference (`Crowd::agent_clip_time`, `Crowd::placement`).
+    /// Packs the crowd.
     pub fn pack(crowd: &Crowd) -> CrowdData {
         let mut clips = Vec::new();
         let mut key_times = Vec::new();
@@ -114,24 +134,8 @@ impl CrowdData {
             }));
             modes.extend(clip.interpolation.iter().map(|m| m.code()));
         }
-        let agents = crowd
-            .agents
-            .iter()
-            .map(|a| {
-                let clip = &crowd.clips[a.clip];
-                let rotation = a.rotation();
-                GpuAgent {
-                    start: a.start.to_array(),
-                    direction: a.direction().to_array(),
-                    half_heading: [rotation.y, rotation.w],
-                    clip: a.clip as u32,
-                    time_offset: a.phase * clip.duration(),
-                    rate: a.rate,
-                    speed: clip.ground_speed * a.rate * a.scale,
-                    scale: a.scale,
-                    pad: 0,
-                }
-            })
+        let agents = (0..crowd.agents.len())
+            .map(|i| GpuAgent::of(crowd, i))
             .collect();
         CrowdData {
             parents: crowd.skeleton.parent_indices(),

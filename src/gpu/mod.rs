@@ -8,6 +8,7 @@ pub mod image;
 pub mod layout;
 pub mod render;
 pub mod shader;
+pub mod swapchain;
 pub mod timer;
 
 pub use animate::AnimatePass;
@@ -65,7 +66,7 @@ pub enum GpuError {
 }
 
 /// Adds what was being done to a Vulkan error code.
-pub(crate) trait VkContext<T> {
+pub trait VkContext<T> {
     fn context(self, what: &'static str) -> Result<T, GpuError>;
 }
 

@@ -16,6 +16,8 @@ use crate::scene::{self, Camera};
 
 pub const COLOR_FORMAT: vk::Format = vk::Format::R8G8B8A8_UNORM;
 const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
+/// Index of the tint buffer among the pass's own buffers (binding 2).
+const TINTS: usize = 1;
 /// Vertices of a box drawn from `vertex_index` (6 faces x 2 triangles).
 const BOX_VERTICES: u32 = 36;
 
@@ -255,6 +257,21 @@ impl DrawPass {
         t: f32,
         camera: &Camera,
     ) -> Result<FrameTiming, GpuError> {
+        ctx.submit_and_wait(|cmd| self.record_frame(ctx, cmd, animate, t, camera, true))?;
+        self.timing(ctx, animate)
+    }
+
+    /// Records a frame into `cmd`: compute, draw, and with `to_host` the copy to the host.
+    /// The colour target is left in `TRANSFER_SRC_OPTIMAL`, ready to be copied or blitted.
+    pub fn record_frame(
+        &self,
+        ctx: &GpuContext,
+        cmd: vk::CommandBuffer,
+        animate: &AnimatePass,
+        t: f32,
+        camera: &Camera,
+        to_host: bool,
+    ) {
         let extent = self.color.extent;
         let params = DrawParams {
             view_proj: camera
@@ -266,19 +283,38 @@ impl DrawPass {
             ground_size: self.ground_size,
             checker_size: checker_size(self.ground_size),
         };
-        ctx.submit_and_wait(|cmd| {
-            animate.record(ctx, cmd, t);
-            // SAFETY: `cmd` is recording; every object used belongs to these passes, which
-            // outlive the submission (the caller waits for it).
-            unsafe { self.record_draw(ctx, cmd, &params) };
-        })?;
+        animate.record(ctx, cmd, t);
+        // SAFETY: `cmd` is recording; every object used belongs to these passes, which outlive
+        // the submission (the caller waits for it).
+        unsafe { self.record_draw(ctx, cmd, &params, to_host) };
+    }
+
+    /// GPU times of the last frame, once its submission has finished.
+    pub fn timing(&self, ctx: &GpuContext, animate: &AnimatePass) -> Result<FrameTiming, GpuError> {
         Ok(FrameTiming {
             compute_ns: animate.read_timestamps(ctx)?,
             draw_ns: self.timer.read_ns(ctx)?,
         })
     }
 
-    unsafe fn record_draw(&self, ctx: &GpuContext, cmd: vk::CommandBuffer, params: &DrawParams) {
+    /// Changes an agent's colour multiplier (the viewer highlights the selected agent). The GPU
+    /// must not be drawing (wait for the last frame first).
+    pub fn set_tint(&self, agent: usize, tint: [f32; 4]) {
+        self.buffers[TINTS].write(agent * 16, bytemuck::bytes_of(&tint));
+    }
+
+    /// The colour target, in `TRANSFER_SRC_OPTIMAL` after a recorded frame.
+    pub fn color_image(&self) -> vk::Image {
+        self.color.image
+    }
+
+    unsafe fn record_draw(
+        &self,
+        ctx: &GpuContext,
+        cmd: vk::CommandBuffer,
+        params: &DrawParams,
+        to_host: bool,
+    ) {
         let d = &ctx.device;
         let extent = self.color.extent;
         let color_range = subresource_range(vk::ImageAspectFlags::COLOR);
@@ -412,6 +448,9 @@ impl DrawPass {
                 &[],
                 &to_copy,
             );
+            if !to_host {
+                return;
+            }
             let region = [vk::BufferImageCopy::default()
                 .image_subresource(
                     vk::ImageSubresourceLayers::default()

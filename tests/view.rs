@@ -1,0 +1,117 @@
+//! The viewer in a real window on a virtual display (Xvfb), on lavapipe with validation on:
+//! it opens, presents frames, rebuilds its swapchain on a resize, turns the selected agent by
+//! the expected angle, and closes on Esc. `xvfb-run` is required (make test installs it).
+
+use std::process::Command;
+
+fn view(script: &str) -> (bool, String, String) {
+    let out = Command::new("xvfb-run")
+        .args(["-a", "-s", "-screen 0 1024x768x24"])
+        .arg(env!("CARGO_BIN_EXE_crowd"))
+        .args([
+            "view",
+            "--humans",
+            "40",
+            "--size",
+            "480x320",
+            "--validation",
+            "--script",
+            script,
+        ])
+        .output()
+        .unwrap_or_else(|e| {
+            panic!("the viewer tests need xvfb-run (apt-get install xvfb xauth): {e}")
+        });
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn number_after(text: &str, label: &str) -> f32 {
+    let at = text
+        .find(label)
+        .unwrap_or_else(|| panic!("no '{label}' in:\n{text}"))
+        + label.len();
+    text[at..]
+        .split(|c: char| !(c.is_ascii_digit() || c == '.' || c == '-'))
+        .find(|s| !s.is_empty())
+        .unwrap()
+        .parse()
+        .unwrap()
+}
+
+#[test]
+fn the_viewer_presents_resizes_turns_and_quits_on_escape() {
+    let (ok, stdout, stderr) =
+        view("press 1; wait 0.2; hold Left 1.0; resize 360x240; wait 0.3; press Escape");
+    assert!(ok, "viewer failed:\n{stdout}\n{stderr}");
+    assert!(!stderr.contains("validation error"), "{stderr}");
+    let frames = number_after(&stdout, "presented ");
+    assert!(frames >= 40.0, "only {frames} frames presented:\n{stdout}");
+    let builds = number_after(&stdout, "swapchain built ");
+    assert!(
+        builds >= 2.0,
+        "the resize did not rebuild the swapchain:\n{stdout}"
+    );
+    // One second of Left at 90 degrees a second, in the script's fixed 1/30 s steps.
+    let (now, was) = (
+        number_after(&stdout, "heading "),
+        number_after(&stdout, "(was "),
+    );
+    let turned = (now - was).rem_euclid(360.0);
+    assert!(
+        (turned - 90.0).abs() < 0.5,
+        "turned {turned} degrees, expected 90:\n{stdout}"
+    );
+    assert!(
+        stdout.contains("clip walk"),
+        "key 1 picks the crowd's first clip:\n{stdout}"
+    );
+}
+
+#[test]
+fn the_viewer_steers_speed_selection_and_clip() {
+    let (ok, stdout, stderr) =
+        view("press Tab; hold Up 1.0; hold Right 0.5; press 2; wait 0.1; press Escape");
+    assert!(ok, "viewer failed:\n{stdout}\n{stderr}");
+    assert!(
+        stdout.contains("selected    agent 1:"),
+        "Tab selects the next agent:\n{stdout}"
+    );
+    let (now, was) = (
+        number_after(&stdout, "heading "),
+        number_after(&stdout, "(was "),
+    );
+    let turned = (was - now).rem_euclid(360.0);
+    assert!(
+        (turned - 45.0).abs() < 0.5,
+        "turned {turned} degrees right, expected 45:\n{stdout}"
+    );
+    assert!(
+        number_after(&stdout, "rate ") > 1.3,
+        "Up speeds the agent up:\n{stdout}"
+    );
+    assert!(
+        stdout.contains("clip run"),
+        "key 2 picks the crowd's second clip:\n{stdout}"
+    );
+}
+
+#[test]
+fn without_a_display_the_viewer_says_what_to_do() {
+    let out = Command::new(env!("CARGO_BIN_EXE_crowd"))
+        .args(["view", "--humans", "5"])
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
+        .env_remove("WAYLAND_SOCKET")
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("crowd render") && stderr.contains("xvfb-run"),
+        "{stderr}"
+    );
+}
