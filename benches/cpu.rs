@@ -9,7 +9,6 @@ use crowd::assets;
 use crowd::crowd::{Crowd, CrowdConfig};
 use crowd::fast::FastCrowd;
 use crowd::gpu::layout::JointMatrix;
-use crowd::transform::Transform;
 use glam::Mat4;
 
 const SIZES: [usize; 3] = [1_000, 10_000, 100_000];
@@ -57,18 +56,18 @@ fn cpu(c: &mut Criterion) {
         group.sample_size(if humans >= 100_000 { 10 } else { 20 });
 
         let mut out = vec![Mat4::IDENTITY; humans * joints];
-        let mut locals = vec![Transform::IDENTITY; joints];
+        let mut scratch = crowd::crowd::AgentScratch::new(joints);
         let (mut t, mut frame) = (0.0f32, 0u32);
         group.bench_with_input(BenchmarkId::new("reference", humans), &humans, |b, _| {
             b.iter(|| {
                 let now = next_time(&mut t, &mut frame, false);
                 for (i, chunk) in out.chunks_exact_mut(joints).enumerate() {
-                    crowd.animate_agent(i, black_box(now), &mut locals, chunk);
+                    crowd.animate_agent(i, black_box(now), &mut scratch, chunk);
                 }
             })
         });
 
-        let fast = FastCrowd::new(&crowd);
+        let fast = FastCrowd::new(&crowd).expect("no crossfades");
         let mut matrices = vec![
             JointMatrix {
                 rows: [[0.0; 4]; 3]

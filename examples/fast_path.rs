@@ -24,7 +24,7 @@ fn main() -> Result<(), crowd::Error> {
             ground_size: None,
         },
     )?;
-    let fast = FastCrowd::new(&crowd);
+    let fast = FastCrowd::new(&crowd)?;
     let mut out = vec![
         JointMatrix {
             rows: [[0.0; 4]; 3]

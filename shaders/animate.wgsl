@@ -38,7 +38,12 @@ struct GpuAgent {
     rate: f32,
     speed: f32,
     scale: f32,
-    pad: u32,
+    // Crossfade from the previous clip (Crowd::agent_blend); blend_duration 0 when none.
+    from_clip: u32,
+    from_time_offset: f32,
+    from_rate: f32,
+    blend_start: f32,
+    blend_duration: f32,
 }
 
 // The top three rows of a joint's world matrix; the bottom row is (0, 0, 0, 1).
@@ -156,20 +161,17 @@ fn animate(@builtin(global_invocation_id) id: vec3<u32>) {
         return;
     }
     let agent = agents.data[agent_index];
-    let clip = clips.data[agent.clip];
     let joints = params.joint_count;
-    let interval = key_interval_of(agent);
+    let interval = key_interval_of(agent.clip, agent.rate, agent.time_offset);
+    let weight = blend_weight(agent);
+    var previous = interval;
+    if weight < 1.0 {
+        previous = key_interval_of(agent.from_clip, agent.from_rate, agent.from_time_offset);
+    }
     let placement = placement_of(agent);
-    let pose_a = (clip.first_key + interval.first) * joints;
-    let pose_b = (clip.first_key + interval.second) * joints;
     let base = agent_index * joints;
     for (var j = 0u; j < joints; j++) {
-        let local = local_matrix(
-            poses.data[pose_a + j],
-            poses.data[pose_b + j],
-            interval.alpha,
-            modes.data[agent.clip * joints + j],
-        );
+        let local = agent_local(agent, interval, previous, weight, j);
         // Forward kinematics: the parent comes first and is already in the output.
         let parent = parents.data[j];
         var world: mat4x4<f32>;
@@ -210,11 +212,13 @@ fn animate_joints(
             up = parents.data[u32(up)];
         }
         let agent = agents.data[agent_index];
-        let interval = key_interval_of(agent);
-        let clip = clips.data[agent.clip];
-        let a = poses.data[(clip.first_key + interval.first) * joints + j];
-        let b = poses.data[(clip.first_key + interval.second) * joints + j];
-        let local = local_matrix(a, b, interval.alpha, modes.data[agent.clip * joints + j]);
+        let interval = key_interval_of(agent.clip, agent.rate, agent.time_offset);
+        let weight = blend_weight(agent);
+        var previous = interval;
+        if weight < 1.0 {
+            previous = key_interval_of(agent.from_clip, agent.from_rate, agent.from_time_offset);
+        }
+        let local = agent_local(agent, interval, previous, weight, j);
         if parent < 0 {
             group_world[lane] = placement_of(agent) * local;
         } else {
@@ -238,10 +242,11 @@ struct Interval {
     alpha: f32,
 }
 
-// Clip-local time and key interval of an agent, as in `animate`.
-fn key_interval_of(agent: GpuAgent) -> Interval {
-    let clip = clips.data[agent.clip];
-    var time = params.time * agent.rate + agent.time_offset;
+// Clip-local time (clip_local_time) and key interval (key_interval) of a clip played at
+// `rate` from `offset`.
+fn key_interval_of(clip_index: u32, rate: f32, offset: f32) -> Interval {
+    let clip = clips.data[clip_index];
+    var time = params.time * rate + offset;
     if clip.looping != 0u {
         time = time - floor(time / clip.duration) * clip.duration;
     }
@@ -278,12 +283,19 @@ fn placement_of(agent: GpuAgent) -> mat4x4<f32> {
     );
 }
 
-fn local_matrix(a: GpuPose, b: GpuPose, alpha: f32, mode: u32) -> mat4x4<f32> {
+struct Trs {
+    t: vec3<f32>,
+    q: vec4<f32>,
+    s: vec3<f32>,
+}
+
+// One joint between two keys (interpolate in src/sampling.rs).
+fn local_trs(a: GpuPose, b: GpuPose, alpha: f32, mode: u32) -> Trs {
     if mode == MODE_STEP {
         if alpha < 1.0 {
-            return trs_matrix(a.translation.xyz, a.rotation, a.scale.xyz);
+            return Trs(a.translation.xyz, a.rotation, a.scale.xyz);
         }
-        return trs_matrix(b.translation.xyz, b.rotation, b.scale.xyz);
+        return Trs(b.translation.xyz, b.rotation, b.scale.xyz);
     }
     var q: vec4<f32>;
     if mode == MODE_SLERP {
@@ -293,5 +305,39 @@ fn local_matrix(a: GpuPose, b: GpuPose, alpha: f32, mode: u32) -> mat4x4<f32> {
     }
     let t = a.translation.xyz + (b.translation.xyz - a.translation.xyz) * alpha;
     let s = a.scale.xyz + (b.scale.xyz - a.scale.xyz) * alpha;
-    return trs_matrix(t, q, s);
+    return Trs(t, q, s);
+}
+
+// Joint j of a clip at a key interval.
+fn sample_joint(clip_index: u32, interval: Interval, j: u32) -> Trs {
+    let joints = params.joint_count;
+    let clip = clips.data[clip_index];
+    return local_trs(
+        poses.data[(clip.first_key + interval.first) * joints + j],
+        poses.data[(clip.first_key + interval.second) * joints + j],
+        interval.alpha,
+        modes.data[clip_index * joints + j],
+    );
+}
+
+// The weight of the agent's current clip: 1 when it is not crossfading (Crowd::agent_blend).
+fn blend_weight(agent: GpuAgent) -> f32 {
+    if agent.blend_duration <= 0.0 {
+        return 1.0;
+    }
+    return clamp((params.time - agent.blend_start) / agent.blend_duration, 0.0, 1.0);
+}
+
+// The agent's local matrix of joint j: its clip, crossfaded from the previous one (BlendJob).
+fn agent_local(agent: GpuAgent, interval: Interval, previous: Interval, weight: f32, j: u32) -> mat4x4<f32> {
+    let to = sample_joint(agent.clip, interval, j);
+    if weight >= 1.0 {
+        return trs_matrix(to.t, to.q, to.s);
+    }
+    let was = sample_joint(agent.from_clip, previous, j);
+    return trs_matrix(
+        was.t + (to.t - was.t) * weight,
+        slerp_quat(was.q, to.q, weight),
+        was.s + (to.s - was.s) * weight,
+    );
 }

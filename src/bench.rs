@@ -13,7 +13,6 @@ use crate::gpu::layout::JointMatrix;
 use crate::gpu::{AnimatePass, DrawPass, GpuContext};
 use crate::scene::CameraRig;
 use crate::skeleton::Skeleton;
-use crate::transform::Transform;
 
 /// What to measure.
 pub struct BenchConfig {
@@ -109,19 +108,19 @@ pub fn run(
     for crowd in &crowds {
         let (humans, joints) = (crowd.agents.len(), crowd.skeleton.len());
         let mut world = vec![glam::Mat4::IDENTITY; humans * joints];
-        let mut locals = vec![Transform::IDENTITY; joints];
+        let mut scratch = crate::crowd::AgentScratch::new(joints);
         let reference_frames = config.frames.min((20_000_000 / humans).max(3));
         let ns = measure(reference_frames, |t| {
             wall(|| {
                 for (i, chunk) in world.chunks_exact_mut(joints).enumerate() {
-                    crowd.animate_agent(i, t, &mut locals, chunk);
+                    crowd.animate_agent(i, t, &mut scratch, chunk);
                 }
                 Ok(())
             })
         })?;
         push("cpu_reference", crowd, ns, reference_frames);
 
-        let fast = FastCrowd::new(crowd);
+        let fast = FastCrowd::new(crowd)?;
         let mut out = vec![
             JointMatrix {
                 rows: [[0.0; 4]; 3]

@@ -5,7 +5,7 @@ use glam::{Mat4, Quat, Vec2, Vec3};
 
 use crate::clip::Clip;
 use crate::error::{Error, Result};
-use crate::sampling::{clip_local_time, LocalToModelJob, SamplingJob};
+use crate::sampling::{clip_local_time, BlendJob, LocalToModelJob, SamplingJob};
 use crate::skeleton::Skeleton;
 use crate::transform::Transform;
 
@@ -24,6 +24,20 @@ pub struct Agent {
     pub heading: f32,
     /// Uniform body scale; it scales the stride, and so the ground speed, too.
     pub scale: f32,
+    /// A crossfade from the clip the agent played before, when it switched clips.
+    pub blend: Option<ClipBlend>,
+}
+
+/// A crossfade into an agent's clip from the one it played before: from crowd time `start`,
+/// over `duration` seconds, the old clip's pose (played on as it was) blends into the new.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ClipBlend {
+    pub from_clip: usize,
+    pub from_phase: f32,
+    pub from_rate: f32,
+    pub start: f32,
+    /// Seconds, more than 0.
+    pub duration: f32,
 }
 
 impl Agent {
@@ -94,6 +108,7 @@ impl Crowd {
                 start: Vec2::new(rng.range(-half, half), rng.range(-half, half)),
                 heading: rng.range(0.0, std::f32::consts::TAU),
                 scale: rng.range(0.9, 1.1),
+                blend: None,
             })
             .collect();
         Ok(Crowd {
@@ -109,6 +124,21 @@ impl Crowd {
         let a = &self.agents[i];
         let clip = &self.clips[a.clip];
         clip_local_time(clip, t * a.rate + a.phase * clip.duration())
+    }
+
+    /// While agent `i` crossfades from its previous clip at time `t`: that clip, its clip-local
+    /// time, and the weight of the current clip (0 at the start of the blend, 1 at its end).
+    pub fn agent_blend(&self, i: usize, t: f32) -> Option<(usize, f32, f32)> {
+        let b = self.agents[i].blend?;
+        let weight = ((t - b.start) / b.duration).clamp(0.0, 1.0);
+        (weight < 1.0).then(|| {
+            let clip = &self.clips[b.from_clip];
+            (
+                b.from_clip,
+                clip_local_time(clip, t * b.from_rate + b.from_phase * clip.duration()),
+                weight,
+            )
+        })
     }
 
     /// The agent's root placement on the ground at time `t`: it walks along its heading at its
@@ -128,12 +158,24 @@ impl Crowd {
     /// Changes agent `i`'s heading, playback rate and clip at time `t` so that it carries on
     /// from where it is: its position and (for the same clip) its clip time stay continuous,
     /// and locomotion stays a function of time from there on. A new clip starts from its
-    /// beginning.
+    /// beginning and crossfades from the old one over [`CROSSFADE_SECONDS`].
     pub fn steer(&mut self, i: usize, t: f32, heading: f32, rate: f32, clip: usize) {
         let here = self.placement(i, t).w_axis;
         let old = self.agents[i];
         let clip_time = self.agent_clip_time(i, t);
+        let blending = self.agent_blend(i, t).is_some();
         let a = &mut self.agents[i];
+        if clip != old.clip {
+            a.blend = Some(ClipBlend {
+                from_clip: old.clip,
+                from_phase: old.phase,
+                from_rate: old.rate,
+                start: t,
+                duration: CROSSFADE_SECONDS,
+            });
+        } else if !blending {
+            a.blend = None;
+        }
         a.heading = heading.rem_euclid(std::f32::consts::TAU);
         a.rate = rate;
         let duration = self.clips[clip].duration();
@@ -144,20 +186,36 @@ impl Crowd {
         a.start = Vec2::new(here.x, here.z) - a.direction() * (speed * t);
     }
 
-    /// World matrices of agent `i` at time `t` into `out` (one per joint), using `locals` as
-    /// scratch space for the sampled local transforms.
-    pub fn animate_agent(&self, i: usize, t: f32, locals: &mut [Transform], out: &mut [Mat4]) {
+    /// World matrices of agent `i` at time `t` into `out` (one per joint), using `scratch` for
+    /// the sampled local transforms.
+    pub fn animate_agent(&self, i: usize, t: f32, scratch: &mut AgentScratch, out: &mut [Mat4]) {
         let clip = &self.clips[self.agents[i].clip];
         SamplingJob {
             clip,
             time: self.agent_clip_time(i, t),
-            output: locals,
+            output: &mut scratch.locals,
         }
         .run()
         .expect("scratch space holds every joint");
+        if let Some((from, time, weight)) = self.agent_blend(i, t) {
+            SamplingJob {
+                clip: &self.clips[from],
+                time,
+                output: &mut scratch.from,
+            }
+            .run()
+            .expect("scratch space holds every joint");
+            BlendJob {
+                from: &scratch.from,
+                weight,
+                output: &mut scratch.locals,
+            }
+            .run()
+            .expect("scratch space holds every joint");
+        }
         LocalToModelJob {
             skeleton: &self.skeleton,
-            input: locals,
+            input: &scratch.locals,
             root: self.placement(i, t),
             output: out,
         }
@@ -170,11 +228,30 @@ impl Crowd {
     pub fn animate(&self, t: f32) -> Vec<Mat4> {
         let joints = self.skeleton.len();
         let mut out = vec![Mat4::IDENTITY; joints * self.agents.len()];
-        let mut locals = vec![Transform::IDENTITY; joints];
+        let mut scratch = AgentScratch::new(joints);
         for (i, chunk) in out.chunks_exact_mut(joints).enumerate() {
-            self.animate_agent(i, t, &mut locals, chunk);
+            self.animate_agent(i, t, &mut scratch, chunk);
         }
         out
+    }
+}
+
+/// How long a switch of clips crossfades, in seconds.
+pub const CROSSFADE_SECONDS: f32 = 0.3;
+
+/// Space for sampling one agent: its clip's local transforms and, while it crossfades, the
+/// previous clip's.
+pub struct AgentScratch {
+    locals: Vec<Transform>,
+    from: Vec<Transform>,
+}
+
+impl AgentScratch {
+    pub fn new(joints: usize) -> AgentScratch {
+        AgentScratch {
+            locals: vec![Transform::IDENTITY; joints],
+            from: vec![Transform::IDENTITY; joints],
+        }
     }
 }
 

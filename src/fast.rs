@@ -17,6 +17,7 @@
 use rayon::prelude::*;
 
 use crate::crowd::Crowd;
+use crate::error::Error;
 use crate::gpu::layout::JointMatrix;
 use crate::interp::{acos_unit, Interpolation, SLERP_NLERP_DOT};
 
@@ -107,7 +108,14 @@ struct AgentLanes {
 }
 
 impl FastCrowd {
-    pub fn new(crowd: &Crowd) -> FastCrowd {
+    /// Repacks a crowd. Crossfades between clips are the reference's and the GPU's alone so
+    /// far: a crowd with an agent in one is refused.
+    pub fn new(crowd: &Crowd) -> Result<FastCrowd, Error> {
+        if let Some(i) = crowd.agents.iter().position(|a| a.blend.is_some()) {
+            return Err(Error::Invalid(format!(
+                "the fast CPU path does not crossfade clips yet, and agent {i} crossfades"
+            )));
+        }
         let joints = crowd.skeleton.len();
         let joint_scale: Vec<JointScale> = (0..joints)
             .map(|j| {
@@ -179,7 +187,7 @@ impl FastCrowd {
             a.r22.push((1.0 - yy) * s);
             a.scale.push(s);
         }
-        FastCrowd {
+        Ok(FastCrowd {
             joints,
             parents: crowd.skeleton.parent_indices(),
             clips,
@@ -189,7 +197,7 @@ impl FastCrowd {
             scale_segments,
             agents: a,
             ground_size: crowd.ground_size,
-        }
+        })
     }
 
     pub fn agent_count(&self) -> usize {

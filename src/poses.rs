@@ -61,6 +61,7 @@ pub fn gpu_model_poses(
             start: Vec2::ZERO,
             heading: 0.0,
             scale: 1.0,
+            blend: None,
         }],
         ground_size: 1.0,
     };

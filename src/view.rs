@@ -25,7 +25,7 @@ pub const CONTROLS: &str = "\
   Left/Right or A/D   turn the selected agent (90 degrees a second)
   Up/Down or W/S      speed it up or slow it down (playback rate, and so its stride)
   Tab                 select the next agent (it is drawn highlighted)
-  C or 1-5            switch its clip (the next one, or the crowd's clip 1 to 5)
+  C or 1-5            switch its clip (the next one, or the crowd's clip 1 to 5), with a crossfade
   mouse drag          orbit the camera; wheel: zoom
   F                   follow the selected agent, or frame the crowd again
   Space               pause

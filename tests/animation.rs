@@ -499,3 +499,47 @@ fn steering_carries_on_from_where_the_agent_is() {
     assert!((crowd.placement(3, t).w_axis - before).truncate().length() < 1e-3);
     assert!(crowd.agent_clip_time(3, t).abs() < 1e-3);
 }
+
+#[test]
+fn a_clip_switch_crossfades_from_the_old_pose_to_the_new() {
+    let mut crowd = walk_and_run_crowd(4, 9);
+    let t = 3.0;
+    let old_clip = crowd.agents[2].clip;
+    let before = crowd.animate(t);
+    let a = crowd.agents[2];
+    crowd.steer(2, t, a.heading, a.rate, 1 - old_clip);
+    let joints = crowd.skeleton.len();
+    let at = |crowd: &Crowd, time: f32| crowd.animate(time)[2 * joints..3 * joints].to_vec();
+    // At the switch the pose is the old clip's (placement unchanged), at the end of the fade the
+    // new clip's, and in between neither.
+    for (j, (m, was)) in at(&crowd, t)
+        .iter()
+        .zip(&before[2 * joints..3 * joints])
+        .enumerate()
+    {
+        assert_mat_near(m, was, 2e-4);
+        let _ = j;
+    }
+    let end = t + crowd::crowd::CROSSFADE_SECONDS;
+    let mut unblended = crowd.clone();
+    unblended.agents[2].blend = None;
+    for (m, want) in at(&crowd, end + 0.01)
+        .iter()
+        .zip(at(&unblended, end + 0.01))
+    {
+        assert_mat_near(m, &want, 0.0);
+    }
+    let mid = t + crowd::crowd::CROSSFADE_SECONDS / 2.0;
+    let (blended, plain) = (at(&crowd, mid), at(&unblended, mid));
+    let differs = blended
+        .iter()
+        .zip(&plain)
+        .any(|(a, b)| (*a - *b).abs().to_cols_array().iter().any(|v| *v > 1e-3));
+    assert!(
+        differs,
+        "halfway through the fade the pose is still blended"
+    );
+    assert!(crowd
+        .agent_blend(2, mid)
+        .is_some_and(|(clip, _, w)| clip == old_clip && (w - 0.5).abs() < 1e-4));
+}

@@ -10,7 +10,7 @@ use crowd::gpu::layout::JointMatrix;
 use crowd::verify::compare;
 
 fn check(crowd: &Crowd, times: &[f32], what: &str) {
-    let fast = FastCrowd::new(crowd);
+    let fast = FastCrowd::new(crowd).unwrap();
     let n = crowd.agents.len() * crowd.skeleton.len();
     // Poisoned, so that a matrix the fast path forgets to write cannot pass.
     let mut one = vec![
@@ -97,4 +97,25 @@ fn fast_path_handles_nlerp_and_step_joints() {
     )
     .unwrap();
     check(&crowd, &[0.1, 0.28, 0.9, 3.3], "mixed modes");
+}
+
+#[test]
+fn fast_path_refuses_crossfading_agents() {
+    let (skeleton, clips) = assets::load_clips(&["walk", "run"]).unwrap();
+    let mut crowd = Crowd::generate(
+        skeleton,
+        clips,
+        &CrowdConfig {
+            humans: 10,
+            seed: 1,
+            ground_size: None,
+        },
+    )
+    .unwrap();
+    let a = crowd.agents[4];
+    crowd.steer(4, 1.0, a.heading, a.rate, 1 - a.clip);
+    let err = FastCrowd::new(&crowd)
+        .err()
+        .expect("a crossfade is refused, not ignored");
+    assert!(err.to_string().contains("agent 4"), "{err}");
 }

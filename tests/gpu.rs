@@ -199,6 +199,46 @@ fn gpu_matches_cpu_on_edge_cases() {
 }
 
 #[test]
+fn gpu_matches_cpu_while_agents_crossfade_between_clips() {
+    let ctx = context();
+    let (skeleton, clips) = shipped_clips();
+    let config = CrowdConfig {
+        humans: 2000,
+        seed: 77,
+        ground_size: None,
+    };
+    let mut crowd = Crowd::generate(skeleton, clips, &config).unwrap();
+    // Every third agent switches clips at a time of its own in the first two seconds.
+    for i in (0..crowd.agents.len()).step_by(3) {
+        let a = crowd.agents[i];
+        let switch = (i % 20) as f32 * 0.1;
+        crowd.steer(
+            i,
+            switch,
+            a.heading + 0.3,
+            a.rate * 1.1,
+            (a.clip + 1 + i % 4) % 5,
+        );
+    }
+    let times = [0.05f32, 0.5, 1.01, 1.15, 1.9, 2.2, 9.0];
+    let references: Vec<Vec<Mat4>> = times.iter().map(|&t| crowd.animate(t)).collect();
+    assert!(times.iter().any(|&t| (0..crowd.agents.len())
+        .filter(|&i| crowd.agent_blend(i, t).is_some())
+        .count()
+        > 50));
+    for shape in [DispatchShape::AgentPerThread, DispatchShape::JointPerThread] {
+        let mut pass = AnimatePass::with_shape(&ctx, &crowd, true, shape).unwrap();
+        for (&t, reference) in times.iter().zip(&references) {
+            pass.dispatch(&ctx, t, true).unwrap();
+            let c = compare(reference, &pass.world_matrices());
+            assert!(c.within_tolerance(), "{shape:?}, t = {t}: {c:?}");
+        }
+        pass.destroy(&ctx);
+    }
+    close(ctx);
+}
+
+#[test]
 fn a_perturbed_gpu_result_is_caught() {
     let ctx = context();
     let (skeleton, clips) = shipped_clips();

@@ -62,7 +62,11 @@ fn wgsl_structs_match_the_rust_layout() {
             rate,
             speed,
             scale,
-            pad
+            from_clip,
+            from_time_offset,
+            from_rate,
+            blend_start,
+            blend_duration
         ]
     );
     assert_layout!(&module, JointMatrix, [rows]);

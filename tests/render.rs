@@ -58,6 +58,7 @@ fn one_human(clip: &str) -> Crowd {
             start: Vec2::ZERO,
             heading: 0.4,
             scale: 1.0,
+            blend: None,
         }],
         ground_size: 20.0,
     }

@@ -51,7 +51,13 @@ pub struct GpuAgent {
     /// `ground_speed * rate * scale`.
     pub speed: f32,
     pub scale: f32,
-    pub pad: u32,
+    /// The crossfade from the previous clip (see `ClipBlend`); `blend_duration` 0 when none.
+    pub from_clip: u32,
+    /// `from_phase * duration` of the previous clip.
+    pub from_time_offset: f32,
+    pub from_rate: f32,
+    pub blend_start: f32,
+    pub blend_duration: f32,
 }
 
 impl GpuAgent {
@@ -70,7 +76,13 @@ impl GpuAgent {
             rate: a.rate,
             speed: clip.ground_speed * a.rate * a.scale,
             scale: a.scale,
-            pad: 0,
+            from_clip: a.blend.map_or(0, |b| b.from_clip as u32),
+            from_time_offset: a
+                .blend
+                .map_or(0.0, |b| b.from_phase * crowd.clips[b.from_clip].duration()),
+            from_rate: a.blend.map_or(0.0, |b| b.from_rate),
+            blend_start: a.blend.map_or(0.0, |b| b.start),
+            blend_duration: a.blend.map_or(0.0, |b| b.duration),
         }
     }
 }
