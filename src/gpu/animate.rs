@@ -6,6 +6,7 @@ use ash::vk;
 use glam::Mat4;
 
 use super::buffer::{Buffer, Location};
+use super::descriptors::StorageSet;
 use super::layout::{CrowdData, JointMatrix, Params};
 use super::timer::Timer;
 use super::{shader, GpuContext, GpuError, VkContext};
@@ -13,7 +14,6 @@ use crate::crowd::Crowd;
 
 /// Threads per workgroup; `@workgroup_size` in animate.wgsl.
 const WORKGROUP_SIZE: u32 = 64;
-const BINDINGS: u32 = 7;
 /// Index of the agent buffer among the inputs (binding 5).
 const AGENTS: usize = 5;
 
@@ -48,9 +48,7 @@ impl DispatchShape {
 pub struct AnimatePass {
     pipeline: vk::Pipeline,
     pipeline_layout: vk::PipelineLayout,
-    set_layout: vk::DescriptorSetLayout,
-    descriptor_pool: vk::DescriptorPool,
-    descriptor_set: vk::DescriptorSet,
+    descriptors: StorageSet,
     timer: Timer,
     inputs: Vec<Buffer>,
     /// World matrices, agent-major: `agent * joints + joint`.
@@ -150,30 +148,16 @@ impl AnimatePass {
             })
             .transpose()?;
 
+        let bound: Vec<&Buffer> = inputs.iter().chain(std::iter::once(&output)).collect();
+        let descriptors = StorageSet::new(ctx, "animate", vk::ShaderStageFlags::COMPUTE, &bound)?;
         let device = &ctx.device;
-        let bindings: Vec<_> = (0..BINDINGS)
-            .map(|b| {
-                vk::DescriptorSetLayoutBinding::default()
-                    .binding(b)
-                    .descriptor_type(vk::DescriptorType::STORAGE_BUFFER)
-                    .descriptor_count(1)
-                    .stage_flags(vk::ShaderStageFlags::COMPUTE)
-            })
-            .collect();
         let push = [vk::PushConstantRange::default()
             .stage_flags(vk::ShaderStageFlags::COMPUTE)
             .size(std::mem::size_of::<Params>() as u32)];
         // SAFETY: every create info lives until its call returns; all objects are destroyed in
         // `destroy`, after the GPU is done with them.
         unsafe {
-            let set_layout = device
-                .create_descriptor_set_layout(
-                    &vk::DescriptorSetLayoutCreateInfo::default().bindings(&bindings),
-                    None,
-                )
-                .context("vkCreateDescriptorSetLayout")?;
-            ctx.label(set_layout, "animate set layout");
-            let set_layouts = [set_layout];
+            let set_layouts = [descriptors.layout];
             let pipeline_layout = device
                 .create_pipeline_layout(
                     &vk::PipelineLayoutCreateInfo::default()
@@ -200,56 +184,12 @@ impl AnimatePass {
             device.destroy_shader_module(module, None);
             ctx.label(pipeline, "animate pipeline");
 
-            let pool_sizes = [vk::DescriptorPoolSize::default()
-                .ty(vk::DescriptorType::STORAGE_BUFFER)
-                .descriptor_count(BINDINGS)];
-            let descriptor_pool = device
-                .create_descriptor_pool(
-                    &vk::DescriptorPoolCreateInfo::default()
-                        .max_sets(1)
-                        .pool_sizes(&pool_sizes),
-                    None,
-                )
-                .context("vkCreateDescriptorPool")?;
-            ctx.label(descriptor_pool, "animate descriptor pool");
-            let descriptor_set = device
-                .allocate_descriptor_sets(
-                    &vk::DescriptorSetAllocateInfo::default()
-                        .descriptor_pool(descriptor_pool)
-                        .set_layouts(&set_layouts),
-                )
-                .context("vkAllocateDescriptorSets")?[0];
-            ctx.label(descriptor_set, "animate descriptor set");
-            let buffer_infos: Vec<[vk::DescriptorBufferInfo; 1]> = inputs
-                .iter()
-                .chain(std::iter::once(&output))
-                .map(|b| {
-                    [vk::DescriptorBufferInfo::default()
-                        .buffer(b.buffer)
-                        .range(vk::WHOLE_SIZE)]
-                })
-                .collect();
-            let writes: Vec<_> = buffer_infos
-                .iter()
-                .enumerate()
-                .map(|(i, info)| {
-                    vk::WriteDescriptorSet::default()
-                        .dst_set(descriptor_set)
-                        .dst_binding(i as u32)
-                        .descriptor_type(vk::DescriptorType::STORAGE_BUFFER)
-                        .buffer_info(info)
-                })
-                .collect();
-            device.update_descriptor_sets(&writes, &[]);
-
             let timer = Timer::new(ctx, "animate timestamps")?;
 
             Ok(AnimatePass {
                 pipeline,
                 pipeline_layout,
-                set_layout,
-                descriptor_pool,
-                descriptor_set,
+                descriptors,
                 timer,
                 inputs,
                 output,
@@ -297,7 +237,7 @@ impl AnimatePass {
                 vk::PipelineBindPoint::COMPUTE,
                 self.pipeline_layout,
                 0,
-                &[self.descriptor_set],
+                &[self.descriptors.set],
                 &[],
             );
             device.cmd_push_constants(
@@ -421,11 +361,10 @@ impl AnimatePass {
         // SAFETY: the caller waited for every submission that used this pass.
         unsafe {
             let d = &ctx.device;
-            d.destroy_descriptor_pool(self.descriptor_pool, None);
             d.destroy_pipeline(self.pipeline, None);
             d.destroy_pipeline_layout(self.pipeline_layout, None);
-            d.destroy_descriptor_set_layout(self.set_layout, None);
         }
+        self.descriptors.destroy(ctx);
         for b in &mut self.inputs {
             b.destroy(ctx);
         }

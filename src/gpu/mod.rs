@@ -4,6 +4,7 @@
 pub mod animate;
 pub mod buffer;
 pub mod context;
+pub mod descriptors;
 pub mod image;
 pub mod layout;
 pub mod render;

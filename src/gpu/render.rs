@@ -7,6 +7,7 @@ use ash::vk;
 
 use super::animate::AnimatePass;
 use super::buffer::{Buffer, Location};
+use super::descriptors::StorageSet;
 use super::image::{subresource_range, Image};
 use super::layout::{DrawParams, GpuBone, Palette};
 use super::timer::Timer;
@@ -25,9 +26,7 @@ pub struct DrawPass {
     bone_pipeline: vk::Pipeline,
     ground_pipeline: vk::Pipeline,
     pipeline_layout: vk::PipelineLayout,
-    set_layout: vk::DescriptorSetLayout,
-    descriptor_pool: vk::DescriptorPool,
-    descriptor_set: vk::DescriptorSet,
+    descriptors: StorageSet,
     timer: Timer,
     buffers: Vec<Buffer>,
     color: Image,
@@ -122,31 +121,17 @@ impl DrawPass {
             Location::Host,
         )?;
 
-        let device = &ctx.device;
         let stages = vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT;
-        let bindings: Vec<_> = (0..4)
-            .map(|b| {
-                vk::DescriptorSetLayoutBinding::default()
-                    .binding(b)
-                    .descriptor_type(vk::DescriptorType::STORAGE_BUFFER)
-                    .descriptor_count(1)
-                    .stage_flags(stages)
-            })
-            .collect();
+        let bound: Vec<&Buffer> = std::iter::once(&animate.output).chain(&buffers).collect();
+        let descriptors = StorageSet::new(ctx, "draw", stages, &bound)?;
+        let device = &ctx.device;
         let push = [vk::PushConstantRange::default()
             .stage_flags(stages)
             .size(std::mem::size_of::<DrawParams>() as u32)];
         // SAFETY: create infos live until their calls return; all objects are destroyed in
         // `destroy`, after the GPU is done with them.
         unsafe {
-            let set_layout = device
-                .create_descriptor_set_layout(
-                    &vk::DescriptorSetLayoutCreateInfo::default().bindings(&bindings),
-                    None,
-                )
-                .context("vkCreateDescriptorSetLayout")?;
-            ctx.label(set_layout, "draw set layout");
-            let set_layouts = [set_layout];
+            let set_layouts = [descriptors.layout];
             let pipeline_layout = device
                 .create_pipeline_layout(
                     &vk::PipelineLayoutCreateInfo::default()
@@ -178,54 +163,12 @@ impl DrawPass {
             ctx.label(bone_pipeline, "bone pipeline");
             ctx.label(ground_pipeline, "ground pipeline");
 
-            let pool_sizes = [vk::DescriptorPoolSize::default()
-                .ty(vk::DescriptorType::STORAGE_BUFFER)
-                .descriptor_count(4)];
-            let descriptor_pool = device
-                .create_descriptor_pool(
-                    &vk::DescriptorPoolCreateInfo::default()
-                        .max_sets(1)
-                        .pool_sizes(&pool_sizes),
-                    None,
-                )
-                .context("vkCreateDescriptorPool")?;
-            ctx.label(descriptor_pool, "draw descriptor pool");
-            let descriptor_set = device
-                .allocate_descriptor_sets(
-                    &vk::DescriptorSetAllocateInfo::default()
-                        .descriptor_pool(descriptor_pool)
-                        .set_layouts(&set_layouts),
-                )
-                .context("vkAllocateDescriptorSets")?[0];
-            ctx.label(descriptor_set, "draw descriptor set");
-            let infos: Vec<[vk::DescriptorBufferInfo; 1]> = std::iter::once(&animate.output)
-                .chain(&buffers)
-                .map(|b| {
-                    [vk::DescriptorBufferInfo::default()
-                        .buffer(b.buffer)
-                        .range(vk::WHOLE_SIZE)]
-                })
-                .collect();
-            let writes: Vec<_> = infos
-                .iter()
-                .enumerate()
-                .map(|(i, info)| {
-                    vk::WriteDescriptorSet::default()
-                        .dst_set(descriptor_set)
-                        .dst_binding(i as u32)
-                        .descriptor_type(vk::DescriptorType::STORAGE_BUFFER)
-                        .buffer_info(info)
-                })
-                .collect();
-            device.update_descriptor_sets(&writes, &[]);
             let timer = Timer::new(ctx, "draw timestamps")?;
             Ok(DrawPass {
                 bone_pipeline,
                 ground_pipeline,
                 pipeline_layout,
-                set_layout,
-                descriptor_pool,
-                descriptor_set,
+                descriptors,
                 timer,
                 buffers,
                 color,
@@ -413,7 +356,7 @@ impl DrawPass {
                 vk::PipelineBindPoint::GRAPHICS,
                 self.pipeline_layout,
                 0,
-                &[self.descriptor_set],
+                &[self.descriptors.set],
                 &[],
             );
             d.cmd_push_constants(
@@ -494,12 +437,11 @@ impl DrawPass {
         // SAFETY: the caller waited for every submission that used this pass.
         unsafe {
             let d = &ctx.device;
-            d.destroy_descriptor_pool(self.descriptor_pool, None);
             d.destroy_pipeline(self.bone_pipeline, None);
             d.destroy_pipeline(self.ground_pipeline, None);
             d.destroy_pipeline_layout(self.pipeline_layout, None);
-            d.destroy_descriptor_set_layout(self.set_layout, None);
         }
+        self.descriptors.destroy(ctx);
         for b in &mut self.buffers {
             b.destroy(ctx);
         }
