@@ -370,43 +370,42 @@ impl FastCrowd {
     /// The sixteen components of joint `j`'s segment in each lane (segment `index[l] + j`).
     #[inline(always)]
     fn gather(&self, index: &[usize; LANES], j: usize, avx2: bool) -> [Lanes; 16] {
-        let rows: [&[f32; 16]; LANES] = std::array::from_fn(|l| &self.segments[index[l] + j].0);
-        let mut out = [[0.0f32; LANES]; 16];
-        #[cfg(target_arch = "x86_64")]
-        if avx2 {
-            // SAFETY: `avx2` is true only in code compiled for and running on AVX2.
-            unsafe { simd::transpose16(&rows, &mut out) };
-            return out;
-        }
-        let _ = avx2;
-        for (l, row) in rows.iter().enumerate() {
-            for (c, v) in row.iter().enumerate() {
-                out[c][l] = *v;
-            }
-        }
-        out
+        into_lanes(
+            std::array::from_fn(|l| &self.segments[index[l] + j].0),
+            avx2,
+        )
     }
 
     /// Scales at both ends of joint `j`'s segment in each lane: `[sa.xyz, sb.xyz, ...]`.
     #[inline(always)]
     fn gather_scales(&self, index: &[usize; LANES], j: usize, avx2: bool) -> [Lanes; 8] {
-        let rows: [&[f32; 8]; LANES] =
-            std::array::from_fn(|l| &self.scale_segments[index[l] + j].0);
-        let mut out = [[0.0f32; LANES]; 8];
-        #[cfg(target_arch = "x86_64")]
-        if avx2 {
-            // SAFETY: `avx2` is true only in code compiled for and running on AVX2.
-            unsafe { simd::transpose8_records(&rows, &mut out) };
-            return out;
-        }
-        let _ = avx2;
-        for (l, row) in rows.iter().enumerate() {
-            for (c, v) in row.iter().enumerate() {
-                out[c][l] = *v;
-            }
-        }
-        out
+        into_lanes(
+            std::array::from_fn(|l| &self.scale_segments[index[l] + j].0),
+            avx2,
+        )
     }
+}
+
+/// Eight lanes' records of `N` floats (N a multiple of 4) as `N` vectors of eight lanes.
+#[inline(always)]
+fn into_lanes<const N: usize>(rows: [&[f32; N]; LANES], avx2: bool) -> [Lanes; N] {
+    let mut out = [[0.0f32; LANES]; N];
+    #[cfg(target_arch = "x86_64")]
+    if avx2 {
+        for group in 0..N / 4 {
+            // SAFETY: `avx2` is true only in code compiled for and running on AVX2; each record
+            // holds N floats.
+            unsafe { simd::transpose4(&rows, group, &mut out) };
+        }
+        return out;
+    }
+    let _ = avx2;
+    for (l, row) in rows.iter().enumerate() {
+        for (c, v) in row.iter().enumerate() {
+            out[c][l] = *v;
+        }
+    }
+    out
 }
 
 /// The segment of one joint from key pose `a` to `b`.
@@ -641,7 +640,7 @@ mod simd {
     /// which leaves a 4x4 transpose within the halves: 8 shuffles for 4 components.
     #[inline]
     #[target_feature(enable = "avx2")]
-    unsafe fn transpose4<const N: usize>(
+    pub(super) unsafe fn transpose4<const N: usize>(
         rows: &[&[f32; N]; LANES],
         group: usize,
         out: &mut [Lanes],
@@ -662,30 +661,6 @@ mod simd {
             ];
             for (k, v) in c.iter().enumerate() {
                 _mm256_storeu_ps(out[4 * group + k].as_mut_ptr(), *v);
-            }
-        }
-    }
-
-    /// The sixteen components of eight 16-float records (one per lane), one vector each.
-    #[inline]
-    #[target_feature(enable = "avx2")]
-    pub(super) unsafe fn transpose16(rows: &[&[f32; 16]; LANES], out: &mut [Lanes; 16]) {
-        // SAFETY: the records hold 16 floats, four groups of four.
-        unsafe {
-            for group in 0..4 {
-                transpose4(rows, group, out);
-            }
-        }
-    }
-
-    /// The eight components of eight 8-float records (one per lane), one vector each.
-    #[inline]
-    #[target_feature(enable = "avx2")]
-    pub(super) unsafe fn transpose8_records(rows: &[&[f32; 8]; LANES], out: &mut [Lanes; 8]) {
-        // SAFETY: the records hold 8 floats, two groups of four.
-        unsafe {
-            for group in 0..2 {
-                transpose4(rows, group, out);
             }
         }
     }
