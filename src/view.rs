@@ -21,8 +21,7 @@ use crate::gpu::{AnimatePass, DrawPass, GpuContext, GpuOptions, VkContext};
 use crate::scene::{agent_tint, CameraRig};
 
 /// The controls, as `crowd view --help` and the H key list them.
-pub const CONTROLS: &str = "\
-  Left/Right or A/D   turn the selected agent (90 degrees a second)
+pub const CONTROLS: &str = "  Left/Right or A/D   turn the selected agent (90 degrees a second)
   Up/Down or W/S      speed it up or slow it down (playback rate, and so its stride)
   Tab                 select the next agent (it is drawn highlighted)
   C or 1-5            switch its clip (the next one, or the crowd's clip 1 to 5), with a crossfade
