@@ -3,8 +3,16 @@
 //! the expected angle, and closes on Esc. `xvfb-run` is required (make test installs it).
 
 use std::process::Command;
+use std::sync::Mutex;
+
+/// `xvfb-run -a` picks a free display number by looking for lock files, which two runs started
+/// at once can both pick: the tests take turns.
+static DISPLAY: Mutex<()> = Mutex::new(());
 
 fn view(script: &str) -> (bool, String, String) {
+    let _turn = DISPLAY
+        .lock()
+        .unwrap_or_else(|poisoned| poisoned.into_inner());
     let out = Command::new("xvfb-run")
         .args(["-a", "-s", "-screen 0 1024x768x24"])
         .arg(env!("CARGO_BIN_EXE_crowd"))
