@@ -480,6 +480,12 @@ fn verify(
     gpu: &GpuArgs,
 ) -> Result<()> {
     check_times(times)?;
+    if humans == 0 {
+        bail!("--humans must be at least 1");
+    }
+    if times.is_empty() {
+        bail!("--times: give at least one time");
+    }
     let (skeleton, clips) = clips.load()?;
     let config = CrowdConfig {
         humans,
@@ -532,14 +538,13 @@ fn verify(
         verify::TRANSLATION_TOLERANCE
     );
     if !total.within_tolerance() {
+        // `worst` counts matrices over all frames, each frame agent-major.
         let joints = crowd.skeleton.len();
-        let (frame, index) = (
-            total.worst / crowd.agents.len().max(1) / joints,
-            total.worst % (crowd.agents.len() * joints),
-        );
+        let per_frame = crowd.agents.len() * joints;
+        let (frame, index) = (total.worst / per_frame, total.worst % per_frame);
         bail!(
             "GPU and CPU disagree beyond tolerance; worst at time {}, agent {}, joint {}",
-            times[frame.min(times.len() - 1)],
+            times[frame],
             index / joints,
             crowd.skeleton.joints[index % joints].name
         );
@@ -681,6 +686,9 @@ fn render(job: &RenderJob, gpu: &GpuArgs) -> Result<()> {
     }
     if job.humans == 0 {
         bail!("--humans must be at least 1");
+    }
+    if job.frames == 0 {
+        bail!("--frames must be at least 1");
     }
     if let Some(i) = job.rig.follow.filter(|&i| i >= job.humans) {
         bail!("--follow {i}: the crowd has agents 0 to {}", job.humans - 1);
