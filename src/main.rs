@@ -734,7 +734,7 @@ fn render(job: &RenderJob, gpu: &GpuArgs) -> Result<()> {
     let ms = |v: Option<f64>| v.map_or("-".into(), |ns| format!("{:.2} ms", ns / 1e6));
     let (mut compute, mut draw_times) = (stats.compute_ns, stats.draw_ns);
     println!(
-        "per frame   compute {} , draw {} (GPU timestamps, median of {} frames)",
+        "per frame   compute {}, draw {} (GPU timestamps, median of {} frames)",
         ms(median(&mut compute)),
         ms(median(&mut draw_times)),
         job.frames
