@@ -9,7 +9,7 @@ use super::buffer::{Buffer, Location};
 use super::descriptors::StorageSet;
 use super::layout::{CrowdData, JointMatrix, Params};
 use super::timer::Timer;
-use super::{shader, GpuContext, GpuError, VkContext};
+use super::{shader, GpuContext, GpuError};
 use crate::crowd::Crowd;
 
 /// Threads per workgroup; `@workgroup_size` in animate.wgsl.
@@ -151,22 +151,15 @@ impl AnimatePass {
         let bound: Vec<&Buffer> = inputs.iter().chain(std::iter::once(&output)).collect();
         let descriptors = StorageSet::new(ctx, "animate", vk::ShaderStageFlags::COMPUTE, &bound)?;
         let device = &ctx.device;
-        let push = [vk::PushConstantRange::default()
-            .stage_flags(vk::ShaderStageFlags::COMPUTE)
-            .size(std::mem::size_of::<Params>() as u32)];
+        let pipeline_layout = descriptors.pipeline_layout(
+            ctx,
+            "animate",
+            vk::ShaderStageFlags::COMPUTE,
+            std::mem::size_of::<Params>(),
+        )?;
         // SAFETY: every create info lives until its call returns; all objects are destroyed in
         // `destroy`, after the GPU is done with them.
         unsafe {
-            let set_layouts = [descriptors.layout];
-            let pipeline_layout = device
-                .create_pipeline_layout(
-                    &vk::PipelineLayoutCreateInfo::default()
-                        .set_layouts(&set_layouts)
-                        .push_constant_ranges(&push),
-                    None,
-                )
-                .context("vkCreatePipelineLayout")?;
-            ctx.label(pipeline_layout, "animate pipeline layout");
             let module = shader::create_module(ctx, "animate.wgsl", shader::ANIMATE_SPV)?;
             let stage = vk::PipelineShaderStageCreateInfo::default()
                 .stage(vk::ShaderStageFlags::COMPUTE)

@@ -1,5 +1,5 @@
 //! A descriptor set of storage buffers at bindings 0, 1, 2, ... in order, with its layout and
-//! pool: what both passes bind.
+//! pool, and the pipeline layout over it: what both passes bind.
 
 use ash::vk;
 
@@ -82,6 +82,28 @@ impl StorageSet {
             device.update_descriptor_sets(&writes, &[]);
             Ok(StorageSet { layout, set, pool })
         }
+    }
+
+    /// A pipeline layout of this set and `push_bytes` of push constants for `stages`.
+    pub fn pipeline_layout(
+        &self,
+        ctx: &GpuContext,
+        label: &str,
+        stages: vk::ShaderStageFlags,
+        push_bytes: usize,
+    ) -> Result<vk::PipelineLayout, GpuError> {
+        let push = [vk::PushConstantRange::default()
+            .stage_flags(stages)
+            .size(push_bytes as u32)];
+        let layouts = [self.layout];
+        let info = vk::PipelineLayoutCreateInfo::default()
+            .set_layouts(&layouts)
+            .push_constant_ranges(&push);
+        // SAFETY: the create info lives until the call returns; the caller destroys the layout.
+        let layout = unsafe { ctx.device.create_pipeline_layout(&info, None) }
+            .context("vkCreatePipelineLayout")?;
+        ctx.label(layout, &format!("{label} pipeline layout"));
+        Ok(layout)
     }
 
     pub fn destroy(&mut self, ctx: &GpuContext) {

@@ -11,7 +11,7 @@ use super::descriptors::StorageSet;
 use super::image::{subresource_range, Image};
 use super::layout::{DrawParams, GpuBone, Palette};
 use super::timer::Timer;
-use super::{shader, GpuContext, GpuError, VkContext};
+use super::{shader, GpuContext, GpuError};
 use crate::crowd::Crowd;
 use crate::scene::{self, Camera};
 
@@ -125,22 +125,11 @@ impl DrawPass {
         let bound: Vec<&Buffer> = std::iter::once(&animate.output).chain(&buffers).collect();
         let descriptors = StorageSet::new(ctx, "draw", stages, &bound)?;
         let device = &ctx.device;
-        let push = [vk::PushConstantRange::default()
-            .stage_flags(stages)
-            .size(std::mem::size_of::<DrawParams>() as u32)];
+        let pipeline_layout =
+            descriptors.pipeline_layout(ctx, "draw", stages, std::mem::size_of::<DrawParams>())?;
         // SAFETY: create infos live until their calls return; all objects are destroyed in
         // `destroy`, after the GPU is done with them.
         unsafe {
-            let set_layouts = [descriptors.layout];
-            let pipeline_layout = device
-                .create_pipeline_layout(
-                    &vk::PipelineLayoutCreateInfo::default()
-                        .set_layouts(&set_layouts)
-                        .push_constant_ranges(&push),
-                    None,
-                )
-                .context("vkCreatePipelineLayout")?;
-            ctx.label(pipeline_layout, "draw pipeline layout");
             let module = shader::create_module(ctx, "draw.wgsl", shader::DRAW_SPV)?;
             let bone_pipeline = create_pipeline(
                 ctx,
