@@ -94,17 +94,13 @@ pub fn load(path: &Path, options: &ImportOptions) -> Result<(Skeleton, Clip)> {
     };
 
     let node_rest = |j: usize| node_transform(&doc.nodes().nth(j).expect("joint index exists"));
-    let rest: HashMap<usize, Transform> = joints
-        .iter()
-        .map(|&j| (j, to_joint(j, node_rest(j))))
-        .collect();
     let descs = joints
         .iter()
         .map(|&j| JointDesc {
             name: names[j].clone(),
             parent: (j != root)
                 .then(|| names[parent[j].expect("non-root joints have a parent")].clone()),
-            rest: rest[&j],
+            rest: to_joint(j, node_rest(j)),
             bone: None,
         })
         .collect();
