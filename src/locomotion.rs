@@ -66,18 +66,17 @@ fn planted_foot_velocity(clip: &Clip, skeleton: &Skeleton) -> Option<Vec2> {
                 .unwrap_or(0)
         })
         .collect();
-    let step = |i: usize| {
-        let j = lowest[i];
-        let (a, b) = (frames[i][j].w_axis, frames[i + 1][j].w_axis);
-        Vec2::new(b.x - a.x, b.z - a.z) / dt
-    };
-    let overall: Vec2 = (0..samples).map(step).sum::<Vec2>() / samples as f32;
+    let steps: Vec<Vec2> = (0..samples)
+        .map(|i| {
+            let j = lowest[i];
+            let (a, b) = (frames[i][j].w_axis, frames[i + 1][j].w_axis);
+            Vec2::new(b.x - a.x, b.z - a.z) / dt
+        })
+        .collect();
+    let overall: Vec2 = steps.iter().sum::<Vec2>() / samples as f32;
     if overall.length() < 1e-6 {
         return None;
     }
-    let backwards: Vec<Vec2> = (0..samples)
-        .map(step)
-        .filter(|v| v.dot(overall) > 0.0)
-        .collect();
+    let backwards: Vec<Vec2> = steps.into_iter().filter(|v| v.dot(overall) > 0.0).collect();
     (!backwards.is_empty()).then(|| backwards.iter().sum::<Vec2>() / backwards.len() as f32)
 }

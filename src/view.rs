@@ -585,7 +585,8 @@ impl Viewer {
         let (Some(swapchain), Some(draw)) = (&self.swapchain, &self.draw) else {
             return Ok(true);
         };
-        self.wait()?;
+        // The last frame was waited for at its end, so its fence is signalled and every buffer
+        // it used is free.
         let Some(index) = swapchain.acquire(self.acquired)? else {
             self.stale = true;
             return Ok(true);
@@ -594,8 +595,9 @@ impl Viewer {
         let image = swapchain.images[index as usize];
         let extent = swapchain.extent;
         let device = &self.ctx.device;
-        // SAFETY: the fence wait above means the command buffer and every buffer it uses are
-        // free; the swapchain image was acquired, and the submission waits for that.
+        // SAFETY: the last frame has finished (see above), so the command buffer and every
+        // buffer it uses are free; the swapchain image was acquired, and the submission waits
+        // for that.
         unsafe {
             device
                 .reset_fences(&[self.fence])
