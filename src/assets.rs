@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 
 use crate::clip::Clip;
 use crate::error::{Error, Result};
+use crate::format::files;
 use crate::format::import::ImportOptions;
 use crate::format::keyframes::{self, KeyframeFile};
 use crate::format::{bvh, gltf};
@@ -50,14 +51,13 @@ pub fn clip_path(name_or_path: &str) -> PathBuf {
     }
 }
 
-/// Reads a text file from disk or, failing that, from the shipped files.
+/// Reads a text file from disk or, where there is no such file, from the shipped files.
 pub fn read_text(path: &Path) -> Result<String> {
-    match std::fs::read_to_string(path) {
-        Ok(text) => Ok(text),
-        Err(reason) => shipped(path).map(str::to_string).ok_or(Error::Io {
-            file: path.to_path_buf(),
-            reason,
-        }),
+    match files::read_text(path) {
+        Err(Error::Io { file, reason }) => shipped(path)
+            .map(str::to_string)
+            .ok_or(Error::Io { file, reason }),
+        other => other,
     }
 }
 
@@ -113,11 +113,14 @@ pub fn load_clip_with(
     skeleton: Option<&Skeleton>,
     options: &ImportOptions,
 ) -> Result<(Skeleton, Clip)> {
-    match ClipFormat::of(path) {
+    let (skeleton, clip) = match ClipFormat::of(path) {
         ClipFormat::Gltf => gltf::load(path, options),
         ClipFormat::Bvh => bvh::load(path, options),
         ClipFormat::Keyframes => load_keyframe_clip(path, skeleton),
-    }
+    }?;
+    clip.check_reach(&skeleton)
+        .map_err(|e| Error::in_file(path, e.to_string()))?;
+    Ok((skeleton, clip))
 }
 
 fn load_keyframe_clip(path: &Path, skeleton: Option<&Skeleton>) -> Result<(Skeleton, Clip)> {
@@ -162,9 +165,11 @@ pub fn load_crowd_clips<S: AsRef<str>>(
     let mut clips = Vec::with_capacity(names.len());
     for name in names {
         let path = clip_path(name.as_ref());
-        let (mut own, mut clip) = load_clip_with(&path, skeleton.as_ref(), options)?;
+        // Each clip with its own skeleton, compared below: a keyframe clip built on another
+        // clip's skeleton would only report its joints as unknown.
+        let (mut own, mut clip) = load_clip_with(&path, None, options)?;
         if ClipFormat::of(&path) != ClipFormat::Keyframes {
-            let height = first_key_height(&own, &clip);
+            let height = first_key_height(&own, &clip).unwrap_or(0.0);
             if options.scale.is_none() && height > MAX_HUMAN_HEIGHT {
                 eprintln!(
                     "note: {} is {height:.0} units tall, too tall for metres: taking it to be in centimetres (--scale 0.01); pass --scale to choose",
@@ -176,7 +181,8 @@ pub fn load_crowd_clips<S: AsRef<str>>(
                 };
                 (own, clip) = load_clip_with(&path, None, &centimetres)?;
             }
-            crate::locomotion::make_in_place(&mut clip, &own);
+            crate::locomotion::make_in_place(&mut clip, &own)
+                .map_err(|why| Error::in_file(&path, why))?;
         }
         match &skeleton {
             None => skeleton = Some(own),
@@ -196,15 +202,15 @@ pub fn load_crowd_clips<S: AsRef<str>>(
 /// Taller than this (in file units at scale 1), a crowd member is not in metres.
 const MAX_HUMAN_HEIGHT: f32 = 10.0;
 
-/// From the lowest to the highest bone box at the clip's first key.
-pub fn first_key_height(skeleton: &Skeleton, clip: &Clip) -> f32 {
+/// From the lowest to the highest bone box at the clip's first key; `None` for a skeleton
+/// with no bone boxes.
+pub fn first_key_height(skeleton: &Skeleton, clip: &Clip) -> Option<f32> {
     let first = &crate::poses::model_poses(skeleton, clip, &[clip.key_times()[0]])[0];
-    let (low, high) = skeleton
+    skeleton
         .bone_corners(first)
-        .fold((f32::MAX, f32::MIN), |(lo, hi), c| {
-            (lo.min(c.y), hi.max(c.y))
-        });
-    high - low
+        .map(|c| (c.y, c.y))
+        .reduce(|(lo, hi), (y, _)| (lo.min(y), hi.max(y)))
+        .map(|(low, high)| high - low)
 }
 
 fn same_joints(a: &Skeleton, b: &Skeleton) -> bool {

@@ -235,7 +235,7 @@ pub fn write_csv(path: &Path, rows: &[BenchRow], cpu: &str, device: &str) -> Res
             speedup(rows, r)
         );
     }
-    std::fs::write(path, s).map_err(|e| Error::in_file(path, format!("cannot write: {e}")))
+    crate::output::write_file(path, s.as_bytes())
 }
 
 /// A chart of milliseconds per frame against crowd size, one line per backend, log-log.
@@ -244,8 +244,20 @@ pub fn plot(path: &Path, rows: &[BenchRow], title: &str) -> Result<()> {
     // The chart's text uses a font compiled in, so that it draws the same on every machine.
     let _ =
         plotters::style::register_font("sans-serif", FontStyle::Normal, dejavu::sans::regular());
-    let root = BitMapBackend::new(path, (1100, 700)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| fail(e.to_string()))?;
+    const SIZE: (u32, u32) = (1100, 700);
+    let mut rgb = vec![0u8; (SIZE.0 * SIZE.1 * 3) as usize];
+    draw_chart(&mut rgb, SIZE, rows, title).map_err(fail)?;
+    crate::output::write_png_rgb(path, SIZE.0, SIZE.1, &rgb)
+}
+
+fn draw_chart(
+    rgb: &mut [u8],
+    size: (u32, u32),
+    rows: &[BenchRow],
+    title: &str,
+) -> std::result::Result<(), String> {
+    let root = BitMapBackend::with_buffer(rgb, size).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
     let humans: Vec<f64> = rows.iter().map(|r| r.humans as f64).collect();
     let ms: Vec<f64> = rows.iter().map(|r| r.frame_ns / 1e6).collect();
     let (x0, x1) = bounds(&humans);
@@ -256,7 +268,7 @@ pub fn plot(path: &Path, rows: &[BenchRow], title: &str) -> Result<()> {
         .x_label_area_size(50)
         .y_label_area_size(70)
         .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
-        .map_err(|e| fail(e.to_string()))?;
+        .map_err(|e| e.to_string())?;
     chart
         .configure_mesh()
         .x_desc("humans")
@@ -267,7 +279,7 @@ pub fn plot(path: &Path, rows: &[BenchRow], title: &str) -> Result<()> {
         .y_label_formatter(&|y| format!("{y}"))
         .label_style(("sans-serif", 15))
         .draw()
-        .map_err(|e| fail(e.to_string()))?;
+        .map_err(|e| e.to_string())?;
     for (i, backend) in BACKENDS.iter().enumerate() {
         let points: Vec<(f64, f64)> = rows
             .iter()
@@ -280,14 +292,14 @@ pub fn plot(path: &Path, rows: &[BenchRow], title: &str) -> Result<()> {
         let color = Palette99::pick(i).to_rgba();
         chart
             .draw_series(LineSeries::new(points.clone(), color.stroke_width(3)))
-            .map_err(|e| fail(e.to_string()))?
+            .map_err(|e| e.to_string())?
             .label(*backend)
             .legend(move |(x, y)| {
                 PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(3))
             });
         chart
             .draw_series(points.iter().map(|&p| Circle::new(p, 5, color.filled())))
-            .map_err(|e| fail(e.to_string()))?;
+            .map_err(|e| e.to_string())?;
     }
     chart
         .configure_series_labels()
@@ -296,8 +308,8 @@ pub fn plot(path: &Path, rows: &[BenchRow], title: &str) -> Result<()> {
         .border_style(BLACK)
         .position(SeriesLabelPosition::UpperLeft)
         .draw()
-        .map_err(|e| fail(e.to_string()))?;
-    root.present().map_err(|e| fail(e.to_string()))
+        .map_err(|e| e.to_string())?;
+    root.present().map_err(|e| e.to_string())
 }
 
 /// A log axis range around the values, with some room.

@@ -5,6 +5,7 @@
 //! times before they become a `Clip`.
 
 use crate::interp::Interpolation;
+use crate::skeleton::{Skeleton, MAX_REACH};
 use crate::transform::Transform;
 
 #[derive(Debug, Clone, PartialEq)]
@@ -24,14 +25,33 @@ pub struct Clip {
     joint_count: usize,
 }
 
-/// Why clip data is not a valid clip. Keys are 0-based.
+/// The most joint poses (keys times joints) a clip may hold: 16M poses are 640 MB, far beyond
+/// any real clip, and a bound on what a small file can make crowd allocate.
+pub const MAX_POSES: usize = 1 << 24;
+/// Key times beyond this many seconds (11 days) are refused: f32 time loses its milliseconds
+/// there.
+pub const MAX_TIME: f32 = 1e6;
+/// Faster than this (m/s) is no walker or runner: a clip in the wrong units.
+pub const MAX_GROUND_SPEED: f32 = 100.0;
+
+/// Checks that `keys` keys of `joints` joints fit in [`MAX_POSES`], before they are made.
+pub fn check_size(keys: usize, joints: usize) -> Result<(), ClipError> {
+    match keys.checked_mul(joints) {
+        Some(poses) if poses <= MAX_POSES => Ok(()),
+        _ => Err(ClipError::TooManyPoses { keys, joints }),
+    }
+}
+
+/// Why clip data is not a valid clip. Keys are numbered from 1, as people count them.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ClipError {
     #[error("the clip has no keys")]
     NoKeys,
     #[error("a looping clip needs at least two keys (the last one closes the cycle)")]
     LoopNeedsTwoKeys,
-    #[error("key {key} has time {time}, which is not a finite number")]
+    #[error(
+        "key {key} has time {time}, which is not a finite number of seconds within {MAX_TIME}"
+    )]
     TimeNotFinite { key: usize, time: f32 },
     #[error("key {key} at {time} s does not come after key {} at {previous} s", key - 1)]
     TimesNotIncreasing {
@@ -47,9 +67,17 @@ pub enum ClipError {
     },
     #[error("key {key}, joint {joint}: a pose value is not a finite number")]
     PoseNotFinite { key: usize, joint: usize },
+    #[error("joint '{joint}' reaches farther than {MAX_REACH} units from the skeleton's origin (its largest offset, {offset}, is at key {key}): are the keys in the right units?")]
+    OutOfReach {
+        joint: String,
+        key: usize,
+        offset: f32,
+    },
+    #[error("{keys} keys of {joints} joints are more than the {MAX_POSES} poses crowd holds in a clip; resample it to fewer keys")]
+    TooManyPoses { keys: usize, joints: usize },
     #[error("{got} interpolation modes for a skeleton of {expected} joints")]
     InterpolationCount { got: usize, expected: usize },
-    #[error("ground speed {0} is not a finite, non-negative number of m/s")]
+    #[error("ground speed {0} is not a number of m/s from 0 to {MAX_GROUND_SPEED}")]
     GroundSpeed(f32),
 }
 
@@ -71,13 +99,15 @@ impl Clip {
         if looping && keys.len() < 2 {
             return Err(ClipError::LoopNeedsTwoKeys);
         }
-        if !ground_speed.is_finite() || ground_speed < 0.0 {
+        if !(0.0..=MAX_GROUND_SPEED).contains(&ground_speed) {
             return Err(ClipError::GroundSpeed(ground_speed));
         }
+        check_size(keys.len(), joint_count)?;
         let mut key_times = Vec::with_capacity(keys.len());
         let mut poses = Vec::with_capacity(keys.len() * joint_count);
-        for (key, (time, pose)) in keys.into_iter().enumerate() {
-            if !time.is_finite() {
+        for (index, (time, pose)) in keys.into_iter().enumerate() {
+            let key = index + 1;
+            if !(time.is_finite() && time.abs() <= MAX_TIME) {
                 return Err(ClipError::TimeNotFinite { key, time });
             }
             if let Some(&previous) = key_times.last() {
@@ -97,6 +127,7 @@ impl Clip {
                 });
             }
             for (joint, mut t) in pose.into_iter().enumerate() {
+                let joint = joint + 1;
                 t.rotation = t.rotation.normalize();
                 if !t.is_finite() {
                     return Err(ClipError::PoseNotFinite { key, joint });
@@ -144,6 +175,32 @@ impl Clip {
     pub fn map_root(&mut self, mut f: impl FnMut(f32, &mut Transform)) {
         for (k, &t) in self.key_times.iter().enumerate() {
             f(t, &mut self.poses[k * self.joint_count]);
+        }
+    }
+
+    /// Checks that every joint stays within [`MAX_REACH`] of the origin in every pose the clip
+    /// can make, keys and everything between them (see [`Skeleton::first_out_of_reach`]).
+    pub fn check_reach(&self, skeleton: &Skeleton) -> Result<(), ClipError> {
+        let n = self.joint_count;
+        let mut offsets = vec![0.0f32; n];
+        let mut scales = vec![0.0f32; n];
+        let mut widest = vec![0; n];
+        for (i, t) in self.poses.iter().enumerate() {
+            let j = i % n;
+            let offset = t.translation.length();
+            if !(offset <= offsets[j]) {
+                offsets[j] = offset;
+                widest[j] = i / n;
+            }
+            scales[j] = scales[j].max(t.scale.abs().max_element());
+        }
+        match skeleton.first_out_of_reach(&offsets, &scales) {
+            None => Ok(()),
+            Some(j) => Err(ClipError::OutOfReach {
+                joint: skeleton.joints[j].name.clone(),
+                key: widest[j] + 1,
+                offset: offsets[j],
+            }),
         }
     }
 

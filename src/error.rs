@@ -59,22 +59,82 @@ pub struct TextPos {
     pub col: usize,
 }
 
-impl TextPos {
-    /// The line and column of byte `offset` in `text` (columns count characters).
-    pub fn of_offset(text: &str, offset: usize) -> Self {
-        let offset = offset.min(text.len());
-        let before = &text.as_bytes()[..offset];
-        let line = before.iter().filter(|&&b| b == b'\n').count() + 1;
-        let line_start = before
-            .iter()
-            .rposition(|&b| b == b'\n')
-            .map_or(0, |i| i + 1);
-        let col = String::from_utf8_lossy(&before[line_start..])
-            .chars()
-            .count()
-            + 1;
-        TextPos { line, col }
+/// Turns byte offsets of one text into lines and columns. Line starts are found once; a column
+/// is counted from the last place asked for when it lies earlier on the same line, so a parser
+/// asking in file order does linear work in all, even on a single very long line.
+pub struct TextIndex<'a> {
+    bytes: &'a [u8],
+    line_starts: Vec<usize>,
+    last: std::cell::Cell<(usize, TextPos)>,
+}
+
+impl<'a> TextIndex<'a> {
+    pub fn new(text: &'a str) -> Self {
+        let bytes = text.as_bytes();
+        let line_starts = std::iter::once(0)
+            .chain(newline_offsets(bytes).map(|i| i + 1))
+            .collect();
+        TextIndex {
+            bytes,
+            line_starts,
+            last: std::cell::Cell::new((0, TextPos { line: 1, col: 1 })),
+        }
     }
+
+    /// The line and column of byte `offset` (columns count characters; an offset inside a
+    /// character counts that character as begun).
+    pub fn pos(&self, offset: usize) -> TextPos {
+        let offset = offset.min(self.bytes.len());
+        let line = self.line_starts.partition_point(|&s| s <= offset);
+        let line_start = self.line_starts[line - 1];
+        let (last_offset, last_pos) = self.last.get();
+        let (from, col) = if last_pos.line == line && last_offset <= offset {
+            (last_offset, last_pos.col)
+        } else {
+            (line_start, 1)
+        };
+        let col = col + count_chars(&self.bytes[from..offset]);
+        let pos = TextPos { line, col };
+        self.last.set((offset, pos));
+        pos
+    }
+
+    /// The place just after the last byte.
+    pub fn end(&self) -> TextPos {
+        self.pos(self.bytes.len())
+    }
+}
+
+fn newline_offsets(bytes: &[u8]) -> impl Iterator<Item = usize> + '_ {
+    bytes
+        .iter()
+        .enumerate()
+        .filter_map(|(i, &b)| (b == b'\n').then_some(i))
+}
+
+/// Characters begun in a run of UTF-8 bytes: every byte that is not a continuation byte.
+fn count_chars(bytes: &[u8]) -> usize {
+    bytes.iter().filter(|&&b| b & 0xC0 != 0x80).count()
+}
+
+/// A value from a file, cut short for a message: a file may hold a value of millions of
+/// characters.
+pub fn short(value: &str) -> std::borrow::Cow<'_, str> {
+    const MAX: usize = 40;
+    match value.char_indices().nth(MAX) {
+        None => value.into(),
+        Some((cut, _)) => format!(
+            "{}... ({} characters)",
+            &value[..cut],
+            value.chars().count()
+        )
+        .into(),
+    }
+}
+
+/// [`short`] in quotes.
+pub fn quoted(value: &str) -> String {
+    format!("\"{}\"", short(value))
 }
 
 pub type Result<T, E = Error> = std::result::Result<T, E>;

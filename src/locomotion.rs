@@ -3,7 +3,7 @@
 
 use glam::{Quat, Vec2, Vec3};
 
-use crate::clip::Clip;
+use crate::clip::{Clip, MAX_GROUND_SPEED};
 use crate::poses::model_poses;
 use crate::skeleton::Skeleton;
 
@@ -16,13 +16,14 @@ const STILL_SPEED: f32 = 0.05;
 /// moves over the clip (the travel is then taken out of it at a constant rate), or else from
 /// the speed at which the planted foot moves backwards (motion captured on a treadmill, or
 /// animated in place). The root starts over the origin, and the direction of travel is turned
-/// to +Z, the way agents face.
-pub fn make_in_place(clip: &mut Clip, skeleton: &Skeleton) {
+/// to +Z, the way agents face. A clip that would travel faster than any runner is refused:
+/// its units are wrong.
+pub fn make_in_place(clip: &mut Clip, skeleton: &Skeleton) -> Result<(), String> {
     clip.looping = clip.key_count() >= 2;
     let times = clip.key_times();
     let (t0, span) = (times[0], clip.duration() - times[0]);
     if span <= 0.0 {
-        return;
+        return Ok(());
     }
     let root = |clip: &Clip, k: usize| clip.key_pose(k)[0].translation;
     let start = root(clip, 0);
@@ -36,6 +37,11 @@ pub fn make_in_place(clip: &mut Clip, skeleton: &Skeleton) {
             _ => (Vec2::Y, 0.0, false),
         }
     };
+    if !(speed <= MAX_GROUND_SPEED) {
+        return Err(format!(
+            "the clip travels at {speed} units per second, faster than the {MAX_GROUND_SPEED} m/s crowd allows; pass --scale with the metres per file unit"
+        ));
+    }
     let turn = Quat::from_rotation_y(-forward.x.atan2(forward.y));
     clip.map_root(|t, root| {
         let mut p = root.translation - Vec3::new(start.x, 0.0, start.z);
@@ -47,6 +53,7 @@ pub fn make_in_place(clip: &mut Clip, skeleton: &Skeleton) {
         root.rotation = (turn * root.rotation).normalize();
     });
     clip.ground_speed = speed;
+    Ok(())
 }
 
 /// Mean ground velocity (x, z) of the lowest joint while it moves against the body's travel:

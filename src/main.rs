@@ -5,6 +5,9 @@ use std::process::ExitCode;
 use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand};
 
+mod cli;
+
+use cli::values;
 use crowd::assets;
 use crowd::crowd::{Crowd, CrowdConfig};
 use crowd::format::import::{ImportOptions, UpAxis};
@@ -57,7 +60,7 @@ struct ImportArgs {
     anim: Option<String>,
     /// Metres per file unit (default: 1 for glTF; for BVH chosen from the skeleton's height:
     /// 0.01 for centimetres, 0.056444 for CMU units).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, value_parser = values::number(1e-6, 1e6, "metres per unit"))]
     scale: Option<f32>,
     /// The file's up axis.
     #[arg(long, value_enum, default_value = "y")]
@@ -72,9 +75,6 @@ enum Up {
 
 impl ImportArgs {
     fn options(&self) -> Result<ImportOptions> {
-        if let Some(s) = self.scale.filter(|s| !(s.is_finite() && *s > 0.0)) {
-            bail!("--scale {s} must be a positive number of metres per unit");
-        }
         Ok(ImportOptions {
             animation: self.anim.clone(),
             scale: self.scale,
@@ -139,7 +139,8 @@ enum Command {
             long,
             value_delimiter = ',',
             required = true,
-            allow_negative_numbers = true
+            allow_negative_numbers = true,
+            value_parser = values::time
         )]
         times: Vec<f32>,
         /// Skeleton file to use instead of the one the clip names.
@@ -159,13 +160,13 @@ enum Command {
     /// Animate a crowd on the CPU and on the GPU and compare every joint matrix.
     Verify {
         /// Number of humans.
-        #[arg(long, default_value_t = 1000)]
+        #[arg(long, default_value_t = 1000, allow_negative_numbers = true, value_parser = values::humans)]
         humans: usize,
         /// Seed for the crowd's random parameters.
-        #[arg(long, default_value_t = 1)]
+        #[arg(long, default_value_t = 1, allow_negative_numbers = true, value_parser = values::seed)]
         seed: u64,
         /// Crowd times in seconds, comma-separated.
-        #[arg(long, value_delimiter = ',', default_value = "0,0.37,1.5,4.2,30")]
+        #[arg(long, value_delimiter = ',', default_value = "0,0.37,1.5,4.2,30", allow_negative_numbers = true, value_parser = values::time)]
         times: Vec<f32>,
         #[command(flatten)]
         clips: ClipArgs,
@@ -178,10 +179,10 @@ enum Command {
     /// Measure every backend (CPU reference, fast CPU, GPU) on crowds of several sizes.
     Bench {
         /// Crowd sizes, comma-separated.
-        #[arg(long, value_delimiter = ',', default_value = "1000,10000,100000")]
+        #[arg(long, value_delimiter = ',', default_value = "1000,10000,100000", allow_negative_numbers = true, value_parser = values::humans)]
         humans: Vec<usize>,
         /// Frames measured per backend and size (whole rendered frames: a tenth, at least 3).
-        #[arg(long, default_value_t = 50)]
+        #[arg(long, default_value_t = 50, allow_negative_numbers = true, value_parser = values::whole::<usize>(1, 10_000, "frames"))]
         frames: usize,
         #[command(flatten)]
         clips: ClipArgs,
@@ -201,12 +202,12 @@ enum Command {
     #[command(after_help = format!("Controls:\n{}", crowd::view::CONTROLS))]
     View {
         /// Number of humans.
-        #[arg(long, default_value_t = 200)]
+        #[arg(long, default_value_t = 200, allow_negative_numbers = true, value_parser = values::humans)]
         humans: usize,
         #[command(flatten)]
         clips: ClipArgs,
         /// Seed for the crowd's random parameters.
-        #[arg(long, default_value_t = 1)]
+        #[arg(long, default_value_t = 1, allow_negative_numbers = true, value_parser = values::seed)]
         seed: u64,
         /// Window size, WIDTHxHEIGHT.
         #[arg(long, default_value = "1280x720", value_parser = parse_size)]
@@ -223,22 +224,28 @@ enum Command {
         gpu: GpuArgs,
     },
     /// Animate and draw a crowd on the GPU into PNG frames and an animated GIF.
+    ///
+    /// Each file is written under a temporary name and renamed when complete; an interrupted
+    /// render (Ctrl-C, SIGTERM) stops after the frame it is on and leaves no partial file.
+    /// Frames an earlier, longer render left in the folder (frame_NNNN.png past the last new
+    /// frame) are removed, so the folder holds one render.
     Render {
         /// Number of humans.
-        #[arg(long, default_value_t = 1000)]
+        #[arg(long, default_value_t = 1000, allow_negative_numbers = true, value_parser = values::humans)]
         humans: usize,
         #[command(flatten)]
         clips: ClipArgs,
         /// Number of frames.
-        #[arg(long, default_value_t = 90)]
+        #[arg(long, default_value_t = 90, allow_negative_numbers = true, value_parser = values::whole::<u32>(1, 100_000, "frames"))]
         frames: u32,
         /// Frames per second of crowd time.
-        #[arg(long, default_value_t = 30.0)]
+        #[arg(long, default_value_t = 30.0, allow_negative_numbers = true, value_parser = values::number(0.1, 1000.0, "frames per second"))]
         fps: f32,
         /// Image size, WIDTHxHEIGHT.
         #[arg(long, default_value = "1280x720", value_parser = parse_size)]
         size: (u32, u32),
-        /// Folder for frame_0000.png, frame_0001.png, ...
+        /// Folder for frame_0000.png, frame_0001.png, ... (stale frames of a longer earlier
+        /// render there are removed).
         #[arg(long, default_value = "out")]
         out: PathBuf,
         /// Animated GIF to write (default: OUT/crowd.gif).
@@ -248,7 +255,7 @@ enum Command {
         #[arg(long, conflicts_with = "gif")]
         no_gif: bool,
         /// Seed for the crowd's random parameters.
-        #[arg(long, default_value_t = 1)]
+        #[arg(long, default_value_t = 1, allow_negative_numbers = true, value_parser = values::seed)]
         seed: u64,
         #[command(flatten)]
         camera: CameraArgs,
@@ -257,15 +264,24 @@ enum Command {
     },
 }
 
+/// The largest image side asked for; the device's own limit is checked before anything runs.
+const MAX_IMAGE_SIDE: u32 = 16384;
+
 fn parse_size(s: &str) -> Result<(u32, u32), String> {
     let (w, h) = s
         .split_once(['x', 'X'])
         .ok_or_else(|| format!("\"{s}\" is not WIDTHxHEIGHT, e.g. 1280x720"))?;
-    let parse = |v: &str| v.trim().parse::<u32>().ok().filter(|&n| n > 0);
+    let parse = |v: &str| {
+        v.trim()
+            .parse::<u32>()
+            .ok()
+            .filter(|n| (1..=MAX_IMAGE_SIDE).contains(n))
+    };
     match (parse(w), parse(h)) {
         (Some(w), Some(h)) => Ok((w, h)),
         _ => Err(format!(
-            "\"{s}\" is not WIDTHxHEIGHT with positive whole numbers, e.g. 1280x720"
+            "{} is not WIDTHxHEIGHT with whole numbers from 1 to {MAX_IMAGE_SIDE}, e.g. 1280x720",
+            crowd::error::quoted(s)
         )),
     }
 }
@@ -274,17 +290,17 @@ fn parse_size(s: &str) -> Result<(u32, u32), String> {
 #[derive(clap::Args, Clone)]
 struct CameraArgs {
     /// Camera angle about the vertical, in degrees (when following: from the agent's front).
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_negative_numbers = true, value_parser = values::number(-3600.0, 3600.0, "degrees"))]
     orbit: Option<f32>,
-    /// Camera height in metres.
-    #[arg(long)]
+    /// Camera height above the ground in metres.
+    #[arg(long, allow_negative_numbers = true, value_parser = values::number(0.05, 100_000.0, "metres"))]
     height: Option<f32>,
-    /// Camera distance from its target in metres.
-    #[arg(long)]
+    /// Camera distance from its target along the ground, in metres.
+    #[arg(long, allow_negative_numbers = true, value_parser = values::number(0.5, 100_000.0, "metres"))]
     distance: Option<f32>,
     /// Follow this agent (0-based index) instead of framing the crowd; a crowd of one is
     /// followed anyway.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, value_parser = values::whole::<usize>(0, u64::MAX, "an agent index"))]
     follow: Option<usize>,
 }
 
@@ -295,6 +311,10 @@ enum Shape {
 }
 
 fn main() -> ExitCode {
+    if let Some(message) = values::overlong_argument() {
+        eprintln!("error: {message}");
+        return ExitCode::from(2);
+    }
     let cli = Cli::parse();
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
@@ -411,15 +431,17 @@ fn run(cli: Cli) -> Result<()> {
 }
 
 fn load_skeleton_override(path: Option<&Path>) -> Result<Option<Skeleton>> {
-    path.map(|p| assets::load_skeleton(p).map_err(Into::into))
-        .transpose()
-}
-
-fn check_times(times: &[f32]) -> Result<()> {
-    match times.iter().find(|t| !t.is_finite()) {
-        Some(t) => bail!("--times: {t} is not a finite number of seconds"),
-        None => Ok(()),
+    let Some(path) = path else {
+        return Ok(None);
+    };
+    if assets::ClipFormat::of(path) != assets::ClipFormat::Keyframes {
+        bail!(
+            "--skeleton takes a keyframe XML skeleton (.skeleton.xml); {} is a {} file, which carries its own skeleton: pass it as the clip",
+            path.display(),
+            path.extension().map_or("".into(), |e| e.to_string_lossy())
+        );
     }
+    Ok(Some(assets::load_skeleton(path)?))
 }
 
 /// Where `crowd poses` takes its clip from.
@@ -431,7 +453,6 @@ struct ClipSource {
 }
 
 fn poses(source: &ClipSource, times: &[f32], backend: Backend, gpu: &GpuArgs) -> Result<()> {
-    check_times(times)?;
     let skeleton = load_skeleton_override(source.skeleton.as_deref())?;
     if skeleton.is_some() && assets::ClipFormat::of(&source.path) != assets::ClipFormat::Keyframes {
         bail!(
@@ -464,6 +485,23 @@ fn poses(source: &ClipSource, times: &[f32], backend: Backend, gpu: &GpuArgs) ->
     out.flush().context("writing to stdout")
 }
 
+/// The device's limits for a crowd, checked before anything is allocated for it.
+fn check_crowd_fits(ctx: &GpuContext, humans: usize, joints: usize) -> Result<()> {
+    crowd::gpu::animate::check_crowd_fits(ctx, humans, joints)?;
+    Ok(())
+}
+
+/// A crowd drawn as bone boxes needs a skeleton that has some.
+fn check_drawable(skeleton: &Skeleton) -> Result<()> {
+    if skeleton.joints.iter().all(|j| j.bone.is_none()) {
+        bail!(
+            "skeleton '{}' has no bone boxes, so there is nothing to draw: give its joints <bone> elements (or, for imported files, a joint with a child or an end site)",
+            skeleton.name
+        );
+    }
+    Ok(())
+}
+
 fn check_validation(ctx: &GpuContext) -> Result<()> {
     match ctx.validation_errors() {
         0 => Ok(()),
@@ -479,21 +517,18 @@ fn verify(
     shape: DispatchShape,
     gpu: &GpuArgs,
 ) -> Result<()> {
-    check_times(times)?;
-    if humans == 0 {
-        bail!("--humans must be at least 1");
-    }
     if times.is_empty() {
         bail!("--times: give at least one time");
     }
     let (skeleton, clips) = clips.load()?;
+    let ctx = GpuContext::new(&gpu.options())?;
+    check_crowd_fits(&ctx, humans, skeleton.len())?;
     let config = CrowdConfig {
         humans,
         seed,
         ground_size: None,
     };
     let crowd = Crowd::generate(skeleton, clips, &config)?;
-    let ctx = GpuContext::new(&gpu.options())?;
     println!(
         "device      {}{}",
         ctx.device_name(),
@@ -562,14 +597,18 @@ fn bench(
     size: (u32, u32),
     gpu: &GpuArgs,
 ) -> Result<()> {
-    if humans.is_empty() || humans.contains(&0) {
-        bail!("--humans: give crowd sizes of at least 1");
+    if humans.is_empty() {
+        bail!("--humans: give one or more crowd sizes");
     }
-    if frames == 0 {
-        bail!("--frames must be at least 1");
+    for path in [csv, plot] {
+        crowd::output::check_output_path(path)?;
     }
     let (skeleton, clips_loaded) = clips.load()?;
     let ctx = GpuContext::new(&gpu.options())?;
+    // Every limit before anything runs: the largest crowd, and the frame size.
+    let largest = humans.iter().copied().max().unwrap_or(1);
+    check_crowd_fits(&ctx, largest, skeleton.len())?;
+    crowd::gpu::render::check_image_size(&ctx, size.0, size.1)?;
     let cpu = crowd::bench::cpu_name();
     let threads = rayon::current_num_threads();
     println!("cpu         {cpu} ({threads} threads)");
@@ -623,14 +662,12 @@ fn view(
     screenshot: Option<PathBuf>,
     gpu: &GpuArgs,
 ) -> Result<()> {
-    if humans == 0 {
-        bail!("--humans must be at least 1");
-    }
     let script = script
         .map(crowd::view::parse_script)
         .transpose()
         .map_err(|e| anyhow::anyhow!("--script: {e}"))?;
     let (skeleton, clips) = clips.load()?;
+    check_drawable(&skeleton)?;
     let crowd = Crowd::generate(
         skeleton,
         clips,
@@ -681,19 +718,17 @@ struct RenderJob {
 }
 
 fn render(job: &RenderJob, gpu: &GpuArgs) -> Result<()> {
-    if !(job.fps.is_finite() && job.fps > 0.0) {
-        bail!("--fps {} must be a positive number", job.fps);
-    }
-    if job.humans == 0 {
-        bail!("--humans must be at least 1");
-    }
-    if job.frames == 0 {
-        bail!("--frames must be at least 1");
-    }
     if let Some(i) = job.rig.follow.filter(|&i| i >= job.humans) {
         bail!("--follow {i}: the crowd has agents 0 to {}", job.humans - 1);
     }
+    if let Some(gif) = &job.gif {
+        crowd::output::check_output_path(gif)?;
+    }
     let (skeleton, clips) = job.clips.load()?;
+    check_drawable(&skeleton)?;
+    let ctx = GpuContext::new(&gpu.options())?;
+    check_crowd_fits(&ctx, job.humans, skeleton.len())?;
+    crowd::gpu::render::check_image_size(&ctx, job.size.0, job.size.1)?;
     let config = CrowdConfig {
         humans: job.humans,
         seed: job.seed,
@@ -701,7 +736,7 @@ fn render(job: &RenderJob, gpu: &GpuArgs) -> Result<()> {
     };
     let crowd = Crowd::generate(skeleton, clips, &config)?;
     crowd::output::create_dir(&job.out)?;
-    let ctx = GpuContext::new(&gpu.options())?;
+    crowd::output::stop_on_signals();
     eprintln!(
         "rendering {} humans ({}) on {}: {} frames at {} fps, {}x{}",
         job.humans,
@@ -726,6 +761,16 @@ fn render(job: &RenderJob, gpu: &GpuArgs) -> Result<()> {
     animate.destroy(&ctx);
     let stats = result?;
     check_validation(&ctx)?;
+    if stats.frames < job.frames {
+        bail!(
+            "interrupted after {} of {} frames: {}/frame_0000.png ... frame_{:04}.png are complete; no GIF was written",
+            stats.frames,
+            job.frames,
+            job.out.display(),
+            stats.frames.saturating_sub(1)
+        );
+    }
+    let stale = crowd::output::remove_stale_frames(&job.out, job.frames)?;
 
     let median = |v: &mut Vec<f64>| -> Option<f64> {
         v.sort_by(f64::total_cmp);
@@ -752,9 +797,13 @@ fn render(job: &RenderJob, gpu: &GpuArgs) -> Result<()> {
         }
     );
     println!(
-        "frames      {}/frame_0000.png ... frame_{:04}.png",
+        "frames      {}/frame_0000.png ... frame_{:04}.png{}",
         job.out.display(),
-        job.frames.saturating_sub(1)
+        job.frames.saturating_sub(1),
+        match stale {
+            0 => String::new(),
+            n => format!(" (removed {n} stale frames of an earlier render)"),
+        }
     );
     if let Some(gif) = &job.gif {
         println!("gif         {}", gif.display());
@@ -764,6 +813,8 @@ fn render(job: &RenderJob, gpu: &GpuArgs) -> Result<()> {
 
 #[derive(Default)]
 struct RenderStats {
+    /// Frames written: fewer than asked for when interrupted.
+    frames: u32,
     compute_ns: Vec<f64>,
     draw_ns: Vec<f64>,
     png_s: f64,
@@ -788,13 +839,16 @@ fn render_frames(
     );
     let mut stats = RenderStats::default();
     for frame in 0..job.frames {
+        if crowd::output::interrupted() {
+            break;
+        }
         let t = frame as f32 / job.fps;
         let camera = job.rig.camera(crowd, t);
         let timing = draw.render(ctx, animate, t, &camera)?;
         stats.compute_ns.extend(timing.compute_ns);
         stats.draw_ns.extend(timing.draw_ns);
         let started = Instant::now();
-        let path = job.out.join(format!("frame_{frame:04}.png"));
+        let path = job.out.join(crowd::output::frame_name(frame));
         crowd::output::write_png(&path, draw.width(), draw.height(), draw.pixels())?;
         stats.png_s += started.elapsed().as_secs_f64();
         if let Some(gif) = &mut gif {
@@ -802,9 +856,14 @@ fn render_frames(
             gif.add_frame(draw.pixels())?;
             stats.gif_s += started.elapsed().as_secs_f64();
         }
+        stats.frames += 1;
         progress.inc(1);
     }
     progress.finish_and_clear();
+    // Dropped unfinished, the GIF leaves nothing behind.
+    if let Some(gif) = gif.filter(|_| stats.frames == job.frames) {
+        gif.finish()?;
+    }
     Ok(stats)
 }
 
@@ -818,13 +877,15 @@ fn inspect(path: &Path, import: &ImportOptions) -> Result<()> {
         }
         false => {
             let (skeleton, clip) = assets::load_clip_with(path, None, import)?;
-            let height = assets::first_key_height(&skeleton, &clip);
+            let height = match assets::first_key_height(&skeleton, &clip) {
+                Some(h) => format!("{h:.2} m from lowest to highest bone at the first key"),
+                None => "no bone boxes".to_string(),
+            };
             println!("clip        {} ({})", clip.name, path.display());
             println!(
-                "skeleton    {} ({} joints, {:.2} m from lowest to highest bone at the first key)",
+                "skeleton    {} ({} joints, {height})",
                 skeleton.name,
                 skeleton.len(),
-                height
             );
             println!("keys        {}", clip.key_count());
             println!("duration    {:.3} s", clip.duration());
@@ -832,7 +893,8 @@ fn inspect(path: &Path, import: &ImportOptions) -> Result<()> {
             println!("ground      {:.2} m/s", clip.ground_speed);
             if assets::ClipFormat::of(path) != assets::ClipFormat::Keyframes {
                 let mut in_place = clip.clone();
-                crowd::locomotion::make_in_place(&mut in_place, &skeleton);
+                crowd::locomotion::make_in_place(&mut in_place, &skeleton)
+                    .map_err(|why| anyhow::anyhow!("{}: {why}", path.display()))?;
                 println!(
                     "in a crowd  loops in place at {:.2} m/s",
                     in_place.ground_speed
@@ -863,16 +925,13 @@ fn inspect(path: &Path, import: &ImportOptions) -> Result<()> {
 
 fn print_skeleton(path: &Path, skeleton: &Skeleton) {
     let rest = crowd::sampling::rest_model(skeleton);
-    let height = skeleton
-        .bone_corners(&rest)
-        .map(|c| c.y)
-        .fold(f32::MIN, f32::max);
+    let height = skeleton.bone_corners(&rest).map(|c| c.y).reduce(f32::max);
     println!("skeleton    {} ({})", skeleton.name, path.display());
     println!("joints      {}", skeleton.len());
-    println!(
-        "height      {:.3} m (top of the highest bone box in the rest pose)",
-        height
-    );
+    match height {
+        Some(h) => println!("height      {h:.3} m (top of the highest bone box in the rest pose)"),
+        None => println!("height      - (no bone boxes)"),
+    }
     println!();
     println!(
         "{:>3}  {:<12} {:<12} {:>22}  bone size",

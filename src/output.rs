@@ -1,15 +1,100 @@
-//! Writing rendered frames: PNG files and an animated GIF.
+//! Writing output files: PNG frames, an animated GIF, CSV, JSON. Each file is written under a
+//! temporary name in its own folder and renamed to its name once complete, so an interrupted
+//! or failed run never leaves a partial file under a final name.
 
 use std::fs::File;
-use std::io::BufWriter;
+use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use crate::error::{Error, Result};
 
-fn create(path: &Path) -> Result<BufWriter<File>> {
-    File::create(path)
-        .map(BufWriter::new)
-        .map_err(|reason| Error::in_file(path, format!("cannot create: {reason}")))
+/// A file being written: it appears under its name only on [`OutputFile::commit`]; dropped
+/// before that, it leaves nothing behind.
+pub struct OutputFile {
+    path: PathBuf,
+    temporary: PathBuf,
+    writer: Option<BufWriter<File>>,
+}
+
+impl OutputFile {
+    /// Starts writing `path`, refusing a path that names something other than a regular file
+    /// (a folder, a device): renaming over it would replace it.
+    pub fn create(path: &Path) -> Result<OutputFile> {
+        check_output_path(path)?;
+        let name = path
+            .file_name()
+            .ok_or_else(|| Error::in_file(path, "names no file; give a file name"))?;
+        let mut hidden = std::ffi::OsString::from(".");
+        hidden.push(name);
+        hidden.push(format!(".{}.partial", std::process::id()));
+        let temporary = path.with_file_name(hidden);
+        let file = File::create(&temporary)
+            .map_err(|reason| Error::in_file(path, format!("cannot create: {reason}")))?;
+        Ok(OutputFile {
+            path: path.to_path_buf(),
+            temporary,
+            writer: Some(BufWriter::new(file)),
+        })
+    }
+
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Flushes the data to disk and gives the file its name.
+    pub fn commit(mut self) -> Result<()> {
+        let fail =
+            |reason: std::io::Error| Error::in_file(&self.path, format!("cannot write: {reason}"));
+        let writer = self.writer.take().expect("a file is committed once");
+        let file = writer.into_inner().map_err(|e| fail(e.into_error()))?;
+        file.sync_all().map_err(fail)?;
+        std::fs::rename(&self.temporary, &self.path).map_err(fail)
+    }
+
+    /// An error while writing this file, named after its final name.
+    pub fn error(&self, what: &str, reason: impl std::fmt::Display) -> Error {
+        Error::in_file(&self.path, format!("cannot write {what}: {reason}"))
+    }
+}
+
+impl Write for OutputFile {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.writer.as_mut().expect("not yet committed").write(buf)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.writer.as_mut().expect("not yet committed").flush()
+    }
+}
+
+impl Drop for OutputFile {
+    fn drop(&mut self) {
+        if self.writer.take().is_some() {
+            let _ = std::fs::remove_file(&self.temporary);
+        }
+    }
+}
+
+/// Refuses an output path that names something other than a regular file (a folder, a
+/// device), before a long job runs only to fail at its end.
+pub fn check_output_path(path: &Path) -> Result<()> {
+    match std::fs::metadata(path) {
+        Ok(meta) if meta.is_dir() => Err(Error::in_file(path, "is a folder; give a file name")),
+        Ok(meta) if !meta.is_file() => Err(Error::in_file(
+            path,
+            "is not a regular file (a device or pipe); give a file name",
+        )),
+        _ => Ok(()),
+    }
+}
+
+/// Writes a whole file at once through [`OutputFile`].
+pub fn write_file(path: &Path, bytes: &[u8]) -> Result<()> {
+    let mut file = OutputFile::create(path)?;
+    file.write_all(bytes)
+        .map_err(|e| file.error("the file", e))?;
+    file.commit()
 }
 
 /// RGB from RGBA (the frames are opaque).
@@ -21,19 +106,28 @@ fn rgb(rgba: &[u8]) -> Vec<u8> {
 
 /// Writes an 8-bit RGB PNG from RGBA8 pixels, rows top to bottom.
 pub fn write_png(path: &Path, width: u32, height: u32, rgba: &[u8]) -> Result<()> {
-    let mut encoder = png::Encoder::new(create(path)?, width, height);
-    encoder.set_color(png::ColorType::Rgb);
-    encoder.set_depth(png::BitDepth::Eight);
-    let fail = |e: png::EncodingError| Error::in_file(path, format!("cannot write PNG: {e}"));
-    let mut writer = encoder.write_header().map_err(fail)?;
-    writer.write_image_data(&rgb(rgba)).map_err(fail)?;
-    writer.finish().map_err(fail)
+    write_png_rgb(path, width, height, &rgb(rgba))
 }
 
-/// An animated GIF that loops forever, one frame at a time.
+/// Writes an 8-bit RGB PNG from RGB8 pixels, rows top to bottom.
+pub fn write_png_rgb(path: &Path, width: u32, height: u32, rgb: &[u8]) -> Result<()> {
+    let mut file = OutputFile::create(path)?;
+    {
+        let mut encoder = png::Encoder::new(&mut file, width, height);
+        encoder.set_color(png::ColorType::Rgb);
+        encoder.set_depth(png::BitDepth::Eight);
+        let fail = |e: png::EncodingError| Error::in_file(path, format!("cannot write PNG: {e}"));
+        let mut writer = encoder.write_header().map_err(fail)?;
+        writer.write_image_data(rgb).map_err(fail)?;
+        writer.finish().map_err(fail)?;
+    }
+    file.commit()
+}
+
+/// An animated GIF that loops forever, one frame at a time; it appears under its name when
+/// [`GifWriter::finish`] writes its trailer.
 pub struct GifWriter {
-    encoder: gif::Encoder<BufWriter<File>>,
-    path: PathBuf,
+    encoder: gif::Encoder<OutputFile>,
     width: u16,
     height: u16,
     /// Frame delay in hundredths of a second.
@@ -49,11 +143,10 @@ impl GifWriter {
             ));
         };
         let fail = |e: gif::EncodingError| Error::in_file(path, format!("cannot write GIF: {e}"));
-        let mut encoder = gif::Encoder::new(create(path)?, w, h, &[]).map_err(fail)?;
+        let mut encoder = gif::Encoder::new(OutputFile::create(path)?, w, h, &[]).map_err(fail)?;
         encoder.set_repeat(gif::Repeat::Infinite).map_err(fail)?;
         Ok(GifWriter {
             encoder,
-            path: path.to_path_buf(),
             width: w,
             height: h,
             delay: (100.0 / fps).round().clamp(1.0, 65535.0) as u16,
@@ -65,14 +158,24 @@ impl GifWriter {
         let mut pixels = rgba.to_vec();
         let mut frame = gif::Frame::from_rgba_speed(self.width, self.height, &mut pixels, 20);
         frame.delay = self.delay;
-        let path = &self.path;
+        let path = self.encoder.get_ref().path().to_path_buf();
         self.encoder
             .write_frame(&frame)
             .map_err(|e| Error::in_file(path, format!("cannot write GIF: {e}")))
     }
 
     pub fn path(&self) -> &Path {
-        &self.path
+        self.encoder.get_ref().path()
+    }
+
+    /// Writes the trailer and gives the file its name.
+    pub fn finish(self) -> Result<()> {
+        let path = self.path().to_path_buf();
+        let file = self
+            .encoder
+            .into_inner()
+            .map_err(|e| Error::in_file(&path, format!("cannot write GIF: {e}")))?;
+        file.commit()
     }
 }
 
@@ -80,4 +183,57 @@ impl GifWriter {
 pub fn create_dir(dir: &Path) -> Result<()> {
     std::fs::create_dir_all(dir)
         .map_err(|reason| Error::in_file(dir, format!("cannot create the folder: {reason}")))
+}
+
+/// The name of frame `index` of a render: `frame_0000.png`, `frame_0001.png`, ...
+pub fn frame_name(index: u32) -> String {
+    format!("frame_{index:04}.png")
+}
+
+/// Removes the frames an earlier, longer render left in `dir` (`frame_NNNN.png` numbered
+/// `frames` or more), so the folder holds one render; returns how many it removed.
+pub fn remove_stale_frames(dir: &Path, frames: u32) -> Result<usize> {
+    let entries = std::fs::read_dir(dir)
+        .map_err(|reason| Error::in_file(dir, format!("cannot list the folder: {reason}")))?;
+    let mut removed = 0;
+    for entry in entries.flatten() {
+        let name = entry.file_name();
+        let Some(index) = name
+            .to_str()
+            .and_then(|n| n.strip_prefix("frame_")?.strip_suffix(".png"))
+            .filter(|digits| digits.len() >= 4 && digits.bytes().all(|b| b.is_ascii_digit()))
+            .and_then(|digits| digits.parse::<u64>().ok())
+        else {
+            continue;
+        };
+        if index >= u64::from(frames) && entry.file_type().is_ok_and(|t| t.is_file()) {
+            std::fs::remove_file(entry.path()).map_err(|reason| {
+                Error::in_file(
+                    entry.path(),
+                    format!("cannot remove a stale frame: {reason}"),
+                )
+            })?;
+            removed += 1;
+        }
+    }
+    Ok(removed)
+}
+
+static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+
+/// Makes SIGINT and SIGTERM set a flag that long jobs poll with [`interrupted`], so they stop
+/// between two files instead of dying inside one. A second signal still ends the process at
+/// once, through the default handler of a process that has asked to stop.
+pub fn stop_on_signals() {
+    // Fails only if a handler is already set, which is then the one in force.
+    let _ = ctrlc::set_handler(|| {
+        if INTERRUPTED.swap(true, Ordering::SeqCst) {
+            std::process::exit(130);
+        }
+    });
+}
+
+/// Whether SIGINT or SIGTERM has arrived since [`stop_on_signals`].
+pub fn interrupted() -> bool {
+    INTERRUPTED.load(Ordering::SeqCst)
 }

@@ -95,6 +95,18 @@ pub fn write_json(
         .iter()
         .map(i32::to_string)
         .collect();
+    // JSON has no infinity or NaN: such a matrix is an error, not output.
+    for (time, model) in times.iter().zip(frames) {
+        if let Some(j) = model.iter().position(|m| !m.is_finite()) {
+            return Err(io::Error::new(
+                io::ErrorKind::InvalidData,
+                format!(
+                    "joint '{}' at time {time} s has a matrix that is not finite",
+                    skeleton.joints[j].name
+                ),
+            ));
+        }
+    }
     writeln!(out, "{{")?;
     writeln!(out, "  \"joints\": [{}],", names.join(", "))?;
     writeln!(out, "  \"parents\": [{}],", parents.join(", "))?;

@@ -7,6 +7,15 @@ use glam::{Mat4, Quat, Vec3};
 
 use crate::transform::Transform;
 
+/// No joint or bone box may lie farther than this from the model's origin, in the file's
+/// units, at rest or in any pose: 100 km in metres, 1 km in centimetres, and far below where
+/// f32 arithmetic overflows or loses the millimetres.
+pub const MAX_REACH: f32 = 1e5;
+/// The longest joint name, in characters.
+pub const MAX_NAME: usize = 256;
+/// The largest scale a joint may accumulate from the root down.
+pub const MAX_SCALE: f32 = 1e4;
+
 /// The cuboid drawn for a joint, in the joint's own space: a box of `size` turned by
 /// `rotation` and centred on `center`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -50,6 +59,8 @@ pub struct JointDesc {
 pub enum SkeletonError {
     #[error("the skeleton has no joints")]
     Empty,
+    #[error("a joint name of {length} characters is longer than the {MAX_NAME} crowd takes")]
+    NameTooLong { length: usize, index: usize },
     #[error("joint name '{name}' is used twice")]
     DuplicateName { name: String, index: usize },
     #[error("joint '{joint}' names parent '{parent}', which is not a joint of this skeleton")]
@@ -70,6 +81,8 @@ pub enum SkeletonError {
     NoRoot,
     #[error("the parents form a cycle: {}", cycle.join(" -> "))]
     Cycle { cycle: Vec<String>, index: usize },
+    #[error("joint '{joint}' lies farther than {MAX_REACH} units from the skeleton's origin, or its scale grows past {MAX_SCALE}: are the offsets in the right units?")]
+    OutOfReach { joint: String, index: usize },
     #[error("joint '{joint}' has a {what} that is not a finite number")]
     NotFinite {
         joint: String,
@@ -84,10 +97,12 @@ impl SkeletonError {
         match self {
             SkeletonError::Empty | SkeletonError::NoRoot => None,
             SkeletonError::DuplicateName { index, .. }
+            | SkeletonError::NameTooLong { index, .. }
             | SkeletonError::MissingParent { index, .. }
             | SkeletonError::SelfParent { index, .. }
             | SkeletonError::TwoRoots { index, .. }
             | SkeletonError::Cycle { index, .. }
+            | SkeletonError::OutOfReach { index, .. }
             | SkeletonError::NotFinite { index, .. } => Some(*index),
         }
     }
@@ -109,6 +124,12 @@ impl Skeleton {
         }
         let mut by_name = HashMap::with_capacity(descs.len());
         for (index, d) in descs.iter().enumerate() {
+            if d.name.chars().count() > MAX_NAME {
+                return Err(SkeletonError::NameTooLong {
+                    length: d.name.chars().count(),
+                    index,
+                });
+            }
             if by_name.insert(d.name.as_str(), index).is_some() {
                 return Err(SkeletonError::DuplicateName {
                     name: d.name.clone(),
@@ -206,10 +227,44 @@ impl Skeleton {
                 bone: descs[old].bone,
             })
             .collect();
-        Ok(Skeleton {
+        let skeleton = Skeleton {
             name: name.into(),
             joints,
-        })
+        };
+        let rest = skeleton.rest_pose();
+        let offsets: Vec<f32> = rest.iter().map(|t| t.translation.length()).collect();
+        let scales: Vec<f32> = rest.iter().map(|t| t.scale.abs().max_element()).collect();
+        if let Some(j) = skeleton.first_out_of_reach(&offsets, &scales) {
+            return Err(SkeletonError::OutOfReach {
+                joint: skeleton.joints[j].name.clone(),
+                index: order[j],
+            });
+        }
+        Ok(skeleton)
+    }
+
+    /// The first joint (parents first) that may lie beyond [`MAX_REACH`] or scale beyond
+    /// [`MAX_SCALE`], given for each joint the largest length of its offset and the largest
+    /// scale it takes. Bounds the model-space position of every joint and bone box corner in
+    /// every pose with those limits, interpolated or blended, since rotations keep lengths and
+    /// lerp never leaves the range of its ends.
+    pub fn first_out_of_reach(&self, max_offset: &[f32], max_scale: &[f32]) -> Option<usize> {
+        let mut reach = vec![0.0f32; self.len()];
+        let mut scale = vec![1.0f32; self.len()];
+        for (j, joint) in self.joints.iter().enumerate() {
+            let (parent_reach, parent_scale) =
+                joint.parent.map_or((0.0, 1.0), |p| (reach[p], scale[p]));
+            reach[j] = parent_reach + parent_scale * max_offset[j];
+            scale[j] = parent_scale * max_scale[j];
+            let bone = joint
+                .bone
+                .map_or(0.0, |b| b.center.length() + b.size.length());
+            // Written so that NaN and infinity fail too.
+            if !(reach[j] + scale[j] * bone <= MAX_REACH && scale[j] <= MAX_SCALE) {
+                return Some(j);
+            }
+        }
+        None
     }
 
     pub fn len(&self) -> usize {

@@ -45,7 +45,13 @@ pub enum ScriptStep {
     Resize(u32, u32),
 }
 
+/// The longest wait or hold a script may ask for, in seconds.
+pub const MAX_SCRIPT_SECONDS: f32 = 600.0;
+/// The largest window side a script may resize to, in pixels.
+pub const MAX_WINDOW_SIDE: u32 = 16384;
+
 /// Parses `"wait 0.5; hold Left 1; press Tab; resize 640x480; press Escape"`.
+
 pub fn parse_script(text: &str) -> std::result::Result<Vec<ScriptStep>, String> {
     text.split(';')
         .map(str::trim)
@@ -55,8 +61,10 @@ pub fn parse_script(text: &str) -> std::result::Result<Vec<ScriptStep>, String> 
             let seconds = |w: &str| {
                 w.parse::<f32>()
                     .ok()
-                    .filter(|s| s.is_finite() && *s >= 0.0)
-                    .ok_or(format!("'{step}': '{w}' is not a time in seconds"))
+                    .filter(|s| (0.0..=MAX_SCRIPT_SECONDS).contains(s))
+                    .ok_or(format!(
+                        "'{step}': '{w}' is not a time from 0 to {MAX_SCRIPT_SECONDS} seconds"
+                    ))
             };
             match words[..] {
                 ["wait", s] => Ok(ScriptStep::Wait(seconds(s)?)),
@@ -72,8 +80,12 @@ pub fn parse_script(text: &str) -> std::result::Result<Vec<ScriptStep>, String> 
                         .split_once('x')
                         .ok_or(format!("'{step}': give WIDTHxHEIGHT"))?;
                     match (w.parse(), h.parse()) {
-                        (Ok(w), Ok(h)) if w > 0 && h > 0 => Ok(ScriptStep::Resize(w, h)),
-                        _ => Err(format!("'{step}': give WIDTHxHEIGHT")),
+                        (Ok(w @ 1..=MAX_WINDOW_SIDE), Ok(h @ 1..=MAX_WINDOW_SIDE)) => {
+                            Ok(ScriptStep::Resize(w, h))
+                        }
+                        _ => Err(format!(
+                            "'{step}': give WIDTHxHEIGHT, each from 1 to {MAX_WINDOW_SIDE}"
+                        )),
                     }
                 }
                 _ => Err(format!(
@@ -226,7 +238,13 @@ impl ApplicationHandler for App {
         match event {
             WindowEvent::CloseRequested => self.finish(event_loop),
             WindowEvent::Resized(_) => viewer.stale = true,
-            WindowEvent::KeyboardInput { event, .. } if viewer.script.is_none() => {
+            // Synthetic presses stand for keys already held when the window took focus: acting
+            // on them would count those keys twice.
+            WindowEvent::KeyboardInput {
+                event,
+                is_synthetic: false,
+                ..
+            } if viewer.script.is_none() => {
                 if let PhysicalKey::Code(code) = event.physical_key {
                     if event.state == ElementState::Pressed && !event.repeat {
                         if viewer.press(code) {

@@ -69,7 +69,7 @@ fn every_file_loads_with_the_expected_skeleton_and_clip() {
             assert_eq!(clip.key_count(), keys, "{}", path.display());
         }
         assert!(clip.duration() > 0.0 && skeleton.joints.iter().all(|j| j.bone.is_some()));
-        let height = assets::first_key_height(&skeleton, &clip);
+        let height = assets::first_key_height(&skeleton, &clip).expect("bone boxes");
         assert!(
             height.is_finite() && height > 0.0,
             "{}: height {height}",
@@ -88,7 +88,7 @@ fn mocap_is_read_in_metres() {
     // CMU units and centimetres are recognised from the skeleton's size.
     for file in BVH {
         let (skeleton, clip) = load_clip_with(&data(file), None, &options(None)).unwrap();
-        let height = assets::first_key_height(&skeleton, &clip);
+        let height = assets::first_key_height(&skeleton, &clip).expect("bone boxes");
         assert!(
             (1.3..2.0).contains(&height),
             "{file}: {height} m from feet to head"

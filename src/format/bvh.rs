@@ -4,6 +4,7 @@
 //! Euler channels compose in the order listed, `R = R1 * R2 * R3`, in degrees; position channels
 //! add to the joint's OFFSET. Every frame becomes a key.
 
+use std::collections::HashMap;
 use std::path::Path;
 
 use glam::{Quat, Vec3};
@@ -11,11 +12,14 @@ use glam::{Quat, Vec3};
 use super::bones::derive_bone_boxes;
 use super::import::{ImportOptions, Similarity};
 use crate::clip::Clip;
-use crate::error::{Error, Result, TextPos};
+use crate::error::{short, Error, Result, TextIndex, TextPos};
 use crate::interp::Interpolation;
 use crate::sampling::rest_model;
 use crate::skeleton::{JointDesc, Skeleton};
 use crate::transform::Transform;
+
+/// JOINTs nested deeper than this are refused (real skeletons nest a few dozen deep).
+pub const MAX_DEPTH: usize = 1000;
 
 /// CMU's BVH files are in units of 1/0.45 inch (mocap.cs.cmu.edu FAQ).
 pub const CMU_UNITS_TO_METRES: f32 = 0.056444;
@@ -38,6 +42,7 @@ struct BvhJoint {
 /// Whitespace-separated words with their places; braces are words of their own.
 struct Words<'a> {
     text: &'a str,
+    index: TextIndex<'a>,
     at: usize,
     file: &'a Path,
 }
@@ -63,10 +68,7 @@ impl<'a> Words<'a> {
                 self.at += 1;
             }
         }
-        Some((
-            &self.text[start..self.at],
-            TextPos::of_offset(self.text, start),
-        ))
+        Some((&self.text[start..self.at], self.index.pos(start)))
     }
 
     fn error(&self, pos: TextPos, message: impl Into<String>) -> Error {
@@ -74,13 +76,15 @@ impl<'a> Words<'a> {
     }
 
     fn end(&self) -> TextPos {
-        TextPos::of_offset(self.text, self.text.len())
+        self.index.end()
     }
 
     fn expect(&mut self, word: &str) -> Result<TextPos> {
         match self.next() {
             Some((w, pos)) if w == word => Ok(pos),
-            Some((w, pos)) => Err(self.error(pos, format!("expected '{word}', found '{w}'"))),
+            Some((w, pos)) => {
+                Err(self.error(pos, format!("expected '{word}', found {}", quoted_word(w))))
+            }
             None => Err(self.error(
                 self.end(),
                 format!("the file ends where '{word}' was expected"),
@@ -99,8 +103,12 @@ impl<'a> Words<'a> {
 
     fn number(&mut self, what: &str) -> Result<f32> {
         let (w, pos) = self.word(what)?;
-        parse_number(w)
-            .ok_or_else(|| self.error(pos, format!("{what}: '{w}' is not a finite number")))
+        parse_number(w).ok_or_else(|| {
+            self.error(
+                pos,
+                format!("{what}: {} is not a finite number", quoted_word(w)),
+            )
+        })
     }
 }
 
@@ -117,11 +125,16 @@ pub fn load(path: &Path, options: &ImportOptions) -> Result<(Skeleton, Clip)> {
 }
 
 pub fn parse(text: &str, file: &Path, options: &ImportOptions) -> Result<(Skeleton, Clip)> {
-    let mut words = Words { text, at: 0, file };
+    let mut words = Words {
+        text,
+        index: TextIndex::new(text),
+        at: 0,
+        file,
+    };
     words.expect("HIERARCHY")?;
     let mut joints: Vec<BvhJoint> = Vec::new();
     let root_pos = words.expect("ROOT")?;
-    parse_joint(&mut words, &mut joints, None, root_pos)?;
+    parse_hierarchy(&mut words, &mut joints, root_pos)?;
     match words.word("MOTION")? {
         ("MOTION", _) => {}
         ("ROOT", pos) => {
@@ -130,7 +143,10 @@ pub fn parse(text: &str, file: &Path, options: &ImportOptions) -> Result<(Skelet
         (w, pos) => {
             return Err(words.error(
                 pos,
-                format!("expected 'MOTION' after the hierarchy, found '{w}'"),
+                format!(
+                    "expected 'MOTION' after the hierarchy, found {}",
+                    quoted_word(w)
+                ),
             ))
         }
     }
@@ -139,7 +155,7 @@ pub fn parse(text: &str, file: &Path, options: &ImportOptions) -> Result<(Skelet
     let frames: usize = frames_word.parse().map_err(|_| {
         words.error(
             frames_pos,
-            format!("Frames: '{frames_word}' is not a whole number"),
+            format!("Frames: {} is not a whole number", quoted_word(frames_word)),
         )
     })?;
     words.expect("Frame")?;
@@ -148,7 +164,10 @@ pub fn parse(text: &str, file: &Path, options: &ImportOptions) -> Result<(Skelet
     let frame_time = parse_number(dt_word).filter(|&d| d > 0.0).ok_or_else(|| {
         words.error(
             dt_pos,
-            format!("Frame Time: '{dt_word}' must be a positive number of seconds"),
+            format!(
+                "Frame Time: {} must be a positive number of seconds",
+                quoted_word(dt_word)
+            ),
         )
     })?;
     if frames == 0 {
@@ -158,8 +177,14 @@ pub fn parse(text: &str, file: &Path, options: &ImportOptions) -> Result<(Skelet
     // One line of values per frame, each as many as the hierarchy has channels.
     let channel_count: usize = joints.iter().map(|j| j.channels.len()).sum();
     let rest_of_text = &text[words.at..];
-    let first_line = TextPos::of_offset(text, words.at).line;
-    let mut values: Vec<f32> = Vec::with_capacity(frames * channel_count);
+    let first_line = words.index.pos(words.at).line;
+    // The declared count is not trusted for the allocation: a line holds at most half its
+    // length in values.
+    let mut values: Vec<f32> = Vec::with_capacity(
+        frames
+            .saturating_mul(channel_count)
+            .min(rest_of_text.len() / 2),
+    );
     let mut frame_lines = 0;
     for (i, line) in rest_of_text.lines().enumerate() {
         let line_no = first_line + i;
@@ -181,7 +206,7 @@ pub fn parse(text: &str, file: &Path, options: &ImportOptions) -> Result<(Skelet
                         line: line_no,
                         col: col + 1,
                     },
-                    format!("'{w}' is not a finite number"),
+                    format!("{} is not a finite number", quoted_word(w)),
                 )
             })?;
             values.push(v);
@@ -248,15 +273,15 @@ pub fn parse(text: &str, file: &Path, options: &ImportOptions) -> Result<(Skelet
         .collect();
     let mut skeleton =
         Skeleton::new(&name, descs).map_err(|e| Error::in_file(file, e.to_string()))?;
+    let file_index: HashMap<&str, usize> = joints
+        .iter()
+        .enumerate()
+        .map(|(i, j)| (j.name.as_str(), i))
+        .collect();
     let order: Vec<usize> = skeleton
         .joints
         .iter()
-        .map(|sj| {
-            joints
-                .iter()
-                .position(|j| j.name == sj.name)
-                .expect("same names")
-        })
+        .map(|sj| file_index[sj.name.as_str()])
         .collect();
     let end_sites: Vec<Option<Vec3>> = order
         .iter()
@@ -312,37 +337,15 @@ fn guess_scale(skeleton: &Skeleton, options: &ImportOptions) -> f32 {
     }
 }
 
-fn parse_joint(
-    words: &mut Words,
-    joints: &mut Vec<BvhJoint>,
-    parent: Option<usize>,
-    pos: TextPos,
-) -> Result<()> {
-    let (name, name_pos) = words.word("a joint name")?;
-    if name == "{" {
-        return Err(words.error(name_pos, "the joint has no name"));
-    }
-    if let Some(other) = joints.iter().find(|j| j.name == name) {
-        return Err(words.error(
-            name_pos,
-            format!(
-                "joint name '{name}' is used twice (first at line {}); rename one",
-                other.pos.line
-            ),
-        ));
-    }
-    words.expect("{")?;
-    let index = joints.len();
-    joints.push(BvhJoint {
-        name: name.to_string(),
-        parent,
-        offset: Vec3::ZERO,
-        channels: Vec::new(),
-        end_site: None,
-        pos,
-    });
-    let mut seen_offset = false;
-    loop {
+/// The joint tree from ROOT to its closing brace, read with a stack of open joints rather than
+/// by recursion, so that nesting depth costs no call stack.
+fn parse_hierarchy(words: &mut Words, joints: &mut Vec<BvhJoint>, root_pos: TextPos) -> Result<()> {
+    let mut names: HashMap<String, usize> = HashMap::new();
+    // Open joints, innermost last, each with whether its OFFSET was seen.
+    let mut open: Vec<(usize, bool)> = Vec::new();
+    open_joint(words, joints, &mut names, None, root_pos)?;
+    open.push((0, false));
+    while let Some(&(index, _)) = open.last() {
         let (w, at) = words.word("'}' closing the joint")?;
         match w {
             "OFFSET" => {
@@ -350,13 +353,15 @@ fn parse_joint(
                 let y = words.number("OFFSET")?;
                 let z = words.number("OFFSET")?;
                 joints[index].offset = Vec3::new(x, y, z);
-                seen_offset = true;
+                open.last_mut().expect("a joint is open").1 = true;
             }
             "CHANNELS" => {
                 let (n_word, n_pos) = words.word("the channel count")?;
                 let n: usize = n_word
                     .parse()
-                    .map_err(|_| words.error(n_pos, format!("CHANNELS: '{n_word}' is not a whole number")))?;
+                    .ok()
+                    .filter(|&n| n <= 6)
+                    .ok_or_else(|| words.error(n_pos, format!("CHANNELS: {} is not a whole number from 0 to 6", quoted_word(n_word))))?;
                 for _ in 0..n {
                     let (c, c_pos) = words.word("a channel name")?;
                     let kind = match c {
@@ -369,14 +374,23 @@ fn parse_joint(
                         other => {
                             return Err(words.error(
                                 c_pos,
-                                format!("unknown channel '{other}' (CHANNELS {n} lists {n} of Xposition .. Zrotation)"),
+                                format!("unknown channel {} (CHANNELS {n} lists {n} of Xposition .. Zrotation)", quoted_word(other)),
                             ))
                         }
                     };
                     joints[index].channels.push(kind);
                 }
             }
-            "JOINT" => parse_joint(words, joints, Some(index), at)?,
+            "JOINT" => {
+                if open.len() == MAX_DEPTH {
+                    return Err(words.error(
+                        at,
+                        format!("JOINTs nested more than {MAX_DEPTH} deep; is the file generated wrongly?"),
+                    ));
+                }
+                let child = open_joint(words, joints, &mut names, Some(index), at)?;
+                open.push((child, false));
+            }
             "End" => {
                 words.expect("Site")?;
                 words.expect("{")?;
@@ -387,17 +401,65 @@ fn parse_joint(
                 words.expect("}")?;
                 joints[index].end_site = Some(Vec3::new(x, y, z));
             }
-            "}" => break,
+            "}" => {
+                let (_, seen_offset) = open.pop().expect("a joint is open");
+                if !seen_offset {
+                    return Err(words.error(
+                        joints[index].pos,
+                        format!("joint '{}' has no OFFSET", joints[index].name),
+                    ));
+                }
+            }
             other => {
                 return Err(words.error(
                     at,
-                    format!("unexpected '{other}' in joint '{name}'; expected OFFSET, CHANNELS, JOINT, End Site or '}}'"),
+                    format!(
+                        "unexpected {} in joint '{}'; expected OFFSET, CHANNELS, JOINT, End Site or '}}'",
+                        quoted_word(other),
+                        joints[index].name
+                    ),
                 ))
             }
         }
     }
-    if !seen_offset {
-        return Err(words.error(pos, format!("joint '{name}' has no OFFSET")));
-    }
     Ok(())
+}
+
+/// Reads a joint's name and opening brace and adds the joint; returns its index.
+fn open_joint(
+    words: &mut Words,
+    joints: &mut Vec<BvhJoint>,
+    names: &mut HashMap<String, usize>,
+    parent: Option<usize>,
+    pos: TextPos,
+) -> Result<usize> {
+    let (name, name_pos) = words.word("a joint name")?;
+    if name == "{" {
+        return Err(words.error(name_pos, "the joint has no name"));
+    }
+    if let Some(line) = names.get(name) {
+        return Err(words.error(
+            name_pos,
+            format!(
+                "joint name {} is used twice (first at line {line}); rename one",
+                quoted_word(name)
+            ),
+        ));
+    }
+    names.insert(name.to_string(), name_pos.line);
+    words.expect("{")?;
+    joints.push(BvhJoint {
+        name: name.to_string(),
+        parent,
+        offset: Vec3::ZERO,
+        channels: Vec::new(),
+        end_site: None,
+        pos,
+    });
+    Ok(joints.len() - 1)
+}
+
+/// A word of the file in quotes for a message, cut short if long.
+fn quoted_word(w: &str) -> String {
+    format!("'{}'", short(w))
 }

@@ -6,7 +6,11 @@ use std::path::{Path, PathBuf};
 use quick_xml::events::{BytesStart, Event};
 use quick_xml::Reader;
 
-use crate::error::{Error, Result, TextPos};
+use crate::error::{quoted, short, Error, Result, TextIndex, TextPos};
+
+/// Deeper nesting than this is refused: no crowd file needs more than a few levels, and a tree
+/// this deep is still cheap to build and drop.
+pub const MAX_DEPTH: usize = 64;
 
 #[derive(Debug)]
 pub struct Attr {
@@ -31,6 +35,9 @@ pub struct Document {
 
 impl Document {
     pub fn parse(text: &str, file: &Path) -> Result<Document> {
+        // A byte-order mark is not part of the document; columns count from after it.
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+        let index = TextIndex::new(text);
         let mut reader = Reader::from_str(text);
         reader.config_mut().check_end_names = true;
         let mut stack: Vec<Element> = Vec::new();
@@ -38,10 +45,10 @@ impl Document {
         loop {
             let start = reader.buffer_position() as usize;
             let event = reader.read_event().map_err(|e| {
-                let pos = TextPos::of_offset(text, reader.error_position() as usize);
+                let pos = index.pos(reader.error_position() as usize);
                 Error::at(file, pos, format!("malformed XML: {e}"))
             })?;
-            let at = TextPos::of_offset(text, start);
+            let at = index.pos(start);
             match event {
                 Event::Start(_) | Event::Empty(_) if root.is_some() => {
                     return Err(Error::at(
@@ -50,9 +57,16 @@ impl Document {
                         "content after the document's root element",
                     ));
                 }
-                Event::Start(e) => stack.push(element(&e, text, start, file)?),
+                Event::Start(_) if stack.len() == MAX_DEPTH => {
+                    return Err(Error::at(
+                        file,
+                        at,
+                        format!("elements nested more than {MAX_DEPTH} deep; crowd's files need a few levels"),
+                    ));
+                }
+                Event::Start(e) => stack.push(element(&e, text, &index, start, file)?),
                 Event::Empty(e) => {
-                    let el = element(&e, text, start, file)?;
+                    let el = element(&e, text, &index, start, file)?;
                     match stack.last_mut() {
                         Some(parent) => parent.children.push(el),
                         None => root = Some(el),
@@ -70,8 +84,11 @@ impl Document {
                     if !raw.trim().is_empty() {
                         return Err(Error::at(
                             file,
-                            TextPos::of_offset(text, start + (raw.len() - raw.trim_start().len())),
-                            format!("unexpected text '{}': values go in attributes", raw.trim()),
+                            index.pos(start + (raw.len() - raw.trim_start().len())),
+                            format!(
+                                "unexpected text {}: values go in attributes",
+                                quoted(raw.trim())
+                            ),
                         ));
                     }
                 }
@@ -89,7 +106,7 @@ impl Document {
         if let Some(open) = stack.last() {
             return Err(Error::at(
                 file,
-                TextPos::of_offset(text, text.len()),
+                index.end(),
                 format!(
                     "malformed XML: the file ends inside <{}> opened at line {}, column {}",
                     open.name, open.pos.line, open.pos.col
@@ -108,9 +125,15 @@ impl Document {
     }
 }
 
-fn element(e: &BytesStart, text: &str, start: usize, file: &Path) -> Result<Element> {
+fn element(
+    e: &BytesStart,
+    text: &str,
+    index: &TextIndex,
+    start: usize,
+    file: &Path,
+) -> Result<Element> {
     let name = e.name().as_ref().to_string();
-    let tag_pos = TextPos::of_offset(text, start);
+    let tag_pos = index.pos(start);
     // The tag's own text, to place each attribute.
     let tag_text = text[start..]
         .split_once('>')
@@ -123,13 +146,12 @@ fn element(e: &BytesStart, text: &str, start: usize, file: &Path) -> Result<Elem
             .normalized_value(quick_xml::XmlVersion::Implicit1_0)
             .map_err(|err| Error::at(file, tag_pos, format!("malformed XML: {err}")))?
             .into_owned();
-        let pos = find_attr(tag_text, &key)
-            .map_or(tag_pos, |offset| TextPos::of_offset(text, start + offset));
+        let pos = find_attr(tag_text, &key).map_or(tag_pos, |offset| index.pos(start + offset));
         if attrs.iter().any(|a: &Attr| a.name == key) {
             return Err(Error::at(
                 file,
                 pos,
-                format!("attribute '{key}' is given twice"),
+                format!("attribute '{}' is given twice", short(&key)),
             ));
         }
         attrs.push(Attr {
@@ -172,8 +194,8 @@ impl Element {
                 a.pos,
                 format!(
                     "unknown attribute '{}' on <{}>; expected one of: {}",
-                    a.name,
-                    self.name,
+                    short(&a.name),
+                    short(&self.name),
                     known.join(", ")
                 ),
             )),
@@ -185,7 +207,7 @@ impl Element {
         self.attr(name).ok_or_else(|| {
             doc.error(
                 self.pos,
-                format!("<{}> needs a '{name}' attribute", self.name),
+                format!("<{}> needs a '{name}' attribute", short(&self.name)),
             )
         })
     }
@@ -204,10 +226,10 @@ impl Attr {
             return Err(doc.error(
                 self.pos,
                 format!(
-                    "'{}' needs {N} numbers, found {} in \"{}\"",
+                    "'{}' needs {N} numbers, found {} in {}",
                     self.name,
                     parts.len(),
-                    self.value
+                    quoted(&self.value)
                 ),
             ));
         }
@@ -225,7 +247,7 @@ impl Attr {
             "false" | "no" | "0" => Ok(false),
             v => Err(doc.error(
                 self.pos,
-                format!("'{}' is \"{v}\"; use true or false", self.name),
+                format!("'{}' is {}; use true or false", self.name, quoted(v)),
             )),
         }
     }
@@ -235,10 +257,10 @@ fn parse_finite(s: &str) -> std::result::Result<f32, String> {
     let v: f32 = s
         .trim()
         .parse()
-        .map_err(|_| format!("\"{s}\" is not a number"))?;
+        .map_err(|_| format!("{} is not a number", quoted(s)))?;
     if v.is_finite() {
         Ok(v)
     } else {
-        Err(format!("\"{s}\" is not a finite number"))
+        Err(format!("{} is not a finite number", quoted(s)))
     }
 }

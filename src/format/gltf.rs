@@ -11,14 +11,18 @@
 use std::collections::HashMap;
 use std::path::Path;
 
-use base64::Engine;
-use glam::{Quat, Vec3, Vec4};
-use gltf::animation::{util::ReadOutputs, Interpolation as GltfInterpolation, Property};
+use glam::{Mat4, Quat, Vec3, Vec4};
+use gltf::json::accessor::{ComponentType, Type};
+use gltf::json::animation::{Interpolation as GltfInterpolation, Property};
+use gltf::json::validation::Checked;
+use gltf::json::Root;
 
 use super::bones::derive_bone_boxes;
+use super::files;
+use super::gltf_data::{Data, Expect};
 use super::import::{ImportOptions, Similarity};
-use crate::clip::Clip;
-use crate::error::{Error, Result};
+use crate::clip::{self, Clip};
+use crate::error::{short, Error, Result};
 use crate::interp::{slerp, Interpolation};
 use crate::skeleton::{JointDesc, Skeleton};
 use crate::transform::Transform;
@@ -26,153 +30,237 @@ use crate::transform::Transform;
 /// Samples per key interval of a CUBICSPLINE channel.
 const CUBIC_SAMPLES: usize = 8;
 
+/// Key times: scalar floats. Translations and scales: float vectors. Rotations: float or
+/// normalised integer quaternions (glTF 2.0, section 3.11).
+const TIMES: Expect = Expect::floats(Type::Scalar);
+const VECTORS: Expect = Expect::floats(Type::Vec3);
+const ROTATIONS: Expect = Expect {
+    ty: Type::Vec4,
+    normalized_ints: &[
+        ComponentType::I8,
+        ComponentType::U8,
+        ComponentType::I16,
+        ComponentType::U16,
+    ],
+};
+
 pub fn load(path: &Path, options: &ImportOptions) -> Result<(Skeleton, Clip)> {
-    let bytes = std::fs::read(path).map_err(|reason| Error::Io {
-        file: path.to_path_buf(),
-        reason,
-    })?;
+    let bytes = files::read_bytes(path)?;
     let fail = |message: String| Error::in_file(path, message);
-    let gltf = gltf::Gltf::from_slice(&bytes).map_err(|e| {
+    // The crate's own validation indexes arrays unchecked (a mesh attribute naming a missing
+    // accessor panics there); every index crowd follows is checked below instead.
+    let gltf = gltf::Gltf::from_slice_without_validation(&bytes).map_err(|e| {
         fail(format!(
             "not a readable glTF 2.0 file ({e}); is it truncated or of another format?"
         ))
     })?;
-    let buffers = load_buffers(path, &gltf)?;
-    let doc = &gltf.document;
+    let root = gltf.document.as_json();
+    let data = Data::load(path, root, gltf.blob.as_deref()).map_err(fail)?;
+    import(path, root, &data, options).map_err(fail)
+}
 
-    let skin = doc
-        .skins()
-        .next()
-        .ok_or_else(|| fail("the file has no skin: crowd animates skinned skeletons".into()))?;
-    let names = node_names(doc);
-    let mut parent = vec![None; doc.nodes().count()];
-    for node in doc.nodes() {
-        for child in node.children() {
-            parent[child.index()] = Some(node.index());
+fn import(
+    path: &Path,
+    root: &Root,
+    data: &Data,
+    options: &ImportOptions,
+) -> std::result::Result<(Skeleton, Clip), String> {
+    let skin = root
+        .skins
+        .first()
+        .ok_or("the file has no skin: crowd animates skinned skeletons")?;
+    let node_count = root.nodes.len();
+    let names = node_names(root);
+    let parent = node_parents(root, &names)?;
+    let mut joints: Vec<usize> = Vec::with_capacity(skin.joints.len());
+    let mut is_joint = vec![false; node_count];
+    for j in &skin.joints {
+        let j = j.value();
+        if j >= node_count {
+            return Err(format!(
+                "skin 0 names node {j} as a joint; the file has {node_count} nodes"
+            ));
         }
+        if std::mem::replace(&mut is_joint[j], true) {
+            return Err(format!(
+                "skin 0 lists node '{}' twice among its joints",
+                names[j]
+            ));
+        }
+        joints.push(j);
     }
-    let joints: Vec<usize> = skin.joints().map(|n| n.index()).collect();
+    if joints.is_empty() {
+        return Err("skin 0 has no joints; a skin needs at least one".into());
+    }
     let roots: Vec<usize> = joints
         .iter()
         .copied()
-        .filter(|&j| parent[j].is_none_or(|p| !joints.contains(&p)))
+        .filter(|&j| parent[j].is_none_or(|p| !is_joint[p]))
         .collect();
-    let [root] = roots[..] else {
-        return Err(fail(format!(
-            "the skin's joints have {} roots ({}); crowd needs one",
+    let [skeleton_root] = roots[..] else {
+        let shown: Vec<&str> = roots.iter().take(8).map(|&r| names[r].as_str()).collect();
+        return Err(format!(
+            "the skin's joints have {} roots ({}{}); crowd needs one",
             roots.len(),
-            roots
-                .iter()
-                .map(|&r| names[r].as_str())
-                .collect::<Vec<_>>()
-                .join(", ")
-        )));
+            shown.join(", "),
+            if roots.len() > shown.len() {
+                ", ..."
+            } else {
+                ""
+            }
+        ));
     };
 
     // Nodes above the root, then the import's up axis, fold into the root. The import's unit
-    // scale applies to every translation, so that joint orientations stay orthonormal.
-    let mut above = glam::Mat4::IDENTITY;
-    let mut at = parent[root];
+    // scale applies to every translation, so that joint orientations stay orthonormal. The
+    // parents were checked to form no cycle, so the climb ends.
+    let mut above = Mat4::IDENTITY;
+    let mut at = parent[skeleton_root];
     while let Some(p) = at {
-        above = node_transform(&doc.nodes().nth(p).expect("parent index exists")).to_mat4() * above;
+        above = node_transform(root, p, &names)?.to_mat4() * above;
         at = parent[p];
     }
     let unit = options.scale.unwrap_or(1.0);
-    let base = Similarity::from_mat4(glam::Mat4::from_quat(options.up_rotation()) * above).ok_or_else(|| {
-        fail(format!(
-            "the nodes above the skeleton root '{}' shear or scale unevenly, which crowd cannot fold into the root",
-            names[root]
-        ))
-    })?;
+    let base = Similarity::from_mat4(Mat4::from_quat(options.up_rotation()) * above)
+        .filter(|s| s.scale.is_finite() && s.translation.is_finite())
+        .ok_or_else(|| {
+            format!(
+                "the nodes above the skeleton root '{}' shear, scale unevenly or hold numbers too large, which crowd cannot fold into the root",
+                names[skeleton_root]
+            )
+        })?;
     // A node's own transform, in file units, to the joint's local transform in the clip.
     let to_joint = |node: usize, t: Transform| {
-        let t = if node == root { base.apply(&t) } else { t };
+        let t = if node == skeleton_root {
+            base.apply(&t)
+        } else {
+            t
+        };
         Transform {
             translation: t.translation * unit,
             ..t
         }
     };
 
-    let node_rest = |j: usize| node_transform(&doc.nodes().nth(j).expect("joint index exists"));
-    let descs = joints
-        .iter()
-        .map(|&j| JointDesc {
+    let mut descs = Vec::with_capacity(joints.len());
+    let mut file_rest_of = HashMap::with_capacity(joints.len());
+    for &j in &joints {
+        let rest = node_transform(root, j, &names)?;
+        file_rest_of.insert(j, rest);
+        descs.push(JointDesc {
             name: names[j].clone(),
-            parent: (j != root)
-                .then(|| names[parent[j].expect("non-root joints have a parent")].clone()),
-            rest: to_joint(j, node_rest(j)),
+            parent: (j != skeleton_root)
+                .then(|| names[parent[j].expect("a non-root joint has a parent")].clone()),
+            rest: to_joint(j, rest),
             bone: None,
-        })
-        .collect();
+        });
+    }
     let skeleton_name = skin
-        .name()
+        .name
+        .as_deref()
         .filter(|n| !n.is_empty())
         .map_or_else(|| file_stem(path), str::to_string);
-    let mut skeleton = Skeleton::new(skeleton_name, descs).map_err(|e| fail(e.to_string()))?;
+    let mut skeleton = Skeleton::new(skeleton_name, descs).map_err(|e| e.to_string())?;
     derive_bone_boxes(&mut skeleton, &[]);
     // Skeleton index of each joint node.
     let index_of: HashMap<usize, usize> = joints
         .iter()
         .map(|&j| {
-            (
-                j,
-                skeleton
-                    .find(&names[j])
-                    .expect("every joint is in the skeleton"),
-            )
+            let index = skeleton
+                .find(&names[j])
+                .expect("every joint is in the skeleton");
+            (j, index)
         })
         .collect();
 
-    let animation = pick_animation(doc, options.animation.as_deref()).map_err(fail)?;
-    let animation_name = animation.name().filter(|n| !n.is_empty()).map_or_else(
-        || format!("animation_{}", animation.index()),
-        str::to_string,
-    );
+    let (animation_index, animation) = pick_animation(root, options.animation.as_deref())?;
+    let animation_name = animation
+        .name
+        .as_deref()
+        .filter(|n| !n.is_empty())
+        .map_or_else(|| format!("animation_{animation_index}"), str::to_string);
     let mut channels: Vec<(usize, Channel)> = Vec::new();
-    for (c, channel) in animation.channels().enumerate() {
-        let node = channel.target().node().index();
-        let Some(&joint) = index_of.get(&node) else {
-            return Err(fail(format!(
-                "animation '{animation_name}' channel {c} targets node '{}' (index {node}), which is not a joint of the skin",
-                names[node]
-            )));
-        };
-        let reader = channel.reader(|b| buffers.get(b.index()).map(Vec::as_slice));
+    for (c, channel) in animation.channels.iter().enumerate() {
+        // Channels are numbered from 1 for people.
+        let number = c + 1;
+        let node = channel.target.node.value();
+        if node >= node_count {
+            return Err(format!(
+                "animation '{animation_name}' channel {number} targets node {node}; the file has {node_count} nodes"
+            ));
+        }
         let what = format!(
-            "animation '{animation_name}' channel {c} (node '{}')",
+            "animation '{animation_name}' channel {number} (node '{}')",
             names[node]
         );
-        let times: Vec<f32> = reader
-            .read_inputs()
-            .ok_or_else(|| fail(format!("{what}: its key times cannot be read")))?
-            .collect();
-        let values: Vec<Vec4> = match reader.read_outputs() {
-            Some(ReadOutputs::Translations(it)) => it.map(|v| Vec3::from(v).extend(0.0)).collect(),
-            Some(ReadOutputs::Scales(it)) => it.map(|v| Vec3::from(v).extend(0.0)).collect(),
-            Some(ReadOutputs::Rotations(it)) => it.into_f32().map(Vec4::from).collect(),
-            // Morph target weights do not move joints.
-            Some(ReadOutputs::MorphTargetWeights(_)) => continue,
-            None => return Err(fail(format!("{what}: its values cannot be read"))),
+        let Some(&joint) = index_of.get(&node) else {
+            return Err(format!(
+                "{what} targets a node that is not a joint of the skin"
+            ));
         };
-        let property = channel.target().property();
-        let mode = channel.sampler().interpolation();
-        let ch = Channel::new(property, mode, times, values)
-            .map_err(|why| fail(format!("{what}: {why}")))?;
+        let property = match channel.target.path {
+            Checked::Valid(p) => p,
+            Checked::Invalid => {
+                return Err(format!(
+                    "{what}: its target path is not one of translation, rotation, scale, weights"
+                ))
+            }
+        };
+        let sampler = animation
+            .samplers
+            .get(channel.sampler.value())
+            .ok_or_else(|| {
+                format!(
+                    "{what} uses sampler {}, which the animation does not have",
+                    channel.sampler.value()
+                )
+            })?;
+        let mode = match sampler.interpolation {
+            Checked::Valid(m) => m,
+            Checked::Invalid => {
+                return Err(format!(
+                    "{what}: its interpolation is not LINEAR, STEP or CUBICSPLINE"
+                ))
+            }
+        };
+        let expect = match property {
+            Property::Translation | Property::Scale => VECTORS,
+            Property::Rotation => ROTATIONS,
+            // Morph target weights do not move joints.
+            Property::MorphTargetWeights => continue,
+        };
+        let times = data
+            .read(sampler.input.value(), TIMES)
+            .map_err(|why| format!("{what}: key times: {why}"))?;
+        let flat = data
+            .read(sampler.output.value(), expect)
+            .map_err(|why| format!("{what}: values: {why}"))?;
+        let values: Vec<Vec4> = match expect.ty {
+            Type::Vec3 => flat
+                .chunks_exact(3)
+                .map(|v| Vec3::from_slice(v).extend(0.0))
+                .collect(),
+            _ => flat.chunks_exact(4).map(Vec4::from_slice).collect(),
+        };
+        let ch =
+            Channel::new(property, mode, times, values).map_err(|why| format!("{what}: {why}"))?;
         channels.push((joint, ch));
     }
     if channels.is_empty() {
-        return Err(fail(format!("animation '{animation_name}' moves no joint")));
+        return Err(format!("animation '{animation_name}' moves no joint"));
     }
 
     let mut times: Vec<f32> = channels.iter().flat_map(|(_, c)| c.timeline()).collect();
     times.sort_by(f32::total_cmp);
     times.dedup();
+    clip::check_size(times.len(), skeleton.len())
+        .map_err(|e| format!("animation '{animation_name}': {e}"))?;
     // Channels act on the nodes' own transforms, in file units, before the root is folded.
     let mut node_of = vec![0; skeleton.len()];
     for (&node, &i) in &index_of {
         node_of[i] = node;
     }
-    let file_rest: Vec<Transform> = node_of.iter().map(|&n| node_rest(n)).collect();
+    let file_rest: Vec<Transform> = node_of.iter().map(|n| file_rest_of[n]).collect();
     let keys = times
         .iter()
         .map(|&t| {
@@ -214,7 +302,7 @@ pub fn load(path: &Path, options: &ImportOptions) -> Result<(Skeleton, Clip)> {
         modes,
         keys,
     )
-    .map_err(|e| fail(e.to_string()))?;
+    .map_err(|e| e.to_string())?;
     Ok((skeleton, clip))
 }
 
@@ -223,94 +311,133 @@ fn file_stem(path: &Path) -> String {
         .map_or_else(|| "gltf".into(), |s| s.to_string_lossy().into_owned())
 }
 
-fn node_transform(node: &gltf::Node) -> Transform {
-    let (t, r, s) = node.transform().decomposed();
-    Transform {
-        translation: Vec3::from(t),
-        rotation: Quat::from_array(r).normalize(),
-        scale: Vec3::from(s),
+/// Each node's parent, checking that children exist, that no node has two parents and that
+/// the parents form no cycle (glTF nodes must form disjoint trees).
+fn node_parents(root: &Root, names: &[String]) -> std::result::Result<Vec<Option<usize>>, String> {
+    let count = root.nodes.len();
+    let mut parent = vec![None; count];
+    for (p, node) in root.nodes.iter().enumerate() {
+        for child in node.children.iter().flatten() {
+            let c = child.value();
+            if c >= count {
+                return Err(format!(
+                    "node '{}' names child {c}; the file has {count} nodes",
+                    names[p]
+                ));
+            }
+            if c == p {
+                return Err(format!("node '{}' lists itself as its own child", names[p]));
+            }
+            if let Some(other) = parent[c].replace(p) {
+                return Err(format!(
+                    "node '{}' is a child of both '{}' and '{}'; glTF nodes have one parent",
+                    names[c], names[other], names[p]
+                ));
+            }
+        }
     }
+    // With one parent each, a climb that lasts more steps than there are nodes is a cycle.
+    let mut depth_known = vec![false; count];
+    for start in 0..count {
+        let mut path = Vec::new();
+        let mut at = Some(start);
+        while let Some(n) = at {
+            if depth_known[n] {
+                break;
+            }
+            if path.len() > count {
+                return Err(format!(
+                    "node '{}' is its own ancestor: the node hierarchy has a cycle",
+                    names[n]
+                ));
+            }
+            path.push(n);
+            at = parent[n];
+        }
+        for n in path {
+            depth_known[n] = true;
+        }
+    }
+    Ok(parent)
 }
 
-/// Node names, or `node_<index>` where a name is empty or used by more than one node.
-fn node_names(doc: &gltf::Document) -> Vec<String> {
-    let mut count: HashMap<&str, usize> = HashMap::new();
-    for n in doc.nodes() {
-        *count.entry(n.name().unwrap_or("")).or_default() += 1;
+/// A node's transform, from its matrix or its translation, rotation and scale.
+fn node_transform(
+    root: &Root,
+    index: usize,
+    names: &[String],
+) -> std::result::Result<Transform, String> {
+    let node = &root.nodes[index];
+    let t = match node.matrix {
+        Some(m) => {
+            let (scale, rotation, translation) =
+                Mat4::from_cols_array(&m).to_scale_rotation_translation();
+            Transform {
+                translation,
+                rotation: rotation.normalize(),
+                scale,
+            }
+        }
+        None => Transform {
+            translation: Vec3::from(node.translation.unwrap_or([0.0; 3])),
+            rotation: Quat::from_array(node.rotation.map_or([0.0, 0.0, 0.0, 1.0], |r| r.0))
+                .normalize(),
+            scale: Vec3::from(node.scale.unwrap_or([1.0; 3])),
+        },
+    };
+    if !(t.translation.is_finite() && t.rotation.is_finite() && t.scale.is_finite()) {
+        return Err(format!(
+            "node '{}' has a transform that is not finite (a zero-length rotation, a singular matrix or a number out of range)",
+            names[index]
+        ));
     }
-    doc.nodes()
-        .map(|n| match n.name() {
-            Some(name) if !name.is_empty() && count[name] == 1 => name.to_string(),
-            _ => format!("node_{}", n.index()),
+    Ok(t)
+}
+
+/// Node names, or `node_<index>` where a name is empty or used by more than one node. Long
+/// names are shortened for messages.
+fn node_names(root: &Root) -> Vec<String> {
+    let mut count: HashMap<&str, usize> = HashMap::new();
+    for n in &root.nodes {
+        *count.entry(n.name.as_deref().unwrap_or("")).or_default() += 1;
+    }
+    root.nodes
+        .iter()
+        .enumerate()
+        .map(|(i, n)| match n.name.as_deref() {
+            Some(name) if !name.is_empty() && count[name] == 1 && name.len() <= 200 => {
+                name.to_string()
+            }
+            _ => format!("node_{i}"),
         })
         .collect()
 }
 
 /// By name, else by index; the first animation when none is asked for.
 fn pick_animation<'a>(
-    doc: &'a gltf::Document,
+    root: &'a Root,
     wanted: Option<&str>,
-) -> std::result::Result<gltf::Animation<'a>, String> {
+) -> std::result::Result<(usize, &'a gltf::json::Animation), String> {
     let list = || {
-        doc.animations()
-            .map(|a| format!("{} ({})", a.index(), a.name().unwrap_or("unnamed")))
-            .collect::<Vec<_>>()
-            .join(", ")
+        let shown: Vec<String> = root
+            .animations
+            .iter()
+            .enumerate()
+            .take(20)
+            .map(|(i, a)| format!("{i} ({})", a.name.as_deref().unwrap_or("unnamed")))
+            .collect();
+        shown.join(", ")
     };
+    let animations = || root.animations.iter().enumerate();
     match wanted {
-        None => doc
-            .animations()
+        None => animations()
             .next()
             .ok_or_else(|| "the file has no animation".to_string()),
-        Some(w) => doc
-            .animations()
-            .find(|a| a.name() == Some(w))
-            .or_else(|| {
-                w.parse::<usize>()
-                    .ok()
-                    .and_then(|i| doc.animations().nth(i))
-            })
-            .ok_or_else(|| format!("no animation '{w}'; the file has: {}", list())),
+        Some(w) => animations()
+            .find(|(_, a)| a.name.as_deref() == Some(w))
+            .or_else(|| w.parse::<usize>().ok().and_then(|i| animations().nth(i)))
+            .ok_or_else(|| format!("no animation '{}'; the file has: {}", short(w), list())),
     }
-}
-
-/// Buffer contents: the GLB's binary chunk, a base64 data URI, or a file beside the glTF.
-fn load_buffers(path: &Path, gltf: &gltf::Gltf) -> Result<Vec<Vec<u8>>> {
-    let fail = |message: String| Error::in_file(path, message);
-    gltf.buffers()
-        .map(|buffer| {
-            let i = buffer.index();
-            let data = match buffer.source() {
-                gltf::buffer::Source::Bin => gltf.blob.clone().ok_or_else(|| {
-                    fail(format!(
-                        "buffer {i} is the GLB binary chunk, which the file does not have"
-                    ))
-                })?,
-                gltf::buffer::Source::Uri(uri) if uri.starts_with("data:") => {
-                    let (_, encoded) = uri.split_once(";base64,").ok_or_else(|| {
-                        fail(format!("buffer {i}: only base64 data URIs are supported"))
-                    })?;
-                    base64::engine::general_purpose::STANDARD
-                        .decode(encoded)
-                        .map_err(|e| fail(format!("buffer {i}: bad base64 data: {e}")))?
-                }
-                gltf::buffer::Source::Uri(uri) => {
-                    let file = path.parent().unwrap_or(Path::new("")).join(uri);
-                    std::fs::read(&file).map_err(|e| {
-                        fail(format!("buffer {i}: cannot read {}: {e}", file.display()))
-                    })?
-                }
-            };
-            if data.len() < buffer.length() {
-                return Err(fail(format!(
-                    "buffer {i} holds {} bytes, the file says {}: it is truncated",
-                    data.len(),
-                    buffer.length()
-                )));
-            }
-            Ok(data)
-        })
-        .collect()
 }
 
 /// One animation channel: key times and values (with in- and out-tangents for CUBICSPLINE).

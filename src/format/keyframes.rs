@@ -5,8 +5,9 @@ use std::path::{Path, PathBuf};
 use glam::{Quat, Vec3};
 
 use super::dom::{Attr, Document, Element};
-use crate::clip::{Clip, ClipError};
-use crate::error::{Error, Result};
+use super::files;
+use crate::clip::{self, Clip, ClipError, MAX_GROUND_SPEED};
+use crate::error::{quoted, short, Error, Result};
 use crate::interp::Interpolation;
 use crate::skeleton::{BoneBox, JointDesc, Skeleton, SkeletonError};
 use crate::transform::Transform;
@@ -53,7 +54,10 @@ pub fn parse(text: &str, file: &Path) -> Result<KeyframeFile> {
         "clip" => Ok(KeyframeFile::Clip(ClipDocument { doc })),
         other => Err(doc.error(
             doc.root.pos,
-            format!("<{other}> is neither a <skeleton> nor a <clip> file"),
+            format!(
+                "<{}> is neither a <skeleton> nor a <clip> file",
+                short(other)
+            ),
         )),
     }
 }
@@ -76,7 +80,10 @@ fn expect_root(doc: &Document, name: &str) -> Result<()> {
     } else {
         Err(doc.error(
             doc.root.pos,
-            format!("expected a <{name}> file, found <{}>", doc.root.name),
+            format!(
+                "expected a <{name}> file, found <{}>",
+                short(&doc.root.name)
+            ),
         ))
     }
 }
@@ -166,7 +173,7 @@ fn unknown_element(doc: &Document, el: &Element, inside: &str, known: &[&str]) -
         el.pos,
         format!(
             "unknown element <{}> in {inside}; expected {}",
-            el.name,
+            short(&el.name),
             known
                 .iter()
                 .map(|k| format!("<{k}>"))
@@ -212,8 +219,8 @@ fn parse_order(doc: &Document, a: &Attr) -> Result<EulerOrder> {
         doc.error(
             a.pos,
             format!(
-                "unknown Euler order \"{}\"; use three different axes such as xyz or zxy",
-                a.value
+                "unknown Euler order {}; use three different axes such as xyz or zxy",
+                quoted(&a.value)
             ),
         )
     })
@@ -224,8 +231,8 @@ fn parse_interpolation(doc: &Document, a: &Attr) -> Result<Interpolation> {
         doc.error(
             a.pos,
             format!(
-                "unknown interpolation \"{}\"; use slerp, nlerp or step",
-                a.value
+                "unknown interpolation {}; use slerp, nlerp or step",
+                quoted(&a.value)
             ),
         )
     })
@@ -241,11 +248,14 @@ impl ClipDocument {
         &self.doc.file
     }
 
-    /// The skeleton file named by the clip, relative to the clip's own folder.
+    /// The skeleton file named by the clip, relative to the clip's own folder (see
+    /// [`files::resolve`] for what is refused).
     pub fn skeleton_path(&self) -> Result<PathBuf> {
         let a = self.doc.root.required(&self.doc, "skeleton")?;
-        let dir = self.doc.file.parent().unwrap_or(Path::new(""));
-        Ok(dir.join(&a.value))
+        files::resolve(&self.doc.file, &a.value).map_err(|why| {
+            self.doc
+                .error(a.pos, format!("skeleton: {why}; or pass --skeleton FILE"))
+        })
     }
 
     /// Where the `skeleton` attribute is, to report a missing skeleton file.
@@ -290,8 +300,11 @@ impl ClipDocument {
         let ground_speed = match root.attr("ground-speed") {
             Some(a) => {
                 let v = a.f32(doc)?;
-                if v < 0.0 {
-                    return Err(doc.error(a.pos, "ground-speed must not be negative (m/s)"));
+                if !(0.0..=MAX_GROUND_SPEED).contains(&v) {
+                    return Err(doc.error(
+                        a.pos,
+                        format!("ground-speed {v} must be from 0 to {MAX_GROUND_SPEED} m/s"),
+                    ));
                 }
                 v
             }
@@ -305,20 +318,32 @@ impl ClipDocument {
             Some(a) => parse_order(doc, a)?,
             None => EulerOrder::XYZ,
         };
+        let by_name: std::collections::HashMap<&str, usize> = skeleton
+            .joints
+            .iter()
+            .enumerate()
+            .map(|(i, j)| (j.name.as_str(), i))
+            .collect();
         let find_joint = |a: &Attr| {
-            skeleton.find(&a.value).ok_or_else(|| {
+            by_name.get(a.value.as_str()).copied().ok_or_else(|| {
+                let shown: Vec<&str> = skeleton
+                    .joints
+                    .iter()
+                    .take(24)
+                    .map(|j| j.name.as_str())
+                    .collect();
                 doc.error(
                     a.pos,
                     format!(
-                        "unknown joint '{}': skeleton '{}' has {}",
-                        a.value,
+                        "unknown joint '{}': skeleton '{}' has {}{}",
+                        short(&a.value),
                         skeleton.name,
-                        skeleton
-                            .joints
-                            .iter()
-                            .map(|j| j.name.as_str())
-                            .collect::<Vec<_>>()
-                            .join(", ")
+                        shown.join(", "),
+                        if skeleton.len() > shown.len() {
+                            format!(" and {} more", skeleton.len() - shown.len())
+                        } else {
+                            String::new()
+                        }
                     ),
                 )
             })
@@ -342,6 +367,8 @@ impl ClipDocument {
             return Err(doc.error(root.pos, "the clip has no <key>: add at least one"));
         }
 
+        clip::check_size(key_elements.len(), skeleton.len())
+            .map_err(|e| doc.error(root.pos, e.to_string()))?;
         let rest = skeleton.rest_pose();
         let mut keys = Vec::with_capacity(key_elements.len());
         let mut time = 0.0f32;
@@ -367,7 +394,11 @@ impl ClipDocument {
                     if std::mem::replace(&mut mentioned[j], true) {
                         return Err(doc.error(
                             child.pos,
-                            format!("joint '{}' is rotated twice in this key", joint_attr.value),
+                            format!(
+                                "joint '{}' is rotated twice in key {}",
+                                short(&joint_attr.value),
+                                k + 1
+                            ),
                         ));
                     }
                     pose[j].rotation = rest[j].rotation * rotation_from(doc, child, order)?;

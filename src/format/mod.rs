@@ -4,6 +4,8 @@
 mod bones;
 pub mod bvh;
 mod dom;
+pub mod files;
 pub mod gltf;
+mod gltf_data;
 pub mod import;
 pub mod keyframes;

@@ -45,6 +45,15 @@ pub struct FrameTiming {
     pub draw_ns: Option<f64>,
 }
 
+/// Whether the device can draw an image of this size.
+pub fn check_image_size(ctx: &GpuContext, width: u32, height: u32) -> Result<(), GpuError> {
+    let max = ctx.properties.limits.max_image_dimension2_d;
+    if width == 0 || height == 0 || width > max || height > max {
+        return Err(GpuError::ImageSize { width, height, max });
+    }
+    Ok(())
+}
+
 impl DrawPass {
     pub fn new(
         ctx: &GpuContext,
@@ -56,18 +65,7 @@ impl DrawPass {
         if !ctx.dynamic_rendering {
             return Err(GpuError::NeedsVulkan13(ctx.device_name()));
         }
-        let limits = &ctx.properties.limits;
-        if width == 0
-            || height == 0
-            || width > limits.max_image_dimension2_d
-            || height > limits.max_image_dimension2_d
-        {
-            return Err(GpuError::ImageSize {
-                width,
-                height,
-                max: limits.max_image_dimension2_d,
-            });
-        }
+        check_image_size(ctx, width, height)?;
         let bones: Vec<GpuBone> = scene::bone_colors(&crowd.skeleton)
             .into_iter()
             .map(|(j, color)| {

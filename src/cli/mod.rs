@@ -1,0 +1,3 @@
+//! The command line's parts shared by several commands.
+
+pub mod values;
