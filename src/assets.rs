@@ -113,14 +113,11 @@ pub fn load_clip_with(
     skeleton: Option<&Skeleton>,
     options: &ImportOptions,
 ) -> Result<(Skeleton, Clip)> {
-    let (skeleton, clip) = match ClipFormat::of(path) {
+    match ClipFormat::of(path) {
         ClipFormat::Gltf => gltf::load(path, options),
         ClipFormat::Bvh => bvh::load(path, options),
         ClipFormat::Keyframes => load_keyframe_clip(path, skeleton),
-    }?;
-    clip.check_reach(&skeleton)
-        .map_err(|e| Error::in_file(path, e.to_string()))?;
-    Ok((skeleton, clip))
+    }
 }
 
 fn load_keyframe_clip(path: &Path, skeleton: Option<&Skeleton>) -> Result<(Skeleton, Clip)> {

@@ -188,7 +188,7 @@ impl Clip {
         for (i, t) in self.poses.iter().enumerate() {
             let j = i % n;
             let offset = t.translation.length();
-            if !(offset <= offsets[j]) {
+            if offset > offsets[j] {
                 offsets[j] = offset;
                 widest[j] = i / n;
             }

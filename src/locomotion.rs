@@ -37,7 +37,7 @@ pub fn make_in_place(clip: &mut Clip, skeleton: &Skeleton) -> Result<(), String>
             _ => (Vec2::Y, 0.0, false),
         }
     };
-    if !(speed <= MAX_GROUND_SPEED) {
+    if !speed.is_finite() || speed > MAX_GROUND_SPEED {
         return Err(format!(
             "the clip travels at {speed} units per second, faster than the {MAX_GROUND_SPEED} m/s crowd allows; pass --scale with the metres per file unit"
         ));

@@ -139,7 +139,7 @@ enum Command {
             long,
             value_delimiter = ',',
             required = true,
-            allow_negative_numbers = true,
+            allow_hyphen_values = true,
             value_parser = values::time
         )]
         times: Vec<f32>,
@@ -166,7 +166,7 @@ enum Command {
         #[arg(long, default_value_t = 1, allow_negative_numbers = true, value_parser = values::seed)]
         seed: u64,
         /// Crowd times in seconds, comma-separated.
-        #[arg(long, value_delimiter = ',', default_value = "0,0.37,1.5,4.2,30", allow_negative_numbers = true, value_parser = values::time)]
+        #[arg(long, value_delimiter = ',', default_value = "0,0.37,1.5,4.2,30", allow_hyphen_values = true, value_parser = values::time)]
         times: Vec<f32>,
         #[command(flatten)]
         clips: ClipArgs,
@@ -179,7 +179,7 @@ enum Command {
     /// Measure every backend (CPU reference, fast CPU, GPU) on crowds of several sizes.
     Bench {
         /// Crowd sizes, comma-separated.
-        #[arg(long, value_delimiter = ',', default_value = "1000,10000,100000", allow_negative_numbers = true, value_parser = values::humans)]
+        #[arg(long, value_delimiter = ',', default_value = "1000,10000,100000", allow_hyphen_values = true, value_parser = values::humans)]
         humans: Vec<usize>,
         /// Frames measured per backend and size (whole rendered frames: a tenth, at least 3).
         #[arg(long, default_value_t = 50, allow_negative_numbers = true, value_parser = values::whole::<usize>(1, 10_000, "frames"))]
@@ -759,7 +759,12 @@ fn render(job: &RenderJob, gpu: &GpuArgs) -> Result<()> {
     let result = render_frames(job, &ctx, &crowd, &animate, &draw);
     draw.destroy(&ctx);
     animate.destroy(&ctx);
-    let stats = result?;
+    let stats = match (result, &job.gif) {
+        (Err(e), Some(gif)) => {
+            return Err(e.context(format!("render stopped; {} was not written", gif.display())))
+        }
+        (result, _) => result?,
+    };
     check_validation(&ctx)?;
     if stats.frames < job.frames {
         bail!(

@@ -51,7 +51,6 @@ pub const MAX_SCRIPT_SECONDS: f32 = 600.0;
 pub const MAX_WINDOW_SIDE: u32 = 16384;
 
 /// Parses `"wait 0.5; hold Left 1; press Tab; resize 640x480; press Escape"`.
-
 pub fn parse_script(text: &str) -> std::result::Result<Vec<ScriptStep>, String> {
     text.split(';')
         .map(str::trim)

@@ -117,11 +117,7 @@ fn parse_number(w: &str) -> Option<f32> {
 }
 
 pub fn load(path: &Path, options: &ImportOptions) -> Result<(Skeleton, Clip)> {
-    let text = std::fs::read_to_string(path).map_err(|reason| Error::Io {
-        file: path.to_path_buf(),
-        reason,
-    })?;
-    parse(&text, path, options)
+    parse(&super::files::read_text(path)?, path, options)
 }
 
 pub fn parse(text: &str, file: &Path, options: &ImportOptions) -> Result<(Skeleton, Clip)> {
@@ -314,6 +310,8 @@ pub fn parse(text: &str, file: &Path, options: &ImportOptions) -> Result<(Skelet
         .collect();
     let modes = vec![Interpolation::Slerp; skeleton.len()];
     let clip = Clip::new(&name, &name, false, 0.0, modes, keys)
+        .map_err(|e| Error::in_file(file, e.to_string()))?;
+    clip.check_reach(&skeleton)
         .map_err(|e| Error::in_file(file, e.to_string()))?;
     Ok((skeleton, clip))
 }

@@ -48,19 +48,18 @@ impl Document {
                 let pos = index.pos(reader.error_position() as usize);
                 Error::at(file, pos, format!("malformed XML: {e}"))
             })?;
-            let at = index.pos(start);
             match event {
                 Event::Start(_) | Event::Empty(_) if root.is_some() => {
                     return Err(Error::at(
                         file,
-                        at,
+                        index.pos(start),
                         "content after the document's root element",
                     ));
                 }
                 Event::Start(_) if stack.len() == MAX_DEPTH => {
                     return Err(Error::at(
                         file,
-                        at,
+                        index.pos(start),
                         format!("elements nested more than {MAX_DEPTH} deep; crowd's files need a few levels"),
                     ));
                 }
@@ -80,7 +79,7 @@ impl Document {
                     }
                 }
                 Event::Text(t) => {
-                    let raw = String::from(t.as_ref());
+                    let raw: &str = t.as_ref();
                     if !raw.trim().is_empty() {
                         return Err(Error::at(
                             file,
@@ -95,7 +94,7 @@ impl Document {
                 Event::CData(_) | Event::GeneralRef(_) => {
                     return Err(Error::at(
                         file,
-                        at,
+                        index.pos(start),
                         "unexpected text: values go in attributes",
                     ))
                 }

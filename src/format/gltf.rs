@@ -45,11 +45,16 @@ const ROTATIONS: Expect = Expect {
 };
 
 pub fn load(path: &Path, options: &ImportOptions) -> Result<(Skeleton, Clip)> {
-    let bytes = files::read_bytes(path)?;
+    parse(&files::read_bytes(path)?, path, options)
+}
+
+/// Reads a `.glb` or `.gltf` file's bytes; `path` places the buffer files it names and names
+/// the file in messages.
+pub fn parse(bytes: &[u8], path: &Path, options: &ImportOptions) -> Result<(Skeleton, Clip)> {
     let fail = |message: String| Error::in_file(path, message);
     // The crate's own validation indexes arrays unchecked (a mesh attribute naming a missing
     // accessor panics there); every index crowd follows is checked below instead.
-    let gltf = gltf::Gltf::from_slice_without_validation(&bytes).map_err(|e| {
+    let gltf = gltf::Gltf::from_slice_without_validation(bytes).map_err(|e| {
         fail(format!(
             "not a readable glTF 2.0 file ({e}); is it truncated or of another format?"
         ))
@@ -303,6 +308,7 @@ fn import(
         keys,
     )
     .map_err(|e| e.to_string())?;
+    clip.check_reach(&skeleton).map_err(|e| e.to_string())?;
     Ok((skeleton, clip))
 }
 

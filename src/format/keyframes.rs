@@ -430,13 +430,16 @@ impl ClipDocument {
             }
         }
 
-        Clip::new(name, &skeleton.name, looping, ground_speed, interpolation, keys)
+        let clip = Clip::new(name, &skeleton.name, looping, ground_speed, interpolation, keys)
             .map_err(|e| match e {
                 ClipError::LoopNeedsTwoKeys => doc.error(
                     root.pos,
                     "a looping clip needs at least two keys; repeat the first key at the end to close the cycle",
                 ),
                 other => Error::in_file(&doc.file, other.to_string()),
-            })
+            })?;
+        clip.check_reach(skeleton)
+            .map_err(|e| Error::in_file(&doc.file, e.to_string()))?;
+        Ok(clip)
     }
 }

@@ -33,3 +33,67 @@ pub fn orthonormal_error(m: &Mat4) -> f32 {
 pub fn repo_path(rel: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(rel)
 }
+
+/// What a run of the `crowd` binary gave.
+pub struct Outcome {
+    pub code: i32,
+    pub stdout: String,
+    pub stderr: String,
+}
+
+/// Runs `crowd` in `dir` and checks what every run must do, whatever its input: finish within
+/// `limit`, end by exiting rather than by a signal, and never panic.
+pub fn run_crowd_within(
+    dir: &std::path::Path,
+    args: &[&str],
+    limit: std::time::Duration,
+) -> Outcome {
+    use std::io::Read;
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_crowd"))
+        .args(args)
+        .current_dir(dir)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("start crowd");
+    // Read both pipes while waiting, so that a child with much to say never blocks on them.
+    let drain = |mut pipe: Box<dyn Read + Send>| {
+        std::thread::spawn(move || {
+            let mut text = String::new();
+            let _ = pipe.read_to_string(&mut text);
+            text
+        })
+    };
+    let stdout = drain(Box::new(child.stdout.take().unwrap()));
+    let stderr = drain(Box::new(child.stderr.take().unwrap()));
+    let started = std::time::Instant::now();
+    let status = loop {
+        if let Some(status) = child.try_wait().expect("wait for crowd") {
+            break status;
+        }
+        if started.elapsed() > limit {
+            let _ = child.kill();
+            panic!("crowd {args:?} ran longer than {limit:?}");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    };
+    let stdout = stdout.join().unwrap();
+    let stderr = stderr.join().unwrap();
+    let code = status
+        .code()
+        .unwrap_or_else(|| panic!("crowd {args:?} was killed by a signal: {status}\n{stderr}"));
+    assert!(
+        code != 101 && !stderr.contains("panicked"),
+        "crowd {args:?} panicked:\n{stderr}"
+    );
+    Outcome {
+        code,
+        stdout,
+        stderr,
+    }
+}
+
+/// [`run_crowd_within`] with a limit of 30 s.
+pub fn run_crowd(dir: &std::path::Path, args: &[&str]) -> Outcome {
+    run_crowd_within(dir, args, std::time::Duration::from_secs(30))
+}

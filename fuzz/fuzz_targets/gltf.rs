@@ -1,0 +1,16 @@
+//! glTF (.glb or .gltf bytes, buffers in the GLB chunk or data URIs): a skeleton and clip whose
+//! poses are finite, or an error.
+#![no_main]
+
+use std::path::Path;
+
+use crowd::format::gltf;
+use crowd::format::import::ImportOptions;
+use libfuzzer_sys::fuzz_target;
+
+fuzz_target!(|data: &[u8]| {
+    if let Ok((skeleton, clip)) = gltf::parse(data, Path::new("fuzz.glb"), &ImportOptions::default()) {
+        let poses = crowd::poses::model_poses(&skeleton, &clip, &[0.0, clip.duration()]);
+        assert!(poses.iter().flatten().all(|m| m.is_finite()));
+    }
+});
