@@ -94,7 +94,7 @@ struct ClipArgs {
     #[arg(long, value_delimiter = ',', default_value = "walk,run")]
     clips: Vec<String>,
     /// One clip file for the whole crowd (the same as --clips FILE).
-    #[arg(long, conflicts_with = "clips")]
+    #[arg(long, conflicts_with = "clips", value_parser = values::name_or_path)]
     clip: Option<String>,
     #[command(flatten)]
     import: ImportArgs,
@@ -126,6 +126,7 @@ enum Command {
     Inspect {
         /// A keyframe file (skeleton or clip), a .glb/.gltf/.bvh file, or a shipped clip's name
         /// (walk, run, greet, box, jump).
+        #[arg(value_parser = values::name_or_path)]
         file: String,
         #[command(flatten)]
         import: ImportArgs,
@@ -133,6 +134,7 @@ enum Command {
     /// Print model-space joint matrices of one character as JSON.
     Poses {
         /// A clip file, or a shipped clip's name.
+        #[arg(value_parser = values::name_or_path)]
         clip: String,
         /// Clip-local times in seconds, comma-separated; looping clips wrap.
         #[arg(
@@ -144,7 +146,7 @@ enum Command {
         )]
         times: Vec<f32>,
         /// Skeleton file to use instead of the one the clip names.
-        #[arg(long)]
+        #[arg(long, value_parser = values::path)]
         skeleton: Option<PathBuf>,
         /// Where to animate: the CPU reference or the Vulkan compute shader.
         #[arg(long, value_enum, default_value = "cpu")]
@@ -187,10 +189,10 @@ enum Command {
         #[command(flatten)]
         clips: ClipArgs,
         /// CSV file of the results.
-        #[arg(long, default_value = "out/bench.csv")]
+        #[arg(long, default_value = "out/bench.csv", value_parser = values::path)]
         csv: PathBuf,
         /// PNG chart of time per frame against crowd size.
-        #[arg(long, default_value = "out/bench.png")]
+        #[arg(long, default_value = "out/bench.png", value_parser = values::path)]
         plot: PathBuf,
         /// Image size of the rendered frames, WIDTHxHEIGHT.
         #[arg(long, default_value = "1280x720", value_parser = parse_size)]
@@ -218,7 +220,7 @@ enum Command {
         #[arg(long)]
         script: Option<String>,
         /// Write the last frame to this PNG file when the window closes.
-        #[arg(long)]
+        #[arg(long, value_parser = values::path)]
         screenshot: Option<PathBuf>,
         #[command(flatten)]
         gpu: GpuArgs,
@@ -246,10 +248,10 @@ enum Command {
         size: (u32, u32),
         /// Folder for frame_0000.png, frame_0001.png, ... (stale frames of a longer earlier
         /// render there are removed).
-        #[arg(long, default_value = "out")]
+        #[arg(long, default_value = "out", value_parser = values::path)]
         out: PathBuf,
         /// Animated GIF to write (default: OUT/crowd.gif).
-        #[arg(long)]
+        #[arg(long, value_parser = values::path)]
         gif: Option<PathBuf>,
         /// Write no GIF, only the PNG frames.
         #[arg(long, conflicts_with = "gif")]

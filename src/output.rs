@@ -181,6 +181,12 @@ impl GifWriter {
 
 /// Makes the output folder if needed.
 pub fn create_dir(dir: &Path) -> Result<()> {
+    if dir.exists() && !dir.is_dir() {
+        return Err(Error::in_file(
+            dir,
+            "is not a folder; give a folder for the frames",
+        ));
+    }
     std::fs::create_dir_all(dir)
         .map_err(|reason| Error::in_file(dir, format!("cannot create the folder: {reason}")))
 }

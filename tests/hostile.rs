@@ -702,7 +702,10 @@ fn a_write_that_fails_midway_leaves_no_partial_file() {
         .unwrap();
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert_eq!(output.status.code(), Some(1), "{stderr}");
-    assert!(stderr.contains("cannot write") && stderr.contains("crowd.gif"), "{stderr}");
+    assert!(
+        stderr.contains("cannot write") && stderr.contains("crowd.gif"),
+        "{stderr}"
+    );
     assert!(!stderr.contains("panicked"), "{stderr}");
     let frames = complete_frames(&dir);
     assert_eq!(frames, (0..frames.len() as u32).collect::<Vec<_>>());
@@ -711,5 +714,10 @@ fn a_write_that_fails_midway_leaves_no_partial_file() {
         .flatten()
         .map(|e| e.file_name().to_string_lossy().into_owned())
         .collect();
-    assert!(!names.iter().any(|n| n.ends_with(".gif") || n.contains(".partial")), "{names:?}");
+    assert!(
+        !names
+            .iter()
+            .any(|n| n.ends_with(".gif") || n.contains(".partial")),
+        "{names:?}"
+    );
 }

@@ -73,3 +73,16 @@ pub fn overlong_argument() -> Option<String> {
             )
         })
 }
+
+/// A path that names something: an empty one would only give an error with no file in it.
+pub fn path(s: &str) -> Result<std::path::PathBuf, String> {
+    if s.trim().is_empty() {
+        return Err("give a file or folder path".into());
+    }
+    Ok(s.into())
+}
+
+/// A clip or file argument: a shipped name or a path, not empty.
+pub fn name_or_path(s: &str) -> Result<String, String> {
+    path(s).map(|_| s.to_string())
+}
