@@ -5,10 +5,10 @@
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
-use crowd::assets;
-use crowd::crowd::{Crowd, CrowdConfig};
-use crowd::fast::FastCrowd;
-use crowd::gpu::layout::JointMatrix;
+use crowd::anim::fast::FastCrowd;
+use crowd::anim::matrix::JointMatrix;
+use crowd::asset;
+use crowd::sim::crowd::{Crowd, CrowdConfig};
 use glam::Mat4;
 
 const SIZES: [usize; 3] = [1_000, 10_000, 100_000];
@@ -20,7 +20,7 @@ fn crowds() -> Vec<(&'static str, usize, Crowd)> {
     ];
     let mut out = Vec::new();
     for (name, clip) in sources {
-        let (skeleton, clips) = assets::load_clips(&[clip]).expect("bench clips load");
+        let (skeleton, clips) = asset::load_clips(&[clip]).expect("bench clips load");
         for humans in SIZES {
             let config = CrowdConfig {
                 humans,
@@ -56,7 +56,7 @@ fn cpu(c: &mut Criterion) {
         group.sample_size(if humans >= 100_000 { 10 } else { 20 });
 
         let mut out = vec![Mat4::IDENTITY; humans * joints];
-        let mut scratch = crowd::crowd::AgentScratch::new(joints);
+        let mut scratch = crowd::sim::crowd::AgentScratch::new(joints);
         let (mut t, mut frame) = (0.0f32, 0u32);
         group.bench_with_input(BenchmarkId::new("reference", humans), &humans, |b, _| {
             b.iter(|| {

@@ -3,10 +3,11 @@
 //! (CROWD_DEVICE picks another). Throughput is agents x joints per second.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
-use crowd::assets;
-use crowd::crowd::{Crowd, CrowdConfig};
-use crowd::gpu::animate::DispatchShape;
-use crowd::gpu::{AnimatePass, GpuContext, GpuOptions};
+use crowd::asset;
+use crowd::render::animate::DispatchShape;
+use crowd::render::AnimatePass;
+use crowd::sim::crowd::{Crowd, CrowdConfig};
+use crowd::vk::{GpuContext, GpuOptions};
 
 fn gpu_compute(c: &mut Criterion) {
     let ctx = GpuContext::new(&GpuOptions::from_env()).expect("a Vulkan device");
@@ -15,7 +16,7 @@ fn gpu_compute(c: &mut Criterion) {
         ("humanoid_walk", "walk"),
         ("cesium_man", "tests/data/gltf/CesiumMan.glb"),
     ] {
-        let (skeleton, clips) = assets::load_clips(&[file]).expect("bench clips load");
+        let (skeleton, clips) = asset::load_clips(&[file]).expect("bench clips load");
         let mut group = c.benchmark_group(format!("gpu_compute/{clip}"));
         group.sample_size(10);
         for humans in [1_000usize, 10_000, 100_000] {

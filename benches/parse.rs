@@ -6,8 +6,8 @@ use std::hint::black_box;
 use std::path::Path;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
-use crowd::format::import::ImportOptions;
-use crowd::format::{bvh, keyframes};
+use crowd::asset::import::ImportOptions;
+use crowd::asset::{bvh, keyframes};
 
 fn clip_of(keys: usize) -> String {
     let mut s =
@@ -49,7 +49,7 @@ fn bvh_of(joints: usize) -> String {
 
 fn parse(c: &mut Criterion) {
     let file = Path::new("bench");
-    let humanoid = keyframes::parse_skeleton(crowd::assets::SHIPPED_FILES[0].1, file).unwrap();
+    let humanoid = keyframes::parse_skeleton(crowd::asset::SHIPPED_FILES[0].1, file).unwrap();
     let mut group = c.benchmark_group("parse");
     group.sample_size(10);
     for keys in [10_000, 100_000] {

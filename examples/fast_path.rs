@@ -2,10 +2,10 @@
 //! `cargo build --release --example fast_path && perf record ./target/release/examples/fast_path`.
 //! Arguments: clip (default CesiumMan), humans (default 1000), `threads` to use every core.
 
-use crowd::assets;
-use crowd::crowd::{Crowd, CrowdConfig};
-use crowd::fast::FastCrowd;
-use crowd::gpu::layout::JointMatrix;
+use crowd::anim::fast::FastCrowd;
+use crowd::anim::matrix::JointMatrix;
+use crowd::asset;
+use crowd::sim::crowd::{Crowd, CrowdConfig};
 
 fn main() -> Result<(), crowd::Error> {
     let mut args = std::env::args().skip(1);
@@ -14,7 +14,7 @@ fn main() -> Result<(), crowd::Error> {
         .unwrap_or_else(|| "tests/data/gltf/CesiumMan.glb".into());
     let humans: usize = args.next().and_then(|s| s.parse().ok()).unwrap_or(1000);
     let threads = args.next().is_some_and(|s| s == "threads");
-    let (skeleton, clips) = assets::load_clips(&[clip])?;
+    let (skeleton, clips) = asset::load_clips(&[clip])?;
     let crowd = Crowd::generate(
         skeleton,
         clips,

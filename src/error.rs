@@ -26,9 +26,6 @@ pub enum Error {
     #[error("{}: {message}", file.display())]
     InFile { file: PathBuf, message: String },
 
-    #[error(transparent)]
-    Gpu(#[from] crate::gpu::GpuError),
-
     /// A problem with data built in memory, outside any file.
     #[error("{0}")]
     Invalid(String),

@@ -1,24 +1,16 @@
-//! crowd: keyframe animation of crowds. The CPU model here (skeleton, clips, interpolation,
-//! sampling, forward kinematics, crowd) has no GPU dependency and is the reference that the
-//! Vulkan compute path is checked against.
+//! crowd: keyframe animation of crowds.
+//!
+//! The layers, each a folder: `anim` (the CPU animation model and reference), `sim` (the
+//! crowd and its locomotion), `asset` (file formats and outputs) have no GPU dependency; `vk`
+//! is the Vulkan backend, `render` the GPU passes over a crowd, `viewer` the interactive
+//! window.
 
-pub mod assets;
-pub mod bench;
-pub mod clip;
-pub mod crowd;
+pub mod anim;
+pub mod asset;
 pub mod error;
-pub mod fast;
-pub mod format;
-pub mod gpu;
-pub mod interp;
-pub mod locomotion;
-pub mod output;
-pub mod poses;
-pub mod sampling;
-pub mod scene;
-pub mod skeleton;
-pub mod transform;
-pub mod verify;
-pub mod view;
+pub mod render;
+pub mod sim;
+pub mod viewer;
+pub mod vk;
 
 pub use error::{Error, Result};

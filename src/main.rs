@@ -8,16 +8,17 @@ use clap::{Parser, Subcommand};
 mod cli;
 
 use cli::values;
-use crowd::assets;
-use crowd::crowd::{Crowd, CrowdConfig};
-use crowd::format::import::{ImportOptions, UpAxis};
-use crowd::format::keyframes::KeyframeFile;
-use crowd::gpu::animate::DispatchShape;
-use crowd::gpu::{AnimatePass, DrawPass, GpuContext, GpuOptions};
-use crowd::output::GifWriter;
-use crowd::scene::CameraRig;
-use crowd::skeleton::Skeleton;
-use crowd::verify::{self, Comparison};
+use crowd::anim::compare::{self, Comparison};
+use crowd::anim::skeleton::Skeleton;
+use crowd::asset;
+use crowd::asset::import::{ImportOptions, UpAxis};
+use crowd::asset::keyframes::KeyframeFile;
+use crowd::asset::output::GifWriter;
+use crowd::render::animate::DispatchShape;
+use crowd::render::scene::CameraRig;
+use crowd::render::{AnimatePass, DrawPass};
+use crowd::sim::crowd::{Crowd, CrowdConfig};
+use crowd::vk::{GpuContext, GpuOptions};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::time::Instant;
 
@@ -108,9 +109,9 @@ impl ClipArgs {
         }
     }
 
-    fn load(&self) -> Result<(Skeleton, Vec<crowd::clip::Clip>)> {
+    fn load(&self) -> Result<(Skeleton, Vec<crowd::anim::clip::Clip>)> {
         let options = self.import.options()?;
-        assets::load_crowd_clips(&self.names(), &options).context("--clips")
+        asset::load_crowd_clips(&self.names(), &options).context("--clips")
     }
 }
 
@@ -201,7 +202,7 @@ enum Command {
         gpu: GpuArgs,
     },
     /// Watch the crowd live in a window and steer the selected agent.
-    #[command(after_help = format!("Controls:\n{}", crowd::view::CONTROLS))]
+    #[command(after_help = format!("Controls:\n{}", crowd::viewer::CONTROLS))]
     View {
         /// Number of humans.
         #[arg(long, default_value_t = 200, allow_negative_numbers = true, value_parser = values::humans)]
@@ -339,7 +340,7 @@ fn is_broken_pipe(e: &anyhow::Error) -> bool {
 
 fn run(cli: Cli) -> Result<()> {
     match cli.command {
-        Command::Inspect { file, import } => inspect(&assets::clip_path(&file), &import.options()?),
+        Command::Inspect { file, import } => inspect(&asset::clip_path(&file), &import.options()?),
         Command::Poses {
             clip,
             times,
@@ -350,7 +351,7 @@ fn run(cli: Cli) -> Result<()> {
             gpu,
         } => {
             let source = ClipSource {
-                path: assets::clip_path(&clip),
+                path: asset::clip_path(&clip),
                 skeleton,
                 looping,
                 import: import.options()?,
@@ -436,14 +437,14 @@ fn load_skeleton_override(path: Option<&Path>) -> Result<Option<Skeleton>> {
     let Some(path) = path else {
         return Ok(None);
     };
-    if assets::ClipFormat::of(path) != assets::ClipFormat::Keyframes {
+    if asset::ClipFormat::of(path) != asset::ClipFormat::Keyframes {
         bail!(
             "--skeleton takes a keyframe XML skeleton (.skeleton.xml); {} is a {} file, which carries its own skeleton: pass it as the clip",
             path.display(),
             path.extension().map_or("".into(), |e| e.to_string_lossy())
         );
     }
-    Ok(Some(assets::load_skeleton(path)?))
+    Ok(Some(asset::load_skeleton(path)?))
 }
 
 /// Where `crowd poses` takes its clip from.
@@ -456,14 +457,14 @@ struct ClipSource {
 
 fn poses(source: &ClipSource, times: &[f32], backend: Backend, gpu: &GpuArgs) -> Result<()> {
     let skeleton = load_skeleton_override(source.skeleton.as_deref())?;
-    if skeleton.is_some() && assets::ClipFormat::of(&source.path) != assets::ClipFormat::Keyframes {
+    if skeleton.is_some() && asset::ClipFormat::of(&source.path) != asset::ClipFormat::Keyframes {
         bail!(
             "--skeleton is for keyframe XML clips; {} carries its own skeleton",
             source.path.display()
         );
     }
     let (skeleton, mut clip) =
-        assets::load_clip_with(&source.path, skeleton.as_ref(), &source.import)?;
+        asset::load_clip_with(&source.path, skeleton.as_ref(), &source.import)?;
     if source.looping {
         if clip.key_count() < 2 {
             bail!(
@@ -474,22 +475,22 @@ fn poses(source: &ClipSource, times: &[f32], backend: Backend, gpu: &GpuArgs) ->
         clip.looping = true;
     }
     let frames = match backend {
-        Backend::Cpu => crowd::poses::model_poses(&skeleton, &clip, times),
+        Backend::Cpu => crowd::anim::poses::model_poses(&skeleton, &clip, times),
         Backend::Gpu => {
             let ctx = GpuContext::new(&gpu.options())?;
-            let frames = crowd::poses::gpu_model_poses(&ctx, &skeleton, &clip, times);
+            let frames = crowd::render::poses::gpu_model_poses(&ctx, &skeleton, &clip, times);
             check_validation(&ctx)?;
             frames?
         }
     };
     let mut out = std::io::stdout().lock();
-    crowd::poses::write_json(&mut out, &skeleton, times, &frames)?;
+    crowd::asset::poses_json::write_json(&mut out, &skeleton, times, &frames)?;
     out.flush().context("writing to stdout")
 }
 
 /// The device's limits for a crowd, checked before anything is allocated for it.
 fn check_crowd_fits(ctx: &GpuContext, humans: usize, joints: usize) -> Result<()> {
-    crowd::gpu::animate::check_crowd_fits(ctx, humans, joints)?;
+    crowd::render::animate::check_crowd_fits(ctx, humans, joints)?;
     Ok(())
 }
 
@@ -551,7 +552,7 @@ fn verify(
     let result = (|| -> Result<()> {
         for &t in times {
             let timing = pass.dispatch(&ctx, t, true)?;
-            let comparison = verify::compare(&crowd.animate(t), &pass.world_matrices());
+            let comparison = compare::compare(&crowd.animate(t), &pass.world_matrices());
             let dispatch = timing
                 .compute_ns
                 .map_or("-".into(), |ns| format!("{:.3} ms", ns / 1e6));
@@ -570,9 +571,9 @@ fn verify(
     println!(
         "max error   rotation {:.3e} (tolerance {:.0e}), translation {:.3e} x (1 + |p|) (tolerance {:.0e})",
         total.max_rotation_error,
-        verify::ROTATION_TOLERANCE,
+        compare::ROTATION_TOLERANCE,
         total.max_translation_ratio,
-        verify::TRANSLATION_TOLERANCE
+        compare::TRANSLATION_TOLERANCE
     );
     if !total.within_tolerance() {
         // `worst` counts matrices over all frames, each frame agent-major.
@@ -603,15 +604,15 @@ fn bench(
         bail!("--humans: give one or more crowd sizes");
     }
     for path in [csv, plot] {
-        crowd::output::check_output_path(path)?;
+        crowd::asset::output::check_output_path(path)?;
     }
     let (skeleton, clips_loaded) = clips.load()?;
     let ctx = GpuContext::new(&gpu.options())?;
     // Every limit before anything runs: the largest crowd, and the frame size.
     let largest = humans.iter().copied().max().unwrap_or(1);
     check_crowd_fits(&ctx, largest, skeleton.len())?;
-    crowd::gpu::render::check_image_size(&ctx, size.0, size.1)?;
-    let cpu = crowd::bench::cpu_name();
+    crowd::render::draw::check_image_size(&ctx, size.0, size.1)?;
+    let cpu = cli::bench::cpu_name();
     let threads = rayon::current_num_threads();
     println!("cpu         {cpu} ({threads} threads)");
     println!("device      {}", ctx.device_name());
@@ -620,12 +621,12 @@ fn bench(
         clips.names().join(", "),
         skeleton.len()
     );
-    let config = crowd::bench::BenchConfig {
+    let config = cli::bench::BenchConfig {
         humans: humans.to_vec(),
         frames,
         frame_size: size,
     };
-    let rows = crowd::bench::run(&ctx, &skeleton, &clips_loaded, &config, |row| {
+    let rows = cli::bench::run(&ctx, &skeleton, &clips_loaded, &config, |row| {
         eprintln!(
             "  {:<22} {:>8} humans: {:>10.3} ms per frame",
             row.backend,
@@ -635,20 +636,20 @@ fn bench(
     })?;
     check_validation(&ctx)?;
     println!();
-    print!("{}", crowd::bench::table(&rows));
+    print!("{}", cli::bench::table(&rows));
     for path in [csv, plot] {
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-            crowd::output::create_dir(dir)?;
+            crowd::asset::output::create_dir(dir)?;
         }
     }
-    crowd::bench::write_csv(csv, &rows, &cpu, &ctx.device_name())?;
+    cli::bench::write_csv(csv, &rows, &cpu, &ctx.device_name())?;
     let title = format!(
         "crowd: {} on {} / {}",
         clips.names().join(", "),
         cpu,
         ctx.device_name()
     );
-    crowd::bench::plot(plot, &rows, &title)?;
+    cli::bench::plot(plot, &rows, &title)?;
     println!();
     println!("csv         {}", csv.display());
     println!("chart       {}", plot.display());
@@ -665,7 +666,7 @@ fn view(
     gpu: &GpuArgs,
 ) -> Result<()> {
     let script = script
-        .map(crowd::view::parse_script)
+        .map(crowd::viewer::parse_script)
         .transpose()
         .map_err(|e| anyhow::anyhow!("--script: {e}"))?;
     let (skeleton, clips) = clips.load()?;
@@ -679,7 +680,7 @@ fn view(
             ground_size: None,
         },
     )?;
-    let report = crowd::view::run(crowd::view::ViewOptions {
+    let report = crowd::viewer::run(crowd::viewer::ViewOptions {
         crowd,
         gpu: gpu.options(),
         size,
@@ -724,21 +725,21 @@ fn render(job: &RenderJob, gpu: &GpuArgs) -> Result<()> {
         bail!("--follow {i}: the crowd has agents 0 to {}", job.humans - 1);
     }
     if let Some(gif) = &job.gif {
-        crowd::output::check_output_path(gif)?;
+        crowd::asset::output::check_output_path(gif)?;
     }
     let (skeleton, clips) = job.clips.load()?;
     check_drawable(&skeleton)?;
     let ctx = GpuContext::new(&gpu.options())?;
     check_crowd_fits(&ctx, job.humans, skeleton.len())?;
-    crowd::gpu::render::check_image_size(&ctx, job.size.0, job.size.1)?;
+    crowd::render::draw::check_image_size(&ctx, job.size.0, job.size.1)?;
     let config = CrowdConfig {
         humans: job.humans,
         seed: job.seed,
         ground_size: None,
     };
     let crowd = Crowd::generate(skeleton, clips, &config)?;
-    crowd::output::create_dir(&job.out)?;
-    crowd::output::stop_on_signals();
+    crowd::asset::output::create_dir(&job.out)?;
+    crowd::asset::output::stop_on_signals();
     eprintln!(
         "rendering {} humans ({}) on {}: {} frames at {} fps, {}x{}",
         job.humans,
@@ -777,7 +778,7 @@ fn render(job: &RenderJob, gpu: &GpuArgs) -> Result<()> {
             stats.frames.saturating_sub(1)
         );
     }
-    let stale = crowd::output::remove_stale_frames(&job.out, job.frames)?;
+    let stale = crowd::asset::output::remove_stale_frames(&job.out, job.frames)?;
 
     let median = |v: &mut Vec<f64>| -> Option<f64> {
         v.sort_by(f64::total_cmp);
@@ -846,7 +847,7 @@ fn render_frames(
     );
     let mut stats = RenderStats::default();
     for frame in 0..job.frames {
-        if crowd::output::interrupted() {
+        if crowd::asset::output::interrupted() {
             break;
         }
         let t = frame as f32 / job.fps;
@@ -855,8 +856,8 @@ fn render_frames(
         stats.compute_ns.extend(timing.compute_ns);
         stats.draw_ns.extend(timing.draw_ns);
         let started = Instant::now();
-        let path = job.out.join(crowd::output::frame_name(frame));
-        crowd::output::write_png(&path, draw.width(), draw.height(), draw.pixels())?;
+        let path = job.out.join(crowd::asset::output::frame_name(frame));
+        crowd::asset::output::write_png(&path, draw.width(), draw.height(), draw.pixels())?;
         stats.png_s += started.elapsed().as_secs_f64();
         if let Some(gif) = &mut gif {
             let started = Instant::now();
@@ -875,16 +876,16 @@ fn render_frames(
 }
 
 fn inspect(path: &Path, import: &ImportOptions) -> Result<()> {
-    let is_skeleton = assets::ClipFormat::of(path) == assets::ClipFormat::Keyframes
-        && matches!(assets::load_keyframe_file(path)?, KeyframeFile::Skeleton(_));
+    let is_skeleton = asset::ClipFormat::of(path) == asset::ClipFormat::Keyframes
+        && matches!(asset::load_keyframe_file(path)?, KeyframeFile::Skeleton(_));
     match is_skeleton {
         true => {
-            print_skeleton(path, &assets::load_skeleton(path)?);
+            print_skeleton(path, &asset::load_skeleton(path)?);
             Ok(())
         }
         false => {
-            let (skeleton, clip) = assets::load_clip_with(path, None, import)?;
-            let height = match assets::first_key_height(&skeleton, &clip) {
+            let (skeleton, clip) = asset::load_clip_with(path, None, import)?;
+            let height = match asset::first_key_height(&skeleton, &clip) {
                 Some(h) => format!("{h:.2} m from lowest to highest bone at the first key"),
                 None => "no bone boxes".to_string(),
             };
@@ -898,9 +899,9 @@ fn inspect(path: &Path, import: &ImportOptions) -> Result<()> {
             println!("duration    {:.3} s", clip.duration());
             println!("loop        {}", if clip.looping { "yes" } else { "no" });
             println!("ground      {:.2} m/s", clip.ground_speed);
-            if assets::ClipFormat::of(path) != assets::ClipFormat::Keyframes {
+            if asset::ClipFormat::of(path) != asset::ClipFormat::Keyframes {
                 let mut in_place = clip.clone();
-                crowd::locomotion::make_in_place(&mut in_place, &skeleton)
+                crowd::sim::locomotion::make_in_place(&mut in_place, &skeleton)
                     .map_err(|why| anyhow::anyhow!("{}: {why}", path.display()))?;
                 println!(
                     "in a crowd  loops in place at {:.2} m/s",
@@ -931,7 +932,7 @@ fn inspect(path: &Path, import: &ImportOptions) -> Result<()> {
 }
 
 fn print_skeleton(path: &Path, skeleton: &Skeleton) {
-    let rest = crowd::sampling::rest_model(skeleton);
+    let rest = crowd::anim::sampling::rest_model(skeleton);
     let height = skeleton.bone_corners(&rest).map(|c| c.y).reduce(f32::max);
     println!("skeleton    {} ({})", skeleton.name, path.display());
     println!("joints      {}", skeleton.len());

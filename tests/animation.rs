@@ -3,20 +3,20 @@
 mod common;
 
 use common::orthonormal_error;
-use crowd::assets::{self, SHIPPED_CLIPS};
-use crowd::clip::Clip;
-use crowd::crowd::{wrap_square, Crowd, CrowdConfig};
-use crowd::interp::Interpolation;
-use crowd::poses::model_poses;
-use crowd::sampling::{
+use crowd::anim::clip::Clip;
+use crowd::anim::interp::Interpolation;
+use crowd::anim::poses::model_poses;
+use crowd::anim::sampling::{
     clip_local_time, key_interval, rest_model, JobError, LocalToModelJob, SamplingJob,
 };
-use crowd::skeleton::{JointDesc, Skeleton};
-use crowd::transform::Transform;
+use crowd::anim::skeleton::{JointDesc, Skeleton};
+use crowd::anim::transform::Transform;
+use crowd::asset::{self, SHIPPED_CLIPS};
+use crowd::sim::crowd::{wrap_square, Crowd, CrowdConfig};
 use glam::{Mat4, Quat, Vec2, Vec3};
 
 fn shipped(name: &str) -> (Skeleton, Clip) {
-    assets::load_clip(&assets::clip_path(name), None).expect("shipped clip loads")
+    asset::load_clip(&asset::clip_path(name), None).expect("shipped clip loads")
 }
 
 fn joint(name: &str, parent: Option<&str>, offset: Vec3, rotation: Quat) -> JointDesc {
@@ -171,7 +171,7 @@ fn skeleton_is_ordered_parents_first() {
 #[test]
 fn the_humanoid_is_an_adult_of_about_1_75_m() {
     let skeleton =
-        assets::load_skeleton(std::path::Path::new("keyframes/humanoid.skeleton.xml")).unwrap();
+        asset::load_skeleton(std::path::Path::new("keyframes/humanoid.skeleton.xml")).unwrap();
     assert!((15..=20).contains(&skeleton.len()));
     for name in [
         "pelvis",
@@ -520,7 +520,7 @@ fn a_clip_switch_crossfades_from_the_old_pose_to_the_new() {
         assert_mat_near(m, was, 2e-4);
         let _ = j;
     }
-    let end = t + crowd::crowd::CROSSFADE_SECONDS;
+    let end = t + crowd::sim::crowd::CROSSFADE_SECONDS;
     let mut unblended = crowd.clone();
     unblended.agents[2].blend = None;
     for (m, want) in at(&crowd, end + 0.01)
@@ -529,7 +529,7 @@ fn a_clip_switch_crossfades_from_the_old_pose_to_the_new() {
     {
         assert_mat_near(m, &want, 0.0);
     }
-    let mid = t + crowd::crowd::CROSSFADE_SECONDS / 2.0;
+    let mid = t + crowd::sim::crowd::CROSSFADE_SECONDS / 2.0;
     let (blended, plain) = (at(&crowd, mid), at(&unblended, mid));
     let differs = blended
         .iter()

@@ -252,7 +252,7 @@ fn missing_clip_file_and_bad_usage() {
 
 #[test]
 fn the_library_reports_the_same_errors_without_the_cli() {
-    let err = crowd::format::keyframes::parse_skeleton(
+    let err = crowd::asset::keyframes::parse_skeleton(
         "<skeleton><joint/></skeleton>",
         Path::new("inline.xml"),
     )

@@ -2,8 +2,8 @@
 
 use std::process::Command;
 
-use crowd::assets;
-use crowd::poses::model_poses;
+use crowd::anim::poses::model_poses;
+use crowd::asset;
 
 fn crowd(args: &[&str]) -> std::process::Output {
     Command::new(env!("CARGO_BIN_EXE_crowd"))
@@ -22,7 +22,7 @@ fn poses_prints_the_documented_json() {
     );
     let doc: serde_json::Value = serde_json::from_slice(&out.stdout).expect("valid JSON");
 
-    let (skeleton, clip) = assets::load_clip(&assets::clip_path("walk"), None).unwrap();
+    let (skeleton, clip) = asset::load_clip(&asset::clip_path("walk"), None).unwrap();
     let names: Vec<&str> = doc["joints"]
         .as_array()
         .unwrap()

@@ -3,11 +3,11 @@
 
 mod common;
 
-use crowd::assets::{self, SHIPPED_CLIPS};
-use crowd::crowd::{Crowd, CrowdConfig};
-use crowd::fast::FastCrowd;
-use crowd::gpu::layout::JointMatrix;
-use crowd::verify::compare;
+use crowd::anim::compare::compare;
+use crowd::anim::fast::FastCrowd;
+use crowd::anim::matrix::JointMatrix;
+use crowd::asset::{self, SHIPPED_CLIPS};
+use crowd::sim::crowd::{Crowd, CrowdConfig};
 
 fn check(crowd: &Crowd, times: &[f32], what: &str) {
     let fast = FastCrowd::new(crowd).unwrap();
@@ -35,7 +35,7 @@ fn check(crowd: &Crowd, times: &[f32], what: &str) {
 
 #[test]
 fn fast_path_matches_the_reference_on_the_shipped_clips() {
-    let (skeleton, clips) = assets::load_clips(SHIPPED_CLIPS).unwrap();
+    let (skeleton, clips) = asset::load_clips(SHIPPED_CLIPS).unwrap();
     // 1003 agents: the last group of eight is partly filled.
     let crowd = Crowd::generate(
         skeleton,
@@ -61,7 +61,7 @@ fn fast_path_matches_the_reference_on_real_motion() {
         "tests/data/bvh/cmu_cgspeed/02_01.bvh",
     ] {
         let (skeleton, clips) =
-            assets::load_clips(&[common::repo_path(file).to_string_lossy()]).unwrap();
+            asset::load_clips(&[common::repo_path(file).to_string_lossy()]).unwrap();
         let crowd = Crowd::generate(
             skeleton,
             clips,
@@ -78,12 +78,12 @@ fn fast_path_matches_the_reference_on_real_motion() {
 
 #[test]
 fn fast_path_handles_nlerp_and_step_joints() {
-    let (skeleton, mut clips) = assets::load_clips(&["walk", "greet"]).unwrap();
+    let (skeleton, mut clips) = asset::load_clips(&["walk", "greet"]).unwrap();
     for (j, mode) in clips[0].interpolation.iter_mut().enumerate() {
         *mode = [
-            crowd::interp::Interpolation::Slerp,
-            crowd::interp::Interpolation::Nlerp,
-            crowd::interp::Interpolation::Step,
+            crowd::anim::interp::Interpolation::Slerp,
+            crowd::anim::interp::Interpolation::Nlerp,
+            crowd::anim::interp::Interpolation::Step,
         ][j % 3];
     }
     let crowd = Crowd::generate(
@@ -101,7 +101,7 @@ fn fast_path_handles_nlerp_and_step_joints() {
 
 #[test]
 fn fast_path_refuses_crossfading_agents() {
-    let (skeleton, clips) = assets::load_clips(&["walk", "run"]).unwrap();
+    let (skeleton, clips) = asset::load_clips(&["walk", "run"]).unwrap();
     let mut crowd = Crowd::generate(
         skeleton,
         clips,

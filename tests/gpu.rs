@@ -4,16 +4,18 @@
 
 mod common;
 
-use crowd::assets::{self, SHIPPED_CLIPS};
-use crowd::clip::Clip;
-use crowd::crowd::{Crowd, CrowdConfig};
-use crowd::gpu::animate::{check_crowd_fits, DispatchShape};
-use crowd::gpu::{AnimatePass, GpuContext, GpuError, GpuOptions};
-use crowd::interp::Interpolation;
-use crowd::poses::{gpu_model_poses, model_poses};
-use crowd::skeleton::{JointDesc, Skeleton};
-use crowd::transform::Transform;
-use crowd::verify::{compare, Comparison};
+use crowd::anim::clip::Clip;
+use crowd::anim::compare::{compare, Comparison};
+use crowd::anim::interp::Interpolation;
+use crowd::anim::poses::model_poses;
+use crowd::anim::skeleton::{JointDesc, Skeleton};
+use crowd::anim::transform::Transform;
+use crowd::asset::{self, SHIPPED_CLIPS};
+use crowd::render::animate::{check_crowd_fits, DispatchShape};
+use crowd::render::poses::gpu_model_poses;
+use crowd::render::AnimatePass;
+use crowd::sim::crowd::{Crowd, CrowdConfig};
+use crowd::vk::{GpuContext, GpuError, GpuOptions};
 use glam::{Mat4, Quat, Vec3};
 
 fn context() -> GpuContext {
@@ -36,7 +38,7 @@ fn close(ctx: GpuContext) {
 }
 
 fn shipped_clips() -> (Skeleton, Vec<Clip>) {
-    assets::load_clips(SHIPPED_CLIPS).unwrap()
+    asset::load_clips(SHIPPED_CLIPS).unwrap()
 }
 
 fn compare_frames(cpu: &[Vec<Mat4>], gpu: &[Vec<Mat4>]) -> Comparison {

@@ -6,11 +6,12 @@ mod common;
 
 use std::path::{Path, PathBuf};
 
-use crowd::assets::{self, load_clip_with};
-use crowd::format::import::ImportOptions;
-use crowd::gpu::{GpuContext, GpuOptions};
-use crowd::poses::{gpu_model_poses, model_poses};
-use crowd::verify::{compare, Comparison};
+use crowd::anim::compare::{compare, Comparison};
+use crowd::anim::poses::model_poses;
+use crowd::asset::import::ImportOptions;
+use crowd::asset::{self, load_clip_with};
+use crowd::render::poses::gpu_model_poses;
+use crowd::vk::{GpuContext, GpuOptions};
 use glam::{Mat4, Quat, Vec3};
 
 fn data(rel: &str) -> PathBuf {
@@ -69,7 +70,7 @@ fn every_file_loads_with_the_expected_skeleton_and_clip() {
             assert_eq!(clip.key_count(), keys, "{}", path.display());
         }
         assert!(clip.duration() > 0.0 && skeleton.joints.iter().all(|j| j.bone.is_some()));
-        let height = assets::first_key_height(&skeleton, &clip).expect("bone boxes");
+        let height = asset::first_key_height(&skeleton, &clip).expect("bone boxes");
         assert!(
             height.is_finite() && height > 0.0,
             "{}: height {height}",
@@ -88,7 +89,7 @@ fn mocap_is_read_in_metres() {
     // CMU units and centimetres are recognised from the skeleton's size.
     for file in BVH {
         let (skeleton, clip) = load_clip_with(&data(file), None, &options(None)).unwrap();
-        let height = assets::first_key_height(&skeleton, &clip).expect("bone boxes");
+        let height = asset::first_key_height(&skeleton, &clip).expect("bone boxes");
         assert!(
             (1.3..2.0).contains(&height),
             "{file}: {height} m from feet to head"
@@ -268,7 +269,7 @@ fn bvh_frames_compose_to_the_files_numbers() {
             * Quat::from_rotation_y(values[at + 1].to_radians())
             * Quat::from_rotation_x(values[at + 2].to_radians())
     };
-    let scale = crowd::format::bvh::CMU_UNITS_TO_METRES;
+    let scale = crowd::asset::bvh::CMU_UNITS_TO_METRES;
     let hips = start("Hips");
     let mut expected = Mat4::from_rotation_translation(
         zyx(hips + 3),
@@ -299,7 +300,7 @@ fn bvh_frames_compose_to_the_files_numbers() {
 fn imported_walks_become_crowd_locomotion() {
     // The BVH walk travels about 1 m/s in the capture; in a crowd it walks in place at that
     // ground speed, facing +Z, and loops.
-    let (_, clips) = assets::load_crowd_clips(
+    let (_, clips) = asset::load_crowd_clips(
         &[data("bvh/cmu_cgspeed/02_01.bvh").to_string_lossy()],
         &ImportOptions::default(),
     )
@@ -322,7 +323,7 @@ fn imported_walks_become_crowd_locomotion() {
         "the travel is taken out"
     );
     // CesiumMan walks on the spot: its speed comes from the planted foot.
-    let (_, clips) = assets::load_crowd_clips(
+    let (_, clips) = asset::load_crowd_clips(
         &[data("gltf/CesiumMan.glb").to_string_lossy()],
         &ImportOptions::default(),
     )

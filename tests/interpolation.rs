@@ -3,7 +3,7 @@
 mod common;
 
 use common::angle_between;
-use crowd::interp::{lerp, nlerp, slerp, step, SLERP_NLERP_DOT};
+use crowd::anim::interp::{lerp, nlerp, slerp, step, SLERP_NLERP_DOT};
 use glam::{Quat, Vec3};
 
 fn rotations() -> Vec<(Quat, Quat)> {

@@ -3,7 +3,7 @@
 
 use std::mem::{offset_of, size_of};
 
-use crowd::gpu::layout::{
+use crowd::render::layout::{
     DrawParams, GpuAgent, GpuBone, GpuClip, GpuPose, JointMatrix, Palette, Params,
 };
 

@@ -10,11 +10,11 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::Path;
 use std::time::{Duration, Instant};
 
-use crowd::clip::Clip;
-use crowd::format::import::ImportOptions;
-use crowd::format::{bvh, gltf, keyframes};
-use crowd::poses::model_poses;
-use crowd::skeleton::Skeleton;
+use crowd::anim::clip::Clip;
+use crowd::anim::poses::model_poses;
+use crowd::anim::skeleton::Skeleton;
+use crowd::asset::import::ImportOptions;
+use crowd::asset::{bvh, gltf, keyframes};
 
 /// A case slower than this is a failure: linear parsers read these files in milliseconds.
 const SLOW: Duration = Duration::from_secs(2);
@@ -209,13 +209,13 @@ fn check_result(skeleton: &Skeleton, clip: &Clip) -> Result<(), String> {
             return Err(format!("joint {j} is not finite at {t} s"));
         }
     }
-    if let Some(h) = crowd::assets::first_key_height(skeleton, clip) {
+    if let Some(h) = crowd::asset::first_key_height(skeleton, clip) {
         if !h.is_finite() {
             return Err(format!("height {h}"));
         }
     }
     let mut in_place = clip.clone();
-    if crowd::locomotion::make_in_place(&mut in_place, skeleton).is_ok()
+    if crowd::sim::locomotion::make_in_place(&mut in_place, skeleton).is_ok()
         && !in_place.ground_speed.is_finite()
     {
         return Err("ground speed is not finite".into());
@@ -326,7 +326,7 @@ fn mutated_inputs_give_values_or_errors() {
     let json_nest = ("[", "]");
     let bvh_nest = ("JOINT j { OFFSET 0 0 0 ", "}");
 
-    let shipped = crowd::assets::SHIPPED_FILES;
+    let shipped = crowd::asset::SHIPPED_FILES;
     let skeleton_text = shipped[0].1;
     let humanoid = keyframes::parse_skeleton(skeleton_text, file).unwrap();
     for i in 0..1500 {

@@ -4,12 +4,13 @@
 
 mod common;
 
-use crowd::assets;
-use crowd::clip::Clip;
-use crowd::crowd::{Agent, Crowd, CrowdConfig};
-use crowd::gpu::render::checker_size;
-use crowd::gpu::{AnimatePass, DrawPass, GpuContext, GpuOptions};
-use crowd::scene::{self, Camera};
+use crowd::anim::clip::Clip;
+use crowd::asset;
+use crowd::render::draw::checker_size;
+use crowd::render::scene::{self, Camera};
+use crowd::render::{AnimatePass, DrawPass};
+use crowd::sim::crowd::{Agent, Crowd, CrowdConfig};
+use crowd::vk::{GpuContext, GpuOptions};
 use glam::{Mat4, Vec2, Vec3, Vec4};
 
 fn context() -> GpuContext {
@@ -47,7 +48,7 @@ fn render(
 }
 
 fn one_human(clip: &str) -> Crowd {
-    let (skeleton, clip): (_, Clip) = assets::load_clip(&assets::clip_path(clip), None).unwrap();
+    let (skeleton, clip): (_, Clip) = asset::load_clip(&asset::clip_path(clip), None).unwrap();
     Crowd {
         skeleton,
         clips: vec![clip],
@@ -292,7 +293,7 @@ fn bones_ground_and_sky_are_where_the_cpu_says() {
 #[test]
 fn the_same_seed_renders_the_same_bytes() {
     let ctx = context();
-    let (skeleton, clips) = assets::load_clips(&["walk", "run"]).unwrap();
+    let (skeleton, clips) = asset::load_clips(&["walk", "run"]).unwrap();
     let make = |seed| {
         Crowd::generate(
             skeleton.clone(),
@@ -312,8 +313,8 @@ fn the_same_seed_renders_the_same_bytes() {
     assert!(a == b, "two renders of seed 9 differ");
     assert!(a != c, "seeds 9 and 10 render the same picture");
     let dir = common::temp_dir("same-seed");
-    crowd::output::write_png(&dir.join("a.png"), 256, 144, &a).unwrap();
-    crowd::output::write_png(&dir.join("b.png"), 256, 144, &b).unwrap();
+    crowd::asset::output::write_png(&dir.join("a.png"), 256, 144, &a).unwrap();
+    crowd::asset::output::write_png(&dir.join("b.png"), 256, 144, &b).unwrap();
     assert_eq!(
         std::fs::read(dir.join("a.png")).unwrap(),
         std::fs::read(dir.join("b.png")).unwrap()
@@ -324,7 +325,7 @@ fn the_same_seed_renders_the_same_bytes() {
 #[test]
 fn ten_thousand_humans_render_without_validation_errors() {
     let ctx = context();
-    let (skeleton, clips) = assets::load_clips(&["walk", "run"]).unwrap();
+    let (skeleton, clips) = asset::load_clips(&["walk", "run"]).unwrap();
     let crowd = Crowd::generate(
         skeleton,
         clips,

@@ -3,8 +3,8 @@
 
 use std::path::Path;
 
-use crowd::format::bvh;
-use crowd::format::import::ImportOptions;
+use crowd::asset::bvh;
+use crowd::asset::import::ImportOptions;
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
@@ -12,7 +12,7 @@ fuzz_target!(|data: &[u8]| {
         return;
     };
     if let Ok((skeleton, clip)) = bvh::parse(text, Path::new("fuzz.bvh"), &ImportOptions::default()) {
-        let poses = crowd::poses::model_poses(&skeleton, &clip, &[0.0, clip.duration()]);
+        let poses = crowd::anim::poses::model_poses(&skeleton, &clip, &[0.0, clip.duration()]);
         assert!(poses.iter().flatten().all(|m| m.is_finite()));
     }
 });

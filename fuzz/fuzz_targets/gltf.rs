@@ -4,13 +4,13 @@
 
 use std::path::Path;
 
-use crowd::format::gltf;
-use crowd::format::import::ImportOptions;
+use crowd::asset::gltf;
+use crowd::asset::import::ImportOptions;
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
     if let Ok((skeleton, clip)) = gltf::parse(data, Path::new("fuzz.glb"), &ImportOptions::default()) {
-        let poses = crowd::poses::model_poses(&skeleton, &clip, &[0.0, clip.duration()]);
+        let poses = crowd::anim::poses::model_poses(&skeleton, &clip, &[0.0, clip.duration()]);
         assert!(poses.iter().flatten().all(|m| m.is_finite()));
     }
 });

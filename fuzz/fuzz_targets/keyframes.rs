@@ -4,7 +4,7 @@
 
 use std::path::Path;
 
-use crowd::format::keyframes::{self, KeyframeFile};
+use crowd::asset::keyframes::{self, KeyframeFile};
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
@@ -12,7 +12,7 @@ fuzz_target!(|data: &[u8]| {
         return;
     };
     let file = Path::new("fuzz.xml");
-    let humanoid = keyframes::parse_skeleton(crowd::assets::SHIPPED_FILES[0].1, file).unwrap();
+    let humanoid = keyframes::parse_skeleton(crowd::asset::SHIPPED_FILES[0].1, file).unwrap();
     if let Ok(KeyframeFile::Clip(doc)) = keyframes::parse(text, file) {
         if let Ok(clip) = doc.build(&humanoid) {
             assert!(clip.poses().iter().all(|t| t.is_finite()));

@@ -10,7 +10,7 @@ pub const MAX_HUMANS: u64 = 10_000_000;
 /// message echoes it.
 pub const MAX_ARGUMENT: usize = 4096;
 /// Times further from 0 than this many seconds (11 days) lose their milliseconds in f32.
-pub const MAX_TIME: f32 = crowd::clip::MAX_TIME;
+pub const MAX_TIME: f32 = crowd::anim::clip::MAX_TIME;
 
 /// A whole number from `min` to `max`.
 pub fn whole<T: TryFrom<u64>>(

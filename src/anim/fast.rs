@@ -16,10 +16,10 @@
 
 use rayon::prelude::*;
 
-use crate::crowd::Crowd;
+use crate::anim::interp::{acos_unit, Interpolation, SLERP_NLERP_DOT};
+use crate::anim::matrix::JointMatrix;
 use crate::error::Error;
-use crate::gpu::layout::JointMatrix;
-use crate::interp::{acos_unit, Interpolation, SLERP_NLERP_DOT};
+use crate::sim::crowd::Crowd;
 
 const LANES: usize = 8;
 type Lanes = [f32; LANES];
@@ -410,8 +410,8 @@ fn into_lanes<const N: usize>(rows: [&[f32; N]; LANES], avx2: bool) -> [Lanes; N
 
 /// The segment of one joint from key pose `a` to `b`.
 fn segment(
-    a: &crate::transform::Transform,
-    b: &crate::transform::Transform,
+    a: &crate::anim::transform::Transform,
+    b: &crate::anim::transform::Transform,
     mode: Interpolation,
 ) -> Segment {
     let (qa, mut qb) = (glam::Vec4::from(a.rotation), glam::Vec4::from(b.rotation));

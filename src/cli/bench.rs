@@ -6,13 +6,15 @@ use std::time::Instant;
 
 use plotters::prelude::*;
 
-use crate::crowd::{Crowd, CrowdConfig};
-use crate::error::{Error, Result};
-use crate::fast::FastCrowd;
-use crate::gpu::layout::JointMatrix;
-use crate::gpu::{AnimatePass, DrawPass, GpuContext};
-use crate::scene::CameraRig;
-use crate::skeleton::Skeleton;
+use anyhow::Result;
+use crowd::anim::fast::FastCrowd;
+use crowd::anim::matrix::JointMatrix;
+use crowd::anim::skeleton::Skeleton;
+use crowd::error::Error;
+use crowd::render::scene::CameraRig;
+use crowd::render::{AnimatePass, DrawPass};
+use crowd::sim::crowd::{Crowd, CrowdConfig};
+use crowd::vk::GpuContext;
 
 /// What to measure.
 pub struct BenchConfig {
@@ -77,7 +79,7 @@ fn wall(f: impl FnOnce() -> Result<()>) -> Result<f64> {
 pub fn run(
     ctx: &GpuContext,
     skeleton: &Skeleton,
-    clips: &[crate::clip::Clip],
+    clips: &[crowd::anim::clip::Clip],
     config: &BenchConfig,
     mut progress: impl FnMut(&BenchRow),
 ) -> Result<Vec<BenchRow>> {
@@ -93,7 +95,7 @@ pub fn run(
             };
             Crowd::generate(skeleton.clone(), clips.to_vec(), &crowd)
         })
-        .collect::<Result<Vec<Crowd>>>()?;
+        .collect::<Result<Vec<Crowd>, _>>()?;
     let mut push = |backend, crowd: &Crowd, frame_ns, frames| {
         let row = BenchRow {
             backend,
@@ -108,7 +110,7 @@ pub fn run(
     for crowd in &crowds {
         let (humans, joints) = (crowd.agents.len(), crowd.skeleton.len());
         let mut world = vec![glam::Mat4::IDENTITY; humans * joints];
-        let mut scratch = crate::crowd::AgentScratch::new(joints);
+        let mut scratch = crowd::sim::crowd::AgentScratch::new(joints);
         let reference_frames = config.frames.min((20_000_000 / humans).max(3));
         let ns = measure(reference_frames, |t| {
             wall(|| {
@@ -159,7 +161,7 @@ pub fn run(
                     animate
                         .dispatch(ctx, t, true)
                         .map(|_| ())
-                        .map_err(Error::from)
+                        .map_err(anyhow::Error::from)
                 })
             })?;
             push("gpu_compute_readback", crowd, ns, config.frames);
@@ -180,7 +182,7 @@ pub fn run(
                 wall(|| {
                     draw.render(ctx, &animate, t, &rig.camera(crowd, t))
                         .map(|_| ())
-                        .map_err(Error::from)
+                        .map_err(anyhow::Error::from)
                 })
             });
             draw.destroy(ctx);
@@ -235,7 +237,7 @@ pub fn write_csv(path: &Path, rows: &[BenchRow], cpu: &str, device: &str) -> Res
             speedup(rows, r)
         );
     }
-    crate::output::write_file(path, s.as_bytes())
+    Ok(crowd::asset::output::write_file(path, s.as_bytes())?)
 }
 
 /// A chart of milliseconds per frame against crowd size, one line per backend, log-log.
@@ -247,7 +249,9 @@ pub fn plot(path: &Path, rows: &[BenchRow], title: &str) -> Result<()> {
     const SIZE: (u32, u32) = (1100, 700);
     let mut rgb = vec![0u8; (SIZE.0 * SIZE.1 * 3) as usize];
     draw_chart(&mut rgb, SIZE, rows, title).map_err(fail)?;
-    crate::output::write_png_rgb(path, SIZE.0, SIZE.1, &rgb)
+    Ok(crowd::asset::output::write_png_rgb(
+        path, SIZE.0, SIZE.1, &rgb,
+    )?)
 }
 
 fn draw_chart(

@@ -6,11 +6,11 @@ use glam::{Quat, Vec3};
 
 use super::dom::{Attr, Document, Element};
 use super::files;
-use crate::clip::{self, Clip, ClipError, MAX_GROUND_SPEED};
+use crate::anim::clip::{self, Clip, ClipError, MAX_GROUND_SPEED};
+use crate::anim::interp::Interpolation;
+use crate::anim::skeleton::{BoneBox, JointDesc, Skeleton, SkeletonError};
+use crate::anim::transform::Transform;
 use crate::error::{quoted, short, Error, Result};
-use crate::interp::Interpolation;
-use crate::skeleton::{BoneBox, JointDesc, Skeleton, SkeletonError};
-use crate::transform::Transform;
 
 /// An Euler order: the axes in the order their rotations are composed, `q = q1 * q2 * q3`
 /// (intrinsic rotations: about the first axis, then the turned second, then the turned third).

@@ -13,12 +13,27 @@ use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
 use winit::keyboard::{KeyCode, PhysicalKey};
 use winit::window::{Window, WindowId};
 
-use crate::crowd::Crowd;
-use crate::error::{Error, Result};
-use crate::gpu::image::subresource_range;
-use crate::gpu::swapchain::Swapchain;
-use crate::gpu::{AnimatePass, DrawPass, GpuContext, GpuOptions, VkContext};
-use crate::scene::{agent_tint, CameraRig};
+use crate::sim::crowd::Crowd;
+use crate::vk::GpuError;
+
+/// Why the viewer could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum ViewerError {
+    #[error(transparent)]
+    Gpu(#[from] GpuError),
+    #[error(transparent)]
+    File(#[from] crate::Error),
+    /// The window system (no display, a failed event loop).
+    #[error("{0}")]
+    Window(String),
+}
+
+type Result<T, E = ViewerError> = std::result::Result<T, E>;
+use crate::render::scene::{agent_tint, CameraRig};
+use crate::render::{AnimatePass, DrawPass};
+use crate::vk::image::subresource_range;
+use crate::vk::swapchain::Swapchain;
+use crate::vk::{GpuContext, GpuOptions, VkContext};
 
 /// The controls, as `crowd view --help` and the H key list them.
 pub const CONTROLS: &str = "  Left/Right or A/D   turn the selected agent (90 degrees a second)
@@ -149,12 +164,12 @@ pub fn run(options: ViewOptions) -> Result<ViewReport> {
         .all(|v| std::env::var_os(v).is_none());
     let advice = "`crowd render` writes frames to files without one, or run the viewer on a virtual display: `xvfb-run -a crowd view`";
     if no_display {
-        return Err(Error::Invalid(format!(
+        return Err(ViewerError::Window(format!(
             "cannot open a window: there is no display (DISPLAY is not set); {advice}"
         )));
     }
     let event_loop = EventLoop::new()
-        .map_err(|e| Error::Invalid(format!("cannot open a window ({e}); {advice}")))?;
+        .map_err(|e| ViewerError::Window(format!("cannot open a window ({e}); {advice}")))?;
     event_loop.set_control_flow(ControlFlow::Poll);
     let mut app = App {
         options: Some(options),
@@ -164,23 +179,23 @@ pub fn run(options: ViewOptions) -> Result<ViewReport> {
     };
     event_loop
         .run_app(&mut app)
-        .map_err(|e| Error::Invalid(format!("the window's event loop failed: {e}")))?;
+        .map_err(|e| ViewerError::Window(format!("the window's event loop failed: {e}")))?;
     if let Some(e) = app.error {
         return Err(e);
     }
     app.report
-        .ok_or_else(|| Error::Invalid("the viewer closed before it opened a window".into()))
+        .ok_or_else(|| ViewerError::Window("the viewer closed before it opened a window".into()))
 }
 
 struct App {
     options: Option<ViewOptions>,
     viewer: Option<Viewer>,
-    error: Option<Error>,
+    error: Option<ViewerError>,
     report: Option<ViewReport>,
 }
 
 impl App {
-    fn fail(&mut self, event_loop: &ActiveEventLoop, e: Error) {
+    fn fail(&mut self, event_loop: &ActiveEventLoop, e: ViewerError) {
         self.error.get_or_insert(e);
         self.finish(event_loop);
     }
@@ -211,7 +226,7 @@ impl ApplicationHandler for App {
             Err(e) => {
                 return self.fail(
                     event_loop,
-                    Error::Invalid(format!(
+                    ViewerError::Window(format!(
                         "cannot open a window: {e}; try `crowd render` or `xvfb-run -a crowd view`"
                     )),
                 )
@@ -328,11 +343,11 @@ impl Viewer {
     fn new(window: Window, options: ViewOptions) -> Result<Viewer> {
         let display = window
             .display_handle()
-            .map_err(|e| Error::Invalid(format!("no display handle: {e}")))?
+            .map_err(|e| ViewerError::Window(format!("no display handle: {e}")))?
             .as_raw();
         let handle = window
             .window_handle()
-            .map_err(|e| Error::Invalid(format!("no window handle: {e}")))?
+            .map_err(|e| ViewerError::Window(format!("no window handle: {e}")))?
             .as_raw();
         let (ctx, surface) = GpuContext::with_window(&options.gpu, display, handle)?;
         let crowd = options.crowd;
@@ -680,7 +695,7 @@ impl Viewer {
     }
 
     /// The crowd framed (or the selected agent followed), orbited, raised and zoomed by the mouse.
-    fn camera(&self) -> crate::scene::Camera {
+    fn camera(&self) -> crate::render::scene::Camera {
         let rig = CameraRig {
             orbit: Some(if self.follow {
                 self.orbit - 35.0
@@ -702,9 +717,15 @@ impl Viewer {
         let shot = match (&self.screenshot, &self.draw) {
             (Some(path), Some(draw)) => draw
                 .render(&self.ctx, &self.animate, self.time, &self.camera())
-                .map_err(Error::from)
+                .map_err(ViewerError::from)
                 .and_then(|_| {
-                    crate::output::write_png(path, draw.width(), draw.height(), draw.pixels())
+                    crate::asset::output::write_png(
+                        path,
+                        draw.width(),
+                        draw.height(),
+                        draw.pixels(),
+                    )
+                    .map_err(ViewerError::from)
                 }),
             _ => Ok(()),
         };

@@ -11,12 +11,12 @@ use glam::{Quat, Vec3};
 
 use super::bones::derive_bone_boxes;
 use super::import::{ImportOptions, Similarity};
-use crate::clip::Clip;
+use crate::anim::clip::Clip;
+use crate::anim::interp::Interpolation;
+use crate::anim::sampling::rest_model;
+use crate::anim::skeleton::{JointDesc, Skeleton};
+use crate::anim::transform::Transform;
 use crate::error::{short, Error, Result, TextIndex, TextPos};
-use crate::interp::Interpolation;
-use crate::sampling::rest_model;
-use crate::skeleton::{JointDesc, Skeleton};
-use crate::transform::Transform;
 
 /// JOINTs nested deeper than this are refused (real skeletons nest a few dozen deep).
 pub const MAX_DEPTH: usize = 1000;

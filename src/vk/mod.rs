@@ -1,20 +1,16 @@
-//! The Vulkan side: it owns Vulkan objects only. One module per concern: the context (instance,
-//! device, validation), buffers, shaders, the GPU data layout, and one module per pass.
+//! The Vulkan backend: it owns Vulkan objects and knows nothing of crowds. One module per
+//! concern: the context (instance, device, validation), buffers, images, descriptor sets,
+//! shader modules, timestamps and the swapchain.
 
-pub mod animate;
 pub mod buffer;
 pub mod context;
 pub mod descriptors;
 pub mod image;
-pub mod layout;
-pub mod render;
 pub mod shader;
 pub mod swapchain;
 pub mod timer;
 
-pub use animate::AnimatePass;
 pub use context::{GpuContext, GpuOptions};
-pub use render::DrawPass;
 
 use ash::vk;
 

@@ -4,9 +4,9 @@
 //! joints. Formats with a timeline per channel (glTF) are merged onto the union of their key
 //! times before they become a `Clip`.
 
-use crate::interp::Interpolation;
-use crate::skeleton::{Skeleton, MAX_REACH};
-use crate::transform::Transform;
+use crate::anim::interp::Interpolation;
+use crate::anim::skeleton::{Skeleton, MAX_REACH};
+use crate::anim::transform::Transform;
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct Clip {

@@ -3,11 +3,11 @@
 
 use glam::{Mat4, Quat, Vec2, Vec3};
 
-use crate::clip::Clip;
+use crate::anim::clip::Clip;
+use crate::anim::sampling::{clip_local_time, BlendJob, LocalToModelJob, SamplingJob};
+use crate::anim::skeleton::Skeleton;
+use crate::anim::transform::Transform;
 use crate::error::{Error, Result};
-use crate::sampling::{clip_local_time, BlendJob, LocalToModelJob, SamplingJob};
-use crate::skeleton::Skeleton;
-use crate::transform::Transform;
 
 /// One member of the crowd. Its character faces +Z in model space.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -1,41 +1,52 @@
-//! Finding and loading keyframe files. The shipped humanoid and clips are compiled into the
-//! binary, so `crowd` works from any folder; a file on disk of the same path takes precedence.
+//! Files: the keyframe XML, glTF and BVH formats (each only produces the plain model;
+//! nothing downstream knows which format a clip came from), finding and loading them, and the
+//! files crowd writes. The shipped humanoid and clips are compiled into the binary, so `crowd`
+//! works from any folder; a file on disk of the same path takes precedence.
+
+mod bones;
+pub mod bvh;
+mod dom;
+pub mod files;
+pub mod gltf;
+mod gltf_data;
+pub mod import;
+pub mod keyframes;
+pub mod output;
+pub mod poses_json;
 
 use std::path::{Path, PathBuf};
 
-use crate::clip::Clip;
+use crate::anim::clip::Clip;
+use crate::anim::skeleton::Skeleton;
+use crate::asset::import::ImportOptions;
 use crate::error::{Error, Result};
-use crate::format::files;
-use crate::format::import::ImportOptions;
-use crate::format::keyframes::{self, KeyframeFile};
-use crate::format::{bvh, gltf};
-use crate::skeleton::Skeleton;
+use keyframes::KeyframeFile;
 
 /// The shipped keyframe files, by their path in the repository.
 pub const SHIPPED_FILES: &[(&str, &str)] = &[
     (
         "keyframes/humanoid.skeleton.xml",
-        include_str!("../keyframes/humanoid.skeleton.xml"),
+        include_str!("../../keyframes/humanoid.skeleton.xml"),
     ),
     (
         "keyframes/walk.clip.xml",
-        include_str!("../keyframes/walk.clip.xml"),
+        include_str!("../../keyframes/walk.clip.xml"),
     ),
     (
         "keyframes/run.clip.xml",
-        include_str!("../keyframes/run.clip.xml"),
+        include_str!("../../keyframes/run.clip.xml"),
     ),
     (
         "keyframes/greet.clip.xml",
-        include_str!("../keyframes/greet.clip.xml"),
+        include_str!("../../keyframes/greet.clip.xml"),
     ),
     (
         "keyframes/box.clip.xml",
-        include_str!("../keyframes/box.clip.xml"),
+        include_str!("../../keyframes/box.clip.xml"),
     ),
     (
         "keyframes/jump.clip.xml",
-        include_str!("../keyframes/jump.clip.xml"),
+        include_str!("../../keyframes/jump.clip.xml"),
     ),
 ];
 
@@ -147,7 +158,7 @@ pub fn load_clips<S: AsRef<str>>(names: &[S]) -> Result<(Skeleton, Vec<Clip>)> {
 
 /// Loads the clips a crowd plays; they share the first clip's skeleton. Imported motion (glTF,
 /// BVH) is made to loop in place: its root's travel becomes the clip's ground speed, pointing
-/// along +Z (see [`crate::locomotion::make_in_place`]).
+/// along +Z (see [`crate::sim::locomotion::make_in_place`]).
 pub fn load_crowd_clips<S: AsRef<str>>(
     names: &[S],
     options: &ImportOptions,
@@ -178,7 +189,7 @@ pub fn load_crowd_clips<S: AsRef<str>>(
                 };
                 (own, clip) = load_clip_with(&path, None, &centimetres)?;
             }
-            crate::locomotion::make_in_place(&mut clip, &own)
+            crate::sim::locomotion::make_in_place(&mut clip, &own)
                 .map_err(|why| Error::in_file(&path, why))?;
         }
         match &skeleton {
@@ -202,7 +213,7 @@ const MAX_HUMAN_HEIGHT: f32 = 10.0;
 /// From the lowest to the highest bone box at the clip's first key; `None` for a skeleton
 /// with no bone boxes.
 pub fn first_key_height(skeleton: &Skeleton, clip: &Clip) -> Option<f32> {
-    let first = &crate::poses::model_poses(skeleton, clip, &[clip.key_times()[0]])[0];
+    let first = &crate::anim::poses::model_poses(skeleton, clip, &[clip.key_times()[0]])[0];
     skeleton
         .bone_corners(first)
         .map(|c| (c.y, c.y))

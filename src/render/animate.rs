@@ -5,12 +5,13 @@
 use ash::vk;
 use glam::Mat4;
 
-use super::buffer::{Buffer, Location};
-use super::descriptors::StorageSet;
 use super::layout::{CrowdData, JointMatrix, Params};
-use super::timer::Timer;
-use super::{shader, GpuContext, GpuError};
-use crate::crowd::Crowd;
+use super::shaders;
+use crate::sim::crowd::Crowd;
+use crate::vk::buffer::{Buffer, Location};
+use crate::vk::descriptors::StorageSet;
+use crate::vk::timer::Timer;
+use crate::vk::{shader, GpuContext, GpuError};
 
 /// Threads per workgroup; `@workgroup_size` in animate.wgsl.
 const WORKGROUP_SIZE: u32 = 64;
@@ -160,7 +161,7 @@ impl AnimatePass {
         // SAFETY: every create info lives until its call returns; all objects are destroyed in
         // `destroy`, after the GPU is done with them.
         unsafe {
-            let module = shader::create_module(ctx, "animate.wgsl", shader::ANIMATE_SPV)?;
+            let module = shader::create_module(ctx, "animate.wgsl", shaders::ANIMATE_SPV)?;
             let stage = vk::PipelineShaderStageCreateInfo::default()
                 .stage(vk::ShaderStageFlags::COMPUTE)
                 .module(module)

@@ -1,15 +1,8 @@
-//! SPIR-V compiled from `shaders/*.wgsl` by build.rs, embedded in the binary.
+//! Shader modules from SPIR-V words.
 
 use ash::vk;
 
 use super::{GpuContext, GpuError, VkContext};
-
-/// `shaders/animate.wgsl`, entry point `animate`.
-pub const ANIMATE_SPV: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/animate.spv"));
-
-/// `shaders/draw.wgsl`, entry points `bone_vertex`, `bone_fragment`, `ground_vertex`,
-/// `ground_fragment`.
-pub const DRAW_SPV: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/draw.spv"));
 
 pub fn create_module(
     ctx: &GpuContext,

@@ -21,11 +21,11 @@ use super::bones::derive_bone_boxes;
 use super::files;
 use super::gltf_data::{Data, Expect};
 use super::import::{ImportOptions, Similarity};
-use crate::clip::{self, Clip};
+use crate::anim::clip::{self, Clip};
+use crate::anim::interp::{slerp, Interpolation};
+use crate::anim::skeleton::{JointDesc, Skeleton};
+use crate::anim::transform::Transform;
 use crate::error::{short, Error, Result};
-use crate::interp::{slerp, Interpolation};
-use crate::skeleton::{JointDesc, Skeleton};
-use crate::transform::Transform;
 
 /// Samples per key interval of a CUBICSPLINE channel.
 const CUBIC_SAMPLES: usize = 8;

@@ -3,7 +3,7 @@
 
 use glam::{Quat, Vec3};
 
-use crate::skeleton::{BoneBox, Skeleton};
+use crate::anim::skeleton::{BoneBox, Skeleton};
 
 /// Fills in the bone box of every joint that has none.
 pub fn derive_bone_boxes(skeleton: &mut Skeleton, end_sites: &[Option<Vec3>]) {

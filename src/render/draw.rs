@@ -6,14 +6,15 @@
 use ash::vk;
 
 use super::animate::AnimatePass;
-use super::buffer::{Buffer, Location};
-use super::descriptors::StorageSet;
-use super::image::{subresource_range, Image};
 use super::layout::{DrawParams, GpuBone, Palette};
-use super::timer::Timer;
-use super::{shader, GpuContext, GpuError};
-use crate::crowd::Crowd;
-use crate::scene::{self, Camera};
+use super::shaders;
+use crate::render::scene::{self, Camera};
+use crate::sim::crowd::Crowd;
+use crate::vk::buffer::{Buffer, Location};
+use crate::vk::descriptors::StorageSet;
+use crate::vk::image::{subresource_range, Image};
+use crate::vk::timer::Timer;
+use crate::vk::{shader, GpuContext, GpuError};
 
 pub const COLOR_FORMAT: vk::Format = vk::Format::R8G8B8A8_UNORM;
 const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
@@ -128,7 +129,7 @@ impl DrawPass {
         // SAFETY: create infos live until their calls return; all objects are destroyed in
         // `destroy`, after the GPU is done with them.
         unsafe {
-            let module = shader::create_module(ctx, "draw.wgsl", shader::DRAW_SPV)?;
+            let module = shader::create_module(ctx, "draw.wgsl", shaders::DRAW_SPV)?;
             let bone_pipeline = create_pipeline(
                 ctx,
                 module,

@@ -3,9 +3,9 @@
 
 use glam::{Quat, Vec2, Vec3};
 
-use crate::clip::{Clip, MAX_GROUND_SPEED};
-use crate::poses::model_poses;
-use crate::skeleton::Skeleton;
+use crate::anim::clip::{Clip, MAX_GROUND_SPEED};
+use crate::anim::poses::model_poses;
+use crate::anim::skeleton::Skeleton;
 
 /// Below this the root is taken not to travel, in metres.
 const TRAVEL_THRESHOLD: f32 = 0.01;

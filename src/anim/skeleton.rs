@@ -5,7 +5,7 @@ use std::collections::HashMap;
 
 use glam::{Mat4, Quat, Vec3};
 
-use crate::transform::Transform;
+use crate::anim::transform::Transform;
 
 /// No joint or bone box may lie farther than this from the model's origin, in the file's
 /// units, at rest or in any pose: 100 km in metres, 1 km in centimetres, and far below where

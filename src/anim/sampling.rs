@@ -3,10 +3,10 @@
 
 use glam::Mat4;
 
-use crate::clip::Clip;
-use crate::interp::{lerp, nlerp, slerp, step, Interpolation};
-use crate::skeleton::Skeleton;
-use crate::transform::Transform;
+use crate::anim::clip::Clip;
+use crate::anim::interp::{lerp, nlerp, slerp, step, Interpolation};
+use crate::anim::skeleton::Skeleton;
+use crate::anim::transform::Transform;
 
 /// Why a job's inputs do not fit together.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]

@@ -2,9 +2,10 @@
 //! test reads the WGSL with naga and checks sizes and offsets against these.
 
 use bytemuck::{Pod, Zeroable};
-use glam::{Mat4, Vec4};
 
-use crate::crowd::Crowd;
+use crate::sim::crowd::Crowd;
+
+pub use crate::anim::matrix::JointMatrix;
 
 /// Push constants: the only thing that changes per frame is `time`.
 #[repr(C)]
@@ -83,33 +84,6 @@ impl GpuAgent {
             from_rate: a.blend.map_or(0.0, |b| b.from_rate),
             blend_start: a.blend.map_or(0.0, |b| b.start),
             blend_duration: a.blend.map_or(0.0, |b| b.duration),
-        }
-    }
-}
-
-/// The top three rows of a joint's world matrix, as the compute shader writes them and the
-/// render pass reads them.
-#[repr(C)]
-#[derive(Debug, Clone, Copy, Pod, Zeroable, PartialEq)]
-pub struct JointMatrix {
-    pub rows: [[f32; 4]; 3],
-}
-
-impl JointMatrix {
-    pub fn to_mat4(&self) -> Mat4 {
-        Mat4::from_cols(
-            Vec4::from(self.rows[0]),
-            Vec4::from(self.rows[1]),
-            Vec4::from(self.rows[2]),
-            Vec4::W,
-        )
-        .transpose()
-    }
-
-    pub fn from_mat4(m: &Mat4) -> JointMatrix {
-        let t = m.transpose();
-        JointMatrix {
-            rows: [t.x_axis.into(), t.y_axis.into(), t.z_axis.into()],
         }
     }
 }

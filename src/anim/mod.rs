@@ -1,0 +1,13 @@
+//! The CPU animation model: skeletons, clips, interpolation, the sampling and local-to-model
+//! jobs, the fast SIMD path and the comparison of matrix sets. No Vulkan, window or GPU types:
+//! this is the reference the GPU passes are checked against.
+
+pub mod clip;
+pub mod compare;
+pub mod fast;
+pub mod interp;
+pub mod matrix;
+pub mod poses;
+pub mod sampling;
+pub mod skeleton;
+pub mod transform;

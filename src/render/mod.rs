@@ -1,0 +1,12 @@
+//! The GPU passes over a crowd: the one GPU data layout, the animate compute pass, the draw
+//! pass (bone boxes and ground) and the scene they draw.
+
+pub mod animate;
+pub mod draw;
+pub mod layout;
+pub mod poses;
+pub mod scene;
+pub mod shaders;
+
+pub use animate::AnimatePass;
+pub use draw::DrawPass;

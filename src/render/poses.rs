@@ -1,0 +1,45 @@
+//! The GPU's model-space poses of one character, for `crowd poses --backend gpu`.
+
+use glam::{Mat4, Vec2};
+
+use super::AnimatePass;
+use crate::anim::clip::Clip;
+use crate::anim::skeleton::Skeleton;
+use crate::sim::crowd::{Agent, Crowd};
+use crate::vk::{GpuContext, GpuError};
+
+/// The same matrices as [`model_poses`], computed by the GPU compute pass: one agent at the
+/// origin with no locomotion, playing the clip from its start at rate 1.
+pub fn gpu_model_poses(
+    ctx: &GpuContext,
+    skeleton: &Skeleton,
+    clip: &Clip,
+    times: &[f32],
+) -> Result<Vec<Vec<Mat4>>, GpuError> {
+    let mut in_place = clip.clone();
+    in_place.ground_speed = 0.0;
+    let crowd = Crowd {
+        skeleton: skeleton.clone(),
+        clips: vec![in_place],
+        agents: vec![Agent {
+            clip: 0,
+            phase: 0.0,
+            rate: 1.0,
+            start: Vec2::ZERO,
+            heading: 0.0,
+            scale: 1.0,
+            blend: None,
+        }],
+        ground_size: 1.0,
+    };
+    let mut pass = AnimatePass::new(ctx, &crowd, true)?;
+    let frames = times
+        .iter()
+        .map(|&t| {
+            pass.dispatch(ctx, t, true)?;
+            Ok(pass.world_matrices())
+        })
+        .collect();
+    pass.destroy(ctx);
+    frames
+}

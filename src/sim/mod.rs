@@ -1,0 +1,5 @@
+//! The crowd: agents made from a seed, and how they move (today's stateless straight-line
+//! locomotion, and imported motion made to loop in place).
+
+pub mod crowd;
+pub mod locomotion;
