@@ -31,7 +31,7 @@ fn gpu_compute(c: &mut Criterion) {
                 ("agent", DispatchShape::AgentPerThread),
                 ("joint", DispatchShape::JointPerThread),
             ] {
-                let mut pass = AnimatePass::with_shape(&ctx, &crowd, false, shape).unwrap();
+                let pass = AnimatePass::with_shape(&ctx, &crowd, false, shape).unwrap();
                 pass.dispatch(&ctx, 0.0, false).unwrap(); // compiles the pipeline on first use
                 let mut t = 0.0f32;
                 group.bench_with_input(BenchmarkId::new(name, humans), &humans, |b, _| {
@@ -40,7 +40,6 @@ fn gpu_compute(c: &mut Criterion) {
                         pass.dispatch(&ctx, t, false).unwrap()
                     })
                 });
-                pass.destroy(&ctx);
             }
         }
         group.finish();

@@ -547,25 +547,21 @@ fn verify(
         crowd.skeleton.len(),
         crowd.ground_size
     );
-    let mut pass = AnimatePass::with_shape(&ctx, &crowd, true, shape)?;
+    let pass = AnimatePass::with_shape(&ctx, &crowd, true, shape)?;
     let mut total = Comparison::default();
-    let result = (|| -> Result<()> {
-        for &t in times {
-            let timing = pass.dispatch(&ctx, t, true)?;
-            let comparison = compare::compare(&crowd.animate(t), &pass.world_matrices());
-            let dispatch = timing
-                .compute_ns
-                .map_or("-".into(), |ns| format!("{:.3} ms", ns / 1e6));
-            println!(
-                "t = {t:<8} dispatch {dispatch:>11}   rotation {:.2e}   translation {:.2e} ({:.2e} x (1 + |p|))",
-                comparison.max_rotation_error, comparison.max_translation_error, comparison.max_translation_ratio
-            );
-            total.merge(&comparison);
-        }
-        Ok(())
-    })();
-    pass.destroy(&ctx);
-    result?;
+    for &t in times {
+        let timing = pass.dispatch(&ctx, t, true)?;
+        let comparison = compare::compare(&crowd.animate(t), &pass.world_matrices());
+        let dispatch = timing
+            .compute_ns
+            .map_or("-".into(), |ns| format!("{:.3} ms", ns / 1e6));
+        println!(
+            "t = {t:<8} dispatch {dispatch:>11}   rotation {:.2e}   translation {:.2e} ({:.2e} x (1 + |p|))",
+            comparison.max_rotation_error, comparison.max_translation_error, comparison.max_translation_ratio
+        );
+        total.merge(&comparison);
+    }
+    drop(pass);
     check_validation(&ctx)?;
     println!("compared    {} matrices", total.matrices);
     println!(
@@ -750,18 +746,10 @@ fn render(job: &RenderJob, gpu: &GpuArgs) -> Result<()> {
         job.size.0,
         job.size.1
     );
-    let mut animate = AnimatePass::new(&ctx, &crowd, false)?;
-    let draw = DrawPass::new(&ctx, &crowd, &animate, job.size.0, job.size.1);
-    let mut draw = match draw {
-        Ok(d) => d,
-        Err(e) => {
-            animate.destroy(&ctx);
-            return Err(e.into());
-        }
-    };
+    let animate = AnimatePass::new(&ctx, &crowd, false)?;
+    let draw = DrawPass::new(&ctx, &crowd, &animate, job.size.0, job.size.1)?;
     let result = render_frames(job, &ctx, &crowd, &animate, &draw);
-    draw.destroy(&ctx);
-    animate.destroy(&ctx);
+    drop((draw, animate));
     let stats = match (result, &job.gif) {
         (Err(e), Some(gif)) => {
             return Err(e.context(format!("render stopped; {} was not written", gif.display())))

@@ -88,14 +88,13 @@ fn gpu_matches_cpu_for_a_crowd_of_10000_with_random_parameters_in_both_dispatch_
     let times = [0.0f32, 0.5, 1.23, 7.77, 123.4];
     let references: Vec<Vec<Mat4>> = times.iter().map(|&t| crowd.animate(t)).collect();
     for shape in [DispatchShape::AgentPerThread, DispatchShape::JointPerThread] {
-        let mut pass = AnimatePass::with_shape(&ctx, &crowd, true, shape).unwrap();
+        let pass = AnimatePass::with_shape(&ctx, &crowd, true, shape).unwrap();
         for (&t, reference) in times.iter().zip(&references) {
             pass.dispatch(&ctx, t, true).unwrap();
             let c = compare(reference, &pass.world_matrices());
             assert_eq!(c.matrices, 10_000 * crowd.skeleton.len());
             assert!(c.within_tolerance(), "{shape:?}, t = {t}: {c:?}");
         }
-        pass.destroy(&ctx);
     }
     close(ctx);
 }
@@ -229,13 +228,12 @@ fn gpu_matches_cpu_while_agents_crossfade_between_clips() {
         .count()
         > 50));
     for shape in [DispatchShape::AgentPerThread, DispatchShape::JointPerThread] {
-        let mut pass = AnimatePass::with_shape(&ctx, &crowd, true, shape).unwrap();
+        let pass = AnimatePass::with_shape(&ctx, &crowd, true, shape).unwrap();
         for (&t, reference) in times.iter().zip(&references) {
             pass.dispatch(&ctx, t, true).unwrap();
             let c = compare(reference, &pass.world_matrices());
             assert!(c.within_tolerance(), "{shape:?}, t = {t}: {c:?}");
         }
-        pass.destroy(&ctx);
     }
     close(ctx);
 }
@@ -266,8 +264,7 @@ fn a_perturbed_gpu_result_is_caught() {
     pass.corrupt_readback(700, 0, 3, 3e-6 * (1.0 + p));
     let c = compare(&reference, &pass.world_matrices());
     assert!(!c.within_tolerance() && c.worst == 700, "{c:?}");
-    let mut pass = pass;
-    pass.destroy(&ctx);
+    drop(pass);
     close(ctx);
 }
 

@@ -5,7 +5,15 @@
 use std::path::Path;
 
 /// Words that would tie a CPU layer to the GPU or the window.
-const GPU_WORDS: &[&str] = &["crate::vk", "crate::render", "crate::viewer", "ash::", "use ash", "winit", "vk::"];
+const GPU_WORDS: &[&str] = &[
+    "crate::vk",
+    "crate::render",
+    "crate::viewer",
+    "ash::",
+    "use ash",
+    "winit",
+    "vk::",
+];
 
 fn rust_files(dir: &Path, out: &mut Vec<std::path::PathBuf>) {
     for entry in std::fs::read_dir(dir).unwrap().flatten() {
@@ -33,7 +41,12 @@ fn cpu_layers_name_no_gpu_or_window_code() {
             for (n, line) in text.lines().enumerate() {
                 let code = line.split("//").next().unwrap_or("");
                 if let Some(word) = GPU_WORDS.iter().find(|w| code.contains(*w)) {
-                    offences.push(format!("{}:{}: names {word}: {}", file.display(), n + 1, line.trim()));
+                    offences.push(format!(
+                        "{}:{}: names {word}: {}",
+                        file.display(),
+                        n + 1,
+                        line.trim()
+                    ));
                 }
             }
         }

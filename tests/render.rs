@@ -38,12 +38,10 @@ fn render(
     width: u32,
     height: u32,
 ) -> Vec<u8> {
-    let mut animate = AnimatePass::new(ctx, crowd, false).unwrap();
-    let mut draw = DrawPass::new(ctx, crowd, &animate, width, height).unwrap();
+    let animate = AnimatePass::new(ctx, crowd, false).unwrap();
+    let draw = DrawPass::new(ctx, crowd, &animate, width, height).unwrap();
     draw.render(ctx, &animate, t, camera).unwrap();
     let pixels = draw.pixels().to_vec();
-    draw.destroy(ctx);
-    animate.destroy(ctx);
     pixels
 }
 

@@ -147,49 +147,34 @@ pub fn run(
     // All compute measurements before any drawing: on Mesa lavapipe 22.3 the timestamps of a
     // compute pass made after a draw pass has been destroyed come out far too short.
     for crowd in &crowds {
-        let mut animate = AnimatePass::new(ctx, crowd, true)?;
-        let result = (|| -> Result<()> {
-            if ctx.timestamp_period.is_some() {
-                let ns = measure(config.frames, |t| {
-                    let timing = animate.dispatch(ctx, t, false)?;
-                    Ok(timing.compute_ns.expect("the device has timestamps"))
-                })?;
-                push("gpu_compute", crowd, ns, config.frames);
-            }
+        let animate = AnimatePass::new(ctx, crowd, true)?;
+        if ctx.timestamp_period.is_some() {
             let ns = measure(config.frames, |t| {
-                wall(|| {
-                    animate
-                        .dispatch(ctx, t, true)
-                        .map(|_| ())
-                        .map_err(anyhow::Error::from)
-                })
+                let timing = animate.dispatch(ctx, t, false)?;
+                Ok(timing.compute_ns.expect("the device has timestamps"))
             })?;
-            push("gpu_compute_readback", crowd, ns, config.frames);
-            Ok(())
-        })();
-        animate.destroy(ctx);
-        result?;
+            push("gpu_compute", crowd, ns, config.frames);
+        }
+        let ns = measure(config.frames, |t| {
+            wall(|| Ok(animate.dispatch(ctx, t, true).map(|_| ())?))
+        })?;
+        push("gpu_compute_readback", crowd, ns, config.frames);
     }
     // Whole frames (compute, draw, copy to the host) are slow on a CPU driver: fewer of them.
     let render_frames = (config.frames / 10).max(3);
     for crowd in &crowds {
-        let mut animate = AnimatePass::new(ctx, crowd, false)?;
-        let result = (|| -> Result<f64> {
-            let (w, h) = config.frame_size;
-            let mut draw = DrawPass::new(ctx, crowd, &animate, w, h)?;
-            let rig = CameraRig::default();
-            let ns = measure(render_frames, |t| {
-                wall(|| {
-                    draw.render(ctx, &animate, t, &rig.camera(crowd, t))
-                        .map(|_| ())
-                        .map_err(anyhow::Error::from)
-                })
-            });
-            draw.destroy(ctx);
-            ns
-        })();
-        animate.destroy(ctx);
-        push("gpu_frame", crowd, result?, render_frames);
+        let animate = AnimatePass::new(ctx, crowd, false)?;
+        let (w, h) = config.frame_size;
+        let draw = DrawPass::new(ctx, crowd, &animate, w, h)?;
+        let rig = CameraRig::default();
+        let ns = measure(render_frames, |t| {
+            wall(|| {
+                Ok(draw
+                    .render(ctx, &animate, t, &rig.camera(crowd, t))
+                    .map(|_| ())?)
+            })
+        })?;
+        push("gpu_frame", crowd, ns, render_frames);
     }
     rows.sort_by_key(|r| (r.humans, BACKENDS.iter().position(|b| *b == r.backend)));
     Ok(rows)

@@ -8,10 +8,11 @@ use glam::Mat4;
 use super::layout::{CrowdData, JointMatrix, Params};
 use super::shaders;
 use crate::sim::crowd::Crowd;
+use crate::vk::barrier::{self, Scope};
 use crate::vk::buffer::{Buffer, Location};
 use crate::vk::descriptors::StorageSet;
 use crate::vk::timer::Timer;
-use crate::vk::{shader, GpuContext, GpuError};
+use crate::vk::{shader, GpuContext, GpuError, Owned};
 
 /// Threads per workgroup; `@workgroup_size` in animate.wgsl.
 const WORKGROUP_SIZE: u32 = 64;
@@ -47,8 +48,8 @@ impl DispatchShape {
 }
 
 pub struct AnimatePass {
-    pipeline: vk::Pipeline,
-    pipeline_layout: vk::PipelineLayout,
+    pipeline: Owned<vk::Pipeline>,
+    pipeline_layout: Owned<vk::PipelineLayout>,
     descriptors: StorageSet,
     timer: Timer,
     inputs: Vec<Buffer>,
@@ -158,42 +159,37 @@ impl AnimatePass {
             vk::ShaderStageFlags::COMPUTE,
             std::mem::size_of::<Params>(),
         )?;
-        // SAFETY: every create info lives until its call returns; all objects are destroyed in
-        // `destroy`, after the GPU is done with them.
-        unsafe {
-            let module = shader::create_module(ctx, "animate.wgsl", shaders::ANIMATE_SPV)?;
-            let stage = vk::PipelineShaderStageCreateInfo::default()
-                .stage(vk::ShaderStageFlags::COMPUTE)
-                .module(module)
-                .name(shape.entry_point());
-            let pipeline_info = [vk::ComputePipelineCreateInfo::default()
-                .stage(stage)
-                .layout(pipeline_layout)];
-            let pipeline = device
-                .create_compute_pipelines(vk::PipelineCache::null(), &pipeline_info, None)
-                .map_err(|(_, result)| GpuError::Vulkan {
-                    what: "vkCreateComputePipelines",
-                    result,
-                })?[0];
-            device.destroy_shader_module(module, None);
-            ctx.label(pipeline, "animate pipeline");
-
-            let timer = Timer::new(ctx, "animate timestamps")?;
-
-            Ok(AnimatePass {
-                pipeline,
-                pipeline_layout,
-                descriptors,
-                timer,
-                inputs,
-                output,
-                readback,
-                agent_count: crowd.agents.len() as u32,
-                joint_count: joints as u32,
-                ground_size: crowd.ground_size,
-                shape,
-            })
+        let module = shader::create_module(ctx, "animate.wgsl", shaders::ANIMATE_SPV)?;
+        let stage = vk::PipelineShaderStageCreateInfo::default()
+            .stage(vk::ShaderStageFlags::COMPUTE)
+            .module(*module)
+            .name(shape.entry_point());
+        let pipeline_info = [vk::ComputePipelineCreateInfo::default()
+            .stage(stage)
+            .layout(*pipeline_layout)];
+        // SAFETY: the create info and what it points to live until the call returns.
+        let pipeline = unsafe {
+            device.create_compute_pipelines(vk::PipelineCache::null(), &pipeline_info, None)
         }
+        .map_err(|(_, result)| GpuError::Vulkan {
+            what: "vkCreateComputePipelines",
+            result,
+        })?[0];
+        let pipeline = Owned::new(device, pipeline);
+        ctx.label(*pipeline, "animate pipeline");
+        Ok(AnimatePass {
+            pipeline,
+            pipeline_layout,
+            descriptors,
+            timer: Timer::new(ctx, "animate timestamps")?,
+            inputs,
+            output,
+            readback,
+            agent_count: crowd.agents.len() as u32,
+            joint_count: joints as u32,
+            ground_size: crowd.ground_size,
+            shape,
+        })
     }
 
     /// Records the dispatch for time `t` into `cmd`, with the barriers around it: earlier reads
@@ -207,36 +203,33 @@ impl AnimatePass {
             joint_count: self.joint_count,
             ground_size: self.ground_size,
         };
-        let before = [vk::MemoryBarrier::default()
-            .src_access_mask(vk::AccessFlags::SHADER_WRITE | vk::AccessFlags::TRANSFER_READ)
-            .dst_access_mask(vk::AccessFlags::SHADER_READ | vk::AccessFlags::SHADER_WRITE)];
+        barrier::memory(
+            ctx,
+            cmd,
+            Scope::COMPUTE_WRITE
+                .and(Scope::TRANSFER_READ)
+                .and(Scope::new(
+                    vk::PipelineStageFlags::VERTEX_SHADER,
+                    vk::AccessFlags::empty(),
+                )),
+            Scope::COMPUTE_READ_WRITE,
+        );
+        self.timer.start(ctx, cmd);
         // SAFETY: `cmd` is recording; every bound object belongs to this pass and outlives the
         // submission (the caller waits for it).
         unsafe {
-            device.cmd_pipeline_barrier(
-                cmd,
-                vk::PipelineStageFlags::COMPUTE_SHADER
-                    | vk::PipelineStageFlags::TRANSFER
-                    | vk::PipelineStageFlags::VERTEX_SHADER,
-                vk::PipelineStageFlags::COMPUTE_SHADER,
-                vk::DependencyFlags::empty(),
-                &before,
-                &[],
-                &[],
-            );
-            self.timer.start(ctx, cmd);
-            device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::COMPUTE, self.pipeline);
+            device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::COMPUTE, *self.pipeline);
             device.cmd_bind_descriptor_sets(
                 cmd,
                 vk::PipelineBindPoint::COMPUTE,
-                self.pipeline_layout,
+                *self.pipeline_layout,
                 0,
                 &[self.descriptors.set],
                 &[],
             );
             device.cmd_push_constants(
                 cmd,
-                self.pipeline_layout,
+                *self.pipeline_layout,
                 vk::ShaderStageFlags::COMPUTE,
                 0,
                 bytemuck::bytes_of(&params),
@@ -245,8 +238,8 @@ impl AnimatePass {
                 .agent_count
                 .div_ceil(self.shape.agents_per_group(self.joint_count));
             device.cmd_dispatch(cmd, groups, 1, 1);
-            self.timer.stop(ctx, cmd);
         }
+        self.timer.stop(ctx, cmd);
     }
 
     /// Animates the crowd at time `t` and waits for the GPU. With `read_back`, the output is
@@ -269,36 +262,14 @@ impl AnimatePass {
         ctx.submit_and_wait(|cmd| {
             self.record(ctx, cmd, t);
             if let Some(readback) = readback {
-                let to_copy = [vk::MemoryBarrier::default()
-                    .src_access_mask(vk::AccessFlags::SHADER_WRITE)
-                    .dst_access_mask(vk::AccessFlags::TRANSFER_READ)];
-                let to_host = [vk::MemoryBarrier::default()
-                    .src_access_mask(vk::AccessFlags::TRANSFER_WRITE)
-                    .dst_access_mask(vk::AccessFlags::HOST_READ)];
+                barrier::memory(ctx, cmd, Scope::COMPUTE_WRITE, Scope::TRANSFER_READ);
                 let region = [vk::BufferCopy::default().size(self.output.size)];
                 // SAFETY: `cmd` is recording; both buffers are alive and large enough.
                 unsafe {
-                    let d = &ctx.device;
-                    d.cmd_pipeline_barrier(
-                        cmd,
-                        vk::PipelineStageFlags::COMPUTE_SHADER,
-                        vk::PipelineStageFlags::TRANSFER,
-                        vk::DependencyFlags::empty(),
-                        &to_copy,
-                        &[],
-                        &[],
-                    );
-                    d.cmd_copy_buffer(cmd, self.output.buffer, readback.buffer, &region);
-                    d.cmd_pipeline_barrier(
-                        cmd,
-                        vk::PipelineStageFlags::TRANSFER,
-                        vk::PipelineStageFlags::HOST,
-                        vk::DependencyFlags::empty(),
-                        &to_host,
-                        &[],
-                        &[],
-                    );
-                }
+                    ctx.device
+                        .cmd_copy_buffer(cmd, *self.output.buffer, *readback.buffer, &region)
+                };
+                barrier::memory(ctx, cmd, Scope::TRANSFER_WRITE, Scope::HOST_READ);
             }
         })?;
         Ok(DispatchTiming {
@@ -348,23 +319,5 @@ impl AnimatePass {
             index * std::mem::size_of::<JointMatrix>(),
             bytemuck::bytes_of(&m),
         );
-    }
-
-    pub fn destroy(&mut self, ctx: &GpuContext) {
-        self.timer.destroy(ctx);
-        // SAFETY: the caller waited for every submission that used this pass.
-        unsafe {
-            let d = &ctx.device;
-            d.destroy_pipeline(self.pipeline, None);
-            d.destroy_pipeline_layout(self.pipeline_layout, None);
-        }
-        self.descriptors.destroy(ctx);
-        for b in &mut self.inputs {
-            b.destroy(ctx);
-        }
-        self.output.destroy(ctx);
-        if let Some(b) = &mut self.readback {
-            b.destroy(ctx);
-        }
     }
 }

@@ -10,11 +10,12 @@ use super::layout::{DrawParams, GpuBone, Palette};
 use super::shaders;
 use crate::render::scene::{self, Camera};
 use crate::sim::crowd::Crowd;
+use crate::vk::barrier::{self, ImageUse, Scope};
 use crate::vk::buffer::{Buffer, Location};
 use crate::vk::descriptors::StorageSet;
-use crate::vk::image::{subresource_range, Image};
+use crate::vk::image::Image;
 use crate::vk::timer::Timer;
-use crate::vk::{shader, GpuContext, GpuError};
+use crate::vk::{shader, GpuContext, GpuError, Owned};
 
 pub const COLOR_FORMAT: vk::Format = vk::Format::R8G8B8A8_UNORM;
 const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
@@ -24,9 +25,9 @@ const TINTS: usize = 1;
 const BOX_VERTICES: u32 = 36;
 
 pub struct DrawPass {
-    bone_pipeline: vk::Pipeline,
-    ground_pipeline: vk::Pipeline,
-    pipeline_layout: vk::PipelineLayout,
+    bone_pipeline: Owned<vk::Pipeline>,
+    ground_pipeline: Owned<vk::Pipeline>,
+    pipeline_layout: Owned<vk::PipelineLayout>,
     descriptors: StorageSet,
     timer: Timer,
     buffers: Vec<Buffer>,
@@ -123,51 +124,41 @@ impl DrawPass {
         let stages = vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT;
         let bound: Vec<&Buffer> = std::iter::once(&animate.output).chain(&buffers).collect();
         let descriptors = StorageSet::new(ctx, "draw", stages, &bound)?;
-        let device = &ctx.device;
         let pipeline_layout =
             descriptors.pipeline_layout(ctx, "draw", stages, std::mem::size_of::<DrawParams>())?;
-        // SAFETY: create infos live until their calls return; all objects are destroyed in
-        // `destroy`, after the GPU is done with them.
-        unsafe {
-            let module = shader::create_module(ctx, "draw.wgsl", shaders::DRAW_SPV)?;
-            let bone_pipeline = create_pipeline(
-                ctx,
-                module,
-                pipeline_layout,
-                c"bone_vertex",
-                c"bone_fragment",
-                vk::CullModeFlags::BACK,
-            );
-            let ground_pipeline = create_pipeline(
-                ctx,
-                module,
-                pipeline_layout,
-                c"ground_vertex",
-                c"ground_fragment",
-                vk::CullModeFlags::NONE,
-            );
-            device.destroy_shader_module(module, None);
-            let (bone_pipeline, ground_pipeline) = (bone_pipeline?, ground_pipeline?);
-            ctx.label(bone_pipeline, "bone pipeline");
-            ctx.label(ground_pipeline, "ground pipeline");
-
-            let timer = Timer::new(ctx, "draw timestamps")?;
-            Ok(DrawPass {
-                bone_pipeline,
-                ground_pipeline,
-                pipeline_layout,
-                descriptors,
-                timer,
-                buffers,
-                color,
-                depth,
-                readback,
-                bone_count: bones.len() as u32,
-                agent_count: crowd.agents.len() as u32,
-                joint_count: crowd.skeleton.len() as u32,
-                ground_size: crowd.ground_size,
-            })
-        }
+        let module = shader::create_module(ctx, "draw.wgsl", shaders::DRAW_SPV)?;
+        let pipeline = |vertex, fragment, cull, label| {
+            let pipeline = create_pipeline(ctx, *module, *pipeline_layout, vertex, fragment, cull)?;
+            ctx.label(*pipeline, label);
+            Ok::<_, GpuError>(pipeline)
+        };
+        let bone_pipeline = pipeline(
+            c"bone_vertex",
+            c"bone_fragment",
+            vk::CullModeFlags::BACK,
+            "bone pipeline",
+        )?;
+        let ground_pipeline = pipeline(
+            c"ground_vertex",
+            c"ground_fragment",
+            vk::CullModeFlags::NONE,
+            "ground pipeline",
+        )?;
+        Ok(DrawPass {
+            bone_pipeline,
+            ground_pipeline,
+            pipeline_layout,
+            descriptors,
+            timer: Timer::new(ctx, "draw timestamps")?,
+            buffers,
+            color,
+            depth,
+            readback,
+            bone_count: bones.len() as u32,
+            agent_count: crowd.agents.len() as u32,
+            joint_count: crowd.skeleton.len() as u32,
+            ground_size: crowd.ground_size,
+        })
     }
 
     pub fn width(&self) -> u32 {
@@ -215,9 +206,7 @@ impl DrawPass {
             checker_size: checker_size(self.ground_size),
         };
         animate.record(ctx, cmd, t);
-        // SAFETY: `cmd` is recording; every object used belongs to these passes, which outlive
-        // the submission (the caller waits for it).
-        unsafe { self.record_draw(ctx, cmd, &params, to_host) };
+        self.record_draw(ctx, cmd, &params, to_host);
     }
 
     /// GPU times of the last frame, once its submission has finished.
@@ -236,10 +225,12 @@ impl DrawPass {
 
     /// The colour target, in `TRANSFER_SRC_OPTIMAL` after a recorded frame.
     pub fn color_image(&self) -> vk::Image {
-        self.color.image
+        *self.color.image
     }
 
-    unsafe fn record_draw(
+    /// Records the draw into `cmd`, which is recording outside rendering; the objects it uses
+    /// belong to this pass, which outlives the submission.
+    fn record_draw(
         &self,
         ctx: &GpuContext,
         cmd: vk::CommandBuffer,
@@ -248,55 +239,40 @@ impl DrawPass {
     ) {
         let d = &ctx.device;
         let extent = self.color.extent;
-        let color_range = subresource_range(vk::ImageAspectFlags::COLOR);
-        let depth_range = subresource_range(vk::ImageAspectFlags::DEPTH);
-        // SAFETY: the caller records into `cmd`; see `render`.
+        // The compute shader's matrices are read by the vertex shader; the previous frame's
+        // copy and depth writes finish before this frame overwrites the targets.
+        barrier::memory(ctx, cmd, Scope::COMPUTE_WRITE, Scope::VERTEX_READ);
+        barrier::image(
+            ctx,
+            cmd,
+            *self.color.image,
+            vk::ImageAspectFlags::COLOR,
+            ImageUse::new(
+                vk::ImageLayout::UNDEFINED,
+                Scope::new(vk::PipelineStageFlags::TRANSFER, vk::AccessFlags::empty()),
+            ),
+            ImageUse::new(
+                vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
+                Scope::COLOR_WRITE,
+            ),
+        );
+        barrier::image(
+            ctx,
+            cmd,
+            *self.depth.image,
+            vk::ImageAspectFlags::DEPTH,
+            ImageUse::new(vk::ImageLayout::UNDEFINED, Scope::DEPTH_READ_WRITE),
+            ImageUse::new(
+                vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL,
+                Scope::DEPTH_READ_WRITE,
+            ),
+        );
+        self.timer.start(ctx, cmd);
+        // SAFETY: `cmd` is recording (see above); the targets are in the layouts the barriers
+        // just set, and every bound object belongs to this pass.
         unsafe {
-            // The compute shader's matrices are read by the vertex shader; the previous frame's
-            // copy and depth writes finish before this frame overwrites the targets.
-            let matrices = [vk::MemoryBarrier::default()
-                .src_access_mask(vk::AccessFlags::SHADER_WRITE)
-                .dst_access_mask(vk::AccessFlags::SHADER_READ)];
-            let targets = [
-                vk::ImageMemoryBarrier::default()
-                    .src_access_mask(vk::AccessFlags::empty())
-                    .dst_access_mask(vk::AccessFlags::COLOR_ATTACHMENT_WRITE)
-                    .old_layout(vk::ImageLayout::UNDEFINED)
-                    .new_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
-                    .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-                    .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-                    .image(self.color.image)
-                    .subresource_range(color_range),
-                vk::ImageMemoryBarrier::default()
-                    .src_access_mask(vk::AccessFlags::DEPTH_STENCIL_ATTACHMENT_WRITE)
-                    .dst_access_mask(
-                        vk::AccessFlags::DEPTH_STENCIL_ATTACHMENT_READ
-                            | vk::AccessFlags::DEPTH_STENCIL_ATTACHMENT_WRITE,
-                    )
-                    .old_layout(vk::ImageLayout::UNDEFINED)
-                    .new_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
-                    .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-                    .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-                    .image(self.depth.image)
-                    .subresource_range(depth_range),
-            ];
-            d.cmd_pipeline_barrier(
-                cmd,
-                vk::PipelineStageFlags::COMPUTE_SHADER
-                    | vk::PipelineStageFlags::TRANSFER
-                    | vk::PipelineStageFlags::LATE_FRAGMENT_TESTS,
-                vk::PipelineStageFlags::VERTEX_SHADER
-                    | vk::PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT
-                    | vk::PipelineStageFlags::EARLY_FRAGMENT_TESTS
-                    | vk::PipelineStageFlags::LATE_FRAGMENT_TESTS,
-                vk::DependencyFlags::empty(),
-                &matrices,
-                &[],
-                &targets,
-            );
-            self.timer.start(ctx, cmd);
             let color_attachment = [vk::RenderingAttachmentInfo::default()
-                .image_view(self.color.view)
+                .image_view(*self.color.view)
                 .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
                 .load_op(vk::AttachmentLoadOp::CLEAR)
                 .store_op(vk::AttachmentStoreOp::STORE)
@@ -306,7 +282,7 @@ impl DrawPass {
                     },
                 })];
             let depth_attachment = vk::RenderingAttachmentInfo::default()
-                .image_view(self.depth.view)
+                .image_view(*self.depth.view)
                 .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
                 .load_op(vk::AttachmentLoadOp::CLEAR)
                 .store_op(vk::AttachmentStoreOp::DONT_CARE)
@@ -342,100 +318,67 @@ impl DrawPass {
             d.cmd_bind_descriptor_sets(
                 cmd,
                 vk::PipelineBindPoint::GRAPHICS,
-                self.pipeline_layout,
+                *self.pipeline_layout,
                 0,
                 &[self.descriptors.set],
                 &[],
             );
             d.cmd_push_constants(
                 cmd,
-                self.pipeline_layout,
+                *self.pipeline_layout,
                 vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT,
                 0,
                 bytemuck::bytes_of(params),
             );
-            d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, self.ground_pipeline);
+            d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, *self.ground_pipeline);
             d.cmd_draw(cmd, 6, 1, 0, 0);
-            d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, self.bone_pipeline);
+            d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, *self.bone_pipeline);
             d.cmd_draw(cmd, BOX_VERTICES, self.agent_count * self.bone_count, 0, 0);
             d.cmd_end_rendering(cmd);
-            self.timer.stop(ctx, cmd);
-
-            let to_copy = [vk::ImageMemoryBarrier::default()
-                .src_access_mask(vk::AccessFlags::COLOR_ATTACHMENT_WRITE)
-                .dst_access_mask(vk::AccessFlags::TRANSFER_READ)
-                .old_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
-                .new_layout(vk::ImageLayout::TRANSFER_SRC_OPTIMAL)
-                .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-                .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-                .image(self.color.image)
-                .subresource_range(color_range)];
-            d.cmd_pipeline_barrier(
-                cmd,
-                vk::PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT,
-                vk::PipelineStageFlags::TRANSFER,
-                vk::DependencyFlags::empty(),
-                &[],
-                &[],
-                &to_copy,
-            );
-            if !to_host {
-                return;
-            }
-            let region = [vk::BufferImageCopy::default()
-                .image_subresource(
-                    vk::ImageSubresourceLayers::default()
-                        .aspect_mask(vk::ImageAspectFlags::COLOR)
-                        .layer_count(1),
-                )
-                .image_extent(vk::Extent3D {
-                    width: extent.width,
-                    height: extent.height,
-                    depth: 1,
-                })];
+        }
+        self.timer.stop(ctx, cmd);
+        barrier::image(
+            ctx,
+            cmd,
+            *self.color.image,
+            vk::ImageAspectFlags::COLOR,
+            ImageUse::new(
+                vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
+                Scope::COLOR_WRITE,
+            ),
+            ImageUse::new(vk::ImageLayout::TRANSFER_SRC_OPTIMAL, Scope::TRANSFER_READ),
+        );
+        if !to_host {
+            return;
+        }
+        let region = [vk::BufferImageCopy::default()
+            .image_subresource(
+                vk::ImageSubresourceLayers::default()
+                    .aspect_mask(vk::ImageAspectFlags::COLOR)
+                    .layer_count(1),
+            )
+            .image_extent(vk::Extent3D {
+                width: extent.width,
+                height: extent.height,
+                depth: 1,
+            })];
+        // SAFETY: `cmd` is recording outside rendering; the image is in TRANSFER_SRC_OPTIMAL and
+        // the buffer holds the whole image.
+        unsafe {
             d.cmd_copy_image_to_buffer(
                 cmd,
-                self.color.image,
+                *self.color.image,
                 vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-                self.readback.buffer,
+                *self.readback.buffer,
                 &region,
-            );
-            let to_host = [vk::MemoryBarrier::default()
-                .src_access_mask(vk::AccessFlags::TRANSFER_WRITE)
-                .dst_access_mask(vk::AccessFlags::HOST_READ)];
-            d.cmd_pipeline_barrier(
-                cmd,
-                vk::PipelineStageFlags::TRANSFER,
-                vk::PipelineStageFlags::HOST,
-                vk::DependencyFlags::empty(),
-                &to_host,
-                &[],
-                &[],
-            );
-        }
+            )
+        };
+        barrier::memory(ctx, cmd, Scope::TRANSFER_WRITE, Scope::HOST_READ);
     }
 
     /// The last rendered frame: RGBA8, rows top to bottom.
     pub fn pixels(&self) -> &[u8] {
         self.readback.read()
-    }
-
-    pub fn destroy(&mut self, ctx: &GpuContext) {
-        self.timer.destroy(ctx);
-        // SAFETY: the caller waited for every submission that used this pass.
-        unsafe {
-            let d = &ctx.device;
-            d.destroy_pipeline(self.bone_pipeline, None);
-            d.destroy_pipeline(self.ground_pipeline, None);
-            d.destroy_pipeline_layout(self.pipeline_layout, None);
-        }
-        self.descriptors.destroy(ctx);
-        for b in &mut self.buffers {
-            b.destroy(ctx);
-        }
-        self.readback.destroy(ctx);
-        self.color.destroy(ctx);
-        self.depth.destroy(ctx);
     }
 }
 
@@ -444,14 +387,14 @@ pub fn checker_size(ground_size: f32) -> f32 {
     (ground_size / 15.0).round().max(1.0)
 }
 
-unsafe fn create_pipeline(
+fn create_pipeline(
     ctx: &GpuContext,
     module: vk::ShaderModule,
     layout: vk::PipelineLayout,
     vertex: &std::ffi::CStr,
     fragment: &std::ffi::CStr,
     cull: vk::CullModeFlags,
-) -> Result<vk::Pipeline, GpuError> {
+) -> Result<Owned<vk::Pipeline>, GpuError> {
     let stages = [
         vk::PipelineShaderStageCreateInfo::default()
             .stage(vk::ShaderStageFlags::VERTEX)
@@ -507,7 +450,7 @@ unsafe fn create_pipeline(
         ctx.device
             .create_graphics_pipelines(vk::PipelineCache::null(), &info, None)
     }
-    .map(|p| p[0])
+    .map(|p| Owned::new(&ctx.device, p[0]))
     .map_err(|(_, result)| GpuError::Vulkan {
         what: "vkCreateGraphicsPipelines",
         result,

@@ -32,14 +32,12 @@ pub fn gpu_model_poses(
         }],
         ground_size: 1.0,
     };
-    let mut pass = AnimatePass::new(ctx, &crowd, true)?;
-    let frames = times
+    let pass = AnimatePass::new(ctx, &crowd, true)?;
+    times
         .iter()
         .map(|&t| {
             pass.dispatch(ctx, t, true)?;
             Ok(pass.world_matrices())
         })
-        .collect();
-    pass.destroy(ctx);
-    frames
+        .collect()
 }

@@ -31,9 +31,10 @@ pub enum ViewerError {
 type Result<T, E = ViewerError> = std::result::Result<T, E>;
 use crate::render::scene::{agent_tint, CameraRig};
 use crate::render::{AnimatePass, DrawPass};
-use crate::vk::image::subresource_range;
+use crate::vk::barrier::{self, ImageUse, Scope};
+use crate::vk::owned::PooledCommandBuffer;
 use crate::vk::swapchain::Swapchain;
-use crate::vk::{GpuContext, GpuOptions, VkContext};
+use crate::vk::{GpuContext, GpuOptions, Owned, Surface, VkContext};
 
 /// The controls, as `crowd view --help` and the H key list them.
 pub const CONTROLS: &str = "  Left/Right or A/D   turn the selected agent (90 degrees a second)
@@ -305,19 +306,20 @@ impl ApplicationHandler for App {
     }
 }
 
-/// Everything the window shows, and the Vulkan objects to show it. Field order is drop order
-/// where it matters: Vulkan goes before the window.
+/// Everything the window shows, and the Vulkan objects to show it. Field order is drop order:
+/// the passes and the swapchain before the surface, the command buffer before the context's
+/// pool, Vulkan before the window.
 struct Viewer {
     crowd: Crowd,
-    ctx: GpuContext,
-    surface: vk::SurfaceKHR,
-    swapchain: Option<Swapchain>,
-    animate: AnimatePass,
     draw: Option<DrawPass>,
-    acquired: vk::Semaphore,
-    rendered: vk::Semaphore,
-    fence: vk::Fence,
-    cmd: vk::CommandBuffer,
+    animate: AnimatePass,
+    swapchain: Option<Swapchain>,
+    surface: Surface,
+    acquired: Owned<vk::Semaphore>,
+    rendered: Owned<vk::Semaphore>,
+    fence: Owned<vk::Fence>,
+    cmd: Owned<PooledCommandBuffer>,
+    ctx: GpuContext,
     stale: bool,
     time: f32,
     paused: bool,
@@ -352,34 +354,13 @@ impl Viewer {
         let (ctx, surface) = GpuContext::with_window(&options.gpu, display, handle)?;
         let crowd = options.crowd;
         let animate = AnimatePass::new(&ctx, &crowd, false)?;
-        let device = &ctx.device;
-        // SAFETY: plain object creation on a valid device; destroyed in `close`.
-        let (acquired, rendered, fence, cmd) = unsafe {
-            let semaphore = || {
-                device
-                    .create_semaphore(&vk::SemaphoreCreateInfo::default(), None)
-                    .context("vkCreateSemaphore")
-            };
-            let fence = device
-                .create_fence(
-                    &vk::FenceCreateInfo::default().flags(vk::FenceCreateFlags::SIGNALED),
-                    None,
-                )
-                .context("vkCreateFence")?;
-            let cmd = device
-                .allocate_command_buffers(
-                    &vk::CommandBufferAllocateInfo::default()
-                        .command_pool(ctx.command_pool)
-                        .level(vk::CommandBufferLevel::PRIMARY)
-                        .command_buffer_count(1),
-                )
-                .context("vkAllocateCommandBuffers")?[0];
-            (semaphore()?, semaphore()?, fence, cmd)
-        };
-        ctx.label(acquired, "image acquired");
-        ctx.label(rendered, "frame rendered");
-        ctx.label(fence, "frame done");
-        ctx.label(cmd, "frame commands");
+        let (acquired, rendered) = (ctx.semaphore()?, ctx.semaphore()?);
+        let fence = ctx.fence(true)?;
+        let cmd = ctx.command_buffer()?;
+        ctx.label(*acquired, "image acquired");
+        ctx.label(*rendered, "frame rendered");
+        ctx.label(*fence, "frame done");
+        ctx.label(cmd.cmd, "frame commands");
         let heading = crowd.agents[0].heading.to_degrees();
         let mut viewer = Viewer {
             report: ViewReport {
@@ -429,18 +410,15 @@ impl Viewer {
         self.wait()?;
         let swapchain = Swapchain::new(
             &self.ctx,
-            self.surface,
+            &self.surface,
             size.width,
             size.height,
             self.swapchain.as_ref(),
         )?;
-        if let Some(mut old) = self.swapchain.replace(swapchain) {
-            old.destroy();
-        }
+        // The old swapchain and draw pass go here; the wait above made them idle.
+        self.swapchain = Some(swapchain);
         let extent = self.swapchain.as_ref().expect("just made").extent;
-        if let Some(mut old) = self.draw.take() {
-            old.destroy(&self.ctx);
-        }
+        self.draw = None;
         self.draw = Some(DrawPass::new(
             &self.ctx,
             &self.crowd,
@@ -459,7 +437,7 @@ impl Viewer {
         unsafe {
             self.ctx
                 .device
-                .wait_for_fences(&[self.fence], true, u64::MAX)
+                .wait_for_fences(&[*self.fence], true, u64::MAX)
         }
         .context("vkWaitForFences")?;
         Ok(())
@@ -619,7 +597,7 @@ impl Viewer {
         };
         // The last frame was waited for at its end, so its fence is signalled and every buffer
         // it used is free.
-        let Some(index) = swapchain.acquire(self.acquired)? else {
+        let Some(index) = swapchain.acquire(*self.acquired)? else {
             self.stale = true;
             return Ok(true);
         };
@@ -627,49 +605,43 @@ impl Viewer {
         let image = swapchain.images[index as usize];
         let extent = swapchain.extent;
         let device = &self.ctx.device;
+        let cmd = self.cmd.cmd;
         // SAFETY: the last frame has finished (see above), so the command buffer and every
         // buffer it uses are free; the swapchain image was acquired, and the submission waits
         // for that.
         unsafe {
             device
-                .reset_fences(&[self.fence])
+                .reset_fences(&[*self.fence])
                 .context("vkResetFences")?;
             device
-                .reset_command_buffer(self.cmd, vk::CommandBufferResetFlags::empty())
+                .reset_command_buffer(cmd, vk::CommandBufferResetFlags::empty())
                 .context("vkResetCommandBuffer")?;
             device
                 .begin_command_buffer(
-                    self.cmd,
+                    cmd,
                     &vk::CommandBufferBeginInfo::default()
                         .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT),
                 )
                 .context("vkBeginCommandBuffer")?;
-            draw.record_frame(
-                &self.ctx,
-                self.cmd,
-                &self.animate,
-                self.time,
-                &camera,
-                false,
-            );
-            blit_to_swapchain(device, self.cmd, draw.color_image(), image, extent);
+            draw.record_frame(&self.ctx, cmd, &self.animate, self.time, &camera, false);
+            blit_to_swapchain(&self.ctx, cmd, draw.color_image(), image, extent);
             device
-                .end_command_buffer(self.cmd)
+                .end_command_buffer(cmd)
                 .context("vkEndCommandBuffer")?;
-            let waits = [self.acquired];
+            let waits = [*self.acquired];
             let stages = [vk::PipelineStageFlags::TRANSFER];
-            let signals = [self.rendered];
-            let cmds = [self.cmd];
+            let signals = [*self.rendered];
+            let cmds = [cmd];
             let submit = [vk::SubmitInfo::default()
                 .wait_semaphores(&waits)
                 .wait_dst_stage_mask(&stages)
                 .command_buffers(&cmds)
                 .signal_semaphores(&signals)];
             device
-                .queue_submit(self.ctx.queue, &submit, self.fence)
+                .queue_submit(self.ctx.queue, &submit, *self.fence)
                 .context("vkQueueSubmit")?;
         }
-        if !swapchain.present(self.ctx.queue, index, self.rendered)? {
+        if !swapchain.present(self.ctx.queue, index, *self.rendered)? {
             self.stale = true;
         }
         self.wait()?;
@@ -734,82 +706,70 @@ impl Viewer {
         self.report.heading_degrees = a.heading.to_degrees();
         self.report.rate = a.rate;
         self.report.clip = self.crowd.clips[a.clip].name.clone();
-        // SAFETY: the last frame has finished; objects go before the device.
-        unsafe {
-            let d = &self.ctx.device;
-            let _ = d.device_wait_idle();
-            d.destroy_semaphore(self.acquired, None);
-            d.destroy_semaphore(self.rendered, None);
-            d.destroy_fence(self.fence, None);
-            d.free_command_buffers(self.ctx.command_pool, &[self.cmd]);
-        }
-        if let Some(mut draw) = self.draw.take() {
-            draw.destroy(&self.ctx);
-        }
-        self.animate.destroy(&self.ctx);
-        if let Some(mut swapchain) = self.swapchain.take() {
-            swapchain.destroy();
-        }
-        self.ctx.destroy_surface(self.surface);
-        let mut report = self.report;
-        report.validation_errors = self.ctx.close();
+        let _ = self.ctx.wait_idle();
+        let Viewer {
+            draw,
+            animate,
+            swapchain,
+            surface,
+            acquired,
+            rendered,
+            fence,
+            cmd,
+            ctx,
+            report,
+            window,
+            ..
+        } = self;
+        // Every object before the context closes, so that its teardown is checked whole; the
+        // window after Vulkan.
+        drop((
+            draw, animate, swapchain, surface, acquired, rendered, fence, cmd,
+        ));
+        let mut report = report;
+        report.validation_errors = ctx.close();
+        drop(window);
         shot.map(|_| report)
     }
 }
-
 /// Copies the colour target (in `TRANSFER_SRC_OPTIMAL`) onto a swapchain image, scaled and
 /// converted to its format, and makes the image ready to present.
-unsafe fn blit_to_swapchain(
-    device: &ash::Device,
+fn blit_to_swapchain(
+    ctx: &GpuContext,
     cmd: vk::CommandBuffer,
     src: vk::Image,
     dst: vk::Image,
     extent: vk::Extent2D,
 ) {
-    let range = subresource_range(vk::ImageAspectFlags::COLOR);
-    let to_dst = [vk::ImageMemoryBarrier::default()
-        .src_access_mask(vk::AccessFlags::empty())
-        .dst_access_mask(vk::AccessFlags::TRANSFER_WRITE)
-        .old_layout(vk::ImageLayout::UNDEFINED)
-        .new_layout(vk::ImageLayout::TRANSFER_DST_OPTIMAL)
-        .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-        .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-        .image(dst)
-        .subresource_range(range)];
+    let color = vk::ImageAspectFlags::COLOR;
+    // The acquire semaphore's wait (at TRANSFER) orders presentation's earlier read.
+    let acquired = Scope::new(vk::PipelineStageFlags::TRANSFER, vk::AccessFlags::empty());
+    let dst_use = ImageUse::new(vk::ImageLayout::TRANSFER_DST_OPTIMAL, Scope::TRANSFER_WRITE);
+    barrier::image(
+        ctx,
+        cmd,
+        dst,
+        color,
+        ImageUse::new(vk::ImageLayout::UNDEFINED, acquired),
+        dst_use,
+    );
     let corner = vk::Offset3D {
         x: extent.width as i32,
         y: extent.height as i32,
         z: 1,
     };
     let layers = vk::ImageSubresourceLayers::default()
-        .aspect_mask(vk::ImageAspectFlags::COLOR)
+        .aspect_mask(color)
         .layer_count(1);
     let region = [vk::ImageBlit::default()
         .src_subresource(layers)
         .src_offsets([vk::Offset3D::default(), corner])
         .dst_subresource(layers)
         .dst_offsets([vk::Offset3D::default(), corner])];
-    let to_present = [vk::ImageMemoryBarrier::default()
-        .src_access_mask(vk::AccessFlags::TRANSFER_WRITE)
-        .dst_access_mask(vk::AccessFlags::empty())
-        .old_layout(vk::ImageLayout::TRANSFER_DST_OPTIMAL)
-        .new_layout(vk::ImageLayout::PRESENT_SRC_KHR)
-        .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-        .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-        .image(dst)
-        .subresource_range(range)];
-    // SAFETY: the caller records into `cmd`; `src` holds the finished frame.
+    // SAFETY: `cmd` is recording outside rendering; `src` holds the finished frame in
+    // TRANSFER_SRC_OPTIMAL and `dst` was just moved to TRANSFER_DST_OPTIMAL.
     unsafe {
-        device.cmd_pipeline_barrier(
-            cmd,
-            vk::PipelineStageFlags::TRANSFER,
-            vk::PipelineStageFlags::TRANSFER,
-            vk::DependencyFlags::empty(),
-            &[],
-            &[],
-            &to_dst,
-        );
-        device.cmd_blit_image(
+        ctx.device.cmd_blit_image(
             cmd,
             src,
             vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
@@ -817,15 +777,14 @@ unsafe fn blit_to_swapchain(
             vk::ImageLayout::TRANSFER_DST_OPTIMAL,
             &region,
             vk::Filter::NEAREST,
-        );
-        device.cmd_pipeline_barrier(
-            cmd,
-            vk::PipelineStageFlags::TRANSFER,
-            vk::PipelineStageFlags::BOTTOM_OF_PIPE,
-            vk::DependencyFlags::empty(),
-            &[],
-            &[],
-            &to_present,
-        );
-    }
+        )
+    };
+    barrier::image(
+        ctx,
+        cmd,
+        dst,
+        color,
+        dst_use,
+        ImageUse::new(vk::ImageLayout::PRESENT_SRC_KHR, Scope::PRESENT),
+    );
 }

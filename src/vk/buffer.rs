@@ -2,12 +2,13 @@
 
 use ash::vk;
 
-use super::{GpuContext, GpuError, VkContext};
+use super::{GpuContext, GpuError, Owned, VkContext};
 
 pub struct Buffer {
-    pub buffer: vk::Buffer,
+    pub buffer: Owned<vk::Buffer>,
     pub size: u64,
-    memory: vk::DeviceMemory,
+    // Declared after the buffer, so that the buffer goes first.
+    _memory: Owned<vk::DeviceMemory>,
     mapped: Option<*mut u8>,
 }
 
@@ -33,11 +34,14 @@ impl Buffer {
             .usage(usage)
             .sharing_mode(vk::SharingMode::EXCLUSIVE);
         let device = &ctx.device;
-        // SAFETY: valid device and create info; the buffer is destroyed in `destroy`.
-        let buffer = unsafe { device.create_buffer(&info, None) }.context("vkCreateBuffer")?;
-        ctx.label(buffer, label);
+        // SAFETY: valid device and create info.
+        let buffer = Owned::new(
+            device,
+            unsafe { device.create_buffer(&info, None) }.context("vkCreateBuffer")?,
+        );
+        ctx.label(*buffer, label);
         // SAFETY: the buffer was just created on this device.
-        let req = unsafe { device.get_buffer_memory_requirements(buffer) };
+        let req = unsafe { device.get_buffer_memory_requirements(*buffer) };
         let wanted = match location {
             Location::Host => {
                 vk::MemoryPropertyFlags::HOST_VISIBLE | vk::MemoryPropertyFlags::HOST_COHERENT
@@ -52,50 +56,34 @@ impl Buffer {
                     })
                     .flatten()
             })
-            .ok_or(GpuError::NoMemoryType(wanted));
-        let type_index = match type_index {
-            Ok(i) => i,
-            Err(e) => {
-                // SAFETY: the buffer is unused.
-                unsafe { device.destroy_buffer(buffer, None) };
-                return Err(e);
-            }
-        };
+            .ok_or(GpuError::NoMemoryType(wanted))?;
         let alloc = vk::MemoryAllocateInfo::default()
             .allocation_size(req.size)
             .memory_type_index(type_index);
-        // SAFETY: the allocation matches the buffer's requirements; both are freed in `destroy`.
-        unsafe {
-            let memory = match device.allocate_memory(&alloc, None) {
-                Ok(m) => m,
-                Err(result) => {
-                    device.destroy_buffer(buffer, None);
-                    return Err(GpuError::Vulkan {
-                        what: "vkAllocateMemory",
-                        result,
-                    });
+        // SAFETY: the allocation matches the buffer's requirements.
+        let memory = Owned::new(
+            device,
+            unsafe { device.allocate_memory(&alloc, None) }.context("vkAllocateMemory")?,
+        );
+        ctx.label(*memory, label);
+        // SAFETY: the memory is unbound and large enough for the buffer.
+        unsafe { device.bind_buffer_memory(*buffer, *memory, 0) }.context("vkBindBufferMemory")?;
+        let mapped = match location {
+            // SAFETY: host-visible memory, mapped once for its whole life (freeing unmaps).
+            Location::Host => Some(
+                unsafe {
+                    device.map_memory(*memory, 0, vk::WHOLE_SIZE, vk::MemoryMapFlags::empty())
                 }
-            };
-            ctx.label(memory, label);
-            device
-                .bind_buffer_memory(buffer, memory, 0)
-                .context("vkBindBufferMemory")?;
-            let mapped = if location == Location::Host {
-                Some(
-                    device
-                        .map_memory(memory, 0, vk::WHOLE_SIZE, vk::MemoryMapFlags::empty())
-                        .context("vkMapMemory")? as *mut u8,
-                )
-            } else {
-                None
-            };
-            Ok(Buffer {
-                buffer,
-                size,
-                memory,
-                mapped,
-            })
-        }
+                .context("vkMapMemory")? as *mut u8,
+            ),
+            Location::Device => None,
+        };
+        Ok(Buffer {
+            buffer,
+            size,
+            _memory: memory,
+            mapped,
+        })
     }
 
     /// A host buffer holding `data`.
@@ -127,19 +115,6 @@ impl Buffer {
         let ptr = self.mapped.expect("read comes from a host buffer");
         // SAFETY: the mapping covers `size` bytes and lives as long as `self`.
         unsafe { std::slice::from_raw_parts(ptr, self.size as usize) }
-    }
-
-    /// Frees the buffer and its memory. The GPU must be done with it.
-    pub fn destroy(&mut self, ctx: &GpuContext) {
-        // SAFETY: the caller guarantees the GPU no longer uses the buffer; unmapping happens
-        // with the free.
-        unsafe {
-            ctx.device.destroy_buffer(self.buffer, None);
-            ctx.device.free_memory(self.memory, None);
-        }
-        self.buffer = vk::Buffer::null();
-        self.memory = vk::DeviceMemory::null();
-        self.mapped = None;
     }
 }
 

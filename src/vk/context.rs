@@ -1,15 +1,16 @@
-//! Instance, device and queue, with the Khronos validation layer (and synchronization
-//! validation) when asked for, and a debug messenger that logs and counts errors.
+//! The GPU context: instance, device, queue and command pool, chosen and made together, and a
+//! window surface when the context is made for a window.
 
-use std::ffi::{c_void, CStr};
 use std::sync::atomic::{AtomicU32, Ordering};
+use std::sync::Arc;
 
 use ash::{ext::debug_utils, vk};
 use raw_window_handle::{RawDisplayHandle, RawWindowHandle};
 
+use super::device::{pick_device, Device};
+use super::instance::Instance;
+use super::owned::{Owned, PooledCommandBuffer};
 use super::{GpuError, VkContext};
-
-const VALIDATION_LAYER: &CStr = c"VK_LAYER_KHRONOS_validation";
 
 /// How to set up the GPU.
 #[derive(Debug, Clone, Default)]
@@ -31,9 +32,8 @@ impl GpuOptions {
 }
 
 pub struct GpuContext {
-    pub instance: ash::Instance,
+    pub device: Arc<Device>,
     pub physical_device: vk::PhysicalDevice,
-    pub device: ash::Device,
     pub queue: vk::Queue,
     pub queue_family: u32,
     pub properties: vk::PhysicalDeviceProperties,
@@ -42,13 +42,23 @@ pub struct GpuContext {
     pub timestamp_period: Option<f32>,
     /// Vulkan 1.3 dynamic rendering, which the draw pass needs.
     pub dynamic_rendering: bool,
-    pub command_pool: vk::CommandPool,
-    debug: Option<(debug_utils::Instance, vk::DebugUtilsMessengerEXT)>,
-    debug_device: Option<debug_utils::Device>,
-    validation_errors: Box<AtomicU32>,
-    closed: bool,
-    surface_loader: Option<ash::khr::surface::Instance>,
-    _entry: ash::Entry,
+    pub command_pool: Owned<vk::CommandPool>,
+    validation_errors: Arc<AtomicU32>,
+}
+
+/// A window's surface; it keeps the device, and so the instance it belongs to, alive.
+pub struct Surface {
+    pub raw: vk::SurfaceKHR,
+    pub loader: ash::khr::surface::Instance,
+    _device: Arc<Device>,
+}
+
+impl Drop for Surface {
+    fn drop(&mut self) {
+        // SAFETY: the surface was made from this instance; its swapchain is dropped first
+        // (the viewer declares it before the surface).
+        unsafe { self.loader.destroy_surface(self.raw, None) };
+    }
 }
 
 impl GpuContext {
@@ -56,13 +66,12 @@ impl GpuContext {
         GpuContext::create(options, None).map(|(ctx, _)| ctx)
     }
 
-    /// A context that can present to a window, and the window's surface (destroy it with
-    /// [`GpuContext::destroy_surface`] before the context goes).
+    /// A context that can present to a window, and the window's surface.
     pub fn with_window(
         options: &GpuOptions,
         display: RawDisplayHandle,
         window: RawWindowHandle,
-    ) -> Result<(GpuContext, vk::SurfaceKHR), GpuError> {
+    ) -> Result<(GpuContext, Surface), GpuError> {
         let (ctx, surface) = GpuContext::create(options, Some((display, window)))?;
         Ok((ctx, surface.expect("a surface was asked for")))
     }
@@ -70,120 +79,57 @@ impl GpuContext {
     fn create(
         options: &GpuOptions,
         window: Option<(RawDisplayHandle, RawWindowHandle)>,
-    ) -> Result<(GpuContext, Option<vk::SurfaceKHR>), GpuError> {
-        // SAFETY: loading the system's Vulkan loader runs its initialisation code; that is what
-        // any Vulkan program does.
-        let entry = unsafe { ash::Entry::load() }.map_err(|e| GpuError::NoLoader(e.to_string()))?;
-        let validation_errors = Box::new(AtomicU32::new(0));
-
-        if options.validation {
-            // SAFETY: a plain query on a loaded entry.
-            let layers = unsafe { entry.enumerate_instance_layer_properties() }
-                .context("vkEnumerateInstanceLayerProperties")?;
-            let found = layers
-                .iter()
-                .any(|l| l.layer_name_as_c_str().is_ok_and(|n| n == VALIDATION_LAYER));
-            if !found {
-                return Err(GpuError::NoValidationLayer);
-            }
-        }
-
-        let app_info = vk::ApplicationInfo::default()
-            .application_name(c"crowd")
-            .api_version(vk::API_VERSION_1_3);
-        let layers = [VALIDATION_LAYER.as_ptr()];
-        let mut extensions = Vec::new();
-        if options.validation {
-            extensions.push(debug_utils::NAME.as_ptr());
-        }
-        if let Some((display, _)) = window {
-            extensions.extend_from_slice(
-                ash_window::enumerate_required_extensions(display)
-                    .context("vkEnumerateInstanceExtensionProperties")?,
-            );
-        }
-        let enabled_features = [vk::ValidationFeatureEnableEXT::SYNCHRONIZATION_VALIDATION];
-        let mut validation_features =
-            vk::ValidationFeaturesEXT::default().enabled_validation_features(&enabled_features);
-        let mut instance_debug_info = messenger_info(&validation_errors);
-        let mut instance_info = vk::InstanceCreateInfo::default()
-            .application_info(&app_info)
-            .enabled_extension_names(&extensions);
-        if options.validation {
-            instance_info = instance_info
-                .enabled_layer_names(&layers)
-                .push_next(&mut validation_features)
-                // Also reports problems in vkCreateInstance and vkDestroyInstance themselves.
-                .push_next(&mut instance_debug_info);
-        }
-        // SAFETY: the create info and everything it points to live until the call returns.
-        let instance = unsafe { entry.create_instance(&instance_info, None) }.map_err(
-            |result| match result {
-                vk::Result::ERROR_INCOMPATIBLE_DRIVER => GpuError::NoDevice,
-                result => GpuError::Vulkan {
-                    what: "vkCreateInstance",
-                    result,
-                },
-            },
-        )?;
-
-        let debug = if options.validation {
-            let loader = debug_utils::Instance::new(&entry, &instance);
-            // SAFETY: the messenger's user data (the error counter) is boxed and outlives it.
-            let messenger = unsafe {
-                loader.create_debug_utils_messenger(&messenger_info(&validation_errors), None)
-            }
-            .context("vkCreateDebugUtilsMessengerEXT")?;
-            Some((loader, messenger))
-        } else {
-            None
-        };
-
-        let surface_loader = window.map(|_| ash::khr::surface::Instance::new(&entry, &instance));
+    ) -> Result<(GpuContext, Option<Surface>), GpuError> {
+        let instance = Instance::new(options.validation, window.map(|(d, _)| d))?;
+        // The surface is made before the device, which it decides; it is destroyed by hand on
+        // the way out if no device comes of it.
         let surface = match window {
             // SAFETY: the handles come from a live window that outlives the surface.
             Some((display, handle)) => Some(
-                unsafe { ash_window::create_surface(&entry, &instance, display, handle, None) }
-                    .map_err(|result| GpuError::Vulkan {
-                        what: "vkCreate*SurfaceKHR",
-                        result,
-                    }),
-            )
-            .transpose(),
-            None => Ok(None),
-        };
-        let picked = surface.and_then(|surface| {
-            let can_present = |pd: vk::PhysicalDevice, family: u32| match (&surface_loader, surface)
-            {
-                // SAFETY: a plain query on a valid device, family and surface.
-                (Some(loader), Some(s)) => {
-                    unsafe { loader.get_physical_device_surface_support(pd, family, s) }
-                        .unwrap_or(false)
-                }
-                _ => true,
-            };
-            pick_device(&instance, options.device.as_deref(), can_present).map(|p| (p, surface))
-        });
-        let ((physical_device, queue_family), surface) = match picked {
-            Ok(p) => p,
-            Err(e) => {
-                // SAFETY: nothing was created from the instance but the messenger (and the
-                // surface, which `picked` does not hold on failure).
                 unsafe {
-                    if let Some((loader, messenger)) = &debug {
-                        loader.destroy_debug_utils_messenger(*messenger, None);
-                    }
-                    instance.destroy_instance(None);
+                    ash_window::create_surface(
+                        &instance.entry,
+                        &instance.raw,
+                        display,
+                        handle,
+                        None,
+                    )
                 }
-                return Err(e);
+                .context("vkCreate*SurfaceKHR")?,
+            ),
+            None => None,
+        };
+        let surface_loader = ash::khr::surface::Instance::new(&instance.entry, &instance.raw);
+        let destroy_surface = |surface: Option<vk::SurfaceKHR>| {
+            if let Some(s) = surface {
+                // SAFETY: nothing was made from the surface yet.
+                unsafe { surface_loader.destroy_surface(s, None) };
             }
         };
+        let can_present = |pd: vk::PhysicalDevice, family: u32| match surface {
+            // SAFETY: a plain query on a valid device, family and surface.
+            Some(s) => unsafe { surface_loader.get_physical_device_surface_support(pd, family, s) }
+                .unwrap_or(false),
+            None => true,
+        };
+        let (physical_device, queue_family) =
+            match pick_device(&instance.raw, options.device.as_deref(), can_present) {
+                Ok(picked) => picked,
+                Err(e) => {
+                    destroy_surface(surface);
+                    return Err(e);
+                }
+            };
         // SAFETY: plain queries on a valid physical device.
         let (properties, memory, queue_props) = unsafe {
             (
-                instance.get_physical_device_properties(physical_device),
-                instance.get_physical_device_memory_properties(physical_device),
-                instance.get_physical_device_queue_family_properties(physical_device),
+                instance.raw.get_physical_device_properties(physical_device),
+                instance
+                    .raw
+                    .get_physical_device_memory_properties(physical_device),
+                instance
+                    .raw
+                    .get_physical_device_queue_family_properties(physical_device),
             )
         };
         let timestamp_period = (queue_props[queue_family as usize].timestamp_valid_bits > 0
@@ -207,8 +153,34 @@ impl GpuContext {
             device_info = device_info.push_next(&mut features13);
         }
         // SAFETY: the create info lives until the call returns; the queue family exists.
-        let device = unsafe { instance.create_device(physical_device, &device_info, None) }
-            .context("vkCreateDevice")?;
+        let raw = match unsafe {
+            instance
+                .raw
+                .create_device(physical_device, &device_info, None)
+        } {
+            Ok(raw) => raw,
+            Err(result) => {
+                destroy_surface(surface);
+                return Err(GpuError::Vulkan {
+                    what: "vkCreateDevice",
+                    result,
+                });
+            }
+        };
+        let debug = instance
+            .validation_enabled()
+            .then(|| debug_utils::Device::new(&instance.raw, &raw));
+        let validation_errors = Arc::clone(&instance.validation_errors);
+        let device = Arc::new(Device {
+            raw,
+            debug,
+            instance,
+        });
+        let surface = surface.map(|raw| Surface {
+            raw,
+            loader: surface_loader.clone(),
+            _device: Arc::clone(&device),
+        });
         // SAFETY: queue 0 of the family was requested above.
         let queue = unsafe { device.get_device_queue(queue_family, 0) };
         let pool_info = vk::CommandPoolCreateInfo::default()
@@ -217,46 +189,19 @@ impl GpuContext {
         // SAFETY: valid device and create info.
         let command_pool = unsafe { device.create_command_pool(&pool_info, None) }
             .context("vkCreateCommandPool")?;
-
-        let debug_device = debug
-            .as_ref()
-            .map(|_| debug_utils::Device::new(&instance, &device));
-
         let ctx = GpuContext {
-            instance,
-            physical_device,
+            command_pool: Owned::new(&device, command_pool),
             device,
+            physical_device,
             queue,
             queue_family,
             properties,
             memory,
             timestamp_period,
             dynamic_rendering,
-            command_pool,
-            debug,
-            debug_device,
             validation_errors,
-            closed: false,
-            surface_loader,
-            _entry: entry,
         };
         Ok((ctx, surface))
-    }
-
-    pub fn surface_loader(&self) -> &ash::khr::surface::Instance {
-        self.surface_loader
-            .as_ref()
-            .expect("the context was made for a window")
-    }
-
-    pub fn entry(&self) -> &ash::Entry {
-        &self._entry
-    }
-
-    /// Destroys a window surface made with this context; the swapchain goes first.
-    pub fn destroy_surface(&self, surface: vk::SurfaceKHR) {
-        // SAFETY: the caller destroyed the swapchain on the surface.
-        unsafe { self.surface_loader().destroy_surface(surface, None) };
     }
 
     pub fn device_name(&self) -> String {
@@ -272,12 +217,12 @@ impl GpuContext {
     }
 
     pub fn validation_enabled(&self) -> bool {
-        self.debug.is_some()
+        self.device.instance.validation_enabled()
     }
 
     /// Names the object in validation messages and debuggers.
     pub fn label<H: vk::Handle>(&self, handle: H, name: &str) {
-        let (Some(loader), Ok(name)) = (&self.debug_device, std::ffi::CString::new(name)) else {
+        let (Some(loader), Ok(name)) = (&self.device.debug, std::ffi::CString::new(name)) else {
             return;
         };
         let info = vk::DebugUtilsObjectNameInfoEXT::default()
@@ -288,176 +233,108 @@ impl GpuContext {
         let _ = unsafe { loader.set_debug_utils_object_name(&info) };
     }
 
-    /// Records commands into a one-off command buffer, submits it and waits for it.
-    pub fn submit_and_wait(&self, record: impl FnOnce(vk::CommandBuffer)) -> Result<(), GpuError> {
+    /// A primary command buffer from the context's pool, freed when dropped.
+    pub fn command_buffer(&self) -> Result<Owned<PooledCommandBuffer>, GpuError> {
         let alloc = vk::CommandBufferAllocateInfo::default()
-            .command_pool(self.command_pool)
+            .command_pool(*self.command_pool)
             .level(vk::CommandBufferLevel::PRIMARY)
             .command_buffer_count(1);
-        // SAFETY: the pool belongs to this device and is used from this thread only; the
-        // command buffer and fence are freed before returning, after the fence has signalled.
+        // SAFETY: the pool belongs to this device and is used from this thread only.
+        let cmd = unsafe { self.device.allocate_command_buffers(&alloc) }
+            .context("vkAllocateCommandBuffers")?[0];
+        Ok(Owned::new(
+            &self.device,
+            PooledCommandBuffer {
+                pool: *self.command_pool,
+                cmd,
+            },
+        ))
+    }
+
+    /// A fence, signalled already when `signalled`.
+    pub fn fence(&self, signalled: bool) -> Result<Owned<vk::Fence>, GpuError> {
+        let flags = if signalled {
+            vk::FenceCreateFlags::SIGNALED
+        } else {
+            vk::FenceCreateFlags::empty()
+        };
+        // SAFETY: valid device and create info.
+        let fence = unsafe {
+            self.device
+                .create_fence(&vk::FenceCreateInfo::default().flags(flags), None)
+        }
+        .context("vkCreateFence")?;
+        Ok(Owned::new(&self.device, fence))
+    }
+
+    pub fn semaphore(&self) -> Result<Owned<vk::Semaphore>, GpuError> {
+        // SAFETY: valid device and create info.
+        let semaphore = unsafe {
+            self.device
+                .create_semaphore(&vk::SemaphoreCreateInfo::default(), None)
+        }
+        .context("vkCreateSemaphore")?;
+        Ok(Owned::new(&self.device, semaphore))
+    }
+
+    /// Records commands into a one-off command buffer, submits it and waits for it, so that
+    /// nothing the commands used is in flight when this returns.
+    pub fn submit_and_wait(&self, record: impl FnOnce(vk::CommandBuffer)) -> Result<(), GpuError> {
+        let cmd = self.command_buffer()?;
+        let begin = vk::CommandBufferBeginInfo::default()
+            .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT);
+        // SAFETY: the command buffer was just allocated and is recorded from this thread only.
+        unsafe { self.device.begin_command_buffer(cmd.cmd, &begin) }
+            .context("vkBeginCommandBuffer")?;
+        record(cmd.cmd);
+        // SAFETY: as above; recording began.
+        unsafe { self.device.end_command_buffer(cmd.cmd) }.context("vkEndCommandBuffer")?;
+        let fence = self.fence(false)?;
+        let cmds = [cmd.cmd];
+        let submit = [vk::SubmitInfo::default().command_buffers(&cmds)];
+        // SAFETY: the command buffer is recorded; the fence is unsignalled and unused. The
+        // wait ends before the command buffer and fence are dropped.
         unsafe {
-            let cmd = self
-                .device
-                .allocate_command_buffers(&alloc)
-                .context("vkAllocateCommandBuffers")?[0];
-            let begin = vk::CommandBufferBeginInfo::default()
-                .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT);
             self.device
-                .begin_command_buffer(cmd, &begin)
-                .context("vkBeginCommandBuffer")?;
-            record(cmd);
+                .queue_submit(self.queue, &submit, *fence)
+                .context("vkQueueSubmit")?;
             self.device
-                .end_command_buffer(cmd)
-                .context("vkEndCommandBuffer")?;
-            let fence = self
-                .device
-                .create_fence(&vk::FenceCreateInfo::default(), None)
-                .context("vkCreateFence")?;
-            let cmds = [cmd];
-            let submit = [vk::SubmitInfo::default().command_buffers(&cmds)];
-            let result = self
-                .device
-                .queue_submit(self.queue, &submit, fence)
-                .context("vkQueueSubmit")
-                .and_then(|_| {
-                    self.device
-                        .wait_for_fences(&[fence], true, u64::MAX)
-                        .context("vkWaitForFences")
-                });
-            self.device.destroy_fence(fence, None);
-            self.device.free_command_buffers(self.command_pool, &cmds);
-            result
+                .wait_for_fences(&[*fence], true, u64::MAX)
+                .context("vkWaitForFences")
         }
     }
-}
 
-impl GpuContext {
+    /// Waits until the queue has finished everything submitted to it.
+    pub fn wait_idle(&self) -> Result<(), GpuError> {
+        // SAFETY: a plain wait on this device's queue.
+        unsafe { self.device.queue_wait_idle(self.queue) }.context("vkQueueWaitIdle")
+    }
+
     /// Destroys the device and instance and returns the validation errors reported over the
-    /// context's whole life, teardown included (objects left alive are reported then).
-    pub fn close(mut self) -> u32 {
-        self.teardown();
-        self.validation_errors()
-    }
-
-    fn teardown(&mut self) {
-        if std::mem::replace(&mut self.closed, true) {
-            return;
-        }
-        // SAFETY: every object made from the device is destroyed by its owner before the
-        // context (owners borrow the context); waiting idle makes sure nothing is in flight.
-        unsafe {
-            let _ = self.device.device_wait_idle();
-            self.device.destroy_command_pool(self.command_pool, None);
-            self.device.destroy_device(None);
-            if let Some((loader, messenger)) = self.debug.take() {
-                loader.destroy_debug_utils_messenger(messenger, None);
+    /// context's whole life, teardown included (objects left alive are reported then). Objects
+    /// still held elsewhere keep the device alive, so its teardown cannot be checked: that
+    /// counts as one more error.
+    pub fn close(self) -> u32 {
+        let GpuContext {
+            device,
+            command_pool,
+            validation_errors,
+            ..
+        } = self;
+        drop(command_pool);
+        let leaked = match Arc::try_unwrap(device) {
+            Ok(device) => {
+                drop(device);
+                0
             }
-            self.instance.destroy_instance(None);
-        }
-    }
-}
-
-impl Drop for GpuContext {
-    fn drop(&mut self) {
-        self.teardown();
-    }
-}
-
-/// A real GPU when there is one (discrete, then integrated, then virtual), the CPU driver
-/// otherwise, or the first device whose name contains `wanted`. It needs a queue that does
-/// compute and graphics.
-fn pick_device(
-    instance: &ash::Instance,
-    wanted: Option<&str>,
-    can_present: impl Fn(vk::PhysicalDevice, u32) -> bool,
-) -> Result<(vk::PhysicalDevice, u32), GpuError> {
-    // SAFETY: plain queries on a valid instance.
-    let devices =
-        unsafe { instance.enumerate_physical_devices() }.context("vkEnumeratePhysicalDevices")?;
-    let mut candidates = Vec::new();
-    for pd in devices {
-        // SAFETY: as above.
-        let (props, families) = unsafe {
-            (
-                instance.get_physical_device_properties(pd),
-                instance.get_physical_device_queue_family_properties(pd),
-            )
-        };
-        let name = props
-            .device_name_as_c_str()
-            .map_or_else(|_| String::new(), |n| n.to_string_lossy().into_owned());
-        let family = families.iter().enumerate().position(|(i, f)| {
-            f.queue_flags
-                .contains(vk::QueueFlags::COMPUTE | vk::QueueFlags::GRAPHICS)
-                && can_present(pd, i as u32)
-        });
-        if let Some(family) = family {
-            let rank = match props.device_type {
-                vk::PhysicalDeviceType::DISCRETE_GPU => 0,
-                vk::PhysicalDeviceType::INTEGRATED_GPU => 1,
-                vk::PhysicalDeviceType::VIRTUAL_GPU => 2,
-                vk::PhysicalDeviceType::CPU => 3,
-                _ => 4,
-            };
-            candidates.push((rank, name, pd, family as u32));
-        }
-    }
-    if candidates.is_empty() {
-        return Err(GpuError::NoDevice);
-    }
-    if let Some(wanted) = wanted {
-        let w = wanted.to_lowercase();
-        return candidates
-            .iter()
-            .find(|c| c.1.to_lowercase().contains(&w))
-            .map(|c| (c.2, c.3))
-            .ok_or_else(|| GpuError::DeviceNotFound {
-                wanted: wanted.to_string(),
-                available: candidates.iter().map(|c| c.1.clone()).collect(),
-            });
-    }
-    candidates.sort_by_key(|c| c.0);
-    Ok((candidates[0].2, candidates[0].3))
-}
-
-/// Warnings and errors of every type go to [`debug_callback`], which counts the errors.
-fn messenger_info(counter: &AtomicU32) -> vk::DebugUtilsMessengerCreateInfoEXT<'static> {
-    vk::DebugUtilsMessengerCreateInfoEXT::default()
-        .message_severity(
-            vk::DebugUtilsMessageSeverityFlagsEXT::WARNING
-                | vk::DebugUtilsMessageSeverityFlagsEXT::ERROR,
-        )
-        .message_type(
-            vk::DebugUtilsMessageTypeFlagsEXT::GENERAL
-                | vk::DebugUtilsMessageTypeFlagsEXT::VALIDATION
-                | vk::DebugUtilsMessageTypeFlagsEXT::PERFORMANCE,
-        )
-        .pfn_user_callback(Some(debug_callback))
-        .user_data(counter as *const AtomicU32 as *mut c_void)
-}
-
-unsafe extern "system" fn debug_callback(
-    severity: vk::DebugUtilsMessageSeverityFlagsEXT,
-    _types: vk::DebugUtilsMessageTypeFlagsEXT,
-    data: *const vk::DebugUtilsMessengerCallbackDataEXT<'_>,
-    user_data: *mut c_void,
-) -> vk::Bool32 {
-    // SAFETY: the layer passes valid callback data; user_data is the context's boxed counter.
-    unsafe {
-        let message = if data.is_null() || (*data).p_message.is_null() {
-            "(no message)".into()
-        } else {
-            CStr::from_ptr((*data).p_message).to_string_lossy()
-        };
-        if severity.contains(vk::DebugUtilsMessageSeverityFlagsEXT::ERROR) {
-            if let Some(counter) = (user_data as *const AtomicU32).as_ref() {
-                counter.fetch_add(1, Ordering::SeqCst);
+            Err(shared) => {
+                eprintln!(
+                    "vulkan teardown: {} objects still hold the device when the context closes",
+                    Arc::strong_count(&shared) - 1
+                );
+                1
             }
-            eprintln!("vulkan validation error: {message}");
-        } else {
-            eprintln!("vulkan validation warning: {message}");
-        }
+        };
+        validation_errors.load(Ordering::SeqCst) + leaked
     }
-    vk::FALSE
 }

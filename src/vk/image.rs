@@ -2,14 +2,15 @@
 
 use ash::vk;
 
-use super::{GpuContext, GpuError, VkContext};
+use super::{GpuContext, GpuError, Owned, VkContext};
 
 pub struct Image {
-    pub image: vk::Image,
-    pub view: vk::ImageView,
+    // Declared in the order they go: view, image, memory.
+    pub view: Owned<vk::ImageView>,
+    pub image: Owned<vk::Image>,
+    _memory: Owned<vk::DeviceMemory>,
     pub format: vk::Format,
     pub extent: vk::Extent2D,
-    memory: vk::DeviceMemory,
 }
 
 impl Image {
@@ -36,61 +37,53 @@ impl Image {
             .tiling(vk::ImageTiling::OPTIMAL)
             .usage(usage)
             .initial_layout(vk::ImageLayout::UNDEFINED);
-        // SAFETY: valid create infos; everything is destroyed in `destroy`.
-        unsafe {
-            let image = device.create_image(&info, None).context("vkCreateImage")?;
-            ctx.label(image, label);
-            let req = device.get_image_memory_requirements(image);
-            let type_index = (0..ctx.memory.memory_type_count)
-                .find(|&i| {
-                    req.memory_type_bits & (1 << i) != 0
-                        && ctx.memory.memory_types[i as usize]
-                            .property_flags
-                            .contains(vk::MemoryPropertyFlags::DEVICE_LOCAL)
-                })
-                .ok_or(GpuError::NoMemoryType(
-                    vk::MemoryPropertyFlags::DEVICE_LOCAL,
-                ))?;
-            let memory = device
-                .allocate_memory(
-                    &vk::MemoryAllocateInfo::default()
-                        .allocation_size(req.size)
-                        .memory_type_index(type_index),
-                    None,
-                )
-                .context("vkAllocateMemory")?;
-            ctx.label(memory, label);
-            device
-                .bind_image_memory(image, memory, 0)
-                .context("vkBindImageMemory")?;
-            let view = device
-                .create_image_view(
-                    &vk::ImageViewCreateInfo::default()
-                        .image(image)
-                        .view_type(vk::ImageViewType::TYPE_2D)
-                        .format(format)
-                        .subresource_range(subresource_range(aspect)),
-                    None,
-                )
-                .context("vkCreateImageView")?;
-            ctx.label(view, label);
-            Ok(Image {
-                image,
-                view,
-                format,
-                extent,
-                memory,
+        // SAFETY: valid device and create info.
+        let image = Owned::new(
+            device,
+            unsafe { device.create_image(&info, None) }.context("vkCreateImage")?,
+        );
+        ctx.label(*image, label);
+        // SAFETY: the image was just created on this device.
+        let req = unsafe { device.get_image_memory_requirements(*image) };
+        let type_index = (0..ctx.memory.memory_type_count)
+            .find(|&i| {
+                req.memory_type_bits & (1 << i) != 0
+                    && ctx.memory.memory_types[i as usize]
+                        .property_flags
+                        .contains(vk::MemoryPropertyFlags::DEVICE_LOCAL)
             })
-        }
-    }
-
-    pub fn destroy(&mut self, ctx: &GpuContext) {
-        // SAFETY: the caller waited for the GPU to finish with the image.
-        unsafe {
-            ctx.device.destroy_image_view(self.view, None);
-            ctx.device.destroy_image(self.image, None);
-            ctx.device.free_memory(self.memory, None);
-        }
+            .ok_or(GpuError::NoMemoryType(
+                vk::MemoryPropertyFlags::DEVICE_LOCAL,
+            ))?;
+        let alloc = vk::MemoryAllocateInfo::default()
+            .allocation_size(req.size)
+            .memory_type_index(type_index);
+        // SAFETY: the allocation matches the image's requirements.
+        let memory = Owned::new(
+            device,
+            unsafe { device.allocate_memory(&alloc, None) }.context("vkAllocateMemory")?,
+        );
+        ctx.label(*memory, label);
+        // SAFETY: the memory is unbound and large enough for the image.
+        unsafe { device.bind_image_memory(*image, *memory, 0) }.context("vkBindImageMemory")?;
+        let view_info = vk::ImageViewCreateInfo::default()
+            .image(*image)
+            .view_type(vk::ImageViewType::TYPE_2D)
+            .format(format)
+            .subresource_range(subresource_range(aspect));
+        // SAFETY: the image has memory bound; the view's format and range match it.
+        let view = Owned::new(
+            device,
+            unsafe { device.create_image_view(&view_info, None) }.context("vkCreateImageView")?,
+        );
+        ctx.label(*view, label);
+        Ok(Image {
+            view,
+            image,
+            _memory: memory,
+            format,
+            extent,
+        })
     }
 }
 

@@ -2,15 +2,20 @@
 //! concern: the context (instance, device, validation), buffers, images, descriptor sets,
 //! shader modules, timestamps and the swapchain.
 
+pub mod barrier;
 pub mod buffer;
 pub mod context;
 pub mod descriptors;
+pub mod device;
 pub mod image;
+pub mod instance;
+pub mod owned;
 pub mod shader;
 pub mod swapchain;
 pub mod timer;
 
-pub use context::{GpuContext, GpuOptions};
+pub use context::{GpuContext, GpuOptions, Surface};
+pub use owned::Owned;
 
 use ash::vk;
 

@@ -2,13 +2,13 @@
 
 use ash::vk;
 
-use super::{GpuContext, GpuError, VkContext};
+use super::{GpuContext, GpuError, Owned, VkContext};
 
 pub fn create_module(
     ctx: &GpuContext,
     label: &str,
     spv: &[u8],
-) -> Result<vk::ShaderModule, GpuError> {
+) -> Result<Owned<vk::ShaderModule>, GpuError> {
     let words: Vec<u32> = spv
         .chunks_exact(4)
         .map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]]))
@@ -18,5 +18,5 @@ pub fn create_module(
     let module =
         unsafe { ctx.device.create_shader_module(&info, None) }.context("vkCreateShaderModule")?;
     ctx.label(module, label);
-    Ok(module)
+    Ok(Owned::new(&ctx.device, module))
 }

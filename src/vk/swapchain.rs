@@ -3,11 +3,15 @@
 
 use ash::vk;
 
-use super::{GpuContext, GpuError, VkContext};
+use std::sync::Arc;
+
+use super::device::Device;
+use super::{GpuContext, GpuError, Surface, VkContext};
 
 pub struct Swapchain {
     loader: ash::khr::swapchain::Device,
     pub swapchain: vk::SwapchainKHR,
+    _device: Arc<Device>,
     pub images: Vec<vk::Image>,
     pub format: vk::Format,
     pub extent: vk::Extent2D,
@@ -17,21 +21,22 @@ impl Swapchain {
     /// A swapchain for `surface` of about `width` x `height` pixels (the surface may decide).
     pub fn new(
         ctx: &GpuContext,
-        surface: vk::SurfaceKHR,
+        surface: &Surface,
         width: u32,
         height: u32,
         old: Option<&Swapchain>,
     ) -> Result<Swapchain, GpuError> {
-        let surfaces = ctx.surface_loader();
+        let surfaces = &surface.loader;
+        let surface_handle = surface.raw;
         let pd = ctx.physical_device;
         // SAFETY: plain queries on a valid device and surface.
         let (caps, formats) = unsafe {
             (
                 surfaces
-                    .get_physical_device_surface_capabilities(pd, surface)
+                    .get_physical_device_surface_capabilities(pd, surface_handle)
                     .context("vkGetPhysicalDeviceSurfaceCapabilitiesKHR")?,
                 surfaces
-                    .get_physical_device_surface_formats(pd, surface)
+                    .get_physical_device_surface_formats(pd, surface_handle)
                     .context("vkGetPhysicalDeviceSurfaceFormatsKHR")?,
             )
         };
@@ -63,7 +68,7 @@ impl Swapchain {
             count = count.min(caps.max_image_count);
         }
         let info = vk::SwapchainCreateInfoKHR::default()
-            .surface(surface)
+            .surface(surface_handle)
             .min_image_count(count)
             .image_format(format.format)
             .image_color_space(format.color_space)
@@ -76,7 +81,7 @@ impl Swapchain {
             .present_mode(vk::PresentModeKHR::FIFO)
             .clipped(true)
             .old_swapchain(old.map_or(vk::SwapchainKHR::null(), |o| o.swapchain));
-        let loader = ash::khr::swapchain::Device::new(&ctx.instance, &ctx.device);
+        let loader = ash::khr::swapchain::Device::new(&ctx.device.instance.raw, &ctx.device);
         // SAFETY: valid create info; the old swapchain is retired by this call and destroyed by
         // its owner afterwards.
         let swapchain =
@@ -88,6 +93,7 @@ impl Swapchain {
         Ok(Swapchain {
             loader,
             swapchain,
+            _device: Arc::clone(&ctx.device),
             images,
             format: format.format,
             extent,
@@ -135,10 +141,12 @@ impl Swapchain {
             }),
         }
     }
+}
 
-    pub fn destroy(&mut self) {
-        // SAFETY: the caller waited for the device to finish with the swapchain's images.
+impl Drop for Swapchain {
+    fn drop(&mut self) {
+        // SAFETY: the owner waited for the device to finish with the swapchain's images; a
+        // swapchain made from this one as `old` has retired it already.
         unsafe { self.loader.destroy_swapchain(self.swapchain, None) };
-        self.swapchain = vk::SwapchainKHR::null();
     }
 }

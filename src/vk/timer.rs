@@ -2,11 +2,11 @@
 
 use ash::vk;
 
-use super::{GpuContext, GpuError, VkContext};
+use super::{GpuContext, GpuError, Owned, VkContext};
 
 /// Two timestamp queries, when the device's queue can write timestamps.
 pub struct Timer {
-    pool: Option<vk::QueryPool>,
+    pool: Option<Owned<vk::QueryPool>>,
 }
 
 impl Timer {
@@ -17,16 +17,18 @@ impl Timer {
         let info = vk::QueryPoolCreateInfo::default()
             .query_type(vk::QueryType::TIMESTAMP)
             .query_count(2);
-        // SAFETY: valid device and create info; destroyed in `destroy`.
+        // SAFETY: valid device and create info.
         let pool =
             unsafe { ctx.device.create_query_pool(&info, None) }.context("vkCreateQueryPool")?;
         ctx.label(pool, label);
-        Ok(Timer { pool: Some(pool) })
+        Ok(Timer {
+            pool: Some(Owned::new(&ctx.device, pool)),
+        })
     }
 
     /// Resets the queries and writes the first one, before the commands to time.
     pub fn start(&self, ctx: &GpuContext, cmd: vk::CommandBuffer) {
-        if let Some(pool) = self.pool {
+        if let Some(pool) = self.pool.as_deref().copied() {
             // SAFETY: `cmd` is recording, outside a render pass; the pool belongs to this device.
             unsafe {
                 ctx.device.cmd_reset_query_pool(cmd, pool, 0, 2);
@@ -38,7 +40,7 @@ impl Timer {
 
     /// Writes the second query, after the commands to time.
     pub fn stop(&self, ctx: &GpuContext, cmd: vk::CommandBuffer) {
-        if let Some(pool) = self.pool {
+        if let Some(pool) = self.pool.as_deref().copied() {
             // SAFETY: as in `start`.
             unsafe {
                 ctx.device
@@ -49,7 +51,8 @@ impl Timer {
 
     /// Nanoseconds between the two queries, once the submission that wrote them has finished.
     pub fn read_ns(&self, ctx: &GpuContext) -> Result<Option<f64>, GpuError> {
-        let (Some(pool), Some(period)) = (self.pool, ctx.timestamp_period) else {
+        let (Some(pool), Some(period)) = (self.pool.as_deref().copied(), ctx.timestamp_period)
+        else {
             return Ok(None);
         };
         let mut ticks = [0u64; 2];
@@ -67,12 +70,5 @@ impl Timer {
         Ok(Some(
             ticks[1].saturating_sub(ticks[0]) as f64 * f64::from(period),
         ))
-    }
-
-    pub fn destroy(&mut self, ctx: &GpuContext) {
-        if let Some(pool) = self.pool.take() {
-            // SAFETY: the caller waited for every submission that used the queries.
-            unsafe { ctx.device.destroy_query_pool(pool, None) };
-        }
     }
 }
