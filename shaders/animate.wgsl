@@ -3,10 +3,10 @@
 // entry points, two dispatch shapes: `animate` (a thread per agent, the default) and
 // `animate_joints` (a thread per joint of each agent).
 //
-// This mirrors the CPU reference step for step (src/interp.rs, src/sampling.rs, src/crowd.rs,
-// src/transform.rs): the same shortest-path flip, small-angle threshold, polynomial acos and
+// This mirrors the CPU reference step for step (src/anim/interp.rs, src/anim/sampling.rs, src/sim/crowd.rs,
+// src/anim/transform.rs): the same shortest-path flip, small-angle threshold, polynomial acos and
 // formulas, so the two agree to f32 rounding. The struct layouts are defined once in Rust
-// (src/gpu/layout.rs); a test checks that these match them.
+// (src/render/layout.rs); a test checks that these match them.
 
 struct Params {
     time: f32,
@@ -73,10 +73,12 @@ var<immediate> params: Params;
 @group(0) @binding(6) var<storage, read_write> output: Output;
 
 const SLERP_NLERP_DOT: f32 = 1.0 - 1e-6;
+// Interpolation codes, as src/anim/interp.rs numbers them (a test checks both).
 const MODE_SLERP: u32 = 0u;
+const MODE_NLERP: u32 = 1u;
 const MODE_STEP: u32 = 2u;
 
-// acos(x) for x in [0, 1], Abramowitz and Stegun 4.4.46 (see acos_unit in src/interp.rs).
+// acos(x) for x in [0, 1], Abramowitz and Stegun 4.4.46 (see acos_unit in src/anim/interp.rs).
 fn acos_unit(x_in: f32) -> f32 {
     let x = clamp(x_in, 0.0, 1.0);
     var p = -0.0012624911;
@@ -289,7 +291,7 @@ struct Trs {
     s: vec3<f32>,
 }
 
-// One joint between two keys (interpolate in src/sampling.rs).
+// One joint between two keys (interpolate in src/anim/sampling.rs).
 fn local_trs(a: GpuPose, b: GpuPose, alpha: f32, mode: u32) -> Trs {
     if mode == MODE_STEP {
         if alpha < 1.0 {
@@ -298,10 +300,10 @@ fn local_trs(a: GpuPose, b: GpuPose, alpha: f32, mode: u32) -> Trs {
         return Trs(b.translation.xyz, b.rotation, b.scale.xyz);
     }
     var q: vec4<f32>;
-    if mode == MODE_SLERP {
-        q = slerp_quat(a.rotation, b.rotation, alpha);
-    } else {
+    if mode == MODE_NLERP {
         q = nlerp_quat(a.rotation, b.rotation, alpha);
+    } else {
+        q = slerp_quat(a.rotation, b.rotation, alpha);
     }
     let t = a.translation.xyz + (b.translation.xyz - a.translation.xyz) * alpha;
     let s = a.scale.xyz + (b.scale.xyz - a.scale.xyz) * alpha;

@@ -1,7 +1,7 @@
 // Draws the crowd: every bone of every agent as a lit box, read straight from the animation
 // pass's world matrices, and the ground as a two-colour checker on the crowd's square, set in
-// darker surroundings. Colours come from src/scene.rs.
-// Layouts are defined once in Rust (src/gpu/layout.rs); a test checks these against them.
+// darker surroundings. Colours come from src/render/scene.rs.
+// Layouts are defined once in Rust (src/render/layout.rs); a test checks these against them.
 
 struct DrawParams {
     view_proj: mat4x4<f32>,

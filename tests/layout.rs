@@ -1,11 +1,98 @@
-//! The WGSL structs in shaders/animate.wgsl and shaders/draw.wgsl have the sizes and member offsets of the Rust
-//! structs in src/gpu/layout.rs (read from the shader with naga's module reflection).
+//! The WGSL in shaders/animate.wgsl and shaders/draw.wgsl agrees with the layout defined once
+//! in src/render/layout.rs, read from the shaders with naga's module reflection: struct sizes
+//! and member offsets, storage bindings by name and number, entry point names, and the
+//! interpolation mode codes.
 
 use std::mem::{offset_of, size_of};
 
 use crowd::render::layout::{
-    DrawParams, GpuAgent, GpuBone, GpuClip, GpuPose, JointMatrix, Palette, Params,
+    animate, draw, DrawParams, GpuAgent, GpuBone, GpuClip, GpuPose, JointMatrix, Palette, Params,
 };
+use crowd::vk::descriptors::Binding;
+
+fn shader(name: &str) -> naga::Module {
+    let path = format!("{}/shaders/{name}", env!("CARGO_MANIFEST_DIR"));
+    let source = std::fs::read_to_string(&path).unwrap();
+    naga::front::wgsl::parse_str(&source).unwrap_or_else(|e| panic!("{name}: {e}"))
+}
+
+/// Every `var<storage>` of the shader as (binding, name), in binding order; all in group 0.
+fn storage_bindings(module: &naga::Module) -> Vec<(u32, String)> {
+    let mut found: Vec<(u32, String)> = module
+        .global_variables
+        .iter()
+        .filter(|(_, v)| matches!(v.space, naga::AddressSpace::Storage { .. }))
+        .map(|(_, v)| {
+            let b = v.binding.as_ref().expect("storage variables are bound");
+            assert_eq!(b.group, 0, "{:?} is in group {}", v.name, b.group);
+            (b.binding, v.name.clone().unwrap_or_default())
+        })
+        .collect();
+    found.sort();
+    found
+}
+
+fn rust_bindings(list: &[Binding]) -> Vec<(u32, String)> {
+    let mut list: Vec<(u32, String)> = list.iter().map(|b| (b.index, b.name.to_string())).collect();
+    list.sort();
+    list
+}
+
+fn entry_points(module: &naga::Module) -> Vec<String> {
+    module.entry_points.iter().map(|e| e.name.clone()).collect()
+}
+
+#[test]
+fn bindings_match_the_wgsl_by_name_and_number() {
+    assert_eq!(
+        storage_bindings(&shader("animate.wgsl")),
+        rust_bindings(&animate::BINDINGS)
+    );
+    assert_eq!(
+        storage_bindings(&shader("draw.wgsl")),
+        rust_bindings(&draw::BINDINGS)
+    );
+}
+
+#[test]
+fn entry_points_exist_with_the_workgroup_size() {
+    let module = shader("animate.wgsl");
+    for entry in [animate::AGENT_ENTRY, animate::JOINT_ENTRY] {
+        let name = entry.to_str().unwrap();
+        let e = module
+            .entry_points
+            .iter()
+            .find(|e| e.name == name)
+            .unwrap_or_else(|| panic!("no entry point {name} in {:?}", entry_points(&module)));
+        assert_eq!(e.workgroup_size, [animate::WORKGROUP_SIZE, 1, 1], "{name}");
+    }
+    let module = shader("draw.wgsl");
+    for entry in draw::ENTRY_POINTS {
+        let name = entry.to_str().unwrap();
+        assert!(
+            entry_points(&module).iter().any(|e| e == name),
+            "no entry point {name} in {:?}",
+            entry_points(&module)
+        );
+    }
+}
+
+#[test]
+fn interpolation_mode_codes_match_the_wgsl_constants() {
+    let module = shader("animate.wgsl");
+    for (name, mode) in animate::MODE_CONSTANTS {
+        let (_, constant) = module
+            .constants
+            .iter()
+            .find(|(_, c)| c.name.as_deref() == Some(name))
+            .unwrap_or_else(|| panic!("no constant {name} in animate.wgsl"));
+        let value = match module.global_expressions[constant.init] {
+            naga::Expression::Literal(naga::Literal::U32(v)) => v,
+            ref other => panic!("{name} is not a u32 literal: {other:?}"),
+        };
+        assert_eq!(value, mode.code(), "{name}");
+    }
+}
 
 /// Size and member (name, offset) pairs of a struct in the shader.
 fn wgsl_struct(module: &naga::Module, name: &str) -> (u32, Vec<(String, u32)>) {
@@ -13,7 +100,7 @@ fn wgsl_struct(module: &naga::Module, name: &str) -> (u32, Vec<(String, u32)>) {
         .types
         .iter()
         .find(|(_, t)| t.name.as_deref() == Some(name))
-        .unwrap_or_else(|| panic!("no struct {name} in animate.wgsl"))
+        .unwrap_or_else(|| panic!("no struct {name} in the shader"))
         .1;
     match &ty.inner {
         naga::TypeInner::Struct { members, span } => (
@@ -39,10 +126,7 @@ macro_rules! assert_layout {
 
 #[test]
 fn wgsl_structs_match_the_rust_layout() {
-    let source =
-        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/shaders/animate.wgsl"))
-            .unwrap();
-    let module = naga::front::wgsl::parse_str(&source).expect("animate.wgsl parses");
+    let module = shader("animate.wgsl");
     assert_layout!(
         &module,
         Params,
@@ -74,9 +158,7 @@ fn wgsl_structs_match_the_rust_layout() {
 
 #[test]
 fn draw_wgsl_structs_match_the_rust_layout() {
-    let source =
-        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/shaders/draw.wgsl")).unwrap();
-    let module = naga::front::wgsl::parse_str(&source).expect("draw.wgsl parses");
+    let module = shader("draw.wgsl");
     assert_layout!(
         &module,
         DrawParams,

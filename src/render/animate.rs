@@ -5,6 +5,7 @@
 use ash::vk;
 use glam::Mat4;
 
+use super::layout::animate::{self as slots, WORKGROUP_SIZE};
 use super::layout::{CrowdData, JointMatrix, Params};
 use super::shaders;
 use crate::sim::crowd::Crowd;
@@ -13,11 +14,6 @@ use crate::vk::buffer::{Buffer, Location};
 use crate::vk::descriptors::StorageSet;
 use crate::vk::timer::Timer;
 use crate::vk::{shader, GpuContext, GpuError, Owned};
-
-/// Threads per workgroup; `@workgroup_size` in animate.wgsl.
-const WORKGROUP_SIZE: u32 = 64;
-/// Index of the agent buffer among the inputs (binding 5).
-const AGENTS: usize = 5;
 
 /// How the work is spread over GPU threads.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -34,8 +30,8 @@ pub enum DispatchShape {
 impl DispatchShape {
     fn entry_point(self) -> &'static std::ffi::CStr {
         match self {
-            DispatchShape::AgentPerThread => c"animate",
-            DispatchShape::JointPerThread => c"animate_joints",
+            DispatchShape::AgentPerThread => slots::AGENT_ENTRY,
+            DispatchShape::JointPerThread => slots::JOINT_ENTRY,
         }
     }
 
@@ -52,7 +48,10 @@ pub struct AnimatePass {
     pipeline_layout: Owned<vk::PipelineLayout>,
     descriptors: StorageSet,
     timer: Timer,
-    inputs: Vec<Buffer>,
+    /// The crowd's clips and agents, bound as `slots::BINDINGS` name them; the agents change
+    /// when the viewer steers one.
+    _clip_data: [Buffer; 5],
+    agents: Buffer,
     /// World matrices, agent-major: `agent * joints + joint`.
     pub output: Buffer,
     readback: Option<Buffer>,
@@ -123,14 +122,14 @@ impl AnimatePass {
         let output_bytes = check_crowd_fits(ctx, crowd.agents.len(), joints)?;
         let data = CrowdData::pack(crowd);
         let storage = vk::BufferUsageFlags::STORAGE_BUFFER;
-        let inputs = vec![
+        let clip_data = [
             Buffer::with_data(ctx, "parents", storage, &data.parents)?,
             Buffer::with_data(ctx, "clips", storage, &data.clips)?,
             Buffer::with_data(ctx, "key times", storage, &data.key_times)?,
             Buffer::with_data(ctx, "key poses", storage, &data.poses)?,
             Buffer::with_data(ctx, "interpolation modes", storage, &data.modes)?,
-            Buffer::with_data(ctx, "agents", storage, &data.agents)?,
         ];
+        let agents = Buffer::with_data(ctx, "agents", storage, &data.agents)?;
         let output = Buffer::new(
             ctx,
             "world matrices",
@@ -150,7 +149,16 @@ impl AnimatePass {
             })
             .transpose()?;
 
-        let bound: Vec<&Buffer> = inputs.iter().chain(std::iter::once(&output)).collect();
+        let [parents, clips, key_times, poses, modes] = &clip_data;
+        let bound = [
+            (slots::PARENTS, parents),
+            (slots::CLIPS, clips),
+            (slots::KEY_TIMES, key_times),
+            (slots::POSES, poses),
+            (slots::MODES, modes),
+            (slots::AGENTS, &agents),
+            (slots::OUTPUT, &output),
+        ];
         let descriptors = StorageSet::new(ctx, "animate", vk::ShaderStageFlags::COMPUTE, &bound)?;
         let device = &ctx.device;
         let pipeline_layout = descriptors.pipeline_layout(
@@ -182,7 +190,8 @@ impl AnimatePass {
             pipeline_layout,
             descriptors,
             timer: Timer::new(ctx, "animate timestamps")?,
-            inputs,
+            _clip_data: clip_data,
+            agents,
             output,
             readback,
             agent_count: crowd.agents.len() as u32,
@@ -287,7 +296,7 @@ impl AnimatePass {
     pub fn update_agent(&self, crowd: &Crowd, i: usize) {
         let agent = super::layout::GpuAgent::of(crowd, i);
         let size = std::mem::size_of::<super::layout::GpuAgent>();
-        self.inputs[AGENTS].write(i * size, bytemuck::bytes_of(&agent));
+        self.agents.write(i * size, bytemuck::bytes_of(&agent));
     }
 
     /// The raw output of the last dispatch with read-back.

@@ -6,6 +6,7 @@
 use ash::vk;
 
 use super::animate::AnimatePass;
+use super::layout::draw as slots;
 use super::layout::{DrawParams, GpuBone, Palette};
 use super::shaders;
 use crate::render::scene::{self, Camera};
@@ -19,8 +20,6 @@ use crate::vk::{shader, GpuContext, GpuError, Owned};
 
 pub const COLOR_FORMAT: vk::Format = vk::Format::R8G8B8A8_UNORM;
 const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
-/// Index of the tint buffer among the pass's own buffers (binding 2).
-const TINTS: usize = 1;
 /// Vertices of a box drawn from `vertex_index` (6 faces x 2 triangles).
 const BOX_VERTICES: u32 = 36;
 
@@ -30,7 +29,10 @@ pub struct DrawPass {
     pipeline_layout: Owned<vk::PipelineLayout>,
     descriptors: StorageSet,
     timer: Timer,
-    buffers: Vec<Buffer>,
+    _bones: Buffer,
+    /// Per-agent colour multipliers; the viewer highlights the selected agent.
+    tints: Buffer,
+    _palette: Buffer,
     color: Image,
     depth: Image,
     readback: Buffer,
@@ -91,11 +93,9 @@ impl DrawPass {
             surroundings: scene::SURROUNDINGS,
         };
         let storage = vk::BufferUsageFlags::STORAGE_BUFFER;
-        let buffers = vec![
-            Buffer::with_data(ctx, "bones", storage, &bones)?,
-            Buffer::with_data(ctx, "agent tints", storage, &tints)?,
-            Buffer::with_data(ctx, "palette", storage, &[palette])?,
-        ];
+        let bone_buffer = Buffer::with_data(ctx, "bones", storage, &bones)?;
+        let tints = Buffer::with_data(ctx, "agent tints", storage, &tints)?;
+        let palette = Buffer::with_data(ctx, "palette", storage, &[palette])?;
         let extent = vk::Extent2D { width, height };
         let color = Image::new(
             ctx,
@@ -122,7 +122,12 @@ impl DrawPass {
         )?;
 
         let stages = vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT;
-        let bound: Vec<&Buffer> = std::iter::once(&animate.output).chain(&buffers).collect();
+        let bound = [
+            (slots::MATRICES, &animate.output),
+            (slots::BONES, &bone_buffer),
+            (slots::TINTS, &tints),
+            (slots::PALETTE, &palette),
+        ];
         let descriptors = StorageSet::new(ctx, "draw", stages, &bound)?;
         let pipeline_layout =
             descriptors.pipeline_layout(ctx, "draw", stages, std::mem::size_of::<DrawParams>())?;
@@ -133,14 +138,14 @@ impl DrawPass {
             Ok::<_, GpuError>(pipeline)
         };
         let bone_pipeline = pipeline(
-            c"bone_vertex",
-            c"bone_fragment",
+            slots::BONE_VERTEX,
+            slots::BONE_FRAGMENT,
             vk::CullModeFlags::BACK,
             "bone pipeline",
         )?;
         let ground_pipeline = pipeline(
-            c"ground_vertex",
-            c"ground_fragment",
+            slots::GROUND_VERTEX,
+            slots::GROUND_FRAGMENT,
             vk::CullModeFlags::NONE,
             "ground pipeline",
         )?;
@@ -150,7 +155,9 @@ impl DrawPass {
             pipeline_layout,
             descriptors,
             timer: Timer::new(ctx, "draw timestamps")?,
-            buffers,
+            _bones: bone_buffer,
+            tints,
+            _palette: palette,
             color,
             depth,
             readback,
@@ -220,7 +227,10 @@ impl DrawPass {
     /// Changes an agent's colour multiplier (the viewer highlights the selected agent). The GPU
     /// must not be drawing (wait for the last frame first).
     pub fn set_tint(&self, agent: usize, tint: [f32; 4]) {
-        self.buffers[TINTS].write(agent * 16, bytemuck::bytes_of(&tint));
+        self.tints.write(
+            agent * std::mem::size_of_val(&tint),
+            bytemuck::bytes_of(&tint),
+        );
     }
 
     /// The colour target, in `TRANSFER_SRC_OPTIMAL` after a recorded frame.

@@ -1,11 +1,59 @@
-//! The GPU data layout, defined once here. `shaders/animate.wgsl` declares the same structs; a
-//! test reads the WGSL with naga and checks sizes and offsets against these.
+//! The GPU data layout, defined once here: the structs, the bindings and the entry points of
+//! each pass. The WGSL declares the same; tests/layout.rs reads the shaders with naga and
+//! checks sizes, offsets, binding names and numbers, entry points and mode codes against
+//! these.
 
 use bytemuck::{Pod, Zeroable};
 
 use crate::sim::crowd::Crowd;
 
 pub use crate::anim::matrix::JointMatrix;
+use crate::vk::descriptors::Binding;
+
+/// `shaders/animate.wgsl`.
+pub mod animate {
+    use super::Binding;
+
+    pub const PARENTS: Binding = Binding::new(0, "parents");
+    pub const CLIPS: Binding = Binding::new(1, "clips");
+    pub const KEY_TIMES: Binding = Binding::new(2, "key_times");
+    pub const POSES: Binding = Binding::new(3, "poses");
+    pub const MODES: Binding = Binding::new(4, "modes");
+    pub const AGENTS: Binding = Binding::new(5, "agents");
+    pub const OUTPUT: Binding = Binding::new(6, "output");
+    pub const BINDINGS: [Binding; 7] = [PARENTS, CLIPS, KEY_TIMES, POSES, MODES, AGENTS, OUTPUT];
+
+    /// A thread per agent.
+    pub const AGENT_ENTRY: &std::ffi::CStr = c"animate";
+    /// A thread per joint of each agent.
+    pub const JOINT_ENTRY: &std::ffi::CStr = c"animate_joints";
+    /// Threads per workgroup of both entry points.
+    pub const WORKGROUP_SIZE: u32 = 64;
+    /// The WGSL constants that name [`crate::anim::interp::Interpolation`] codes.
+    pub const MODE_CONSTANTS: [(&str, crate::anim::interp::Interpolation); 3] = [
+        ("MODE_SLERP", crate::anim::interp::Interpolation::Slerp),
+        ("MODE_NLERP", crate::anim::interp::Interpolation::Nlerp),
+        ("MODE_STEP", crate::anim::interp::Interpolation::Step),
+    ];
+}
+
+/// `shaders/draw.wgsl`.
+pub mod draw {
+    use super::Binding;
+
+    pub const MATRICES: Binding = Binding::new(0, "matrices");
+    pub const BONES: Binding = Binding::new(1, "bones");
+    pub const TINTS: Binding = Binding::new(2, "tints");
+    pub const PALETTE: Binding = Binding::new(3, "palette");
+    pub const BINDINGS: [Binding; 4] = [MATRICES, BONES, TINTS, PALETTE];
+
+    pub const BONE_VERTEX: &std::ffi::CStr = c"bone_vertex";
+    pub const BONE_FRAGMENT: &std::ffi::CStr = c"bone_fragment";
+    pub const GROUND_VERTEX: &std::ffi::CStr = c"ground_vertex";
+    pub const GROUND_FRAGMENT: &std::ffi::CStr = c"ground_fragment";
+    pub const ENTRY_POINTS: [&std::ffi::CStr; 4] =
+        [BONE_VERTEX, BONE_FRAGMENT, GROUND_VERTEX, GROUND_FRAGMENT];
+}
 
 /// Push constants: the only thing that changes per frame is `time`.
 #[repr(C)]

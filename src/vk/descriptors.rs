@@ -1,10 +1,24 @@
-//! A descriptor set of storage buffers at bindings 0, 1, 2, ... in order, with its layout and
-//! pool, and the pipeline layout over it: what both passes bind.
+//! A descriptor set of storage buffers at named bindings, with its layout and pool, and the
+//! pipeline layout over it: what every pass binds.
 
 use ash::vk;
 
 use super::buffer::Buffer;
 use super::{GpuContext, GpuError, Owned, VkContext};
+
+/// A storage-buffer binding as a shader declares it: `@binding(index) var<storage> name`.
+/// Passes list theirs by name; a test checks them against the WGSL.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub struct Binding {
+    pub index: u32,
+    pub name: &'static str,
+}
+
+impl Binding {
+    pub const fn new(index: u32, name: &'static str) -> Binding {
+        Binding { index, name }
+    }
+}
 
 pub struct StorageSet {
     pub set: vk::DescriptorSet,
@@ -18,13 +32,20 @@ impl StorageSet {
         ctx: &GpuContext,
         label: &str,
         stages: vk::ShaderStageFlags,
-        buffers: &[&Buffer],
+        buffers: &[(Binding, &Buffer)],
     ) -> Result<StorageSet, GpuError> {
         let device = &ctx.device;
-        let bindings: Vec<_> = (0..buffers.len() as u32)
-            .map(|b| {
+        debug_assert!(
+            (1..buffers.len()).all(|i| buffers[..i]
+                .iter()
+                .all(|(b, _)| b.index != buffers[i].0.index)),
+            "{label}: two buffers at one binding"
+        );
+        let bindings: Vec<_> = buffers
+            .iter()
+            .map(|(b, _)| {
                 vk::DescriptorSetLayoutBinding::default()
-                    .binding(b)
+                    .binding(b.index)
                     .descriptor_type(vk::DescriptorType::STORAGE_BUFFER)
                     .descriptor_count(1)
                     .stage_flags(stages)
@@ -61,7 +82,7 @@ impl StorageSet {
         ctx.label(set, &format!("{label} descriptor set"));
         let infos: Vec<[vk::DescriptorBufferInfo; 1]> = buffers
             .iter()
-            .map(|b| {
+            .map(|(_, b)| {
                 [vk::DescriptorBufferInfo::default()
                     .buffer(*b.buffer)
                     .range(vk::WHOLE_SIZE)]
@@ -69,11 +90,11 @@ impl StorageSet {
             .collect();
         let writes: Vec<_> = infos
             .iter()
-            .enumerate()
-            .map(|(i, info)| {
+            .zip(buffers)
+            .map(|(info, (binding, _))| {
                 vk::WriteDescriptorSet::default()
                     .dst_set(set)
-                    .dst_binding(i as u32)
+                    .dst_binding(binding.index)
                     .descriptor_type(vk::DescriptorType::STORAGE_BUFFER)
                     .buffer_info(info)
             })
