@@ -6,7 +6,9 @@ use std::time::Instant;
 
 use plotters::prelude::*;
 
-use anyhow::Result;
+use super::args::{check_crowd_fits, check_validation, parse_size, ClipArgs, GpuArgs};
+use super::values;
+use anyhow::{bail, Result};
 use crowd::anim::fast::FastCrowd;
 use crowd::anim::matrix::JointMatrix;
 use crowd::anim::skeleton::Skeleton;
@@ -15,6 +17,90 @@ use crowd::render::scene::CameraRig;
 use crowd::render::{AnimatePass, DrawPass};
 use crowd::sim::crowd::{Crowd, CrowdConfig};
 use crowd::vk::GpuContext;
+use std::path::PathBuf;
+
+/// Measure every backend (CPU reference, fast CPU, GPU) on crowds of several sizes.
+#[derive(clap::Args)]
+pub struct BenchArgs {
+    /// Crowd sizes, comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "1000,10000,100000", allow_hyphen_values = true, value_parser = values::humans)]
+    pub humans: Vec<usize>,
+    /// Frames measured per backend and size (whole rendered frames: a tenth, at least 3).
+    #[arg(long, default_value_t = 50, allow_negative_numbers = true, value_parser = values::whole::<usize>(1, 10_000, "frames"))]
+    pub frames: usize,
+    #[command(flatten)]
+    pub clips: ClipArgs,
+    /// CSV file of the results.
+    #[arg(long, default_value = "out/bench.csv", value_parser = values::path)]
+    pub csv: PathBuf,
+    /// PNG chart of time per frame against crowd size.
+    #[arg(long, default_value = "out/bench.png", value_parser = values::path)]
+    pub plot: PathBuf,
+    /// Image size of the rendered frames, WIDTHxHEIGHT.
+    #[arg(long, default_value = "1280x720", value_parser = parse_size)]
+    pub size: (u32, u32),
+    #[command(flatten)]
+    pub gpu: GpuArgs,
+}
+
+pub fn command(args: &BenchArgs) -> Result<()> {
+    let (humans, frames, clips, size) = (&args.humans, args.frames, &args.clips, args.size);
+    let (csv, chart) = (args.csv.as_path(), args.plot.as_path());
+    if humans.is_empty() {
+        bail!("--humans: give one or more crowd sizes");
+    }
+    for path in [csv, chart] {
+        crowd::asset::output::check_output_path(path)?;
+    }
+    let (skeleton, clips_loaded) = clips.load()?;
+    let ctx = GpuContext::new(&args.gpu.options())?;
+    // Every limit before anything runs: the largest crowd, and the frame size.
+    let largest = humans.iter().copied().max().unwrap_or(1);
+    check_crowd_fits(&ctx, largest, skeleton.len())?;
+    crowd::render::draw::check_image_size(&ctx, size.0, size.1)?;
+    let cpu = cpu_name();
+    let threads = rayon::current_num_threads();
+    println!("cpu         {cpu} ({threads} threads)");
+    println!("device      {}", ctx.device_name());
+    println!(
+        "crowd       {} ({} joints), time advancing 1/60 s a frame, median of {frames} frames",
+        clips.names().join(", "),
+        skeleton.len()
+    );
+    let config = BenchConfig {
+        humans: humans.to_vec(),
+        frames,
+        frame_size: size,
+    };
+    let rows = run(&ctx, &skeleton, &clips_loaded, &config, |row| {
+        eprintln!(
+            "  {:<22} {:>8} humans: {:>10.3} ms per frame",
+            row.backend,
+            row.humans,
+            row.frame_ns / 1e6
+        );
+    })?;
+    check_validation(&ctx)?;
+    println!();
+    print!("{}", table(&rows));
+    for path in [csv, chart] {
+        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            crowd::asset::output::create_dir(dir)?;
+        }
+    }
+    write_csv(csv, &rows, &cpu, &ctx.device_name())?;
+    let title = format!(
+        "crowd: {} on {} / {}",
+        clips.names().join(", "),
+        cpu,
+        ctx.device_name()
+    );
+    plot(chart, &rows, &title)?;
+    println!();
+    println!("csv         {}", csv.display());
+    println!("chart       {}", chart.display());
+    Ok(())
+}
 
 /// What to measure.
 pub struct BenchConfig {

@@ -1,4 +1,11 @@
-//! The command line's parts shared by several commands.
+//! The command line: one file per command, each command's options a `clap::Args` struct that
+//! its `run` takes whole, and the options and checks several commands share.
 
+pub mod args;
 pub mod bench;
+pub mod inspect;
+pub mod poses;
+pub mod render;
 pub mod values;
+pub mod verify;
+pub mod view;

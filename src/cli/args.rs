@@ -1,0 +1,170 @@
+//! Options shared by several commands, and the checks they share.
+
+use anyhow::{bail, Context, Result};
+
+use super::values;
+use crowd::anim::clip::Clip;
+use crowd::anim::skeleton::Skeleton;
+use crowd::asset;
+use crowd::asset::import::{ImportOptions, UpAxis};
+use crowd::render::scene::CameraRig;
+use crowd::vk::{GpuContext, GpuOptions};
+
+/// Vulkan options shared by the commands that use the GPU.
+#[derive(clap::Args, Clone)]
+pub struct GpuArgs {
+    /// Vulkan device to use: the first whose name contains this (default: a real GPU if there
+    /// is one, else lavapipe). Also CROWD_DEVICE.
+    #[arg(long)]
+    pub device: Option<String>,
+    /// Turn on the Khronos validation layer with synchronization validation; any validation
+    /// error makes the command fail. Also CROWD_VALIDATION=1.
+    #[arg(long)]
+    pub validation: bool,
+}
+
+impl GpuArgs {
+    pub fn options(&self) -> GpuOptions {
+        let env = GpuOptions::from_env();
+        GpuOptions {
+            validation: self.validation || env.validation,
+            device: self.device.clone().or(env.device),
+        }
+    }
+}
+
+/// How to read glTF and BVH files.
+#[derive(clap::Args, Clone)]
+pub struct ImportArgs {
+    /// Animation to use, by name or index, in files with several (glTF).
+    #[arg(long)]
+    pub anim: Option<String>,
+    /// Metres per file unit (default: 1 for glTF; for BVH chosen from the skeleton's height:
+    /// 0.01 for centimetres, 0.056444 for CMU units).
+    #[arg(long, allow_negative_numbers = true, value_parser = values::number(1e-6, 1e6, "metres per unit"))]
+    pub scale: Option<f32>,
+    /// The file's up axis.
+    #[arg(long, value_enum, default_value = "y")]
+    pub up: Up,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Up {
+    Y,
+    Z,
+}
+
+impl ImportArgs {
+    pub fn options(&self) -> ImportOptions {
+        ImportOptions {
+            animation: self.anim.clone(),
+            scale: self.scale,
+            up: match self.up {
+                Up::Y => UpAxis::Y,
+                Up::Z => UpAxis::Z,
+            },
+        }
+    }
+}
+
+/// The clips a crowd plays.
+#[derive(clap::Args, Clone)]
+pub struct ClipArgs {
+    /// Clips the crowd plays: shipped names (walk, run, greet, box, jump) or files (keyframe
+    /// XML, .glb, .gltf, .bvh), comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "walk,run")]
+    pub clips: Vec<String>,
+    /// One clip file for the whole crowd (the same as --clips FILE).
+    #[arg(long, conflicts_with = "clips", value_parser = values::name_or_path)]
+    pub clip: Option<String>,
+    #[command(flatten)]
+    pub import: ImportArgs,
+}
+
+impl ClipArgs {
+    pub fn names(&self) -> Vec<String> {
+        match &self.clip {
+            Some(c) => vec![c.clone()],
+            None => self.clips.clone(),
+        }
+    }
+
+    pub fn load(&self) -> Result<(Skeleton, Vec<Clip>)> {
+        asset::load_crowd_clips(&self.names(), &self.import.options()).context("--clips")
+    }
+}
+
+pub const MAX_IMAGE_SIDE: u32 = 16384;
+
+pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .ok_or_else(|| format!("\"{s}\" is not WIDTHxHEIGHT, e.g. 1280x720"))?;
+    let parse = |v: &str| {
+        v.trim()
+            .parse::<u32>()
+            .ok()
+            .filter(|n| (1..=MAX_IMAGE_SIDE).contains(n))
+    };
+    match (parse(w), parse(h)) {
+        (Some(w), Some(h)) => Ok((w, h)),
+        _ => Err(format!(
+            "{} is not WIDTHxHEIGHT with whole numbers from 1 to {MAX_IMAGE_SIDE}, e.g. 1280x720",
+            crowd::error::quoted(s)
+        )),
+    }
+}
+
+/// Camera placement for `crowd render`.
+#[derive(clap::Args, Clone)]
+pub struct CameraArgs {
+    /// Camera angle about the vertical, in degrees (when following: from the agent's front).
+    #[arg(long, allow_negative_numbers = true, value_parser = values::number(-3600.0, 3600.0, "degrees"))]
+    pub orbit: Option<f32>,
+    /// Camera height above the ground in metres.
+    #[arg(long, allow_negative_numbers = true, value_parser = values::number(0.05, 100_000.0, "metres"))]
+    pub height: Option<f32>,
+    /// Camera distance from its target along the ground, in metres.
+    #[arg(long, allow_negative_numbers = true, value_parser = values::number(0.5, 100_000.0, "metres"))]
+    pub distance: Option<f32>,
+    /// Follow this agent (0-based index) instead of framing the crowd; a crowd of one is
+    /// followed anyway.
+    #[arg(long, allow_negative_numbers = true, value_parser = values::whole::<usize>(0, u64::MAX, "an agent index"))]
+    pub follow: Option<usize>,
+}
+
+impl CameraArgs {
+    pub fn rig(&self) -> CameraRig {
+        CameraRig {
+            orbit: self.orbit,
+            height: self.height,
+            distance: self.distance,
+            follow: self.follow,
+        }
+    }
+}
+
+/// The device's limits for a crowd, checked before anything is allocated for it.
+pub fn check_crowd_fits(ctx: &GpuContext, humans: usize, joints: usize) -> Result<()> {
+    crowd::render::animate::check_crowd_fits(ctx, humans, joints)?;
+    Ok(())
+}
+
+/// A crowd drawn as bone boxes needs a skeleton that has some.
+pub fn check_drawable(skeleton: &Skeleton) -> Result<()> {
+    if skeleton.joints.iter().all(|j| j.bone.is_none()) {
+        bail!(
+            "skeleton '{}' has no bone boxes, so there is nothing to draw: give its joints <bone> elements (or, for imported files, a joint with a child or an end site)",
+            skeleton.name
+        );
+    }
+    Ok(())
+}
+
+/// Fails when validation reported errors.
+pub fn check_validation(ctx: &GpuContext) -> Result<()> {
+    match ctx.validation_errors() {
+        0 => Ok(()),
+        n => bail!("{n} Vulkan validation errors (printed above)"),
+    }
+}

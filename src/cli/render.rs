@@ -1,0 +1,216 @@
+//! `crowd render`: the crowd animated and drawn on the GPU into PNG frames and a GIF.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::{bail, Result};
+use indicatif::{ProgressBar, ProgressStyle};
+
+use super::args::{
+    check_crowd_fits, check_drawable, check_validation, parse_size, CameraArgs, ClipArgs, GpuArgs,
+};
+use super::values;
+use crowd::asset::output::GifWriter;
+use crowd::render::{AnimatePass, DrawPass};
+use crowd::sim::crowd::{Crowd, CrowdConfig};
+use crowd::vk::GpuContext;
+
+/// Animate and draw a crowd on the GPU into PNG frames and an animated GIF.
+///
+/// Each file is written under a temporary name and renamed when complete; an interrupted
+/// render (Ctrl-C, SIGTERM) stops after the frame it is on and leaves no partial file.
+/// Frames an earlier, longer render left in the folder (frame_NNNN.png past the last new
+/// frame) are removed, so the folder holds one render.
+#[derive(clap::Args)]
+pub struct RenderArgs {
+    /// Number of humans.
+    #[arg(long, default_value_t = 1000, allow_negative_numbers = true, value_parser = values::humans)]
+    pub humans: usize,
+    #[command(flatten)]
+    pub clips: ClipArgs,
+    /// Number of frames.
+    #[arg(long, default_value_t = 90, allow_negative_numbers = true, value_parser = values::whole::<u32>(1, 100_000, "frames"))]
+    pub frames: u32,
+    /// Frames per second of crowd time.
+    #[arg(long, default_value_t = 30.0, allow_negative_numbers = true, value_parser = values::number(0.1, 1000.0, "frames per second"))]
+    pub fps: f32,
+    /// Image size, WIDTHxHEIGHT.
+    #[arg(long, default_value = "1280x720", value_parser = parse_size)]
+    pub size: (u32, u32),
+    /// Folder for frame_0000.png, frame_0001.png, ... (stale frames of a longer earlier
+    /// render there are removed).
+    #[arg(long, default_value = "out", value_parser = values::path)]
+    pub out: PathBuf,
+    /// Animated GIF to write (default: OUT/crowd.gif).
+    #[arg(long, value_parser = values::path)]
+    pub gif: Option<PathBuf>,
+    /// Write no GIF, only the PNG frames.
+    #[arg(long, conflicts_with = "gif")]
+    pub no_gif: bool,
+    /// Seed for the crowd's random parameters.
+    #[arg(long, default_value_t = 1, allow_negative_numbers = true, value_parser = values::seed)]
+    pub seed: u64,
+    #[command(flatten)]
+    pub camera: CameraArgs,
+    #[command(flatten)]
+    pub gpu: GpuArgs,
+}
+
+impl RenderArgs {
+    /// The GIF to write, if any: `--gif`, or OUT/crowd.gif unless `--no-gif`.
+    fn gif_path(&self) -> Option<PathBuf> {
+        (!self.no_gif).then(|| {
+            self.gif
+                .clone()
+                .unwrap_or_else(|| self.out.join("crowd.gif"))
+        })
+    }
+}
+
+pub fn run(job: &RenderArgs) -> Result<()> {
+    let gif = job.gif_path();
+    if let Some(i) = job.camera.follow.filter(|&i| i >= job.humans) {
+        bail!("--follow {i}: the crowd has agents 0 to {}", job.humans - 1);
+    }
+    if let Some(gif) = &gif {
+        crowd::asset::output::check_output_path(gif)?;
+    }
+    let (skeleton, clips) = job.clips.load()?;
+    check_drawable(&skeleton)?;
+    let ctx = GpuContext::new(&job.gpu.options())?;
+    check_crowd_fits(&ctx, job.humans, skeleton.len())?;
+    crowd::render::draw::check_image_size(&ctx, job.size.0, job.size.1)?;
+    let config = CrowdConfig {
+        humans: job.humans,
+        seed: job.seed,
+        ground_size: None,
+    };
+    let crowd = Crowd::generate(skeleton, clips, &config)?;
+    crowd::asset::output::create_dir(&job.out)?;
+    crowd::asset::output::stop_on_signals();
+    eprintln!(
+        "rendering {} humans ({}) on {}: {} frames at {} fps, {}x{}",
+        job.humans,
+        job.clips.names().join(", "),
+        ctx.device_name(),
+        job.frames,
+        job.fps,
+        job.size.0,
+        job.size.1
+    );
+    let animate = AnimatePass::new(&ctx, &crowd, false)?;
+    let draw = DrawPass::new(&ctx, &crowd, &animate, job.size.0, job.size.1)?;
+    let result = render_frames(job, gif.as_deref(), &ctx, &crowd, &animate, &draw);
+    drop((draw, animate));
+    let stats = match (result, &gif) {
+        (Err(e), Some(gif)) => {
+            return Err(e.context(format!("render stopped; {} was not written", gif.display())))
+        }
+        (result, _) => result?,
+    };
+    check_validation(&ctx)?;
+    if stats.frames < job.frames {
+        bail!(
+            "interrupted after {} of {} frames: {}/frame_0000.png ... frame_{:04}.png are complete; no GIF was written",
+            stats.frames,
+            job.frames,
+            job.out.display(),
+            stats.frames.saturating_sub(1)
+        );
+    }
+    let stale = crowd::asset::output::remove_stale_frames(&job.out, job.frames)?;
+
+    let median = |v: &mut Vec<f64>| -> Option<f64> {
+        v.sort_by(f64::total_cmp);
+        (!v.is_empty()).then(|| v[v.len() / 2])
+    };
+    let ms = |v: Option<f64>| v.map_or("-".into(), |ns| format!("{:.2} ms", ns / 1e6));
+    let (mut compute, mut draw_times) = (stats.compute_ns, stats.draw_ns);
+    println!(
+        "per frame   compute {}, draw {} (GPU timestamps, median of {} frames)",
+        ms(median(&mut compute)),
+        ms(median(&mut draw_times)),
+        job.frames
+    );
+    println!(
+        "encoding    PNG {:.1} ms per frame{}",
+        stats.png_s * 1e3 / f64::from(job.frames.max(1)),
+        if gif.is_some() {
+            format!(
+                ", GIF {:.1} ms per frame",
+                stats.gif_s * 1e3 / f64::from(job.frames.max(1))
+            )
+        } else {
+            String::new()
+        }
+    );
+    println!(
+        "frames      {}/frame_0000.png ... frame_{:04}.png{}",
+        job.out.display(),
+        job.frames.saturating_sub(1),
+        match stale {
+            0 => String::new(),
+            n => format!(" (removed {n} stale frames of an earlier render)"),
+        }
+    );
+    if let Some(gif) = &gif {
+        println!("gif         {}", gif.display());
+    }
+    Ok(())
+}
+
+#[derive(Default)]
+struct RenderStats {
+    /// Frames written: fewer than asked for when interrupted.
+    frames: u32,
+    compute_ns: Vec<f64>,
+    draw_ns: Vec<f64>,
+    png_s: f64,
+    gif_s: f64,
+}
+
+fn render_frames(
+    job: &RenderArgs,
+    gif: Option<&std::path::Path>,
+    ctx: &GpuContext,
+    crowd: &Crowd,
+    animate: &AnimatePass,
+    draw: &DrawPass,
+) -> Result<RenderStats> {
+    let mut gif = gif
+        .map(|path| GifWriter::create(path, draw.width(), draw.height(), job.fps))
+        .transpose()?;
+    let progress = ProgressBar::new(u64::from(job.frames)).with_style(
+        ProgressStyle::with_template("{bar:40} {pos}/{len} frames, {eta} left")
+            .expect("a valid template"),
+    );
+    let rig = job.camera.rig();
+    let mut stats = RenderStats::default();
+    for frame in 0..job.frames {
+        if crowd::asset::output::interrupted() {
+            break;
+        }
+        let t = frame as f32 / job.fps;
+        let camera = rig.camera(crowd, t);
+        let timing = draw.render(ctx, animate, t, &camera)?;
+        stats.compute_ns.extend(timing.compute_ns);
+        stats.draw_ns.extend(timing.draw_ns);
+        let started = Instant::now();
+        let path = job.out.join(crowd::asset::output::frame_name(frame));
+        crowd::asset::output::write_png(&path, draw.width(), draw.height(), draw.pixels())?;
+        stats.png_s += started.elapsed().as_secs_f64();
+        if let Some(gif) = &mut gif {
+            let started = Instant::now();
+            gif.add_frame(draw.pixels())?;
+            stats.gif_s += started.elapsed().as_secs_f64();
+        }
+        stats.frames += 1;
+        progress.inc(1);
+    }
+    progress.finish_and_clear();
+    // Dropped unfinished, the GIF leaves nothing behind.
+    if let Some(gif) = gif.filter(|_| stats.frames == job.frames) {
+        gif.finish()?;
+    }
+    Ok(stats)
+}

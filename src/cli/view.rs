@@ -1,0 +1,82 @@
+//! `crowd view`: the crowd live in a window, the selected agent steered by keys.
+
+use std::path::PathBuf;
+
+use anyhow::{bail, Result};
+
+use super::args::{check_drawable, parse_size, ClipArgs, GpuArgs};
+use super::values;
+use crowd::sim::crowd::{Crowd, CrowdConfig};
+
+/// Watch the crowd live in a window and steer the selected agent.
+#[derive(clap::Args)]
+#[command(after_help = format!("Controls:\n{}", crowd::viewer::CONTROLS))]
+pub struct ViewArgs {
+    /// Number of humans.
+    #[arg(long, default_value_t = 200, allow_negative_numbers = true, value_parser = values::humans)]
+    pub humans: usize,
+    #[command(flatten)]
+    pub clips: ClipArgs,
+    /// Seed for the crowd's random parameters.
+    #[arg(long, default_value_t = 1, allow_negative_numbers = true, value_parser = values::seed)]
+    pub seed: u64,
+    /// Window size, WIDTHxHEIGHT.
+    #[arg(long, default_value = "1280x720", value_parser = parse_size)]
+    pub size: (u32, u32),
+    /// Act out keys instead of reading them, with a fixed 1/30 s step, for example
+    /// "wait 0.5; hold Left 1; press Tab; resize 640x480; press Escape"; the window closes
+    /// when the script ends.
+    #[arg(long)]
+    pub script: Option<String>,
+    /// Write the last frame to this PNG file when the window closes.
+    #[arg(long, value_parser = values::path)]
+    pub screenshot: Option<PathBuf>,
+    #[command(flatten)]
+    pub gpu: GpuArgs,
+}
+
+pub fn run(args: &ViewArgs) -> Result<()> {
+    let script = args
+        .script
+        .as_deref()
+        .map(crowd::viewer::parse_script)
+        .transpose()
+        .map_err(|e| anyhow::anyhow!("--script: {e}"))?;
+    let (skeleton, clips) = args.clips.load()?;
+    check_drawable(&skeleton)?;
+    let crowd = Crowd::generate(
+        skeleton,
+        clips,
+        &CrowdConfig {
+            humans: args.humans,
+            seed: args.seed,
+            ground_size: None,
+        },
+    )?;
+    let report = crowd::viewer::run(crowd::viewer::ViewOptions {
+        crowd,
+        gpu: args.gpu.options(),
+        size: args.size,
+        script,
+        screenshot: args.screenshot.clone(),
+    })?;
+    println!(
+        "presented   {} frames; swapchain built {} times",
+        report.frames, report.swapchain_builds
+    );
+    println!(
+        "selected    agent {}: heading {:.2} deg (was {:.2}), rate {:.2}, clip {}",
+        report.selected,
+        report.heading_degrees,
+        report.start_heading_degrees,
+        report.rate,
+        report.clip
+    );
+    if report.validation_errors > 0 {
+        bail!(
+            "{} Vulkan validation errors (printed above)",
+            report.validation_errors
+        );
+    }
+    Ok(())
+}
