@@ -22,11 +22,7 @@ fn crowds() -> Vec<(&'static str, usize, Crowd)> {
     for (name, clip) in sources {
         let (skeleton, clips) = asset::load_clips(&[clip]).expect("bench clips load");
         for humans in SIZES {
-            let config = CrowdConfig {
-                humans,
-                seed: 1,
-                ground_size: None,
-            };
+            let config = CrowdConfig::new(humans, 1);
             out.push((
                 name,
                 humans,
@@ -50,7 +46,7 @@ fn next_time(t: &mut f32, frame: &mut u32, random: bool) -> f32 {
 
 fn cpu(c: &mut Criterion) {
     for (clip, humans, crowd) in crowds() {
-        let joints = crowd.skeleton.len();
+        let joints = crowd.skeleton().len();
         let mut group = c.benchmark_group(format!("cpu/{clip}"));
         group.throughput(Throughput::Elements((humans * joints) as u64));
         group.sample_size(if humans >= 100_000 { 10 } else { 20 });

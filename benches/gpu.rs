@@ -20,13 +20,11 @@ fn gpu_compute(c: &mut Criterion) {
         let mut group = c.benchmark_group(format!("gpu_compute/{clip}"));
         group.sample_size(10);
         for humans in [1_000usize, 10_000, 100_000] {
-            let config = CrowdConfig {
-                humans,
-                seed: 1,
-                ground_size: None,
-            };
+            let config = CrowdConfig::new(humans, 1);
             let crowd = Crowd::generate(skeleton.clone(), clips.clone(), &config).unwrap();
-            group.throughput(Throughput::Elements((humans * crowd.skeleton.len()) as u64));
+            group.throughput(Throughput::Elements(
+                (humans * crowd.skeleton().len()) as u64,
+            ));
             for (name, shape) in [
                 ("agent", DispatchShape::AgentPerThread),
                 ("joint", DispatchShape::JointPerThread),

@@ -15,15 +15,7 @@ fn main() -> Result<(), crowd::Error> {
     let humans: usize = args.next().and_then(|s| s.parse().ok()).unwrap_or(1000);
     let threads = args.next().is_some_and(|s| s == "threads");
     let (skeleton, clips) = asset::load_clips(&[clip])?;
-    let crowd = Crowd::generate(
-        skeleton,
-        clips,
-        &CrowdConfig {
-            humans,
-            seed: 1,
-            ground_size: None,
-        },
-    )?;
+    let crowd = Crowd::generate(skeleton, clips, &CrowdConfig::new(humans, 1))?;
     let fast = FastCrowd::new(&crowd)?;
     let mut out = vec![
         JointMatrix {

@@ -163,7 +163,7 @@ fn skeleton_is_ordered_parents_first() {
         ],
     )
     .unwrap();
-    let names: Vec<&str> = s.joints.iter().map(|j| j.name.as_str()).collect();
+    let names: Vec<&str> = s.joints().iter().map(|j| j.name.as_str()).collect();
     assert_eq!(names, ["root", "arm", "hand"]);
     assert_eq!(s.parent_indices(), [-1, 0, 1]);
 }
@@ -247,7 +247,7 @@ fn looping_clips_wrap_and_others_hold() {
         }
     }
     let mut once = walk.clone();
-    once.looping = false;
+    once.set_looping(false).unwrap();
     assert_eq!(clip_local_time(&once, d + 5.0), d + 5.0);
     let end = model_poses(&skeleton, &once, &[d])[0].clone();
     let late = model_poses(&skeleton, &once, &[d + 5.0])[0].clone();
@@ -262,7 +262,7 @@ fn step_interpolation_holds_each_key() {
     let (skeleton, walk) = shipped("walk");
     let mut stepped = Clip::new(
         "stepped",
-        &skeleton.name,
+        skeleton.name(),
         true,
         0.0,
         vec![Interpolation::Step; skeleton.len()],
@@ -271,7 +271,7 @@ fn step_interpolation_holds_each_key() {
             .collect(),
     )
     .unwrap();
-    stepped.looping = true;
+    stepped.set_looping(true).unwrap();
     let t1 = walk.key_times()[1];
     let t2 = walk.key_times()[2];
     let at_key = model_poses(&skeleton, &stepped, &[t1]);
@@ -329,15 +329,15 @@ fn walk_and_run_ground_speeds_match_their_strides() {
     for name in ["walk", "run"] {
         let (skeleton, clip) = shipped(name);
         let feet = stance_foot_speed(&skeleton, &clip);
-        let ratio = clip.ground_speed / feet;
+        let ratio = clip.ground_speed() / feet;
         eprintln!(
             "{name}: ground speed {} m/s, planted foot moves at {feet} m/s",
-            clip.ground_speed
+            clip.ground_speed()
         );
         assert!(
             (0.85..=1.15).contains(&ratio),
             "{name}: ground speed {} m/s, planted foot moves at {feet} m/s",
-            clip.ground_speed
+            clip.ground_speed()
         );
     }
     let (_, walk) = shipped("walk");
@@ -347,7 +347,7 @@ fn walk_and_run_ground_speeds_match_their_strides() {
         "a run cycle is shorter than a walk cycle"
     );
     assert!(
-        run.ground_speed * run.duration() > walk.ground_speed * walk.duration(),
+        run.ground_speed() * run.duration() > walk.ground_speed() * walk.duration(),
         "a run stride is longer"
     );
 }
@@ -355,16 +355,7 @@ fn walk_and_run_ground_speeds_match_their_strides() {
 fn walk_and_run_crowd(humans: usize, seed: u64) -> Crowd {
     let (skeleton, walk) = shipped("walk");
     let (_, run) = shipped("run");
-    Crowd::generate(
-        skeleton,
-        vec![walk, run],
-        &CrowdConfig {
-            humans,
-            seed,
-            ground_size: None,
-        },
-    )
-    .unwrap()
+    Crowd::generate(skeleton, vec![walk, run], &CrowdConfig::new(humans, seed)).unwrap()
 }
 
 #[test]
@@ -372,34 +363,34 @@ fn a_seed_names_one_crowd() {
     let a = walk_and_run_crowd(500, 7);
     let b = walk_and_run_crowd(500, 7);
     let c = walk_and_run_crowd(500, 8);
-    assert_eq!(a.agents, b.agents);
-    assert_ne!(a.agents, c.agents);
-    let runners = a.agents.iter().filter(|ag| ag.clip == 1).count();
+    assert_eq!(a.agents(), b.agents());
+    assert_ne!(a.agents(), c.agents());
+    let runners = a.agents().iter().filter(|ag| ag.clip == 1).count();
     assert!(
         (150..350).contains(&runners),
         "{runners} of 500 run: the mix is not even"
     );
-    for ag in &a.agents {
+    for ag in a.agents() {
         assert!(
             (0.0..1.0).contains(&ag.phase)
                 && (0.9..=1.1).contains(&ag.rate)
                 && (0.9..=1.1).contains(&ag.scale)
         );
-        assert!(ag.start.abs().max_element() <= a.ground_size / 2.0);
+        assert!(ag.start.abs().max_element() <= a.ground_size() / 2.0);
     }
 }
 
 #[test]
 fn locomotion_is_stateless_and_wraps_around_the_ground() {
     let crowd = walk_and_run_crowd(50, 3);
-    let half = crowd.ground_size / 2.0;
-    for i in 0..crowd.agents.len() {
-        let a = crowd.agents[i];
-        let speed = crowd.clips[a.clip].ground_speed * a.rate * a.scale;
+    let half = crowd.ground_size() / 2.0;
+    for i in 0..crowd.agents().len() {
+        let a = crowd.agents()[i];
+        let speed = crowd.clips()[a.clip].ground_speed() * a.rate * a.scale;
         for t in [0.0f32, 1.0, 10.0, 100.0] {
             let p = crowd.placement(i, t).w_axis;
             assert!(p.x.abs() <= half && p.z.abs() <= half && p.y == 0.0);
-            let expected = wrap_square(a.start + a.direction() * speed * t, crowd.ground_size);
+            let expected = wrap_square(a.start + a.direction() * speed * t, crowd.ground_size());
             assert!((Vec2::new(p.x, p.z) - expected).length() < 1e-3);
         }
         // Over a short time the agent moves along its heading at its speed.
@@ -420,10 +411,10 @@ fn a_joint_world_transform_is_placement_times_model() {
     let crowd = walk_and_run_crowd(20, 11);
     let t = 1.7;
     let world = crowd.animate(t);
-    let joints = crowd.skeleton.len();
-    for i in 0..crowd.agents.len() {
-        let clip = &crowd.clips[crowd.agents[i].clip];
-        let model = model_poses(&crowd.skeleton, clip, &[crowd.agent_clip_time(i, t)]).remove(0);
+    let joints = crowd.skeleton().len();
+    for i in 0..crowd.agents().len() {
+        let clip = &crowd.clips()[crowd.agents()[i].clip];
+        let model = model_poses(crowd.skeleton(), clip, &[crowd.agent_clip_time(i, t)]).remove(0);
         for j in 0..joints {
             assert_mat_near(
                 &world[i * joints + j],
@@ -474,8 +465,8 @@ fn steering_carries_on_from_where_the_agent_is() {
     let t = 7.3;
     let before = crowd.placement(3, t).w_axis;
     let clip_time = crowd.agent_clip_time(3, t);
-    let heading = crowd.agents[3].heading + 1.0;
-    let clip = crowd.agents[3].clip;
+    let heading = crowd.agents()[3].heading + 1.0;
+    let clip = crowd.agents()[3].clip;
     crowd.steer(3, t, heading, 1.4, clip);
     let after = crowd.placement(3, t).w_axis;
     assert!(
@@ -487,12 +478,12 @@ fn steering_carries_on_from_where_the_agent_is() {
         "the clip time jumped"
     );
     // It walks on along the new heading at the new rate.
-    let a = crowd.agents[3];
+    let a = crowd.agents()[3];
     let later = crowd.placement(3, t + 0.5).w_axis;
-    let speed = crowd.clips[a.clip].ground_speed * 1.4 * a.scale;
+    let speed = crowd.clips()[a.clip].ground_speed() * 1.4 * a.scale;
     let expected = Vec2::new(after.x, after.z) + a.direction() * speed * 0.5;
     assert!(
-        (Vec2::new(later.x, later.z) - wrap_square(expected, crowd.ground_size)).length() < 1e-3
+        (Vec2::new(later.x, later.z) - wrap_square(expected, crowd.ground_size())).length() < 1e-3
     );
     // Switching clips keeps the place and starts the new clip from its beginning.
     crowd.steer(3, t, heading, 1.0, 1 - clip);
@@ -504,11 +495,11 @@ fn steering_carries_on_from_where_the_agent_is() {
 fn a_clip_switch_crossfades_from_the_old_pose_to_the_new() {
     let mut crowd = walk_and_run_crowd(4, 9);
     let t = 3.0;
-    let old_clip = crowd.agents[2].clip;
+    let old_clip = crowd.agents()[2].clip;
     let before = crowd.animate(t);
-    let a = crowd.agents[2];
+    let a = crowd.agents()[2];
     crowd.steer(2, t, a.heading, a.rate, 1 - old_clip);
-    let joints = crowd.skeleton.len();
+    let joints = crowd.skeleton().len();
     let at = |crowd: &Crowd, time: f32| crowd.animate(time)[2 * joints..3 * joints].to_vec();
     // At the switch the pose is the old clip's (placement unchanged), at the end of the fade the
     // new clip's, and in between neither.
@@ -521,8 +512,15 @@ fn a_clip_switch_crossfades_from_the_old_pose_to_the_new() {
         let _ = j;
     }
     let end = t + crowd::sim::crowd::CROSSFADE_SECONDS;
-    let mut unblended = crowd.clone();
-    unblended.agents[2].blend = None;
+    let mut agents = crowd.agents().to_vec();
+    agents[2].blend = None;
+    let unblended = Crowd::new(
+        crowd.skeleton().clone(),
+        crowd.clips().to_vec(),
+        agents,
+        crowd.ground_size(),
+    )
+    .unwrap();
     for (m, want) in at(&crowd, end + 0.01)
         .iter()
         .zip(at(&unblended, end + 0.01))

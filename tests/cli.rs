@@ -29,7 +29,7 @@ fn poses_prints_the_documented_json() {
         .iter()
         .map(|v| v.as_str().unwrap())
         .collect();
-    let expected: Vec<&str> = skeleton.joints.iter().map(|j| j.name.as_str()).collect();
+    let expected: Vec<&str> = skeleton.joints().iter().map(|j| j.name.as_str()).collect();
     assert_eq!(names, expected);
     let parents: Vec<i64> = doc["parents"]
         .as_array()

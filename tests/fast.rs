@@ -11,7 +11,7 @@ use crowd::sim::crowd::{Crowd, CrowdConfig};
 
 fn check(crowd: &Crowd, times: &[f32], what: &str) {
     let fast = FastCrowd::new(crowd).unwrap();
-    let n = crowd.agents.len() * crowd.skeleton.len();
+    let n = crowd.agents().len() * crowd.skeleton().len();
     // Poisoned, so that a matrix the fast path forgets to write cannot pass.
     let mut one = vec![
         JointMatrix {
@@ -37,16 +37,7 @@ fn check(crowd: &Crowd, times: &[f32], what: &str) {
 fn fast_path_matches_the_reference_on_the_shipped_clips() {
     let (skeleton, clips) = asset::load_clips(SHIPPED_CLIPS).unwrap();
     // 1003 agents: the last group of eight is partly filled.
-    let crowd = Crowd::generate(
-        skeleton,
-        clips,
-        &CrowdConfig {
-            humans: 1003,
-            seed: 21,
-            ground_size: None,
-        },
-    )
-    .unwrap();
+    let crowd = Crowd::generate(skeleton, clips, &CrowdConfig::new(1003, 21)).unwrap();
     check(
         &crowd,
         &[0.0, 0.016, 0.5, 1.37, 12.9, 345.6],
@@ -62,16 +53,7 @@ fn fast_path_matches_the_reference_on_real_motion() {
     ] {
         let (skeleton, clips) =
             asset::load_clips(&[common::repo_path(file).to_string_lossy()]).unwrap();
-        let crowd = Crowd::generate(
-            skeleton,
-            clips,
-            &CrowdConfig {
-                humans: 200,
-                seed: 4,
-                ground_size: None,
-            },
-        )
-        .unwrap();
+        let crowd = Crowd::generate(skeleton, clips, &CrowdConfig::new(200, 4)).unwrap();
         check(&crowd, &[0.0, 0.33, 1.9, 7.25], file);
     }
 }
@@ -79,40 +61,23 @@ fn fast_path_matches_the_reference_on_real_motion() {
 #[test]
 fn fast_path_handles_nlerp_and_step_joints() {
     let (skeleton, mut clips) = asset::load_clips(&["walk", "greet"]).unwrap();
-    for (j, mode) in clips[0].interpolation.iter_mut().enumerate() {
-        *mode = [
+    for j in 0..clips[0].joint_count() {
+        let mode = [
             crowd::anim::interp::Interpolation::Slerp,
             crowd::anim::interp::Interpolation::Nlerp,
             crowd::anim::interp::Interpolation::Step,
         ][j % 3];
+        clips[0].set_interpolation(j, mode);
     }
-    let crowd = Crowd::generate(
-        skeleton,
-        clips,
-        &CrowdConfig {
-            humans: 77,
-            seed: 8,
-            ground_size: None,
-        },
-    )
-    .unwrap();
+    let crowd = Crowd::generate(skeleton, clips, &CrowdConfig::new(77, 8)).unwrap();
     check(&crowd, &[0.1, 0.28, 0.9, 3.3], "mixed modes");
 }
 
 #[test]
 fn fast_path_refuses_crossfading_agents() {
     let (skeleton, clips) = asset::load_clips(&["walk", "run"]).unwrap();
-    let mut crowd = Crowd::generate(
-        skeleton,
-        clips,
-        &CrowdConfig {
-            humans: 10,
-            seed: 1,
-            ground_size: None,
-        },
-    )
-    .unwrap();
-    let a = crowd.agents[4];
+    let mut crowd = Crowd::generate(skeleton, clips, &CrowdConfig::new(10, 1)).unwrap();
+    let a = crowd.agents()[4];
     crowd.steer(4, 1.0, a.heading, a.rate, 1 - a.clip);
     let err = FastCrowd::new(&crowd)
         .err()

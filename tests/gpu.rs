@@ -70,7 +70,7 @@ fn gpu_matches_cpu_for_every_shipped_clip_at_keys_between_keys_and_across_the_wr
         let gpu = gpu_model_poses(&ctx, &skeleton, clip, &times).unwrap();
         let c = compare_frames(&cpu, &gpu);
         assert_eq!(c.matrices, times.len() * skeleton.len());
-        assert!(c.within_tolerance(), "{}: {c:?}", clip.name);
+        assert!(c.within_tolerance(), "{}: {c:?}", clip.name());
     }
     close(ctx);
 }
@@ -79,11 +79,7 @@ fn gpu_matches_cpu_for_every_shipped_clip_at_keys_between_keys_and_across_the_wr
 fn gpu_matches_cpu_for_a_crowd_of_10000_with_random_parameters_in_both_dispatch_shapes() {
     let ctx = context();
     let (skeleton, clips) = shipped_clips();
-    let config = CrowdConfig {
-        humans: 10_000,
-        seed: 42,
-        ground_size: Some(80.0),
-    };
+    let config = CrowdConfig::new(10_000, 42).with_ground_size(80.0);
     let crowd = Crowd::generate(skeleton, clips, &config).unwrap();
     let times = [0.0f32, 0.5, 1.23, 7.77, 123.4];
     let references: Vec<Vec<Mat4>> = times.iter().map(|&t| crowd.animate(t)).collect();
@@ -92,7 +88,7 @@ fn gpu_matches_cpu_for_a_crowd_of_10000_with_random_parameters_in_both_dispatch_
         for (&t, reference) in times.iter().zip(&references) {
             pass.dispatch(&ctx, t, true).unwrap();
             let c = compare(reference, &pass.world_matrices());
-            assert_eq!(c.matrices, 10_000 * crowd.skeleton.len());
+            assert_eq!(c.matrices, 10_000 * crowd.skeleton().len());
             assert!(c.within_tolerance(), "{shape:?}, t = {t}: {c:?}");
         }
     }
@@ -203,15 +199,11 @@ fn gpu_matches_cpu_on_edge_cases() {
 fn gpu_matches_cpu_while_agents_crossfade_between_clips() {
     let ctx = context();
     let (skeleton, clips) = shipped_clips();
-    let config = CrowdConfig {
-        humans: 2000,
-        seed: 77,
-        ground_size: None,
-    };
+    let config = CrowdConfig::new(2000, 77);
     let mut crowd = Crowd::generate(skeleton, clips, &config).unwrap();
     // Every third agent switches clips at a time of its own in the first two seconds.
-    for i in (0..crowd.agents.len()).step_by(3) {
-        let a = crowd.agents[i];
+    for i in (0..crowd.agents().len()).step_by(3) {
+        let a = crowd.agents()[i];
         let switch = (i % 20) as f32 * 0.1;
         crowd.steer(
             i,
@@ -223,7 +215,7 @@ fn gpu_matches_cpu_while_agents_crossfade_between_clips() {
     }
     let times = [0.05f32, 0.5, 1.01, 1.15, 1.9, 2.2, 9.0];
     let references: Vec<Vec<Mat4>> = times.iter().map(|&t| crowd.animate(t)).collect();
-    assert!(times.iter().any(|&t| (0..crowd.agents.len())
+    assert!(times.iter().any(|&t| (0..crowd.agents().len())
         .filter(|&i| crowd.agent_blend(i, t).is_some())
         .count()
         > 50));
@@ -242,11 +234,7 @@ fn gpu_matches_cpu_while_agents_crossfade_between_clips() {
 fn a_perturbed_gpu_result_is_caught() {
     let ctx = context();
     let (skeleton, clips) = shipped_clips();
-    let config = CrowdConfig {
-        humans: 64,
-        seed: 5,
-        ground_size: None,
-    };
+    let config = CrowdConfig::new(64, 5);
     let crowd = Crowd::generate(skeleton, clips, &config).unwrap();
     let pass = AnimatePass::new(&ctx, &crowd, true).unwrap();
     let reference = crowd.animate(2.0);

@@ -69,7 +69,7 @@ fn every_file_loads_with_the_expected_skeleton_and_clip() {
         if keys > 0 {
             assert_eq!(clip.key_count(), keys, "{}", path.display());
         }
-        assert!(clip.duration() > 0.0 && skeleton.joints.iter().all(|j| j.bone.is_some()));
+        assert!(clip.duration() > 0.0 && skeleton.joints().iter().all(|j| j.bone.is_some()));
         let height = asset::first_key_height(&skeleton, &clip).expect("bone boxes");
         assert!(
             height.is_finite() && height > 0.0,
@@ -81,7 +81,7 @@ fn every_file_loads_with_the_expected_skeleton_and_clip() {
     let by_index = load_clip_with(&data("gltf/Fox.glb"), None, &options(Some("1")))
         .unwrap()
         .1;
-    assert_eq!(by_index.name, "Walk");
+    assert_eq!(by_index.name(), "Walk");
 }
 
 #[test]
@@ -184,7 +184,7 @@ fn gltf_key_values_compose_to_the_node_world_matrices() {
                 }
             }
             let ours = &model_poses(&skeleton, &clip, &[t])[0];
-            for (j, joint) in skeleton.joints.iter().enumerate() {
+            for (j, joint) in skeleton.joints().iter().enumerate() {
                 let node = doc
                     .nodes()
                     .find(|n| n.name() == Some(joint.name.as_str()))
@@ -306,11 +306,11 @@ fn imported_walks_become_crowd_locomotion() {
     )
     .unwrap();
     let walk = &clips[0];
-    assert!(walk.looping);
+    assert!(walk.looping());
     assert!(
-        (0.6..1.8).contains(&walk.ground_speed),
+        (0.6..1.8).contains(&walk.ground_speed()),
         "ground speed {} m/s",
-        walk.ground_speed
+        walk.ground_speed()
     );
     let first = walk.key_pose(0)[0].translation;
     let last = walk.key_pose(walk.key_count() - 1)[0].translation;
@@ -329,9 +329,9 @@ fn imported_walks_become_crowd_locomotion() {
     )
     .unwrap();
     assert!(
-        (0.3..2.5).contains(&clips[0].ground_speed),
+        (0.3..2.5).contains(&clips[0].ground_speed()),
         "CesiumMan at {} m/s",
-        clips[0].ground_speed
+        clips[0].ground_speed()
     );
 }
 

@@ -47,20 +47,16 @@ fn render(
 
 fn one_human(clip: &str) -> Crowd {
     let (skeleton, clip): (_, Clip) = asset::load_clip(&asset::clip_path(clip), None).unwrap();
-    Crowd {
-        skeleton,
-        clips: vec![clip],
-        agents: vec![Agent {
-            clip: 0,
-            phase: 0.0,
-            rate: 1.0,
-            start: Vec2::ZERO,
-            heading: 0.4,
-            scale: 1.0,
-            blend: None,
-        }],
-        ground_size: 20.0,
-    }
+    let agent = Agent {
+        clip: 0,
+        phase: 0.0,
+        rate: 1.0,
+        start: Vec2::ZERO,
+        heading: 0.4,
+        scale: 1.0,
+        blend: None,
+    };
+    Crowd::new(skeleton, vec![clip], vec![agent], 20.0).unwrap()
 }
 
 /// What a ray meets first: a bone face (agent, joint, world normal) or the ground at a point.
@@ -88,7 +84,7 @@ fn cast(
     let dir = (far.truncate() / far.w - eye).normalize();
     let mut best = (Hit::Sky, f32::INFINITY);
     let mut margin = f32::INFINITY; // how far the ray passes from a box edge, in box units
-    for (j, joint) in crowd.skeleton.joints.iter().enumerate() {
+    for (j, joint) in crowd.skeleton().joints().iter().enumerate() {
         let Some(b) = joint.bone else { continue };
         // Into the box's own frame: the joint's, then the box's rotation about its centre.
         let box_frame = world[j] * Mat4::from_rotation_translation(b.rotation, b.center);
@@ -172,13 +168,13 @@ fn bones_ground_and_sky_are_where_the_cpu_says() {
     let light = camera.light_direction();
     let tint = scene::agent_tint(0);
     let colors: std::collections::HashMap<usize, [f32; 4]> =
-        scene::bone_colors(&crowd.skeleton).into_iter().collect();
-    let cell = checker_size(crowd.ground_size);
+        scene::bone_colors(crowd.skeleton()).into_iter().collect();
+    let cell = checker_size(crowd.ground_size());
 
     // Every bone's centre: the pixel it projects to shows that bone's lit colour, unless
     // another bone is in front of it or the pixel is at a box edge.
     let mut bones_checked = 0;
-    for (j, joint) in crowd.skeleton.joints.iter().enumerate() {
+    for (j, joint) in crowd.skeleton().joints().iter().enumerate() {
         let b = joint.bone.unwrap();
         let clip = view_proj * world[j].transform_point3(b.center).extend(1.0);
         let (px, py) = (
@@ -241,10 +237,10 @@ fn bones_ground_and_sky_are_where_the_cpu_says() {
             let got = pixel(&pixels, width, x, y);
             match hit {
                 Hit::Ground(p) => {
-                    let half = crowd.ground_size / 2.0;
+                    let half = crowd.ground_size() / 2.0;
                     let q = (p + Vec2::splat(half)) / cell;
                     // The ground quad reaches 1.5 ground sizes from the centre; sky beyond it.
-                    let extent = 1.5 * crowd.ground_size;
+                    let extent = 1.5 * crowd.ground_size();
                     let r = p.abs().max_element();
                     let near_edge = (q - q.round()).abs().min_element() < 0.02
                         || (r - half).abs() < 0.05
@@ -296,11 +292,7 @@ fn the_same_seed_renders_the_same_bytes() {
         Crowd::generate(
             skeleton.clone(),
             clips.clone(),
-            &CrowdConfig {
-                humans: 300,
-                seed,
-                ground_size: None,
-            },
+            &CrowdConfig::new(300, seed),
         )
         .unwrap()
     };
@@ -324,16 +316,7 @@ fn the_same_seed_renders_the_same_bytes() {
 fn ten_thousand_humans_render_without_validation_errors() {
     let ctx = context();
     let (skeleton, clips) = asset::load_clips(&["walk", "run"]).unwrap();
-    let crowd = Crowd::generate(
-        skeleton,
-        clips,
-        &CrowdConfig {
-            humans: 10_000,
-            seed: 3,
-            ground_size: None,
-        },
-    )
-    .unwrap();
+    let crowd = Crowd::generate(skeleton, clips, &CrowdConfig::new(10_000, 3)).unwrap();
     let camera = scene::CameraRig::default().camera(&crowd, 0.5);
     let pixels = render(&ctx, &crowd, 0.5, &camera, 320, 180);
     let sky = [

@@ -8,17 +8,19 @@ use crate::anim::interp::Interpolation;
 use crate::anim::skeleton::{Skeleton, MAX_REACH};
 use crate::anim::transform::Transform;
 
+/// A checked clip: made only by [`Clip::new`] (increasing finite key times, one finite pose
+/// of every joint per key, normalised rotations), changed only by methods that keep that so.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Clip {
-    pub name: String,
+    name: String,
     /// Name of the skeleton the clip animates; its joint count is `joint_count`.
-    pub skeleton: String,
+    skeleton: String,
     /// Looping clips wrap at `duration()`; others hold their last key after it.
-    pub looping: bool,
+    looping: bool,
     /// Metres per second the character travels when it plays at rate 1 (0 for clips in place).
-    pub ground_speed: f32,
+    ground_speed: f32,
     /// Rotation interpolation per joint.
-    pub interpolation: Vec<Interpolation>,
+    interpolation: Vec<Interpolation>,
     key_times: Vec<f32>,
     /// Key-major: `poses[k * joint_count + j]` is joint `j` at key `k`.
     poses: Vec<Transform>,
@@ -148,6 +150,51 @@ impl Clip {
         })
     }
 
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// The name of the skeleton the clip animates.
+    pub fn skeleton_name(&self) -> &str {
+        &self.skeleton
+    }
+
+    /// Looping clips wrap at [`Clip::duration`]; others hold their last key after it.
+    pub fn looping(&self) -> bool {
+        self.looping
+    }
+
+    /// Makes the clip loop or not; a loop needs two keys (the last closes the cycle).
+    pub fn set_looping(&mut self, looping: bool) -> Result<(), ClipError> {
+        if looping && self.key_count() < 2 {
+            return Err(ClipError::LoopNeedsTwoKeys);
+        }
+        self.looping = looping;
+        Ok(())
+    }
+
+    /// Metres per second the character travels when it plays at rate 1 (0 for clips in place).
+    pub fn ground_speed(&self) -> f32 {
+        self.ground_speed
+    }
+
+    pub fn set_ground_speed(&mut self, speed: f32) -> Result<(), ClipError> {
+        if !(0.0..=MAX_GROUND_SPEED).contains(&speed) {
+            return Err(ClipError::GroundSpeed(speed));
+        }
+        self.ground_speed = speed;
+        Ok(())
+    }
+
+    /// Rotation interpolation of each joint.
+    pub fn interpolation(&self) -> &[Interpolation] {
+        &self.interpolation
+    }
+
+    pub fn set_interpolation(&mut self, joint: usize, mode: Interpolation) {
+        self.interpolation[joint] = mode;
+    }
+
     pub fn joint_count(&self) -> usize {
         self.joint_count
     }
@@ -197,7 +244,7 @@ impl Clip {
         match skeleton.first_out_of_reach(&offsets, &scales) {
             None => Ok(()),
             Some(j) => Err(ClipError::OutOfReach {
-                joint: skeleton.joints[j].name.clone(),
+                joint: skeleton.joints()[j].name.clone(),
                 key: widest[j] + 1,
                 offset: offsets[j],
             }),

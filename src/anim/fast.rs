@@ -111,16 +111,16 @@ impl FastCrowd {
     /// Repacks a crowd. Crossfades between clips are the reference's and the GPU's alone so
     /// far: a crowd with an agent in one is refused.
     pub fn new(crowd: &Crowd) -> Result<FastCrowd, Error> {
-        if let Some(i) = crowd.agents.iter().position(|a| a.blend.is_some()) {
+        if let Some(i) = crowd.agents().iter().position(|a| a.blend.is_some()) {
             return Err(Error::Invalid(format!(
                 "the fast CPU path does not crossfade clips yet, and agent {i} crossfades"
             )));
         }
-        let joints = crowd.skeleton.len();
+        let joints = crowd.skeleton().len();
         let joint_scale: Vec<JointScale> = (0..joints)
             .map(|j| {
                 let mut all = crowd
-                    .clips
+                    .clips()
                     .iter()
                     .flat_map(|c| (0..c.key_count()).map(move |k| c.key_pose(k)[j].scale));
                 let first = all.next().unwrap_or(glam::Vec3::ONE);
@@ -136,12 +136,12 @@ impl FastCrowd {
         let mut key_times = Vec::new();
         let mut segments = Vec::new();
         let mut scale_segments = Vec::new();
-        for clip in &crowd.clips {
+        for clip in crowd.clips() {
             clips.push(ClipInfo {
                 first_key: key_times.len() as u32,
                 key_count: clip.key_count() as u32,
                 first_segment: (segments.len() / joints.max(1)) as u32,
-                looping: clip.looping,
+                looping: clip.looping(),
                 duration: clip.duration(),
             });
             key_times.extend_from_slice(clip.key_times());
@@ -150,7 +150,7 @@ impl FastCrowd {
             for k in 0..intervals {
                 let next = (k + 1).min(clip.key_count() - 1);
                 for (j, (a, b)) in clip.key_pose(k).iter().zip(clip.key_pose(next)).enumerate() {
-                    segments.push(segment(a, b, clip.interpolation[j]));
+                    segments.push(segment(a, b, clip.interpolation()[j]));
                     if scales {
                         let (sa, sb) = (a.scale, b.scale);
                         scale_segments
@@ -160,14 +160,14 @@ impl FastCrowd {
             }
         }
         let mut a = AgentLanes {
-            count: crowd.agents.len(),
+            count: crowd.agents().len(),
             ..AgentLanes::default()
         };
-        let padded = crowd.agents.len().div_ceil(LANES) * LANES;
+        let padded = crowd.agents().len().div_ceil(LANES) * LANES;
         for i in 0..padded {
             // Padding lanes repeat agent 0 and are never written out.
-            let agent = &crowd.agents[if i < crowd.agents.len() { i } else { 0 }];
-            let clip = &crowd.clips[agent.clip];
+            let agent = crowd.agents()[if i < crowd.agents().len() { i } else { 0 }];
+            let clip = &crowd.clips()[agent.clip];
             // The placement rotation as Transform::to_mat4 computes it from the quaternion.
             let q = agent.rotation();
             let (yy, wy) = (q.y * (q.y + q.y), q.w * (q.y + q.y));
@@ -180,7 +180,7 @@ impl FastCrowd {
             a.start_z.push(agent.start.y);
             a.dir_x.push(dir.x);
             a.dir_z.push(dir.y);
-            a.speed.push(clip.ground_speed * agent.rate * agent.scale);
+            a.speed.push(clip.ground_speed() * agent.rate * agent.scale);
             a.r00.push((1.0 - yy) * s);
             a.r02.push(wy * s);
             a.r20.push(-wy * s);
@@ -189,14 +189,14 @@ impl FastCrowd {
         }
         Ok(FastCrowd {
             joints,
-            parents: crowd.skeleton.parent_indices(),
+            parents: crowd.skeleton().parent_indices(),
             clips,
             key_times,
             segments,
             joint_scale,
             scale_segments,
             agents: a,
-            ground_size: crowd.ground_size,
+            ground_size: crowd.ground_size(),
         })
     }
 

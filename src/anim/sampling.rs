@@ -20,7 +20,7 @@ pub enum JobError {
 /// Clip-local time of a clip played from `time` seconds: looping clips wrap into
 /// `[0, duration)`; other clips are left as they are and the sampler holds their end keys.
 pub fn clip_local_time(clip: &Clip, time: f32) -> f32 {
-    if clip.looping {
+    if clip.looping() {
         let d = clip.duration();
         time - (time / d).floor() * d
     } else {
@@ -107,7 +107,7 @@ impl SamplingJob<'_> {
         let a = clip.key_pose(span.first);
         let b = clip.key_pose(span.second);
         for (j, out) in self.output[..clip.joint_count()].iter_mut().enumerate() {
-            *out = interpolate(&a[j], &b[j], span.alpha, clip.interpolation[j]);
+            *out = interpolate(&a[j], &b[j], span.alpha, clip.interpolation()[j]);
         }
         Ok(())
     }
@@ -177,7 +177,7 @@ impl LocalToModelJob<'_> {
 
     pub fn run(self) -> Result<(), JobError> {
         self.validate()?;
-        for (j, joint) in self.skeleton.joints.iter().enumerate() {
+        for (j, joint) in self.skeleton.joints().iter().enumerate() {
             let parent = match joint.parent {
                 Some(p) => self.output[p],
                 None => self.root,

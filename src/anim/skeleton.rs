@@ -108,11 +108,13 @@ impl SkeletonError {
     }
 }
 
+/// A checked skeleton: made only by [`Skeleton::new`], which orders the joints parents first
+/// and checks names, parents and reach; changed only by methods that keep that so.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Skeleton {
-    pub name: String,
+    name: String,
     /// Parents first: every joint comes after its parent.
-    pub joints: Vec<Joint>,
+    joints: Vec<Joint>,
 }
 
 impl Skeleton {
@@ -265,6 +267,33 @@ impl Skeleton {
             }
         }
         None
+    }
+
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// The joints, parents first: every joint comes after its parent.
+    pub fn joints(&self) -> &[Joint] {
+        &self.joints
+    }
+
+    /// Gives joint `j` a bone box (an importer derives them once the skeleton is made). The
+    /// box must keep the skeleton within reach.
+    pub fn set_bone(&mut self, j: usize, bone: BoneBox) -> Result<(), SkeletonError> {
+        let previous = self.joints[j].bone.replace(bone);
+        let rest = self.rest_pose();
+        let offsets: Vec<f32> = rest.iter().map(|t| t.translation.length()).collect();
+        let scales: Vec<f32> = rest.iter().map(|t| t.scale.abs().max_element()).collect();
+        let finite = bone.center.is_finite() && bone.size.is_finite() && bone.rotation.is_finite();
+        if !finite || self.first_out_of_reach(&offsets, &scales).is_some() {
+            self.joints[j].bone = previous;
+            return Err(SkeletonError::OutOfReach {
+                joint: self.joints[j].name.clone(),
+                index: j,
+            });
+        }
+        Ok(())
     }
 
     pub fn len(&self) -> usize {

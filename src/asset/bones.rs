@@ -3,10 +3,13 @@
 
 use glam::{Quat, Vec3};
 
-use crate::anim::skeleton::{BoneBox, Skeleton};
+use crate::anim::skeleton::{BoneBox, Skeleton, SkeletonError};
 
 /// Fills in the bone box of every joint that has none.
-pub fn derive_bone_boxes(skeleton: &mut Skeleton, end_sites: &[Option<Vec3>]) {
+pub fn derive_bone_boxes(
+    skeleton: &mut Skeleton,
+    end_sites: &[Option<Vec3>],
+) -> Result<(), SkeletonError> {
     let n = skeleton.len();
     // The farthest child offset of each joint (an End Site counts as a child).
     let mut reach: Vec<Option<Vec3>> = end_sites
@@ -16,8 +19,8 @@ pub fn derive_bone_boxes(skeleton: &mut Skeleton, end_sites: &[Option<Vec3>]) {
         .take(n)
         .collect();
     for j in 0..n {
-        if let Some(p) = skeleton.joints[j].parent {
-            let offset = skeleton.joints[j].rest.translation;
+        if let Some(p) = skeleton.joints()[j].parent {
+            let offset = skeleton.joints()[j].rest.translation;
             if reach[p].is_none_or(|r| offset.length() > r.length()) {
                 reach[p] = Some(offset);
             }
@@ -30,7 +33,7 @@ pub fn derive_bone_boxes(skeleton: &mut Skeleton, end_sites: &[Option<Vec3>]) {
         l.get(l.len() / 2).copied().unwrap_or(0.1)
     };
     for j in 0..n {
-        if skeleton.joints[j].bone.is_some() {
+        if skeleton.joints()[j].bone.is_some() {
             continue;
         }
         let bone = match reach[j] {
@@ -48,6 +51,7 @@ pub fn derive_bone_boxes(skeleton: &mut Skeleton, end_sites: &[Option<Vec3>]) {
                 rotation: Quat::IDENTITY,
             },
         };
-        skeleton.joints[j].bone = Some(bone);
+        skeleton.set_bone(j, bone)?;
     }
+    Ok(())
 }

@@ -275,7 +275,7 @@ pub fn parse(text: &str, file: &Path, options: &ImportOptions) -> Result<(Skelet
         .map(|(i, j)| (j.name.as_str(), i))
         .collect();
     let order: Vec<usize> = skeleton
-        .joints
+        .joints()
         .iter()
         .map(|sj| file_index[sj.name.as_str()])
         .collect();
@@ -283,7 +283,8 @@ pub fn parse(text: &str, file: &Path, options: &ImportOptions) -> Result<(Skelet
         .iter()
         .map(|&j| joints[j].end_site.map(|e| e * scale))
         .collect();
-    derive_bone_boxes(&mut skeleton, &end_sites);
+    derive_bone_boxes(&mut skeleton, &end_sites)
+        .map_err(|e| Error::in_file(file, e.to_string()))?;
 
     let keys = (0..frames)
         .map(|f| {

@@ -166,7 +166,7 @@ fn import(
         .filter(|n| !n.is_empty())
         .map_or_else(|| file_stem(path), str::to_string);
     let mut skeleton = Skeleton::new(skeleton_name, descs).map_err(|e| e.to_string())?;
-    derive_bone_boxes(&mut skeleton, &[]);
+    derive_bone_boxes(&mut skeleton, &[]).map_err(|e| e.to_string())?;
     // Skeleton index of each joint node.
     let index_of: HashMap<usize, usize> = joints
         .iter()
@@ -299,15 +299,8 @@ fn import(
             }
         })
         .collect();
-    let clip = Clip::new(
-        animation_name,
-        skeleton.name.clone(),
-        false,
-        0.0,
-        modes,
-        keys,
-    )
-    .map_err(|e| e.to_string())?;
+    let clip = Clip::new(animation_name, skeleton.name(), false, 0.0, modes, keys)
+        .map_err(|e| e.to_string())?;
     clip.check_reach(&skeleton).map_err(|e| e.to_string())?;
     Ok((skeleton, clip))
 }

@@ -319,7 +319,7 @@ impl ClipDocument {
             None => EulerOrder::XYZ,
         };
         let by_name: std::collections::HashMap<&str, usize> = skeleton
-            .joints
+            .joints()
             .iter()
             .enumerate()
             .map(|(i, j)| (j.name.as_str(), i))
@@ -327,7 +327,7 @@ impl ClipDocument {
         let find_joint = |a: &Attr| {
             by_name.get(a.value.as_str()).copied().ok_or_else(|| {
                 let shown: Vec<&str> = skeleton
-                    .joints
+                    .joints()
                     .iter()
                     .take(24)
                     .map(|j| j.name.as_str())
@@ -337,7 +337,7 @@ impl ClipDocument {
                     format!(
                         "unknown joint '{}': skeleton '{}' has {}{}",
                         short(&a.value),
-                        skeleton.name,
+                        skeleton.name(),
                         shown.join(", "),
                         if skeleton.len() > shown.len() {
                             format!(" and {} more", skeleton.len() - shown.len())
@@ -430,7 +430,7 @@ impl ClipDocument {
             }
         }
 
-        let clip = Clip::new(name, &skeleton.name, looping, ground_speed, interpolation, keys)
+        let clip = Clip::new(name, skeleton.name(), looping, ground_speed, interpolation, keys)
             .map_err(|e| match e {
                 ClipError::LoopNeedsTwoKeys => doc.error(
                     root.pos,

@@ -197,7 +197,7 @@ pub fn load_crowd_clips<S: AsRef<str>>(
             Some(first) if !same_joints(first, &own) => {
                 return Err(Error::in_file(
                     &path,
-                    format!("this clip animates skeleton '{}', the crowd's first clip '{}': a crowd plays clips of one skeleton", own.name, first.name),
+                    format!("this clip animates skeleton '{}', the crowd's first clip '{}': a crowd plays clips of one skeleton", own.name(), first.name()),
                 ))
             }
             Some(_) => {}
@@ -223,8 +223,8 @@ pub fn first_key_height(skeleton: &Skeleton, clip: &Clip) -> Option<f32> {
 
 fn same_joints(a: &Skeleton, b: &Skeleton) -> bool {
     a.len() == b.len()
-        && a.joints
+        && a.joints()
             .iter()
-            .zip(&b.joints)
+            .zip(b.joints())
             .all(|(x, y)| x.name == y.name && x.parent == y.parent)
 }

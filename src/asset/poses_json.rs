@@ -17,7 +17,7 @@ pub fn write_json(
     frames: &[Vec<Mat4>],
 ) -> io::Result<()> {
     let names: Vec<String> = skeleton
-        .joints
+        .joints()
         .iter()
         .map(|j| serde_json::Value::from(j.name.as_str()).to_string())
         .collect();
@@ -33,7 +33,7 @@ pub fn write_json(
                 io::ErrorKind::InvalidData,
                 format!(
                     "joint '{}' at time {time} s has a matrix that is not finite",
-                    skeleton.joints[j].name
+                    skeleton.joints()[j].name
                 ),
             ));
         }

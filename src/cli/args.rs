@@ -152,10 +152,10 @@ pub fn check_crowd_fits(ctx: &GpuContext, humans: usize, joints: usize) -> Resul
 
 /// A crowd drawn as bone boxes needs a skeleton that has some.
 pub fn check_drawable(skeleton: &Skeleton) -> Result<()> {
-    if skeleton.joints.iter().all(|j| j.bone.is_none()) {
+    if skeleton.joints().iter().all(|j| j.bone.is_none()) {
         bail!(
             "skeleton '{}' has no bone boxes, so there is nothing to draw: give its joints <bone> elements (or, for imported files, a joint with a child or an end site)",
-            skeleton.name
+            skeleton.name()
         );
     }
     Ok(())

@@ -174,19 +174,15 @@ pub fn run(
         .humans
         .iter()
         .map(|&humans| {
-            let crowd = CrowdConfig {
-                humans,
-                seed: 1,
-                ground_size: None,
-            };
+            let crowd = CrowdConfig::new(humans, 1);
             Crowd::generate(skeleton.clone(), clips.to_vec(), &crowd)
         })
         .collect::<Result<Vec<Crowd>, _>>()?;
     let mut push = |backend, crowd: &Crowd, frame_ns, frames| {
         let row = BenchRow {
             backend,
-            humans: crowd.agents.len(),
-            joints: crowd.skeleton.len(),
+            humans: crowd.agents().len(),
+            joints: crowd.skeleton().len(),
             frame_ns,
             frames,
         };
@@ -194,7 +190,7 @@ pub fn run(
         rows.push(row);
     };
     for crowd in &crowds {
-        let (humans, joints) = (crowd.agents.len(), crowd.skeleton.len());
+        let (humans, joints) = (crowd.agents().len(), crowd.skeleton().len());
         let mut world = vec![glam::Mat4::IDENTITY; humans * joints];
         let mut scratch = crowd::sim::crowd::AgentScratch::new(joints);
         let reference_frames = config.frames.min((20_000_000 / humans).max(3));

@@ -37,23 +37,23 @@ pub fn run(args: &InspectArgs) -> Result<()> {
                 Some(h) => format!("{h:.2} m from lowest to highest bone at the first key"),
                 None => "no bone boxes".to_string(),
             };
-            println!("clip        {} ({})", clip.name, path.display());
+            println!("clip        {} ({})", clip.name(), path.display());
             println!(
                 "skeleton    {} ({} joints, {height})",
-                skeleton.name,
+                skeleton.name(),
                 skeleton.len(),
             );
             println!("keys        {}", clip.key_count());
             println!("duration    {:.3} s", clip.duration());
-            println!("loop        {}", if clip.looping { "yes" } else { "no" });
-            println!("ground      {:.2} m/s", clip.ground_speed);
+            println!("loop        {}", if clip.looping() { "yes" } else { "no" });
+            println!("ground      {:.2} m/s", clip.ground_speed());
             if asset::ClipFormat::of(path) != asset::ClipFormat::Keyframes {
                 let mut in_place = clip.clone();
                 crowd::sim::locomotion::make_in_place(&mut in_place, &skeleton)
                     .map_err(|why| anyhow::anyhow!("{}: {why}", path.display()))?;
                 println!(
                     "in a crowd  loops in place at {:.2} m/s",
-                    in_place.ground_speed
+                    in_place.ground_speed()
                 );
             }
             let times: Vec<String> = clip
@@ -65,7 +65,7 @@ pub fn run(args: &InspectArgs) -> Result<()> {
             let more = if clip.key_count() > 12 { " ..." } else { "" };
             println!("key times   {}{more}", times.join(" "));
             let mut modes: Vec<(&str, Vec<&str>)> = Vec::new();
-            for (joint, mode) in skeleton.joints.iter().zip(&clip.interpolation) {
+            for (joint, mode) in skeleton.joints().iter().zip(clip.interpolation()) {
                 match modes.iter_mut().find(|(m, _)| *m == mode.name()) {
                     Some((_, joints)) => joints.push(&joint.name),
                     None => modes.push((mode.name(), vec![&joint.name])),
@@ -82,7 +82,7 @@ pub fn run(args: &InspectArgs) -> Result<()> {
 fn print_skeleton(path: &Path, skeleton: &Skeleton) {
     let rest = crowd::anim::sampling::rest_model(skeleton);
     let height = skeleton.bone_corners(&rest).map(|c| c.y).reduce(f32::max);
-    println!("skeleton    {} ({})", skeleton.name, path.display());
+    println!("skeleton    {} ({})", skeleton.name(), path.display());
     println!("joints      {}", skeleton.len());
     match height {
         Some(h) => println!("height      {h:.3} m (top of the highest bone box in the rest pose)"),
@@ -93,8 +93,8 @@ fn print_skeleton(path: &Path, skeleton: &Skeleton) {
         "{:>3}  {:<12} {:<12} {:>22}  bone size",
         "#", "joint", "parent", "offset"
     );
-    for (i, j) in skeleton.joints.iter().enumerate() {
-        let parent = j.parent.map_or("-", |p| skeleton.joints[p].name.as_str());
+    for (i, j) in skeleton.joints().iter().enumerate() {
+        let parent = j.parent.map_or("-", |p| skeleton.joints()[p].name.as_str());
         let t = j.rest.translation;
         let bone = j.bone.map_or("-".to_string(), |b| {
             format!("{:.2} x {:.2} x {:.2}", b.size.x, b.size.y, b.size.z)

@@ -59,14 +59,11 @@ pub fn run(args: &PosesArgs) -> Result<()> {
     }
     let (skeleton, mut clip) =
         asset::load_clip_with(&path, skeleton.as_ref(), &args.import.options())?;
-    if args.looping {
-        if clip.key_count() < 2 {
-            bail!(
-                "--loop: {} has a single key, there is nothing to loop",
-                path.display()
-            );
-        }
-        clip.looping = true;
+    if args.looping && clip.set_looping(true).is_err() {
+        bail!(
+            "--loop: {} has a single key, there is nothing to loop",
+            path.display()
+        );
     }
     let frames = match args.backend {
         Backend::Cpu => crowd::anim::poses::model_poses(&skeleton, &clip, times),

@@ -80,11 +80,7 @@ pub fn run(job: &RenderArgs) -> Result<()> {
     let ctx = GpuContext::new(&job.gpu.options())?;
     check_crowd_fits(&ctx, job.humans, skeleton.len())?;
     crowd::render::draw::check_image_size(&ctx, job.size.0, job.size.1)?;
-    let config = CrowdConfig {
-        humans: job.humans,
-        seed: job.seed,
-        ground_size: None,
-    };
+    let config = CrowdConfig::new(job.humans, job.seed);
     let crowd = Crowd::generate(skeleton, clips, &config)?;
     crowd::asset::output::create_dir(&job.out)?;
     crowd::asset::output::stop_on_signals();

@@ -49,11 +49,7 @@ pub fn run(args: &VerifyArgs) -> Result<()> {
     let (skeleton, clips) = args.clips.load()?;
     let ctx = GpuContext::new(&args.gpu.options())?;
     check_crowd_fits(&ctx, humans, skeleton.len())?;
-    let config = CrowdConfig {
-        humans,
-        seed,
-        ground_size: None,
-    };
+    let config = CrowdConfig::new(humans, seed);
     let crowd = Crowd::generate(skeleton, clips, &config)?;
     println!(
         "device      {}{}",
@@ -67,8 +63,8 @@ pub fn run(args: &VerifyArgs) -> Result<()> {
     println!(
         "crowd       {} humans x {} joints, seed {seed}, ground {:.0} m",
         humans,
-        crowd.skeleton.len(),
-        crowd.ground_size
+        crowd.skeleton().len(),
+        crowd.ground_size()
     );
     let pass = AnimatePass::with_shape(&ctx, &crowd, true, shape)?;
     let mut total = Comparison::default();
@@ -96,14 +92,14 @@ pub fn run(args: &VerifyArgs) -> Result<()> {
     );
     if !total.within_tolerance() {
         // `worst` counts matrices over all frames, each frame agent-major.
-        let joints = crowd.skeleton.len();
-        let per_frame = crowd.agents.len() * joints;
+        let joints = crowd.skeleton().len();
+        let per_frame = crowd.agents().len() * joints;
         let (frame, index) = (total.worst / per_frame, total.worst % per_frame);
         bail!(
             "GPU and CPU disagree beyond tolerance; worst at time {}, agent {}, joint {}",
             times[frame],
             index / joints,
-            crowd.skeleton.joints[index % joints].name
+            crowd.skeleton().joints()[index % joints].name
         );
     }
     println!("ok          GPU matches the CPU reference");

@@ -44,15 +44,7 @@ pub fn run(args: &ViewArgs) -> Result<()> {
         .map_err(|e| anyhow::anyhow!("--script: {e}"))?;
     let (skeleton, clips) = args.clips.load()?;
     check_drawable(&skeleton)?;
-    let crowd = Crowd::generate(
-        skeleton,
-        clips,
-        &CrowdConfig {
-            humans: args.humans,
-            seed: args.seed,
-            ground_size: None,
-        },
-    )?;
+    let crowd = Crowd::generate(skeleton, clips, &CrowdConfig::new(args.humans, args.seed))?;
     let report = crowd::viewer::run(crowd::viewer::ViewOptions {
         crowd,
         gpu: args.gpu.options(),

@@ -112,14 +112,14 @@ impl AnimatePass {
         readback: bool,
         shape: DispatchShape,
     ) -> Result<AnimatePass, GpuError> {
-        let joints = crowd.skeleton.len();
+        let joints = crowd.skeleton().len();
         if shape == DispatchShape::JointPerThread && joints > WORKGROUP_SIZE as usize {
             return Err(GpuError::TooManyJoints {
                 joints,
                 limit: WORKGROUP_SIZE as usize,
             });
         }
-        let output_bytes = check_crowd_fits(ctx, crowd.agents.len(), joints)?;
+        let output_bytes = check_crowd_fits(ctx, crowd.agents().len(), joints)?;
         let data = CrowdData::pack(crowd);
         let storage = vk::BufferUsageFlags::STORAGE_BUFFER;
         let clip_data = [
@@ -194,9 +194,9 @@ impl AnimatePass {
             agents,
             output,
             readback,
-            agent_count: crowd.agents.len() as u32,
+            agent_count: crowd.agents().len() as u32,
             joint_count: joints as u32,
-            ground_size: crowd.ground_size,
+            ground_size: crowd.ground_size(),
             shape,
         })
     }

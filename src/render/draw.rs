@@ -70,10 +70,10 @@ impl DrawPass {
             return Err(GpuError::NeedsVulkan13(ctx.device_name()));
         }
         check_image_size(ctx, width, height)?;
-        let bones: Vec<GpuBone> = scene::bone_colors(&crowd.skeleton)
+        let bones: Vec<GpuBone> = scene::bone_colors(crowd.skeleton())
             .into_iter()
             .map(|(j, color)| {
-                let b = crowd.skeleton.joints[j]
+                let b = crowd.skeleton().joints()[j]
                     .bone
                     .expect("bone_colors lists joints with boxes");
                 GpuBone {
@@ -86,7 +86,7 @@ impl DrawPass {
                 }
             })
             .collect();
-        let tints: Vec<[f32; 4]> = (0..crowd.agents.len()).map(scene::agent_tint).collect();
+        let tints: Vec<[f32; 4]> = (0..crowd.agents().len()).map(scene::agent_tint).collect();
         let palette = Palette {
             ground_light: scene::GROUND_LIGHT,
             ground_dark: scene::GROUND_DARK,
@@ -162,9 +162,9 @@ impl DrawPass {
             depth,
             readback,
             bone_count: bones.len() as u32,
-            agent_count: crowd.agents.len() as u32,
-            joint_count: crowd.skeleton.len() as u32,
-            ground_size: crowd.ground_size,
+            agent_count: crowd.agents().len() as u32,
+            joint_count: crowd.skeleton().len() as u32,
+            ground_size: crowd.ground_size(),
         })
     }
 

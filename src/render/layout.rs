@@ -113,8 +113,8 @@ impl GpuAgent {
     /// Agent `i` of a crowd, with its derived values computed by the same f32 expressions as
     /// the CPU reference (`Crowd::agent_clip_time`, `Crowd::placement`).
     pub fn of(crowd: &Crowd, i: usize) -> GpuAgent {
-        let a = &crowd.agents[i];
-        let clip = &crowd.clips[a.clip];
+        let a = crowd.agents()[i];
+        let clip = &crowd.clips()[a.clip];
         let rotation = a.rotation();
         GpuAgent {
             start: a.start.to_array(),
@@ -123,12 +123,12 @@ impl GpuAgent {
             clip: a.clip as u32,
             time_offset: a.phase * clip.duration(),
             rate: a.rate,
-            speed: clip.ground_speed * a.rate * a.scale,
+            speed: clip.ground_speed() * a.rate * a.scale,
             scale: a.scale,
             from_clip: a.blend.map_or(0, |b| b.from_clip as u32),
-            from_time_offset: a
-                .blend
-                .map_or(0.0, |b| b.from_phase * crowd.clips[b.from_clip].duration()),
+            from_time_offset: a.blend.map_or(0.0, |b| {
+                b.from_phase * crowd.clips()[b.from_clip].duration()
+            }),
             from_rate: a.blend.map_or(0.0, |b| b.from_rate),
             blend_start: a.blend.map_or(0.0, |b| b.start),
             blend_duration: a.blend.map_or(0.0, |b| b.duration),
@@ -153,11 +153,11 @@ impl CrowdData {
         let mut key_times = Vec::new();
         let mut poses = Vec::new();
         let mut modes = Vec::new();
-        for clip in &crowd.clips {
+        for clip in crowd.clips() {
             clips.push(GpuClip {
                 first_key: key_times.len() as u32,
                 key_count: clip.key_count() as u32,
-                looping: clip.looping as u32,
+                looping: clip.looping() as u32,
                 duration: clip.duration(),
             });
             key_times.extend_from_slice(clip.key_times());
@@ -166,13 +166,13 @@ impl CrowdData {
                 translation: t.translation.extend(0.0).to_array(),
                 scale: t.scale.extend(0.0).to_array(),
             }));
-            modes.extend(clip.interpolation.iter().map(|m| m.code()));
+            modes.extend(clip.interpolation().iter().map(|m| m.code()));
         }
-        let agents = (0..crowd.agents.len())
+        let agents = (0..crowd.agents().len())
             .map(|i| GpuAgent::of(crowd, i))
             .collect();
         CrowdData {
-            parents: crowd.skeleton.parent_indices(),
+            parents: crowd.skeleton().parent_indices(),
             clips,
             key_times,
             poses,

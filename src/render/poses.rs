@@ -17,21 +17,20 @@ pub fn gpu_model_poses(
     times: &[f32],
 ) -> Result<Vec<Vec<Mat4>>, GpuError> {
     let mut in_place = clip.clone();
-    in_place.ground_speed = 0.0;
-    let crowd = Crowd {
-        skeleton: skeleton.clone(),
-        clips: vec![in_place],
-        agents: vec![Agent {
-            clip: 0,
-            phase: 0.0,
-            rate: 1.0,
-            start: Vec2::ZERO,
-            heading: 0.0,
-            scale: 1.0,
-            blend: None,
-        }],
-        ground_size: 1.0,
+    in_place
+        .set_ground_speed(0.0)
+        .expect("0 m/s is a ground speed");
+    let agent = Agent {
+        clip: 0,
+        phase: 0.0,
+        rate: 1.0,
+        start: Vec2::ZERO,
+        heading: 0.0,
+        scale: 1.0,
+        blend: None,
     };
+    let crowd = Crowd::new(skeleton.clone(), vec![in_place], vec![agent], 1.0)
+        .expect("one agent at rate 1 playing the clip is a crowd");
     let pass = AnimatePass::new(ctx, &crowd, true)?;
     times
         .iter()

@@ -70,7 +70,7 @@ impl BodyPart {
 /// The drawn boxes of a skeleton: (joint index, its colour) for every joint with a bone box.
 pub fn bone_colors(skeleton: &Skeleton) -> Vec<(usize, [f32; 4])> {
     skeleton
-        .joints
+        .joints()
         .iter()
         .enumerate()
         .filter(|(_, j)| j.bone.is_some())
@@ -115,10 +115,10 @@ pub struct CameraRig {
 impl CameraRig {
     /// The camera at crowd time `t`. A crowd of one is followed by default.
     pub fn camera(&self, crowd: &Crowd, t: f32) -> Camera {
-        let follow = self.follow.or((crowd.agents.len() == 1).then_some(0));
+        let follow = self.follow.or((crowd.agents().len() == 1).then_some(0));
         match follow {
             Some(i) => {
-                let a = &crowd.agents[i.min(crowd.agents.len() - 1)];
+                let a = crowd.agents()[i.min(crowd.agents().len() - 1)];
                 let root = crowd.placement(i, t).w_axis.truncate();
                 let target = Vec3::new(root.x, 0.9 * a.scale, root.z);
                 let orbit = a.heading + self.orbit.unwrap_or(-35.0).to_radians();
@@ -136,7 +136,7 @@ impl CameraRig {
                 }
             }
             None => {
-                let size = crowd.ground_size;
+                let size = crowd.ground_size();
                 let orbit = self.orbit.unwrap_or(30.0).to_radians();
                 let distance = self.distance.unwrap_or(0.9 * size);
                 let height = self.height.unwrap_or(0.5 * size);

@@ -51,13 +51,16 @@ impl Agent {
     }
 }
 
+/// A checked crowd: made by [`Crowd::generate`] from a seed or [`Crowd::new`] from agents,
+/// both of which check that every clip animates the skeleton and every agent plays a clip of
+/// the crowd; changed only by [`Crowd::steer`].
 #[derive(Debug, Clone)]
 pub struct Crowd {
-    pub skeleton: Skeleton,
-    pub clips: Vec<Clip>,
-    pub agents: Vec<Agent>,
+    skeleton: Skeleton,
+    clips: Vec<Clip>,
+    agents: Vec<Agent>,
     /// Side of the square ground, centred on the origin, in metres. Agents wrap around it.
-    pub ground_size: f32,
+    ground_size: f32,
 }
 
 /// What to make a crowd of.
@@ -69,6 +72,32 @@ pub struct CrowdConfig {
     pub ground_size: Option<f32>,
 }
 
+impl CrowdConfig {
+    /// `humans` agents from `seed` on the default ground.
+    pub fn new(humans: usize, seed: u64) -> CrowdConfig {
+        CrowdConfig {
+            humans,
+            seed,
+            ground_size: None,
+        }
+    }
+
+    /// The same crowd on a square ground of this side, in metres.
+    pub fn with_ground_size(self, metres: f32) -> CrowdConfig {
+        CrowdConfig {
+            ground_size: Some(metres),
+            ..self
+        }
+    }
+}
+
+impl Default for CrowdConfig {
+    /// The demo's crowd: 1000 humans from seed 1 on the default ground.
+    fn default() -> CrowdConfig {
+        CrowdConfig::new(1000, 1)
+    }
+}
+
 /// 60 m, or more for large crowds so that each agent keeps about 4 square metres.
 pub fn default_ground_size(humans: usize) -> f32 {
     (2.0 * (humans as f32).sqrt()).max(60.0)
@@ -78,31 +107,15 @@ impl Crowd {
     /// A crowd of `config.humans` agents, each playing one of `clips` (chosen evenly at random),
     /// reproducible from the seed.
     pub fn generate(skeleton: Skeleton, clips: Vec<Clip>, config: &CrowdConfig) -> Result<Crowd> {
-        if clips.is_empty() {
-            return Err(Error::Invalid("a crowd needs at least one clip".into()));
-        }
-        if let Some(c) = clips.iter().find(|c| c.joint_count() != skeleton.len()) {
-            return Err(Error::Invalid(format!(
-                "clip '{}' animates {} joints, skeleton '{}' has {}",
-                c.name,
-                c.joint_count(),
-                skeleton.name,
-                skeleton.len()
-            )));
-        }
         let ground_size = config
             .ground_size
             .unwrap_or_else(|| default_ground_size(config.humans));
-        if !(ground_size.is_finite() && ground_size > 0.0) {
-            return Err(Error::Invalid(format!(
-                "ground size {ground_size} must be a positive number of metres"
-            )));
-        }
         let mut rng = SplitMix64(config.seed);
         let half = ground_size / 2.0;
+        let clip_count = clips.len().max(1);
         let agents = (0..config.humans)
             .map(|_| Agent {
-                clip: rng.below(clips.len()),
+                clip: rng.below(clip_count),
                 phase: rng.unit(),
                 rate: rng.range(0.9, 1.1),
                 start: Vec2::new(rng.range(-half, half), rng.range(-half, half)),
@@ -111,12 +124,71 @@ impl Crowd {
                 blend: None,
             })
             .collect();
+        Crowd::new(skeleton, clips, agents, ground_size)
+    }
+
+    /// A crowd of the given agents, checked: clips of the skeleton, agents that play them
+    /// with finite, positive rates and scales, a positive ground size.
+    pub fn new(
+        skeleton: Skeleton,
+        clips: Vec<Clip>,
+        agents: Vec<Agent>,
+        ground_size: f32,
+    ) -> Result<Crowd> {
+        if clips.is_empty() {
+            return Err(Error::Invalid("a crowd needs at least one clip".into()));
+        }
+        if let Some(c) = clips.iter().find(|c| c.joint_count() != skeleton.len()) {
+            return Err(Error::Invalid(format!(
+                "clip '{}' animates {} joints, skeleton '{}' has {}",
+                c.name(),
+                c.joint_count(),
+                skeleton.name(),
+                skeleton.len()
+            )));
+        }
+        if !(ground_size.is_finite() && ground_size > 0.0) {
+            return Err(Error::Invalid(format!(
+                "ground size {ground_size} must be a positive number of metres"
+            )));
+        }
+        if let Some((i, a)) = agents.iter().enumerate().find(|(_, a)| {
+            a.clip >= clips.len()
+                || !(a.rate.is_finite() && a.rate > 0.0)
+                || !(a.scale.is_finite() && a.scale > 0.0)
+                || !(a.start.is_finite() && a.heading.is_finite() && a.phase.is_finite())
+                || a.blend.is_some_and(|b| {
+                    b.from_clip >= clips.len() || b.duration.is_nan() || b.duration <= 0.0
+                })
+        }) {
+            return Err(Error::Invalid(format!(
+                "agent {i} is not valid: {a:?} (clips 0 to {}, finite positive rate and scale)",
+                clips.len() - 1
+            )));
+        }
         Ok(Crowd {
             skeleton,
             clips,
             agents,
             ground_size,
         })
+    }
+
+    pub fn skeleton(&self) -> &Skeleton {
+        &self.skeleton
+    }
+
+    pub fn clips(&self) -> &[Clip] {
+        &self.clips
+    }
+
+    pub fn agents(&self) -> &[Agent] {
+        &self.agents
+    }
+
+    /// Side of the square ground, centred on the origin, in metres. Agents wrap around it.
+    pub fn ground_size(&self) -> f32 {
+        self.ground_size
     }
 
     /// The clip-local time of agent `i` at crowd time `t`.
@@ -145,7 +217,7 @@ impl Crowd {
     /// clip's ground speed (times rate and scale), wrapping around the square ground.
     pub fn placement(&self, i: usize, t: f32) -> Mat4 {
         let a = &self.agents[i];
-        let speed = self.clips[a.clip].ground_speed * a.rate * a.scale;
+        let speed = self.clips[a.clip].ground_speed() * a.rate * a.scale;
         let p = wrap_square(a.start + a.direction() * (speed * t), self.ground_size);
         Transform {
             translation: Vec3::new(p.x, 0.0, p.y),
@@ -182,7 +254,7 @@ impl Crowd {
         let resume = if clip == old.clip { clip_time } else { 0.0 };
         a.clip = clip;
         a.phase = (resume - t * rate) / duration;
-        let speed = self.clips[clip].ground_speed * rate * a.scale;
+        let speed = self.clips[clip].ground_speed() * rate * a.scale;
         a.start = Vec2::new(here.x, here.z) - a.direction() * (speed * t);
     }
 

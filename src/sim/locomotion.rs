@@ -19,7 +19,8 @@ const STILL_SPEED: f32 = 0.05;
 /// to +Z, the way agents face. A clip that would travel faster than any runner is refused:
 /// its units are wrong.
 pub fn make_in_place(clip: &mut Clip, skeleton: &Skeleton) -> Result<(), String> {
-    clip.looping = clip.key_count() >= 2;
+    clip.set_looping(clip.key_count() >= 2)
+        .expect("a loop of two keys or more");
     let times = clip.key_times();
     let (t0, span) = (times[0], clip.duration() - times[0]);
     if span <= 0.0 {
@@ -52,7 +53,7 @@ pub fn make_in_place(clip: &mut Clip, skeleton: &Skeleton) -> Result<(), String>
         root.translation = p;
         root.rotation = (turn * root.rotation).normalize();
     });
-    clip.ground_speed = speed;
+    clip.set_ground_speed(speed).map_err(|e| e.to_string())?;
     Ok(())
 }
 

@@ -237,7 +237,7 @@ impl ApplicationHandler for App {
             Ok(v) => {
                 println!(
                     "crowd view: {} humans on {}; press H for the controls",
-                    v.crowd.agents.len(),
+                    v.crowd.agents().len(),
                     v.ctx.device_name()
                 );
                 self.viewer = Some(v);
@@ -361,7 +361,7 @@ impl Viewer {
         ctx.label(*rendered, "frame rendered");
         ctx.label(*fence, "frame done");
         ctx.label(cmd.cmd, "frame commands");
-        let heading = crowd.agents[0].heading.to_degrees();
+        let heading = crowd.agents()[0].heading.to_degrees();
         let mut viewer = Viewer {
             report: ViewReport {
                 start_heading_degrees: heading,
@@ -458,7 +458,7 @@ impl Viewer {
 
     /// Acts on a key press; `true` means quit.
     fn press(&mut self, code: KeyCode) -> bool {
-        let clip_count = self.crowd.clips.len();
+        let clip_count = self.crowd.clips().len();
         match code {
             KeyCode::Escape => return true,
             KeyCode::Space => self.paused = !self.paused,
@@ -467,14 +467,14 @@ impl Viewer {
             KeyCode::Tab => {
                 if self.wait().is_ok() {
                     self.highlight(self.selected, false);
-                    self.selected = (self.selected + 1) % self.crowd.agents.len();
+                    self.selected = (self.selected + 1) % self.crowd.agents().len();
                     self.highlight(self.selected, true);
                     self.report.start_heading_degrees =
-                        self.crowd.agents[self.selected].heading.to_degrees();
+                        self.crowd.agents()[self.selected].heading.to_degrees();
                 }
             }
             KeyCode::KeyC => {
-                self.switch_clip((self.crowd.agents[self.selected].clip + 1) % clip_count)
+                self.switch_clip((self.crowd.agents()[self.selected].clip + 1) % clip_count)
             }
             KeyCode::Digit1
             | KeyCode::Digit2
@@ -503,7 +503,7 @@ impl Viewer {
     }
 
     fn switch_clip(&mut self, clip: usize) {
-        let a = self.crowd.agents[self.selected];
+        let a = self.crowd.agents()[self.selected];
         self.steer(a.heading, a.rate, clip);
     }
 
@@ -524,7 +524,7 @@ impl Viewer {
         let faster = (held(&[KeyCode::ArrowUp, KeyCode::KeyW]) as i32
             - held(&[KeyCode::ArrowDown, KeyCode::KeyS]) as i32) as f32;
         if turn != 0.0 || faster != 0.0 {
-            let a = self.crowd.agents[self.selected];
+            let a = self.crowd.agents()[self.selected];
             let rate = (a.rate + faster * RATE_CHANGE * dt).clamp(0.25, 2.5);
             self.steer(a.heading + turn * TURN_RATE * dt, rate, a.clip);
         }
@@ -651,15 +651,15 @@ impl Viewer {
             self.time += dt;
         }
         let ms = |ns: Option<f64>| ns.map_or("-".into(), |n| format!("{:.1} ms", n / 1e6));
-        let a = &self.crowd.agents[self.selected];
+        let a = self.crowd.agents()[self.selected];
         self.window.set_title(&format!(
             "crowd - {} humans - {:.0} fps - animate {} draw {} - agent {} ({}, {:.0} deg){}",
-            self.crowd.agents.len(),
+            self.crowd.agents().len(),
             self.fps,
             ms(timing.compute_ns),
             ms(timing.draw_ns),
             self.selected,
-            self.crowd.clips[a.clip].name,
+            self.crowd.clips()[a.clip].name(),
             a.heading.to_degrees(),
             if self.paused { " - paused" } else { "" }
         ));
@@ -701,11 +701,11 @@ impl Viewer {
                 }),
             _ => Ok(()),
         };
-        let a = self.crowd.agents[self.selected];
+        let a = self.crowd.agents()[self.selected];
         self.report.selected = self.selected;
         self.report.heading_degrees = a.heading.to_degrees();
         self.report.rate = a.rate;
-        self.report.clip = self.crowd.clips[a.clip].name.clone();
+        self.report.clip = self.crowd.clips()[a.clip].name().to_string();
         let _ = self.ctx.wait_idle();
         let Viewer {
             draw,
