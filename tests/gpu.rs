@@ -15,27 +15,8 @@ use crowd::render::animate::{check_crowd_fits, DispatchShape};
 use crowd::render::poses::gpu_model_poses;
 use crowd::render::AnimatePass;
 use crowd::sim::crowd::{Crowd, CrowdConfig};
-use crowd::vk::{GpuContext, GpuError, GpuOptions};
+use crowd::vk::GpuError;
 use glam::{Mat4, Quat, Vec3};
-
-fn context() -> GpuContext {
-    let options = GpuOptions {
-        validation: true,
-        device: std::env::var("CROWD_DEVICE").ok(),
-    };
-    let ctx =
-        GpuContext::new(&options).unwrap_or_else(|e| panic!("GPU tests need a Vulkan device: {e}"));
-    eprintln!("GPU tests on {} (validation on)", ctx.device_name());
-    ctx
-}
-
-fn close(ctx: GpuContext) {
-    let errors = ctx.close();
-    assert_eq!(
-        errors, 0,
-        "{errors} Vulkan validation errors (printed above)"
-    );
-}
 
 fn shipped_clips() -> (Skeleton, Vec<Clip>) {
     asset::load_clips(SHIPPED_CLIPS).unwrap()
@@ -62,37 +43,37 @@ fn interesting_times(clip: &Clip) -> Vec<f32> {
 
 #[test]
 fn gpu_matches_cpu_for_every_shipped_clip_at_keys_between_keys_and_across_the_wrap() {
-    let ctx = context();
-    let (skeleton, clips) = shipped_clips();
-    for clip in &clips {
-        let times = interesting_times(clip);
-        let cpu = model_poses(&skeleton, clip, &times);
-        let gpu = gpu_model_poses(&ctx, &skeleton, clip, &times).unwrap();
-        let c = compare_frames(&cpu, &gpu);
-        assert_eq!(c.matrices, times.len() * skeleton.len());
-        assert!(c.within_tolerance(), "{}: {c:?}", clip.name());
-    }
-    close(ctx);
+    common::gpu_test(|ctx| {
+        let (skeleton, clips) = shipped_clips();
+        for clip in &clips {
+            let times = interesting_times(clip);
+            let cpu = model_poses(&skeleton, clip, &times);
+            let gpu = gpu_model_poses(ctx, &skeleton, clip, &times).unwrap();
+            let c = compare_frames(&cpu, &gpu);
+            assert_eq!(c.matrices, times.len() * skeleton.len());
+            assert!(c.within_tolerance(), "{}: {c:?}", clip.name());
+        }
+    });
 }
 
 #[test]
 fn gpu_matches_cpu_for_a_crowd_of_10000_with_random_parameters_in_both_dispatch_shapes() {
-    let ctx = context();
-    let (skeleton, clips) = shipped_clips();
-    let config = CrowdConfig::new(10_000, 42).with_ground_size(80.0);
-    let crowd = Crowd::generate(skeleton, clips, &config).unwrap();
-    let times = [0.0f32, 0.5, 1.23, 7.77, 123.4];
-    let references: Vec<Vec<Mat4>> = times.iter().map(|&t| crowd.animate(t)).collect();
-    for shape in [DispatchShape::AgentPerThread, DispatchShape::JointPerThread] {
-        let pass = AnimatePass::with_shape(&ctx, &crowd, true, shape).unwrap();
-        for (&t, reference) in times.iter().zip(&references) {
-            pass.dispatch(&ctx, t, true).unwrap();
-            let c = compare(reference, &pass.world_matrices());
-            assert_eq!(c.matrices, 10_000 * crowd.skeleton().len());
-            assert!(c.within_tolerance(), "{shape:?}, t = {t}: {c:?}");
+    common::gpu_test(|ctx| {
+        let (skeleton, clips) = shipped_clips();
+        let config = CrowdConfig::new(10_000, 42).with_ground_size(80.0);
+        let crowd = Crowd::generate(skeleton, clips, &config).unwrap();
+        let times = [0.0f32, 0.5, 1.23, 7.77, 123.4];
+        let references: Vec<Vec<Mat4>> = times.iter().map(|&t| crowd.animate(t)).collect();
+        for shape in [DispatchShape::AgentPerThread, DispatchShape::JointPerThread] {
+            let pass = AnimatePass::with_shape(ctx, &crowd, true, shape).unwrap();
+            for (&t, reference) in times.iter().zip(&references) {
+                pass.dispatch(ctx, t, true).unwrap();
+                let c = compare(reference, &pass.world_matrices());
+                assert_eq!(c.matrices, 10_000 * crowd.skeleton().len());
+                assert!(c.within_tolerance(), "{shape:?}, t = {t}: {c:?}");
+            }
         }
-    }
-    close(ctx);
+    });
 }
 
 /// A two-joint skeleton and a clip whose keys are chosen to be awkward.
@@ -138,145 +119,171 @@ fn edge_case_clip(looping: bool, mode: Interpolation, rotations: &[Quat]) -> (Sk
 
 #[test]
 fn gpu_matches_cpu_on_edge_cases() {
-    let ctx = context();
-    let q = Quat::from_axis_angle(Vec3::new(0.2, 0.9, -0.4).normalize(), 1.3);
-    let cases = [
-        ("identical neighbours", vec![q, q, q]),
-        ("antipodal neighbours", vec![q, -q, q]),
-        (
-            "nearly identical",
-            vec![
-                q,
-                q * Quat::from_rotation_x(2e-4),
-                q * Quat::from_rotation_x(3e-3),
-            ],
-        ),
-        (
-            "almost opposite rotations",
-            vec![
-                Quat::IDENTITY,
-                Quat::from_rotation_y(3.1),
-                Quat::from_rotation_y(-3.1),
-            ],
-        ),
-        (
-            "right angles",
-            vec![
-                Quat::IDENTITY,
-                Quat::from_rotation_z(std::f32::consts::FRAC_PI_2),
-                Quat::from_rotation_x(std::f32::consts::PI),
-            ],
-        ),
-    ];
-    for (name, rotations) in cases {
-        for mode in [
-            Interpolation::Slerp,
-            Interpolation::Nlerp,
-            Interpolation::Step,
-        ] {
-            for looping in [false, true] {
-                let (skeleton, clip) = edge_case_clip(looping, mode, &rotations);
-                // The first key is at 0.25 s: earlier times hold it.
-                let times: Vec<f32> = (-8..=40).map(|i| i as f32 * 0.0625).collect();
-                let cpu = model_poses(&skeleton, &clip, &times);
-                let gpu = gpu_model_poses(&ctx, &skeleton, &clip, &times).unwrap();
-                let c = compare_frames(&cpu, &gpu);
-                assert!(
-                    c.within_tolerance(),
-                    "{name}, {mode:?}, loop {looping}: {c:?}"
-                );
-                assert!(
-                    gpu.iter().flatten().all(|m| m.is_finite()),
-                    "{name}: non-finite output"
-                );
+    common::gpu_test(|ctx| {
+        let q = Quat::from_axis_angle(Vec3::new(0.2, 0.9, -0.4).normalize(), 1.3);
+        let cases = [
+            ("identical neighbours", vec![q, q, q]),
+            ("antipodal neighbours", vec![q, -q, q]),
+            (
+                "nearly identical",
+                vec![
+                    q,
+                    q * Quat::from_rotation_x(2e-4),
+                    q * Quat::from_rotation_x(3e-3),
+                ],
+            ),
+            (
+                "almost opposite rotations",
+                vec![
+                    Quat::IDENTITY,
+                    Quat::from_rotation_y(3.1),
+                    Quat::from_rotation_y(-3.1),
+                ],
+            ),
+            (
+                "right angles",
+                vec![
+                    Quat::IDENTITY,
+                    Quat::from_rotation_z(std::f32::consts::FRAC_PI_2),
+                    Quat::from_rotation_x(std::f32::consts::PI),
+                ],
+            ),
+        ];
+        for (name, rotations) in cases {
+            for mode in [
+                Interpolation::Slerp,
+                Interpolation::Nlerp,
+                Interpolation::Step,
+            ] {
+                for looping in [false, true] {
+                    let (skeleton, clip) = edge_case_clip(looping, mode, &rotations);
+                    // The first key is at 0.25 s: earlier times hold it.
+                    let times: Vec<f32> = (-8..=40).map(|i| i as f32 * 0.0625).collect();
+                    let cpu = model_poses(&skeleton, &clip, &times);
+                    let gpu = gpu_model_poses(ctx, &skeleton, &clip, &times).unwrap();
+                    let c = compare_frames(&cpu, &gpu);
+                    assert!(
+                        c.within_tolerance(),
+                        "{name}, {mode:?}, loop {looping}: {c:?}"
+                    );
+                    assert!(
+                        gpu.iter().flatten().all(|m| m.is_finite()),
+                        "{name}: non-finite output"
+                    );
+                }
             }
         }
-    }
-    close(ctx);
+    });
 }
 
 #[test]
 fn gpu_matches_cpu_while_agents_crossfade_between_clips() {
-    let ctx = context();
-    let (skeleton, clips) = shipped_clips();
-    let config = CrowdConfig::new(2000, 77);
-    let mut crowd = Crowd::generate(skeleton, clips, &config).unwrap();
-    // Every third agent switches clips at a time of its own in the first two seconds.
-    for i in (0..crowd.agents().len()).step_by(3) {
-        let a = crowd.agents()[i];
-        let switch = (i % 20) as f32 * 0.1;
-        crowd.steer(
-            i,
-            switch,
-            a.heading + 0.3,
-            a.rate * 1.1,
-            (a.clip + 1 + i % 4) % 5,
-        );
-    }
-    let times = [0.05f32, 0.5, 1.01, 1.15, 1.9, 2.2, 9.0];
-    let references: Vec<Vec<Mat4>> = times.iter().map(|&t| crowd.animate(t)).collect();
-    assert!(times.iter().any(|&t| (0..crowd.agents().len())
-        .filter(|&i| crowd.agent_blend(i, t).is_some())
-        .count()
-        > 50));
-    for shape in [DispatchShape::AgentPerThread, DispatchShape::JointPerThread] {
-        let pass = AnimatePass::with_shape(&ctx, &crowd, true, shape).unwrap();
-        for (&t, reference) in times.iter().zip(&references) {
-            pass.dispatch(&ctx, t, true).unwrap();
-            let c = compare(reference, &pass.world_matrices());
-            assert!(c.within_tolerance(), "{shape:?}, t = {t}: {c:?}");
+    common::gpu_test(|ctx| {
+        let (skeleton, clips) = shipped_clips();
+        let config = CrowdConfig::new(2000, 77);
+        let mut crowd = Crowd::generate(skeleton, clips, &config).unwrap();
+        // Every third agent switches clips at a time of its own in the first two seconds.
+        for i in (0..crowd.agents().len()).step_by(3) {
+            let a = crowd.agents()[i];
+            let switch = (i % 20) as f32 * 0.1;
+            crowd.steer(
+                i,
+                switch,
+                a.heading + 0.3,
+                a.rate * 1.1,
+                (a.clip + 1 + i % 4) % 5,
+            );
         }
-    }
-    close(ctx);
+        let times = [0.05f32, 0.5, 1.01, 1.15, 1.9, 2.2, 9.0];
+        let references: Vec<Vec<Mat4>> = times.iter().map(|&t| crowd.animate(t)).collect();
+        assert!(times.iter().any(|&t| (0..crowd.agents().len())
+            .filter(|&i| crowd.agent_blend(i, t).is_some())
+            .count()
+            > 50));
+        for shape in [DispatchShape::AgentPerThread, DispatchShape::JointPerThread] {
+            let pass = AnimatePass::with_shape(ctx, &crowd, true, shape).unwrap();
+            for (&t, reference) in times.iter().zip(&references) {
+                pass.dispatch(ctx, t, true).unwrap();
+                let c = compare(reference, &pass.world_matrices());
+                assert!(c.within_tolerance(), "{shape:?}, t = {t}: {c:?}");
+            }
+        }
+    });
 }
 
 #[test]
 fn a_perturbed_gpu_result_is_caught() {
-    let ctx = context();
-    let (skeleton, clips) = shipped_clips();
-    let config = CrowdConfig::new(64, 5);
-    let crowd = Crowd::generate(skeleton, clips, &config).unwrap();
-    let pass = AnimatePass::new(&ctx, &crowd, true).unwrap();
-    let reference = crowd.animate(2.0);
-    pass.dispatch(&ctx, 2.0, true).unwrap();
-    assert!(compare(&reference, &pass.world_matrices()).within_tolerance());
+    common::gpu_test(|ctx| {
+        let (skeleton, clips) = shipped_clips();
+        let config = CrowdConfig::new(64, 5);
+        let crowd = Crowd::generate(skeleton, clips, &config).unwrap();
+        let pass = AnimatePass::new(ctx, &crowd, true).unwrap();
+        let reference = crowd.animate(2.0);
+        pass.dispatch(ctx, 2.0, true).unwrap();
+        assert!(compare(&reference, &pass.world_matrices()).within_tolerance());
 
-    // Just over the rotation tolerance in one element of one matrix.
-    pass.corrupt_readback(300, 1, 2, 5e-6);
-    let c = compare(&reference, &pass.world_matrices());
-    assert!(!c.within_tolerance() && c.worst == 300, "{c:?}");
+        // Just over the rotation tolerance in one element of one matrix.
+        pass.corrupt_readback(300, 1, 2, 5e-6);
+        let c = compare(&reference, &pass.world_matrices());
+        assert!(!c.within_tolerance() && c.worst == 300, "{c:?}");
 
-    // A translation error relative to the position, in another matrix.
-    pass.dispatch(&ctx, 2.0, true).unwrap();
-    let p = reference[700].w_axis.truncate().length();
-    pass.corrupt_readback(700, 0, 3, 3e-6 * (1.0 + p));
-    let c = compare(&reference, &pass.world_matrices());
-    assert!(!c.within_tolerance() && c.worst == 700, "{c:?}");
-    drop(pass);
-    close(ctx);
+        // A translation error relative to the position, in another matrix.
+        pass.dispatch(ctx, 2.0, true).unwrap();
+        let p = reference[700].w_axis.truncate().length();
+        pass.corrupt_readback(700, 0, 3, 3e-6 * (1.0 + p));
+        let c = compare(&reference, &pass.world_matrices());
+        assert!(!c.within_tolerance() && c.worst == 700, "{c:?}");
+        drop(pass);
+    });
 }
 
 #[test]
 fn a_crowd_too_large_for_the_device_names_the_limit() {
-    let ctx = context();
-    let joints = 17;
-    let err = check_crowd_fits(&ctx, 100_000_000, joints).unwrap_err();
-    let GpuError::CrowdTooLarge {
-        max_humans,
-        limit_name,
-        ..
-    } = &err
-    else {
-        panic!("{err}")
-    };
-    assert_eq!(*limit_name, "maxStorageBufferRange");
-    let message = err.to_string();
-    assert!(
-        message.contains("maxStorageBufferRange")
-            && message.contains(&format!("{max_humans} humans")),
-        "{message}"
-    );
-    assert!(check_crowd_fits(&ctx, *max_humans as usize, joints).is_ok());
-    assert!(check_crowd_fits(&ctx, *max_humans as usize + 1, joints).is_err());
-    close(ctx);
+    common::gpu_test(|ctx| {
+        let joints = 17;
+        let err = check_crowd_fits(ctx, 100_000_000, joints).unwrap_err();
+        let GpuError::CrowdTooLarge {
+            max_humans,
+            limit_name,
+            ..
+        } = &err
+        else {
+            panic!("{err}")
+        };
+        assert_eq!(*limit_name, "maxStorageBufferRange");
+        let message = err.to_string();
+        assert!(
+            message.contains("maxStorageBufferRange")
+                && message.contains(&format!("{max_humans} humans")),
+            "{message}"
+        );
+        assert!(check_crowd_fits(ctx, *max_humans as usize, joints).is_ok());
+        assert!(check_crowd_fits(ctx, *max_humans as usize + 1, joints).is_err());
+    });
+}
+
+/// The runner's check is live: a validation error fails the test.
+#[test]
+#[should_panic(expected = "1 Vulkan validation errors")]
+fn the_test_runner_fails_a_test_that_breaks_a_validation_rule() {
+    common::gpu_test(|ctx| {
+        use ash::vk;
+        // Size 0 breaks VUID-VkBufferCreateInfo-size-00912.
+        let info = vk::BufferCreateInfo::default()
+            .size(0)
+            .usage(vk::BufferUsageFlags::STORAGE_BUFFER);
+        // SAFETY: the buffer is made only to be reported, and destroyed at once, unused.
+        unsafe {
+            if let Ok(buffer) = ctx.device.create_buffer(&info, None) {
+                ctx.device.destroy_buffer(buffer, None);
+            }
+        }
+    });
+}
+
+/// A panicking body still closes the context, and the panic is the test's failure.
+#[test]
+#[should_panic(expected = "the body's own failure")]
+fn the_test_runner_reports_the_bodys_panic() {
+    common::gpu_test(|_| panic!("the body's own failure"));
 }

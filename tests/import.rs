@@ -11,7 +11,6 @@ use crowd::anim::poses::model_poses;
 use crowd::asset::import::ImportOptions;
 use crowd::asset::{self, load_clip_with};
 use crowd::render::poses::gpu_model_poses;
-use crowd::vk::{GpuContext, GpuOptions};
 use glam::{Mat4, Quat, Vec3};
 
 fn data(rel: &str) -> PathBuf {
@@ -99,27 +98,23 @@ fn mocap_is_read_in_metres() {
 
 #[test]
 fn gpu_matches_cpu_on_every_file() {
-    let ctx = GpuContext::new(&GpuOptions {
-        validation: true,
-        device: std::env::var("CROWD_DEVICE").ok(),
-    })
-    .unwrap_or_else(|e| panic!("GPU tests need a Vulkan device: {e}"));
-    for (path, opts) in all_files() {
-        let (skeleton, clip) = load_clip_with(&path, None, &opts).unwrap();
-        let keys = clip.key_times();
-        let step = (keys.len() / 12).max(1);
-        let mut times: Vec<f32> = keys.iter().step_by(step).copied().collect();
-        times.extend(keys.windows(2).step_by(step).map(|w| (w[0] + w[1]) / 2.0));
-        times.extend([-0.5, clip.duration() + 0.5]);
-        let cpu = model_poses(&skeleton, &clip, &times);
-        let gpu = gpu_model_poses(&ctx, &skeleton, &clip, &times).unwrap();
-        let mut c = Comparison::default();
-        for (a, b) in cpu.iter().zip(&gpu) {
-            c.merge(&compare(a, b));
+    common::gpu_test(|ctx| {
+        for (path, opts) in all_files() {
+            let (skeleton, clip) = load_clip_with(&path, None, &opts).unwrap();
+            let keys = clip.key_times();
+            let step = (keys.len() / 12).max(1);
+            let mut times: Vec<f32> = keys.iter().step_by(step).copied().collect();
+            times.extend(keys.windows(2).step_by(step).map(|w| (w[0] + w[1]) / 2.0));
+            times.extend([-0.5, clip.duration() + 0.5]);
+            let cpu = model_poses(&skeleton, &clip, &times);
+            let gpu = gpu_model_poses(ctx, &skeleton, &clip, &times).unwrap();
+            let mut c = Comparison::default();
+            for (a, b) in cpu.iter().zip(&gpu) {
+                c.merge(&compare(a, b));
+            }
+            assert!(c.within_tolerance(), "{}: {c:?}", path.display());
         }
-        assert!(c.within_tolerance(), "{}: {c:?}", path.display());
-    }
-    assert_eq!(ctx.close(), 0, "validation errors (printed above)");
+    });
 }
 
 fn assert_close(a: &Mat4, b: &Mat4, tol: f32, what: &str) {

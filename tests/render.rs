@@ -10,24 +10,8 @@ use crowd::render::draw::checker_size;
 use crowd::render::scene::{self, Camera};
 use crowd::render::{AnimatePass, DrawPass};
 use crowd::sim::crowd::{Agent, Crowd, CrowdConfig};
-use crowd::vk::{GpuContext, GpuOptions};
+use crowd::vk::GpuContext;
 use glam::{Mat4, Vec2, Vec3, Vec4};
-
-fn context() -> GpuContext {
-    let options = GpuOptions {
-        validation: true,
-        device: std::env::var("CROWD_DEVICE").ok(),
-    };
-    GpuContext::new(&options).unwrap_or_else(|e| panic!("render tests need a Vulkan device: {e}"))
-}
-
-fn close(ctx: GpuContext) {
-    let errors = ctx.close();
-    assert_eq!(
-        errors, 0,
-        "{errors} Vulkan validation errors (printed above)"
-    );
-}
 
 /// Renders one frame and returns its RGBA8 pixels.
 fn render(
@@ -153,79 +137,36 @@ fn assert_color(got: [f32; 3], want: [f32; 3], what: &str) {
 
 #[test]
 fn bones_ground_and_sky_are_where_the_cpu_says() {
-    let ctx = context();
-    let crowd = one_human("greet");
-    let (width, height) = (320u32, 240u32);
-    let camera = Camera {
-        eye: Vec3::new(1.2, 1.3, 3.6),
-        target: Vec3::new(0.0, 0.9, 0.0),
-        fov_y: 45f32.to_radians(),
-    };
-    let t = 0.0;
-    let pixels = render(&ctx, &crowd, t, &camera, width, height);
-    let view_proj = camera.view_proj(width as f32 / height as f32);
-    let world = crowd.animate(t);
-    let light = camera.light_direction();
-    let tint = scene::agent_tint(0);
-    let colors: std::collections::HashMap<usize, [f32; 4]> =
-        scene::bone_colors(crowd.skeleton()).into_iter().collect();
-    let cell = checker_size(crowd.ground_size());
-
-    // Every bone's centre: the pixel it projects to shows that bone's lit colour, unless
-    // another bone is in front of it or the pixel is at a box edge.
-    let mut bones_checked = 0;
-    for (j, joint) in crowd.skeleton().joints().iter().enumerate() {
-        let b = joint.bone.unwrap();
-        let clip = view_proj * world[j].transform_point3(b.center).extend(1.0);
-        let (px, py) = (
-            (clip.x / clip.w + 1.0) / 2.0 * width as f32,
-            (clip.y / clip.w + 1.0) / 2.0 * height as f32,
-        );
-        let (x, y) = (px.floor() as u32, py.floor() as u32);
-        let (hit, margin) = cast(
-            &crowd,
-            &world,
-            view_proj,
-            camera.eye,
-            x as f32 + 0.5,
-            y as f32 + 0.5,
-            (width, height),
-        );
-        let Hit::Bone {
-            joint: first,
-            normal,
-        } = hit
-        else {
-            continue;
+    common::gpu_test(|ctx| {
+        let crowd = one_human("greet");
+        let (width, height) = (320u32, 240u32);
+        let camera = Camera {
+            eye: Vec3::new(1.2, 1.3, 3.6),
+            target: Vec3::new(0.0, 0.9, 0.0),
+            fov_y: 45f32.to_radians(),
         };
-        if first != j || margin < 0.1 {
-            continue;
-        }
-        let shade = scene::AMBIENT + (1.0 - scene::AMBIENT) * normal.dot(light).max(0.0);
-        let c = colors[&j];
-        let want = [
-            c[0] * tint[0] * shade,
-            c[1] * tint[1] * shade,
-            c[2] * tint[2] * shade,
-        ];
-        assert_color(
-            pixel(&pixels, width, x, y),
-            want,
-            &format!("bone {}", joint.name),
-        );
-        bones_checked += 1;
-    }
-    eprintln!("{bones_checked} bone centres checked");
-    assert!(
-        bones_checked >= 12,
-        "only {bones_checked} bone centres were visible to check"
-    );
+        let t = 0.0;
+        let pixels = render(ctx, &crowd, t, &camera, width, height);
+        let view_proj = camera.view_proj(width as f32 / height as f32);
+        let world = crowd.animate(t);
+        let light = camera.light_direction();
+        let tint = scene::agent_tint(0);
+        let colors: std::collections::HashMap<usize, [f32; 4]> =
+            scene::bone_colors(crowd.skeleton()).into_iter().collect();
+        let cell = checker_size(crowd.ground_size());
 
-    // A grid of pixels: ground where no bone is in the way, sky above the horizon.
-    let (mut ground, mut sky) = (0, 0);
-    for y in (4..height).step_by(9) {
-        for x in (4..width).step_by(11) {
-            let (hit, _) = cast(
+        // Every bone's centre: the pixel it projects to shows that bone's lit colour, unless
+        // another bone is in front of it or the pixel is at a box edge.
+        let mut bones_checked = 0;
+        for (j, joint) in crowd.skeleton().joints().iter().enumerate() {
+            let b = joint.bone.unwrap();
+            let clip = view_proj * world[j].transform_point3(b.center).extend(1.0);
+            let (px, py) = (
+                (clip.x / clip.w + 1.0) / 2.0 * width as f32,
+                (clip.y / clip.w + 1.0) / 2.0 * height as f32,
+            );
+            let (x, y) = (px.floor() as u32, py.floor() as u32);
+            let (hit, margin) = cast(
                 &crowd,
                 &world,
                 view_proj,
@@ -234,104 +175,147 @@ fn bones_ground_and_sky_are_where_the_cpu_says() {
                 y as f32 + 0.5,
                 (width, height),
             );
-            let got = pixel(&pixels, width, x, y);
-            match hit {
-                Hit::Ground(p) => {
-                    let half = crowd.ground_size() / 2.0;
-                    let q = (p + Vec2::splat(half)) / cell;
-                    // The ground quad reaches 1.5 ground sizes from the centre; sky beyond it.
-                    let extent = 1.5 * crowd.ground_size();
-                    let r = p.abs().max_element();
-                    let near_edge = (q - q.round()).abs().min_element() < 0.02
-                        || (r - half).abs() < 0.05
-                        || (r - extent).abs() < 0.5;
-                    if near_edge {
-                        continue;
+            let Hit::Bone {
+                joint: first,
+                normal,
+            } = hit
+            else {
+                continue;
+            };
+            if first != j || margin < 0.1 {
+                continue;
+            }
+            let shade = scene::AMBIENT + (1.0 - scene::AMBIENT) * normal.dot(light).max(0.0);
+            let c = colors[&j];
+            let want = [
+                c[0] * tint[0] * shade,
+                c[1] * tint[1] * shade,
+                c[2] * tint[2] * shade,
+            ];
+            assert_color(
+                pixel(&pixels, width, x, y),
+                want,
+                &format!("bone {}", joint.name),
+            );
+            bones_checked += 1;
+        }
+        eprintln!("{bones_checked} bone centres checked");
+        assert!(
+            bones_checked >= 12,
+            "only {bones_checked} bone centres were visible to check"
+        );
+
+        // A grid of pixels: ground where no bone is in the way, sky above the horizon.
+        let (mut ground, mut sky) = (0, 0);
+        for y in (4..height).step_by(9) {
+            for x in (4..width).step_by(11) {
+                let (hit, _) = cast(
+                    &crowd,
+                    &world,
+                    view_proj,
+                    camera.eye,
+                    x as f32 + 0.5,
+                    y as f32 + 0.5,
+                    (width, height),
+                );
+                let got = pixel(&pixels, width, x, y);
+                match hit {
+                    Hit::Ground(p) => {
+                        let half = crowd.ground_size() / 2.0;
+                        let q = (p + Vec2::splat(half)) / cell;
+                        // The ground quad reaches 1.5 ground sizes from the centre; sky beyond it.
+                        let extent = 1.5 * crowd.ground_size();
+                        let r = p.abs().max_element();
+                        let near_edge = (q - q.round()).abs().min_element() < 0.02
+                            || (r - half).abs() < 0.05
+                            || (r - extent).abs() < 0.5;
+                        if near_edge {
+                            continue;
+                        }
+                        let want = if r > extent {
+                            scene::SKY
+                        } else if r > half {
+                            scene::SURROUNDINGS
+                        } else if (q.x.floor() as i32 + q.y.floor() as i32) & 1 == 0 {
+                            scene::GROUND_LIGHT
+                        } else {
+                            scene::GROUND_DARK
+                        };
+                        assert_color(
+                            got,
+                            [want[0], want[1], want[2]],
+                            &format!("ground at {p} (pixel {x},{y})"),
+                        );
+                        ground += 1;
                     }
-                    let want = if r > extent {
-                        scene::SKY
-                    } else if r > half {
-                        scene::SURROUNDINGS
-                    } else if (q.x.floor() as i32 + q.y.floor() as i32) & 1 == 0 {
-                        scene::GROUND_LIGHT
-                    } else {
-                        scene::GROUND_DARK
-                    };
-                    assert_color(
-                        got,
-                        [want[0], want[1], want[2]],
-                        &format!("ground at {p} (pixel {x},{y})"),
-                    );
-                    ground += 1;
+                    Hit::Sky => {
+                        assert_color(
+                            got,
+                            [scene::SKY[0], scene::SKY[1], scene::SKY[2]],
+                            &format!("sky (pixel {x},{y})"),
+                        );
+                        sky += 1;
+                    }
+                    Hit::Bone { .. } => {}
                 }
-                Hit::Sky => {
-                    assert_color(
-                        got,
-                        [scene::SKY[0], scene::SKY[1], scene::SKY[2]],
-                        &format!("sky (pixel {x},{y})"),
-                    );
-                    sky += 1;
-                }
-                Hit::Bone { .. } => {}
             }
         }
-    }
-    eprintln!("{ground} ground and {sky} sky pixels checked");
-    assert!(
-        ground > 200 && sky > 100,
-        "{ground} ground and {sky} sky pixels checked"
-    );
-    close(ctx);
+        eprintln!("{ground} ground and {sky} sky pixels checked");
+        assert!(
+            ground > 200 && sky > 100,
+            "{ground} ground and {sky} sky pixels checked"
+        );
+    });
 }
 
 #[test]
 fn the_same_seed_renders_the_same_bytes() {
-    let ctx = context();
-    let (skeleton, clips) = asset::load_clips(&["walk", "run"]).unwrap();
-    let make = |seed| {
-        Crowd::generate(
-            skeleton.clone(),
-            clips.clone(),
-            &CrowdConfig::new(300, seed),
-        )
-        .unwrap()
-    };
-    let camera = scene::CameraRig::default().camera(&make(9), 1.0);
-    let a = render(&ctx, &make(9), 1.0, &camera, 256, 144);
-    let b = render(&ctx, &make(9), 1.0, &camera, 256, 144);
-    let c = render(&ctx, &make(10), 1.0, &camera, 256, 144);
-    assert!(a == b, "two renders of seed 9 differ");
-    assert!(a != c, "seeds 9 and 10 render the same picture");
-    let dir = common::temp_dir("same-seed");
-    crowd::asset::output::write_png(&dir.join("a.png"), 256, 144, &a).unwrap();
-    crowd::asset::output::write_png(&dir.join("b.png"), 256, 144, &b).unwrap();
-    assert_eq!(
-        std::fs::read(dir.join("a.png")).unwrap(),
-        std::fs::read(dir.join("b.png")).unwrap()
-    );
-    close(ctx);
+    common::gpu_test(|ctx| {
+        let (skeleton, clips) = asset::load_clips(&["walk", "run"]).unwrap();
+        let make = |seed| {
+            Crowd::generate(
+                skeleton.clone(),
+                clips.clone(),
+                &CrowdConfig::new(300, seed),
+            )
+            .unwrap()
+        };
+        let camera = scene::CameraRig::default().camera(&make(9), 1.0);
+        let a = render(ctx, &make(9), 1.0, &camera, 256, 144);
+        let b = render(ctx, &make(9), 1.0, &camera, 256, 144);
+        let c = render(ctx, &make(10), 1.0, &camera, 256, 144);
+        assert!(a == b, "two renders of seed 9 differ");
+        assert!(a != c, "seeds 9 and 10 render the same picture");
+        let dir = common::temp_dir("same-seed");
+        crowd::asset::output::write_png(&dir.join("a.png"), 256, 144, &a).unwrap();
+        crowd::asset::output::write_png(&dir.join("b.png"), 256, 144, &b).unwrap();
+        assert_eq!(
+            std::fs::read(dir.join("a.png")).unwrap(),
+            std::fs::read(dir.join("b.png")).unwrap()
+        );
+    });
 }
 
 #[test]
 fn ten_thousand_humans_render_without_validation_errors() {
-    let ctx = context();
-    let (skeleton, clips) = asset::load_clips(&["walk", "run"]).unwrap();
-    let crowd = Crowd::generate(skeleton, clips, &CrowdConfig::new(10_000, 3)).unwrap();
-    let camera = scene::CameraRig::default().camera(&crowd, 0.5);
-    let pixels = render(&ctx, &crowd, 0.5, &camera, 320, 180);
-    let sky = [
-        (scene::SKY[0] * 255.0).round() as u8,
-        (scene::SKY[1] * 255.0).round() as u8,
-    ];
-    let not_sky = pixels
-        .chunks_exact(4)
-        .filter(|p| p[0] != sky[0] || p[1] != sky[1])
-        .count();
-    assert!(
-        not_sky > 320 * 180 / 3,
-        "the crowd and ground cover only {not_sky} pixels"
-    );
-    close(ctx);
+    common::gpu_test(|ctx| {
+        let (skeleton, clips) = asset::load_clips(&["walk", "run"]).unwrap();
+        let crowd = Crowd::generate(skeleton, clips, &CrowdConfig::new(10_000, 3)).unwrap();
+        let camera = scene::CameraRig::default().camera(&crowd, 0.5);
+        let pixels = render(ctx, &crowd, 0.5, &camera, 320, 180);
+        let sky = [
+            (scene::SKY[0] * 255.0).round() as u8,
+            (scene::SKY[1] * 255.0).round() as u8,
+        ];
+        let not_sky = pixels
+            .chunks_exact(4)
+            .filter(|p| p[0] != sky[0] || p[1] != sky[1])
+            .count();
+        assert!(
+            not_sky > 320 * 180 / 3,
+            "the crowd and ground cover only {not_sky} pixels"
+        );
+    });
 }
 
 #[test]

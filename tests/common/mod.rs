@@ -97,3 +97,33 @@ pub fn run_crowd_within(
 pub fn run_crowd(dir: &std::path::Path, args: &[&str]) -> Outcome {
     run_crowd_within(dir, args, std::time::Duration::from_secs(30))
 }
+
+/// Runs a GPU test: `body` gets a context on the test device (`CROWD_DEVICE`, else the first
+/// real GPU, else lavapipe) with validation and synchronization validation on. When the body
+/// returns, and also when it panics, the context closes and its validation errors are counted;
+/// any error fails the test. No device is a failure too, never a silent skip.
+pub fn gpu_test(body: impl FnOnce(&crowd::vk::GpuContext)) {
+    use std::panic::{catch_unwind, resume_unwind, AssertUnwindSafe};
+    let options = crowd::vk::GpuOptions {
+        validation: true,
+        device: std::env::var("CROWD_DEVICE").ok(),
+    };
+    let ctx = crowd::vk::GpuContext::new(&options)
+        .unwrap_or_else(|e| panic!("GPU tests need a Vulkan device: {e}"));
+    eprintln!("GPU test on {} (validation on)", ctx.device_name());
+    // The body's objects are dropped inside it, before the context closes.
+    let outcome = catch_unwind(AssertUnwindSafe(|| body(&ctx)));
+    let errors = ctx.close();
+    match outcome {
+        Err(panic) => {
+            if errors > 0 {
+                eprintln!("{errors} Vulkan validation errors too (printed above)");
+            }
+            resume_unwind(panic)
+        }
+        Ok(()) => assert_eq!(
+            errors, 0,
+            "{errors} Vulkan validation errors (printed above)"
+        ),
+    }
+}
