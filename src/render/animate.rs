@@ -12,6 +12,7 @@ use crate::sim::crowd::Crowd;
 use crate::vk::barrier::{self, Scope};
 use crate::vk::buffer::{Buffer, Location};
 use crate::vk::descriptors::StorageSet;
+use crate::vk::frame::{Idle, FRAMES_IN_FLIGHT};
 use crate::vk::timer::Timer;
 use crate::vk::{shader, GpuContext, GpuError, Owned};
 
@@ -189,7 +190,7 @@ impl AnimatePass {
             pipeline,
             pipeline_layout,
             descriptors,
-            timer: Timer::new(ctx, "animate timestamps")?,
+            timer: Timer::new(ctx, "animate timestamps", FRAMES_IN_FLIGHT)?,
             _clip_data: clip_data,
             agents,
             output,
@@ -201,10 +202,10 @@ impl AnimatePass {
         })
     }
 
-    /// Records the dispatch for time `t` into `cmd`, with the barriers around it: earlier reads
-    /// and writes of the output (a previous frame's copy or draw) finish before the shader
-    /// writes it again.
-    pub fn record(&self, ctx: &GpuContext, cmd: vk::CommandBuffer, t: f32) {
+    /// Records the dispatch for time `t` into `cmd`, timed in frame slot `slot`, with the
+    /// barriers around it: earlier reads and writes of the output (a previous frame's copy or
+    /// draw) finish before the shader writes it again.
+    pub fn record(&self, ctx: &GpuContext, cmd: vk::CommandBuffer, t: f32, slot: usize) {
         let device = &ctx.device;
         let params = Params {
             time: t,
@@ -223,7 +224,7 @@ impl AnimatePass {
                 )),
             Scope::COMPUTE_READ_WRITE,
         );
-        self.timer.start(ctx, cmd);
+        self.timer.start(ctx, cmd, slot);
         // SAFETY: `cmd` is recording; every bound object belongs to this pass and outlives the
         // submission (the caller waits for it).
         unsafe {
@@ -248,7 +249,7 @@ impl AnimatePass {
                 .div_ceil(self.shape.agents_per_group(self.joint_count));
             device.cmd_dispatch(cmd, groups, 1, 1);
         }
-        self.timer.stop(ctx, cmd);
+        self.timer.stop(ctx, cmd, slot);
     }
 
     /// Animates the crowd at time `t` and waits for the GPU. With `read_back`, the output is
@@ -269,7 +270,7 @@ impl AnimatePass {
             None
         };
         ctx.submit_and_wait(|cmd| {
-            self.record(ctx, cmd, t);
+            self.record(ctx, cmd, t, 0);
             if let Some(readback) = readback {
                 barrier::memory(ctx, cmd, Scope::COMPUTE_WRITE, Scope::TRANSFER_READ);
                 let region = [vk::BufferCopy::default().size(self.output.size)];
@@ -282,18 +283,22 @@ impl AnimatePass {
             }
         })?;
         Ok(DispatchTiming {
-            compute_ns: self.read_timestamps(ctx)?,
+            compute_ns: self.read_timestamps(ctx, 0)?,
         })
     }
 
-    /// GPU time of the last dispatch, once its submission has finished.
-    pub(crate) fn read_timestamps(&self, ctx: &GpuContext) -> Result<Option<f64>, GpuError> {
-        self.timer.read_ns(ctx)
+    /// GPU time of the last dispatch in frame slot `slot`, once its submission has finished.
+    pub(crate) fn read_timestamps(
+        &self,
+        ctx: &GpuContext,
+        slot: usize,
+    ) -> Result<Option<f64>, GpuError> {
+        self.timer.read_ns(ctx, slot)
     }
 
-    /// Uploads agent `i` of `crowd` again, after its parameters changed (steering). The GPU must
-    /// not be using the agent buffer (wait for the last frame first).
-    pub fn update_agent(&self, crowd: &Crowd, i: usize) {
+    /// Uploads agent `i` of `crowd` again, after its parameters changed (steering), while no
+    /// frame that reads the agents is in flight.
+    pub fn update_agent(&self, _idle: &Idle, crowd: &Crowd, i: usize) {
         let agent = super::layout::GpuAgent::of(crowd, i);
         let size = std::mem::size_of::<super::layout::GpuAgent>();
         self.agents.write(i * size, bytemuck::bytes_of(&agent));

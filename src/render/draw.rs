@@ -14,6 +14,7 @@ use crate::sim::crowd::Crowd;
 use crate::vk::barrier::{self, ImageUse, Scope};
 use crate::vk::buffer::{Buffer, Location};
 use crate::vk::descriptors::StorageSet;
+use crate::vk::frame::{Idle, FRAMES_IN_FLIGHT};
 use crate::vk::image::Image;
 use crate::vk::timer::Timer;
 use crate::vk::{shader, GpuContext, GpuError, Owned};
@@ -154,7 +155,7 @@ impl DrawPass {
             ground_pipeline,
             pipeline_layout,
             descriptors,
-            timer: Timer::new(ctx, "draw timestamps")?,
+            timer: Timer::new(ctx, "draw timestamps", FRAMES_IN_FLIGHT)?,
             _bones: bone_buffer,
             tints,
             _palette: palette,
@@ -186,16 +187,19 @@ impl DrawPass {
         t: f32,
         camera: &Camera,
     ) -> Result<FrameTiming, GpuError> {
-        ctx.submit_and_wait(|cmd| self.record_frame(ctx, cmd, animate, t, camera, true))?;
-        self.timing(ctx, animate)
+        ctx.submit_and_wait(|cmd| self.record_frame(ctx, cmd, 0, animate, t, camera, true))?;
+        self.timing(ctx, 0, animate)
     }
 
-    /// Records a frame into `cmd`: compute, draw, and with `to_host` the copy to the host.
-    /// The colour target is left in `TRANSFER_SRC_OPTIMAL`, ready to be copied or blitted.
+    /// Records a frame into `cmd`, timed in frame slot `slot`: compute, draw, and with
+    /// `to_host` the copy to the host. The colour target is left in `TRANSFER_SRC_OPTIMAL`,
+    /// ready to be copied or blitted.
+    #[allow(clippy::too_many_arguments)]
     pub fn record_frame(
         &self,
         ctx: &GpuContext,
         cmd: vk::CommandBuffer,
+        slot: usize,
         animate: &AnimatePass,
         t: f32,
         camera: &Camera,
@@ -212,21 +216,26 @@ impl DrawPass {
             ground_size: self.ground_size,
             checker_size: checker_size(self.ground_size),
         };
-        animate.record(ctx, cmd, t);
-        self.record_draw(ctx, cmd, &params, to_host);
+        animate.record(ctx, cmd, t, slot);
+        self.record_draw(ctx, cmd, slot, &params, to_host);
     }
 
-    /// GPU times of the last frame, once its submission has finished.
-    pub fn timing(&self, ctx: &GpuContext, animate: &AnimatePass) -> Result<FrameTiming, GpuError> {
+    /// GPU times of the last frame in slot `slot`, once its submission has finished.
+    pub fn timing(
+        &self,
+        ctx: &GpuContext,
+        slot: usize,
+        animate: &AnimatePass,
+    ) -> Result<FrameTiming, GpuError> {
         Ok(FrameTiming {
-            compute_ns: animate.read_timestamps(ctx)?,
-            draw_ns: self.timer.read_ns(ctx)?,
+            compute_ns: animate.read_timestamps(ctx, slot)?,
+            draw_ns: self.timer.read_ns(ctx, slot)?,
         })
     }
 
-    /// Changes an agent's colour multiplier (the viewer highlights the selected agent). The GPU
-    /// must not be drawing (wait for the last frame first).
-    pub fn set_tint(&self, agent: usize, tint: [f32; 4]) {
+    /// Changes an agent's colour multiplier (the viewer highlights the selected agent), while
+    /// no frame that draws is in flight.
+    pub fn set_tint(&self, _idle: &Idle, agent: usize, tint: [f32; 4]) {
         self.tints.write(
             agent * std::mem::size_of_val(&tint),
             bytemuck::bytes_of(&tint),
@@ -244,6 +253,7 @@ impl DrawPass {
         &self,
         ctx: &GpuContext,
         cmd: vk::CommandBuffer,
+        slot: usize,
         params: &DrawParams,
         to_host: bool,
     ) {
@@ -277,7 +287,7 @@ impl DrawPass {
                 Scope::DEPTH_READ_WRITE,
             ),
         );
-        self.timer.start(ctx, cmd);
+        self.timer.start(ctx, cmd, slot);
         // SAFETY: `cmd` is recording (see above); the targets are in the layouts the barriers
         // just set, and every bound object belongs to this pass.
         unsafe {
@@ -346,7 +356,7 @@ impl DrawPass {
             d.cmd_draw(cmd, BOX_VERTICES, self.agent_count * self.bone_count, 0, 0);
             d.cmd_end_rendering(cmd);
         }
-        self.timer.stop(ctx, cmd);
+        self.timer.stop(ctx, cmd, slot);
         barrier::image(
             ctx,
             cmd,

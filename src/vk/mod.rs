@@ -7,6 +7,7 @@ pub mod buffer;
 pub mod context;
 pub mod descriptors;
 pub mod device;
+pub mod frame;
 pub mod image;
 pub mod instance;
 pub mod owned;
