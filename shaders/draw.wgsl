@@ -13,10 +13,6 @@ struct DrawParams {
     checker_size: f32,
 }
 
-struct JointMatrix {
-    rows: array<vec4<f32>, 3>,
-}
-
 struct GpuBone {
     center: vec3<f32>,
     joint: u32,
@@ -24,12 +20,6 @@ struct GpuBone {
     pad: u32,
     rotation: vec4<f32>,
     color: vec4<f32>,
-}
-
-// Rotates v by the unit quaternion q.
-fn rotate(q: vec4<f32>, v: vec3<f32>) -> vec3<f32> {
-    let t = 2.0 * cross(q.xyz, v);
-    return v + q.w * t + cross(q.xyz, t);
 }
 
 struct Palette {

@@ -10,10 +10,13 @@ use crowd::render::layout::{
 };
 use crowd::vk::descriptors::Binding;
 
+/// A pass's shader as build.rs compiles it: the shared file, then the pass's own.
 fn shader(name: &str) -> naga::Module {
-    let path = format!("{}/shaders/{name}", env!("CARGO_MANIFEST_DIR"));
-    let source = std::fs::read_to_string(&path).unwrap();
-    naga::front::wgsl::parse_str(&source).unwrap_or_else(|e| panic!("{name}: {e}"))
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/shaders");
+    let shared = std::fs::read_to_string(format!("{dir}/shared/quaternion.wgsl")).unwrap();
+    let own = std::fs::read_to_string(format!("{dir}/{name}")).unwrap();
+    naga::front::wgsl::parse_str(&format!("{shared}\n{own}"))
+        .unwrap_or_else(|e| panic!("{name}: {e}"))
 }
 
 /// Every `var<storage>` of the shader as (binding, name), in binding order; all in group 0.
@@ -91,6 +94,18 @@ fn interpolation_mode_codes_match_the_wgsl_constants() {
             ref other => panic!("{name} is not a u32 literal: {other:?}"),
         };
         assert_eq!(value, mode.code(), "{name}");
+    }
+    // The same small-angle threshold as the CPU reference.
+    let (_, dot) = module
+        .constants
+        .iter()
+        .find(|(_, c)| c.name.as_deref() == Some("SLERP_NLERP_DOT"))
+        .expect("SLERP_NLERP_DOT in the shared shader");
+    match module.global_expressions[dot.init] {
+        naga::Expression::Literal(naga::Literal::F32(v)) => {
+            assert_eq!(v, crowd::anim::interp::SLERP_NLERP_DOT)
+        }
+        ref other => panic!("SLERP_NLERP_DOT is not an f32 literal: {other:?}"),
     }
 }
 
