@@ -271,9 +271,26 @@ fn agent_local(agent: GpuAgent, interval: Interval, previous: Interval, weight: 
         return trs_matrix(to.t, to.q, to.s);
     }
     let was = sample_joint(agent.from_clip, previous, j);
-    return trs_matrix(
-        was.t + (to.t - was.t) * weight,
-        slerp_quat(was.q, to.q, weight),
-        was.s + (to.s - was.s) * weight,
-    );
+    var sum = BlendSum(vec3<f32>(0.0), vec4<f32>(0.0), vec3<f32>(0.0), 0.0);
+    sum = blend_add(sum, was, 1.0 - weight);
+    sum = blend_add(sum, to, weight);
+    return trs_matrix(sum.t / sum.w, normalize(sum.q), sum.s / sum.w);
+}
+
+// A running weighted sum of joint transforms, as BlendingJob keeps it (src/anim/blending.rs):
+// each rotation flipped into the hemisphere of the sum so far. A crossfade's weights add up
+// to 1, above the job's threshold, so the rest pose never enters here.
+struct BlendSum {
+    t: vec3<f32>,
+    q: vec4<f32>,
+    s: vec3<f32>,
+    w: f32,
+}
+
+fn blend_add(sum: BlendSum, x: Trs, w: f32) -> BlendSum {
+    var q = x.q;
+    if dot(sum.q, q) < 0.0 {
+        q = -q;
+    }
+    return BlendSum(sum.t + x.t * w, sum.q + q * w, sum.s + x.s * w, sum.w + w);
 }

@@ -365,15 +365,15 @@ fn a_seed_names_one_crowd() {
     let c = walk_and_run_crowd(500, 8);
     assert_eq!(a.agents(), b.agents());
     assert_ne!(a.agents(), c.agents());
-    let runners = a.agents().iter().filter(|ag| ag.clip == 1).count();
+    let runners = a.agents().iter().filter(|ag| ag.player.clip == 1).count();
     assert!(
         (150..350).contains(&runners),
         "{runners} of 500 run: the mix is not even"
     );
     for ag in a.agents() {
         assert!(
-            (0.0..1.0).contains(&ag.phase)
-                && (0.9..=1.1).contains(&ag.rate)
+            (0.0..1.0).contains(&ag.player.phase)
+                && (0.9..=1.1).contains(&ag.player.rate)
                 && (0.9..=1.1).contains(&ag.scale)
         );
         assert!(ag.start.abs().max_element() <= a.ground_size() / 2.0);
@@ -386,7 +386,7 @@ fn locomotion_is_stateless_and_wraps_around_the_ground() {
     let half = crowd.ground_size() / 2.0;
     for i in 0..crowd.agents().len() {
         let a = crowd.agents()[i];
-        let speed = crowd.clips()[a.clip].ground_speed() * a.rate * a.scale;
+        let speed = crowd.clips()[a.player.clip].ground_speed() * a.player.rate * a.scale;
         for t in [0.0f32, 1.0, 10.0, 100.0] {
             let p = crowd.placement(i, t).w_axis;
             assert!(p.x.abs() <= half && p.z.abs() <= half && p.y == 0.0);
@@ -413,7 +413,7 @@ fn a_joint_world_transform_is_placement_times_model() {
     let world = crowd.animate(t);
     let joints = crowd.skeleton().len();
     for i in 0..crowd.agents().len() {
-        let clip = &crowd.clips()[crowd.agents()[i].clip];
+        let clip = &crowd.clips()[crowd.agents()[i].player.clip];
         let model = model_poses(crowd.skeleton(), clip, &[crowd.agent_clip_time(i, t)]).remove(0);
         for j in 0..joints {
             assert_mat_near(
@@ -466,7 +466,7 @@ fn steering_carries_on_from_where_the_agent_is() {
     let before = crowd.placement(3, t).w_axis;
     let clip_time = crowd.agent_clip_time(3, t);
     let heading = crowd.agents()[3].heading + 1.0;
-    let clip = crowd.agents()[3].clip;
+    let clip = crowd.agents()[3].player.clip;
     crowd.steer(3, t, heading, 1.4, clip);
     let after = crowd.placement(3, t).w_axis;
     assert!(
@@ -480,7 +480,7 @@ fn steering_carries_on_from_where_the_agent_is() {
     // It walks on along the new heading at the new rate.
     let a = crowd.agents()[3];
     let later = crowd.placement(3, t + 0.5).w_axis;
-    let speed = crowd.clips()[a.clip].ground_speed() * 1.4 * a.scale;
+    let speed = crowd.clips()[a.player.clip].ground_speed() * 1.4 * a.scale;
     let expected = Vec2::new(after.x, after.z) + a.direction() * speed * 0.5;
     assert!(
         (Vec2::new(later.x, later.z) - wrap_square(expected, crowd.ground_size())).length() < 1e-3
@@ -495,10 +495,10 @@ fn steering_carries_on_from_where_the_agent_is() {
 fn a_clip_switch_crossfades_from_the_old_pose_to_the_new() {
     let mut crowd = walk_and_run_crowd(4, 9);
     let t = 3.0;
-    let old_clip = crowd.agents()[2].clip;
+    let old_clip = crowd.agents()[2].player.clip;
     let before = crowd.animate(t);
     let a = crowd.agents()[2];
-    crowd.steer(2, t, a.heading, a.rate, 1 - old_clip);
+    crowd.steer(2, t, a.heading, a.player.rate, 1 - old_clip);
     let joints = crowd.skeleton().len();
     let at = |crowd: &Crowd, time: f32| crowd.animate(time)[2 * joints..3 * joints].to_vec();
     // At the switch the pose is the old clip's (placement unchanged), at the end of the fade the
@@ -513,7 +513,7 @@ fn a_clip_switch_crossfades_from_the_old_pose_to_the_new() {
     }
     let end = t + crowd::sim::crowd::CROSSFADE_SECONDS;
     let mut agents = crowd.agents().to_vec();
-    agents[2].blend = None;
+    agents[2].player.blend = None;
     let unblended = Crowd::new(
         crowd.skeleton().clone(),
         crowd.clips().to_vec(),
@@ -540,4 +540,104 @@ fn a_clip_switch_crossfades_from_the_old_pose_to_the_new() {
     assert!(crowd
         .agent_blend(2, mid)
         .is_some_and(|(clip, _, w)| clip == old_clip && (w - 0.5).abs() < 1e-4));
+}
+
+mod blending {
+    use crowd::anim::blending::{BlendError, BlendLayer, BlendingJob, BLEND_THRESHOLD};
+    use crowd::anim::transform::Transform;
+    use glam::{Quat, Vec3};
+
+    fn pose(x: f32, angle: f32, s: f32) -> Vec<Transform> {
+        vec![Transform {
+            translation: Vec3::new(x, 1.0, 0.0),
+            rotation: Quat::from_rotation_y(angle),
+            scale: Vec3::splat(s),
+        }]
+    }
+
+    fn blend(layers: &[BlendLayer], rest: &[Transform]) -> Result<Transform, BlendError> {
+        let mut out = vec![Transform::IDENTITY; 1];
+        BlendingJob {
+            layers,
+            rest,
+            output: &mut out,
+        }
+        .run()?;
+        Ok(out[0])
+    }
+
+    fn near(a: Transform, b: Transform) -> bool {
+        a.translation.abs_diff_eq(b.translation, 1e-6)
+            && a.scale.abs_diff_eq(b.scale, 1e-6)
+            && a.rotation.dot(b.rotation).abs() > 1.0 - 1e-6
+    }
+
+    #[test]
+    fn weights_give_the_weighted_mean_and_the_shortest_rotation() {
+        let (a, b, c) = (
+            pose(0.0, 0.0, 1.0),
+            pose(2.0, 0.8, 2.0),
+            pose(4.0, 1.6, 3.0),
+        );
+        let rest = pose(9.0, 0.0, 1.0);
+        let layer = |pose, weight| BlendLayer { pose, weight };
+        // Weights need not add up to 1: they are normalised.
+        let t = blend(&[layer(&a, 1.0), layer(&b, 2.0), layer(&c, 1.0)], &rest).unwrap();
+        assert!((t.translation.x - 2.0).abs() < 1e-6 && (t.scale.x - 2.0).abs() < 1e-6);
+        let (axis, angle) = t.rotation.to_axis_angle();
+        assert!(
+            (angle - 0.8).abs() < 1e-3 && axis.y > 0.99,
+            "{axis} {angle}"
+        );
+        // One layer alone is that layer.
+        assert!(near(blend(&[layer(&b, 0.7)], &rest).unwrap(), b[0]));
+        // A rotation given as -q blends the short way, as q would.
+        let flipped = vec![Transform {
+            rotation: -b[0].rotation,
+            ..b[0]
+        }];
+        let one = blend(&[layer(&a, 1.0), layer(&b, 1.0)], &rest).unwrap();
+        let other = blend(&[layer(&a, 1.0), layer(&flipped, 1.0)], &rest).unwrap();
+        assert!(near(one, other), "{one:?} {other:?}");
+    }
+
+    #[test]
+    fn too_little_weight_is_made_up_by_the_rest_pose() {
+        let layer_pose = pose(2.0, 0.0, 1.0);
+        let rest = pose(0.0, 0.0, 1.0);
+        let none = blend(&[], &rest).unwrap();
+        assert!(near(none, rest[0]));
+        let light = blend(
+            &[BlendLayer {
+                pose: &layer_pose,
+                weight: BLEND_THRESHOLD / 4.0,
+            }],
+            &rest,
+        )
+        .unwrap();
+        // A quarter of the threshold's weight on the layer, the rest on the rest pose.
+        assert!((light.translation.x - 0.5).abs() < 1e-5, "{light:?}");
+    }
+
+    #[test]
+    fn bad_layers_are_refused() {
+        let rest = pose(0.0, 0.0, 1.0);
+        let p = pose(1.0, 0.0, 1.0);
+        for weight in [-1.0, f32::NAN, f32::INFINITY] {
+            let e = blend(&[BlendLayer { pose: &p, weight }], &rest).unwrap_err();
+            assert!(matches!(e, BlendError::Weight { layer: 0, .. }), "{e}");
+        }
+        let mut out = vec![Transform::IDENTITY; 2];
+        let e = BlendingJob {
+            layers: &[BlendLayer {
+                pose: &p,
+                weight: 1.0,
+            }],
+            rest: &rest,
+            output: &mut out,
+        }
+        .run()
+        .unwrap_err();
+        assert!(matches!(e, BlendError::Size(_)), "{e}");
+    }
 }

@@ -78,7 +78,7 @@ fn fast_path_refuses_crossfading_agents() {
     let (skeleton, clips) = asset::load_clips(&["walk", "run"]).unwrap();
     let mut crowd = Crowd::generate(skeleton, clips, &CrowdConfig::new(10, 1)).unwrap();
     let a = crowd.agents()[4];
-    crowd.steer(4, 1.0, a.heading, a.rate, 1 - a.clip);
+    crowd.steer(4, 1.0, a.heading, a.player.rate, 1 - a.player.clip);
     let err = FastCrowd::new(&crowd)
         .err()
         .expect("a crossfade is refused, not ignored");

@@ -190,8 +190,8 @@ fn gpu_matches_cpu_while_agents_crossfade_between_clips() {
                 i,
                 switch,
                 a.heading + 0.3,
-                a.rate * 1.1,
-                (a.clip + 1 + i % 4) % 5,
+                a.player.rate * 1.1,
+                (a.player.clip + 1 + i % 4) % 5,
             );
         }
         let times = [0.05f32, 0.5, 1.01, 1.15, 1.9, 2.2, 9.0];

@@ -9,7 +9,7 @@ use crowd::asset;
 use crowd::render::draw::checker_size;
 use crowd::render::scene::{self, Camera};
 use crowd::render::{AnimatePass, DrawPass};
-use crowd::sim::crowd::{Agent, Crowd, CrowdConfig};
+use crowd::sim::crowd::{Agent, Crowd, CrowdConfig, Player};
 use crowd::vk::GpuContext;
 use glam::{Mat4, Vec2, Vec3, Vec4};
 
@@ -32,13 +32,15 @@ fn render(
 fn one_human(clip: &str) -> Crowd {
     let (skeleton, clip): (_, Clip) = asset::load_clip(&asset::clip_path(clip), None).unwrap();
     let agent = Agent {
-        clip: 0,
-        phase: 0.0,
-        rate: 1.0,
+        player: Player {
+            clip: 0,
+            phase: 0.0,
+            rate: 1.0,
+            blend: None,
+        },
         start: Vec2::ZERO,
         heading: 0.4,
         scale: 1.0,
-        blend: None,
     };
     Crowd::new(skeleton, vec![clip], vec![agent], 20.0).unwrap()
 }

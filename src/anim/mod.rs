@@ -2,11 +2,13 @@
 //! jobs, the fast SIMD path and the comparison of matrix sets. No Vulkan, window or GPU types:
 //! this is the reference the GPU passes are checked against.
 
+pub mod blending;
 pub mod clip;
 pub mod compare;
 pub mod fast;
 pub mod interp;
 pub mod matrix;
+pub mod player;
 pub mod poses;
 pub mod sampling;
 pub mod skeleton;

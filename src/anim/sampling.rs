@@ -113,40 +113,6 @@ impl SamplingJob<'_> {
     }
 }
 
-/// Blends local transforms towards `output` from `from` by `weight` (0 keeps `from`, 1 keeps
-/// `output`): slerp for rotations (the same slerp as between keys), lerp for translations and
-/// scales. It crossfades two clips.
-pub struct BlendJob<'a> {
-    pub from: &'a [Transform],
-    pub weight: f32,
-    pub output: &'a mut [Transform],
-}
-
-impl BlendJob<'_> {
-    pub fn validate(&self) -> Result<(), JobError> {
-        if self.from.len() < self.output.len() {
-            return Err(JobError::InputSize {
-                needed: self.output.len(),
-                got: self.from.len(),
-            });
-        }
-        Ok(())
-    }
-
-    pub fn run(self) -> Result<(), JobError> {
-        self.validate()?;
-        let w = self.weight;
-        for (out, from) in self.output.iter_mut().zip(self.from) {
-            *out = Transform {
-                translation: lerp(from.translation, out.translation, w),
-                rotation: slerp(from.rotation, out.rotation, w),
-                scale: lerp(from.scale, out.scale, w),
-            };
-        }
-        Ok(())
-    }
-}
-
 /// Forward kinematics: local transforms to `root * model` matrices, walking the skeleton's
 /// parents-first order. With `root` the identity the output is model space; with an agent's
 /// placement it is world space.

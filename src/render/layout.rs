@@ -114,24 +114,24 @@ impl GpuAgent {
     /// the CPU reference (`Crowd::agent_clip_time`, `Crowd::placement`).
     pub fn of(crowd: &Crowd, i: usize) -> GpuAgent {
         let a = crowd.agents()[i];
-        let clip = &crowd.clips()[a.clip];
+        let clip = &crowd.clips()[a.player.clip];
         let rotation = a.rotation();
         GpuAgent {
             start: a.start.to_array(),
             direction: a.direction().to_array(),
             half_heading: [rotation.y, rotation.w],
-            clip: a.clip as u32,
-            time_offset: a.phase * clip.duration(),
-            rate: a.rate,
-            speed: clip.ground_speed() * a.rate * a.scale,
+            clip: a.player.clip as u32,
+            time_offset: a.player.phase * clip.duration(),
+            rate: a.player.rate,
+            speed: clip.ground_speed() * a.player.rate * a.scale,
             scale: a.scale,
-            from_clip: a.blend.map_or(0, |b| b.from_clip as u32),
-            from_time_offset: a.blend.map_or(0.0, |b| {
+            from_clip: a.player.blend.map_or(0, |b| b.from_clip as u32),
+            from_time_offset: a.player.blend.map_or(0.0, |b| {
                 b.from_phase * crowd.clips()[b.from_clip].duration()
             }),
-            from_rate: a.blend.map_or(0.0, |b| b.from_rate),
-            blend_start: a.blend.map_or(0.0, |b| b.start),
-            blend_duration: a.blend.map_or(0.0, |b| b.duration),
+            from_rate: a.player.blend.map_or(0.0, |b| b.from_rate),
+            blend_start: a.player.blend.map_or(0.0, |b| b.start),
+            blend_duration: a.player.blend.map_or(0.0, |b| b.duration),
         }
     }
 }

@@ -5,7 +5,7 @@ use glam::{Mat4, Vec2};
 use super::AnimatePass;
 use crate::anim::clip::Clip;
 use crate::anim::skeleton::Skeleton;
-use crate::sim::crowd::{Agent, Crowd};
+use crate::sim::crowd::{Agent, Crowd, Player};
 use crate::vk::{GpuContext, GpuError};
 
 /// The same matrices as [`model_poses`], computed by the GPU compute pass: one agent at the
@@ -21,13 +21,15 @@ pub fn gpu_model_poses(
         .set_ground_speed(0.0)
         .expect("0 m/s is a ground speed");
     let agent = Agent {
-        clip: 0,
-        phase: 0.0,
-        rate: 1.0,
+        player: Player {
+            clip: 0,
+            phase: 0.0,
+            rate: 1.0,
+            blend: None,
+        },
         start: Vec2::ZERO,
         heading: 0.0,
         scale: 1.0,
-        blend: None,
     };
     let crowd = Crowd::new(skeleton.clone(), vec![in_place], vec![agent], 1.0)
         .expect("one agent at rate 1 playing the clip is a crowd");

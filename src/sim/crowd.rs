@@ -3,41 +3,25 @@
 
 use glam::{Mat4, Quat, Vec2, Vec3};
 
+use crate::anim::blending::{BlendLayer, BlendingJob};
 use crate::anim::clip::Clip;
-use crate::anim::sampling::{clip_local_time, BlendJob, LocalToModelJob, SamplingJob};
+pub use crate::anim::player::{ClipBlend, Player};
+use crate::anim::sampling::{LocalToModelJob, SamplingJob};
 use crate::anim::skeleton::Skeleton;
 use crate::anim::transform::Transform;
 use crate::error::{Error, Result};
 
-/// One member of the crowd. Its character faces +Z in model space.
+/// One member of the crowd: how it plays its clips, and where it is. Its character faces +Z
+/// in model space.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Agent {
-    /// Index into the crowd's clips.
-    pub clip: usize,
-    /// Where in its clip the agent starts, as a fraction of the clip's duration.
-    pub phase: f32,
-    /// Playback rate; it also scales the ground speed.
-    pub rate: f32,
+    pub player: Player,
     /// Root position at time 0 on the ground plane (x, z).
     pub start: Vec2,
     /// Radians about +Y; 0 walks towards +Z.
     pub heading: f32,
     /// Uniform body scale; it scales the stride, and so the ground speed, too.
     pub scale: f32,
-    /// A crossfade from the clip the agent played before, when it switched clips.
-    pub blend: Option<ClipBlend>,
-}
-
-/// A crossfade into an agent's clip from the one it played before: from crowd time `start`,
-/// over `duration` seconds, the old clip's pose (played on as it was) blends into the new.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ClipBlend {
-    pub from_clip: usize,
-    pub from_phase: f32,
-    pub from_rate: f32,
-    pub start: f32,
-    /// Seconds, more than 0.
-    pub duration: f32,
 }
 
 impl Agent {
@@ -61,6 +45,8 @@ pub struct Crowd {
     agents: Vec<Agent>,
     /// Side of the square ground, centred on the origin, in metres. Agents wrap around it.
     ground_size: f32,
+    /// The skeleton's rest pose, for blends.
+    rest: Vec<Transform>,
 }
 
 /// What to make a crowd of.
@@ -114,14 +100,20 @@ impl Crowd {
         let half = ground_size / 2.0;
         let clip_count = clips.len().max(1);
         let agents = (0..config.humans)
-            .map(|_| Agent {
-                clip: rng.below(clip_count),
-                phase: rng.unit(),
-                rate: rng.range(0.9, 1.1),
-                start: Vec2::new(rng.range(-half, half), rng.range(-half, half)),
-                heading: rng.range(0.0, std::f32::consts::TAU),
-                scale: rng.range(0.9, 1.1),
-                blend: None,
+            .map(|_| {
+                // Drawn in this order, so that a seed names the same crowd as before.
+                let (clip, phase, rate) = (rng.below(clip_count), rng.unit(), rng.range(0.9, 1.1));
+                Agent {
+                    player: Player {
+                        clip,
+                        phase,
+                        rate,
+                        blend: None,
+                    },
+                    start: Vec2::new(rng.range(-half, half), rng.range(-half, half)),
+                    heading: rng.range(0.0, std::f32::consts::TAU),
+                    scale: rng.range(0.9, 1.1),
+                }
             })
             .collect();
         Crowd::new(skeleton, clips, agents, ground_size)
@@ -153,11 +145,11 @@ impl Crowd {
             )));
         }
         if let Some((i, a)) = agents.iter().enumerate().find(|(_, a)| {
-            a.clip >= clips.len()
-                || !(a.rate.is_finite() && a.rate > 0.0)
+            a.player.clip >= clips.len()
+                || !(a.player.rate.is_finite() && a.player.rate > 0.0)
                 || !(a.scale.is_finite() && a.scale > 0.0)
-                || !(a.start.is_finite() && a.heading.is_finite() && a.phase.is_finite())
-                || a.blend.is_some_and(|b| {
+                || !(a.start.is_finite() && a.heading.is_finite() && a.player.phase.is_finite())
+                || a.player.blend.is_some_and(|b| {
                     b.from_clip >= clips.len() || b.duration.is_nan() || b.duration <= 0.0
                 })
         }) {
@@ -167,6 +159,7 @@ impl Crowd {
             )));
         }
         Ok(Crowd {
+            rest: skeleton.rest_pose(),
             skeleton,
             clips,
             agents,
@@ -193,31 +186,20 @@ impl Crowd {
 
     /// The clip-local time of agent `i` at crowd time `t`.
     pub fn agent_clip_time(&self, i: usize, t: f32) -> f32 {
-        let a = &self.agents[i];
-        let clip = &self.clips[a.clip];
-        clip_local_time(clip, t * a.rate + a.phase * clip.duration())
+        self.agents[i].player.clip_time(&self.clips, t)
     }
 
     /// While agent `i` crossfades from its previous clip at time `t`: that clip, its clip-local
     /// time, and the weight of the current clip (0 at the start of the blend, 1 at its end).
     pub fn agent_blend(&self, i: usize, t: f32) -> Option<(usize, f32, f32)> {
-        let b = self.agents[i].blend?;
-        let weight = ((t - b.start) / b.duration).clamp(0.0, 1.0);
-        (weight < 1.0).then(|| {
-            let clip = &self.clips[b.from_clip];
-            (
-                b.from_clip,
-                clip_local_time(clip, t * b.from_rate + b.from_phase * clip.duration()),
-                weight,
-            )
-        })
+        self.agents[i].player.blend(&self.clips, t)
     }
 
     /// The agent's root placement on the ground at time `t`: it walks along its heading at its
     /// clip's ground speed (times rate and scale), wrapping around the square ground.
     pub fn placement(&self, i: usize, t: f32) -> Mat4 {
         let a = &self.agents[i];
-        let speed = self.clips[a.clip].ground_speed() * a.rate * a.scale;
+        let speed = self.clips[a.player.clip].ground_speed() * a.player.rate * a.scale;
         let p = wrap_square(a.start + a.direction() * (speed * t), self.ground_size);
         Transform {
             translation: Vec3::new(p.x, 0.0, p.y),
@@ -237,23 +219,27 @@ impl Crowd {
         let clip_time = self.agent_clip_time(i, t);
         let blending = self.agent_blend(i, t).is_some();
         let a = &mut self.agents[i];
-        if clip != old.clip {
-            a.blend = Some(ClipBlend {
-                from_clip: old.clip,
-                from_phase: old.phase,
-                from_rate: old.rate,
+        if clip != old.player.clip {
+            a.player.blend = Some(ClipBlend {
+                from_clip: old.player.clip,
+                from_phase: old.player.phase,
+                from_rate: old.player.rate,
                 start: t,
                 duration: CROSSFADE_SECONDS,
             });
         } else if !blending {
-            a.blend = None;
+            a.player.blend = None;
         }
         a.heading = heading.rem_euclid(std::f32::consts::TAU);
-        a.rate = rate;
+        a.player.rate = rate;
         let duration = self.clips[clip].duration();
-        let resume = if clip == old.clip { clip_time } else { 0.0 };
-        a.clip = clip;
-        a.phase = (resume - t * rate) / duration;
+        let resume = if clip == old.player.clip {
+            clip_time
+        } else {
+            0.0
+        };
+        a.player.clip = clip;
+        a.player.phase = (resume - t * rate) / duration;
         let speed = self.clips[clip].ground_speed() * rate * a.scale;
         a.start = Vec2::new(here.x, here.z) - a.direction() * (speed * t);
     }
@@ -261,7 +247,7 @@ impl Crowd {
     /// World matrices of agent `i` at time `t` into `out` (one per joint), using `scratch` for
     /// the sampled local transforms.
     pub fn animate_agent(&self, i: usize, t: f32, scratch: &mut AgentScratch, out: &mut [Mat4]) {
-        let clip = &self.clips[self.agents[i].clip];
+        let clip = &self.clips[self.agents[i].player.clip];
         SamplingJob {
             clip,
             time: self.agent_clip_time(i, t),
@@ -277,13 +263,24 @@ impl Crowd {
             }
             .run()
             .expect("scratch space holds every joint");
-            BlendJob {
-                from: &scratch.from,
-                weight,
-                output: &mut scratch.locals,
+            let layers = [
+                BlendLayer {
+                    pose: &scratch.from,
+                    weight: 1.0 - weight,
+                },
+                BlendLayer {
+                    pose: &scratch.locals,
+                    weight,
+                },
+            ];
+            BlendingJob {
+                layers: &layers,
+                rest: &self.rest,
+                output: &mut scratch.blended,
             }
             .run()
-            .expect("scratch space holds every joint");
+            .expect("scratch space holds every joint, weights in 0..1");
+            std::mem::swap(&mut scratch.locals, &mut scratch.blended);
         }
         LocalToModelJob {
             skeleton: &self.skeleton,
@@ -316,6 +313,7 @@ pub const CROSSFADE_SECONDS: f32 = 0.3;
 pub struct AgentScratch {
     locals: Vec<Transform>,
     from: Vec<Transform>,
+    blended: Vec<Transform>,
 }
 
 impl AgentScratch {
@@ -323,6 +321,7 @@ impl AgentScratch {
         AgentScratch {
             locals: vec![Transform::IDENTITY; joints],
             from: vec![Transform::IDENTITY; joints],
+            blended: vec![Transform::IDENTITY; joints],
         }
     }
 }

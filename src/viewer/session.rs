@@ -167,7 +167,7 @@ impl Session {
                     self.crowd.agents()[self.selected].heading.to_degrees();
             }
             KeyCode::KeyC => {
-                let next = (self.crowd.agents()[self.selected].clip + 1) % clip_count;
+                let next = (self.crowd.agents()[self.selected].player.clip + 1) % clip_count;
                 self.switch_clip(next)?;
             }
             code => match clip_key(code) {
@@ -181,7 +181,7 @@ impl Session {
 
     fn switch_clip(&mut self, clip: usize) -> Result<()> {
         let a = self.crowd.agents()[self.selected];
-        self.steer(a.heading, a.rate, clip)
+        self.steer(a.heading, a.player.rate, clip)
     }
 
     fn steer(&mut self, heading: f32, rate: f32, clip: usize) -> Result<()> {
@@ -239,7 +239,7 @@ impl Session {
         }
         let agent = self.crowd.agents()[self.selected];
         if let Some((heading, rate)) = self.held.steer(&agent, dt) {
-            self.steer(heading, rate, agent.clip)?;
+            self.steer(heading, rate, agent.player.clip)?;
         }
         if self.stale {
             self.rebuild()?;
@@ -288,7 +288,7 @@ impl Session {
             ms(timing.compute_ns),
             ms(timing.draw_ns),
             self.selected,
-            self.crowd.clips()[a.clip].name(),
+            self.crowd.clips()[a.player.clip].name(),
             a.heading.to_degrees(),
             if self.paused { " - paused" } else { "" }
         ));
@@ -318,8 +318,8 @@ impl Session {
         let a = self.crowd.agents()[self.selected];
         self.report.selected = self.selected;
         self.report.heading_degrees = a.heading.to_degrees();
-        self.report.rate = a.rate;
-        self.report.clip = self.crowd.clips()[a.clip].name().to_string();
+        self.report.rate = a.player.rate;
+        self.report.clip = self.crowd.clips()[a.player.clip].name().to_string();
         let Session {
             draw,
             animate,

@@ -39,7 +39,8 @@ impl HeldKeys {
         let faster = (self.any(&[KeyCode::ArrowUp, KeyCode::KeyW]) as i32
             - self.any(&[KeyCode::ArrowDown, KeyCode::KeyS]) as i32) as f32;
         (turn != 0.0 || faster != 0.0).then(|| {
-            let rate = (agent.rate + faster * RATE_CHANGE * dt).clamp(*RATES.start(), *RATES.end());
+            let rate =
+                (agent.player.rate + faster * RATE_CHANGE * dt).clamp(*RATES.start(), *RATES.end());
             (agent.heading + turn * TURN_RATE * dt, rate)
         })
     }

@@ -21,9 +21,13 @@ use crate::anim::matrix::JointMatrix;
 use crate::error::Error;
 use crate::sim::crowd::Crowd;
 
+mod simd;
+
+pub use simd::Avx2Fma;
+
 const LANES: usize = 8;
 type Lanes = [f32; LANES];
-/// Agents per rayon task.
+/// Groups of eight agents per rayon task (64 agents).
 const TASK_GROUPS: usize = 8;
 
 /// Marks in a segment's angle for joints that do not slerp.
@@ -84,6 +88,8 @@ pub struct FastCrowd {
     scale_segments: Vec<ScaleSegment>,
     agents: AgentLanes,
     ground_size: f32,
+    /// AVX2 and FMA, when this CPU has them.
+    simd: Option<Avx2Fma>,
 }
 
 /// Agent parameters as arrays, padded to whole groups of eight; derived values are the
@@ -111,7 +117,7 @@ impl FastCrowd {
     /// Repacks a crowd. Crossfades between clips are the reference's and the GPU's alone so
     /// far: a crowd with an agent in one is refused.
     pub fn new(crowd: &Crowd) -> Result<FastCrowd, Error> {
-        if let Some(i) = crowd.agents().iter().position(|a| a.blend.is_some()) {
+        if let Some(i) = crowd.agents().iter().position(|a| a.player.blend.is_some()) {
             return Err(Error::Invalid(format!(
                 "the fast CPU path does not crossfade clips yet, and agent {i} crossfades"
             )));
@@ -167,20 +173,21 @@ impl FastCrowd {
         for i in 0..padded {
             // Padding lanes repeat agent 0 and are never written out.
             let agent = crowd.agents()[if i < crowd.agents().len() { i } else { 0 }];
-            let clip = &crowd.clips()[agent.clip];
+            let clip = &crowd.clips()[agent.player.clip];
             // The placement rotation as Transform::to_mat4 computes it from the quaternion.
             let q = agent.rotation();
             let (yy, wy) = (q.y * (q.y + q.y), q.w * (q.y + q.y));
             let s = agent.scale;
             let dir = agent.direction();
-            a.clip.push(agent.clip as u32);
-            a.rate.push(agent.rate);
-            a.time_offset.push(agent.phase * clip.duration());
+            a.clip.push(agent.player.clip as u32);
+            a.rate.push(agent.player.rate);
+            a.time_offset.push(agent.player.phase * clip.duration());
             a.start_x.push(agent.start.x);
             a.start_z.push(agent.start.y);
             a.dir_x.push(dir.x);
             a.dir_z.push(dir.y);
-            a.speed.push(clip.ground_speed() * agent.rate * agent.scale);
+            a.speed
+                .push(clip.ground_speed() * agent.player.rate * agent.scale);
             a.r00.push((1.0 - yy) * s);
             a.r02.push(wy * s);
             a.r20.push(-wy * s);
@@ -197,6 +204,7 @@ impl FastCrowd {
             scale_segments,
             agents: a,
             ground_size: crowd.ground_size(),
+            simd: Avx2Fma::detect(),
         })
     }
 
@@ -251,19 +259,19 @@ impl FastCrowd {
         out: &mut [JointMatrix],
         scratch: &mut Scratch,
     ) {
-        #[cfg(target_arch = "x86_64")]
-        {
-            if std::arch::is_x86_feature_detected!("avx2")
-                && std::arch::is_x86_feature_detected!("fma")
-            {
-                // SAFETY: the CPU has the features the function is compiled for.
-                unsafe { self.animate_group_avx2(t, group, out, scratch) };
-                return;
+        match self.simd {
+            #[cfg(target_arch = "x86_64")]
+            Some(token) => {
+                // SAFETY: the token proves that this CPU runs AVX2 and FMA, the features the
+                // function is compiled for.
+                unsafe { self.animate_group_avx2(t, group, out, scratch, token) }
             }
+            _ => self.animate_group::<false>(t, group, out, scratch, None),
         }
-        self.animate_group::<false>(t, group, out, scratch);
     }
 
+    /// # Safety
+    /// The CPU must run AVX2 and FMA (which `token` proves).
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
     unsafe fn animate_group_avx2(
@@ -272,18 +280,22 @@ impl FastCrowd {
         group: usize,
         out: &mut [JointMatrix],
         scratch: &mut Scratch,
+        token: Avx2Fma,
     ) {
-        self.animate_group::<true>(t, group, out, scratch);
+        self.animate_group::<true>(t, group, out, scratch, Some(token));
     }
 
-    /// Eight agents (fewer in the last group) through sampling and forward kinematics.
+    /// Eight agents (fewer in the last group) through sampling and forward kinematics. `FMA`
+    /// fuses multiply-adds (code compiled for it); `simd` transposes with AVX2 where the CPU
+    /// has it.
     #[inline(always)]
-    fn animate_group<const AVX2: bool>(
+    fn animate_group<const FMA: bool>(
         &self,
         t: f32,
         group: usize,
         out: &mut [JointMatrix],
         scratch: &mut Scratch,
+        simd: Option<Avx2Fma>,
     ) {
         let a = &self.agents;
         let base = group * LANES;
@@ -347,59 +359,57 @@ impl FastCrowd {
         };
 
         for j in 0..self.joints {
-            let seg = self.gather(&segment, j, AVX2);
+            let seg = self.gather(&segment, j, simd);
             let animated;
             let scale = match self.joint_scale[j] {
                 JointScale::One => ScaleLanes::One,
                 JointScale::Constant(s) => ScaleLanes::Constant(s),
                 JointScale::Animated => {
-                    animated = self.gather_scales(&segment, j, AVX2);
+                    animated = self.gather_scales(&segment, j, simd);
                     ScaleLanes::Lerp(&animated)
                 }
             };
-            let local = local_matrix::<AVX2>(&seg, scale, &alpha);
+            let local = local_matrix::<FMA>(&seg, scale, &alpha);
             let world = match self.parents[j] {
-                p if p < 0 => placement.mul::<AVX2>(&local),
-                p => scratch.world[p as usize].mul::<AVX2>(&local),
+                p if p < 0 => placement.mul::<FMA>(&local),
+                p => scratch.world[p as usize].mul::<FMA>(&local),
             };
-            scatter(&world, out, j, self.joints, lanes_out, AVX2);
+            scatter(&world, out, j, self.joints, lanes_out, simd);
             scratch.world[j] = world;
         }
     }
 
     /// The sixteen components of joint `j`'s segment in each lane (segment `index[l] + j`).
     #[inline(always)]
-    fn gather(&self, index: &[usize; LANES], j: usize, avx2: bool) -> [Lanes; 16] {
+    fn gather(&self, index: &[usize; LANES], j: usize, simd: Option<Avx2Fma>) -> [Lanes; 16] {
         into_lanes(
             std::array::from_fn(|l| &self.segments[index[l] + j].0),
-            avx2,
+            simd,
         )
     }
 
     /// Scales at both ends of joint `j`'s segment in each lane: `[sa.xyz, sb.xyz, ...]`.
     #[inline(always)]
-    fn gather_scales(&self, index: &[usize; LANES], j: usize, avx2: bool) -> [Lanes; 8] {
+    fn gather_scales(&self, index: &[usize; LANES], j: usize, simd: Option<Avx2Fma>) -> [Lanes; 8] {
         into_lanes(
             std::array::from_fn(|l| &self.scale_segments[index[l] + j].0),
-            avx2,
+            simd,
         )
     }
 }
 
 /// Eight lanes' records of `N` floats (N a multiple of 4) as `N` vectors of eight lanes.
 #[inline(always)]
-fn into_lanes<const N: usize>(rows: [&[f32; N]; LANES], avx2: bool) -> [Lanes; N] {
+fn into_lanes<const N: usize>(rows: [&[f32; N]; LANES], simd: Option<Avx2Fma>) -> [Lanes; N] {
     let mut out = [[0.0f32; LANES]; N];
     #[cfg(target_arch = "x86_64")]
-    if avx2 {
+    if let Some(token) = simd {
         for group in 0..N / 4 {
-            // SAFETY: `avx2` is true only in code compiled for and running on AVX2; each record
-            // holds N floats.
-            unsafe { simd::transpose4(&rows, group, &mut out) };
+            simd::transpose4(token, &rows, group, &mut out);
         }
         return out;
     }
-    let _ = avx2;
+    let _ = simd;
     for (l, row) in rows.iter().enumerate() {
         for (c, v) in row.iter().enumerate() {
             out[c][l] = *v;
@@ -611,93 +621,17 @@ fn scatter(
     j: usize,
     joints: usize,
     lanes: usize,
-    avx2: bool,
+    simd: Option<Avx2Fma>,
 ) {
     #[cfg(target_arch = "x86_64")]
-    if avx2 && lanes == LANES {
-        // SAFETY: `avx2` is true only in code compiled for and running on AVX2; `out` holds
-        // `LANES * joints` matrices.
-        unsafe { simd::scatter_rows(world, out, j, joints) };
+    if let (Some(token), LANES) = (simd, lanes) {
+        simd::scatter_rows(token, world, out, j, joints);
         return;
     }
-    let _ = avx2;
+    let _ = simd;
     for l in 0..lanes {
         out[l * joints + j] = JointMatrix {
             rows: std::array::from_fn(|r| std::array::from_fn(|c| world.m[r][c][l])),
         };
-    }
-}
-
-/// AVX2 transposes between eight lanes' records and per-component vectors.
-#[cfg(target_arch = "x86_64")]
-mod simd {
-    use std::arch::x86_64::*;
-
-    use super::{Affine, JointMatrix, Lanes, LANES};
-
-    /// Components `4 * group .. 4 * group + 4` of eight records (one per lane), one vector
-    /// each. Lanes l and l + 4 share a register from the start (a 128-bit load into each half),
-    /// which leaves a 4x4 transpose within the halves: 8 shuffles for 4 components.
-    #[inline]
-    #[target_feature(enable = "avx2")]
-    pub(super) unsafe fn transpose4<const N: usize>(
-        rows: &[&[f32; N]; LANES],
-        group: usize,
-        out: &mut [Lanes],
-    ) {
-        // SAFETY: each record holds N >= 4 * group + 4 floats; 16-byte unaligned loads.
-        unsafe {
-            let at = |l: usize| rows[l].as_ptr().add(4 * group);
-            let r: [__m256; 4] = std::array::from_fn(|l| _mm256_loadu2_m128(at(l + 4), at(l)));
-            let t0 = _mm256_unpacklo_ps(r[0], r[1]);
-            let t1 = _mm256_unpackhi_ps(r[0], r[1]);
-            let t2 = _mm256_unpacklo_ps(r[2], r[3]);
-            let t3 = _mm256_unpackhi_ps(r[2], r[3]);
-            let c = [
-                _mm256_shuffle_ps::<0x44>(t0, t2),
-                _mm256_shuffle_ps::<0xEE>(t0, t2),
-                _mm256_shuffle_ps::<0x44>(t1, t3),
-                _mm256_shuffle_ps::<0xEE>(t1, t3),
-            ];
-            for (k, v) in c.iter().enumerate() {
-                _mm256_storeu_ps(out[4 * group + k].as_mut_ptr(), *v);
-            }
-        }
-    }
-
-    /// Writes each lane's three rows of `world` to `out[lane * joints + j]`.
-    #[inline]
-    #[target_feature(enable = "avx2")]
-    pub(super) unsafe fn scatter_rows(
-        world: &Affine,
-        out: &mut [JointMatrix],
-        j: usize,
-        joints: usize,
-    ) {
-        assert!(out.len() > (LANES - 1) * joints + j);
-        // SAFETY: the assert above keeps every store inside `out`; rows are 16 bytes each.
-        unsafe {
-            for r in 0..3 {
-                let c: [__m256; 4] =
-                    std::array::from_fn(|k| _mm256_loadu_ps(world.m[r][k].as_ptr()));
-                let t0 = _mm256_unpacklo_ps(c[0], c[1]);
-                let t1 = _mm256_unpackhi_ps(c[0], c[1]);
-                let t2 = _mm256_unpacklo_ps(c[2], c[3]);
-                let t3 = _mm256_unpackhi_ps(c[2], c[3]);
-                // Lane pairs (0, 4), (1, 5), (2, 6), (3, 7) in the two halves.
-                let pairs = [
-                    _mm256_shuffle_ps::<0x44>(t0, t2),
-                    _mm256_shuffle_ps::<0xEE>(t0, t2),
-                    _mm256_shuffle_ps::<0x44>(t1, t3),
-                    _mm256_shuffle_ps::<0xEE>(t1, t3),
-                ];
-                for (l, v) in pairs.iter().enumerate() {
-                    let low = out.as_mut_ptr().add(l * joints + j);
-                    let high = out.as_mut_ptr().add((l + 4) * joints + j);
-                    _mm_storeu_ps((*low).rows[r].as_mut_ptr(), _mm256_castps256_ps128(*v));
-                    _mm_storeu_ps((*high).rows[r].as_mut_ptr(), _mm256_extractf128_ps::<1>(*v));
-                }
-            }
-        }
     }
 }
