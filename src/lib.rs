@@ -5,6 +5,9 @@
 //! is the Vulkan backend, `render` the GPU passes over a crowd, `viewer` the interactive
 //! window.
 
+// Every unsafe block says why it is sound; CI's clippy -D warnings holds this.
+#![warn(clippy::undocumented_unsafe_blocks, clippy::missing_safety_doc)]
+
 pub mod anim;
 pub mod asset;
 pub mod error;

@@ -272,11 +272,10 @@ fn the_test_runner_fails_a_test_that_breaks_a_validation_rule() {
         let info = vk::BufferCreateInfo::default()
             .size(0)
             .usage(vk::BufferUsageFlags::STORAGE_BUFFER);
-        // SAFETY: the buffer is made only to be reported, and destroyed at once, unused.
-        unsafe {
-            if let Ok(buffer) = ctx.device.create_buffer(&info, None) {
-                ctx.device.destroy_buffer(buffer, None);
-            }
+        // SAFETY: the create info lives until the call returns; the buffer, made only to be
+        // reported, is freed unused when its owner drops at once.
+        if let Ok(buffer) = unsafe { ctx.device.create_buffer(&info, None) } {
+            drop(crowd::vk::Owned::new(&ctx.device, buffer));
         }
     });
 }

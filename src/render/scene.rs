@@ -118,7 +118,9 @@ impl CameraRig {
         let follow = self.follow.or((crowd.agents().len() == 1).then_some(0));
         match follow {
             Some(i) => {
-                let a = crowd.agents()[i.min(crowd.agents().len() - 1)];
+                // An index past the crowd follows its last agent.
+                let i = i.min(crowd.agents().len() - 1);
+                let a = crowd.agents()[i];
                 let root = crowd.placement(i, t).w_axis.truncate();
                 let target = Vec3::new(root.x, 0.9 * a.scale, root.z);
                 let orbit = a.heading + self.orbit.unwrap_or(-35.0).to_radians();
