@@ -721,3 +721,47 @@ fn a_write_that_fails_midway_leaves_no_partial_file() {
         "{names:?}"
     );
 }
+
+#[test]
+fn the_element_count_of_an_xml_file_is_bounded() {
+    let dir = temp_dir("elements");
+    let xml = format!("<clip>{}</clip>", "<k/>".repeat(4_000_001));
+    std::fs::write(dir.join("many.clip.xml"), xml).unwrap();
+    let outcome = run_crowd(&dir, &["inspect", "many.clip.xml"]);
+    assert_error(
+        "elements",
+        &outcome,
+        "many.clip.xml:1:",
+        &["more than 4000000 elements"],
+    );
+}
+
+#[test]
+fn a_glb_chunk_named_by_many_buffers_is_read_once() {
+    // A thousand buffers naming the binary chunk: each used to copy it.
+    let dir = temp_dir("many-buffers");
+    let mut glb = Glb::open("RiggedSimple.glb");
+    let length = glb.bin.len();
+    let buffers: Vec<Value> = (0..1000).map(|_| json!({"byteLength": length})).collect();
+    glb.json["buffers"] = json!(buffers);
+    let json = serde_json::to_vec(&glb.json).unwrap();
+    let pad = |mut v: Vec<u8>, with: u8| {
+        while v.len() % 4 != 0 {
+            v.push(with);
+        }
+        v
+    };
+    let (json, bin) = (pad(json, b' '), pad(glb.bin.clone(), 0));
+    let mut bytes = b"glTF".to_vec();
+    bytes.extend(2u32.to_le_bytes());
+    bytes.extend(((28 + json.len() + bin.len()) as u32).to_le_bytes());
+    bytes.extend((json.len() as u32).to_le_bytes());
+    bytes.extend(b"JSON");
+    bytes.extend(&json);
+    bytes.extend((bin.len() as u32).to_le_bytes());
+    bytes.extend(b"BIN\0");
+    bytes.extend(&bin);
+    std::fs::write(dir.join("many.glb"), bytes).unwrap();
+    let outcome = run_crowd(&dir, &["inspect", "many.glb"]);
+    assert_eq!(outcome.code, 0, "{}", outcome.stderr);
+}

@@ -11,6 +11,9 @@ use crate::error::{quoted, short, Error, Result, TextIndex, TextPos};
 /// Deeper nesting than this is refused: no crowd file needs more than a few levels, and a tree
 /// this deep is still cheap to build and drop.
 pub const MAX_DEPTH: usize = 64;
+/// More elements than this are refused: a clip of 100,000 keys holds about 2 million, and the
+/// tree of this many stays under a gigabyte.
+pub const MAX_ELEMENTS: usize = 4_000_000;
 
 #[derive(Debug)]
 pub struct Attr {
@@ -41,6 +44,7 @@ impl Document {
         let mut reader = Reader::from_str(text);
         reader.config_mut().check_end_names = true;
         let mut stack: Vec<Element> = Vec::new();
+        let mut elements = 0usize;
         let mut root = None;
         loop {
             let start = reader.buffer_position() as usize;
@@ -63,8 +67,19 @@ impl Document {
                         format!("elements nested more than {MAX_DEPTH} deep; crowd's files need a few levels"),
                     ));
                 }
-                Event::Start(e) => stack.push(element(&e, text, &index, start, file)?),
+                Event::Start(_) | Event::Empty(_) if elements == MAX_ELEMENTS => {
+                    return Err(Error::at(
+                        file,
+                        index.pos(start),
+                        format!("more than {MAX_ELEMENTS} elements; crowd's files hold far fewer"),
+                    ));
+                }
+                Event::Start(e) => {
+                    elements += 1;
+                    stack.push(element(&e, text, &index, start, file)?)
+                }
                 Event::Empty(e) => {
+                    elements += 1;
                     let el = element(&e, text, &index, start, file)?;
                     match stack.last_mut() {
                         Some(parent) => parent.children.push(el),

@@ -13,6 +13,10 @@ use crate::error::quoted;
 /// Elements an accessor without a buffer view (all zeros, perhaps with sparse values) may
 /// declare: such a count is backed by no data, so it is bounded here.
 const MAX_ZERO_FILLED: u64 = 1 << 24;
+/// Floats all accessor reads of one file may produce together (256 MB): many channels may name
+/// one large accessor, and small integers widen to floats, so the file's size alone does not
+/// bound what its reads allocate.
+const MAX_READ_FLOATS: u64 = 1 << 26;
 
 /// What a use of an accessor allows (glTF 2.0, section 3.11 for animation samplers).
 #[derive(Debug, Clone, Copy)]
@@ -34,7 +38,10 @@ impl Expect {
 /// The buffers of a glTF file, and the document that describes them.
 pub struct Data<'a> {
     pub root: &'a Root,
-    buffers: Vec<Vec<u8>>,
+    /// The GLB chunk is borrowed, however many buffers name it.
+    buffers: Vec<std::borrow::Cow<'a, [u8]>>,
+    /// Floats read so far, against [`MAX_READ_FLOATS`].
+    read: std::cell::Cell<u64>,
 }
 
 impl<'a> Data<'a> {
@@ -43,24 +50,36 @@ impl<'a> Data<'a> {
     pub fn load(
         path: &std::path::Path,
         root: &'a Root,
-        blob: Option<&[u8]>,
+        blob: Option<&'a [u8]>,
     ) -> Result<Data<'a>, String> {
+        use std::borrow::Cow;
         let mut buffers = Vec::with_capacity(root.buffers.len());
+        // Bytes decoded or read from other files, all buffers together.
+        let mut loaded = 0u64;
         for (i, buffer) in root.buffers.iter().enumerate() {
             let declared = buffer.byte_length.0;
-            let data = match buffer.uri.as_deref() {
-                None => blob
-                    .ok_or_else(|| {
-                        format!("buffer {i} is the GLB binary chunk, which the file does not have")
-                    })?
-                    .to_vec(),
+            if buffer.uri.is_some() {
+                loaded = loaded.saturating_add(declared);
+                if loaded > files::MAX_FILE_BYTES {
+                    return Err(format!(
+                        "the buffers declare more than {} bytes in all (buffer {i} passes it); crowd reads at most that",
+                        files::MAX_FILE_BYTES
+                    ));
+                }
+            }
+            let data: Cow<[u8]> = match buffer.uri.as_deref() {
+                None => Cow::Borrowed(blob.ok_or_else(|| {
+                    format!("buffer {i} is the GLB binary chunk, which the file does not have")
+                })?),
                 Some(uri) if uri.starts_with("data:") => {
                     let (_, encoded) = uri.split_once(";base64,").ok_or_else(|| {
                         format!("buffer {i}: only base64 data URIs are supported")
                     })?;
-                    base64::engine::general_purpose::STANDARD
-                        .decode(encoded)
-                        .map_err(|e| format!("buffer {i}: bad base64 data: {e}"))?
+                    Cow::Owned(
+                        base64::engine::general_purpose::STANDARD
+                            .decode(encoded)
+                            .map_err(|e| format!("buffer {i}: bad base64 data: {e}"))?,
+                    )
                 }
                 Some(uri) => {
                     let decoded = percent_decode(uri).ok_or_else(|| {
@@ -77,7 +96,9 @@ impl<'a> Data<'a> {
                             files::MAX_FILE_BYTES
                         ));
                     }
-                    read_prefix(&file, declared).map_err(|why| format!("buffer {i}: {why}"))?
+                    Cow::Owned(
+                        read_prefix(&file, declared).map_err(|why| format!("buffer {i}: {why}"))?,
+                    )
                 }
             };
             if (data.len() as u64) < declared {
@@ -88,7 +109,11 @@ impl<'a> Data<'a> {
             }
             buffers.push(data);
         }
-        Ok(Data { root, buffers })
+        Ok(Data {
+            root,
+            buffers,
+            read: std::cell::Cell::new(0),
+        })
     }
 
     /// The values of accessor `index`, `components` floats per element, as `expect` allows.
@@ -128,6 +153,16 @@ impl<'a> Data<'a> {
         }
         let n = ty.multiplicity();
         let count = accessor.count.0;
+        let total = self
+            .read
+            .get()
+            .saturating_add(count.saturating_mul(n as u64));
+        if total > MAX_READ_FLOATS {
+            return Err(format!(
+                "{what}: the file's accessors would make more than {MAX_READ_FLOATS} values; crowd reads at most that"
+            ));
+        }
+        self.read.set(total);
         let mut values = match accessor.buffer_view {
             Some(view) => {
                 let offset = accessor.byte_offset.map_or(0, |o| o.0);
