@@ -153,16 +153,6 @@ impl<'a> Data<'a> {
         }
         let n = ty.multiplicity();
         let count = accessor.count.0;
-        let total = self
-            .read
-            .get()
-            .saturating_add(count.saturating_mul(n as u64));
-        if total > MAX_READ_FLOATS {
-            return Err(format!(
-                "{what}: the file's accessors would make more than {MAX_READ_FLOATS} values; crowd reads at most that"
-            ));
-        }
-        self.read.set(total);
         let mut values = match accessor.buffer_view {
             Some(view) => {
                 let offset = accessor.byte_offset.map_or(0, |o| o.0);
@@ -173,7 +163,10 @@ impl<'a> Data<'a> {
                     "{what} declares {count} elements but no data; crowd accepts at most {MAX_ZERO_FILLED} zero-filled elements"
                 ))
             }
-            None => vec![0.0; count as usize * n],
+            None => {
+                self.take(&what, count * n as u64)?;
+                vec![0.0; count as usize * n]
+            }
         };
         if let Some(sparse) = &accessor.sparse {
             let substitutions = sparse.count.0;
@@ -223,6 +216,18 @@ impl<'a> Data<'a> {
             }
         }
         Ok(values)
+    }
+
+    /// Counts `values` floats against the file's budget, before they are allocated.
+    fn take(&self, what: &str, values: u64) -> Result<(), String> {
+        let total = self.read.get().saturating_add(values);
+        if total > MAX_READ_FLOATS {
+            return Err(format!(
+                "{what}: the file's accessors would make more than {MAX_READ_FLOATS} values; crowd reads at most that"
+            ));
+        }
+        self.read.set(total);
+        Ok(())
     }
 
     /// `count` elements of `n` components from a buffer view, decoded to f32.
@@ -292,6 +297,7 @@ impl<'a> Data<'a> {
             )
         })?;
         debug_assert!(view_offset + needed <= view_end);
+        self.take(what, count * n as u64)?;
         let bytes = &buffer[view_offset as usize..view_end as usize];
         let mut out = Vec::with_capacity(count as usize * n);
         for e in 0..count as usize {

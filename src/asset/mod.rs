@@ -48,10 +48,14 @@ pub const SHIPPED_FILES: &[(&str, &str)] = &[
         "keyframes/jump.clip.xml",
         include_str!("../../keyframes/jump.clip.xml"),
     ),
+    (
+        "keyframes/idle.clip.xml",
+        include_str!("../../keyframes/idle.clip.xml"),
+    ),
 ];
 
 /// Names of the shipped clips, each `keyframes/<name>.clip.xml`.
-pub const SHIPPED_CLIPS: &[&str] = &["walk", "run", "greet", "box", "jump"];
+pub const SHIPPED_CLIPS: &[&str] = &["walk", "run", "greet", "box", "jump", "idle"];
 
 /// The path a clip argument stands for: a shipped clip's name, or a file path.
 pub fn clip_path(name_or_path: &str) -> PathBuf {

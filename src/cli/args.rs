@@ -70,7 +70,7 @@ impl ImportArgs {
 /// The clips a crowd plays.
 #[derive(clap::Args, Clone)]
 pub struct ClipArgs {
-    /// Clips the crowd plays: shipped names (walk, run, greet, box, jump) or files (keyframe
+    /// Clips the crowd plays: shipped names (walk, run, greet, box, jump, idle) or files (keyframe
     /// XML, .glb, .gltf, .bvh), comma-separated.
     #[arg(long, value_delimiter = ',', default_value = "walk,run")]
     pub clips: Vec<String>,

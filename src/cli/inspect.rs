@@ -14,7 +14,7 @@ use crowd::asset::keyframes::KeyframeFile;
 #[derive(clap::Args)]
 pub struct InspectArgs {
     /// A keyframe file (skeleton or clip), a .glb/.gltf/.bvh file, or a shipped clip's name
-    /// (walk, run, greet, box, jump).
+    /// (walk, run, greet, box, jump, idle).
     #[arg(value_parser = values::name_or_path)]
     pub file: String,
     #[command(flatten)]
