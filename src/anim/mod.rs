@@ -6,6 +6,7 @@ pub mod blending;
 pub mod clip;
 pub mod compare;
 pub mod fast;
+pub mod gait;
 pub mod interp;
 pub mod matrix;
 pub mod player;

@@ -308,6 +308,31 @@ impl Skeleton {
         self.joints.iter().position(|j| j.name == name)
     }
 
+    /// The left and right foot joints, from their names (`l_ankle`, `LeftFoot`,
+    /// `mixamorig:RightToeBase`...): an ankle before a foot before a toe.
+    pub fn feet(&self) -> Option<(usize, usize)> {
+        let side = |name: &str| {
+            let n = name.to_lowercase();
+            let has = |w: &[&str]| w.iter().any(|w| n.contains(w));
+            let left = n.starts_with("l_") || n.starts_with("l.") || has(&["left", "_l", ".l"]);
+            let right = n.starts_with("r_") || n.starts_with("r.") || has(&["right", "_r", ".r"]);
+            let rank = ["ankle", "foot", "toe"].iter().position(|w| n.contains(w));
+            (left, right, rank)
+        };
+        let find = |want_left: bool| {
+            self.joints
+                .iter()
+                .enumerate()
+                .filter_map(|(i, j)| match side(&j.name) {
+                    (l, r, Some(rank)) if l != r && l == want_left => Some((rank, i)),
+                    _ => None,
+                })
+                .min()
+                .map(|(_, i)| i)
+        };
+        Some((find(true)?, find(false)?))
+    }
+
     /// The rest pose of every joint, in joint order.
     pub fn rest_pose(&self) -> Vec<Transform> {
         self.joints.iter().map(|j| j.rest).collect()

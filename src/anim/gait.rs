@@ -1,0 +1,283 @@
+//! A gait: the clips a character moves with (idle, walk, run, ...), each at the ground speed it
+//! covers, and how a speed becomes their weights and rates, in the manner of ozz-animation's
+//! blend sample. Cyclic clips carry sync points (the times their feet come down), so that the
+//! clips of a blend are sampled at one gait phase and their footfalls line up although their
+//! cycles last different times.
+
+use crate::anim::clip::Clip;
+use crate::anim::skeleton::Skeleton;
+
+/// When each foot comes down in a cyclic clip, in clip-local seconds.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SyncPoints {
+    pub left_down: f32,
+    pub right_down: f32,
+}
+
+/// A clip of a gait.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GaitClip {
+    /// Index into the clips the gait was made with.
+    pub clip: usize,
+    /// Metres per second the clip covers at rate 1.
+    pub speed: f32,
+    /// Sync points: every moving clip has them; a clip in place (idle) has none.
+    pub sync: Option<SyncPoints>,
+    /// The clip's cycle, seconds.
+    pub duration: f32,
+}
+
+/// Why clips do not make a gait.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum GaitError {
+    #[error("the gait has no clip")]
+    Empty,
+    #[error("clips '{first}' and '{second}' both cover {speed} m/s; give each clip its own speed")]
+    SameSpeed {
+        first: String,
+        second: String,
+        speed: f32,
+    },
+    #[error("clip '{clip}' moves ({speed} m/s) but does not loop: the clips of a moving gait are cycles")]
+    NotCyclic { clip: String, speed: f32 },
+    #[error("no sync point found in clip '{clip}': {why}; declare them in the clip file with <sync left-foot-down=\"S\" right-foot-down=\"S\"/>")]
+    NoSync { clip: String, why: String },
+    #[error(
+        "the gait's rates must satisfy 0 < min-rate <= 1 <= max-rate <= 4, not {min} and {max}"
+    )]
+    Rates { min: f32, max: f32 },
+    #[error("the gait needs a moving clip (a speed above 0)")]
+    NoMovingClip,
+}
+
+/// The clips of a gait, slowest first, and the rates a clip may be played at.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Gait {
+    clips: Vec<GaitClip>,
+    /// The slowest moving clip plays down to this rate before the gait blends into standing.
+    min_rate: f32,
+    /// The fastest clip plays up to this rate; faster speeds are clamped.
+    max_rate: f32,
+}
+
+/// One clip's part in a blend at some speed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GaitLayer {
+    /// Index into the gait's clips.
+    pub gait_clip: usize,
+    pub weight: f32,
+    /// Playback rate: clip seconds per second.
+    pub rate: f32,
+}
+
+/// The blend a speed asks for.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GaitBlend {
+    /// One or two layers; the weights add up to 1.
+    pub layers: [Option<GaitLayer>; 2],
+    /// The speed the blend covers (the asked speed, clamped to the gait's range).
+    pub speed: f32,
+    /// Seconds of one blended gait cycle (0 when standing still).
+    pub cycle: f32,
+}
+
+impl Gait {
+    /// A gait of `(clip index, speed, sync points)` for `clips`, with the rates' limits.
+    pub fn new(
+        clips: &[Clip],
+        members: Vec<(usize, f32, Option<SyncPoints>)>,
+        min_rate: f32,
+        max_rate: f32,
+    ) -> Result<Gait, GaitError> {
+        if !(min_rate > 0.0 && min_rate <= 1.0 && (1.0..=4.0).contains(&max_rate)) {
+            return Err(GaitError::Rates {
+                min: min_rate,
+                max: max_rate,
+            });
+        }
+        let mut gait: Vec<GaitClip> = Vec::with_capacity(members.len());
+        for (clip, speed, sync) in members {
+            let c = &clips[clip];
+            if speed > 0.0 && !c.looping() {
+                return Err(GaitError::NotCyclic {
+                    clip: c.name().to_string(),
+                    speed,
+                });
+            }
+            if speed > 0.0 && sync.is_none() {
+                return Err(GaitError::NoSync {
+                    clip: c.name().to_string(),
+                    why: "a moving clip needs them".into(),
+                });
+            }
+            if let Some(other) = gait.iter().find(|g| g.speed == speed) {
+                return Err(GaitError::SameSpeed {
+                    first: clips[other.clip].name().to_string(),
+                    second: c.name().to_string(),
+                    speed,
+                });
+            }
+            gait.push(GaitClip {
+                clip,
+                speed,
+                sync,
+                duration: c.duration(),
+            });
+        }
+        if gait.is_empty() {
+            return Err(GaitError::Empty);
+        }
+        if gait.iter().all(|g| g.speed == 0.0) {
+            return Err(GaitError::NoMovingClip);
+        }
+        gait.sort_by(|a, b| a.speed.total_cmp(&b.speed));
+        Ok(Gait {
+            clips: gait,
+            min_rate,
+            max_rate,
+        })
+    }
+
+    pub fn clips(&self) -> &[GaitClip] {
+        &self.clips
+    }
+
+    /// The fastest speed the gait covers.
+    pub fn max_speed(&self) -> f32 {
+        self.clips.last().map_or(0.0, |c| c.speed * self.max_rate)
+    }
+
+    /// Weights and rates for `speed` (m/s): between two moving clips, the weights for which
+    /// the blended stride covers the speed, each clip stretched to the blended cycle; below
+    /// the slowest moving clip, that clip slows down to the minimum rate and then blends into
+    /// the clip in place (if the gait has one) by weight; above the fastest, it speeds up to the
+    /// maximum rate, beyond which the speed is clamped.
+    pub fn blend_at(&self, speed: f32) -> GaitBlend {
+        let speed = if speed.is_finite() {
+            speed.clamp(0.0, self.max_speed())
+        } else {
+            0.0
+        };
+        let moving: Vec<usize> = (0..self.clips.len())
+            .filter(|&i| self.clips[i].speed > 0.0)
+            .collect();
+        let standing = (0..self.clips.len()).find(|&i| self.clips[i].speed == 0.0);
+        let slowest = moving[0];
+        let fastest = *moving.last().expect("a moving clip");
+        let alone = |i: usize, rate: f32| {
+            let c = &self.clips[i];
+            GaitBlend {
+                layers: [
+                    Some(GaitLayer {
+                        gait_clip: i,
+                        weight: 1.0,
+                        rate,
+                    }),
+                    None,
+                ],
+                speed: c.speed * rate,
+                cycle: c.duration / rate,
+            }
+        };
+        let slow = &self.clips[slowest];
+        if speed < slow.speed * self.min_rate {
+            // Standing blends in by weight; the moving clip keeps its slowest rate and cycle.
+            let weight = speed / (slow.speed * self.min_rate);
+            let walking = GaitLayer {
+                gait_clip: slowest,
+                weight,
+                rate: self.min_rate,
+            };
+            return match standing {
+                Some(s) => GaitBlend {
+                    layers: [
+                        Some(GaitLayer {
+                            gait_clip: s,
+                            weight: 1.0 - weight,
+                            rate: 1.0,
+                        }),
+                        Some(walking),
+                    ],
+                    speed,
+                    cycle: slow.duration / self.min_rate,
+                },
+                None => GaitBlend {
+                    speed: slow.speed * self.min_rate,
+                    ..alone(slowest, self.min_rate)
+                },
+            };
+        }
+        if speed <= slow.speed {
+            return alone(slowest, speed / slow.speed);
+        }
+        let fast = &self.clips[fastest];
+        if speed >= fast.speed {
+            return alone(fastest, speed / fast.speed);
+        }
+        let pair = moving
+            .windows(2)
+            .find(|w| speed <= self.clips[w[1]].speed)
+            .expect("between the slowest and fastest");
+        let (a, b) = (&self.clips[pair[0]], &self.clips[pair[1]]);
+        // Weight of b such that (1-w) a.speed a.d + w b.speed b.d = speed ((1-w) a.d + w b.d).
+        let w = a.duration * (speed - a.speed)
+            / (b.duration * (b.speed - speed) + a.duration * (speed - a.speed));
+        let cycle = (1.0 - w) * a.duration + w * b.duration;
+        GaitBlend {
+            layers: [
+                Some(GaitLayer {
+                    gait_clip: pair[0],
+                    weight: 1.0 - w,
+                    rate: a.duration / cycle,
+                }),
+                Some(GaitLayer {
+                    gait_clip: pair[1],
+                    weight: w,
+                    rate: b.duration / cycle,
+                }),
+            ],
+            speed,
+            cycle,
+        }
+    }
+
+    /// Clip-local time of gait clip `i` at gait phase `phase` (0..1 from its left foot down).
+    pub fn clip_time(&self, i: usize, phase: f32) -> f32 {
+        let c = &self.clips[i];
+        let start = c.sync.map_or(0.0, |s| s.left_down);
+        let t = start + phase.rem_euclid(1.0) * c.duration;
+        t - (t / c.duration).floor() * c.duration
+    }
+}
+
+/// Finds the sync points of a cyclic clip from its feet: each foot comes down when it reaches
+/// the bottom 1.5 cm of its height range after being above it.
+pub fn find_sync_points(skeleton: &Skeleton, clip: &Clip) -> Result<SyncPoints, String> {
+    let (left, right) = skeleton.feet().ok_or("the skeleton has no left and right foot joints (names with left/right or l_/r_ and ankle, foot or toe)")?;
+    let samples = 240;
+    let d = clip.duration();
+    let t0 = clip.key_times()[0];
+    let times: Vec<f32> = (0..samples)
+        .map(|i| t0 + (d - t0) * i as f32 / samples as f32)
+        .collect();
+    let frames = crate::anim::poses::model_poses(skeleton, clip, &times);
+    let down = |j: usize| -> Option<f32> {
+        let heights: Vec<f32> = frames.iter().map(|f| f[j].w_axis.y).collect();
+        let low = heights.iter().copied().fold(f32::INFINITY, f32::min);
+        let high = heights.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+        if high - low < 0.02 {
+            return None;
+        }
+        let planted = |i: usize| heights[i % samples] <= low + 0.015;
+        (0..samples)
+            .find(|&i| planted(i) && !planted(i + samples - 1))
+            .map(|i| times[i])
+    };
+    match (down(left), down(right)) {
+        (Some(left_down), Some(right_down)) => Ok(SyncPoints {
+            left_down,
+            right_down,
+        }),
+        _ => Err("a foot never lifts 2 cm and comes down again in the clip".into()),
+    }
+}

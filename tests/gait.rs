@@ -1,0 +1,160 @@
+//! Gaits: speeds turned into clip weights and rates so that the blended stride covers the
+//! speed, and sync points found from the feet.
+
+use crowd::anim::gait::{find_sync_points, Gait, GaitError, SyncPoints};
+use crowd::asset;
+
+/// idle, walk and run of the shipped humanoid, with sync points half a cycle apart.
+fn humanoid_gait() -> (Vec<crowd::anim::clip::Clip>, Gait) {
+    let (_, clips) = asset::load_clips(&["idle", "walk", "run"]).unwrap();
+    let sync = |d: f32| {
+        Some(SyncPoints {
+            left_down: 0.0,
+            right_down: d / 2.0,
+        })
+    };
+    let members = vec![
+        (0, 0.0, None),
+        (1, clips[1].ground_speed(), sync(clips[1].duration())),
+        (2, clips[2].ground_speed(), sync(clips[2].duration())),
+    ];
+    let gait = Gait::new(&clips, members, 0.6, 1.3).unwrap();
+    (clips, gait)
+}
+
+#[test]
+fn weights_add_up_to_one_and_the_blended_stride_covers_the_speed() {
+    let (_, gait) = humanoid_gait();
+    let max = gait.max_speed();
+    assert!((max - 3.3 * 1.3).abs() < 1e-4, "{max}");
+    let mut previous: Option<Vec<f32>> = None;
+    for i in 0..=2000 {
+        let v = max * i as f32 / 2000.0;
+        let blend = gait.blend_at(v);
+        let layers: Vec<_> = blend.layers.iter().flatten().collect();
+        let total: f32 = layers.iter().map(|l| l.weight).sum();
+        assert!(
+            (total - 1.0).abs() < 1e-5,
+            "{v} m/s: weights add up to {total}"
+        );
+        assert!(
+            (blend.speed - v).abs() < 1e-4,
+            "{v} m/s: covers {}",
+            blend.speed
+        );
+        // The moving layers' strides, blended, cover the speed over the blended cycle.
+        let moving: Vec<_> = layers
+            .iter()
+            .filter(|l| gait.clips()[l.gait_clip].speed > 0.0)
+            .collect();
+        let stride: f32 = moving
+            .iter()
+            .map(|l| {
+                l.weight * gait.clips()[l.gait_clip].speed * gait.clips()[l.gait_clip].duration
+            })
+            .sum();
+        let stride_weight: f32 = moving.iter().map(|l| l.weight).sum();
+        if v > 0.0 && blend.cycle > 0.0 && layers.len() == 2 && moving.len() == 2 {
+            assert!(
+                (stride / blend.cycle - v).abs() < 1e-3,
+                "{v} m/s: stride {stride}, cycle {}",
+                blend.cycle
+            );
+        }
+        assert!(stride_weight <= 1.0 + 1e-6);
+        // A clip played alone stays within the gait's rates (in a blend, each clip is
+        // stretched to the blended cycle instead).
+        if let [l] = moving[..] {
+            assert!(
+                (0.6 - 1e-5..=1.3 + 1e-5).contains(&l.rate),
+                "{v} m/s: rate {}",
+                l.rate
+            );
+        }
+        // Weights per clip change continuously with speed.
+        let mut per_clip = vec![0.0f32; gait.clips().len()];
+        for l in &layers {
+            per_clip[l.gait_clip] += l.weight;
+        }
+        if let Some(p) = &previous {
+            let jump = p
+                .iter()
+                .zip(&per_clip)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f32::max);
+            assert!(jump < 0.01, "{v} m/s: weights jump by {jump}");
+        }
+        previous = Some(per_clip);
+    }
+    // Beyond the fastest rate, the speed is clamped.
+    assert_eq!(gait.blend_at(100.0).speed, gait.max_speed());
+    assert_eq!(gait.blend_at(f32::NAN).speed, 0.0);
+}
+
+#[test]
+fn both_clips_of_a_blend_reach_their_footfalls_at_one_phase() {
+    let (_, gait) = humanoid_gait();
+    for phase in [0.0f32, 0.5] {
+        for (i, c) in gait.clips().iter().enumerate() {
+            let Some(sync) = c.sync else { continue };
+            let want = if phase == 0.0 {
+                sync.left_down
+            } else {
+                sync.right_down
+            };
+            assert!(
+                (gait.clip_time(i, phase) - want).abs() < 1e-5,
+                "clip {i} at phase {phase}"
+            );
+        }
+    }
+}
+
+#[test]
+fn bad_gaits_are_refused() {
+    let (_, mut clips) = asset::load_clips(&["idle", "walk", "run"]).unwrap();
+    let mut once = clips[1].clone();
+    once.set_looping(false).unwrap();
+    clips.push(once);
+    let sync = Some(SyncPoints {
+        left_down: 0.0,
+        right_down: 0.5,
+    });
+    let new = |members, min, max| Gait::new(&clips, members, min, max).unwrap_err();
+    assert!(matches!(
+        new(vec![(1, 1.0, sync), (2, 1.0, sync)], 0.6, 1.3),
+        GaitError::SameSpeed { .. }
+    ));
+    assert!(matches!(
+        new(vec![(3, 2.0, sync)], 0.6, 1.3),
+        GaitError::NotCyclic { .. }
+    ));
+    assert!(matches!(
+        new(vec![(1, 1.0, None)], 0.6, 1.3),
+        GaitError::NoSync { .. }
+    ));
+    assert!(matches!(
+        new(vec![(0, 0.0, None)], 0.6, 1.3),
+        GaitError::NoMovingClip
+    ));
+    assert!(matches!(new(vec![], 0.6, 1.3), GaitError::Empty));
+    assert!(matches!(
+        new(vec![(1, 1.0, sync)], 0.0, 1.3),
+        GaitError::Rates { .. }
+    ));
+}
+
+#[test]
+fn the_run_comes_down_on_alternate_feet_half_a_cycle_apart() {
+    let (skeleton, clips) = asset::load_clips(&["run"]).unwrap();
+    let run = &clips[0];
+    let sync = find_sync_points(&skeleton, run).unwrap();
+    let apart = (sync.right_down - sync.left_down).rem_euclid(run.duration());
+    assert!(
+        (apart - run.duration() / 2.0).abs() < 0.1 * run.duration(),
+        "{sync:?}"
+    );
+    // A clip whose feet never leave the ground has no footfalls to find.
+    let (skeleton, clips) = asset::load_clips(&["idle"]).unwrap();
+    assert!(find_sync_points(&skeleton, &clips[0]).is_err());
+}
