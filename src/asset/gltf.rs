@@ -27,6 +27,9 @@ use crate::anim::skeleton::{JointDesc, Skeleton};
 use crate::anim::transform::Transform;
 use crate::error::{short, Error, Result};
 
+/// Channels times key times that an import may evaluate: a bound on its time.
+const MAX_CHANNEL_SAMPLES: usize = 1 << 26;
+
 /// Samples per key interval of a CUBICSPLINE channel.
 const CUBIC_SAMPLES: usize = 8;
 
@@ -260,6 +263,14 @@ fn import(
     times.dedup();
     clip::check_size(times.len(), skeleton.len())
         .map_err(|e| format!("animation '{animation_name}': {e}"))?;
+    // Every channel is evaluated at every time of the merged timeline.
+    if times.len().saturating_mul(channels.len()) > MAX_CHANNEL_SAMPLES {
+        return Err(format!(
+            "animation '{animation_name}' has {} channels over {} key times, more than the {MAX_CHANNEL_SAMPLES} channel samples crowd evaluates; resample it",
+            channels.len(),
+            times.len()
+        ));
+    }
     // Channels act on the nodes' own transforms, in file units, before the root is folded.
     let mut node_of = vec![0; skeleton.len()];
     for (&node, &i) in &index_of {
