@@ -1,6 +1,8 @@
 //! Gaits: speeds turned into clip weights and rates so that the blended stride covers the
 //! speed, and sync points found from the feet.
 
+mod common;
+
 use crowd::anim::gait::{find_sync_points, Gait, GaitError, SyncPoints};
 use crowd::asset;
 
@@ -145,16 +147,47 @@ fn bad_gaits_are_refused() {
 }
 
 #[test]
-fn the_run_comes_down_on_alternate_feet_half_a_cycle_apart() {
-    let (skeleton, clips) = asset::load_clips(&["run"]).unwrap();
-    let run = &clips[0];
-    let sync = find_sync_points(&skeleton, run).unwrap();
-    let apart = (sync.right_down - sync.left_down).rem_euclid(run.duration());
+fn walk_and_run_come_down_on_alternate_feet_half_a_cycle_apart() {
+    let (skeleton, clips) = asset::load_clips(&["walk", "run"]).unwrap();
+    for clip in &clips {
+        let sync = find_sync_points(&skeleton, clip).unwrap();
+        let apart = (sync.right_down - sync.left_down).rem_euclid(clip.duration());
+        assert!(
+            (apart - clip.duration() / 2.0).abs() < 0.05 * clip.duration(),
+            "{}: {sync:?}",
+            clip.name()
+        );
+    }
+    // The walk's right heel strikes at its third key (0.28 s), the left half a cycle later.
+    let walk = find_sync_points(&skeleton, &clips[0]).unwrap();
     assert!(
-        (apart - run.duration() / 2.0).abs() < 0.1 * run.duration(),
-        "{sync:?}"
+        (walk.right_down - 0.28).abs() < 0.01 && (walk.left_down - 0.84).abs() < 0.01,
+        "{walk:?}"
     );
-    // A clip whose feet never leave the ground has no footfalls to find.
+    // A clip whose feet do not step has no footfalls to find.
     let (skeleton, clips) = asset::load_clips(&["idle"]).unwrap();
     assert!(find_sync_points(&skeleton, &clips[0]).is_err());
+}
+
+#[test]
+fn imported_walks_have_footfalls_too() {
+    // CesiumMan's feet are found as the lowest joint of each side (leg_joint_L_5, ..._R_5);
+    // its clip is one cycle of two steps.
+    let path = common::repo_path("tests/data/gltf/CesiumMan.glb");
+    let (skeleton, clips) = asset::load_clips(&[path.to_str().unwrap()]).unwrap();
+    let feet = skeleton.feet().unwrap();
+    assert_eq!(
+        (
+            skeleton.joints()[feet.0].name.as_str(),
+            skeleton.joints()[feet.1].name.as_str()
+        ),
+        ("leg_joint_L_5", "leg_joint_R_5")
+    );
+    let clip = &clips[0];
+    let sync = find_sync_points(&skeleton, clip).unwrap();
+    let apart = (sync.right_down - sync.left_down).rem_euclid(clip.duration());
+    assert!(
+        (apart - clip.duration() / 2.0).abs() < 0.05 * clip.duration(),
+        "{sync:?}"
+    );
 }

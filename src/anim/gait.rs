@@ -250,34 +250,38 @@ impl Gait {
     }
 }
 
-/// Finds the sync points of a cyclic clip from its feet: each foot comes down when it reaches
-/// the bottom 1.5 cm of its height range after being above it.
+/// Finds the sync points of a cyclic clip from its feet: a foot comes down at the end of its
+/// swing, when it is farthest forward of the root (+Z, the way characters face and clips travel
+/// once in place). A foot that moves less than 5 cm forward and back does not step.
 pub fn find_sync_points(skeleton: &Skeleton, clip: &Clip) -> Result<SyncPoints, String> {
-    let (left, right) = skeleton.feet().ok_or("the skeleton has no left and right foot joints (names with left/right or l_/r_ and ankle, foot or toe)")?;
-    let samples = 240;
-    let d = clip.duration();
+    let (left, right) = skeleton.feet().ok_or(
+        "the skeleton has no left and right foot joints (names with left/right or l_/r_ and ankle, foot or toe)",
+    )?;
+    let samples = 480;
     let t0 = clip.key_times()[0];
+    let span = clip.duration() - t0;
     let times: Vec<f32> = (0..samples)
-        .map(|i| t0 + (d - t0) * i as f32 / samples as f32)
+        .map(|i| t0 + span * i as f32 / samples as f32)
         .collect();
     let frames = crate::anim::poses::model_poses(skeleton, clip, &times);
     let down = |j: usize| -> Option<f32> {
-        let heights: Vec<f32> = frames.iter().map(|f| f[j].w_axis.y).collect();
-        let low = heights.iter().copied().fold(f32::INFINITY, f32::min);
-        let high = heights.iter().copied().fold(f32::NEG_INFINITY, f32::max);
-        if high - low < 0.02 {
-            return None;
-        }
-        let planted = |i: usize| heights[i % samples] <= low + 0.015;
-        (0..samples)
-            .find(|&i| planted(i) && !planted(i + samples - 1))
-            .map(|i| times[i])
+        let forward: Vec<f32> = frames
+            .iter()
+            .map(|f| f[j].w_axis.z - f[0].w_axis.z)
+            .collect();
+        let (lo, hi) = forward
+            .iter()
+            .fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), &z| {
+                (lo.min(z), hi.max(z))
+            });
+        let farthest = (0..samples).max_by(|&a, &b| forward[a].total_cmp(&forward[b]))?;
+        (hi - lo >= 0.05).then_some(times[farthest])
     };
     match (down(left), down(right)) {
         (Some(left_down), Some(right_down)) => Ok(SyncPoints {
             left_down,
             right_down,
         }),
-        _ => Err("a foot never lifts 2 cm and comes down again in the clip".into()),
+        _ => Err("a foot does not step (it moves less than 5 cm forward and back)".into()),
     }
 }

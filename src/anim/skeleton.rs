@@ -308,8 +308,9 @@ impl Skeleton {
         self.joints.iter().position(|j| j.name == name)
     }
 
-    /// The left and right foot joints, from their names (`l_ankle`, `LeftFoot`,
-    /// `mixamorig:RightToeBase`...): an ankle before a foot before a toe.
+    /// The left and right foot joints: by name (`l_ankle`, `LeftFoot`, `RightToeBase`...; an
+    /// ankle before a foot before a toe), else the lowest joint of each side in the rest pose
+    /// (`leg_joint_L_5`).
     pub fn feet(&self) -> Option<(usize, usize)> {
         let side = |name: &str| {
             let n = name.to_lowercase();
@@ -319,16 +320,23 @@ impl Skeleton {
             let rank = ["ankle", "foot", "toe"].iter().position(|w| n.contains(w));
             (left, right, rank)
         };
+        let rest = crate::anim::sampling::rest_model(self);
         let find = |want_left: bool| {
-            self.joints
-                .iter()
-                .enumerate()
-                .filter_map(|(i, j)| match side(&j.name) {
-                    (l, r, Some(rank)) if l != r && l == want_left => Some((rank, i)),
-                    _ => None,
+            let sided = || {
+                self.joints.iter().enumerate().filter_map(move |(i, j)| {
+                    let (l, r, rank) = side(&j.name);
+                    (l != r && l == want_left).then_some((i, rank))
                 })
+            };
+            let by_name = sided()
+                .filter_map(|(i, rank)| rank.map(|r| (r, i)))
                 .min()
-                .map(|(_, i)| i)
+                .map(|(_, i)| i);
+            by_name.or_else(|| {
+                sided()
+                    .map(|(i, _)| i)
+                    .min_by(|&a, &b| rest[a].w_axis.y.total_cmp(&rest[b].w_axis.y))
+            })
         };
         Some((find(true)?, find(false)?))
     }
