@@ -191,3 +191,114 @@ fn imported_walks_have_footfalls_too() {
         "{sync:?}"
     );
 }
+
+mod files {
+    use super::common;
+    use crowd::asset::gait;
+    use crowd::asset::import::ImportOptions;
+    use std::path::Path;
+
+    /// A folder with the shipped keyframe files and `gait` as `g.gait.xml`; the gait's load
+    /// error, or its clips' names and speeds.
+    fn load(case: &str, gait_xml: &str) -> Result<Vec<(String, f32)>, String> {
+        let dir = common::temp_dir(case);
+        for (name, text) in crowd::asset::SHIPPED_FILES {
+            let file = Path::new(name).file_name().unwrap();
+            std::fs::write(dir.join(file), text).unwrap();
+        }
+        std::fs::write(
+            dir.join("stiff.clip.xml"),
+            crowd::asset::SHIPPED_FILES[1]
+                .1
+                .replace("loop=\"true\"", "loop=\"false\""),
+        )
+        .unwrap();
+        std::fs::write(dir.join("g.gait.xml"), gait_xml).unwrap();
+        let set = gait::load(&dir.join("g.gait.xml"), &ImportOptions::default())
+            .map_err(|e| e.to_string())?;
+        Ok(set
+            .gait
+            .clips()
+            .iter()
+            .map(|c| (set.clips[c.clip].name().to_string(), c.speed))
+            .collect())
+    }
+
+    fn gait(clips: &str) -> String {
+        format!("<gait name=\"g\">\n{clips}\n</gait>\n")
+    }
+
+    #[test]
+    fn the_shipped_gait_is_idle_walk_and_run() {
+        let set = gait::load(
+            Path::new(crowd::asset::SHIPPED_GAIT),
+            &ImportOptions::default(),
+        )
+        .unwrap();
+        let got: Vec<(&str, f32)> = set
+            .gait
+            .clips()
+            .iter()
+            .map(|c| (set.clips[c.clip].name(), c.speed))
+            .collect();
+        assert_eq!(got, [("idle", 0.0), ("walk", 1.07), ("run", 3.3)]);
+        assert!(set.gait.clips()[0].sync.is_none());
+        assert!(set.gait.clips()[1..].iter().all(|c| c.sync.is_some()));
+        assert!((set.gait.max_speed() - 4.29).abs() < 1e-4);
+    }
+
+    #[test]
+    fn speeds_and_footfalls_may_be_given() {
+        let got = load(
+            "given",
+            &gait(r#"<clip file="walk.clip.xml" speed="1.2" left-foot-down="0.84" right-foot-down="0.28"/>"#),
+        )
+        .unwrap();
+        assert_eq!(got, [("walk".to_string(), 1.2)]);
+    }
+
+    #[test]
+    fn bad_gait_files_name_the_file_the_line_and_what_to_fix() {
+        let cases: &[(&str, String, &[&str])] = &[
+            ("unknown", gait(r#"  <clip file="crawl.clip.xml"/>"#), &["g.gait.xml:2:", "crawl.clip.xml", "'file'"]),
+            (
+                "same-speed",
+                gait("  <clip file=\"walk.clip.xml\"/>\n  <clip file=\"run.clip.xml\" speed=\"1.07\"/>"),
+                &["g.gait.xml:3:", "both cover 1.07 m/s"],
+            ),
+            ("not-cyclic", gait(r#"  <clip file="stiff.clip.xml"/>"#), &["g.gait.xml:2:", "does not loop"]),
+            (
+                "no-sync",
+                gait(r#"  <clip file="greet.clip.xml" speed="1"/>"#),
+                &["g.gait.xml:2:", "no sync point found", "left-foot-down"],
+            ),
+            (
+                "half-sync",
+                gait(r#"  <clip file="walk.clip.xml" left-foot-down="0.2"/>"#),
+                &["g.gait.xml:2:", "give both"],
+            ),
+            (
+                "sync-outside",
+                gait(r#"  <clip file="walk.clip.xml" left-foot-down="5" right-foot-down="0.2"/>"#),
+                &["g.gait.xml:2:", "outside the clip"],
+            ),
+            (
+                "rates",
+                "<gait min-rate=\"2\"><clip file=\"walk.clip.xml\"/></gait>".to_string(),
+                &["g.gait.xml:1:", "min-rate"],
+            ),
+            ("empty", gait(""), &["g.gait.xml:1:", "no <clip>"]),
+            (
+                "escape",
+                gait(r#"  <clip file="../walk.clip.xml"/>"#),
+                &["g.gait.xml:2:", "'..'"],
+            ),
+        ];
+        for (case, xml, needles) in cases {
+            let message = load(case, xml).unwrap_err();
+            for n in *needles {
+                assert!(message.contains(n), "{case}: lacks {n:?}: {message}");
+            }
+        }
+    }
+}

@@ -1,4 +1,4 @@
-//! Mutation testing of every parser, in process: thousands of inputs made from the shipped and
+//! Mutation testing of every parser (skeleton, clip and gait XML, BVH, .glb, .gltf), in process: thousands of inputs made from the shipped and
 //! tests/data files by fixed-seed mutations (byte flips, truncation, numbers replaced by huge,
 //! NaN, infinite, empty or non-numeric values, duplicated, deleted and swapped lines, deep
 //! nesting, huge declared counts). Every result must be a value or an error; a panic, a
@@ -347,6 +347,27 @@ fn mutated_inputs_give_values_or_errors() {
         });
     }
 
+    // Gait files, which name the shipped clips beside them.
+    let gait_path = Path::new(crowd::asset::SHIPPED_GAIT);
+    let gait_text = crowd::asset::read_text(gait_path).unwrap();
+    for i in 0..400 {
+        let input = mutate(gait_text.as_bytes(), &mut rng, ("<clip>", "</clip>"), None);
+        campaign.run(format!("gait #{i}"), || {
+            crowd::asset::gait::parse(&text(&input), gait_path, &ImportOptions::default())
+                .map(|set| {
+                    let top = set.gait.max_speed();
+                    // Every speed gives weights that add up to 1.
+                    for k in 0..=20 {
+                        let blend = set.gait.blend_at(top * k as f32 / 20.0);
+                        let total: f32 = blend.layers.iter().flatten().map(|l| l.weight).sum();
+                        assert!((total - 1.0).abs() < 1e-4 && blend.speed.is_finite());
+                    }
+                    None
+                })
+                .map_err(|e| e.to_string())
+        });
+    }
+
     // The first 40 frames of two captures keep each case quick.
     for name in ["cmu_cgspeed/02_01.bvh", "cmu_iclone/002_03.bvh"] {
         let whole =
@@ -434,5 +455,5 @@ fn mutated_inputs_give_values_or_errors() {
             .collect::<Vec<_>>()
             .join("\n")
     );
-    assert!(campaign.cases >= 8000);
+    assert!(campaign.cases >= 8500);
 }

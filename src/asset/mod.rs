@@ -7,6 +7,7 @@ mod bones;
 pub mod bvh;
 mod dom;
 pub mod files;
+pub mod gait;
 pub mod gltf;
 mod gltf_data;
 pub mod import;
@@ -52,7 +53,14 @@ pub const SHIPPED_FILES: &[(&str, &str)] = &[
         "keyframes/idle.clip.xml",
         include_str!("../../keyframes/idle.clip.xml"),
     ),
+    (
+        "keyframes/humanoid.gait.xml",
+        include_str!("../../keyframes/humanoid.gait.xml"),
+    ),
 ];
+
+/// The shipped humanoid's gait: idle, walk and run.
+pub const SHIPPED_GAIT: &str = "keyframes/humanoid.gait.xml";
 
 /// Names of the shipped clips, each `keyframes/<name>.clip.xml`.
 pub const SHIPPED_CLIPS: &[&str] = &["walk", "run", "greet", "box", "jump", "idle"];

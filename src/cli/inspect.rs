@@ -13,8 +13,8 @@ use crowd::asset::keyframes::KeyframeFile;
 /// Summarise a skeleton or clip file.
 #[derive(clap::Args)]
 pub struct InspectArgs {
-    /// A keyframe file (skeleton or clip), a .glb/.gltf/.bvh file, or a shipped clip's name
-    /// (walk, run, greet, box, jump, idle).
+    /// A keyframe file (skeleton, clip or gait), a .glb/.gltf/.bvh file, or a shipped clip's
+    /// name (walk, run, greet, box, jump, idle).
     #[arg(value_parser = values::name_or_path)]
     pub file: String,
     #[command(flatten)]
@@ -24,6 +24,9 @@ pub struct InspectArgs {
 pub fn run(args: &InspectArgs) -> Result<()> {
     let path = &asset::clip_path(&args.file);
     let import = &args.import.options();
+    if path.to_string_lossy().ends_with(".gait.xml") {
+        return print_gait(path, &asset::gait::load(path, import)?);
+    }
     let is_skeleton = asset::ClipFormat::of(path) == asset::ClipFormat::Keyframes
         && matches!(asset::load_keyframe_file(path)?, KeyframeFile::Skeleton(_));
     match is_skeleton {
@@ -106,4 +109,57 @@ fn print_skeleton(path: &Path, skeleton: &Skeleton) {
             format!("({:.2}, {:.2}, {:.2})", t.x, t.y, t.z)
         );
     }
+}
+
+/// A gait's clips and what a few speeds make of them.
+fn print_gait(path: &Path, set: &asset::gait::GaitSet) -> Result<()> {
+    let gait = &set.gait;
+    println!("gait        {}", path.display());
+    println!(
+        "skeleton    {} ({} joints)",
+        set.skeleton.name(),
+        set.skeleton.len()
+    );
+    for c in gait.clips() {
+        let clip = &set.clips[c.clip];
+        let sync = c.sync.map_or("no footfalls (in place)".to_string(), |s| {
+            format!(
+                "left foot down {:.3} s, right {:.3} s",
+                s.left_down, s.right_down
+            )
+        });
+        println!(
+            "clip        {:<10} {:>5.2} m/s, cycle {:.3} s, {sync}",
+            clip.name(),
+            c.speed,
+            c.duration
+        );
+    }
+    println!("max speed   {:.2} m/s", gait.max_speed());
+    println!();
+    println!(
+        "{:>9}  {:>9}  layers (clip weight x rate)",
+        "speed", "cycle"
+    );
+    let steps = 8;
+    for i in 0..=steps {
+        let v = gait.max_speed() * i as f32 / steps as f32;
+        let blend = gait.blend_at(v);
+        let layers: Vec<String> = blend
+            .layers
+            .iter()
+            .flatten()
+            .map(|l| {
+                let clip = &set.clips[gait.clips()[l.gait_clip].clip];
+                format!("{} {:.2} x {:.2}", clip.name(), l.weight, l.rate)
+            })
+            .collect();
+        println!(
+            "{:>5.2} m/s  {:>7.3} s  {}",
+            blend.speed,
+            blend.cycle,
+            layers.join(", ")
+        );
+    }
+    Ok(())
 }
