@@ -5,7 +5,7 @@ use clap::{Parser, Subcommand};
 
 mod cli;
 
-use cli::{bench, inspect, poses, render, values, verify, view};
+use cli::{bench, gait, inspect, poses, render, values, verify, view};
 
 /// Keyframe crowd animation: quaternion slerp and forward kinematics for thousands of humans.
 #[derive(Parser)]
@@ -23,6 +23,7 @@ enum Command {
     Bench(bench::BenchArgs),
     View(view::ViewArgs),
     Render(render::RenderArgs),
+    Gait(gait::GaitArgs),
 }
 
 fn main() -> ExitCode {
@@ -50,6 +51,7 @@ fn run(command: &Command) -> Result<()> {
         Command::Bench(args) => bench::command(args),
         Command::View(args) => view::run(args),
         Command::Render(args) => render::run(args),
+        Command::Gait(args) => gait::run(args),
     }
 }
 

@@ -302,3 +302,106 @@ mod files {
         }
     }
 }
+
+mod motion {
+    use crowd::asset;
+    use crowd::asset::import::ImportOptions;
+    use crowd::sim::motion::{MotionLimits, MotionState};
+    use glam::Vec2;
+    use std::path::Path;
+
+    #[test]
+    fn a_body_follows_its_desired_velocity_within_its_limits() {
+        let set =
+            asset::gait::load(Path::new(asset::SHIPPED_GAIT), &ImportOptions::default()).unwrap();
+        let limits = MotionLimits::default();
+        let dt = 1.0 / 60.0;
+        let mut state = MotionState::at(Vec2::ZERO, 0.0);
+        // Asked to run to the side: it speeds up and turns no faster than it may.
+        let desired = Vec2::new(3.0, 0.0);
+        let mut travel = 0.0;
+        for _ in 0..240 {
+            let next = state.step(desired, &set.gait, &limits, dt);
+            assert!((next.speed - state.speed).abs() <= limits.acceleration * dt + 1e-5);
+            let turn = (next.heading - state.heading).rem_euclid(std::f32::consts::TAU);
+            let turn = turn.min(std::f32::consts::TAU - turn);
+            assert!(
+                turn <= limits.turn_rate * dt + 1e-5,
+                "turned {turn} in one step"
+            );
+            assert!((0.0..1.0).contains(&next.phase));
+            travel += (next.position - state.position).length();
+            state = next;
+        }
+        assert!((state.speed - 3.0).abs() < 1e-4, "{state:?}");
+        assert!(
+            (state.heading - std::f32::consts::FRAC_PI_2).abs() < 1e-4,
+            "{state:?}"
+        );
+        // Travel is the integral of the speed, step by step.
+        assert!(travel > 0.0 && state.position.x > 0.0);
+        // Asked to stop, it slows down to standing, and its phase stays put there.
+        for _ in 0..120 {
+            state = state.step(Vec2::ZERO, &set.gait, &limits, dt);
+        }
+        assert_eq!(state.speed, 0.0);
+        let still = state.step(Vec2::ZERO, &set.gait, &limits, dt);
+        assert_eq!(still.position, state.position);
+    }
+}
+
+#[test]
+fn crowd_gait_prints_its_table_and_writes_json_csv_and_chart() {
+    let dir = common::temp_dir("gait-command");
+    let outcome = common::run_crowd(
+        &dir,
+        &[
+            "gait", "--ramp", "0:4:6", "--fps", "30", "--json", "g.json", "--csv", "g.csv",
+            "--plot", "g.png",
+        ],
+    );
+    assert_eq!(outcome.code, 0, "{}", outcome.stderr);
+    for band in [
+        "0.0-0.5 m/s",
+        "3.5-4.0 m/s",
+        "idle",
+        "walk",
+        "run",
+        "planted foot speed over the run",
+    ] {
+        assert!(
+            outcome.stdout.contains(band),
+            "lacks {band}:\n{}",
+            outcome.stdout
+        );
+    }
+    // The travel is the integral of the speed.
+    let travel = outcome.stdout.split("travel").nth(1).unwrap();
+    let numbers: Vec<f32> = travel
+        .split(|c: char| !(c.is_ascii_digit() || c == '.'))
+        .filter_map(|w| w.parse().ok())
+        .collect();
+    assert!((numbers[0] - numbers[1]).abs() < 1e-2, "{travel}");
+    let doc: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("g.json")).unwrap()).unwrap();
+    let frames = doc["frames"].as_array().unwrap();
+    assert_eq!(frames.len(), 2 * 6 * 30 + 1);
+    assert_eq!(doc["joints"].as_array().unwrap().len(), 17);
+    let last_run = frames[180]["weights"]["run"].as_f64().unwrap();
+    assert!(
+        last_run > 0.9,
+        "at the top of the ramp the run weighs {last_run}"
+    );
+    assert_eq!(
+        frames[180]["world"].as_array().unwrap()[0]
+            .as_array()
+            .unwrap()
+            .len(),
+        16
+    );
+    let csv = std::fs::read_to_string(dir.join("g.csv")).unwrap();
+    assert!(
+        csv.starts_with("time,desired_speed,speed,phase,cycle,weight_idle,weight_walk,weight_run")
+    );
+    assert!(std::fs::metadata(dir.join("g.png")).unwrap().len() > 1000);
+}

@@ -3,6 +3,7 @@
 
 pub mod args;
 pub mod bench;
+pub mod gait;
 pub mod inspect;
 pub mod poses;
 pub mod render;

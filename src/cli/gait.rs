@@ -1,0 +1,453 @@
+//! `crowd gait`: one body whose desired speed ramps up and back down, through the gait's
+//! clips; per speed band the clips' weights, the cadence, the stride and how fast a foot on
+//! the ground moves (it should not: a planted foot that moves slides).
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+use anyhow::Result;
+use glam::{Mat4, Vec2};
+use plotters::prelude::*;
+
+use super::args::ImportArgs;
+use super::values;
+use crowd::asset;
+use crowd::asset::gait::GaitSet;
+use crowd::sim::motion::{pose, GaitScratch, MotionLimits, MotionState};
+
+/// A foot counts as on the ground within this height of its lowest, metres.
+pub const GROUND_BAND: f32 = 0.015;
+/// Width of the speed bands of the table, m/s.
+const BAND: f32 = 0.5;
+
+/// Walk one body through a gait while its desired speed ramps, and measure its feet.
+#[derive(clap::Args)]
+pub struct GaitArgs {
+    /// The gait file (default: the shipped humanoid's idle, walk and run).
+    #[arg(long, default_value = asset::SHIPPED_GAIT, value_parser = values::path)]
+    pub gait: PathBuf,
+    /// Desired speed from FROM to TO m/s over SECONDS, then back.
+    #[arg(long, default_value = "0:4:20", value_parser = parse_ramp)]
+    pub ramp: (f32, f32, f32),
+    /// Frames (steps) per second.
+    #[arg(long, default_value_t = 60.0, allow_negative_numbers = true, value_parser = values::number(10.0, 1000.0, "steps per second"))]
+    pub fps: f32,
+    /// Per frame: time, speed, weights and every joint's world matrix, as JSON.
+    #[arg(long, value_parser = values::path)]
+    pub json: Option<PathBuf>,
+    /// Per frame: time, desired and actual speed, phase, weights, foot heights and speeds.
+    #[arg(long, value_parser = values::path)]
+    pub csv: Option<PathBuf>,
+    /// A chart of speed and weights against time (PNG).
+    #[arg(long, value_parser = values::path)]
+    pub plot: Option<PathBuf>,
+    #[command(flatten)]
+    pub import: ImportArgs,
+}
+
+fn parse_ramp(s: &str) -> Result<(f32, f32, f32), String> {
+    let parts: Vec<&str> = s.split(':').collect();
+    let number = |p: &str, lo: f32, hi: f32| {
+        p.trim()
+            .parse::<f32>()
+            .ok()
+            .filter(|v| (lo..=hi).contains(v))
+    };
+    match parts[..] {
+        [a, b, c] => match (
+            number(a, 0.0, 100.0),
+            number(b, 0.0, 100.0),
+            number(c, 0.1, 3600.0),
+        ) {
+            (Some(a), Some(b), Some(c)) => Ok((a, b, c)),
+            _ => Err("give FROM:TO:SECONDS with speeds from 0 to 100 m/s and 0.1 to 3600 s".into()),
+        },
+        _ => Err(format!(
+            "{} is not FROM:TO:SECONDS, e.g. 0:4:20",
+            crowd::error::quoted(s)
+        )),
+    }
+}
+
+/// One step of the run.
+struct Frame {
+    time: f32,
+    desired: f32,
+    state: MotionState,
+    /// Weight per gait clip.
+    weights: Vec<f32>,
+    cycle: f32,
+    world: Vec<Mat4>,
+}
+
+pub fn run(args: &GaitArgs) -> Result<()> {
+    for path in [&args.json, &args.csv, &args.plot].into_iter().flatten() {
+        asset::output::check_output_path(path)?;
+    }
+    let set = asset::gait::load(&args.gait, &args.import.options())?;
+    let frames = simulate(&set, args.ramp, args.fps);
+    let feet = set.skeleton.feet().ok_or_else(|| {
+        anyhow::anyhow!(
+            "{}: the skeleton has no feet to measure",
+            args.gait.display()
+        )
+    })?;
+    let names: Vec<&str> = set
+        .gait
+        .clips()
+        .iter()
+        .map(|c| set.clips[c.clip].name())
+        .collect();
+    let foot_speeds = planted_foot_speeds(&frames, feet, args.fps);
+
+    println!(
+        "gait        {} ({}), desired speed {} to {} m/s over {} s and back, {} steps a second",
+        args.gait.display(),
+        names.join(", "),
+        args.ramp.0,
+        args.ramp.1,
+        args.ramp.2,
+        args.fps
+    );
+    println!();
+    print!("{}", table(&frames, &foot_speeds, &names));
+    let all: Vec<f32> = foot_speeds.iter().flatten().copied().collect();
+    let (mean, p95) = mean_and_p95(&all);
+    println!();
+    println!("planted foot speed over the run: mean {mean:.3} m/s, 95th percentile {p95:.3} m/s ({} samples)", all.len());
+    let travel: f32 = frames
+        .windows(2)
+        .map(|w| (w[1].state.position - w[0].state.position).length())
+        .sum();
+    let integral: f32 = frames
+        .iter()
+        .skip(1)
+        .map(|f| f.state.speed / args.fps)
+        .sum();
+    println!("travel      {travel:.3} m (integral of the speed: {integral:.3} m)");
+
+    if let Some(path) = &args.json {
+        asset::output::write_file(path, json(&set, &frames, &names).as_bytes())?;
+        println!("json        {}", path.display());
+    }
+    if let Some(path) = &args.csv {
+        asset::output::write_file(path, csv(&frames, &foot_speeds, &names, feet).as_bytes())?;
+        println!("csv         {}", path.display());
+    }
+    if let Some(path) = &args.plot {
+        plot(path, &frames, &names)?;
+        println!("chart       {}", path.display());
+    }
+    Ok(())
+}
+
+/// The body from standing, desired speed ramping up then down, one frame a step.
+fn simulate(set: &GaitSet, (from, to, seconds): (f32, f32, f32), fps: f32) -> Vec<Frame> {
+    let dt = 1.0 / fps;
+    let steps = (2.0 * seconds * fps).round() as usize;
+    let limits = MotionLimits::default();
+    let mut scratch = GaitScratch::new(&set.skeleton);
+    let mut state = MotionState::at(Vec2::ZERO, 0.0);
+    let mut frames = Vec::with_capacity(steps + 1);
+    for i in 0..=steps {
+        let time = i as f32 * dt;
+        let along = if time <= seconds {
+            time / seconds
+        } else {
+            2.0 - time / seconds
+        };
+        let desired = from + (to - from) * along.clamp(0.0, 1.0);
+        if i > 0 {
+            state = state.step(Vec2::new(0.0, desired), &set.gait, &limits, dt);
+        }
+        let mut world = vec![Mat4::IDENTITY; set.skeleton.len()];
+        pose(
+            &set.skeleton,
+            &set.clips,
+            &set.gait,
+            &state,
+            &mut scratch,
+            &mut world,
+        );
+        let blend = state.blend(&set.gait);
+        let mut weights = vec![0.0; set.gait.clips().len()];
+        for l in blend.layers.iter().flatten() {
+            weights[l.gait_clip] += l.weight;
+        }
+        frames.push(Frame {
+            time,
+            desired,
+            state,
+            weights,
+            cycle: blend.cycle,
+            world,
+        });
+    }
+    frames
+}
+
+/// Per frame (from the second), the ground speed of each foot that is within
+/// [`GROUND_BAND`] of its lowest height over the run.
+fn planted_foot_speeds(frames: &[Frame], (left, right): (usize, usize), fps: f32) -> Vec<Vec<f32>> {
+    let lowest = |j: usize| {
+        frames
+            .iter()
+            .map(|f| f.world[j].w_axis.y)
+            .fold(f32::INFINITY, f32::min)
+    };
+    let (low_l, low_r) = (lowest(left), lowest(right));
+    let mut out = vec![Vec::new()];
+    for w in frames.windows(2) {
+        let mut speeds = Vec::new();
+        for (j, low) in [(left, low_l), (right, low_r)] {
+            let (a, b) = (w[0].world[j].w_axis, w[1].world[j].w_axis);
+            if b.y <= low + GROUND_BAND {
+                speeds.push(Vec2::new(b.x - a.x, b.z - a.z).length() * fps);
+            }
+        }
+        out.push(speeds);
+    }
+    out
+}
+
+fn mean_and_p95(v: &[f32]) -> (f32, f32) {
+    if v.is_empty() {
+        return (0.0, 0.0);
+    }
+    let mut sorted = v.to_vec();
+    sorted.sort_by(f32::total_cmp);
+    let mean = sorted.iter().sum::<f32>() / sorted.len() as f32;
+    (
+        mean,
+        sorted[((sorted.len() - 1) as f32 * 0.95).round() as usize],
+    )
+}
+
+fn table(frames: &[Frame], foot_speeds: &[Vec<f32>], names: &[&str]) -> String {
+    let mut s = format!(
+        "{:>11}  {:<32} {:>9} {:>8}  {:>16}\n",
+        "speed", "clips (mean weight)", "cadence", "stride", "planted foot m/s"
+    );
+    let top = frames.iter().map(|f| f.state.speed).fold(0.0, f32::max);
+    let bands = (top / BAND).floor() as usize + 1;
+    for b in 0..bands {
+        let (lo, hi) = (b as f32 * BAND, (b + 1) as f32 * BAND);
+        let members: Vec<usize> = (0..frames.len())
+            .filter(|&i| (lo..hi).contains(&frames[i].state.speed))
+            .collect();
+        if members.is_empty() {
+            continue;
+        }
+        let n = members.len() as f32;
+        let weights: Vec<String> = (0..names.len())
+            .filter_map(|c| {
+                let w = members.iter().map(|&i| frames[i].weights[c]).sum::<f32>() / n;
+                (w >= 0.005).then(|| format!("{} {w:.2}", names[c]))
+            })
+            .collect();
+        let cycle = members.iter().map(|&i| frames[i].cycle).sum::<f32>() / n;
+        let speed = members.iter().map(|&i| frames[i].state.speed).sum::<f32>() / n;
+        let (cadence, stride) = if cycle > 0.0 && speed > 0.01 {
+            (
+                format!("{:.0}/min", 120.0 / cycle),
+                format!("{:.2} m", speed * cycle),
+            )
+        } else {
+            ("-".into(), "-".into())
+        };
+        let feet: Vec<f32> = members
+            .iter()
+            .flat_map(|&i| foot_speeds[i].iter().copied())
+            .collect();
+        let (mean, p95) = mean_and_p95(&feet);
+        let _ = writeln!(
+            s,
+            "{lo:>4.1}-{hi:<3.1} m/s  {:<32} {cadence:>9} {stride:>8}  {mean:>6.3} / {p95:<6.3}",
+            weights.join(", ")
+        );
+    }
+    s + "(cadence in steps a minute; stride per gait cycle, two steps; planted foot: mean / 95th percentile)\n"
+}
+
+fn json(set: &GaitSet, frames: &[Frame], names: &[&str]) -> String {
+    let joints: Vec<String> = set
+        .skeleton
+        .joints()
+        .iter()
+        .map(|j| serde_json::Value::from(j.name.as_str()).to_string())
+        .collect();
+    let parents: Vec<String> = set
+        .skeleton
+        .parent_indices()
+        .iter()
+        .map(i32::to_string)
+        .collect();
+    let mut s = format!(
+        "{{\n  \"joints\": [{}],\n  \"parents\": [{}],\n  \"frames\": [\n",
+        joints.join(", "),
+        parents.join(", ")
+    );
+    for (i, f) in frames.iter().enumerate() {
+        let weights: Vec<String> = names
+            .iter()
+            .zip(&f.weights)
+            .map(|(n, w)| format!("{}: {w}", serde_json::Value::from(*n)))
+            .collect();
+        let world: Vec<String> = f
+            .world
+            .iter()
+            .map(|m| {
+                let v: Vec<String> = m.to_cols_array().iter().map(|x| format!("{x}")).collect();
+                format!("[{}]", v.join(", "))
+            })
+            .collect();
+        let _ = writeln!(
+            s,
+            "    {{\"time\": {}, \"speed\": {}, \"weights\": {{{}}}, \"world\": [{}]}}{}",
+            f.time,
+            f.state.speed,
+            weights.join(", "),
+            world.join(", "),
+            if i + 1 < frames.len() { "," } else { "" }
+        );
+    }
+    s + "  ]\n}\n"
+}
+
+fn csv(
+    frames: &[Frame],
+    foot_speeds: &[Vec<f32>],
+    names: &[&str],
+    (left, right): (usize, usize),
+) -> String {
+    let mut s = String::from("time,desired_speed,speed,phase,cycle");
+    for n in names {
+        let _ = write!(s, ",weight_{n}");
+    }
+    s += ",left_foot_y,right_foot_y,planted_foot_speeds\n";
+    for (f, feet) in frames.iter().zip(foot_speeds) {
+        let _ = write!(
+            s,
+            "{},{},{},{},{}",
+            f.time, f.desired, f.state.speed, f.state.phase, f.cycle
+        );
+        for w in &f.weights {
+            let _ = write!(s, ",{w}");
+        }
+        let speeds: Vec<String> = feet.iter().map(|v| format!("{v:.4}")).collect();
+        let _ = writeln!(
+            s,
+            ",{},{},{}",
+            f.world[left].w_axis.y,
+            f.world[right].w_axis.y,
+            speeds.join(" ")
+        );
+    }
+    s
+}
+
+fn plot(path: &std::path::Path, frames: &[Frame], names: &[&str]) -> Result<()> {
+    const SIZE: (u32, u32) = (1100, 700);
+    let mut rgb = vec![0u8; (SIZE.0 * SIZE.1 * 3) as usize];
+    draw(&mut rgb, SIZE, frames, names)
+        .map_err(|e| anyhow::anyhow!("{}: cannot draw the chart: {e}", path.display()))?;
+    Ok(asset::output::write_png_rgb(path, SIZE.0, SIZE.1, &rgb)?)
+}
+
+fn draw(
+    rgb: &mut [u8],
+    size: (u32, u32),
+    frames: &[Frame],
+    names: &[&str],
+) -> std::result::Result<(), String> {
+    let _ =
+        plotters::style::register_font("sans-serif", FontStyle::Normal, dejavu::sans::regular());
+    let root = BitMapBackend::with_buffer(rgb, size).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let (top, bottom) = root.split_vertically(size.1 / 2);
+    let end = frames.last().map_or(1.0, |f| f.time);
+    let max_speed = frames
+        .iter()
+        .map(|f| f.desired.max(f.state.speed))
+        .fold(0.5, f32::max)
+        * 1.1;
+    let mut speed = ChartBuilder::on(&top)
+        .caption("crowd gait: speed", ("sans-serif", 20))
+        .margin(15)
+        .x_label_area_size(35)
+        .y_label_area_size(55)
+        .build_cartesian_2d(0f32..end, 0f32..max_speed)
+        .map_err(|e| e.to_string())?;
+    speed
+        .configure_mesh()
+        .x_desc("seconds")
+        .y_desc("m/s")
+        .label_style(("sans-serif", 14))
+        .draw()
+        .map_err(|e| e.to_string())?;
+    for (label, color, value) in [
+        (
+            "desired",
+            BLACK.mix(0.4),
+            &(|f: &Frame| f.desired) as &dyn Fn(&Frame) -> f32,
+        ),
+        ("actual", Palette99::pick(0).to_rgba(), &|f: &Frame| {
+            f.state.speed
+        }),
+    ] {
+        speed
+            .draw_series(LineSeries::new(
+                frames.iter().map(|f| (f.time, value(f))),
+                color.stroke_width(2),
+            ))
+            .map_err(|e| e.to_string())?
+            .label(label)
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+            });
+    }
+    speed
+        .configure_series_labels()
+        .label_font(("sans-serif", 14))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()
+        .map_err(|e| e.to_string())?;
+    let mut weights = ChartBuilder::on(&bottom)
+        .caption("clip weights", ("sans-serif", 20))
+        .margin(15)
+        .x_label_area_size(35)
+        .y_label_area_size(55)
+        .build_cartesian_2d(0f32..end, 0f32..1.05f32)
+        .map_err(|e| e.to_string())?;
+    weights
+        .configure_mesh()
+        .x_desc("seconds")
+        .y_desc("weight")
+        .label_style(("sans-serif", 14))
+        .draw()
+        .map_err(|e| e.to_string())?;
+    for (c, name) in names.iter().enumerate() {
+        let color = Palette99::pick(c + 1).to_rgba();
+        weights
+            .draw_series(LineSeries::new(
+                frames.iter().map(|f| (f.time, f.weights[c])),
+                color.stroke_width(2),
+            ))
+            .map_err(|e| e.to_string())?
+            .label(*name)
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+            });
+    }
+    weights
+        .configure_series_labels()
+        .label_font(("sans-serif", 14))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()
+        .map_err(|e| e.to_string())?;
+    root.present().map_err(|e| e.to_string())
+}

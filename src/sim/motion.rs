@@ -1,0 +1,192 @@
+//! Bodies that follow a desired velocity: each agent has a state (position, heading, speed,
+//! gait phase) integrated at a fixed time step, the speed moving towards the desired one at a
+//! bounded acceleration and the heading turning towards it at a bounded rate, as a person's
+//! do. The pose is a pure function of the state: the gait's blend at the state's speed,
+//! sampled at its phase.
+
+use glam::{Mat4, Quat, Vec2, Vec3};
+
+use crate::anim::blending::{BlendLayer, BlendingJob};
+use crate::anim::clip::Clip;
+use crate::anim::gait::{Gait, GaitBlend};
+use crate::anim::sampling::{clip_local_time, LocalToModelJob, SamplingJob};
+use crate::anim::skeleton::Skeleton;
+use crate::anim::transform::Transform;
+
+/// How fast a body may change its motion.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MotionLimits {
+    /// m/s^2, speeding up and slowing down alike.
+    pub acceleration: f32,
+    /// Radians a second.
+    pub turn_rate: f32,
+}
+
+impl Default for MotionLimits {
+    /// A person's: 2.5 m/s^2 and 270 degrees a second.
+    fn default() -> MotionLimits {
+        MotionLimits {
+            acceleration: 2.5,
+            turn_rate: 270f32.to_radians(),
+        }
+    }
+}
+
+/// An agent's motion at one step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MotionState {
+    /// On the ground (x, z), metres.
+    pub position: Vec2,
+    /// Radians about +Y; 0 faces +Z.
+    pub heading: f32,
+    /// m/s along the heading.
+    pub speed: f32,
+    /// Gait phase in [0, 1): 0 at the left foot coming down.
+    pub phase: f32,
+    /// Seconds since the start, for clips in place (standing), which keep their own time.
+    pub time: f32,
+}
+
+impl MotionState {
+    pub fn at(position: Vec2, heading: f32) -> MotionState {
+        MotionState {
+            position,
+            heading,
+            speed: 0.0,
+            phase: 0.0,
+            time: 0.0,
+        }
+    }
+
+    /// Unit direction of the heading on the ground (x, z).
+    pub fn direction(&self) -> Vec2 {
+        Vec2::new(self.heading.sin(), self.heading.cos())
+    }
+
+    /// One step of `dt` seconds towards the `desired` velocity (x, z), in this order: speed,
+    /// heading, position (at the new speed and heading), phase (at the new speed's cycle).
+    pub fn step(&self, desired: Vec2, gait: &Gait, limits: &MotionLimits, dt: f32) -> MotionState {
+        let wanted = desired.length().min(gait.max_speed());
+        let dv = (wanted - self.speed).clamp(-limits.acceleration * dt, limits.acceleration * dt);
+        let speed = (self.speed + dv).max(0.0);
+        let mut heading = self.heading;
+        if desired.length() > 1e-6 {
+            let target = desired.x.atan2(desired.y);
+            let turn = wrap_angle(target - heading);
+            let max_turn = limits.turn_rate * dt;
+            heading = wrap_angle(heading + turn.clamp(-max_turn, max_turn));
+        }
+        let direction = Vec2::new(heading.sin(), heading.cos());
+        let blend = gait.blend_at(speed);
+        let phase = if blend.cycle > 0.0 {
+            (self.phase + dt / blend.cycle).rem_euclid(1.0)
+        } else {
+            self.phase
+        };
+        MotionState {
+            position: self.position + direction * (speed * dt),
+            heading,
+            speed,
+            phase,
+            time: self.time + dt,
+        }
+    }
+
+    /// The gait's blend at this state's speed.
+    pub fn blend(&self, gait: &Gait) -> GaitBlend {
+        gait.blend_at(self.speed)
+    }
+
+    /// The root placement: on the ground at the position, turned to the heading.
+    pub fn placement(&self) -> Mat4 {
+        Mat4::from_rotation_translation(
+            Quat::from_rotation_y(self.heading),
+            Vec3::new(self.position.x, 0.0, self.position.y),
+        )
+    }
+}
+
+/// `a` in (-pi, pi].
+fn wrap_angle(a: f32) -> f32 {
+    let tau = std::f32::consts::TAU;
+    let a = a.rem_euclid(tau);
+    if a > std::f32::consts::PI {
+        a - tau
+    } else {
+        a
+    }
+}
+
+/// Scratch space for [`pose`]: one local pose per layer and one blended.
+pub struct GaitScratch {
+    layers: [Vec<Transform>; 2],
+    blended: Vec<Transform>,
+    rest: Vec<Transform>,
+}
+
+impl GaitScratch {
+    pub fn new(skeleton: &Skeleton) -> GaitScratch {
+        let n = skeleton.len();
+        GaitScratch {
+            layers: [vec![Transform::IDENTITY; n], vec![Transform::IDENTITY; n]],
+            blended: vec![Transform::IDENTITY; n],
+            rest: skeleton.rest_pose(),
+        }
+    }
+}
+
+/// World matrices of a body in `state`: each layer of the gait's blend sampled at the state's
+/// phase (clips in place at the state's time), blended, placed.
+pub fn pose(
+    skeleton: &Skeleton,
+    clips: &[Clip],
+    gait: &Gait,
+    state: &MotionState,
+    scratch: &mut GaitScratch,
+    out: &mut [Mat4],
+) {
+    let blend = state.blend(gait);
+    let mut weights = [0.0f32; 2];
+    for (k, layer) in blend.layers.iter().enumerate() {
+        let Some(layer) = layer else { continue };
+        let member = &gait.clips()[layer.gait_clip];
+        let clip = &clips[member.clip];
+        let time = match member.sync {
+            Some(_) => gait.clip_time(layer.gait_clip, state.phase),
+            None => clip_local_time(clip, state.time),
+        };
+        SamplingJob {
+            clip,
+            time,
+            output: &mut scratch.layers[k],
+        }
+        .run()
+        .expect("scratch space holds every joint");
+        weights[k] = layer.weight;
+    }
+    let layers = [
+        BlendLayer {
+            pose: &scratch.layers[0],
+            weight: weights[0],
+        },
+        BlendLayer {
+            pose: &scratch.layers[1],
+            weight: weights[1],
+        },
+    ];
+    BlendingJob {
+        layers: &layers,
+        rest: &scratch.rest,
+        output: &mut scratch.blended,
+    }
+    .run()
+    .expect("scratch space holds every joint, weights in 0..1");
+    LocalToModelJob {
+        skeleton,
+        input: &scratch.blended,
+        root: state.placement(),
+        output: out,
+    }
+    .run()
+    .expect("output holds every joint");
+}
