@@ -427,7 +427,7 @@ fn a_joint_world_transform_is_placement_times_model() {
 
 #[test]
 fn a_slerped_joint_turns_at_constant_angular_velocity_between_two_keys() {
-    // Walk keys 2 and 3 (0.14 s and 0.28 s): the right knee goes from 50 to 4 degrees.
+    // Walk keys 2 and 3 (0.14 s and 0.28 s): the right knee goes from 60 to 4 degrees.
     let (skeleton, clip) = shipped("walk");
     let knee = skeleton.find("r_knee").unwrap();
     let (t0, t1) = (clip.key_times()[1], clip.key_times()[2]);
@@ -437,8 +437,8 @@ fn a_slerped_joint_turns_at_constant_angular_velocity_between_two_keys() {
     );
     let total = common::angle_between(a, b);
     assert!(
-        (total.to_degrees() - 46.0).abs() < 1e-3,
-        "the keys are 46 degrees apart"
+        (total.to_degrees() - 56.0).abs() < 1e-3,
+        "the keys are 56 degrees apart"
     );
     let mut locals = vec![Transform::IDENTITY; skeleton.len()];
     for i in 0..=14 {
