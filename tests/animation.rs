@@ -641,3 +641,83 @@ mod blending {
         assert!(matches!(e, BlendError::Size(_)), "{e}");
     }
 }
+
+mod two_bone_ik {
+    use crowd::anim::ik::TwoBoneIkJob;
+    use crowd::anim::poses::model_poses;
+    use crowd::asset;
+    use glam::Vec3;
+
+    #[test]
+    fn the_ankle_reaches_the_target_and_the_bones_keep_their_lengths() {
+        let (skeleton, clip) = asset::load_clip(&asset::clip_path("walk"), None).unwrap();
+        let (hip, knee, ankle) = (
+            skeleton.find("l_hip").unwrap(),
+            skeleton.find("l_knee").unwrap(),
+            skeleton.find("l_ankle").unwrap(),
+        );
+        for t in [0.0, 0.3, 0.7] {
+            let pose = model_poses(&skeleton, &clip, &[t]).remove(0);
+            let p = |m: &[glam::Mat4], j: usize| m[j].w_axis.truncate();
+            let target = p(&pose, ankle) + Vec3::new(0.01, 0.03, 0.05);
+            let mut world = pose.clone();
+            assert!(TwoBoneIkJob {
+                skeleton: &skeleton,
+                start: hip,
+                mid: knee,
+                end: ankle,
+                target,
+                weight: 1.0,
+                world: &mut world,
+            }
+            .run());
+            assert!((p(&world, ankle) - target).length() < 1e-4, "t = {t}");
+            assert!((p(&world, hip) - p(&pose, hip)).length() < 1e-6);
+            for (a, b) in [(hip, knee), (knee, ankle)] {
+                let before = (p(&pose, a) - p(&pose, b)).length();
+                let after = (p(&world, a) - p(&world, b)).length();
+                assert!((before - after).abs() < 1e-5);
+            }
+            // Joints off the chain stay where they were.
+            let right = skeleton.find("r_ankle").unwrap();
+            assert_eq!(world[right], pose[right]);
+            // Half the weight goes part of the way.
+            let mut half = pose.clone();
+            TwoBoneIkJob {
+                skeleton: &skeleton,
+                start: hip,
+                mid: knee,
+                end: ankle,
+                target,
+                weight: 0.5,
+                world: &mut half,
+            }
+            .run();
+            let gone = (p(&half, ankle) - p(&pose, ankle)).length();
+            assert!(
+                gone > 0.01 && gone < (target - p(&pose, ankle)).length(),
+                "{gone}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_chain_that_is_not_one_is_refused() {
+        let (skeleton, clip) = asset::load_clip(&asset::clip_path("walk"), None).unwrap();
+        let mut world = model_poses(&skeleton, &clip, &[0.0]).remove(0);
+        let (hip, ankle) = (
+            skeleton.find("l_hip").unwrap(),
+            skeleton.find("l_ankle").unwrap(),
+        );
+        assert!(!TwoBoneIkJob {
+            skeleton: &skeleton,
+            start: hip,
+            mid: ankle,
+            end: hip,
+            target: Vec3::ZERO,
+            weight: 1.0,
+            world: &mut world,
+        }
+        .run());
+    }
+}

@@ -7,6 +7,7 @@ pub mod clip;
 pub mod compare;
 pub mod fast;
 pub mod gait;
+pub mod ik;
 pub mod interp;
 pub mod matrix;
 pub mod player;
