@@ -16,9 +16,9 @@ fn humanoid_gait() -> (Vec<crowd::anim::clip::Clip>, Gait) {
         })
     };
     let members = vec![
-        (0, 0.0, None),
-        (1, clips[1].ground_speed(), sync(clips[1].duration())),
-        (2, clips[2].ground_speed(), sync(clips[2].duration())),
+        (0, 0.0, None, 0.0),
+        (1, clips[1].ground_speed(), sync(clips[1].duration()), 0.6),
+        (2, clips[2].ground_speed(), sync(clips[2].duration()), 0.35),
     ];
     let gait = Gait::new(&clips, members, 0.6, 1.3).unwrap();
     (clips, gait)
@@ -124,24 +124,24 @@ fn bad_gaits_are_refused() {
     });
     let new = |members, min, max| Gait::new(&clips, members, min, max).unwrap_err();
     assert!(matches!(
-        new(vec![(1, 1.0, sync), (2, 1.0, sync)], 0.6, 1.3),
+        new(vec![(1, 1.0, sync, 0.6), (2, 1.0, sync, 0.6)], 0.6, 1.3),
         GaitError::SameSpeed { .. }
     ));
     assert!(matches!(
-        new(vec![(3, 2.0, sync)], 0.6, 1.3),
+        new(vec![(3, 2.0, sync, 0.5)], 0.6, 1.3),
         GaitError::NotCyclic { .. }
     ));
     assert!(matches!(
-        new(vec![(1, 1.0, None)], 0.6, 1.3),
+        new(vec![(1, 1.0, None, 0.5)], 0.6, 1.3),
         GaitError::NoSync { .. }
     ));
     assert!(matches!(
-        new(vec![(0, 0.0, None)], 0.6, 1.3),
+        new(vec![(0, 0.0, None, 0.5)], 0.6, 1.3),
         GaitError::NoMovingClip
     ));
     assert!(matches!(new(vec![], 0.6, 1.3), GaitError::Empty));
     assert!(matches!(
-        new(vec![(1, 1.0, sync)], 0.0, 1.3),
+        new(vec![(1, 1.0, sync, 0.5)], 0.0, 1.3),
         GaitError::Rates { .. }
     ));
 }
@@ -404,4 +404,42 @@ fn crowd_gait_prints_its_table_and_writes_json_csv_and_chart() {
         csv.starts_with("time,desired_speed,speed,phase,cycle,weight_idle,weight_walk,weight_run")
     );
     assert!(std::fs::metadata(dir.join("g.png")).unwrap().len() > 1000);
+}
+
+/// `crowd gait`'s table rows: (band start, mean, p95) of the planted foot's speed.
+fn planted_by_band(stdout: &str) -> Vec<(f32, f32, f32)> {
+    stdout
+        .lines()
+        .filter(|l| {
+            l.contains(" m/s ") && l.contains('/') && l.trim_start().as_bytes()[0].is_ascii_digit()
+        })
+        .filter_map(|l| {
+            let from: f32 = l.trim_start().split('-').next()?.parse().ok()?;
+            let tail = l.rsplit("m ").next()?;
+            let mut parts = tail.split('/').map(|p| p.trim().parse::<f32>());
+            Some((from, parts.next()?.ok()?, parts.next()?.ok()?))
+        })
+        .collect()
+}
+
+#[test]
+fn locked_feet_stay_put_while_walking_and_running() {
+    let dir = common::temp_dir("foot-lock");
+    let locked = common::run_crowd(&dir, &["gait"]);
+    let free = common::run_crowd(&dir, &["gait", "--no-foot-lock"]);
+    assert_eq!(locked.code, 0, "{}", locked.stderr);
+    let (locked, free) = (
+        planted_by_band(&locked.stdout),
+        planted_by_band(&free.stdout),
+    );
+    assert_eq!(locked.len(), 8, "{locked:?}");
+    // Walking and running (1 m/s and up), a planted foot moves under 0.03 m/s on average and
+    // under 0.10 m/s at the 95th percentile; without locking it slides several times faster.
+    for (&(band, mean, p95), &(_, free_mean, _)) in locked.iter().zip(&free).skip(2) {
+        assert!(mean <= 0.03 && p95 <= 0.10, "{band} m/s: {mean} / {p95}");
+        assert!(
+            mean * 5.0 < free_mean,
+            "{band} m/s: locked {mean}, free {free_mean}"
+        );
+    }
 }

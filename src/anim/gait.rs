@@ -7,6 +7,10 @@
 use crate::anim::clip::Clip;
 use crate::anim::skeleton::Skeleton;
 
+/// The last part of a stance, as a fraction of the cycle, over which a planted foot's hold
+/// eases off before it lifts.
+pub const RELEASE: f32 = 0.08;
+
 /// When each foot comes down in a cyclic clip, in clip-local seconds.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SyncPoints {
@@ -25,6 +29,9 @@ pub struct GaitClip {
     pub sync: Option<SyncPoints>,
     /// The clip's cycle, seconds.
     pub duration: f32,
+    /// The fraction of a cycle each foot spends on the ground, from its footfall (0 for a clip
+    /// in place, whose feet never lift).
+    pub stance: f32,
 }
 
 /// Why clips do not make a gait.
@@ -82,10 +89,11 @@ pub struct GaitBlend {
 }
 
 impl Gait {
-    /// A gait of `(clip index, speed, sync points)` for `clips`, with the rates' limits.
+    /// A gait of `(clip index, speed, sync points, stance fraction)` for `clips`, with the
+    /// rates' limits.
     pub fn new(
         clips: &[Clip],
-        members: Vec<(usize, f32, Option<SyncPoints>)>,
+        members: Vec<(usize, f32, Option<SyncPoints>, f32)>,
         min_rate: f32,
         max_rate: f32,
     ) -> Result<Gait, GaitError> {
@@ -96,7 +104,7 @@ impl Gait {
             });
         }
         let mut gait: Vec<GaitClip> = Vec::with_capacity(members.len());
-        for (clip, speed, sync) in members {
+        for (clip, speed, sync, stance) in members {
             let c = &clips[clip];
             if speed > 0.0 && !c.looping() {
                 return Err(GaitError::NotCyclic {
@@ -122,6 +130,7 @@ impl Gait {
                 speed,
                 sync,
                 duration: c.duration(),
+                stance: stance.clamp(0.0, 1.0),
             });
         }
         if gait.is_empty() {
@@ -241,6 +250,41 @@ impl Gait {
         }
     }
 
+    /// For each foot (left, right) at gait phase `phase` in `blend`: the weight with which it
+    /// is held on the ground, or `None` in the air. A foot is down for the blended stance
+    /// fraction of the cycle from its footfall, held fully until the last [`RELEASE`] of it,
+    /// where the hold eases off to lift-off. Standing, both feet are down.
+    pub fn contact(&self, blend: &GaitBlend, phase: f32) -> [Option<f32>; 2] {
+        let moving: Vec<&GaitLayer> = blend
+            .layers
+            .iter()
+            .flatten()
+            .filter(|l| self.clips[l.gait_clip].sync.is_some() && l.weight > 0.0)
+            .collect();
+        let weight: f32 = moving.iter().map(|l| l.weight).sum();
+        if weight <= 0.0 {
+            return [Some(1.0), Some(1.0)];
+        }
+        let stance = moving
+            .iter()
+            .map(|l| l.weight * self.clips[l.gait_clip].stance)
+            .sum::<f32>()
+            / weight;
+        // Where the right foot comes down in the cycle, from the heaviest moving clip.
+        let heaviest = moving
+            .iter()
+            .max_by(|a, b| a.weight.total_cmp(&b.weight))
+            .expect("a moving layer");
+        let c = &self.clips[heaviest.gait_clip];
+        let sync = c.sync.expect("moving layers have sync points");
+        let right_offset = (sync.right_down - sync.left_down).rem_euclid(c.duration) / c.duration;
+        let foot = |foot_phase: f32| {
+            let p = foot_phase.rem_euclid(1.0);
+            (p < stance).then(|| ((stance - p) / RELEASE).min(1.0))
+        };
+        [foot(phase), foot(phase - right_offset)]
+    }
+
     /// Clip-local time of gait clip `i` at gait phase `phase` (0..1 from its left foot down).
     pub fn clip_time(&self, i: usize, phase: f32) -> f32 {
         let c = &self.clips[i];
@@ -284,4 +328,30 @@ pub fn find_sync_points(skeleton: &Skeleton, clip: &Clip) -> Result<SyncPoints, 
         }),
         _ => Err("a foot does not step (it moves less than 5 cm forward and back)".into()),
     }
+}
+
+/// The fraction of a cycle a foot stays on the ground: from its footfall to the moment it is
+/// farthest behind the root, where it lifts off (averaged over both feet).
+pub fn find_stance(skeleton: &Skeleton, clip: &Clip, sync: &SyncPoints) -> f32 {
+    let Some((left, right)) = skeleton.feet() else {
+        return 0.0;
+    };
+    let samples = 480;
+    let t0 = clip.key_times()[0];
+    let span = clip.duration() - t0;
+    let times: Vec<f32> = (0..samples)
+        .map(|i| t0 + span * i as f32 / samples as f32)
+        .collect();
+    let frames = crate::anim::poses::model_poses(skeleton, clip, &times);
+    let lift = |j: usize| {
+        let back = (0..samples)
+            .min_by(|&a, &b| {
+                let z = |i: usize| frames[i][j].w_axis.z - frames[i][0].w_axis.z;
+                z(a).total_cmp(&z(b))
+            })
+            .unwrap_or(0);
+        times[back]
+    };
+    let fraction = |down: f32, up: f32| (up - down).rem_euclid(span) / span;
+    (fraction(sync.left_down, lift(left)) + fraction(sync.right_down, lift(right))) / 2.0
 }

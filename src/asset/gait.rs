@@ -19,7 +19,7 @@ use super::dom::{Document, Element};
 use super::import::ImportOptions;
 use super::{files, load_crowd_clips};
 use crate::anim::clip::Clip;
-use crate::anim::gait::{find_sync_points, Gait, GaitError, SyncPoints};
+use crate::anim::gait::{find_stance, find_sync_points, Gait, GaitError, SyncPoints};
 use crate::anim::skeleton::Skeleton;
 use crate::error::{short, Error, Result};
 
@@ -174,7 +174,8 @@ pub fn parse(text: &str, path: &Path, options: &ImportOptions) -> Result<GaitSet
             ),
             None => None,
         };
-        members.push((i, speed, sync));
+        let stance = sync.map_or(0.0, |s| find_stance(&skeleton, clip, &s));
+        members.push((i, speed, sync, stance));
     }
     let gait = Gait::new(&clips, members, min_rate, max_rate).map_err(|e| {
         // Point at the clip the error names, the later one where it names two.

@@ -13,7 +13,7 @@ use super::args::ImportArgs;
 use super::values;
 use crowd::asset;
 use crowd::asset::gait::GaitSet;
-use crowd::sim::motion::{pose, GaitScratch, MotionLimits, MotionState};
+use crowd::sim::motion::{pose, pose_unlocked, GaitScratch, MotionLimits, MotionState};
 
 /// A foot counts as on the ground within this height of its lowest, metres.
 pub const GROUND_BAND: f32 = 0.015;
@@ -41,6 +41,9 @@ pub struct GaitArgs {
     /// A chart of speed and weights against time (PNG).
     #[arg(long, value_parser = values::path)]
     pub plot: Option<PathBuf>,
+    /// Leave the feet as the clips put them: no foot locking (to compare).
+    #[arg(long)]
+    pub no_foot_lock: bool,
     #[command(flatten)]
     pub import: ImportArgs,
 }
@@ -85,7 +88,7 @@ pub fn run(args: &GaitArgs) -> Result<()> {
         asset::output::check_output_path(path)?;
     }
     let set = asset::gait::load(&args.gait, &args.import.options())?;
-    let frames = simulate(&set, args.ramp, args.fps);
+    let frames = simulate(&set, args.ramp, args.fps, !args.no_foot_lock);
     let feet = set.skeleton.feet().ok_or_else(|| {
         anyhow::anyhow!(
             "{}: the skeleton has no feet to measure",
@@ -101,13 +104,18 @@ pub fn run(args: &GaitArgs) -> Result<()> {
     let foot_speeds = planted_foot_speeds(&frames, feet, args.fps);
 
     println!(
-        "gait        {} ({}), desired speed {} to {} m/s over {} s and back, {} steps a second",
+        "gait        {} ({}), desired speed {} to {} m/s over {} s and back, {} steps a second, {}",
         args.gait.display(),
         names.join(", "),
         args.ramp.0,
         args.ramp.1,
         args.ramp.2,
-        args.fps
+        args.fps,
+        if args.no_foot_lock {
+            "feet not locked"
+        } else {
+            "planted feet locked (two-bone IK)"
+        }
     );
     println!();
     print!("{}", table(&frames, &foot_speeds, &names));
@@ -142,7 +150,12 @@ pub fn run(args: &GaitArgs) -> Result<()> {
 }
 
 /// The body from standing, desired speed ramping up then down, one frame a step.
-fn simulate(set: &GaitSet, (from, to, seconds): (f32, f32, f32), fps: f32) -> Vec<Frame> {
+fn simulate(
+    set: &GaitSet,
+    (from, to, seconds): (f32, f32, f32),
+    fps: f32,
+    lock: bool,
+) -> Vec<Frame> {
     let dt = 1.0 / fps;
     let steps = (2.0 * seconds * fps).round() as usize;
     let limits = MotionLimits::default();
@@ -161,14 +174,12 @@ fn simulate(set: &GaitSet, (from, to, seconds): (f32, f32, f32), fps: f32) -> Ve
             state = state.step(Vec2::new(0.0, desired), &set.gait, &limits, dt);
         }
         let mut world = vec![Mat4::IDENTITY; set.skeleton.len()];
-        pose(
-            &set.skeleton,
-            &set.clips,
-            &set.gait,
-            &state,
-            &mut scratch,
-            &mut world,
-        );
+        let (skeleton, clips, gait) = (&set.skeleton, &set.clips, &set.gait);
+        if lock {
+            pose_unlocked(skeleton, clips, gait, &state, &mut scratch, &mut world);
+            state = state.lock_feet(skeleton, gait, &world);
+        }
+        pose(skeleton, clips, gait, &state, &mut scratch, &mut world);
         let blend = state.blend(&set.gait);
         let mut weights = vec![0.0; set.gait.clips().len()];
         for l in blend.layers.iter().flatten() {

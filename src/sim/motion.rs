@@ -9,6 +9,7 @@ use glam::{Mat4, Quat, Vec2, Vec3};
 use crate::anim::blending::{BlendLayer, BlendingJob};
 use crate::anim::clip::Clip;
 use crate::anim::gait::{Gait, GaitBlend};
+use crate::anim::ik::TwoBoneIkJob;
 use crate::anim::sampling::{clip_local_time, LocalToModelJob, SamplingJob};
 use crate::anim::skeleton::Skeleton;
 use crate::anim::transform::Transform;
@@ -45,6 +46,9 @@ pub struct MotionState {
     pub phase: f32,
     /// Seconds since the start, for clips in place (standing), which keep their own time.
     pub time: f32,
+    /// Where each foot (left, right) is held, from when it came down until it lifts; `None`
+    /// in the air, or when feet are not locked.
+    pub locks: [Option<Vec3>; 2],
 }
 
 impl MotionState {
@@ -55,6 +59,7 @@ impl MotionState {
             speed: 0.0,
             phase: 0.0,
             time: 0.0,
+            locks: [None, None],
         }
     }
 
@@ -89,7 +94,27 @@ impl MotionState {
             speed,
             phase,
             time: self.time + dt,
+            locks: self.locks,
         }
+    }
+
+    /// The locks after this step: a foot that has come down is held where the clips put it
+    /// (its ankle in `unlocked`, the pose without locks), a foot that is held stays held, a
+    /// foot in the air is free.
+    pub fn lock_feet(&self, skeleton: &Skeleton, gait: &Gait, unlocked: &[Mat4]) -> MotionState {
+        let Some((left, right)) = skeleton.feet() else {
+            return *self;
+        };
+        let contact = gait.contact(&self.blend(gait), self.phase);
+        let mut locks = self.locks;
+        for (k, ankle) in [left, right].into_iter().enumerate() {
+            locks[k] = match (contact[k], locks[k]) {
+                (None, _) => None,
+                (Some(_), Some(held)) => Some(held),
+                (Some(_), None) => Some(unlocked[ankle].w_axis.truncate()),
+            };
+        }
+        MotionState { locks, ..*self }
     }
 
     /// The gait's blend at this state's speed.
@@ -136,8 +161,50 @@ impl GaitScratch {
 }
 
 /// World matrices of a body in `state`: each layer of the gait's blend sampled at the state's
-/// phase (clips in place at the state's time), blended, placed.
+/// phase (clips in place at the state's time), blended, placed; then each held foot reached
+/// by two-bone IK on its leg (hip, knee, ankle), with the weight its contact gives.
 pub fn pose(
+    skeleton: &Skeleton,
+    clips: &[Clip],
+    gait: &Gait,
+    state: &MotionState,
+    scratch: &mut GaitScratch,
+    out: &mut [Mat4],
+) {
+    pose_unlocked(skeleton, clips, gait, state, scratch, out);
+    let Some((left, right)) = skeleton.feet() else {
+        return;
+    };
+    let contact = gait.contact(&state.blend(gait), state.phase);
+    for (k, ankle) in [left, right].into_iter().enumerate() {
+        let (Some(target), Some(weight)) = (state.locks[k], contact[k]) else {
+            continue;
+        };
+        let joints = skeleton.joints();
+        let Some(knee) = joints[ankle].parent else {
+            continue;
+        };
+        let Some(hip) = joints[knee].parent else {
+            continue;
+        };
+        // Held on the ground where it came down; its height still follows the clips (heel to
+        // toe).
+        let height = out[ankle].w_axis.y;
+        TwoBoneIkJob {
+            skeleton,
+            start: hip,
+            mid: knee,
+            end: ankle,
+            target: Vec3::new(target.x, height, target.z),
+            weight,
+            world: out,
+        }
+        .run();
+    }
+}
+
+/// [`pose`] without the feet held: what the clips alone make of the state.
+pub fn pose_unlocked(
     skeleton: &Skeleton,
     clips: &[Clip],
     gait: &Gait,
