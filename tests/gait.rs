@@ -427,6 +427,28 @@ fn locked_feet_stay_put_while_walking_and_running() {
     let dir = common::temp_dir("foot-lock");
     let locked = common::run_crowd(&dir, &["gait"]);
     let free = common::run_crowd(&dir, &["gait", "--no-foot-lock"]);
+    let unsynced = common::run_crowd(&dir, &["gait", "--no-phase-sync"]);
+    // Phase sync alone already keeps the feet far steadier than blending by weight.
+    let whole = |out: &str| -> f32 {
+        let line = out
+            .lines()
+            .find(|l| l.starts_with("planted foot speed over the run"))
+            .unwrap();
+        line.split("mean ")
+            .nth(1)
+            .unwrap()
+            .split(' ')
+            .next()
+            .unwrap()
+            .parse()
+            .unwrap()
+    };
+    assert!(
+        whole(&free.stdout) * 2.0 < whole(&unsynced.stdout),
+        "{}\n{}",
+        free.stdout,
+        unsynced.stdout
+    );
     assert_eq!(locked.code, 0, "{}", locked.stderr);
     let (locked, free) = (
         planted_by_band(&locked.stdout),

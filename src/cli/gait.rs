@@ -44,6 +44,11 @@ pub struct GaitArgs {
     /// Leave the feet as the clips put them: no foot locking (to compare).
     #[arg(long)]
     pub no_foot_lock: bool,
+    /// Blend the clips by weight only, each at its own time, without a common gait phase:
+    /// the baseline of blend spaces (to compare; implies --no-foot-lock, whose contacts
+    /// follow the phase).
+    #[arg(long)]
+    pub no_phase_sync: bool,
     #[command(flatten)]
     pub import: ImportArgs,
 }
@@ -88,7 +93,11 @@ pub fn run(args: &GaitArgs) -> Result<()> {
         asset::output::check_output_path(path)?;
     }
     let set = asset::gait::load(&args.gait, &args.import.options())?;
-    let frames = simulate(&set, args.ramp, args.fps, !args.no_foot_lock);
+    let (lock, sync) = (
+        !(args.no_foot_lock || args.no_phase_sync),
+        !args.no_phase_sync,
+    );
+    let frames = simulate(&set, args.ramp, args.fps, lock, sync);
     let feet = set.skeleton.feet().ok_or_else(|| {
         anyhow::anyhow!(
             "{}: the skeleton has no feet to measure",
@@ -111,10 +120,10 @@ pub fn run(args: &GaitArgs) -> Result<()> {
         args.ramp.1,
         args.ramp.2,
         args.fps,
-        if args.no_foot_lock {
-            "feet not locked"
-        } else {
-            "planted feet locked (two-bone IK)"
+        match (lock, sync) {
+            (true, _) => "phase-synchronised, planted feet locked (two-bone IK)",
+            (false, true) => "phase-synchronised, feet not locked",
+            (false, false) => "clips blended by weight without phase sync, feet not locked",
         }
     );
     println!();
@@ -155,11 +164,13 @@ fn simulate(
     (from, to, seconds): (f32, f32, f32),
     fps: f32,
     lock: bool,
+    sync: bool,
 ) -> Vec<Frame> {
     let dt = 1.0 / fps;
     let steps = (2.0 * seconds * fps).round() as usize;
     let limits = MotionLimits::default();
     let mut scratch = GaitScratch::new(&set.skeleton);
+    scratch.phase_sync = sync;
     let mut state = MotionState::at(Vec2::ZERO, 0.0);
     let mut frames = Vec::with_capacity(steps + 1);
     for i in 0..=steps {
@@ -200,11 +211,12 @@ fn simulate(
 /// Per frame (from the second), the ground speed of each foot that is within
 /// [`GROUND_BAND`] of its lowest height over the run.
 fn planted_foot_speeds(frames: &[Frame], (left, right): (usize, usize), fps: f32) -> Vec<Vec<f32>> {
+    // The ground: each foot's lowest height, taken as the 2nd percentile of its heights over
+    // the run so that a rare dip below the ground does not set it.
     let lowest = |j: usize| {
-        frames
-            .iter()
-            .map(|f| f.world[j].w_axis.y)
-            .fold(f32::INFINITY, f32::min)
+        let mut heights: Vec<f32> = frames.iter().map(|f| f.world[j].w_axis.y).collect();
+        heights.sort_by(f32::total_cmp);
+        heights[heights.len() / 50]
     };
     let (low_l, low_r) = (lowest(left), lowest(right));
     let mut out = vec![Vec::new()];

@@ -147,6 +147,10 @@ pub struct GaitScratch {
     layers: [Vec<Transform>; 2],
     blended: Vec<Transform>,
     rest: Vec<Transform>,
+    /// `false` samples each clip at its own time instead of the gait phase (the state's time,
+    /// each clip at its own rate 1): the plain weight blend of unsynchronised clips, the
+    /// baseline that phase sync is measured against.
+    pub phase_sync: bool,
 }
 
 impl GaitScratch {
@@ -156,6 +160,7 @@ impl GaitScratch {
             layers: [vec![Transform::IDENTITY; n], vec![Transform::IDENTITY; n]],
             blended: vec![Transform::IDENTITY; n],
             rest: skeleton.rest_pose(),
+            phase_sync: true,
         }
     }
 }
@@ -219,8 +224,8 @@ pub fn pose_unlocked(
         let member = &gait.clips()[layer.gait_clip];
         let clip = &clips[member.clip];
         let time = match member.sync {
-            Some(_) => gait.clip_time(layer.gait_clip, state.phase),
-            None => clip_local_time(clip, state.time),
+            Some(_) if scratch.phase_sync => gait.clip_time(layer.gait_clip, state.phase),
+            _ => clip_local_time(clip, state.time),
         };
         SamplingJob {
             clip,
