@@ -465,3 +465,20 @@ fn locked_feet_stay_put_while_walking_and_running() {
         );
     }
 }
+
+#[test]
+fn a_gait_can_be_named_by_its_clips() {
+    let dir = common::temp_dir("gait-clips");
+    let by_file = common::run_crowd(&dir, &["gait", "--ramp", "0:4:5"]);
+    let by_clips = common::run_crowd(
+        &dir,
+        &["gait", "--ramp", "0:4:5", "--clips", "idle,walk,run"],
+    );
+    assert_eq!(by_clips.code, 0, "{}", by_clips.stderr);
+    // The shipped gait file says no more than the clips do: the same table.
+    let table = |out: &str| out.lines().skip(1).collect::<Vec<_>>().join("\n");
+    assert_eq!(table(&by_file.stdout), table(&by_clips.stdout));
+    let bad = common::run_crowd(&dir, &["gait", "--clips", "walk,walk"]);
+    assert_eq!(bad.code, 1);
+    assert!(bad.stderr.contains("both cover 1.07 m/s"), "{}", bad.stderr);
+}

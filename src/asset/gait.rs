@@ -37,6 +37,36 @@ pub struct GaitSet {
     pub gait: Gait,
 }
 
+/// A gait of clips named as `--clips` names them (shipped names or files), each at its ground
+/// speed with the footfalls found from its feet, and the default rates.
+pub fn of_clips<S: AsRef<str>>(names: &[S], options: &ImportOptions) -> Result<GaitSet> {
+    let (skeleton, clips) = load_crowd_clips(names, options)?;
+    let mut members = Vec::with_capacity(clips.len());
+    for (i, clip) in clips.iter().enumerate() {
+        let speed = clip.ground_speed();
+        let sync = if speed > 0.0 && clip.looping() {
+            let s = find_sync_points(&skeleton, clip).map_err(|why| {
+                Error::Invalid(format!(
+                    "no sync point found in clip '{}': {why}; name its footfalls in a gait file",
+                    clip.name()
+                ))
+            })?;
+            Some(s)
+        } else {
+            None
+        };
+        let stance = sync.map_or(0.0, |s| find_stance(&skeleton, clip, &s));
+        members.push((i, speed, sync, stance));
+    }
+    let gait = Gait::new(&clips, members, DEFAULT_MIN_RATE, DEFAULT_MAX_RATE)
+        .map_err(|e| Error::Invalid(e.to_string()))?;
+    Ok(GaitSet {
+        skeleton,
+        clips,
+        gait,
+    })
+}
+
 pub fn load(path: &Path, options: &ImportOptions) -> Result<GaitSet> {
     parse(&super::read_text(path)?, path, options)
 }

@@ -5,7 +5,7 @@
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
-use anyhow::Result;
+use anyhow::{Context, Result};
 use glam::{Mat4, Vec2};
 use plotters::prelude::*;
 
@@ -26,6 +26,10 @@ pub struct GaitArgs {
     /// The gait file (default: the shipped humanoid's idle, walk and run).
     #[arg(long, default_value = asset::SHIPPED_GAIT, value_parser = values::path)]
     pub gait: PathBuf,
+    /// Or the gait's clips, comma-separated (shipped names or files), each at its ground
+    /// speed, e.g. idle,walk,run.
+    #[arg(long, value_delimiter = ',')]
+    pub clips: Option<Vec<String>>,
     /// Desired speed from FROM to TO m/s over SECONDS, then back.
     #[arg(long, default_value = "0:4:20", value_parser = parse_ramp)]
     pub ramp: (f32, f32, f32),
@@ -92,7 +96,14 @@ pub fn run(args: &GaitArgs) -> Result<()> {
     for path in [&args.json, &args.csv, &args.plot].into_iter().flatten() {
         asset::output::check_output_path(path)?;
     }
-    let set = asset::gait::load(&args.gait, &args.import.options())?;
+    let set = match &args.clips {
+        Some(names) => asset::gait::of_clips(names, &args.import.options()).context("--clips")?,
+        None => asset::gait::load(&args.gait, &args.import.options())?,
+    };
+    let source = match &args.clips {
+        Some(names) => names.join(","),
+        None => args.gait.display().to_string(),
+    };
     let (lock, sync) = (
         !(args.no_foot_lock || args.no_phase_sync),
         !args.no_phase_sync,
@@ -114,7 +125,7 @@ pub fn run(args: &GaitArgs) -> Result<()> {
 
     println!(
         "gait        {} ({}), desired speed {} to {} m/s over {} s and back, {} steps a second, {}",
-        args.gait.display(),
+        source,
         names.join(", "),
         args.ramp.0,
         args.ramp.1,
