@@ -265,11 +265,14 @@ impl Gait {
         if weight <= 0.0 {
             return [Some(1.0), Some(1.0)];
         }
-        let stance = moving
+        let moving_stance = moving
             .iter()
             .map(|l| l.weight * self.clips[l.gait_clip].stance)
             .sum::<f32>()
             / weight;
+        // Blended with standing, a foot swings only as far as the moving clips' weight takes
+        // it: it stays down for longer, all the cycle when the weight is nothing.
+        let stance = 1.0 - (1.0 - moving_stance) * weight.min(1.0);
         // Where the right foot comes down in the cycle, from the heaviest moving clip.
         let heaviest = moving
             .iter()
