@@ -482,3 +482,23 @@ fn a_gait_can_be_named_by_its_clips() {
     assert_eq!(bad.code, 1);
     assert!(bad.stderr.contains("both cover 1.07 m/s"), "{}", bad.stderr);
 }
+
+#[test]
+fn blending_and_foot_locking_add_no_jump() {
+    let dir = common::temp_dir("no-pop");
+    for args in [&["gait"][..], &["gait", "--no-foot-lock"][..]] {
+        let out = common::run_crowd(&dir, args);
+        let line = out
+            .stdout
+            .lines()
+            .find(|l| l.starts_with("largest move"))
+            .unwrap_or_else(|| panic!("{}", out.stdout));
+        let cm: Vec<f32> = line
+            .split(" cm")
+            .filter_map(|part| part.rsplit(' ').next()?.parse().ok())
+            .collect();
+        // No joint moves between two frames farther, beyond the body's travel, than the clips
+        // alone move one, plus 1 cm.
+        assert!(cm[0] <= cm[1] + 1.0, "{args:?}: {line}");
+    }
+}

@@ -153,6 +153,14 @@ pub fn run(args: &GaitArgs) -> Result<()> {
         .map(|f| f.state.speed / args.fps)
         .sum();
     println!("travel      {travel:.3} m (integral of the speed: {integral:.3} m)");
+    let (jump, joint, at) = largest_jump(&frames);
+    let (alone, clip) = largest_jump_alone(&set, args.fps);
+    println!(
+        "largest move {:.1} cm of a joint between two frames beyond the travel ({} at {at:.2} s); the clips played alone at their fastest: {:.1} cm ({clip})",
+        jump * 100.0,
+        set.skeleton.joints()[joint].name,
+        alone * 100.0
+    );
 
     if let Some(path) = &args.json {
         asset::output::write_file(path, json(&set, &frames, &names).as_bytes())?;
@@ -242,6 +250,52 @@ fn planted_foot_speeds(frames: &[Frame], (left, right): (usize, usize), fps: f32
         out.push(speeds);
     }
     out
+}
+
+/// The largest distance a joint moves between two frames beyond the body's travel in that
+/// frame: the jump a blend, a transition or a foot lock would add. (Joint, time.)
+fn largest_jump(frames: &[Frame]) -> (f32, usize, f32) {
+    let mut worst = (0.0, 0, 0.0);
+    for w in frames.windows(2) {
+        let travel = (w[1].state.position - w[0].state.position).length();
+        for (j, (a, b)) in w[0].world.iter().zip(&w[1].world).enumerate() {
+            let moved = (b.w_axis - a.w_axis).truncate().length() - travel;
+            if moved > worst.0 {
+                worst = (moved, j, w[1].time);
+            }
+        }
+    }
+    worst
+}
+
+/// The same for each clip played alone, in place, over one cycle, at the fastest rate it plays
+/// alone in the gait (the fastest clip at the gait's maximum rate, the others at 1): what the
+/// clips themselves move a joint in a frame. (Distance, clip.)
+fn largest_jump_alone(set: &GaitSet, fps: f32) -> (f32, String) {
+    let gait = &set.gait;
+    let fastest = gait.clips().len() - 1;
+    let mut worst = (0.0, String::new());
+    for (i, c) in gait.clips().iter().enumerate() {
+        let clip = &set.clips[c.clip];
+        let rate = if i == fastest {
+            gait.max_speed() / c.speed.max(1e-6)
+        } else {
+            1.0
+        };
+        let rate = if c.speed > 0.0 { rate } else { 1.0 };
+        let steps = (c.duration / rate * fps).ceil() as usize + 1;
+        let times: Vec<f32> = (0..=steps).map(|k| k as f32 / fps * rate).collect();
+        let frames = crowd::anim::poses::model_poses(&set.skeleton, clip, &times);
+        for w in frames.windows(2) {
+            for (a, b) in w[0].iter().zip(&w[1]) {
+                let moved = (b.w_axis - a.w_axis).truncate().length();
+                if moved > worst.0 {
+                    worst = (moved, clip.name().to_string());
+                }
+            }
+        }
+    }
+    worst
 }
 
 fn mean_and_p95(v: &[f32]) -> (f32, f32) {
