@@ -44,5 +44,40 @@ fn gpu_compute(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, gpu_compute);
+/// One motion step of the whole crowd towards random desired velocities (submit and wait).
+fn gpu_motion_step(c: &mut Criterion) {
+    use crowd::render::motion::MotionPass;
+    use crowd::sim::motion::{MotionLimits, MotionState};
+    let ctx = GpuContext::new(&GpuOptions::from_env()).expect("a Vulkan device");
+    let set = asset::gait::load(
+        std::path::Path::new(asset::SHIPPED_GAIT),
+        &asset::import::ImportOptions::default(),
+    )
+    .expect("the shipped gait");
+    let mut group = c.benchmark_group("gpu_motion_step");
+    for humans in [1_000usize, 10_000, 100_000] {
+        let states: Vec<MotionState> = (0..humans)
+            .map(|i| MotionState::at(glam::Vec2::new(i as f32 * 0.01, 0.0), 0.0))
+            .collect();
+        let desired: Vec<glam::Vec2> = (0..humans)
+            .map(|i| glam::Vec2::from_angle(i as f32 * 0.37) * (i % 50) as f32 * 0.1)
+            .collect();
+        let pass = MotionPass::new(
+            &ctx,
+            &set.gait,
+            &MotionLimits::default(),
+            &states,
+            &desired,
+            1.0 / 60.0,
+        )
+        .expect("the motion pass");
+        group.throughput(Throughput::Elements(humans as u64));
+        group.bench_with_input(BenchmarkId::from_parameter(humans), &humans, |b, _| {
+            b.iter(|| pass.step(&ctx, 1).unwrap())
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, gpu_compute, gpu_motion_step);
 criterion_main!(benches);

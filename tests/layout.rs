@@ -6,7 +6,8 @@
 use std::mem::{offset_of, size_of};
 
 use crowd::render::layout::{
-    animate, draw, DrawParams, GpuAgent, GpuBone, GpuClip, GpuPose, JointMatrix, Palette, Params,
+    animate, draw, motion, DrawParams, GpuAgent, GpuBone, GpuClip, GpuGaitClip, GpuMotionState,
+    GpuPose, JointMatrix, Palette, Params, StepParams,
 };
 use crowd::vk::descriptors::Binding;
 
@@ -54,6 +55,10 @@ fn bindings_match_the_wgsl_by_name_and_number() {
     assert_eq!(
         storage_bindings(&shader("draw.wgsl")),
         rust_bindings(&draw::BINDINGS)
+    );
+    assert_eq!(
+        storage_bindings(&shader("motion.wgsl")),
+        rust_bindings(&motion::BINDINGS)
     );
 }
 
@@ -203,4 +208,36 @@ fn joint_matrix_round_trips_an_affine_matrix() {
         glam::Vec3::new(1.0, 2.0, 3.0),
     );
     assert_eq!(JointMatrix::from_mat4(&m).to_mat4(), m);
+}
+
+#[test]
+fn motion_wgsl_matches_the_rust_layout() {
+    let module = shader("motion.wgsl");
+    assert_layout!(
+        &module,
+        StepParams,
+        [
+            dt,
+            agent_count,
+            moving_count,
+            min_rate,
+            max_rate,
+            acceleration,
+            turn_rate,
+            max_speed
+        ]
+    );
+    assert_layout!(
+        &module,
+        GpuMotionState,
+        [position, heading, speed, phase, time, pad0, pad1]
+    );
+    assert_layout!(&module, GpuGaitClip, [speed, duration, pad0, pad1]);
+    let step = motion::STEP_ENTRY.to_str().unwrap();
+    let e = module
+        .entry_points
+        .iter()
+        .find(|e| e.name == step)
+        .expect("the step entry point");
+    assert_eq!(e.workgroup_size, [motion::WORKGROUP_SIZE, 1, 1]);
 }

@@ -151,6 +151,16 @@ impl Gait {
         &self.clips
     }
 
+    /// The slowest rate of the slowest moving clip, before the gait blends into standing.
+    pub fn min_rate(&self) -> f32 {
+        self.min_rate
+    }
+
+    /// The fastest rate of the fastest clip.
+    pub fn max_rate(&self) -> f32 {
+        self.max_rate
+    }
+
     /// The fastest speed the gait covers.
     pub fn max_speed(&self) -> f32 {
         self.clips.last().map_or(0.0, |c| c.speed * self.max_rate)

@@ -37,6 +37,56 @@ pub mod animate {
     ];
 }
 
+/// `shaders/motion.wgsl`.
+pub mod motion {
+    use super::Binding;
+
+    pub const STATES: Binding = Binding::new(0, "states");
+    pub const DESIRED: Binding = Binding::new(1, "desired");
+    pub const GAIT: Binding = Binding::new(2, "gait");
+    pub const BINDINGS: [Binding; 3] = [STATES, DESIRED, GAIT];
+
+    pub const STEP_ENTRY: &std::ffi::CStr = c"step";
+    pub const WORKGROUP_SIZE: u32 = 64;
+}
+
+/// Push constants of a motion step.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable)]
+pub struct StepParams {
+    pub dt: f32,
+    pub agent_count: u32,
+    pub moving_count: u32,
+    pub min_rate: f32,
+    pub max_rate: f32,
+    pub acceleration: f32,
+    pub turn_rate: f32,
+    pub max_speed: f32,
+}
+
+/// An agent's motion state on the GPU (`sim::motion::MotionState` without its foot locks).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable, PartialEq)]
+pub struct GpuMotionState {
+    pub position: [f32; 2],
+    pub heading: f32,
+    pub speed: f32,
+    pub phase: f32,
+    pub time: f32,
+    pub pad0: f32,
+    pub pad1: f32,
+}
+
+/// A moving clip of a gait, slowest first.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable)]
+pub struct GpuGaitClip {
+    pub speed: f32,
+    pub duration: f32,
+    pub pad0: f32,
+    pub pad1: f32,
+}
+
 /// `shaders/draw.wgsl`.
 pub mod draw {
     use super::Binding;

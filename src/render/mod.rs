@@ -1,9 +1,10 @@
-//! The GPU passes over a crowd: the one GPU data layout, the animate compute pass, the draw
-//! pass (bone boxes and ground) and the scene they draw.
+//! The GPU passes over a crowd: the one GPU data layout, the motion step, the animate compute
+//! pass, the draw pass (bone boxes and ground) and the scene they draw.
 
 pub mod animate;
 pub mod draw;
 pub mod layout;
+pub mod motion;
 pub mod poses;
 pub mod scene;
 pub mod shaders;

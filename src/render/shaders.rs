@@ -6,3 +6,6 @@ pub const ANIMATE_SPV: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/animate
 /// `shaders/draw.wgsl`, entry points `bone_vertex`, `bone_fragment`, `ground_vertex`,
 /// `ground_fragment`.
 pub const DRAW_SPV: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/draw.spv"));
+
+/// `shaders/motion.wgsl`, entry point `step`.
+pub const MOTION_SPV: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/motion.spv"));
