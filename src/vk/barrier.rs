@@ -59,11 +59,6 @@ impl Scope {
                 | vk::AccessFlags::DEPTH_STENCIL_ATTACHMENT_WRITE.as_raw(),
         ),
     );
-    /// Nothing before: the start of the command buffer's work.
-    pub const NONE: Scope = Scope::new(
-        vk::PipelineStageFlags::TOP_OF_PIPE,
-        vk::AccessFlags::empty(),
-    );
     /// Presentation's read of a swapchain image, which a semaphore already orders: only the
     /// stage that waits on that semaphore is named.
     pub const PRESENT: Scope = Scope::new(

@@ -304,12 +304,6 @@ impl GpuContext {
         }
     }
 
-    /// Waits until the queue has finished everything submitted to it.
-    pub fn wait_idle(&self) -> Result<(), GpuError> {
-        // SAFETY: a plain wait on this device's queue.
-        unsafe { self.device.queue_wait_idle(self.queue) }.context("vkQueueWaitIdle")
-    }
-
     /// Destroys the device and instance and returns the validation errors reported over the
     /// context's whole life, teardown included (objects left alive are reported then). Objects
     /// still held elsewhere keep the device alive, so its teardown cannot be checked: that

@@ -75,10 +75,6 @@ impl<H: Destroy> Owned<H> {
             device: Arc::clone(device),
         }
     }
-
-    pub fn get(&self) -> H {
-        self.handle
-    }
 }
 
 impl<H: Destroy> std::ops::Deref for Owned<H> {
