@@ -21,15 +21,10 @@ struct Glb {
 impl Glb {
     fn open(name: &str) -> Glb {
         let bytes = std::fs::read(common::repo_path(&format!("tests/data/gltf/{name}"))).unwrap();
-        let chunk = |at: usize| {
-            let len = u32::from_le_bytes(bytes[at..at + 4].try_into().unwrap()) as usize;
-            (&bytes[at + 8..at + 8 + len], at + 8 + len)
-        };
-        let (json, next) = chunk(12);
-        let (bin, _) = chunk(next);
+        let (json, bin) = common::glb_chunks(&bytes);
         Glb {
-            json: serde_json::from_slice(json).unwrap(),
-            bin: bin.to_vec(),
+            json: serde_json::from_slice(&json).unwrap(),
+            bin,
         }
     }
 
@@ -614,6 +609,22 @@ fn complete_frames(dir: &Path) -> Vec<u32> {
     frames
 }
 
+/// What an unfinished render must not leave: a GIF (it is written last, whole) or a file
+/// still under its temporary name.
+fn assert_no_gif_or_partial_file(dir: &Path) {
+    let names: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .collect();
+    assert!(
+        !names
+            .iter()
+            .any(|n| n.ends_with(".gif") || n.contains(".partial")),
+        "{names:?}"
+    );
+}
+
 #[test]
 fn stale_frames_of_a_longer_render_are_removed() {
     let dir = temp_dir("stale");
@@ -673,17 +684,7 @@ fn an_interrupted_render_leaves_no_partial_file() {
         frames.len()
     );
     assert_eq!(frames, (0..frames.len() as u32).collect::<Vec<_>>());
-    let names: Vec<String> = std::fs::read_dir(&dir)
-        .unwrap()
-        .flatten()
-        .map(|e| e.file_name().to_string_lossy().into_owned())
-        .collect();
-    assert!(
-        !names
-            .iter()
-            .any(|n| n.ends_with(".gif") || n.contains(".partial")),
-        "{names:?}"
-    );
+    assert_no_gif_or_partial_file(&dir);
 }
 
 #[test]
@@ -709,17 +710,7 @@ fn a_write_that_fails_midway_leaves_no_partial_file() {
     assert!(!stderr.contains("panicked"), "{stderr}");
     let frames = complete_frames(&dir);
     assert_eq!(frames, (0..frames.len() as u32).collect::<Vec<_>>());
-    let names: Vec<String> = std::fs::read_dir(&dir)
-        .unwrap()
-        .flatten()
-        .map(|e| e.file_name().to_string_lossy().into_owned())
-        .collect();
-    assert!(
-        !names
-            .iter()
-            .any(|n| n.ends_with(".gif") || n.contains(".partial")),
-        "{names:?}"
-    );
+    assert_no_gif_or_partial_file(&dir);
 }
 
 #[test]
@@ -745,22 +736,7 @@ fn a_glb_chunk_named_by_many_buffers_is_read_once() {
     let buffers: Vec<Value> = (0..1000).map(|_| json!({"byteLength": length})).collect();
     glb.json["buffers"] = json!(buffers);
     let json = serde_json::to_vec(&glb.json).unwrap();
-    let pad = |mut v: Vec<u8>, with: u8| {
-        while v.len() % 4 != 0 {
-            v.push(with);
-        }
-        v
-    };
-    let (json, bin) = (pad(json, b' '), pad(glb.bin.clone(), 0));
-    let mut bytes = b"glTF".to_vec();
-    bytes.extend(2u32.to_le_bytes());
-    bytes.extend(((28 + json.len() + bin.len()) as u32).to_le_bytes());
-    bytes.extend((json.len() as u32).to_le_bytes());
-    bytes.extend(b"JSON");
-    bytes.extend(&json);
-    bytes.extend((bin.len() as u32).to_le_bytes());
-    bytes.extend(b"BIN\0");
-    bytes.extend(&bin);
+    let bytes = common::glb(&json, &glb.bin);
     std::fs::write(dir.join("many.glb"), bytes).unwrap();
     let outcome = run_crowd(&dir, &["inspect", "many.glb"]);
     assert_eq!(outcome.code, 0, "{}", outcome.stderr);

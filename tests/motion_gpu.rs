@@ -5,24 +5,12 @@ mod common;
 
 use std::path::Path;
 
+use common::Rng;
 use crowd::asset;
 use crowd::asset::import::ImportOptions;
 use crowd::render::motion::MotionPass;
 use crowd::sim::motion::{MotionLimits, MotionState};
 use glam::Vec2;
-
-/// SplitMix64, for agents that are the same on every run.
-struct Rng(u64);
-
-impl Rng {
-    fn unit(&mut self) -> f32 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 40) as f32 / (1u64 << 24) as f32
-    }
-}
 
 #[test]
 fn gpu_steps_match_the_cpu_after_600_steps_of_10000_agents() {

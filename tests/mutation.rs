@@ -10,6 +10,7 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::Path;
 use std::time::{Duration, Instant};
 
+use common::Rng;
 use crowd::anim::clip::Clip;
 use crowd::anim::poses::model_poses;
 use crowd::anim::skeleton::Skeleton;
@@ -18,23 +19,6 @@ use crowd::asset::{bvh, gltf, keyframes};
 
 /// A case slower than this is a failure: linear parsers read these files in milliseconds.
 const SLOW: Duration = Duration::from_secs(2);
-
-/// SplitMix64, for mutations that are the same on every run.
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    fn below(&mut self, n: usize) -> usize {
-        (self.next() % n.max(1) as u64) as usize
-    }
-}
 
 const NUMBERS: &[&str] = &[
     "1e39",
@@ -285,38 +269,6 @@ fn text(bytes: &[u8]) -> String {
     String::from_utf8_lossy(bytes).into_owned()
 }
 
-/// A GLB with `json` as its JSON chunk and `bin` as its binary chunk.
-fn glb(json: &[u8], bin: &[u8]) -> Vec<u8> {
-    let pad = |v: &[u8], with: u8| {
-        let mut v = v.to_vec();
-        while v.len() % 4 != 0 {
-            v.push(with);
-        }
-        v
-    };
-    let (json, bin) = (pad(json, b' '), pad(bin, 0));
-    let mut out = Vec::new();
-    out.extend(b"glTF");
-    out.extend(2u32.to_le_bytes());
-    out.extend(((12 + 8 + json.len() + 8 + bin.len()) as u32).to_le_bytes());
-    out.extend((json.len() as u32).to_le_bytes());
-    out.extend(b"JSON");
-    out.extend(&json);
-    out.extend((bin.len() as u32).to_le_bytes());
-    out.extend(b"BIN\0");
-    out.extend(&bin);
-    out
-}
-
-fn glb_chunks(bytes: &[u8]) -> (Vec<u8>, Vec<u8>) {
-    let chunk = |at: usize| {
-        let len = u32::from_le_bytes(bytes[at..at + 4].try_into().unwrap()) as usize;
-        (bytes[at + 8..at + 8 + len].to_vec(), at + 8 + len)
-    };
-    let (json, next) = chunk(12);
-    (json, chunk(next).0)
-}
-
 #[test]
 fn mutated_inputs_give_values_or_errors() {
     let mut campaign = Campaign::new();
@@ -394,7 +346,7 @@ fn mutated_inputs_give_values_or_errors() {
     for name in ["RiggedSimple.glb", "RiggedFigure.glb", "CesiumMan.glb"] {
         let original =
             std::fs::read(common::repo_path(&format!("tests/data/gltf/{name}"))).unwrap();
-        let (json, bin) = glb_chunks(&original);
+        let (json, bin) = common::glb_chunks(&original);
         gltf::parse(&original, file, &ImportOptions::default()).unwrap();
         for i in 0..700 {
             // Mostly the JSON, framed again so that the mutation reaches the importer; now and
@@ -402,7 +354,7 @@ fn mutated_inputs_give_values_or_errors() {
             let input = if i % 7 == 0 {
                 mutate(&original, &mut rng, json_nest, None)
             } else {
-                glb(
+                common::glb(
                     &mutate(&json, &mut rng, json_nest, Some("\"count\":")),
                     &bin,
                 )
@@ -417,7 +369,7 @@ fn mutated_inputs_give_values_or_errors() {
 
     // A .gltf with its buffer in a data URI: mutations of the JSON text alone.
     let original = std::fs::read(common::repo_path("tests/data/gltf/RiggedSimple.glb")).unwrap();
-    let (json, bin) = glb_chunks(&original);
+    let (json, bin) = common::glb_chunks(&original);
     let mut doc: serde_json::Value = serde_json::from_slice(&json).unwrap();
     use base64::Engine;
     doc["buffers"][0]["uri"] = serde_json::json!(format!(

@@ -314,13 +314,8 @@ pub fn find_sync_points(skeleton: &Skeleton, clip: &Clip) -> Result<SyncPoints, 
     let (left, right) = skeleton.feet().ok_or(
         "the skeleton has no left and right foot joints (names with left/right or l_/r_ and ankle, foot or toe)",
     )?;
-    let samples = 480;
-    let t0 = clip.key_times()[0];
-    let span = clip.duration() - t0;
-    let times: Vec<f32> = (0..samples)
-        .map(|i| t0 + span * i as f32 / samples as f32)
-        .collect();
-    let frames = crate::anim::poses::model_poses(skeleton, clip, &times);
+    let (times, frames) = sample_cycle(skeleton, clip);
+    let samples = times.len();
     let down = |j: usize| -> Option<f32> {
         let forward: Vec<f32> = frames
             .iter()
@@ -349,13 +344,8 @@ pub fn find_stance(skeleton: &Skeleton, clip: &Clip, sync: &SyncPoints) -> f32 {
     let Some((left, right)) = skeleton.feet() else {
         return 0.0;
     };
-    let samples = 480;
-    let t0 = clip.key_times()[0];
-    let span = clip.duration() - t0;
-    let times: Vec<f32> = (0..samples)
-        .map(|i| t0 + span * i as f32 / samples as f32)
-        .collect();
-    let frames = crate::anim::poses::model_poses(skeleton, clip, &times);
+    let (times, frames) = sample_cycle(skeleton, clip);
+    let samples = times.len();
     let lift = |j: usize| {
         let back = (0..samples)
             .min_by(|&a, &b| {
@@ -365,6 +355,19 @@ pub fn find_stance(skeleton: &Skeleton, clip: &Clip, sync: &SyncPoints) -> f32 {
             .unwrap_or(0);
         times[back]
     };
+    let span = clip.duration() - clip.key_times()[0];
     let fraction = |down: f32, up: f32| (up - down).rem_euclid(span) / span;
     (fraction(sync.left_down, lift(left)) + fraction(sync.right_down, lift(right))) / 2.0
+}
+
+/// The clip's model-space poses at 480 even times over its cycle, and the times.
+fn sample_cycle(skeleton: &Skeleton, clip: &Clip) -> (Vec<f32>, Vec<Vec<glam::Mat4>>) {
+    let samples = 480;
+    let t0 = clip.key_times()[0];
+    let span = clip.duration() - t0;
+    let times: Vec<f32> = (0..samples)
+        .map(|i| t0 + span * i as f32 / samples as f32)
+        .collect();
+    let frames = crate::anim::poses::model_poses(skeleton, clip, &times);
+    (times, frames)
 }

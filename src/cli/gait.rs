@@ -453,89 +453,80 @@ fn draw(
     let root = BitMapBackend::with_buffer(rgb, size).into_drawing_area();
     root.fill(&WHITE).map_err(|e| e.to_string())?;
     let (top, bottom) = root.split_vertically(size.1 / 2);
-    let end = frames.last().map_or(1.0, |f| f.time);
+    let line = |value: &dyn Fn(&Frame) -> f32| -> Vec<(f32, f32)> {
+        frames.iter().map(|f| (f.time, value(f))).collect()
+    };
     let max_speed = frames
         .iter()
         .map(|f| f.desired.max(f.state.speed))
         .fold(0.5, f32::max)
         * 1.1;
-    let mut speed = ChartBuilder::on(&top)
-        .caption("crowd gait: speed", ("sans-serif", 20))
+    let speeds = vec![
+        ("desired".to_string(), BLACK.mix(0.4), line(&|f| f.desired)),
+        (
+            "actual".to_string(),
+            Palette99::pick(0).to_rgba(),
+            line(&|f| f.state.speed),
+        ),
+    ];
+    line_chart(&top, "crowd gait: speed", "m/s", max_speed, speeds)?;
+    let weights = names
+        .iter()
+        .enumerate()
+        .map(|(c, name)| {
+            let color = Palette99::pick(c + 1).to_rgba();
+            (name.to_string(), color, line(&|f| f.weights[c]))
+        })
+        .collect();
+    line_chart(&bottom, "clip weights", "weight", 1.05, weights)?;
+    root.present().map_err(|e| e.to_string())
+}
+
+/// A line of a chart: its label, colour and (time, value) points.
+type Series = (String, RGBAColor, Vec<(f32, f32)>);
+
+/// One chart of lines against time, from 0 to `top` on the y axis, with a legend.
+fn line_chart(
+    area: &DrawingArea<BitMapBackend, plotters::coord::Shift>,
+    caption: &str,
+    y_desc: &str,
+    top: f32,
+    series: Vec<Series>,
+) -> std::result::Result<(), String> {
+    let end = series
+        .iter()
+        .flat_map(|(_, _, points)| points.last())
+        .map(|p| p.0)
+        .fold(1e-3, f32::max);
+    let mut chart = ChartBuilder::on(area)
+        .caption(caption, ("sans-serif", 20))
         .margin(15)
         .x_label_area_size(35)
         .y_label_area_size(55)
-        .build_cartesian_2d(0f32..end, 0f32..max_speed)
+        .build_cartesian_2d(0f32..end, 0f32..top)
         .map_err(|e| e.to_string())?;
-    speed
+    chart
         .configure_mesh()
         .x_desc("seconds")
-        .y_desc("m/s")
+        .y_desc(y_desc)
         .label_style(("sans-serif", 14))
         .draw()
         .map_err(|e| e.to_string())?;
-    for (label, color, value) in [
-        (
-            "desired",
-            BLACK.mix(0.4),
-            &(|f: &Frame| f.desired) as &dyn Fn(&Frame) -> f32,
-        ),
-        ("actual", Palette99::pick(0).to_rgba(), &|f: &Frame| {
-            f.state.speed
-        }),
-    ] {
-        speed
-            .draw_series(LineSeries::new(
-                frames.iter().map(|f| (f.time, value(f))),
-                color.stroke_width(2),
-            ))
+    for (label, color, points) in series {
+        chart
+            .draw_series(LineSeries::new(points, color.stroke_width(2)))
             .map_err(|e| e.to_string())?
             .label(label)
             .legend(move |(x, y)| {
                 PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
             });
     }
-    speed
+    chart
         .configure_series_labels()
         .label_font(("sans-serif", 14))
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK)
         .position(SeriesLabelPosition::UpperRight)
         .draw()
-        .map_err(|e| e.to_string())?;
-    let mut weights = ChartBuilder::on(&bottom)
-        .caption("clip weights", ("sans-serif", 20))
-        .margin(15)
-        .x_label_area_size(35)
-        .y_label_area_size(55)
-        .build_cartesian_2d(0f32..end, 0f32..1.05f32)
-        .map_err(|e| e.to_string())?;
-    weights
-        .configure_mesh()
-        .x_desc("seconds")
-        .y_desc("weight")
-        .label_style(("sans-serif", 14))
-        .draw()
-        .map_err(|e| e.to_string())?;
-    for (c, name) in names.iter().enumerate() {
-        let color = Palette99::pick(c + 1).to_rgba();
-        weights
-            .draw_series(LineSeries::new(
-                frames.iter().map(|f| (f.time, f.weights[c])),
-                color.stroke_width(2),
-            ))
-            .map_err(|e| e.to_string())?
-            .label(*name)
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
-            });
-    }
-    weights
-        .configure_series_labels()
-        .label_font(("sans-serif", 14))
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .position(SeriesLabelPosition::UpperRight)
-        .draw()
-        .map_err(|e| e.to_string())?;
-    root.present().map_err(|e| e.to_string())
+        .map_err(|e| e.to_string())
 }

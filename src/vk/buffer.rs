@@ -48,24 +48,9 @@ impl Buffer {
             }
             Location::Device => vk::MemoryPropertyFlags::DEVICE_LOCAL,
         };
-        let type_index = memory_type(ctx, req.memory_type_bits, wanted)
-            .or_else(|| {
-                (location == Location::Device)
-                    .then(|| {
-                        memory_type(ctx, req.memory_type_bits, vk::MemoryPropertyFlags::empty())
-                    })
-                    .flatten()
-            })
-            .ok_or(GpuError::NoMemoryType(wanted))?;
-        let alloc = vk::MemoryAllocateInfo::default()
-            .allocation_size(req.size)
-            .memory_type_index(type_index);
-        // SAFETY: the allocation matches the buffer's requirements.
-        let memory = Owned::new(
-            device,
-            unsafe { device.allocate_memory(&alloc, None) }.context("vkAllocateMemory")?,
-        );
-        ctx.label(*memory, label);
+        // Device memory where there is some; any memory the buffer can use otherwise.
+        let fallback = (location == Location::Device).then_some(vk::MemoryPropertyFlags::empty());
+        let memory = allocate(ctx, label, &req, wanted, fallback)?;
         // SAFETY: the memory is unbound and large enough for the buffer.
         unsafe { device.bind_buffer_memory(*buffer, *memory, 0) }.context("vkBindBufferMemory")?;
         let mapped = match location {
@@ -116,6 +101,28 @@ impl Buffer {
         // SAFETY: the mapping covers `size` bytes and lives as long as `self`.
         unsafe { std::slice::from_raw_parts(ptr, self.size as usize) }
     }
+}
+
+/// Memory for a resource with requirements `req`, of a type with the `wanted` properties (or,
+/// failing that, the `fallback` ones), labelled.
+pub(super) fn allocate(
+    ctx: &GpuContext,
+    label: &str,
+    req: &vk::MemoryRequirements,
+    wanted: vk::MemoryPropertyFlags,
+    fallback: Option<vk::MemoryPropertyFlags>,
+) -> Result<Owned<vk::DeviceMemory>, GpuError> {
+    let type_index = memory_type(ctx, req.memory_type_bits, wanted)
+        .or_else(|| fallback.and_then(|f| memory_type(ctx, req.memory_type_bits, f)))
+        .ok_or(GpuError::NoMemoryType(wanted))?;
+    let alloc = vk::MemoryAllocateInfo::default()
+        .allocation_size(req.size)
+        .memory_type_index(type_index);
+    // SAFETY: a valid allocate info of a memory type the device has.
+    let memory = unsafe { ctx.device.allocate_memory(&alloc, None) }.context("vkAllocateMemory")?;
+    let memory = Owned::new(&ctx.device, memory);
+    ctx.label(*memory, label);
+    Ok(memory)
 }
 
 fn memory_type(ctx: &GpuContext, bits: u32, wanted: vk::MemoryPropertyFlags) -> Option<u32> {

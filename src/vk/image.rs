@@ -45,25 +45,13 @@ impl Image {
         ctx.label(*image, label);
         // SAFETY: the image was just created on this device.
         let req = unsafe { device.get_image_memory_requirements(*image) };
-        let type_index = (0..ctx.memory.memory_type_count)
-            .find(|&i| {
-                req.memory_type_bits & (1 << i) != 0
-                    && ctx.memory.memory_types[i as usize]
-                        .property_flags
-                        .contains(vk::MemoryPropertyFlags::DEVICE_LOCAL)
-            })
-            .ok_or(GpuError::NoMemoryType(
-                vk::MemoryPropertyFlags::DEVICE_LOCAL,
-            ))?;
-        let alloc = vk::MemoryAllocateInfo::default()
-            .allocation_size(req.size)
-            .memory_type_index(type_index);
-        // SAFETY: the allocation matches the image's requirements.
-        let memory = Owned::new(
-            device,
-            unsafe { device.allocate_memory(&alloc, None) }.context("vkAllocateMemory")?,
-        );
-        ctx.label(*memory, label);
+        let memory = super::buffer::allocate(
+            ctx,
+            label,
+            &req,
+            vk::MemoryPropertyFlags::DEVICE_LOCAL,
+            None,
+        )?;
         // SAFETY: the memory is unbound and large enough for the image.
         unsafe { device.bind_image_memory(*image, *memory, 0) }.context("vkBindImageMemory")?;
         let view_info = vk::ImageViewCreateInfo::default()
