@@ -233,10 +233,7 @@ impl Skeleton {
             name: name.into(),
             joints,
         };
-        let rest = skeleton.rest_pose();
-        let offsets: Vec<f32> = rest.iter().map(|t| t.translation.length()).collect();
-        let scales: Vec<f32> = rest.iter().map(|t| t.scale.abs().max_element()).collect();
-        if let Some(j) = skeleton.first_out_of_reach(&offsets, &scales) {
+        if let Some(j) = skeleton.first_out_of_rest_reach() {
             return Err(SkeletonError::OutOfReach {
                 joint: skeleton.joints[j].name.clone(),
                 index: order[j],
@@ -278,22 +275,51 @@ impl Skeleton {
         &self.joints
     }
 
-    /// Gives joint `j` a bone box (an importer derives them once the skeleton is made). The
-    /// box must keep the skeleton within reach.
-    pub fn set_bone(&mut self, j: usize, bone: BoneBox) -> Result<(), SkeletonError> {
-        let previous = self.joints[j].bone.replace(bone);
-        let rest = self.rest_pose();
-        let offsets: Vec<f32> = rest.iter().map(|t| t.translation.length()).collect();
-        let scales: Vec<f32> = rest.iter().map(|t| t.scale.abs().max_element()).collect();
-        let finite = bone.center.is_finite() && bone.size.is_finite() && bone.rotation.is_finite();
-        if !finite || self.first_out_of_reach(&offsets, &scales).is_some() {
-            self.joints[j].bone = previous;
+    /// Gives joints bone boxes (an importer derives them once the skeleton is made), as
+    /// `(joint, box)` pairs. The boxes must keep the skeleton within reach; if one does not,
+    /// none is set and the error names the first such joint.
+    pub fn set_bones(&mut self, bones: &[(usize, BoneBox)]) -> Result<(), SkeletonError> {
+        let finite =
+            |b: &BoneBox| b.center.is_finite() && b.size.is_finite() && b.rotation.is_finite();
+        let previous: Vec<Option<BoneBox>> = self.joints.iter().map(|j| j.bone).collect();
+        for &(j, bone) in bones {
+            self.joints[j].bone = Some(bone);
+        }
+        let not_finite = bones
+            .iter()
+            .filter(|(_, b)| !finite(b))
+            .map(|&(j, _)| j)
+            .min();
+        // One reach check for all boxes: a box only adds to its own joint's reach.
+        let first_bad = match (not_finite, self.first_out_of_rest_reach()) {
+            (Some(a), Some(b)) => Some(a.min(b)),
+            (a, b) => a.or(b),
+        };
+        if let Some(j) = first_bad {
+            for (joint, bone) in self.joints.iter_mut().zip(previous) {
+                joint.bone = bone;
+            }
             return Err(SkeletonError::OutOfReach {
                 joint: self.joints[j].name.clone(),
                 index: j,
             });
         }
         Ok(())
+    }
+
+    /// [`Skeleton::first_out_of_reach`] for the rest pose alone.
+    fn first_out_of_rest_reach(&self) -> Option<usize> {
+        let offsets: Vec<f32> = self
+            .joints
+            .iter()
+            .map(|j| j.rest.translation.length())
+            .collect();
+        let scales: Vec<f32> = self
+            .joints
+            .iter()
+            .map(|j| j.rest.scale.abs().max_element())
+            .collect();
+        self.first_out_of_reach(&offsets, &scales)
     }
 
     pub fn len(&self) -> usize {

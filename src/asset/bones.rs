@@ -32,26 +32,26 @@ pub fn derive_bone_boxes(
         l.sort_by(f32::total_cmp);
         l.get(l.len() / 2).copied().unwrap_or(0.1)
     };
-    for j in 0..n {
-        if skeleton.joints()[j].bone.is_some() {
-            continue;
-        }
-        let bone = match reach[j] {
-            Some(to) if lengths[j] > typical * 0.05 => {
-                let length = lengths[j];
-                BoneBox {
-                    center: to / 2.0,
-                    size: Vec3::new(length * 0.2, length, length * 0.2),
-                    rotation: Quat::from_rotation_arc(Vec3::Y, to / length),
+    let bones: Vec<(usize, BoneBox)> = (0..n)
+        .filter(|&j| skeleton.joints()[j].bone.is_none())
+        .map(|j| {
+            let bone = match reach[j] {
+                Some(to) if lengths[j] > typical * 0.05 => {
+                    let length = lengths[j];
+                    BoneBox {
+                        center: to / 2.0,
+                        size: Vec3::new(length * 0.2, length, length * 0.2),
+                        rotation: Quat::from_rotation_arc(Vec3::Y, to / length),
+                    }
                 }
-            }
-            _ => BoneBox {
-                center: Vec3::ZERO,
-                size: Vec3::splat(typical * 0.25),
-                rotation: Quat::IDENTITY,
-            },
-        };
-        skeleton.set_bone(j, bone)?;
-    }
-    Ok(())
+                _ => BoneBox {
+                    center: Vec3::ZERO,
+                    size: Vec3::splat(typical * 0.25),
+                    rotation: Quat::IDENTITY,
+                },
+            };
+            (j, bone)
+        })
+        .collect();
+    skeleton.set_bones(&bones)
 }
