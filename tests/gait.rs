@@ -140,6 +140,12 @@ fn bad_gaits_are_refused() {
         GaitError::NoMovingClip
     ));
     assert!(matches!(new(vec![], 0.6, 1.3), GaitError::Empty));
+    for speed in [-1.0, f32::NAN, f32::INFINITY] {
+        assert!(matches!(
+            new(vec![(0, 0.0, None, 1.0), (1, speed, sync, 0.6)], 0.6, 1.3),
+            GaitError::BadSpeed { .. }
+        ));
+    }
     assert!(matches!(
         new(vec![(1, 1.0, sync, 0.5)], 0.0, 1.3),
         GaitError::Rates { .. }

@@ -39,6 +39,8 @@ pub struct GaitClip {
 pub enum GaitError {
     #[error("the gait has no clip")]
     Empty,
+    #[error("clip '{clip}' covers {speed} m/s; a speed is a number from 0 up")]
+    BadSpeed { clip: String, speed: f32 },
     #[error("clips '{first}' and '{second}' both cover {speed} m/s; give each clip its own speed")]
     SameSpeed {
         first: String,
@@ -106,6 +108,12 @@ impl Gait {
         let mut gait: Vec<GaitClip> = Vec::with_capacity(members.len());
         for (clip, speed, sync, stance) in members {
             let c = &clips[clip];
+            if !(speed.is_finite() && speed >= 0.0) {
+                return Err(GaitError::BadSpeed {
+                    clip: c.name().to_string(),
+                    speed,
+                });
+            }
             if speed > 0.0 && !c.looping() {
                 return Err(GaitError::NotCyclic {
                     clip: c.name().to_string(),
@@ -177,12 +185,11 @@ impl Gait {
         } else {
             0.0
         };
-        let moving: Vec<usize> = (0..self.clips.len())
-            .filter(|&i| self.clips[i].speed > 0.0)
-            .collect();
-        let standing = (0..self.clips.len()).find(|&i| self.clips[i].speed == 0.0);
-        let slowest = moving[0];
-        let fastest = *moving.last().expect("a moving clip");
+        // Clips are sorted by speed, no two alike and none below 0: the one in place, if
+        // any, comes first.
+        let standing = (self.clips[0].speed == 0.0).then_some(0);
+        let slowest = standing.map_or(0, |s| s + 1);
+        let fastest = self.clips.len() - 1;
         let alone = |i: usize, rate: f32| {
             let c = &self.clips[i];
             GaitBlend {
@@ -233,10 +240,10 @@ impl Gait {
         if speed >= fast.speed {
             return alone(fastest, speed / fast.speed);
         }
-        let pair = moving
-            .windows(2)
-            .find(|w| speed <= self.clips[w[1]].speed)
+        let upper = (slowest + 1..=fastest)
+            .find(|&i| speed <= self.clips[i].speed)
             .expect("between the slowest and fastest");
+        let pair = [upper - 1, upper];
         let (a, b) = (&self.clips[pair[0]], &self.clips[pair[1]]);
         // Weight of b such that (1-w) a.speed a.d + w b.speed b.d = speed ((1-w) a.d + w b.d).
         let w = a.duration * (speed - a.speed)
@@ -265,18 +272,18 @@ impl Gait {
     /// fraction of the cycle from its footfall, held fully until the last [`RELEASE`] of it,
     /// where the hold eases off to lift-off. Standing, both feet are down.
     pub fn contact(&self, blend: &GaitBlend, phase: f32) -> [Option<f32>; 2] {
-        let moving: Vec<&GaitLayer> = blend
-            .layers
-            .iter()
-            .flatten()
-            .filter(|l| self.clips[l.gait_clip].sync.is_some() && l.weight > 0.0)
-            .collect();
-        let weight: f32 = moving.iter().map(|l| l.weight).sum();
+        let moving = || {
+            blend
+                .layers
+                .iter()
+                .flatten()
+                .filter(|l| self.clips[l.gait_clip].sync.is_some() && l.weight > 0.0)
+        };
+        let weight: f32 = moving().map(|l| l.weight).sum();
         if weight <= 0.0 {
             return [Some(1.0), Some(1.0)];
         }
-        let moving_stance = moving
-            .iter()
+        let moving_stance = moving()
             .map(|l| l.weight * self.clips[l.gait_clip].stance)
             .sum::<f32>()
             / weight;
@@ -284,8 +291,7 @@ impl Gait {
         // it: it stays down for longer, all the cycle when the weight is nothing.
         let stance = 1.0 - (1.0 - moving_stance) * weight.min(1.0);
         // Where the right foot comes down in the cycle, from the heaviest moving clip.
-        let heaviest = moving
-            .iter()
+        let heaviest = moving()
             .max_by(|a, b| a.weight.total_cmp(&b.weight))
             .expect("a moving layer");
         let c = &self.clips[heaviest.gait_clip];

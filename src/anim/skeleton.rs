@@ -115,6 +115,8 @@ pub struct Skeleton {
     name: String,
     /// Parents first: every joint comes after its parent.
     joints: Vec<Joint>,
+    /// Found once: animation asks for them every frame.
+    feet: Option<(usize, usize)>,
 }
 
 impl Skeleton {
@@ -229,10 +231,12 @@ impl Skeleton {
                 bone: descs[old].bone,
             })
             .collect();
-        let skeleton = Skeleton {
+        let mut skeleton = Skeleton {
             name: name.into(),
             joints,
+            feet: None,
         };
+        skeleton.feet = skeleton.find_feet();
         if let Some(j) = skeleton.first_out_of_rest_reach() {
             return Err(SkeletonError::OutOfReach {
                 joint: skeleton.joints[j].name.clone(),
@@ -338,6 +342,10 @@ impl Skeleton {
     /// ankle before a foot before a toe), else the lowest joint of each side in the rest pose
     /// (`leg_joint_L_5`).
     pub fn feet(&self) -> Option<(usize, usize)> {
+        self.feet
+    }
+
+    fn find_feet(&self) -> Option<(usize, usize)> {
         let side = |name: &str| {
             let n = name.to_lowercase();
             let has = |w: &[&str]| w.iter().any(|w| n.contains(w));

@@ -212,7 +212,8 @@ pub fn parse(text: &str, path: &Path, options: &ImportOptions) -> Result<GaitSet
         let named = match &e {
             GaitError::SameSpeed { second: c, .. }
             | GaitError::NotCyclic { clip: c, .. }
-            | GaitError::NoSync { clip: c, .. } => clips.iter().position(|k| k.name() == c),
+            | GaitError::NoSync { clip: c, .. }
+            | GaitError::BadSpeed { clip: c, .. } => clips.iter().position(|k| k.name() == c),
             _ => None,
         };
         let pos = match (&e, named) {

@@ -142,7 +142,7 @@ fn wrap_angle(a: f32) -> f32 {
     }
 }
 
-/// Scratch space for [`pose`]: one local pose per layer and one blended.
+/// Scratch space for [`pose_unlocked`]: one local pose per layer and one blended.
 pub struct GaitScratch {
     layers: [Vec<Transform>; 2],
     blended: Vec<Transform>,
@@ -165,18 +165,13 @@ impl GaitScratch {
     }
 }
 
-/// World matrices of a body in `state`: each layer of the gait's blend sampled at the state's
-/// phase (clips in place at the state's time), blended, placed; then each held foot reached
-/// by two-bone IK on its leg (hip, knee, ankle), with the weight its contact gives.
-pub fn pose(
-    skeleton: &Skeleton,
-    clips: &[Clip],
-    gait: &Gait,
-    state: &MotionState,
-    scratch: &mut GaitScratch,
-    out: &mut [Mat4],
-) {
-    pose_unlocked(skeleton, clips, gait, state, scratch, out);
+/// Reaches each held foot of a body in `state` by two-bone IK on its leg (hip, knee, ankle),
+/// with the weight its contact gives, in `world`: the matrices [`pose_unlocked`] made of the
+/// same state. Feet that are not held are left as the clips put them.
+pub fn hold_feet(skeleton: &Skeleton, gait: &Gait, state: &MotionState, world: &mut [Mat4]) {
+    if state.locks == [None, None] {
+        return;
+    }
     let Some((left, right)) = skeleton.feet() else {
         return;
     };
@@ -194,7 +189,7 @@ pub fn pose(
         };
         // Held on the ground where it came down; its height still follows the clips (heel to
         // toe).
-        let height = out[ankle].w_axis.y;
+        let height = world[ankle].w_axis.y;
         TwoBoneIkJob {
             skeleton,
             start: hip,
@@ -202,13 +197,15 @@ pub fn pose(
             end: ankle,
             target: Vec3::new(target.x, height, target.z),
             weight,
-            world: out,
+            world,
         }
         .run();
     }
 }
 
-/// [`pose`] without the feet held: what the clips alone make of the state.
+/// World matrices of a body in `state`, the feet not held: each layer of the gait's blend
+/// sampled at the state's phase (clips in place at the state's time), blended, placed. Then
+/// [`MotionState::lock_feet`] finds the feet to hold and [`hold_feet`] holds them.
 pub fn pose_unlocked(
     skeleton: &Skeleton,
     clips: &[Clip],
