@@ -33,11 +33,36 @@ pub fn read_text(path: &Path) -> Result<String> {
 
 /// Up to `limit` bytes of a regular file; a longer file is an error, not a truncated read.
 pub fn read_at_most(path: &Path, limit: u64) -> Result<Vec<u8>> {
-    let io = |reason| Error::Io {
-        file: path.to_path_buf(),
-        reason,
-    };
-    let meta = std::fs::metadata(path).map_err(io)?;
+    let (file, len) = open_regular(path)?;
+    if len > limit {
+        return Err(too_big(path, len, limit));
+    }
+    let mut bytes = Vec::with_capacity(len as usize);
+    // The file may grow while it is read: read one byte more than the limit to tell.
+    file.take(limit + 1)
+        .read_to_end(&mut bytes)
+        .map_err(io_error(path))?;
+    if bytes.len() as u64 > limit {
+        return Err(too_big(path, bytes.len() as u64, limit));
+    }
+    Ok(bytes)
+}
+
+/// The first `len` bytes of a regular file, or all of it when it is shorter: for a file of
+/// which another declares how much it uses (a glTF buffer may be padded at its end).
+pub fn read_prefix(path: &Path, len: u64) -> Result<Vec<u8>> {
+    let (file, file_len) = open_regular(path)?;
+    let mut bytes = Vec::with_capacity(len.min(file_len) as usize);
+    file.take(len)
+        .read_to_end(&mut bytes)
+        .map_err(io_error(path))?;
+    Ok(bytes)
+}
+
+/// A regular file opened for reading, and its length; anything else (a device, a pipe, a
+/// folder) is refused.
+fn open_regular(path: &Path) -> Result<(std::fs::File, u64)> {
+    let meta = std::fs::metadata(path).map_err(io_error(path))?;
     if !meta.is_file() {
         return Err(Error::in_file(
             path,
@@ -49,17 +74,15 @@ pub fn read_at_most(path: &Path, limit: u64) -> Result<Vec<u8>> {
             },
         ));
     }
-    if meta.len() > limit {
-        return Err(too_big(path, meta.len(), limit));
+    let file = std::fs::File::open(path).map_err(io_error(path))?;
+    Ok((file, meta.len()))
+}
+
+fn io_error(path: &Path) -> impl Fn(std::io::Error) -> Error + '_ {
+    move |reason| Error::Io {
+        file: path.to_path_buf(),
+        reason,
     }
-    let file = std::fs::File::open(path).map_err(io)?;
-    let mut bytes = Vec::with_capacity(meta.len() as usize);
-    // The file may grow while it is read: read one byte more than the limit to tell.
-    file.take(limit + 1).read_to_end(&mut bytes).map_err(io)?;
-    if bytes.len() as u64 > limit {
-        return Err(too_big(path, bytes.len() as u64, limit));
-    }
-    Ok(bytes)
 }
 
 fn too_big(path: &Path, len: u64, limit: u64) -> Error {

@@ -97,7 +97,8 @@ impl<'a> Data<'a> {
                         ));
                     }
                     Cow::Owned(
-                        read_prefix(&file, declared).map_err(|why| format!("buffer {i}: {why}"))?,
+                        files::read_prefix(&file, declared)
+                            .map_err(|why| format!("buffer {i}: {why}"))?,
                     )
                 }
             };
@@ -338,23 +339,6 @@ fn decode(component: ComponentType, normalized: bool, b: &[u8]) -> f32 {
     } else {
         value
     }
-}
-
-/// The leading `len` bytes of a regular file (a buffer file may be padded at its end).
-fn read_prefix(path: &std::path::Path, len: u64) -> Result<Vec<u8>, String> {
-    use std::io::Read;
-    let meta =
-        std::fs::metadata(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-    if !meta.is_file() {
-        return Err(format!("{} is not a regular file", path.display()));
-    }
-    let file =
-        std::fs::File::open(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-    let mut bytes = Vec::with_capacity(len.min(meta.len()) as usize);
-    file.take(len)
-        .read_to_end(&mut bytes)
-        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-    Ok(bytes)
 }
 
 /// `%XX` escapes of a URI reference decoded (glTF URIs are RFC 3986 references).
