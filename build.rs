@@ -1,13 +1,15 @@
-//! Compiles every `shaders/*.wgsl` to SPIR-V with naga: the shared functions of
-//! `shaders/shared/*.wgsl` first, then the pass's own file; parse, validate, write. A shader
-//! error fails the build with naga's message at file:line:column of the combined source.
+//! Compiles every `shaders/*.wgsl` to SPIR-V with naga, as shaders/compose.rs puts it
+//! together (the shared functions, the files it includes, the pass's own file); parse,
+//! validate, write. A shader error fails the build with naga's message at file:line:column of
+//! the combined source.
 
 use std::path::Path;
+
+include!("shaders/compose.rs");
 
 fn main() {
     let out_dir = std::env::var("OUT_DIR").expect("cargo sets OUT_DIR");
     println!("cargo:rerun-if-changed=shaders");
-    let shared = shared_source();
     let mut shaders: Vec<_> = std::fs::read_dir("shaders")
         .expect("shaders/ exists")
         .map(|e| e.expect("readable shaders/").path())
@@ -15,8 +17,14 @@ fn main() {
         .collect();
     shaders.sort();
     for path in shaders {
-        println!("cargo:rerun-if-changed={}", path.display());
-        let words = compile(&path, &shared).unwrap_or_else(|message| {
+        let file = path.file_name().unwrap().to_string_lossy().into_owned();
+        let (source, files) = compose_shader(Path::new("shaders"), &file).unwrap_or_else(|e| {
+            panic!("{e}");
+        });
+        for f in &files {
+            println!("cargo:rerun-if-changed={}", f.display());
+        }
+        let words = compile(&path, &source).unwrap_or_else(|message| {
             eprintln!("{message}");
             panic!("shader {} does not compile (message above)", path.display());
         });
@@ -27,36 +35,16 @@ fn main() {
     }
 }
 
-/// `shaders/shared/*.wgsl`, in name order, as one text.
-fn shared_source() -> String {
-    let mut files: Vec<_> = std::fs::read_dir("shaders/shared")
-        .expect("shaders/shared/ exists")
-        .map(|e| e.expect("readable shaders/shared/").path())
-        .filter(|p| p.extension().is_some_and(|e| e == "wgsl"))
-        .collect();
-    files.sort();
-    files
-        .iter()
-        .map(|p| {
-            println!("cargo:rerun-if-changed={}", p.display());
-            std::fs::read_to_string(p).expect("readable shared shader")
-        })
-        .collect::<Vec<_>>()
-        .join("\n")
-}
-
-fn compile(path: &Path, shared: &str) -> Result<Vec<u32>, String> {
-    let own = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    let source = format!("{shared}\n{own}");
-    let shown = format!("shaders/shared + {}", path.display());
-    let module = naga::front::wgsl::parse_str(&source)
-        .map_err(|e| e.emit_to_string_with_path(&source, &shown))?;
+fn compile(path: &Path, source: &str) -> Result<Vec<u32>, String> {
+    let shown = format!("shaders/shared + includes + {}", path.display());
+    let module = naga::front::wgsl::parse_str(source)
+        .map_err(|e| e.emit_to_string_with_path(source, &shown))?;
     let info = naga::valid::Validator::new(
         naga::valid::ValidationFlags::all(),
         naga::valid::Capabilities::IMMEDIATES,
     )
     .validate(&module)
-    .map_err(|e| e.emit_to_string_with_path(&source, &shown))?;
+    .map_err(|e| e.emit_to_string_with_path(source, &shown))?;
     // Flags set explicitly: naga's default adds debug info in debug builds only, and debug and
     // release builds must run the same SPIR-V.
     let options = naga::back::spv::Options {

@@ -8,24 +8,14 @@
 // formulas, so the two agree to f32 rounding. The struct layouts are defined once in Rust
 // (src/render/layout.rs); a test checks that these match them.
 
+// include: clip_data.wgsl
+// include: joint_output.wgsl
+
 struct Params {
     time: f32,
     agent_count: u32,
     joint_count: u32,
     ground_size: f32,
-}
-
-struct GpuClip {
-    first_key: u32,
-    key_count: u32,
-    looping: u32,
-    duration: f32,
-}
-
-struct GpuPose {
-    rotation: vec4<f32>,
-    translation: vec4<f32>,
-    scale: vec4<f32>,
 }
 
 struct GpuAgent {
@@ -46,48 +36,14 @@ struct GpuAgent {
     blend_duration: f32,
 }
 
-// The top three rows of a joint's world matrix; the bottom row is (0, 0, 0, 1).
-// Storage arrays are wrapped in structs: synchronization validation does not see writes through
-// a bare runtime-sized array in naga's output.
-struct Parents { data: array<i32> }
-struct Clips { data: array<GpuClip> }
-struct KeyTimes { data: array<f32> }
-struct Poses { data: array<GpuPose> }
-struct Modes { data: array<u32> }
 struct Agents { data: array<GpuAgent> }
-struct Output { data: array<JointMatrix> }
 
 var<immediate> params: Params;
-@group(0) @binding(0) var<storage, read> parents: Parents;
-@group(0) @binding(1) var<storage, read> clips: Clips;
-@group(0) @binding(2) var<storage, read> key_times: KeyTimes;
-// Key-major per clip: pose of joint j at key k of a clip is poses[(first_key + k) * joints + j].
-@group(0) @binding(3) var<storage, read> poses: Poses;
-// Interpolation mode of joint j in clip c: modes[c * joints + j] (0 slerp, 1 nlerp, 2 step).
-@group(0) @binding(4) var<storage, read> modes: Modes;
 @group(0) @binding(5) var<storage, read> agents: Agents;
-@group(0) @binding(6) var<storage, read_write> output: Output;
-
-// Interpolation codes, as src/anim/interp.rs numbers them (a test checks both).
-const MODE_SLERP: u32 = 0u;
-const MODE_NLERP: u32 = 1u;
-const MODE_STEP: u32 = 2u;
 
 fn wrap_ground(v: f32, size: f32) -> f32 {
     let s = v + size * 0.5;
     return s - floor(s / size) * size - size * 0.5;
-}
-
-fn store(index: u32, m: mat4x4<f32>) {
-    let t = transpose(m);
-    output.data[index].rows[0] = t[0];
-    output.data[index].rows[1] = t[1];
-    output.data[index].rows[2] = t[2];
-}
-
-fn load(index: u32) -> mat4x4<f32> {
-    let r = output.data[index].rows;
-    return transpose(mat4x4<f32>(r[0], r[1], r[2], vec4<f32>(0.0, 0.0, 0.0, 1.0)));
 }
 
 @compute @workgroup_size(64)
@@ -172,42 +128,9 @@ fn animate_joints(
     }
 }
 
-struct Interval {
-    first: u32,
-    second: u32,
-    alpha: f32,
-}
-
-// Clip-local time (clip_local_time) and key interval (key_interval) of a clip played at
-// `rate` from `offset`.
+// The key interval of a clip played at `rate` from `offset`, at the frame's time.
 fn key_interval_of(clip_index: u32, rate: f32, offset: f32) -> Interval {
-    let clip = clips.data[clip_index];
-    var time = params.time * rate + offset;
-    if clip.looping != 0u {
-        time = time - floor(time / clip.duration) * clip.duration;
-    }
-    var lo = 0u;
-    var hi = clip.key_count;
-    while lo < hi {
-        let mid = (lo + hi) / 2u;
-        if key_times.data[clip.first_key + mid] <= time {
-            lo = mid + 1u;
-        } else {
-            hi = mid;
-        }
-    }
-    var out = Interval(0u, 0u, 0.0);
-    if lo > 0u {
-        out.first = lo - 1u;
-        out.second = out.first;
-        if out.first + 1u < clip.key_count {
-            out.second = out.first + 1u;
-            let t0 = key_times.data[clip.first_key + out.first];
-            let t1 = key_times.data[clip.first_key + out.second];
-            out.alpha = (time - t0) / (t1 - t0);
-        }
-    }
-    return out;
+    return key_interval(clip_index, clip_local_time(clip_index, params.time * rate + offset));
 }
 
 fn placement_of(agent: GpuAgent) -> mat4x4<f32> {
@@ -216,43 +139,6 @@ fn placement_of(agent: GpuAgent) -> mat4x4<f32> {
         vec3<f32>(wrap_ground(p.x, params.ground_size), 0.0, wrap_ground(p.y, params.ground_size)),
         vec4<f32>(0.0, agent.half_heading.x, 0.0, agent.half_heading.y),
         vec3<f32>(agent.scale),
-    );
-}
-
-struct Trs {
-    t: vec3<f32>,
-    q: vec4<f32>,
-    s: vec3<f32>,
-}
-
-// One joint between two keys (interpolate in src/anim/sampling.rs).
-fn local_trs(a: GpuPose, b: GpuPose, alpha: f32, mode: u32) -> Trs {
-    if mode == MODE_STEP {
-        if alpha < 1.0 {
-            return Trs(a.translation.xyz, a.rotation, a.scale.xyz);
-        }
-        return Trs(b.translation.xyz, b.rotation, b.scale.xyz);
-    }
-    var q: vec4<f32>;
-    if mode == MODE_NLERP {
-        q = nlerp_quat(a.rotation, b.rotation, alpha);
-    } else {
-        q = slerp_quat(a.rotation, b.rotation, alpha);
-    }
-    let t = a.translation.xyz + (b.translation.xyz - a.translation.xyz) * alpha;
-    let s = a.scale.xyz + (b.scale.xyz - a.scale.xyz) * alpha;
-    return Trs(t, q, s);
-}
-
-// Joint j of a clip at a key interval.
-fn sample_joint(clip_index: u32, interval: Interval, j: u32) -> Trs {
-    let joints = params.joint_count;
-    let clip = clips.data[clip_index];
-    return local_trs(
-        poses.data[(clip.first_key + interval.first) * joints + j],
-        poses.data[(clip.first_key + interval.second) * joints + j],
-        interval.alpha,
-        modes.data[clip_index * joints + j],
     );
 }
 
@@ -266,31 +152,13 @@ fn blend_weight(agent: GpuAgent) -> f32 {
 
 // The agent's local matrix of joint j: its clip, crossfaded from the previous one (BlendJob).
 fn agent_local(agent: GpuAgent, interval: Interval, previous: Interval, weight: f32, j: u32) -> mat4x4<f32> {
-    let to = sample_joint(agent.clip, interval, j);
+    let to = sample_joint(agent.clip, interval, j, params.joint_count);
     if weight >= 1.0 {
         return trs_matrix(to.t, to.q, to.s);
     }
-    let was = sample_joint(agent.from_clip, previous, j);
-    var sum = BlendSum(vec3<f32>(0.0), vec4<f32>(0.0), vec3<f32>(0.0), 0.0);
+    let was = sample_joint(agent.from_clip, previous, j, params.joint_count);
+    var sum = blend_start();
     sum = blend_add(sum, was, 1.0 - weight);
     sum = blend_add(sum, to, weight);
-    return trs_matrix(sum.t / sum.w, normalize(sum.q), sum.s / sum.w);
-}
-
-// A running weighted sum of joint transforms, as BlendingJob keeps it (src/anim/blending.rs):
-// each rotation flipped into the hemisphere of the sum so far. A crossfade's weights add up
-// to 1, above the job's threshold, so the rest pose never enters here.
-struct BlendSum {
-    t: vec3<f32>,
-    q: vec4<f32>,
-    s: vec3<f32>,
-    w: f32,
-}
-
-fn blend_add(sum: BlendSum, x: Trs, w: f32) -> BlendSum {
-    var q = x.q;
-    if dot(sum.q, q) < 0.0 {
-        q = -q;
-    }
-    return BlendSum(sum.t + x.t * w, sum.q + q * w, sum.s + x.s * w, sum.w + w);
+    return blend_matrix(sum);
 }

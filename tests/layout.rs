@@ -11,13 +11,13 @@ use crowd::render::layout::{
 };
 use crowd::vk::descriptors::Binding;
 
-/// A pass's shader as build.rs compiles it: the shared file, then the pass's own.
+include!(concat!(env!("CARGO_MANIFEST_DIR"), "/shaders/compose.rs"));
+
+/// A pass's shader as build.rs compiles it (shaders/compose.rs).
 fn shader(name: &str) -> naga::Module {
-    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/shaders");
-    let shared = std::fs::read_to_string(format!("{dir}/shared/quaternion.wgsl")).unwrap();
-    let own = std::fs::read_to_string(format!("{dir}/{name}")).unwrap();
-    naga::front::wgsl::parse_str(&format!("{shared}\n{own}"))
-        .unwrap_or_else(|e| panic!("{name}: {e}"))
+    let dir = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/shaders"));
+    let (source, _) = compose_shader(dir, name).unwrap();
+    naga::front::wgsl::parse_str(&source).unwrap_or_else(|e| panic!("{name}: {e}"))
 }
 
 /// Every `var<storage>` of the shader as (binding, name), in binding order; all in group 0.
