@@ -456,15 +456,32 @@ fn locked_feet_stay_put_while_walking_and_running() {
         unsynced.stdout
     );
     assert_eq!(locked.code, 0, "{}", locked.stderr);
+    // The targets over the whole ramp: a planted foot moves under 0.03 m/s on average and
+    // under 0.10 m/s at the 95th percentile.
+    let p95 = |out: &str| -> f32 {
+        let line = out
+            .lines()
+            .find(|l| l.starts_with("planted foot speed over the run"))
+            .unwrap();
+        let tail = line.split("95th percentile ").nth(1).unwrap();
+        tail.split(' ').next().unwrap().parse().unwrap()
+    };
+    assert!(
+        whole(&locked.stdout) <= 0.03 && p95(&locked.stdout) <= 0.10,
+        "{}",
+        locked.stdout
+    );
     let (locked, free) = (
         planted_by_band(&locked.stdout),
         planted_by_band(&free.stdout),
     );
     assert_eq!(locked.len(), 8, "{locked:?}");
-    // Walking and running (1 m/s and up), a planted foot moves under 0.03 m/s on average and
-    // under 0.10 m/s at the 95th percentile; without locking it slides several times faster.
-    for (&(band, mean, p95), &(_, free_mean, _)) in locked.iter().zip(&free).skip(2) {
+    // And so in every band, standing into walking and walking into running included; without
+    // locking a foot walking and running (1 m/s and up) slides several times faster.
+    for &(band, mean, p95) in &locked {
         assert!(mean <= 0.03 && p95 <= 0.10, "{band} m/s: {mean} / {p95}");
+    }
+    for (&(band, mean, _), &(_, free_mean, _)) in locked.iter().zip(&free).skip(2) {
         assert!(
             mean * 5.0 < free_mean,
             "{band} m/s: locked {mean}, free {free_mean}"

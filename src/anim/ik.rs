@@ -72,10 +72,16 @@ impl TwoBoneIkJob<'_> {
         // plane and then so that the end points at the target.
         self.rotate_below(self.mid, b, r1);
         self.rotate_below(self.start, a, r0);
+        // The shortest turn from the end to the target, scaled by the weight (as an angle
+        // about one axis, so that the compute shader does the same arithmetic).
         let c1 = self.world[self.end].w_axis.truncate();
-        let r2 = Quat::from_rotation_arc((c1 - a).normalize(), (self.target - a).normalize());
-        let r2 = Quat::IDENTITY.slerp(r2, w);
-        self.rotate_below(self.start, a, r2);
+        let (from, to) = ((c1 - a).normalize(), (self.target - a).normalize());
+        let arc = from.cross(to);
+        let sin = arc.length();
+        if sin > 1e-6 {
+            let r2 = Quat::from_axis_angle(arc / sin, sin.atan2(from.dot(to)) * w);
+            self.rotate_below(self.start, a, r2);
+        }
         true
     }
 

@@ -2,7 +2,7 @@
 //! when their feet come down.
 //!
 //! ```xml
-//! <gait name="humanoid" min-rate="0.6" max-rate="1.3">
+//! <gait name="humanoid" min-rate="0.3" max-rate="1.3">
 //!   <clip file="idle.clip.xml"/>
 //!   <clip file="walk.clip.xml" speed="1.07"/>
 //!   <clip file="run.clip.xml" left-foot-down="0.36" right-foot-down="0"/>
@@ -23,8 +23,9 @@ use crate::anim::gait::{find_stance, find_sync_points, Gait, GaitError, SyncPoin
 use crate::anim::skeleton::Skeleton;
 use crate::error::{short, Error, Result};
 
-/// Default rates: a walk slows to 60% before it blends into standing, a run speeds up by 30%.
-pub const DEFAULT_MIN_RATE: f32 = 0.6;
+/// Default rates: a walk slows to 30% before it blends into standing (slower, a foot that
+/// swings with part of its weight scrapes the ground), a run speeds up by 30%.
+pub const DEFAULT_MIN_RATE: f32 = 0.3;
 pub const DEFAULT_MAX_RATE: f32 = 1.3;
 
 /// The most clips a gait may have: a handful cover every speed, and each costs a load.

@@ -99,19 +99,51 @@ impl MotionState {
     }
 
     /// The locks after this step: a foot that has come down is held where the clips put it
-    /// (its ankle in `unlocked`, the pose without locks), a foot that is held stays held, a
-    /// foot in the air is free.
+    /// (its ankle in `unlocked`, the pose of this state without locks), a foot that is held
+    /// stays held, a foot in the air is free.
     pub fn lock_feet(&self, skeleton: &Skeleton, gait: &Gait, unlocked: &[Mat4]) -> MotionState {
+        self.lock_feet_with(skeleton, gait, |ankle| unlocked[ankle].w_axis.truncate())
+    }
+
+    /// [`MotionState::lock_feet`], posing the body without locks only when a foot comes down
+    /// (rarely: twice a cycle), as the GPU step does.
+    pub fn lock_feet_posed(
+        &self,
+        skeleton: &Skeleton,
+        clips: &[Clip],
+        gait: &Gait,
+        scratch: &mut GaitScratch,
+    ) -> MotionState {
+        let mut world = std::mem::take(&mut scratch.world);
+        let mut posed = false;
+        let state = self.lock_feet_with(skeleton, gait, |ankle| {
+            if !posed {
+                pose_unlocked(skeleton, clips, gait, self, scratch, &mut world);
+                posed = true;
+            }
+            world[ankle].w_axis.truncate()
+        });
+        scratch.world = world;
+        state
+    }
+
+    /// The locks after this step, with `ankle(j)` the unlocked world position of ankle `j`.
+    fn lock_feet_with(
+        &self,
+        skeleton: &Skeleton,
+        gait: &Gait,
+        mut ankle: impl FnMut(usize) -> Vec3,
+    ) -> MotionState {
         let Some((left, right)) = skeleton.feet() else {
             return *self;
         };
         let contact = gait.contact(&self.blend(gait), self.phase);
         let mut locks = self.locks;
-        for (k, ankle) in [left, right].into_iter().enumerate() {
+        for (k, joint) in [left, right].into_iter().enumerate() {
             locks[k] = match (contact[k], locks[k]) {
                 (None, _) => None,
                 (Some(_), Some(held)) => Some(held),
-                (Some(_), None) => Some(unlocked[ankle].w_axis.truncate()),
+                (Some(_), None) => Some(ankle(joint)),
             };
         }
         MotionState { locks, ..*self }
@@ -142,11 +174,13 @@ fn wrap_angle(a: f32) -> f32 {
     }
 }
 
-/// Scratch space for [`pose_unlocked`]: one local pose per layer and one blended.
+/// Scratch space for [`pose_unlocked`]: one local pose per layer and one blended, and world
+/// matrices for [`MotionState::lock_feet_posed`].
 pub struct GaitScratch {
     layers: [Vec<Transform>; 2],
     blended: Vec<Transform>,
     rest: Vec<Transform>,
+    world: Vec<Mat4>,
     /// `false` samples each clip at its own time instead of the gait phase (the state's time,
     /// each clip at its own rate 1): the plain weight blend of unsynchronised clips, the
     /// baseline that phase sync is measured against.
@@ -160,6 +194,7 @@ impl GaitScratch {
             layers: [vec![Transform::IDENTITY; n], vec![Transform::IDENTITY; n]],
             blended: vec![Transform::IDENTITY; n],
             rest: skeleton.rest_pose(),
+            world: vec![Mat4::IDENTITY; n],
             phase_sync: true,
         }
     }
@@ -205,7 +240,8 @@ pub fn hold_feet(skeleton: &Skeleton, gait: &Gait, state: &MotionState, world: &
 
 /// World matrices of a body in `state`, the feet not held: each layer of the gait's blend
 /// sampled at the state's phase (clips in place at the state's time), blended, placed. Then
-/// [`MotionState::lock_feet`] finds the feet to hold and [`hold_feet`] holds them.
+/// [`MotionState::lock_feet`] finds the feet to hold and [`hold_feet`] holds them; [`pose`]
+/// does both.
 pub fn pose_unlocked(
     skeleton: &Skeleton,
     clips: &[Clip],
@@ -258,4 +294,18 @@ pub fn pose_unlocked(
     }
     .run()
     .expect("output holds every joint");
+}
+
+/// World matrices of a body in `state`, its held feet reached: [`pose_unlocked`], then
+/// [`hold_feet`].
+pub fn pose(
+    skeleton: &Skeleton,
+    clips: &[Clip],
+    gait: &Gait,
+    state: &MotionState,
+    scratch: &mut GaitScratch,
+    out: &mut [Mat4],
+) {
+    pose_unlocked(skeleton, clips, gait, state, scratch, out);
+    hold_feet(skeleton, gait, state, out);
 }
