@@ -44,10 +44,11 @@ fn gpu_compute(c: &mut Criterion) {
     }
 }
 
-/// One motion step of the whole crowd towards random desired velocities (submit and wait).
+/// The walking crowd on the speed wave: one step (steering, motion, foot locks) alone, and a
+/// step with the poses (gait blend, forward kinematics, foot IK), each submitted and waited for.
 fn gpu_motion_step(c: &mut Criterion) {
-    use crowd::render::motion::MotionPass;
-    use crowd::sim::motion::{MotionLimits, MotionState};
+    use crowd::render::MotionPass;
+    use crowd::sim::walkers::Walkers;
     let ctx = GpuContext::new(&GpuOptions::from_env()).expect("a Vulkan device");
     let set = asset::gait::load(
         std::path::Path::new(asset::SHIPPED_GAIT),
@@ -56,25 +57,33 @@ fn gpu_motion_step(c: &mut Criterion) {
     .expect("the shipped gait");
     let mut group = c.benchmark_group("gpu_motion_step");
     for humans in [1_000usize, 10_000, 100_000] {
-        let states: Vec<MotionState> = (0..humans)
-            .map(|i| MotionState::at(glam::Vec2::new(i as f32 * 0.01, 0.0), 0.0))
-            .collect();
-        let desired: Vec<glam::Vec2> = (0..humans)
-            .map(|i| glam::Vec2::from_angle(i as f32 * 0.37) * (i % 50) as f32 * 0.1)
-            .collect();
-        let pass = MotionPass::new(
-            &ctx,
-            &set.gait,
-            &MotionLimits::default(),
-            &states,
-            &desired,
+        let walkers = Walkers::wave(
+            set.skeleton.clone(),
+            set.clips.clone(),
+            set.gait.clone(),
+            humans,
+            1,
             1.0 / 60.0,
         )
-        .expect("the motion pass");
+        .expect("the speed wave");
+        let pass = MotionPass::new(&ctx, &walkers, false).expect("the motion pass");
         group.throughput(Throughput::Elements(humans as u64));
-        group.bench_with_input(BenchmarkId::from_parameter(humans), &humans, |b, _| {
+        group.bench_with_input(BenchmarkId::new("step", humans), &humans, |b, _| {
             b.iter(|| pass.step(&ctx, 1).unwrap())
         });
+        group.bench_with_input(
+            BenchmarkId::new("step_and_pose", humans),
+            &humans,
+            |b, _| {
+                b.iter(|| {
+                    ctx.submit_and_wait(|cmd| {
+                        pass.record_step(&ctx, cmd);
+                        pass.record_pose(&ctx, cmd);
+                    })
+                    .unwrap()
+                })
+            },
+        );
     }
     group.finish();
 }

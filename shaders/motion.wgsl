@@ -1,19 +1,36 @@
-// Steps every agent's motion at a fixed dt towards its desired velocity: speed within a
-// bounded acceleration, heading within a bounded turn rate, then position and gait phase at
-// the new speed's blended cycle. This mirrors MotionState::step (src/sim/motion.rs) and the
-// cycle of Gait::blend_at (src/anim/gait.rs) step for step. Layouts are defined once in Rust
-// (src/render/layout.rs); a test checks these against them.
+// A walking crowd on the GPU (src/sim/walkers.rs): per step, each member's desired velocity
+// from its steering (`steer`), then its motion state stepped towards it and its feet locked
+// (`step`); per frame, its pose from its state (`pose`): the gait's blend at its speed sampled
+// at its phase, forward kinematics, and two-bone IK on each held foot's leg. The states stay
+// on the GPU between frames.
+//
+// This mirrors the CPU reference step for step: MotionState::step, lock_feet and pose
+// (src/sim/motion.rs), Gait::blend_at, contact and clip_time (src/anim/gait.rs), TwoBoneIkJob
+// (src/anim/ik.rs) and Wave::velocity. Layouts are defined once in Rust (src/render/layout.rs);
+// a test checks these against them.
 
-struct StepParams {
+// include: clip_data.wgsl
+// include: joint_output.wgsl
+
+struct MotionParams {
     dt: f32,
     agent_count: u32,
-    // Moving gait clips, slowest first, in `gait`.
-    moving_count: u32,
+    joint_count: u32,
+    // Clips of the gait, slowest first, in `gait`; the first stands when `standing` is 1.
+    gait_count: u32,
+    standing: u32,
     min_rate: f32,
     max_rate: f32,
+    max_speed: f32,
     acceleration: f32,
     turn_rate: f32,
-    max_speed: f32,
+    release: f32,
+    wave_period: f32,
+    // Ankle joints; joint_count when the skeleton has no feet to lock.
+    left_ankle: u32,
+    right_ankle: u32,
+    pad0: u32,
+    pad1: u32,
 }
 
 struct GpuMotionState {
@@ -24,26 +41,48 @@ struct GpuMotionState {
     time: f32,
     pad0: f32,
     pad1: f32,
+    // Where each foot is held (xyz), w 1 while held and 0 when free.
+    left_lock: vec4<f32>,
+    right_lock: vec4<f32>,
 }
 
 struct GpuGaitClip {
+    clip: u32,
     speed: f32,
     duration: f32,
-    pad0: f32,
-    pad1: f32,
+    stance: f32,
+    left_down: f32,
+    right_down: f32,
+    // 1 for a cycle with sync points, 0 for a clip in place.
+    synced: u32,
+    pad: u32,
+}
+
+struct GpuWave {
+    peak: f32,
+    phase: f32,
+    radius: f32,
+    // +1 or -1 around the ring; 0 holds the velocity the host set.
+    sense: f32,
 }
 
 struct States { data: array<GpuMotionState> }
 struct Desired { data: array<vec2<f32>> }
 struct GaitClips { data: array<GpuGaitClip> }
+struct Waves { data: array<GpuWave> }
 
-var<immediate> params: StepParams;
-@group(0) @binding(0) var<storage, read_write> states: States;
-@group(0) @binding(1) var<storage, read> desired: Desired;
-@group(0) @binding(2) var<storage, read> gait: GaitClips;
+var<immediate> params: MotionParams;
+@group(0) @binding(5) var<storage, read_write> states: States;
+@group(0) @binding(7) var<storage, read_write> desired: Desired;
+@group(0) @binding(8) var<storage, read> gait: GaitClips;
+@group(0) @binding(9) var<storage, read> waves: Waves;
 
 const PI: f32 = 3.14159265358979;
 const TAU: f32 = 6.28318530717959;
+// The longest chain from an ankle to the root (MAX_JOINTS in src/sim/walkers.rs).
+const MAX_CHAIN: u32 = 256u;
+// How far short of a straight leg IK stops (REACH_MARGIN in src/anim/ik.rs).
+const REACH_MARGIN: f32 = 1e-2;
 
 // As f32::rem_euclid for a positive divisor.
 fn rem_euclid(a: f32, b: f32) -> f32 {
@@ -63,32 +102,188 @@ fn wrap_angle(a_in: f32) -> f32 {
     return a;
 }
 
-// The blended gait cycle at `speed` (Gait::blend_at's cycle), seconds.
-fn blend_cycle(speed_in: f32) -> f32 {
+// Up to two gait clips and their weights (Gait::blend_at).
+struct Blend {
+    first: u32,
+    second: u32,
+    first_weight: f32,
+    // 0 when the blend has one layer.
+    second_weight: f32,
+    layers: u32,
+    cycle: f32,
+}
+
+fn alone(i: u32, rate: f32) -> Blend {
+    return Blend(i, i, 1.0, 0.0, 1u, gait.data[i].duration / rate);
+}
+
+fn gait_blend(speed_in: f32) -> Blend {
     let speed = clamp(speed_in, 0.0, params.max_speed);
-    let slow = gait.data[0];
+    let slowest = params.standing;
+    let fastest = params.gait_count - 1u;
+    let slow = gait.data[slowest];
     if speed < slow.speed * params.min_rate {
-        return slow.duration / params.min_rate;
+        let weight = speed / (slow.speed * params.min_rate);
+        if params.standing == 1u {
+            return Blend(0u, slowest, 1.0 - weight, weight, 2u, slow.duration / params.min_rate);
+        }
+        return alone(slowest, params.min_rate);
     }
     if speed <= slow.speed {
-        return slow.duration / (speed / slow.speed);
+        return alone(slowest, speed / slow.speed);
     }
-    let fast = gait.data[params.moving_count - 1u];
+    let fast = gait.data[fastest];
     if speed >= fast.speed {
-        return fast.duration / (speed / fast.speed);
+        return alone(fastest, speed / fast.speed);
     }
-    var i = 1u;
+    var upper = slowest + 1u;
     loop {
-        if speed <= gait.data[i].speed || i + 1u >= params.moving_count {
+        if speed <= gait.data[upper].speed || upper >= fastest {
             break;
         }
-        i = i + 1u;
+        upper = upper + 1u;
     }
-    let a = gait.data[i - 1u];
-    let b = gait.data[i];
+    let a = gait.data[upper - 1u];
+    let b = gait.data[upper];
     let w = a.duration * (speed - a.speed)
         / (b.duration * (b.speed - speed) + a.duration * (speed - a.speed));
-    return (1.0 - w) * a.duration + w * b.duration;
+    let cycle = (1.0 - w) * a.duration + w * b.duration;
+    return Blend(upper - 1u, upper, 1.0 - w, w, 2u, cycle);
+}
+
+// The hold of each foot (left, right) at `phase` in `blend`, -1 in the air (Gait::contact).
+fn contact(blend: Blend, phase: f32) -> vec2<f32> {
+    var weight = 0.0;
+    var stance_sum = 0.0;
+    var heaviest = 0u;
+    var heaviest_weight = -1.0;
+    for (var k = 0u; k < blend.layers; k++) {
+        var i = blend.first;
+        var w = blend.first_weight;
+        if k == 1u {
+            i = blend.second;
+            w = blend.second_weight;
+        }
+        let c = gait.data[i];
+        if c.synced == 1u && w > 0.0 {
+            weight += w;
+            stance_sum += w * c.stance;
+            // The last of equal weights, as Iterator::max_by picks.
+            if w >= heaviest_weight {
+                heaviest = i;
+                heaviest_weight = w;
+            }
+        }
+    }
+    if weight <= 0.0 {
+        return vec2<f32>(1.0, 1.0);
+    }
+    let stance = 1.0 - (1.0 - stance_sum / weight) * min(weight, 1.0);
+    let c = gait.data[heaviest];
+    let right_offset = rem_euclid(c.right_down - c.left_down, c.duration) / c.duration;
+    return vec2<f32>(foot_hold(phase, stance), foot_hold(phase - right_offset, stance));
+}
+
+fn foot_hold(foot_phase: f32, stance: f32) -> f32 {
+    let p = rem_euclid(foot_phase, 1.0);
+    if p < stance {
+        return min((stance - p) / params.release, 1.0);
+    }
+    return -1.0;
+}
+
+// Clip-local time of a layer: a cycle at the gait phase (Gait::clip_time), a clip in place at
+// the state's own time.
+fn layer_time(i: u32, s: GpuMotionState) -> f32 {
+    let c = gait.data[i];
+    if c.synced == 0u {
+        return clip_local_time(c.clip, s.time);
+    }
+    let t = c.left_down + rem_euclid(s.phase, 1.0) * c.duration;
+    return t - floor(t / c.duration) * c.duration;
+}
+
+// The blend's key intervals, sampled per joint by blended_local.
+struct Sampling {
+    blend: Blend,
+    first: Interval,
+    second: Interval,
+}
+
+fn sampling_of(s: GpuMotionState) -> Sampling {
+    let blend = gait_blend(s.speed);
+    let first = key_interval(gait.data[blend.first].clip, layer_time(blend.first, s));
+    var second = first;
+    if blend.layers == 2u {
+        second = key_interval(gait.data[blend.second].clip, layer_time(blend.second, s));
+    }
+    return Sampling(blend, first, second);
+}
+
+// Joint j's local matrix in the blend (BlendingJob over the layers).
+fn blended_local(sampling: Sampling, j: u32) -> mat4x4<f32> {
+    let b = sampling.blend;
+    var sum = blend_start();
+    sum = blend_add(sum, sample_joint(gait.data[b.first].clip, sampling.first, j, params.joint_count), b.first_weight);
+    if b.layers == 2u {
+        sum = blend_add(sum, sample_joint(gait.data[b.second].clip, sampling.second, j, params.joint_count), b.second_weight);
+    }
+    return blend_matrix(sum);
+}
+
+// On the ground at the position, turned to the heading (MotionState::placement).
+fn placement(s: GpuMotionState) -> mat4x4<f32> {
+    let half = 0.5 * s.heading;
+    return trs_matrix(
+        vec3<f32>(s.position.x, 0.0, s.position.y),
+        vec4<f32>(0.0, sin(half), 0.0, cos(half)),
+        vec3<f32>(1.0),
+    );
+}
+
+// The world position of `ankle` without locks: forward kinematics down its chain only, then
+// the placement (pose_unlocked).
+fn unlocked_ankle(s: GpuMotionState, sampling: Sampling, ankle: u32) -> vec3<f32> {
+    var chain: array<u32, MAX_CHAIN>;
+    var n = 0u;
+    var j = i32(ankle);
+    while j >= 0 && n < MAX_CHAIN {
+        chain[n] = u32(j);
+        n += 1u;
+        j = parents.data[u32(j)];
+    }
+    var model = blended_local(sampling, chain[n - 1u]);
+    for (var k = n - 1u; k > 0u; k--) {
+        model = model * blended_local(sampling, chain[k - 1u]);
+    }
+    return (placement(s) * model)[3].xyz;
+}
+
+// Wave::velocity.
+fn wave_velocity(wave: GpuWave, position: vec2<f32>, time: f32) -> vec2<f32> {
+    let swell = 0.5 - 0.5 * cos(TAU * (time / params.wave_period + wave.phase));
+    let level = clamp(1.3 * swell - 0.15, 0.0, 1.0);
+    let r = length(position);
+    var out = vec2<f32>(1.0, 0.0);
+    if r > 1e-3 {
+        out = position / r;
+    }
+    let along = vec2<f32>(-out.y, out.x) * wave.sense;
+    let direction = normalize(along + out * clamp(0.5 * (wave.radius - r), -1.0, 1.0));
+    return direction * (wave.peak * level);
+}
+
+@compute @workgroup_size(64)
+fn steer(@builtin(global_invocation_id) id: vec3<u32>) {
+    let i = id.x;
+    if i >= params.agent_count {
+        return;
+    }
+    let wave = waves.data[i];
+    if wave.sense != 0.0 {
+        let s = states.data[i];
+        desired.data[i] = wave_velocity(wave, s.position, s.time);
+    }
 }
 
 @compute @workgroup_size(64)
@@ -111,12 +306,12 @@ fn step(@builtin(global_invocation_id) id: vec3<u32>) {
         heading = wrap_angle(heading + clamp(turn, -max_turn, max_turn));
     }
     let direction = vec2<f32>(sin(heading), cos(heading));
-    let cycle = blend_cycle(speed);
+    let cycle = gait_blend(speed).cycle;
     var phase = s.phase;
     if cycle > 0.0 {
         phase = rem_euclid(s.phase + dt / cycle, 1.0);
     }
-    states.data[i] = GpuMotionState(
+    var next = GpuMotionState(
         s.position + direction * (speed * dt),
         heading,
         speed,
@@ -124,5 +319,159 @@ fn step(@builtin(global_invocation_id) id: vec3<u32>) {
         s.time + dt,
         0.0,
         0.0,
+        s.left_lock,
+        s.right_lock,
     );
+    // Feet: one that has come down is held where the clips put it, one held stays held, one
+    // in the air is free (MotionState::lock_feet).
+    if params.left_ankle < params.joint_count {
+        let sampling = sampling_of(next);
+        let hold = contact(sampling.blend, next.phase);
+        if hold.x < 0.0 {
+            next.left_lock = vec4<f32>(0.0);
+        } else if next.left_lock.w == 0.0 {
+            next.left_lock = vec4<f32>(unlocked_ankle(next, sampling, params.left_ankle), 1.0);
+        }
+        if hold.y < 0.0 {
+            next.right_lock = vec4<f32>(0.0);
+        } else if next.right_lock.w == 0.0 {
+            next.right_lock = vec4<f32>(unlocked_ankle(next, sampling, params.right_ankle), 1.0);
+        }
+    }
+    states.data[i] = next;
+}
+
+fn axis_angle(axis: vec3<f32>, angle: f32) -> vec4<f32> {
+    let half = 0.5 * angle;
+    return vec4<f32>(axis * sin(half), cos(half));
+}
+
+fn angle_between(u: vec3<f32>, v: vec3<f32>) -> f32 {
+    return atan2(length(cross(u, v)), dot(u, v));
+}
+
+fn descends_from(j_in: u32, ancestor: u32) -> bool {
+    var j = parents.data[j_in];
+    while j >= 0 {
+        if u32(j) == ancestor {
+            return true;
+        }
+        j = parents.data[u32(j)];
+    }
+    return false;
+}
+
+// Turns joint `top` of the member at `base` and every joint below it by `q` about `pivot`.
+fn rotate_below(base: u32, top: u32, pivot: vec3<f32>, q: vec4<f32>) {
+    let r = trs_matrix(vec3<f32>(0.0), q, vec3<f32>(1.0));
+    var to_pivot = mat4x4<f32>(
+        vec4<f32>(1.0, 0.0, 0.0, 0.0),
+        vec4<f32>(0.0, 1.0, 0.0, 0.0),
+        vec4<f32>(0.0, 0.0, 1.0, 0.0),
+        vec4<f32>(pivot, 1.0),
+    );
+    var from_pivot = to_pivot;
+    from_pivot[3] = vec4<f32>(-pivot, 1.0);
+    let turn = to_pivot * r * from_pivot;
+    for (var j = top; j < params.joint_count; j++) {
+        if j == top || descends_from(j, top) {
+            store(base + j, turn * load(base + j));
+        }
+    }
+}
+
+// TwoBoneIkJob: the ankle of hip -> knee -> ankle reaches `goal`, the knee bending in the
+// leg's own plane, by `weight`.
+fn two_bone_ik(base: u32, hip: u32, knee: u32, ankle: u32, goal: vec3<f32>, weight: f32) {
+    if weight <= 0.0 {
+        return;
+    }
+    let a = load(base + hip)[3].xyz;
+    let b = load(base + knee)[3].xyz;
+    let c = load(base + ankle)[3].xyz;
+    let lab = length(b - a);
+    let lcb = length(c - b);
+    if lab < 1e-6 || lcb < 1e-6 {
+        return;
+    }
+    let lat = clamp(length(goal - a), abs(lab - lcb) + REACH_MARGIN, lab + lcb - REACH_MARGIN);
+    let ac_ab_0 = angle_between(c - a, b - a);
+    let ba_bc_0 = angle_between(a - b, c - b);
+    let ac_ab_1 = acos_signed(clamp((lcb * lcb - lab * lab - lat * lat) / (-2.0 * lab * lat), -1.0, 1.0));
+    let ba_bc_1 = acos_signed(clamp((lat * lat - lab * lab - lcb * lcb) / (-2.0 * lab * lcb), -1.0, 1.0));
+    let plane = cross(c - a, b - a);
+    var axis: vec3<f32>;
+    if length(plane) > 1e-6 {
+        axis = normalize(plane);
+    } else {
+        let bent = cross(c - a, load(base + hip)[2].xyz);
+        axis = vec3<f32>(1.0, 0.0, 0.0);
+        if length(bent) > 0.0 {
+            axis = normalize(bent);
+        }
+    }
+    rotate_below(base, knee, b, axis_angle(axis, (ba_bc_1 - ba_bc_0) * weight));
+    rotate_below(base, hip, a, axis_angle(axis, (ac_ab_1 - ac_ab_0) * weight));
+    let c1 = load(base + ankle)[3].xyz;
+    let reached = normalize(c1 - a);
+    let wanted = normalize(goal - a);
+    let half = 1.0 + dot(reached, wanted);
+    if half > 1e-6 {
+        let arc = normalize(vec4<f32>(cross(reached, wanted), half));
+        let turn = normalize(vec4<f32>(0.0, 0.0, 0.0, 1.0) * (1.0 - weight) + arc * weight);
+        rotate_below(base, hip, a, turn);
+    }
+}
+
+// Reaches a held foot by IK on its leg in model space (hold_feet); its height still follows
+// the clips.
+fn hold_foot(base: u32, s: GpuMotionState, ankle: u32, lock: vec4<f32>, hold: f32) {
+    if lock.w == 0.0 || hold < 0.0 {
+        return;
+    }
+    let knee = parents.data[ankle];
+    if knee < 0 {
+        return;
+    }
+    let hip = parents.data[u32(knee)];
+    if hip < 0 {
+        return;
+    }
+    // World to model space (MotionState::to_model).
+    let half = -0.5 * s.heading;
+    let to_model = vec4<f32>(0.0, sin(half), 0.0, cos(half));
+    let on_ground = rotate(to_model, vec3<f32>(lock.x, 0.0, lock.z) - vec3<f32>(s.position.x, 0.0, s.position.y));
+    let height = load(base + ankle)[3].y;
+    two_bone_ik(base, u32(hip), u32(knee), ankle, vec3<f32>(on_ground.x, height, on_ground.z), hold);
+}
+
+@compute @workgroup_size(64)
+fn pose(@builtin(global_invocation_id) id: vec3<u32>) {
+    let i = id.x;
+    if i >= params.agent_count {
+        return;
+    }
+    let s = states.data[i];
+    let sampling = sampling_of(s);
+    let joints = params.joint_count;
+    let base = i * joints;
+    // Model space first (pose_model), the held feet reached there, then placed.
+    for (var j = 0u; j < joints; j++) {
+        let local = blended_local(sampling, j);
+        let parent = parents.data[j];
+        var model = local;
+        if parent >= 0 {
+            model = load(base + u32(parent)) * local;
+        }
+        store(base + j, model);
+    }
+    if params.left_ankle < joints {
+        let hold = contact(sampling.blend, s.phase);
+        hold_foot(base, s, params.left_ankle, s.left_lock, hold.x);
+        hold_foot(base, s, params.right_ankle, s.right_lock, hold.y);
+    }
+    let root = placement(s);
+    for (var j = 0u; j < joints; j++) {
+        store(base + j, root * load(base + j));
+    }
 }

@@ -7,7 +7,7 @@ use std::mem::{offset_of, size_of};
 
 use crowd::render::layout::{
     animate, draw, motion, DrawParams, GpuAgent, GpuBone, GpuClip, GpuGaitClip, GpuMotionState,
-    GpuPose, JointMatrix, Palette, Params, StepParams,
+    GpuPose, GpuWave, JointMatrix, MotionParams, Palette, Params,
 };
 use crowd::vk::descriptors::Binding;
 
@@ -215,29 +215,74 @@ fn motion_wgsl_matches_the_rust_layout() {
     let module = shader("motion.wgsl");
     assert_layout!(
         &module,
-        StepParams,
+        MotionParams,
         [
             dt,
             agent_count,
-            moving_count,
+            joint_count,
+            gait_count,
+            standing,
             min_rate,
             max_rate,
+            max_speed,
             acceleration,
             turn_rate,
-            max_speed
+            release,
+            wave_period,
+            left_ankle,
+            right_ankle,
+            pad0,
+            pad1
         ]
     );
     assert_layout!(
         &module,
         GpuMotionState,
-        [position, heading, speed, phase, time, pad0, pad1]
+        [position, heading, speed, phase, time, pad0, pad1, left_lock, right_lock]
     );
-    assert_layout!(&module, GpuGaitClip, [speed, duration, pad0, pad1]);
-    let step = motion::STEP_ENTRY.to_str().unwrap();
-    let e = module
-        .entry_points
+    assert_layout!(
+        &module,
+        GpuGaitClip,
+        [clip, speed, duration, stance, left_down, right_down, synced, pad]
+    );
+    assert_layout!(&module, GpuWave, [peak, phase, radius, sense]);
+    assert_layout!(&module, GpuClip, [first_key, key_count, looping, duration]);
+    assert_layout!(&module, GpuPose, [rotation, translation, scale]);
+    for entry in motion::ENTRY_POINTS {
+        let name = entry.to_str().unwrap();
+        let e = module
+            .entry_points
+            .iter()
+            .find(|e| e.name == name)
+            .unwrap_or_else(|| panic!("no entry point {name} in {:?}", entry_points(&module)));
+        assert_eq!(e.workgroup_size, [motion::WORKGROUP_SIZE, 1, 1], "{name}");
+    }
+}
+
+#[test]
+fn shared_constants_match_the_rust() {
+    let module = shader("motion.wgsl");
+    let f32_constant = |name: &str| {
+        let (_, c) = module
+            .constants
+            .iter()
+            .find(|(_, c)| c.name.as_deref() == Some(name))
+            .unwrap_or_else(|| panic!("no constant {name} in motion.wgsl"));
+        match module.global_expressions[c.init] {
+            naga::Expression::Literal(naga::Literal::F32(v)) => v,
+            ref other => panic!("{name} is not an f32 literal: {other:?}"),
+        }
+    };
+    assert_eq!(f32_constant("REACH_MARGIN"), crowd::anim::ik::REACH_MARGIN);
+    let chain = module
+        .constants
         .iter()
-        .find(|e| e.name == step)
-        .expect("the step entry point");
-    assert_eq!(e.workgroup_size, [motion::WORKGROUP_SIZE, 1, 1]);
+        .find(|(_, c)| c.name.as_deref() == Some("MAX_CHAIN"))
+        .expect("MAX_CHAIN");
+    match module.global_expressions[chain.1.init] {
+        naga::Expression::Literal(naga::Literal::U32(v)) => {
+            assert_eq!(v as usize, crowd::sim::walkers::MAX_JOINTS)
+        }
+        ref other => panic!("MAX_CHAIN is not a u32 literal: {other:?}"),
+    }
 }

@@ -1,28 +1,80 @@
-//! The motion step on the GPU against the CPU reference: 10,000 agents with random desired
-//! velocities, 600 steps of 1/60 s.
+//! A walking crowd on the GPU against the CPU reference (`sim::walkers`): 10,000 members with
+//! random desired velocities, 600 steps of 1/60 s, then their states, foot locks and poses;
+//! and the speed wave, whose desired velocities the GPU makes itself.
 
 mod common;
 
 use std::path::Path;
 
 use common::Rng;
+use crowd::anim::compare::compare;
 use crowd::asset;
 use crowd::asset::import::ImportOptions;
-use crowd::render::motion::MotionPass;
-use crowd::sim::motion::{MotionLimits, MotionState};
+use crowd::render::layout::GpuMotionState;
+use crowd::render::MotionPass;
+use crowd::sim::motion::{GaitScratch, MotionLimits, MotionState};
+use crowd::sim::walkers::{Steering, Walkers};
 use glam::Vec2;
 
+fn shipped_gait() -> asset::gait::GaitSet {
+    asset::gait::load(Path::new(asset::SHIPPED_GAIT), &ImportOptions::default()).unwrap()
+}
+
+/// The largest differences of position (x (1 + |p|)), speed, heading and phase, after
+/// asserting each within its tolerance.
+fn compare_states(cpu: &[MotionState], gpu: &[GpuMotionState]) -> [f32; 5] {
+    let mut worst = [0.0f32; 5];
+    for (i, (c, g)) in cpu.iter().zip(gpu).enumerate() {
+        let relative = |p: Vec2, q: Vec2| (p - q).length() / (1.0 + q.length());
+        let position = relative(Vec2::from(g.position), c.position);
+        let speed = (g.speed - c.speed).abs();
+        let heading = {
+            let d = (g.heading - c.heading).rem_euclid(std::f32::consts::TAU);
+            d.min(std::f32::consts::TAU - d)
+        };
+        let phase = {
+            let d = (g.phase - c.phase).rem_euclid(1.0);
+            d.min(1.0 - d)
+        };
+        assert!(
+            position <= 1e-4 && speed <= 1e-4 && heading <= 1e-4 && phase <= 1e-3,
+            "member {i}: {c:?} on the CPU, {g:?} on the GPU"
+        );
+        // The same feet held, at the same places.
+        let mut lock = 0.0f32;
+        for (k, (held_cpu, held_gpu)) in c.locks.iter().zip(g.locks()).enumerate() {
+            match (held_cpu, held_gpu) {
+                (None, None) => {}
+                (Some(p), Some(q)) => {
+                    lock = lock.max((*p - q).length() / (1.0 + p.length()));
+                }
+                _ => panic!(
+                    "member {i}, foot {k}: held {held_cpu:?} on the CPU, {held_gpu:?} on the GPU"
+                ),
+            }
+        }
+        assert!(lock <= 1e-4, "member {i}: {c:?} / {g:?}");
+        for (w, v) in worst
+            .iter_mut()
+            .zip([position, speed, heading, phase, lock])
+        {
+            *w = w.max(v);
+        }
+    }
+    worst
+}
+
 #[test]
-fn gpu_steps_match_the_cpu_after_600_steps_of_10000_agents() {
-    let set = asset::gait::load(Path::new(asset::SHIPPED_GAIT), &ImportOptions::default()).unwrap();
-    let limits = MotionLimits::default();
-    let dt = 1.0 / 60.0;
+fn gpu_states_and_poses_match_the_cpu_after_600_steps_of_10000_members() {
+    let set = shipped_gait();
     let mut rng = Rng(2026);
     let n = 10_000;
-    let mut states: Vec<MotionState> = (0..n)
+    let states: Vec<MotionState> = (0..n)
         .map(|_| {
             let p = Vec2::new(rng.unit() * 200.0 - 100.0, rng.unit() * 200.0 - 100.0);
-            MotionState::at(p, rng.unit() * std::f32::consts::TAU)
+            let mut s = MotionState::at(p, rng.unit() * std::f32::consts::TAU);
+            s.phase = rng.unit();
+            s
         })
         .collect();
     // Standing, walking and running, in every direction; some stay still.
@@ -37,43 +89,70 @@ fn gpu_steps_match_the_cpu_after_600_steps_of_10000_agents() {
             Vec2::new(angle.sin(), angle.cos()) * speed
         })
         .collect();
+    let mut walkers = Walkers::new(
+        set.skeleton,
+        set.clips,
+        set.gait,
+        MotionLimits::default(),
+        1.0 / 60.0,
+        states,
+        desired,
+        vec![Steering::Held; n],
+        200.0,
+    )
+    .unwrap();
     common::gpu_test(|ctx| {
-        let pass = MotionPass::new(ctx, &set.gait, &limits, &states, &desired, dt).unwrap();
+        let pass = MotionPass::new(ctx, &walkers, true).unwrap();
         pass.step(ctx, 600).unwrap();
         let gpu = pass.read_states(ctx).unwrap();
+        pass.pose_and_read(ctx).unwrap();
+        let gpu_poses = pass.world_matrices();
+        let mut scratch = GaitScratch::new(walkers.skeleton());
         for _ in 0..600 {
-            for (s, d) in states.iter_mut().zip(&desired) {
-                *s = s.step(*d, &set.gait, &limits, dt);
-            }
+            walkers.step(&mut scratch);
         }
-        let mut worst = (0.0f32, 0.0f32, 0.0f32, 0.0f32);
-        for (i, (c, g)) in states.iter().zip(&gpu).enumerate() {
-            let p = Vec2::from(g.position);
-            let position = (p - c.position).length() / (1.0 + c.position.length());
-            let speed = (g.speed - c.speed).abs();
-            let heading = {
-                let d = (g.heading - c.heading).rem_euclid(std::f32::consts::TAU);
-                d.min(std::f32::consts::TAU - d)
-            };
-            let phase = {
-                let d = (g.phase - c.phase).rem_euclid(1.0);
-                d.min(1.0 - d)
-            };
-            assert!(
-                position <= 1e-4,
-                "agent {i}: {c:?} on the CPU, {g:?} on the GPU"
-            );
-            assert!(
-                speed <= 1e-4 && heading <= 1e-4 && phase <= 1e-3,
-                "agent {i}: {c:?} / {g:?}"
-            );
-            worst = (
-                worst.0.max(position),
-                worst.1.max(speed),
-                worst.2.max(heading),
-                worst.3.max(phase),
-            );
+        let held = walkers
+            .states()
+            .iter()
+            .flat_map(|s| s.locks)
+            .filter(Option::is_some)
+            .count();
+        assert!(held > n / 2, "only {held} feet held of {}", 2 * n);
+        let worst = compare_states(walkers.states(), &gpu);
+        // Posing is a pure function of the state: the GPU's states posed on the CPU give the
+        // GPU's poses, within the project's tolerances (the trajectories themselves drift
+        // apart by the rounding of 600 steps, above).
+        let mut reposed = walkers.clone();
+        reposed.set_states(gpu.iter().map(GpuMotionState::to_state).collect());
+        let poses = compare(&reposed.poses(), &gpu_poses);
+        assert!(poses.within_tolerance(), "{poses:?}");
+        println!(
+            "largest differences: position {:.2e} x (1 + |p|), speed {:.2e} m/s, heading {:.2e} rad, phase {:.2e}, foot lock {:.2e} x (1 + |p|); poses {poses:?}; {held} feet held",
+            worst[0], worst[1], worst[2], worst[3], worst[4]
+        );
+    });
+}
+
+#[test]
+fn the_speed_wave_steps_alike_on_the_gpu() {
+    let set = shipped_gait();
+    let mut walkers =
+        Walkers::wave(set.skeleton, set.clips, set.gait, 2_000, 7, 1.0 / 60.0).unwrap();
+    common::gpu_test(|ctx| {
+        let pass = MotionPass::new(ctx, &walkers, false).unwrap();
+        pass.step(ctx, 300).unwrap();
+        let gpu = pass.read_states(ctx).unwrap();
+        let mut scratch = GaitScratch::new(walkers.skeleton());
+        for _ in 0..300 {
+            walkers.step(&mut scratch);
         }
-        println!("largest differences: position {:.2e} x (1 + |p|), speed {:.2e} m/s, heading {:.2e} rad, phase {:.2e}", worst.0, worst.1, worst.2, worst.3);
+        let moving = walkers.states().iter().filter(|s| s.speed > 0.5).count();
+        let standing = walkers.states().iter().filter(|s| s.speed < 0.05).count();
+        assert!(
+            moving > 100 && standing > 100,
+            "{moving} moving, {standing} standing"
+        );
+        let worst = compare_states(walkers.states(), &gpu);
+        println!("largest differences: {worst:?}; {moving} moving, {standing} standing");
     });
 }

@@ -23,7 +23,16 @@ fn render(
     height: u32,
 ) -> Vec<u8> {
     let animate = AnimatePass::new(ctx, crowd, false).unwrap();
-    let draw = DrawPass::new(ctx, crowd, &animate, width, height).unwrap();
+    let draw = DrawPass::new(
+        ctx,
+        crowd.skeleton(),
+        crowd.agents().len(),
+        crowd.ground_size(),
+        &animate,
+        width,
+        height,
+    )
+    .unwrap();
     draw.render(ctx, &animate, t, camera).unwrap();
     let pixels = draw.pixels().to_vec();
     pixels

@@ -25,6 +25,14 @@ fn acos_unit(x_in: f32) -> f32 {
     return sqrt(1.0 - x) * p;
 }
 
+// acos(x) for x in [-1, 1] (acos_signed in src/anim/interp.rs).
+fn acos_signed(x: f32) -> f32 {
+    if x >= 0.0 {
+        return acos_unit(x);
+    }
+    return 3.14159265358979 - acos_unit(-x);
+}
+
 fn nlerp_quat(a: vec4<f32>, b_in: vec4<f32>, t: f32) -> vec4<f32> {
     var b = b_in;
     if dot(a, b) < 0.0 {

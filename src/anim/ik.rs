@@ -5,7 +5,13 @@
 
 use glam::{Mat4, Quat, Vec3};
 
+use crate::anim::interp::acos_signed;
 use crate::anim::skeleton::Skeleton;
+
+/// How far short of a straight (or folded) chain IK stops, in the skeleton's units (1 cm of a
+/// human leg, a knee bent by a few degrees): nearer, the angles change faster than f32 can
+/// hold the distance, and the CPU and the GPU part by more than their tolerance.
+pub const REACH_MARGIN: f32 = 1e-2;
 
 /// Reaches `target` with the end of `start` -> `mid` -> `end`. `run` says whether the inputs
 /// fit together (see `validate`).
@@ -46,14 +52,18 @@ impl TwoBoneIkJob<'_> {
         if lab < 1e-6 || lcb < 1e-6 {
             return true;
         }
-        // The distance to reach, kept a little short of the chain's full length and above its
-        // folded length, so that the angles stay defined.
+        // The distance to reach, kept 1 mm short of the chain's full length and above its
+        // folded length, where the angles change faster than the distance can be rounded.
         let lat = (self.target - a)
             .length()
-            .clamp((lab - lcb).abs() + 1e-4, lab + lcb - 1e-4);
-        let angle = |u: Vec3, v: Vec3| u.normalize().dot(v.normalize()).clamp(-1.0, 1.0).acos();
+            .clamp((lab - lcb).abs() + REACH_MARGIN, lab + lcb - REACH_MARGIN);
+        // The angles the chain makes now, by atan2 of the sine and cosine, which stays exact for
+        // a straight leg (acos loses half its digits there); the angles it should make, by the
+        // law of cosines and the same polynomial acos as the compute shader, away from the
+        // straight leg by the reach margin.
+        let angle = |u: Vec3, v: Vec3| u.cross(v).length().atan2(u.dot(v));
         let (ac_ab_0, ba_bc_0) = (angle(c - a, b - a), angle(a - b, c - b));
-        let cos = |x: f32| x.clamp(-1.0, 1.0).acos();
+        let cos = |x: f32| acos_signed(x.clamp(-1.0, 1.0));
         let ac_ab_1 = cos((lcb * lcb - lab * lab - lat * lat) / (-2.0 * lab * lat));
         let ba_bc_1 = cos((lat * lat - lab * lab - lcb * lcb) / (-2.0 * lab * lcb));
         // The plane the knee bends in: the chain's own, or, for a straight leg, the plane
@@ -72,14 +82,15 @@ impl TwoBoneIkJob<'_> {
         // plane and then so that the end points at the target.
         self.rotate_below(self.mid, b, r1);
         self.rotate_below(self.start, a, r0);
-        // The shortest turn from the end to the target, scaled by the weight (as an angle
-        // about one axis, so that the compute shader does the same arithmetic).
+        // The shortest turn from the end to the target (the half-way quaternion), scaled by
+        // the weight by nlerp from no turn: no trigonometry, so that the compute shader agrees.
         let c1 = self.world[self.end].w_axis.truncate();
         let (from, to) = ((c1 - a).normalize(), (self.target - a).normalize());
         let arc = from.cross(to);
-        let sin = arc.length();
-        if sin > 1e-6 {
-            let r2 = Quat::from_axis_angle(arc / sin, sin.atan2(from.dot(to)) * w);
+        let half = 1.0 + from.dot(to);
+        if half > 1e-6 {
+            let r2 = Quat::from_xyzw(arc.x, arc.y, arc.z, half).normalize();
+            let r2 = (Quat::IDENTITY * (1.0 - w) + r2 * w).normalize();
             self.rotate_below(self.start, a, r2);
         }
         true

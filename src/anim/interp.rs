@@ -120,6 +120,16 @@ pub fn acos_unit(x: f32) -> f32 {
     (1.0 - x).sqrt() * p
 }
 
+/// acos(x) for x in [-1, 1], from [`acos_unit`]: the same polynomial on the CPU and the GPU
+/// (lavapipe's own acos is off by up to 6e-5).
+pub fn acos_signed(x: f32) -> f32 {
+    if x >= 0.0 {
+        acos_unit(x)
+    } else {
+        std::f32::consts::PI - acos_unit(-x)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

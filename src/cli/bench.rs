@@ -247,7 +247,15 @@ pub fn run(
     for crowd in &crowds {
         let animate = AnimatePass::new(ctx, crowd, false)?;
         let (w, h) = config.frame_size;
-        let draw = DrawPass::new(ctx, crowd, &animate, w, h)?;
+        let draw = DrawPass::new(
+            ctx,
+            crowd.skeleton(),
+            crowd.agents().len(),
+            crowd.ground_size(),
+            &animate,
+            w,
+            h,
+        )?;
         let rig = CameraRig::default();
         let ns = measure(render_frames, |t| {
             wall(|| {

@@ -13,7 +13,7 @@ use super::args::ImportArgs;
 use super::values;
 use crowd::asset;
 use crowd::asset::gait::GaitSet;
-use crowd::sim::motion::{hold_feet, pose_unlocked, GaitScratch, MotionLimits, MotionState};
+use crowd::sim::motion::{pose, pose_unlocked, GaitScratch, MotionLimits, MotionState};
 
 /// A foot counts as on the ground within this height of its lowest, metres.
 pub const GROUND_BAND: f32 = 0.015;
@@ -205,10 +205,11 @@ fn simulate(
         }
         let mut world = vec![Mat4::IDENTITY; set.skeleton.len()];
         let (skeleton, clips, gait) = (&set.skeleton, &set.clips, &set.gait);
-        pose_unlocked(skeleton, clips, gait, &state, &mut scratch, &mut world);
         if lock {
-            state = state.lock_feet(skeleton, gait, &world);
-            hold_feet(skeleton, gait, &state, &mut world);
+            state = state.lock_feet(skeleton, clips, gait, &mut scratch);
+            pose(skeleton, clips, gait, &state, &mut scratch, &mut world);
+        } else {
+            pose_unlocked(skeleton, clips, gait, &state, &mut scratch, &mut world);
         }
         let blend = state.blend(&set.gait);
         let mut weights = vec![0.0; set.gait.clips().len()];

@@ -95,7 +95,15 @@ pub fn run(job: &RenderArgs) -> Result<()> {
         job.size.1
     );
     let animate = AnimatePass::new(&ctx, &crowd, false)?;
-    let draw = DrawPass::new(&ctx, &crowd, &animate, job.size.0, job.size.1)?;
+    let draw = DrawPass::new(
+        &ctx,
+        crowd.skeleton(),
+        crowd.agents().len(),
+        crowd.ground_size(),
+        &animate,
+        job.size.0,
+        job.size.1,
+    )?;
     let result = render_frames(job, gif.as_deref(), &ctx, &crowd, &animate, &draw);
     drop((draw, animate));
     let stats = match (result, &gif) {

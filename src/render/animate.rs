@@ -6,7 +6,7 @@ use ash::vk;
 use glam::Mat4;
 
 use super::layout::animate::{self as slots, WORKGROUP_SIZE};
-use super::layout::{CrowdData, JointMatrix, Params};
+use super::layout::{ClipData, CrowdData, JointMatrix, Params};
 use super::shaders;
 use crate::sim::crowd::Crowd;
 use crate::vk::barrier::{self, Scope};
@@ -60,6 +60,42 @@ pub struct AnimatePass {
     pub joint_count: u32,
     ground_size: f32,
     shape: DispatchShape,
+}
+
+/// The buffers of a skeleton's clips, in the order of `slots::BINDINGS` (0-4).
+pub fn upload_clips(ctx: &GpuContext, data: &ClipData) -> Result<[Buffer; 5], GpuError> {
+    let storage = vk::BufferUsageFlags::STORAGE_BUFFER;
+    Ok([
+        Buffer::with_data(ctx, "parents", storage, &data.parents)?,
+        Buffer::with_data(ctx, "clips", storage, &data.clips)?,
+        Buffer::with_data(ctx, "key times", storage, &data.key_times)?,
+        Buffer::with_data(ctx, "key poses", storage, &data.poses)?,
+        Buffer::with_data(ctx, "interpolation modes", storage, &data.modes)?,
+    ])
+}
+
+/// The compute work a frame is drawn from: it writes every agent's world matrices to its
+/// output, which the draw pass reads.
+pub trait Animation {
+    fn output(&self) -> &Buffer;
+    /// Records the frame's compute work for time `t` into `cmd`, timed in frame slot `slot`.
+    fn record(&self, ctx: &GpuContext, cmd: vk::CommandBuffer, t: f32, slot: usize);
+    /// GPU time of the work last recorded in `slot`, once its submission has finished.
+    fn compute_ns(&self, ctx: &GpuContext, slot: usize) -> Result<Option<f64>, GpuError>;
+}
+
+impl Animation for AnimatePass {
+    fn output(&self) -> &Buffer {
+        &self.output
+    }
+
+    fn record(&self, ctx: &GpuContext, cmd: vk::CommandBuffer, t: f32, slot: usize) {
+        AnimatePass::record(self, ctx, cmd, t, slot)
+    }
+
+    fn compute_ns(&self, ctx: &GpuContext, slot: usize) -> Result<Option<f64>, GpuError> {
+        self.read_timestamps(ctx, slot)
+    }
 }
 
 /// GPU time of one dispatch, when the device has timestamps.
@@ -123,13 +159,7 @@ impl AnimatePass {
         let output_bytes = check_crowd_fits(ctx, crowd.agents().len(), joints)?;
         let data = CrowdData::pack(crowd);
         let storage = vk::BufferUsageFlags::STORAGE_BUFFER;
-        let clip_data = [
-            Buffer::with_data(ctx, "parents", storage, &data.parents)?,
-            Buffer::with_data(ctx, "clips", storage, &data.clips)?,
-            Buffer::with_data(ctx, "key times", storage, &data.key_times)?,
-            Buffer::with_data(ctx, "key poses", storage, &data.poses)?,
-            Buffer::with_data(ctx, "interpolation modes", storage, &data.modes)?,
-        ];
+        let clip_data = upload_clips(ctx, &data.clips)?;
         let agents = Buffer::with_data(ctx, "agents", storage, &data.agents)?;
         let output = Buffer::new(
             ctx,

@@ -5,12 +5,12 @@
 
 use ash::vk;
 
-use super::animate::AnimatePass;
+use super::animate::Animation;
 use super::layout::draw as slots;
 use super::layout::{DrawParams, GpuBone, Palette};
 use super::shaders;
+use crate::anim::skeleton::Skeleton;
 use crate::render::scene::{self, Camera};
-use crate::sim::crowd::Crowd;
 use crate::vk::barrier::{self, ImageUse, Scope};
 use crate::vk::buffer::{Buffer, Location};
 use crate::vk::descriptors::StorageSet;
@@ -60,10 +60,14 @@ pub fn check_image_size(ctx: &GpuContext, width: u32, height: u32) -> Result<(),
 }
 
 impl DrawPass {
+    /// Draws `agents` bodies of `skeleton` from the matrices `animation` writes, on a ground
+    /// of side `ground_size`.
     pub fn new(
         ctx: &GpuContext,
-        crowd: &Crowd,
-        animate: &AnimatePass,
+        skeleton: &Skeleton,
+        agents: usize,
+        ground_size: f32,
+        animation: &dyn Animation,
         width: u32,
         height: u32,
     ) -> Result<DrawPass, GpuError> {
@@ -71,10 +75,10 @@ impl DrawPass {
             return Err(GpuError::NeedsVulkan13(ctx.device_name()));
         }
         check_image_size(ctx, width, height)?;
-        let bones: Vec<GpuBone> = scene::bone_colors(crowd.skeleton())
+        let bones: Vec<GpuBone> = scene::bone_colors(skeleton)
             .into_iter()
             .map(|(j, color)| {
-                let b = crowd.skeleton().joints()[j]
+                let b = skeleton.joints()[j]
                     .bone
                     .expect("bone_colors lists joints with boxes");
                 GpuBone {
@@ -87,7 +91,7 @@ impl DrawPass {
                 }
             })
             .collect();
-        let tints: Vec<[f32; 4]> = (0..crowd.agents().len()).map(scene::agent_tint).collect();
+        let tints: Vec<[f32; 4]> = (0..agents).map(scene::agent_tint).collect();
         let palette = Palette {
             ground_light: scene::GROUND_LIGHT,
             ground_dark: scene::GROUND_DARK,
@@ -124,7 +128,7 @@ impl DrawPass {
 
         let stages = vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT;
         let bound = [
-            (slots::MATRICES, &animate.output),
+            (slots::MATRICES, animation.output()),
             (slots::BONES, &bone_buffer),
             (slots::TINTS, &tints),
             (slots::PALETTE, &palette),
@@ -163,9 +167,9 @@ impl DrawPass {
             depth,
             readback,
             bone_count: bones.len() as u32,
-            agent_count: crowd.agents().len() as u32,
-            joint_count: crowd.skeleton().len() as u32,
-            ground_size: crowd.ground_size(),
+            agent_count: agents as u32,
+            joint_count: skeleton.len() as u32,
+            ground_size,
         })
     }
 
@@ -183,12 +187,12 @@ impl DrawPass {
     pub fn render(
         &self,
         ctx: &GpuContext,
-        animate: &AnimatePass,
+        animation: &dyn Animation,
         t: f32,
         camera: &Camera,
     ) -> Result<FrameTiming, GpuError> {
-        ctx.submit_and_wait(|cmd| self.record_frame(ctx, cmd, 0, animate, t, camera, true))?;
-        self.timing(ctx, 0, animate)
+        ctx.submit_and_wait(|cmd| self.record_frame(ctx, cmd, 0, animation, t, camera, true))?;
+        self.timing(ctx, 0, animation)
     }
 
     /// Records a frame into `cmd`, timed in frame slot `slot`: compute, draw, and with
@@ -200,7 +204,7 @@ impl DrawPass {
         ctx: &GpuContext,
         cmd: vk::CommandBuffer,
         slot: usize,
-        animate: &AnimatePass,
+        animation: &dyn Animation,
         t: f32,
         camera: &Camera,
         to_host: bool,
@@ -216,7 +220,7 @@ impl DrawPass {
             ground_size: self.ground_size,
             checker_size: checker_size(self.ground_size),
         };
-        animate.record(ctx, cmd, t, slot);
+        animation.record(ctx, cmd, t, slot);
         self.record_draw(ctx, cmd, slot, &params, to_host);
     }
 
@@ -225,10 +229,10 @@ impl DrawPass {
         &self,
         ctx: &GpuContext,
         slot: usize,
-        animate: &AnimatePass,
+        animation: &dyn Animation,
     ) -> Result<FrameTiming, GpuError> {
         Ok(FrameTiming {
-            compute_ns: animate.read_timestamps(ctx, slot)?,
+            compute_ns: animation.compute_ns(ctx, slot)?,
             draw_ns: self.timer.read_ns(ctx, slot)?,
         })
     }

@@ -5,6 +5,8 @@
 
 use bytemuck::{Pod, Zeroable};
 
+use crate::anim::clip::Clip;
+use crate::anim::skeleton::Skeleton;
 use crate::sim::crowd::Crowd;
 
 pub use crate::anim::matrix::JointMatrix;
@@ -37,34 +39,57 @@ pub mod animate {
     ];
 }
 
-/// `shaders/motion.wgsl`.
+/// `shaders/motion.wgsl`: the clips as `animate` binds them (0-4), the states, the world
+/// matrices at the same binding as `animate`'s, then the walking crowd's own.
 pub mod motion {
+    use super::animate::{CLIPS, KEY_TIMES, MODES, OUTPUT, PARENTS, POSES};
     use super::Binding;
 
-    pub const STATES: Binding = Binding::new(0, "states");
-    pub const DESIRED: Binding = Binding::new(1, "desired");
-    pub const GAIT: Binding = Binding::new(2, "gait");
-    pub const BINDINGS: [Binding; 3] = [STATES, DESIRED, GAIT];
+    pub const STATES: Binding = Binding::new(5, "states");
+    pub const DESIRED: Binding = Binding::new(7, "desired");
+    pub const GAIT: Binding = Binding::new(8, "gait");
+    pub const WAVES: Binding = Binding::new(9, "waves");
+    pub const BINDINGS: [Binding; 10] = [
+        PARENTS, CLIPS, KEY_TIMES, POSES, MODES, STATES, OUTPUT, DESIRED, GAIT, WAVES,
+    ];
 
+    /// Desired velocities from the members' steering.
+    pub const STEER_ENTRY: &std::ffi::CStr = c"steer";
+    /// The motion step and the feet's locks.
     pub const STEP_ENTRY: &std::ffi::CStr = c"step";
+    /// World matrices from the states.
+    pub const POSE_ENTRY: &std::ffi::CStr = c"pose";
+    pub const ENTRY_POINTS: [&std::ffi::CStr; 3] = [STEER_ENTRY, STEP_ENTRY, POSE_ENTRY];
     pub const WORKGROUP_SIZE: u32 = 64;
 }
 
-/// Push constants of a motion step.
+/// Push constants of the walking crowd's passes.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Pod, Zeroable)]
-pub struct StepParams {
+pub struct MotionParams {
     pub dt: f32,
     pub agent_count: u32,
-    pub moving_count: u32,
+    pub joint_count: u32,
+    /// Clips of the gait, slowest first.
+    pub gait_count: u32,
+    /// 1 when the gait's first clip stands (speed 0).
+    pub standing: u32,
     pub min_rate: f32,
     pub max_rate: f32,
+    pub max_speed: f32,
     pub acceleration: f32,
     pub turn_rate: f32,
-    pub max_speed: f32,
+    /// [`crate::anim::gait::RELEASE`].
+    pub release: f32,
+    pub wave_period: f32,
+    /// Ankle joints; `joint_count` when the skeleton has no feet to lock.
+    pub left_ankle: u32,
+    pub right_ankle: u32,
+    pub pad0: u32,
+    pub pad1: u32,
 }
 
-/// An agent's motion state on the GPU (`sim::motion::MotionState` without its foot locks).
+/// A member's motion state on the GPU (`sim::motion::MotionState`).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Pod, Zeroable, PartialEq)]
 pub struct GpuMotionState {
@@ -75,16 +100,35 @@ pub struct GpuMotionState {
     pub time: f32,
     pub pad0: f32,
     pub pad1: f32,
+    /// Where each foot is held (xyz); w is 1 while held, 0 when free.
+    pub left_lock: [f32; 4],
+    pub right_lock: [f32; 4],
 }
 
-/// A moving clip of a gait, slowest first.
+/// A clip of the gait, slowest first.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Pod, Zeroable)]
 pub struct GpuGaitClip {
+    /// Index into the clips bound at [`animate::CLIPS`].
+    pub clip: u32,
     pub speed: f32,
     pub duration: f32,
-    pub pad0: f32,
-    pub pad1: f32,
+    pub stance: f32,
+    pub left_down: f32,
+    pub right_down: f32,
+    /// 1 for a cycle with sync points, 0 for a clip in place.
+    pub synced: u32,
+    pub pad: u32,
+}
+
+/// A member's speed wave (`sim::walkers::Wave`); `sense` 0 holds the velocity the host set.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable)]
+pub struct GpuWave {
+    pub peak: f32,
+    pub phase: f32,
+    pub radius: f32,
+    pub sense: f32,
 }
 
 /// `shaders/draw.wgsl`.
@@ -188,22 +232,27 @@ impl GpuAgent {
 
 /// Everything the compute shader reads, packed from a crowd.
 pub struct CrowdData {
+    pub clips: ClipData,
+    pub agents: Vec<GpuAgent>,
+}
+
+/// A skeleton's clips as the passes that animate bind them.
+#[derive(Debug, Clone)]
+pub struct ClipData {
     pub parents: Vec<i32>,
     pub clips: Vec<GpuClip>,
     pub key_times: Vec<f32>,
     pub poses: Vec<GpuPose>,
     pub modes: Vec<u32>,
-    pub agents: Vec<GpuAgent>,
 }
 
-impl CrowdData {
-    /// Packs the crowd.
-    pub fn pack(crowd: &Crowd) -> CrowdData {
+impl ClipData {
+    pub fn pack(skeleton: &Skeleton, clip_list: &[Clip]) -> ClipData {
         let mut clips = Vec::new();
         let mut key_times = Vec::new();
         let mut poses = Vec::new();
         let mut modes = Vec::new();
-        for clip in crowd.clips() {
+        for clip in clip_list {
             clips.push(GpuClip {
                 first_key: key_times.len() as u32,
                 key_count: clip.key_count() as u32,
@@ -218,15 +267,24 @@ impl CrowdData {
             }));
             modes.extend(clip.interpolation().iter().map(|m| m.code()));
         }
-        let agents = (0..crowd.agents().len())
-            .map(|i| GpuAgent::of(crowd, i))
-            .collect();
-        CrowdData {
-            parents: crowd.skeleton().parent_indices(),
+        ClipData {
+            parents: skeleton.parent_indices(),
             clips,
             key_times,
             poses,
             modes,
+        }
+    }
+}
+
+impl CrowdData {
+    /// Packs the crowd.
+    pub fn pack(crowd: &Crowd) -> CrowdData {
+        let agents = (0..crowd.agents().len())
+            .map(|i| GpuAgent::of(crowd, i))
+            .collect();
+        CrowdData {
+            clips: ClipData::pack(crowd.skeleton(), crowd.clips()),
             agents,
         }
     }

@@ -9,5 +9,6 @@ pub mod poses;
 pub mod scene;
 pub mod shaders;
 
-pub use animate::AnimatePass;
+pub use animate::{AnimatePass, Animation};
 pub use draw::DrawPass;
+pub use motion::MotionPass;

@@ -1,33 +1,48 @@
-//! The motion step on the GPU: every agent's state (position, heading, speed, gait phase)
-//! moves towards its desired velocity, one fixed step per dispatch, in a state buffer that
-//! stays on the GPU between frames; the host only writes desired velocities and, when asked,
-//! reads the states back.
+//! A walking crowd on the GPU (`sim::walkers::Walkers`): per frame, one fixed step of every
+//! member's motion (desired velocity from its steering, motion state, foot locks) and its pose
+//! from its state, written as world matrices the draw pass reads. The states stay on the GPU
+//! between frames; the host writes a member's desired velocity only when it changes (the
+//! viewer's keys) and reads the states back only when asked.
 
 use ash::vk;
+use glam::Mat4;
 
+use super::animate::{upload_clips, Animation};
 use super::layout::motion::{self as slots, WORKGROUP_SIZE};
-use super::layout::{GpuGaitClip, GpuMotionState, StepParams};
+use super::layout::{ClipData, GpuGaitClip, GpuMotionState, GpuWave, JointMatrix, MotionParams};
 use super::shaders;
-use crate::anim::gait::Gait;
-use crate::sim::motion::{MotionLimits, MotionState};
+use crate::anim::gait::RELEASE;
+use crate::sim::motion::MotionState;
+use crate::sim::walkers::{Steering, Walkers, WAVE_PERIOD};
 use crate::vk::barrier::{self, Scope};
 use crate::vk::buffer::{Buffer, Location};
 use crate::vk::descriptors::StorageSet;
+use crate::vk::frame::{Idle, FRAMES_IN_FLIGHT};
+use crate::vk::timer::Timer;
 use crate::vk::{shader, GpuContext, GpuError, Owned};
 
 pub struct MotionPass {
-    pipeline: Owned<vk::Pipeline>,
+    steer: Owned<vk::Pipeline>,
+    step: Owned<vk::Pipeline>,
+    pose: Owned<vk::Pipeline>,
     pipeline_layout: Owned<vk::PipelineLayout>,
     descriptors: StorageSet,
-    states: Buffer,
-    _desired: Buffer,
+    timer: Timer,
+    _clip_data: [Buffer; 5],
     _gait: Buffer,
-    readback: Buffer,
-    params: StepParams,
+    states: Buffer,
+    desired: Buffer,
+    waves: Buffer,
+    /// World matrices, member-major: `member * joints + joint`.
+    pub output: Buffer,
+    states_readback: Buffer,
+    output_readback: Option<Buffer>,
+    params: MotionParams,
 }
 
 impl GpuMotionState {
     pub fn of(s: &MotionState) -> GpuMotionState {
+        let lock = |l: Option<glam::Vec3>| l.map_or([0.0; 4], |p| p.extend(1.0).to_array());
         GpuMotionState {
             position: s.position.to_array(),
             heading: s.heading,
@@ -36,132 +51,235 @@ impl GpuMotionState {
             time: s.time,
             pad0: 0.0,
             pad1: 0.0,
+            left_lock: lock(s.locks[0]),
+            right_lock: lock(s.locks[1]),
+        }
+    }
+
+    /// The state on the CPU.
+    pub fn to_state(&self) -> MotionState {
+        MotionState {
+            position: glam::Vec2::from(self.position),
+            heading: self.heading,
+            speed: self.speed,
+            phase: self.phase,
+            time: self.time,
+            locks: self.locks(),
+        }
+    }
+
+    /// Where each foot is held, as `MotionState::locks`.
+    pub fn locks(&self) -> [Option<glam::Vec3>; 2] {
+        let lock = |l: [f32; 4]| (l[3] != 0.0).then(|| glam::Vec3::new(l[0], l[1], l[2]));
+        [lock(self.left_lock), lock(self.right_lock)]
+    }
+}
+
+impl GpuWave {
+    fn of(steering: &Steering) -> GpuWave {
+        match steering {
+            Steering::Held => GpuWave {
+                peak: 0.0,
+                phase: 0.0,
+                radius: 0.0,
+                sense: 0.0,
+            },
+            Steering::Wave(w) => GpuWave {
+                peak: w.peak,
+                phase: w.phase,
+                radius: w.radius,
+                sense: w.sense,
+            },
         }
     }
 }
 
 impl MotionPass {
-    /// Uploads the starting states, the desired velocities and the gait's moving clips.
+    /// Uploads the members' clips, gait, starting states, desired velocities and steering.
+    /// With `readback`, a host buffer is kept for copying the world matrices back.
     pub fn new(
         ctx: &GpuContext,
-        gait: &Gait,
-        limits: &MotionLimits,
-        states: &[MotionState],
-        desired: &[glam::Vec2],
-        dt: f32,
+        walkers: &Walkers,
+        readback: bool,
     ) -> Result<MotionPass, GpuError> {
-        let moving: Vec<GpuGaitClip> = gait
+        let skeleton = walkers.skeleton();
+        let joints = skeleton.len();
+        let output_bytes = super::animate::check_crowd_fits(ctx, walkers.len(), joints)?;
+        let gait = walkers.gait();
+        let gait_clips: Vec<GpuGaitClip> = gait
             .clips()
             .iter()
-            .filter(|c| c.speed > 0.0)
-            .map(|c| GpuGaitClip {
-                speed: c.speed,
-                duration: c.duration,
-                pad0: 0.0,
-                pad1: 0.0,
+            .map(|c| {
+                let sync = c.sync.unwrap_or(crate::anim::gait::SyncPoints {
+                    left_down: 0.0,
+                    right_down: 0.0,
+                });
+                GpuGaitClip {
+                    clip: c.clip as u32,
+                    speed: c.speed,
+                    duration: c.duration,
+                    stance: c.stance,
+                    left_down: sync.left_down,
+                    right_down: sync.right_down,
+                    synced: c.sync.is_some() as u32,
+                    pad: 0,
+                }
             })
             .collect();
-        let gpu_states: Vec<GpuMotionState> = states.iter().map(GpuMotionState::of).collect();
-        let velocities: Vec<[f32; 2]> = desired.iter().map(|v| v.to_array()).collect();
+        let states: Vec<GpuMotionState> = walkers.states().iter().map(GpuMotionState::of).collect();
+        let desired: Vec<[f32; 2]> = walkers.desired().iter().map(|v| v.to_array()).collect();
+        let waves: Vec<GpuWave> = walkers.steering().iter().map(GpuWave::of).collect();
         let storage = vk::BufferUsageFlags::STORAGE_BUFFER;
-        let bytes = std::mem::size_of_val(gpu_states.as_slice()) as u64;
+        let state_bytes = std::mem::size_of_val(states.as_slice()) as u64;
         let upload = Buffer::with_data(
             ctx,
             "motion states upload",
             vk::BufferUsageFlags::TRANSFER_SRC,
-            &gpu_states,
+            &states,
         )?;
         let states_buffer = Buffer::new(
             ctx,
             "motion states",
-            bytes,
+            state_bytes,
             storage | vk::BufferUsageFlags::TRANSFER_DST | vk::BufferUsageFlags::TRANSFER_SRC,
             Location::Device,
         )?;
-        let readback = Buffer::new(
+        let states_readback = Buffer::new(
             ctx,
             "motion states readback",
-            bytes,
+            state_bytes,
             vk::BufferUsageFlags::TRANSFER_DST,
             Location::Host,
         )?;
-        let desired = Buffer::with_data(ctx, "desired velocities", storage, &velocities)?;
-        let gait_buffer = Buffer::with_data(ctx, "gait clips", storage, &moving)?;
+        let output = Buffer::new(
+            ctx,
+            "world matrices",
+            output_bytes,
+            storage | vk::BufferUsageFlags::TRANSFER_SRC,
+            Location::Device,
+        )?;
+        let output_readback = readback
+            .then(|| {
+                Buffer::new(
+                    ctx,
+                    "world matrices readback",
+                    output_bytes,
+                    vk::BufferUsageFlags::TRANSFER_DST,
+                    Location::Host,
+                )
+            })
+            .transpose()?;
+        let clip_data = upload_clips(ctx, &ClipData::pack(skeleton, walkers.clips()))?;
+        let desired = Buffer::with_data(ctx, "desired velocities", storage, &desired)?;
+        let gait_buffer = Buffer::with_data(ctx, "gait clips", storage, &gait_clips)?;
+        let waves = Buffer::with_data(ctx, "speed waves", storage, &waves)?;
+        let [parents, clips, key_times, poses, modes] = &clip_data;
         let bound = [
+            (slots::BINDINGS[0], parents),
+            (slots::BINDINGS[1], clips),
+            (slots::BINDINGS[2], key_times),
+            (slots::BINDINGS[3], poses),
+            (slots::BINDINGS[4], modes),
             (slots::STATES, &states_buffer),
+            (slots::BINDINGS[6], &output),
             (slots::DESIRED, &desired),
             (slots::GAIT, &gait_buffer),
+            (slots::WAVES, &waves),
         ];
         let descriptors = StorageSet::new(ctx, "motion", vk::ShaderStageFlags::COMPUTE, &bound)?;
         let pipeline_layout = descriptors.pipeline_layout(
             ctx,
             "motion",
             vk::ShaderStageFlags::COMPUTE,
-            std::mem::size_of::<StepParams>(),
+            std::mem::size_of::<MotionParams>(),
         )?;
         let module = shader::create_module(ctx, "motion.wgsl", shaders::MOTION_SPV)?;
-        let stage = vk::PipelineShaderStageCreateInfo::default()
-            .stage(vk::ShaderStageFlags::COMPUTE)
-            .module(*module)
-            .name(slots::STEP_ENTRY);
-        let info = [vk::ComputePipelineCreateInfo::default()
-            .stage(stage)
-            .layout(*pipeline_layout)];
-        // SAFETY: the create info and what it points to live until the call returns.
-        let pipeline = unsafe {
-            ctx.device
-                .create_compute_pipelines(vk::PipelineCache::null(), &info, None)
-        }
-        .map_err(|(_, result)| GpuError::Vulkan {
-            what: "vkCreateComputePipelines",
-            result,
-        })?[0];
-        let pipeline = Owned::new(&ctx.device, pipeline);
-        ctx.label(*pipeline, "motion step pipeline");
+        let pipeline = |entry: &std::ffi::CStr, label: &str| {
+            let stage = vk::PipelineShaderStageCreateInfo::default()
+                .stage(vk::ShaderStageFlags::COMPUTE)
+                .module(*module)
+                .name(entry);
+            let info = [vk::ComputePipelineCreateInfo::default()
+                .stage(stage)
+                .layout(*pipeline_layout)];
+            // SAFETY: the create info and what it points to live until the call returns.
+            let pipeline = unsafe {
+                ctx.device
+                    .create_compute_pipelines(vk::PipelineCache::null(), &info, None)
+            }
+            .map_err(|(_, result)| GpuError::Vulkan {
+                what: "vkCreateComputePipelines",
+                result,
+            })?[0];
+            let pipeline = Owned::new(&ctx.device, pipeline);
+            ctx.label(*pipeline, label);
+            Ok::<_, GpuError>(pipeline)
+        };
+        let steer = pipeline(slots::STEER_ENTRY, "motion steer pipeline")?;
+        let step = pipeline(slots::STEP_ENTRY, "motion step pipeline")?;
+        let pose = pipeline(slots::POSE_ENTRY, "motion pose pipeline")?;
         // The states start on the GPU and stay there.
         ctx.submit_and_wait(|cmd| {
-            let region = [vk::BufferCopy::default().size(bytes)];
-            // SAFETY: `cmd` is recording; both buffers are alive and `bytes` long.
+            let region = [vk::BufferCopy::default().size(state_bytes)];
+            // SAFETY: `cmd` is recording; both buffers are alive and `state_bytes` long.
             unsafe {
                 ctx.device
                     .cmd_copy_buffer(cmd, *upload.buffer, *states_buffer.buffer, &region)
             };
         })?;
+        let (left_ankle, right_ankle) = skeleton.feet().map_or((joints, joints), |f| f);
+        let limits = walkers.limits();
         Ok(MotionPass {
-            pipeline,
+            steer,
+            step,
+            pose,
             pipeline_layout,
             descriptors,
-            states: states_buffer,
-            _desired: desired,
+            timer: Timer::new(ctx, "motion timestamps", FRAMES_IN_FLIGHT)?,
+            _clip_data: clip_data,
             _gait: gait_buffer,
-            readback,
-            params: StepParams {
-                dt,
-                agent_count: states.len() as u32,
-                moving_count: moving.len() as u32,
+            states: states_buffer,
+            desired,
+            waves,
+            output,
+            states_readback,
+            output_readback,
+            params: MotionParams {
+                dt: walkers.dt(),
+                agent_count: walkers.len() as u32,
+                joint_count: joints as u32,
+                gait_count: gait.clips().len() as u32,
+                standing: (gait.clips()[0].speed == 0.0) as u32,
                 min_rate: gait.min_rate(),
                 max_rate: gait.max_rate(),
+                max_speed: gait.max_speed(),
                 acceleration: limits.acceleration,
                 turn_rate: limits.turn_rate,
-                max_speed: gait.max_speed(),
+                release: RELEASE,
+                wave_period: WAVE_PERIOD,
+                left_ankle: left_ankle as u32,
+                right_ankle: right_ankle as u32,
+                pad0: 0,
+                pad1: 0,
             },
         })
     }
 
-    /// Records one step into `cmd`, after the steps before it.
-    pub fn record(&self, ctx: &GpuContext, cmd: vk::CommandBuffer) {
-        barrier::memory(
-            ctx,
-            cmd,
-            Scope::COMPUTE_READ_WRITE.and(Scope::TRANSFER_WRITE),
-            Scope::COMPUTE_READ_WRITE,
-        );
+    pub fn agent_count(&self) -> u32 {
+        self.params.agent_count
+    }
+
+    pub fn joint_count(&self) -> u32 {
+        self.params.joint_count
+    }
+
+    fn dispatch(&self, ctx: &GpuContext, cmd: vk::CommandBuffer, pipeline: vk::Pipeline) {
         let groups = self.params.agent_count.div_ceil(WORKGROUP_SIZE);
         // SAFETY: `cmd` is recording; every bound object belongs to this pass and outlives the
         // submission (the caller waits for it).
         unsafe {
             let d = &ctx.device;
-            d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::COMPUTE, *self.pipeline);
+            d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::COMPUTE, pipeline);
             d.cmd_bind_descriptor_sets(
                 cmd,
                 vk::PipelineBindPoint::COMPUTE,
@@ -181,13 +299,69 @@ impl MotionPass {
         }
     }
 
+    /// Records one step into `cmd`, after what came before: the desired velocities from the
+    /// steering, then the motion states and their feet's locks.
+    pub fn record_step(&self, ctx: &GpuContext, cmd: vk::CommandBuffer) {
+        let earlier =
+            Scope::COMPUTE_READ_WRITE.and(Scope::TRANSFER_READ.and(Scope::TRANSFER_WRITE));
+        barrier::memory(ctx, cmd, earlier, Scope::COMPUTE_READ_WRITE);
+        self.dispatch(ctx, cmd, *self.steer);
+        barrier::memory(ctx, cmd, Scope::COMPUTE_WRITE, Scope::COMPUTE_READ_WRITE);
+        self.dispatch(ctx, cmd, *self.step);
+    }
+
+    /// Records the poses of the states into `cmd`: the world matrices, once the steps before
+    /// and earlier reads of the matrices (a previous frame's copy or draw) are done.
+    pub fn record_pose(&self, ctx: &GpuContext, cmd: vk::CommandBuffer) {
+        let earlier = Scope::COMPUTE_READ_WRITE
+            .and(Scope::TRANSFER_READ)
+            .and(Scope::new(
+                vk::PipelineStageFlags::VERTEX_SHADER,
+                vk::AccessFlags::empty(),
+            ));
+        barrier::memory(ctx, cmd, earlier, Scope::COMPUTE_READ_WRITE);
+        self.dispatch(ctx, cmd, *self.pose);
+    }
+
     /// Runs `steps` steps in one submission and waits for them.
     pub fn step(&self, ctx: &GpuContext, steps: usize) -> Result<(), GpuError> {
         ctx.submit_and_wait(|cmd| {
             for _ in 0..steps {
-                self.record(ctx, cmd);
+                self.record_step(ctx, cmd);
             }
         })
+    }
+
+    /// Poses the states, copies the world matrices back (see [`MotionPass::world_matrices`])
+    /// and waits.
+    pub fn pose_and_read(&self, ctx: &GpuContext) -> Result<(), GpuError> {
+        let readback = self
+            .output_readback
+            .as_ref()
+            .expect("the pass was made with readback");
+        ctx.submit_and_wait(|cmd| {
+            self.record_pose(ctx, cmd);
+            barrier::memory(ctx, cmd, Scope::COMPUTE_WRITE, Scope::TRANSFER_READ);
+            let region = [vk::BufferCopy::default().size(self.output.size)];
+            // SAFETY: `cmd` is recording; both buffers are alive and large enough.
+            unsafe {
+                ctx.device
+                    .cmd_copy_buffer(cmd, *self.output.buffer, *readback.buffer, &region)
+            };
+            barrier::memory(ctx, cmd, Scope::TRANSFER_WRITE, Scope::HOST_READ);
+        })
+    }
+
+    /// The world matrices of the last [`MotionPass::pose_and_read`], member-major.
+    pub fn world_matrices(&self) -> Vec<Mat4> {
+        let readback = self
+            .output_readback
+            .as_ref()
+            .expect("the pass was made with readback");
+        bytemuck::cast_slice::<u8, JointMatrix>(readback.read())
+            .iter()
+            .map(JointMatrix::to_mat4)
+            .collect()
     }
 
     /// Copies the states back and returns them.
@@ -197,11 +371,47 @@ impl MotionPass {
             let region = [vk::BufferCopy::default().size(self.states.size)];
             // SAFETY: `cmd` is recording; both buffers are alive and large enough.
             unsafe {
-                ctx.device
-                    .cmd_copy_buffer(cmd, *self.states.buffer, *self.readback.buffer, &region)
+                ctx.device.cmd_copy_buffer(
+                    cmd,
+                    *self.states.buffer,
+                    *self.states_readback.buffer,
+                    &region,
+                )
             };
             barrier::memory(ctx, cmd, Scope::TRANSFER_WRITE, Scope::HOST_READ);
         })?;
-        Ok(bytemuck::cast_slice(self.readback.read()).to_vec())
+        Ok(bytemuck::cast_slice(self.states_readback.read()).to_vec())
+    }
+
+    /// Holds member `i` to `velocity` from the next step on (`Walkers::set_desired`), while no
+    /// frame that steps is in flight.
+    pub fn set_desired(&self, _idle: &Idle, i: usize, velocity: glam::Vec2) {
+        let held = GpuWave::of(&Steering::Held);
+        self.waves.write(
+            i * std::mem::size_of::<GpuWave>(),
+            bytemuck::bytes_of(&held),
+        );
+        let v = velocity.to_array();
+        self.desired
+            .write(i * std::mem::size_of_val(&v), bytemuck::bytes_of(&v));
+    }
+}
+
+impl Animation for MotionPass {
+    fn output(&self) -> &Buffer {
+        &self.output
+    }
+
+    /// One step of the walking crowd and its poses: frames are drawn at the step rate, so the
+    /// frame's time is the steps' own.
+    fn record(&self, ctx: &GpuContext, cmd: vk::CommandBuffer, _t: f32, slot: usize) {
+        self.timer.start(ctx, cmd, slot);
+        self.record_step(ctx, cmd);
+        self.record_pose(ctx, cmd);
+        self.timer.stop(ctx, cmd, slot);
+    }
+
+    fn compute_ns(&self, ctx: &GpuContext, slot: usize) -> Result<Option<f64>, GpuError> {
+        self.timer.read_ns(ctx, slot)
     }
 }

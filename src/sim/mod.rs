@@ -4,3 +4,4 @@
 pub mod crowd;
 pub mod locomotion;
 pub mod motion;
+pub mod walkers;

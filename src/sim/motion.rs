@@ -99,15 +99,9 @@ impl MotionState {
     }
 
     /// The locks after this step: a foot that has come down is held where the clips put it
-    /// (its ankle in `unlocked`, the pose of this state without locks), a foot that is held
-    /// stays held, a foot in the air is free.
-    pub fn lock_feet(&self, skeleton: &Skeleton, gait: &Gait, unlocked: &[Mat4]) -> MotionState {
-        self.lock_feet_with(skeleton, gait, |ankle| unlocked[ankle].w_axis.truncate())
-    }
-
-    /// [`MotionState::lock_feet`], posing the body without locks only when a foot comes down
-    /// (rarely: twice a cycle), as the GPU step does.
-    pub fn lock_feet_posed(
+    /// (its ankle in the pose of this state without locks, made only when a foot comes down:
+    /// twice a cycle), a foot that is held stays held, a foot in the air is free.
+    pub fn lock_feet(
         &self,
         skeleton: &Skeleton,
         clips: &[Clip],
@@ -154,6 +148,15 @@ impl MotionState {
         gait.blend_at(self.speed)
     }
 
+    /// World to model space: the position to subtract, then the rotation (the inverse of
+    /// [`MotionState::placement`]).
+    pub fn to_model(&self) -> (Vec3, Quat) {
+        (
+            Vec3::new(self.position.x, 0.0, self.position.y),
+            Quat::from_rotation_y(-self.heading),
+        )
+    }
+
     /// The root placement: on the ground at the position, turned to the heading.
     pub fn placement(&self) -> Mat4 {
         Mat4::from_rotation_translation(
@@ -175,7 +178,7 @@ fn wrap_angle(a: f32) -> f32 {
 }
 
 /// Scratch space for [`pose_unlocked`]: one local pose per layer and one blended, and world
-/// matrices for [`MotionState::lock_feet_posed`].
+/// matrices for [`MotionState::lock_feet`].
 pub struct GaitScratch {
     layers: [Vec<Transform>; 2],
     blended: Vec<Transform>,
@@ -201,9 +204,11 @@ impl GaitScratch {
 }
 
 /// Reaches each held foot of a body in `state` by two-bone IK on its leg (hip, knee, ankle),
-/// with the weight its contact gives, in `world`: the matrices [`pose_unlocked`] made of the
-/// same state. Feet that are not held are left as the clips put them.
-pub fn hold_feet(skeleton: &Skeleton, gait: &Gait, state: &MotionState, world: &mut [Mat4]) {
+/// with the weight its contact gives, in `model`: the body's model-space matrices (as
+/// [`pose_model`] makes them). IK runs in model space, where positions are small, so that its
+/// rounding does not grow with the distance from the origin. Feet that are not held are left
+/// as the clips put them.
+pub fn hold_feet(skeleton: &Skeleton, gait: &Gait, state: &MotionState, model: &mut [Mat4]) {
     if state.locks == [None, None] {
         return;
     }
@@ -211,6 +216,7 @@ pub fn hold_feet(skeleton: &Skeleton, gait: &Gait, state: &MotionState, world: &
         return;
     };
     let contact = gait.contact(&state.blend(gait), state.phase);
+    let to_model = state.to_model();
     for (k, ankle) in [left, right].into_iter().enumerate() {
         let (Some(target), Some(weight)) = (state.locks[k], contact[k]) else {
             continue;
@@ -224,25 +230,24 @@ pub fn hold_feet(skeleton: &Skeleton, gait: &Gait, state: &MotionState, world: &
         };
         // Held on the ground where it came down; its height still follows the clips (heel to
         // toe).
-        let height = world[ankle].w_axis.y;
+        let on_ground = to_model.1 * (Vec3::new(target.x, 0.0, target.z) - to_model.0);
+        let height = model[ankle].w_axis.y;
         TwoBoneIkJob {
             skeleton,
             start: hip,
             mid: knee,
             end: ankle,
-            target: Vec3::new(target.x, height, target.z),
+            target: Vec3::new(on_ground.x, height, on_ground.z),
             weight,
-            world,
+            world: model,
         }
         .run();
     }
 }
 
-/// World matrices of a body in `state`, the feet not held: each layer of the gait's blend
-/// sampled at the state's phase (clips in place at the state's time), blended, placed. Then
-/// [`MotionState::lock_feet`] finds the feet to hold and [`hold_feet`] holds them; [`pose`]
-/// does both.
-pub fn pose_unlocked(
+/// Model-space matrices of a body in `state`, the feet not held: each layer of the gait's
+/// blend sampled at the state's phase (clips in place at the state's time), blended.
+pub fn pose_model(
     skeleton: &Skeleton,
     clips: &[Clip],
     gait: &Gait,
@@ -289,15 +294,37 @@ pub fn pose_unlocked(
     LocalToModelJob {
         skeleton,
         input: &scratch.blended,
-        root: state.placement(),
+        root: Mat4::IDENTITY,
         output: out,
     }
     .run()
     .expect("output holds every joint");
 }
 
-/// World matrices of a body in `state`, its held feet reached: [`pose_unlocked`], then
-/// [`hold_feet`].
+/// Model-space matrices to world space at the state's placement.
+pub fn place(state: &MotionState, matrices: &mut [Mat4]) {
+    let placement = state.placement();
+    for m in matrices {
+        *m = placement * *m;
+    }
+}
+
+/// World matrices of a body in `state`, the feet not held: [`pose_model`], placed. Then
+/// [`MotionState::lock_feet`] finds the feet to hold; [`pose`] holds them.
+pub fn pose_unlocked(
+    skeleton: &Skeleton,
+    clips: &[Clip],
+    gait: &Gait,
+    state: &MotionState,
+    scratch: &mut GaitScratch,
+    out: &mut [Mat4],
+) {
+    pose_model(skeleton, clips, gait, state, scratch, out);
+    place(state, out);
+}
+
+/// World matrices of a body in `state`, its held feet reached: [`pose_model`], then
+/// [`hold_feet`], placed.
 pub fn pose(
     skeleton: &Skeleton,
     clips: &[Clip],
@@ -306,6 +333,7 @@ pub fn pose(
     scratch: &mut GaitScratch,
     out: &mut [Mat4],
 ) {
-    pose_unlocked(skeleton, clips, gait, state, scratch, out);
+    pose_model(skeleton, clips, gait, state, scratch, out);
     hold_feet(skeleton, gait, state, out);
+    place(state, out);
 }

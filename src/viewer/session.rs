@@ -129,7 +129,9 @@ impl Session {
         self.draw = None;
         self.draw = Some(DrawPass::new(
             &self.ctx,
-            &self.crowd,
+            self.crowd.skeleton(),
+            self.crowd.agents().len(),
+            self.crowd.ground_size(),
             &self.animate,
             extent.width,
             extent.height,
