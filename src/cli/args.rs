@@ -1,5 +1,7 @@
 //! Options shared by several commands, and the checks they share.
 
+use std::path::PathBuf;
+
 use anyhow::{bail, Context, Result};
 
 use super::values;
@@ -8,6 +10,7 @@ use crowd::anim::skeleton::Skeleton;
 use crowd::asset;
 use crowd::asset::import::{ImportOptions, UpAxis};
 use crowd::render::scene::CameraRig;
+use crowd::sim::walkers::Walkers;
 use crowd::vk::{GpuContext, GpuOptions};
 
 /// Vulkan options shared by the commands that use the GPU.
@@ -93,6 +96,46 @@ impl ClipArgs {
         asset::load_crowd_clips(&self.names(), &self.import.options()).context("--clips")
     }
 }
+
+/// How the crowd's speeds are set.
+#[derive(Clone, Copy, PartialEq, Eq, Debug, clap::ValueEnum)]
+pub enum Speeds {
+    /// Each agent plays one of the clips at its own fixed rate, in a straight line.
+    Clips,
+    /// A walking crowd on a gait: each agent's desired speed rises from standing to its own
+    /// peak (0.8 to 4.2 m/s) and falls back, every 16 s, along a ring around the centre; the
+    /// gait follows it, idle to walk to run, feet planted.
+    Wave,
+}
+
+/// Where the crowd's speeds come from, and the gait of a walking crowd.
+#[derive(clap::Args, Clone)]
+pub struct SpeedArgs {
+    #[arg(long, value_enum, default_value = "clips")]
+    pub speeds: Speeds,
+    /// The gait of a walking crowd (--speeds wave).
+    #[arg(long, default_value = asset::SHIPPED_GAIT, value_parser = values::path)]
+    pub gait: PathBuf,
+}
+
+impl SpeedArgs {
+    /// The crowd on the speed wave, from `humans` and `seed`, at 60 steps a second.
+    pub fn walkers(&self, humans: usize, seed: u64, import: &ImportArgs) -> Result<Walkers> {
+        let set = asset::gait::load(&self.gait, &import.options())?;
+        check_drawable(&set.skeleton)?;
+        Ok(Walkers::wave(
+            set.skeleton,
+            set.clips,
+            set.gait,
+            humans,
+            seed,
+            WALK_STEP,
+        )?)
+    }
+}
+
+/// The time step of a walking crowd, seconds.
+pub const WALK_STEP: f32 = 1.0 / 60.0;
 
 pub const MAX_IMAGE_SIDE: u32 = 16384;
 

@@ -8,12 +8,16 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use super::args::{
     check_crowd_fits, check_drawable, check_validation, parse_size, CameraArgs, ClipArgs, GpuArgs,
+    SpeedArgs, Speeds,
 };
 use super::values;
+use crowd::anim::skeleton::Skeleton;
 use crowd::asset::output::GifWriter;
-use crowd::render::{AnimatePass, DrawPass};
+use crowd::render::scene::{Camera, CameraRig, Followed};
+use crowd::render::{AnimatePass, Animation, DrawPass, MotionPass};
 use crowd::sim::crowd::{Crowd, CrowdConfig};
-use crowd::vk::GpuContext;
+use crowd::sim::walkers::Walkers;
+use crowd::vk::{GpuContext, GpuError};
 
 /// Animate and draw a crowd on the GPU into PNG frames and an animated GIF.
 ///
@@ -28,6 +32,8 @@ pub struct RenderArgs {
     pub humans: usize,
     #[command(flatten)]
     pub clips: ClipArgs,
+    #[command(flatten)]
+    pub speeds: SpeedArgs,
     /// Number of frames.
     #[arg(long, default_value_t = 90, allow_negative_numbers = true, value_parser = values::whole::<u32>(1, 100_000, "frames"))]
     pub frames: u32,
@@ -75,37 +81,47 @@ pub fn run(job: &RenderArgs) -> Result<()> {
     if let Some(gif) = &gif {
         crowd::asset::output::check_output_path(gif)?;
     }
-    let (skeleton, clips) = job.clips.load()?;
-    check_drawable(&skeleton)?;
+    let scene = match job.speeds.speeds {
+        Speeds::Clips => {
+            let (skeleton, clips) = job.clips.load()?;
+            check_drawable(&skeleton)?;
+            let config = CrowdConfig::new(job.humans, job.seed);
+            Scene::Clips(Crowd::generate(skeleton, clips, &config)?)
+        }
+        Speeds::Wave => Scene::Walking(job.speeds.walkers(
+            job.humans,
+            job.seed,
+            &job.clips.import,
+        )?),
+    };
     let ctx = GpuContext::new(&job.gpu.options())?;
-    check_crowd_fits(&ctx, job.humans, skeleton.len())?;
+    check_crowd_fits(&ctx, job.humans, scene.skeleton().len())?;
     crowd::render::draw::check_image_size(&ctx, job.size.0, job.size.1)?;
-    let config = CrowdConfig::new(job.humans, job.seed);
-    let crowd = Crowd::generate(skeleton, clips, &config)?;
     crowd::asset::output::create_dir(&job.out)?;
     crowd::asset::output::stop_on_signals();
     eprintln!(
         "rendering {} humans ({}) on {}: {} frames at {} fps, {}x{}",
         job.humans,
-        job.clips.names().join(", "),
+        scene.describe(job),
         ctx.device_name(),
         job.frames,
         job.fps,
         job.size.0,
         job.size.1
     );
-    let animate = AnimatePass::new(&ctx, &crowd, false)?;
+    let (skeleton, ground_size) = (scene.skeleton().clone(), scene.ground_size());
+    let passes = Passes::new(&ctx, scene)?;
     let draw = DrawPass::new(
         &ctx,
-        crowd.skeleton(),
-        crowd.agents().len(),
-        crowd.ground_size(),
-        &animate,
+        &skeleton,
+        job.humans,
+        ground_size,
+        passes.animation(),
         job.size.0,
         job.size.1,
     )?;
-    let result = render_frames(job, gif.as_deref(), &ctx, &crowd, &animate, &draw);
-    drop((draw, animate));
+    let result = render_frames(job, gif.as_deref(), &ctx, &passes, &draw);
+    drop((draw, passes));
     let stats = match (result, &gif) {
         (Err(e), Some(gif)) => {
             return Err(e.context(format!("render stopped; {} was not written", gif.display())))
@@ -173,12 +189,98 @@ struct RenderStats {
     gif_s: f64,
 }
 
+/// What is drawn: agents playing clips, or a walking crowd.
+enum Scene {
+    Clips(Crowd),
+    Walking(Walkers),
+}
+
+impl Scene {
+    fn skeleton(&self) -> &Skeleton {
+        match self {
+            Scene::Clips(crowd) => crowd.skeleton(),
+            Scene::Walking(walkers) => walkers.skeleton(),
+        }
+    }
+
+    fn ground_size(&self) -> f32 {
+        match self {
+            Scene::Clips(crowd) => crowd.ground_size(),
+            Scene::Walking(walkers) => walkers.ground_size(),
+        }
+    }
+
+    fn describe(&self, job: &RenderArgs) -> String {
+        match self {
+            Scene::Clips(_) => job.clips.names().join(", "),
+            Scene::Walking(walkers) => {
+                let names: Vec<&str> = walkers
+                    .gait()
+                    .clips()
+                    .iter()
+                    .map(|c| walkers.clips()[c.clip].name())
+                    .collect();
+                format!("on the speed wave, gait {}", names.join(", "))
+            }
+        }
+    }
+}
+
+/// The scene with the compute pass that animates it.
+enum Passes {
+    Clips(Crowd, Box<AnimatePass>),
+    Walking(Walkers, Box<MotionPass>),
+}
+
+impl Passes {
+    fn new(ctx: &GpuContext, scene: Scene) -> Result<Passes, GpuError> {
+        Ok(match scene {
+            Scene::Clips(crowd) => {
+                let pass = Box::new(AnimatePass::new(ctx, &crowd, false)?);
+                Passes::Clips(crowd, pass)
+            }
+            Scene::Walking(walkers) => {
+                let pass = Box::new(MotionPass::new(ctx, &walkers, false)?);
+                Passes::Walking(walkers, pass)
+            }
+        })
+    }
+
+    fn animation(&self) -> &dyn Animation {
+        match self {
+            Passes::Clips(_, pass) => pass.as_ref(),
+            Passes::Walking(_, pass) => pass.as_ref(),
+        }
+    }
+
+    /// The camera for the frame at `t`. A followed walker is where the last frame left it
+    /// (its state is read back from the GPU), a frame behind.
+    fn camera(&self, ctx: &GpuContext, rig: &CameraRig, t: f32) -> Result<Camera> {
+        Ok(match self {
+            Passes::Clips(crowd, _) => rig.camera(crowd, t),
+            Passes::Walking(walkers, pass) => {
+                let followed = match rig.follow {
+                    Some(i) => {
+                        let s = pass.read_states(ctx)?[i];
+                        Some(Followed {
+                            root: glam::Vec3::new(s.position[0], 0.0, s.position[1]),
+                            heading: s.heading,
+                            scale: 1.0,
+                        })
+                    }
+                    None => None,
+                };
+                rig.frame(walkers.ground_size(), followed)
+            }
+        })
+    }
+}
+
 fn render_frames(
     job: &RenderArgs,
     gif: Option<&std::path::Path>,
     ctx: &GpuContext,
-    crowd: &Crowd,
-    animate: &AnimatePass,
+    passes: &Passes,
     draw: &DrawPass,
 ) -> Result<RenderStats> {
     let mut gif = gif
@@ -195,8 +297,8 @@ fn render_frames(
             break;
         }
         let t = frame as f32 / job.fps;
-        let camera = rig.camera(crowd, t);
-        let timing = draw.render(ctx, animate, t, &camera)?;
+        let camera = passes.camera(ctx, &rig, t)?;
+        let timing = draw.render(ctx, passes.animation(), t, &camera)?;
         stats.compute_ns.extend(timing.compute_ns);
         stats.draw_ns.extend(timing.draw_ns);
         let started = Instant::now();

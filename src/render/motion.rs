@@ -38,7 +38,13 @@ pub struct MotionPass {
     states_readback: Buffer,
     output_readback: Option<Buffer>,
     params: MotionParams,
+    /// Steps recorded so far: [`Animation::record`] steps up to the frame's time.
+    steps: std::cell::Cell<u64>,
 }
+
+/// The most steps one frame records; a crowd further behind (after a stall) skips the rest
+/// rather than catch up.
+pub const MAX_STEPS_PER_FRAME: u64 = 8;
 
 impl GpuMotionState {
     pub fn of(s: &MotionState) -> GpuMotionState {
@@ -262,6 +268,7 @@ impl MotionPass {
                 pad0: 0,
                 pad1: 0,
             },
+            steps: std::cell::Cell::new(0),
         })
     }
 
@@ -402,13 +409,18 @@ impl Animation for MotionPass {
         &self.output
     }
 
-    /// One step of the walking crowd and its poses: frames are drawn at the step rate, so the
-    /// frame's time is the steps' own.
-    fn record(&self, ctx: &GpuContext, cmd: vk::CommandBuffer, _t: f32, slot: usize) {
+    /// The steps of fixed dt that bring the walking crowd up to time `t` (none when `t` has
+    /// not moved on a step: paused), then its poses.
+    fn record(&self, ctx: &GpuContext, cmd: vk::CommandBuffer, t: f32, slot: usize) {
+        let target = (f64::from(t.max(0.0)) / f64::from(self.params.dt)).round() as u64;
+        let due = target.saturating_sub(self.steps.get());
         self.timer.start(ctx, cmd, slot);
-        self.record_step(ctx, cmd);
+        for _ in 0..due.min(MAX_STEPS_PER_FRAME) {
+            self.record_step(ctx, cmd);
+        }
         self.record_pose(ctx, cmd);
         self.timer.stop(ctx, cmd, slot);
+        self.steps.set(self.steps.get().max(target));
     }
 
     fn compute_ns(&self, ctx: &GpuContext, slot: usize) -> Result<Option<f64>, GpuError> {

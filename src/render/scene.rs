@@ -112,17 +112,37 @@ pub struct CameraRig {
     pub follow: Option<usize>,
 }
 
+/// The agent a camera follows: where its root is, which way it faces and how tall it is.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Followed {
+    pub root: Vec3,
+    /// Radians about +Y; 0 faces +Z.
+    pub heading: f32,
+    pub scale: f32,
+}
+
 impl CameraRig {
     /// The camera at crowd time `t`. A crowd of one is followed by default.
     pub fn camera(&self, crowd: &Crowd, t: f32) -> Camera {
         let follow = self.follow.or((crowd.agents().len() == 1).then_some(0));
-        match follow {
-            Some(i) => {
-                // An index past the crowd follows its last agent.
-                let i = i.min(crowd.agents().len() - 1);
-                let a = crowd.agents()[i];
-                let root = crowd.placement(i, t).w_axis.truncate();
-                let target = Vec3::new(root.x, 0.9 * a.scale, root.z);
+        let followed = follow.map(|i| {
+            // An index past the crowd follows its last agent.
+            let i = i.min(crowd.agents().len() - 1);
+            let a = crowd.agents()[i];
+            Followed {
+                root: crowd.placement(i, t).w_axis.truncate(),
+                heading: a.heading,
+                scale: a.scale,
+            }
+        });
+        self.frame(crowd.ground_size(), followed)
+    }
+
+    /// The camera on `followed`, or framing a ground of side `ground_size`.
+    pub fn frame(&self, ground_size: f32, followed: Option<Followed>) -> Camera {
+        match followed {
+            Some(a) => {
+                let target = Vec3::new(a.root.x, 0.9 * a.scale, a.root.z);
                 let orbit = a.heading + self.orbit.unwrap_or(-35.0).to_radians();
                 let distance = self.distance.unwrap_or(4.2);
                 let height = self.height.unwrap_or(1.5);
@@ -138,10 +158,9 @@ impl CameraRig {
                 }
             }
             None => {
-                let size = crowd.ground_size();
                 let orbit = self.orbit.unwrap_or(30.0).to_radians();
-                let distance = self.distance.unwrap_or(0.9 * size);
-                let height = self.height.unwrap_or(0.5 * size);
+                let distance = self.distance.unwrap_or(0.9 * ground_size);
+                let height = self.height.unwrap_or(0.5 * ground_size);
                 Camera {
                     eye: Vec3::new(orbit.sin() * distance, height, orbit.cos() * distance),
                     target: Vec3::ZERO,
