@@ -388,3 +388,46 @@ fn crowd_render_writes_png_frames_and_a_gif_of_the_asked_size() {
     }
     assert_eq!(frames, 3);
 }
+
+#[test]
+fn crowd_render_draws_a_walking_crowd_on_the_speed_wave() {
+    let dir = common::temp_dir("cli-render-wave");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_crowd"))
+        .args([
+            "render",
+            "--speeds",
+            "wave",
+            "--humans",
+            "60",
+            "--frames",
+            "3",
+            "--fps",
+            "10",
+            "--size",
+            "160x90",
+            "--no-gif",
+            "--validation",
+            "--distance",
+            "12",
+            "--height",
+            "3",
+        ])
+        .arg("--out")
+        .arg(&dir)
+        .output()
+        .unwrap();
+    let (stdout, stderr) = (
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr),
+    );
+    assert!(out.status.success(), "{stderr}{stdout}");
+    assert!(
+        stderr.contains("on the speed wave, gait idle, walk, run"),
+        "{stderr}"
+    );
+    let frames: Vec<Vec<u8>> = (0..3)
+        .map(|f| std::fs::read(dir.join(format!("frame_{f:04}.png"))).unwrap())
+        .collect();
+    // A tenth of a second apart (six steps), the walkers have moved.
+    assert!(frames[0] != frames[1] && frames[1] != frames[2]);
+}

@@ -10,6 +10,10 @@ use std::sync::Mutex;
 static DISPLAY: Mutex<()> = Mutex::new(());
 
 fn view(script: &str) -> (bool, String, String) {
+    view_with(&[], script)
+}
+
+fn view_with(extra: &[&str], script: &str) -> (bool, String, String) {
     let _turn = DISPLAY
         .lock()
         .unwrap_or_else(|poisoned| poisoned.into_inner());
@@ -26,6 +30,7 @@ fn view(script: &str) -> (bool, String, String) {
             "--script",
             script,
         ])
+        .args(extra)
         .output()
         .unwrap_or_else(|e| {
             panic!("the viewer tests need xvfb-run (apt-get install xvfb xauth): {e}")
@@ -105,6 +110,36 @@ fn the_viewer_steers_speed_selection_and_clip() {
         stdout.contains("clip run"),
         "key 2 picks the crowd's second clip:\n{stdout}"
     );
+}
+
+#[test]
+fn a_walker_follows_up_down_through_its_gait_and_turns_at_its_own_rate() {
+    // Up for 1 s asks for 1 m/s: a walk; Left for 1 s turns the desired direction by 90
+    // degrees, and the body follows within its 270 degrees a second.
+    let (ok, stdout, stderr) = view_with(
+        &["--speeds", "wave"],
+        "hold Down 1; hold Up 1.0; wait 1.5; hold Left 1.0; wait 0.5; press Escape",
+    );
+    assert!(ok, "viewer failed:\n{stdout}\n{stderr}");
+    assert!(stdout.contains("walking on the speed wave"), "{stdout}");
+    let speed = number_after(&stdout, "), speed ");
+    assert!((speed - 1.0).abs() < 0.02, "speed {speed}:\n{stdout}");
+    assert!(stdout.contains("gait walk 1.00"), "{stdout}");
+    let (now, was) = (
+        number_after(&stdout, "heading "),
+        number_after(&stdout, "(was "),
+    );
+    let turned = (now - was).rem_euclid(360.0);
+    assert!(
+        (turned - 90.0).abs() < 0.5,
+        "turned {turned} degrees, expected 90:\n{stdout}"
+    );
+    // Held Up long enough, it runs as fast as the gait goes (the run at 130%, 4.29 m/s).
+    let (ok, stdout, stderr) = view_with(&["--speeds", "wave"], "hold Up 5; wait 1; press Escape");
+    assert!(ok, "viewer failed:\n{stdout}\n{stderr}");
+    let speed = number_after(&stdout, "), speed ");
+    assert!((speed - 4.29).abs() < 0.01, "speed {speed}:\n{stdout}");
+    assert!(stdout.contains("gait run 1.00"), "{stdout}");
 }
 
 #[test]

@@ -4,9 +4,10 @@ use std::path::PathBuf;
 
 use anyhow::{bail, Result};
 
-use super::args::{check_drawable, parse_size, ClipArgs, GpuArgs};
+use super::args::{check_drawable, parse_size, ClipArgs, GpuArgs, SpeedArgs, Speeds};
 use super::values;
 use crowd::sim::crowd::{Crowd, CrowdConfig};
+use crowd::viewer::ViewScene;
 
 /// Watch the crowd live in a window and steer the selected agent.
 #[derive(clap::Args)]
@@ -17,6 +18,8 @@ pub struct ViewArgs {
     pub humans: usize,
     #[command(flatten)]
     pub clips: ClipArgs,
+    #[command(flatten)]
+    pub speeds: SpeedArgs,
     /// Seed for the crowd's random parameters.
     #[arg(long, default_value_t = 1, allow_negative_numbers = true, value_parser = values::seed)]
     pub seed: u64,
@@ -42,11 +45,21 @@ pub fn run(args: &ViewArgs) -> Result<()> {
         .map(crowd::viewer::parse_script)
         .transpose()
         .map_err(|e| anyhow::anyhow!("--script: {e}"))?;
-    let (skeleton, clips) = args.clips.load()?;
-    check_drawable(&skeleton)?;
-    let crowd = Crowd::generate(skeleton, clips, &CrowdConfig::new(args.humans, args.seed))?;
+    let scene = match args.speeds.speeds {
+        Speeds::Clips => {
+            let (skeleton, clips) = args.clips.load()?;
+            check_drawable(&skeleton)?;
+            let config = CrowdConfig::new(args.humans, args.seed);
+            ViewScene::Clips(Crowd::generate(skeleton, clips, &config)?)
+        }
+        Speeds::Wave => ViewScene::Walking(args.speeds.walkers(
+            args.humans,
+            args.seed,
+            &args.clips.import,
+        )?),
+    };
     let report = crowd::viewer::run(crowd::viewer::ViewOptions {
-        crowd,
+        scene,
         gpu: args.gpu.options(),
         size: args.size,
         script,
@@ -56,14 +69,26 @@ pub fn run(args: &ViewArgs) -> Result<()> {
         "presented   {} frames; swapchain built {} times",
         report.frames, report.swapchain_builds
     );
-    println!(
-        "selected    agent {}: heading {:.2} deg (was {:.2}), rate {:.2}, clip {}",
-        report.selected,
-        report.heading_degrees,
-        report.start_heading_degrees,
-        report.rate,
-        report.clip
-    );
+    match &report.walking {
+        None => println!(
+            "selected    agent {}: heading {:.2} deg (was {:.2}), rate {:.2}, clip {}",
+            report.selected,
+            report.heading_degrees,
+            report.start_heading_degrees,
+            report.rate,
+            report.clip
+        ),
+        Some(walk) => println!(
+            "selected    agent {}: heading {:.2} deg (was {:.2}), speed {:.2} m/s (desired {}), gait {}",
+            report.selected,
+            report.heading_degrees,
+            report.start_heading_degrees,
+            walk.speed,
+            walk.desired_speed
+                .map_or("by the wave".into(), |v| format!("{v:.2} m/s")),
+            walk.gait
+        ),
+    }
     if report.validation_errors > 0 {
         bail!(
             "{} Vulkan validation errors (printed above)",

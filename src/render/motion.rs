@@ -40,6 +40,10 @@ pub struct MotionPass {
     params: MotionParams,
     /// Steps recorded so far: [`Animation::record`] steps up to the frame's time.
     steps: std::cell::Cell<u64>,
+    /// The member whose state each frame copies to the host (the viewer's selected one), and
+    /// a copy per frame slot.
+    watched: std::cell::Cell<u32>,
+    watch: Buffer,
 }
 
 /// The most steps one frame records; a crowd further behind (after a stall) skips the rest
@@ -233,6 +237,13 @@ impl MotionPass {
                     .cmd_copy_buffer(cmd, *upload.buffer, *states_buffer.buffer, &region)
             };
         })?;
+        let watch = Buffer::new(
+            ctx,
+            "watched state",
+            (FRAMES_IN_FLIGHT * std::mem::size_of::<GpuMotionState>()) as u64,
+            vk::BufferUsageFlags::TRANSFER_DST,
+            Location::Host,
+        )?;
         let (left_ankle, right_ankle) = skeleton.feet().map_or((joints, joints), |f| f);
         let limits = walkers.limits();
         Ok(MotionPass {
@@ -269,6 +280,8 @@ impl MotionPass {
                 pad1: 0,
             },
             steps: std::cell::Cell::new(0),
+            watched: std::cell::Cell::new(0),
+            watch,
         })
     }
 
@@ -390,6 +403,19 @@ impl MotionPass {
         Ok(bytemuck::cast_slice(self.states_readback.read()).to_vec())
     }
 
+    /// From the next frame on, [`Animation::record`] copies member `i`'s state to the host.
+    pub fn watch(&self, i: usize) {
+        self.watched
+            .set(i.min(self.params.agent_count as usize - 1) as u32);
+    }
+
+    /// The watched member's state as the frame last recorded in `slot` left it, once that
+    /// frame's submission has finished.
+    pub fn watched_state(&self, slot: usize) -> GpuMotionState {
+        let size = std::mem::size_of::<GpuMotionState>();
+        bytemuck::pod_read_unaligned(&self.watch.read()[slot * size..(slot + 1) * size])
+    }
+
     /// Holds member `i` to `velocity` from the next step on (`Walkers::set_desired`), while no
     /// frame that steps is in flight.
     pub fn set_desired(&self, _idle: &Idle, i: usize, velocity: glam::Vec2) {
@@ -421,6 +447,18 @@ impl Animation for MotionPass {
         self.record_pose(ctx, cmd);
         self.timer.stop(ctx, cmd, slot);
         self.steps.set(self.steps.get().max(target));
+        let size = std::mem::size_of::<GpuMotionState>() as u64;
+        barrier::memory(ctx, cmd, Scope::COMPUTE_WRITE, Scope::TRANSFER_READ);
+        let region = [vk::BufferCopy::default()
+            .src_offset(u64::from(self.watched.get()) * size)
+            .dst_offset(slot as u64 * size)
+            .size(size)];
+        // SAFETY: `cmd` is recording; both buffers are alive and the regions inside them.
+        unsafe {
+            ctx.device
+                .cmd_copy_buffer(cmd, *self.states.buffer, *self.watch.buffer, &region)
+        };
+        barrier::memory(ctx, cmd, Scope::TRANSFER_WRITE, Scope::HOST_READ);
     }
 
     fn compute_ns(&self, ctx: &GpuContext, slot: usize) -> Result<Option<f64>, GpuError> {

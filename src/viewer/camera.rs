@@ -2,7 +2,6 @@
 //! dragging the mouse and zoomed by the wheel.
 
 use crate::render::scene::{Camera, CameraRig};
-use crate::sim::crowd::Crowd;
 
 pub struct OrbitCamera {
     /// Degrees added to the rig's default orbit.
@@ -48,8 +47,9 @@ impl OrbitCamera {
         self.zoom *= 0.9f32.powf(lines);
     }
 
-    /// The camera at crowd time `t`, following agent `selected` when asked to.
-    pub fn camera(&self, crowd: &Crowd, t: f32, selected: usize) -> Camera {
+    /// The camera `frame` makes of the rig, following agent `selected` when asked to, then
+    /// orbited, raised and zoomed by the user.
+    pub fn camera(&self, selected: usize, frame: impl FnOnce(&CameraRig) -> Camera) -> Camera {
         let rig = CameraRig {
             orbit: Some(if self.follow {
                 self.orbit - 35.0
@@ -60,7 +60,7 @@ impl OrbitCamera {
             distance: None,
             follow: self.follow.then_some(selected),
         };
-        let mut camera = rig.camera(crowd, t);
+        let mut camera = frame(&rig);
         let offset = (camera.eye - camera.target) * self.zoom;
         camera.eye = camera.target + glam::Vec3::new(offset.x, offset.y * self.height, offset.z);
         camera

@@ -5,10 +5,14 @@
 use winit::keyboard::KeyCode;
 
 /// The controls, as `crowd view --help` and the H key list them.
-pub const CONTROLS: &str = "  Left/Right or A/D   turn the selected agent (90 degrees a second)
-  Up/Down or W/S      speed it up or slow it down (playback rate, and so its stride)
+pub const CONTROLS: &str =
+    "  Left/Right or A/D   turn the selected agent (90 degrees a second; walking, its desired
+                      direction, which its body follows at up to 270 degrees a second)
+  Up/Down or W/S      speed it up or slow it down (its playback rate, and so its stride;
+                      walking, its desired speed, 1 m/s a second, through idle, walk and run)
   Tab                 select the next agent (it is drawn highlighted)
   C or 1-5            switch its clip (the next one, or the crowd's clip 1 to 5), with a crossfade
+                      (clip crowds)
   mouse drag          orbit the camera; wheel: zoom
   F                   follow the selected agent, or frame the crowd again
   Space               pause

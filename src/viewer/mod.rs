@@ -20,6 +20,7 @@ use winit::event_loop::{ControlFlow, EventLoop};
 pub use input::{parse_script, ScriptStep, CONTROLS, MAX_SCRIPT_SECONDS, MAX_WINDOW_SIDE};
 
 use crate::sim::crowd::Crowd;
+use crate::sim::walkers::Walkers;
 use crate::vk::{GpuError, GpuOptions};
 use app::App;
 
@@ -37,8 +38,16 @@ pub enum ViewerError {
 
 type Result<T, E = ViewerError> = std::result::Result<T, E>;
 
+/// What the viewer shows.
+pub enum ViewScene {
+    /// Agents playing clips, as in the paper.
+    Clips(Crowd),
+    /// A walking crowd on a gait.
+    Walking(Walkers),
+}
+
 pub struct ViewOptions {
-    pub crowd: Crowd,
+    pub scene: ViewScene,
     pub gpu: GpuOptions,
     pub size: (u32, u32),
     pub script: Option<Vec<ScriptStep>>,
@@ -56,7 +65,19 @@ pub struct ViewReport {
     pub start_heading_degrees: f32,
     pub rate: f32,
     pub clip: String,
+    /// The selected walker, in a walking crowd.
+    pub walking: Option<WalkReport>,
     pub validation_errors: u32,
+}
+
+/// The selected walker when the viewer closed.
+#[derive(Debug, Clone, Default)]
+pub struct WalkReport {
+    pub speed: f32,
+    /// Set by the keys, if they steered it.
+    pub desired_speed: Option<f32>,
+    /// The gait's clips and weights at its speed.
+    pub gait: String,
 }
 
 /// Opens the window and runs until Esc, the window closes or the script ends.

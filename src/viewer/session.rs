@@ -11,21 +11,64 @@ use super::camera::OrbitCamera;
 use super::input::{Script, ScriptAction, CONTROLS, SCRIPT_STEP};
 use super::presenter::{Presented, Presenter};
 use super::steering::{clip_key, HeldKeys};
-use super::{Result, ViewOptions, ViewReport, ViewerError};
-use crate::render::scene::agent_tint;
-use crate::render::{AnimatePass, DrawPass};
+use super::{Result, ViewOptions, ViewReport, ViewScene, ViewerError, WalkReport};
+use crate::render::layout::GpuMotionState;
+use crate::render::scene::{agent_tint, Camera, CameraRig, Followed};
+use crate::render::{AnimatePass, Animation, DrawPass, MotionPass};
 use crate::sim::crowd::Crowd;
+use crate::sim::walkers::Walkers;
 use crate::vk::GpuContext;
 
 /// The selected agent's colour multiplier.
 const HIGHLIGHT: [f32; 4] = [1.6, 1.6, 0.5, 1.0];
 
+/// What is viewed, with the compute pass that animates it.
+enum Animated {
+    /// Agents playing clips: keys turn the selected one, change its rate and switch its clip.
+    Clips(Crowd, Box<AnimatePass>),
+    /// A walking crowd: keys change the selected member's desired speed and direction.
+    Walking(Box<Walking>),
+}
+
+struct Walking {
+    walkers: Walkers,
+    pass: MotionPass,
+    /// The selected member's state, as the last finished frame left it.
+    state: GpuMotionState,
+    /// The selected member's desired speed (m/s) and direction (radians, as a heading), once
+    /// keys have steered it.
+    desired: Option<(f32, f32)>,
+}
+
+impl Animated {
+    fn animation(&self) -> &dyn Animation {
+        match self {
+            Animated::Clips(_, pass) => pass.as_ref(),
+            Animated::Walking(w) => &w.pass,
+        }
+    }
+
+    fn len(&self) -> usize {
+        match self {
+            Animated::Clips(crowd, _) => crowd.agents().len(),
+            Animated::Walking(w) => w.walkers.len(),
+        }
+    }
+
+    /// The selected agent's heading, degrees.
+    fn heading_degrees(&self, selected: usize) -> f32 {
+        match self {
+            Animated::Clips(crowd, _) => crowd.agents()[selected].heading.to_degrees(),
+            Animated::Walking(w) => w.state.heading.to_degrees(),
+        }
+    }
+}
+
 /// Field order is drop order: the passes and the presenter (whose command buffers come from
 /// the context's pool) before the context, Vulkan before the window.
 pub struct Session {
-    crowd: Crowd,
     draw: Option<DrawPass>,
-    animate: AnimatePass,
+    animated: Animated,
     presenter: Presenter,
     ctx: GpuContext,
     /// The swapchain no longer fits the window.
@@ -56,19 +99,32 @@ impl Session {
             .map_err(|e| ViewerError::Window(format!("no window handle: {e}")))?
             .as_raw();
         let (ctx, surface) = GpuContext::with_window(&options.gpu, display, handle)?;
-        let crowd = options.crowd;
-        let animate = AnimatePass::new(&ctx, &crowd, false)?;
+        let animated = match options.scene {
+            ViewScene::Clips(crowd) => {
+                let pass = Box::new(AnimatePass::new(&ctx, &crowd, false)?);
+                Animated::Clips(crowd, pass)
+            }
+            ViewScene::Walking(walkers) => {
+                let pass = MotionPass::new(&ctx, &walkers, false)?;
+                let state = GpuMotionState::of(&walkers.states()[0]);
+                Animated::Walking(Box::new(Walking {
+                    walkers,
+                    pass,
+                    state,
+                    desired: None,
+                }))
+            }
+        };
         let presenter = Presenter::new(&ctx, surface)?;
-        let heading = crowd.agents()[0].heading.to_degrees();
+        let heading = animated.heading_degrees(0);
         let mut session = Session {
             report: ViewReport {
                 start_heading_degrees: heading,
                 heading_degrees: heading,
                 ..ViewReport::default()
             },
-            crowd,
             draw: None,
-            animate,
+            animated,
             presenter,
             ctx,
             stale: true,
@@ -94,8 +150,12 @@ impl Session {
 
     pub fn describe(&self) -> String {
         format!(
-            "crowd view: {} humans on {}; press H for the controls",
-            self.crowd.agents().len(),
+            "crowd view: {} humans{} on {}; press H for the controls",
+            self.animated.len(),
+            match self.animated {
+                Animated::Clips(..) => "",
+                Animated::Walking(_) => " walking on the speed wave",
+            },
             self.ctx.device_name()
         )
     }
@@ -127,12 +187,16 @@ impl Session {
         let extent = self.presenter.extent().expect("just made");
         // The old pass goes first; `rebuild` left no frame in flight.
         self.draw = None;
+        let (skeleton, ground_size) = match &self.animated {
+            Animated::Clips(crowd, _) => (crowd.skeleton(), crowd.ground_size()),
+            Animated::Walking(w) => (w.walkers.skeleton(), w.walkers.ground_size()),
+        };
         self.draw = Some(DrawPass::new(
             &self.ctx,
-            self.crowd.skeleton(),
-            self.crowd.agents().len(),
-            self.crowd.ground_size(),
-            &self.animate,
+            skeleton,
+            self.animated.len(),
+            ground_size,
+            self.animated.animation(),
             extent.width,
             extent.height,
         )?);
@@ -155,7 +219,6 @@ impl Session {
 
     /// Acts on a key press; `true` means quit.
     pub fn press(&mut self, code: KeyCode) -> Result<bool> {
-        let clip_count = self.crowd.clips().len();
         match code {
             KeyCode::Escape => return Ok(true),
             KeyCode::Space => self.paused = !self.paused,
@@ -163,35 +226,89 @@ impl Session {
             KeyCode::KeyH => println!("crowd view controls:\n{CONTROLS}"),
             KeyCode::Tab => {
                 self.highlight(self.selected, false)?;
-                self.selected = (self.selected + 1) % self.crowd.agents().len();
+                self.selected = (self.selected + 1) % self.animated.len();
                 self.highlight(self.selected, true)?;
-                self.report.start_heading_degrees =
-                    self.crowd.agents()[self.selected].heading.to_degrees();
+                if let Animated::Walking(w) = &mut self.animated {
+                    w.pass.watch(self.selected);
+                    w.state = w.pass.read_states(&self.ctx)?[self.selected];
+                    w.desired = None;
+                }
+                self.report.start_heading_degrees = self.animated.heading_degrees(self.selected);
             }
             KeyCode::KeyC => {
-                let next = (self.crowd.agents()[self.selected].player.clip + 1) % clip_count;
-                self.switch_clip(next)?;
+                if let Animated::Clips(crowd, _) = &self.animated {
+                    let clip_count = crowd.clips().len();
+                    let next = (crowd.agents()[self.selected].player.clip + 1) % clip_count;
+                    self.switch_clip(next)?;
+                }
             }
-            code => match clip_key(code) {
-                Some(n) if n < clip_count => self.switch_clip(n)?,
-                Some(_) => {}
-                None => self.held.press(code),
+            code => match (clip_key(code), &self.animated) {
+                (Some(n), Animated::Clips(crowd, _)) => {
+                    if n < crowd.clips().len() {
+                        self.switch_clip(n)?
+                    }
+                }
+                (Some(_), Animated::Walking(_)) => {}
+                (None, _) => self.held.press(code),
             },
         }
         Ok(false)
     }
 
     fn switch_clip(&mut self, clip: usize) -> Result<()> {
-        let a = self.crowd.agents()[self.selected];
-        self.steer(a.heading, a.player.rate, clip)
+        if let Animated::Clips(crowd, _) = &self.animated {
+            let a = crowd.agents()[self.selected];
+            self.steer_clips(a.heading, a.player.rate, clip)?;
+        }
+        Ok(())
     }
 
-    fn steer(&mut self, heading: f32, rate: f32, clip: usize) -> Result<()> {
+    fn steer_clips(&mut self, heading: f32, rate: f32, clip: usize) -> Result<()> {
         let idle = self.presenter.idle(&self.ctx)?;
-        self.crowd
-            .steer(self.selected, self.time, heading, rate, clip);
-        self.animate.update_agent(&idle, &self.crowd, self.selected);
+        if let Animated::Clips(crowd, pass) = &mut self.animated {
+            crowd.steer(self.selected, self.time, heading, rate, clip);
+            pass.update_agent(&idle, crowd, self.selected);
+        }
         Ok(())
+    }
+
+    /// The held keys' steering of the selected agent over `dt` seconds.
+    fn steer(&mut self, dt: f32) -> Result<()> {
+        match &mut self.animated {
+            Animated::Clips(crowd, _) => {
+                let agent = crowd.agents()[self.selected];
+                if let Some((heading, rate)) = self.held.steer(&agent, dt) {
+                    self.steer_clips(heading, rate, agent.player.clip)?;
+                }
+            }
+            Animated::Walking(w) => {
+                let start = w.desired.unwrap_or((w.state.speed, w.state.heading));
+                let max = w.walkers.gait().max_speed();
+                if let Some(desired) = self.held.steer_walker(start, max, dt) {
+                    w.desired = Some(desired);
+                    let velocity = glam::Vec2::new(desired.1.sin(), desired.1.cos()) * desired.0;
+                    let idle = self.presenter.idle(&self.ctx)?;
+                    w.pass.set_desired(&idle, self.selected, velocity);
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The camera for this frame.
+    fn frame_camera(&self) -> Camera {
+        self.camera
+            .camera(self.selected, |rig: &CameraRig| match &self.animated {
+                Animated::Clips(crowd, _) => rig.camera(crowd, self.time),
+                Animated::Walking(w) => {
+                    let followed = rig.follow.map(|_| Followed {
+                        root: glam::Vec3::new(w.state.position[0], 0.0, w.state.position[1]),
+                        heading: w.state.heading,
+                        scale: 1.0,
+                    });
+                    rig.frame(w.walkers.ground_size(), followed)
+                }
+            })
     }
 
     /// Plays the script up to this frame's hold; `false` when it has ended or pressed Esc.
@@ -239,22 +356,19 @@ impl Session {
         if !self.run_script()? {
             return Ok(false);
         }
-        let agent = self.crowd.agents()[self.selected];
-        if let Some((heading, rate)) = self.held.steer(&agent, dt) {
-            self.steer(heading, rate, agent.player.clip)?;
-        }
+        self.steer(dt)?;
         if self.stale {
             self.rebuild()?;
         }
         let Some(draw) = &self.draw else {
             return Ok(true);
         };
-        let camera = self.camera.camera(&self.crowd, self.time, self.selected);
-        let (ctx, animate, time) = (&self.ctx, &self.animate, self.time);
+        let camera = self.frame_camera();
+        let (ctx, animation, time) = (&self.ctx, self.animated.animation(), self.time);
         let presented = self
             .presenter
             .present(ctx, draw.color_image(), |cmd, slot| {
-                draw.record_frame(ctx, cmd, slot, animate, time, &camera, false)
+                draw.record_frame(ctx, cmd, slot, animation, time, &camera, false)
             })?;
         let slot = match presented {
             Presented::Shown(slot) => slot,
@@ -274,7 +388,10 @@ impl Session {
         // The frame before this one has had a frame's time to finish: its timestamps.
         if let Some(previous) = self.last_slot.replace(slot) {
             self.presenter.wait(&self.ctx, previous)?;
-            let timing = draw.timing(&self.ctx, previous, &self.animate)?;
+            let timing = draw.timing(&self.ctx, previous, self.animated.animation())?;
+            if let Animated::Walking(w) = &mut self.animated {
+                w.state = w.pass.watched_state(previous);
+            }
             self.show_status(timing);
         }
         Ok(true)
@@ -282,16 +399,30 @@ impl Session {
 
     fn show_status(&self, timing: crate::render::draw::FrameTiming) {
         let ms = |ns: Option<f64>| ns.map_or("-".into(), |n| format!("{:.1} ms", n / 1e6));
-        let a = self.crowd.agents()[self.selected];
+        let agent = match &self.animated {
+            Animated::Clips(crowd, _) => {
+                let a = crowd.agents()[self.selected];
+                format!(
+                    "{}, {:.0} deg",
+                    crowd.clips()[a.player.clip].name(),
+                    a.heading.to_degrees()
+                )
+            }
+            Animated::Walking(w) => format!(
+                "{:.2} m/s, {}, {:.0} deg",
+                w.state.speed,
+                w.weights(),
+                w.state.heading.to_degrees()
+            ),
+        };
         self.window.set_title(&format!(
-            "crowd - {} humans - {:.0} fps - animate {} draw {} - agent {} ({}, {:.0} deg){}",
-            self.crowd.agents().len(),
+            "crowd - {} humans - {:.0} fps - animate {} draw {} - agent {} ({}){}",
+            self.animated.len(),
             self.fps,
             ms(timing.compute_ns),
             ms(timing.draw_ns),
             self.selected,
-            self.crowd.clips()[a.player.clip].name(),
-            a.heading.to_degrees(),
+            agent,
             if self.paused { " - paused" } else { "" }
         ));
     }
@@ -300,11 +431,11 @@ impl Session {
     /// freed before the context closes, so that its teardown is checked whole.
     pub fn close(mut self) -> Result<ViewReport> {
         let idle = self.presenter.idle(&self.ctx).map(|_| ());
-        let camera = self.camera.camera(&self.crowd, self.time, self.selected);
+        let camera = self.frame_camera();
         let shot = match (idle, &self.screenshot, &self.draw) {
             (Err(e), _, _) => Err(ViewerError::from(e)),
             (Ok(()), Some(path), Some(draw)) => draw
-                .render(&self.ctx, &self.animate, self.time, &camera)
+                .render(&self.ctx, self.animated.animation(), self.time, &camera)
                 .map_err(ViewerError::from)
                 .and_then(|_| {
                     crate::asset::output::write_png(
@@ -317,23 +448,60 @@ impl Session {
                 }),
             (Ok(()), _, _) => Ok(()),
         };
-        let a = self.crowd.agents()[self.selected];
         self.report.selected = self.selected;
-        self.report.heading_degrees = a.heading.to_degrees();
-        self.report.rate = a.player.rate;
-        self.report.clip = self.crowd.clips()[a.player.clip].name().to_string();
+        self.report.heading_degrees = self.animated.heading_degrees(self.selected);
+        match &self.animated {
+            Animated::Clips(crowd, _) => {
+                let a = crowd.agents()[self.selected];
+                self.report.rate = a.player.rate;
+                self.report.clip = crowd.clips()[a.player.clip].name().to_string();
+            }
+            Animated::Walking(w) => {
+                // The state after the last frame (the screenshot's included).
+                let state = w.pass.read_states(&self.ctx)?[self.selected];
+                self.report.heading_degrees = state.heading.to_degrees();
+                self.report.walking = Some(WalkReport {
+                    speed: state.speed,
+                    desired_speed: w.desired.map(|d| d.0),
+                    gait: weights_at(&w.walkers, state.speed),
+                });
+            }
+        }
         let Session {
             draw,
-            animate,
+            animated,
             presenter,
             ctx,
             mut report,
             window,
             ..
         } = self;
-        drop((draw, animate, presenter));
+        drop((draw, animated, presenter));
         report.validation_errors = ctx.close();
         drop(window);
         shot.map(|_| report)
     }
+}
+
+impl Walking {
+    /// The gait's clips and weights at the selected member's speed, e.g. "walk 0.40, run 0.60".
+    fn weights(&self) -> String {
+        weights_at(&self.walkers, self.state.speed)
+    }
+}
+
+/// The gait's clips and weights at `speed`, e.g. "walk 0.40, run 0.60".
+fn weights_at(walkers: &Walkers, speed: f32) -> String {
+    let gait = walkers.gait();
+    gait.blend_at(speed)
+        .layers
+        .iter()
+        .flatten()
+        .filter(|l| l.weight > 0.0)
+        .map(|l| {
+            let clip = &walkers.clips()[gait.clips()[l.gait_clip].clip];
+            format!("{} {:.2}", clip.name(), l.weight)
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
 }

@@ -1,5 +1,6 @@
 //! Steering the selected agent: held keys turn it and change its playback rate at bounded
-//! rates; a clip key switches its clip with a crossfade.
+//! rates, and a clip key switches its clip with a crossfade; a walker's keys change its
+//! desired speed and direction, which its body follows.
 
 use std::collections::HashSet;
 
@@ -42,6 +43,27 @@ impl HeldKeys {
             let rate =
                 (agent.player.rate + faster * RATE_CHANGE * dt).clamp(*RATES.start(), *RATES.end());
             (agent.heading + turn * TURN_RATE * dt, rate)
+        })
+    }
+}
+
+/// Desired speed change a second while Up or Down is held, walking, m/s.
+pub const SPEED_CHANGE: f32 = 1.0;
+
+impl HeldKeys {
+    /// A walker's desired (speed, direction) after `dt` seconds of the held keys, from
+    /// `start`, if they change anything: Up and Down change the speed within 0 to `max`,
+    /// Left and Right turn the direction (the body follows at its own turn rate).
+    pub fn steer_walker(&self, start: (f32, f32), max: f32, dt: f32) -> Option<(f32, f32)> {
+        let turn = (self.any(&[KeyCode::ArrowLeft, KeyCode::KeyA]) as i32
+            - self.any(&[KeyCode::ArrowRight, KeyCode::KeyD]) as i32) as f32;
+        let faster = (self.any(&[KeyCode::ArrowUp, KeyCode::KeyW]) as i32
+            - self.any(&[KeyCode::ArrowDown, KeyCode::KeyS]) as i32) as f32;
+        (turn != 0.0 || faster != 0.0).then(|| {
+            (
+                (start.0 + faster * SPEED_CHANGE * dt).clamp(0.0, max),
+                start.1 + turn * TURN_RATE * dt,
+            )
         })
     }
 }
