@@ -83,6 +83,8 @@ const TAU: f32 = 6.28318530717959;
 const MAX_CHAIN: u32 = 256u;
 // How far short of a straight leg IK stops (REACH_MARGIN in src/anim/ik.rs).
 const REACH_MARGIN: f32 = 1e-2;
+// The farthest a held foot stays from the clips' foot (MAX_HOLD in src/sim/motion.rs).
+const MAX_HOLD: f32 = 0.2;
 
 // As f32::rem_euclid for a positive divisor.
 fn rem_euclid(a: f32, b: f32) -> f32 {
@@ -441,8 +443,16 @@ fn hold_foot(base: u32, s: GpuMotionState, ankle: u32, lock: vec4<f32>, hold: f3
     let half = -0.5 * s.heading;
     let to_model = vec4<f32>(0.0, sin(half), 0.0, cos(half));
     let on_ground = rotate(to_model, vec3<f32>(lock.x, 0.0, lock.z) - vec3<f32>(s.position.x, 0.0, s.position.y));
-    let height = load(base + ankle)[3].y;
-    two_bone_ik(base, u32(hip), u32(knee), ankle, vec3<f32>(on_ground.x, height, on_ground.z), hold);
+    let foot = load(base + ankle)[3];
+    // Dragged along past MAX_HOLD from the clips' foot (a body turning on it).
+    let clips_foot = vec3<f32>(foot.x, 0.0, foot.z);
+    let away = on_ground - clips_foot;
+    let far = length(away);
+    var held = on_ground;
+    if far > MAX_HOLD {
+        held = clips_foot + away * (MAX_HOLD / far);
+    }
+    two_bone_ik(base, u32(hip), u32(knee), ankle, vec3<f32>(held.x, foot.y, held.z), hold);
 }
 
 @compute @workgroup_size(64)

@@ -354,6 +354,74 @@ mod motion {
         let still = state.step(Vec2::ZERO, &set.gait, &limits, dt);
         assert_eq!(still.position, state.position);
     }
+
+    /// The most a joint of each clip moves in a 1/60 s frame, played alone in place at the
+    /// fastest rate the gait plays it alone (the fastest clip at the maximum rate).
+    fn clips_alone_move(set: &asset::gait::GaitSet) -> f32 {
+        let fastest = set.gait.clips().len() - 1;
+        let mut worst = 0.0f32;
+        for (i, c) in set.gait.clips().iter().enumerate() {
+            let rate = if i == fastest && c.speed > 0.0 {
+                set.gait.max_rate()
+            } else {
+                1.0
+            };
+            let times: Vec<f32> = (0..=(c.duration * 60.0) as usize + 1)
+                .map(|k| k as f32 / 60.0 * rate)
+                .collect();
+            let frames = crowd::anim::poses::model_poses(&set.skeleton, &set.clips[c.clip], &times);
+            for w in frames.windows(2) {
+                for (a, b) in w[0].iter().zip(&w[1]) {
+                    worst = worst.max((b.w_axis - a.w_axis).truncate().length());
+                }
+            }
+        }
+        worst
+    }
+
+    #[test]
+    fn turning_at_the_limit_adds_no_pop() {
+        use crowd::sim::motion::{pose, GaitScratch};
+        let set =
+            asset::gait::load(Path::new(asset::SHIPPED_GAIT), &ImportOptions::default()).unwrap();
+        let (skeleton, clips, gait) = (&set.skeleton, &set.clips, &set.gait);
+        let limits = MotionLimits::default();
+        let dt = 1.0 / 60.0;
+        let bound = clips_alone_move(&set) + 0.01;
+        let mut scratch = GaitScratch::new(skeleton);
+        let mut worst = 0.0f32;
+        // At each speed, the desired direction spins at 360 degrees a second, faster than the
+        // body may turn (270), and then reverses: the body turns at its limit both ways, feet
+        // locked and released as they come down and lift.
+        for speed in [0.0f32, 0.2, 0.6, 1.07, 2.0, 3.3, 4.29] {
+            let mut state = MotionState::at(Vec2::ZERO, 0.0);
+            let mut world = vec![glam::Mat4::IDENTITY; skeleton.len()];
+            let mut before: Option<(MotionState, Vec<glam::Mat4>)> = None;
+            for i in 0..360 {
+                let spin = if i < 180 { 1.0 } else { -1.0 };
+                let angle = spin * std::f32::consts::TAU * i as f32 * dt;
+                let desired = Vec2::new(angle.sin(), angle.cos()) * speed;
+                state = state.step(desired, gait, &limits, dt);
+                state = state.lock_feet(skeleton, clips, gait, &mut scratch);
+                pose(skeleton, clips, gait, &state, &mut scratch, &mut world);
+                if let Some((was, previous)) = &before {
+                    // As `crowd gait` measures it: how far a joint moves beyond the body's
+                    // travel in the frame.
+                    let travel = (state.position - was.position).length();
+                    for (a, b) in previous.iter().zip(&world) {
+                        let moved = (b.w_axis - a.w_axis).truncate().length() - travel;
+                        worst = worst.max(moved);
+                    }
+                }
+                before = Some((state, world.clone()));
+            }
+        }
+        println!("turning at the limit: a joint moved at most {worst} m beyond the travel");
+        assert!(
+            worst <= bound,
+            "a joint moved {worst} m in a frame beyond the body's travel; the clips alone {bound} m with 1 cm to spare"
+        );
+    }
 }
 
 #[test]

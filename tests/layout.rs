@@ -274,6 +274,7 @@ fn shared_constants_match_the_rust() {
         }
     };
     assert_eq!(f32_constant("REACH_MARGIN"), crowd::anim::ik::REACH_MARGIN);
+    assert_eq!(f32_constant("MAX_HOLD"), crowd::sim::motion::MAX_HOLD);
     let chain = module
         .constants
         .iter()

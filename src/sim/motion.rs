@@ -177,6 +177,9 @@ fn wrap_angle(a: f32) -> f32 {
     }
 }
 
+/// The farthest a held foot stays from where the clips put it, metres.
+pub const MAX_HOLD: f32 = 0.2;
+
 /// Scratch space for [`pose_unlocked`]: one local pose per layer and one blended, and world
 /// matrices for [`MotionState::lock_feet`].
 pub struct GaitScratch {
@@ -232,6 +235,11 @@ pub fn hold_feet(skeleton: &Skeleton, gait: &Gait, state: &MotionState, model: &
         // toe).
         let on_ground = to_model.1 * (Vec3::new(target.x, 0.0, target.z) - to_model.0);
         let height = model[ankle].w_axis.y;
+        // A body that turns on a held foot carries the clips' foot away from it; past
+        // MAX_HOLD the held foot is dragged along (it pivots), so that letting it go at
+        // lift-off does not snap it across.
+        let clips_foot = Vec3::new(model[ankle].w_axis.x, 0.0, model[ankle].w_axis.z);
+        let on_ground = clips_foot + (on_ground - clips_foot).clamp_length_max(MAX_HOLD);
         TwoBoneIkJob {
             skeleton,
             start: hip,
