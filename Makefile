@@ -6,10 +6,11 @@ CARGO ?= cargo
 deps:
 	@bash scripts/vulkan-deps.sh
 
-# 1000 humans walking and running, 3 s at 30 fps, 1280x720: out/frame_*.png and out/crowd.gif.
+# 1000 humans on the speed wave (standing, walking, running, changing), 3 s at 30 fps,
+# 1280x720: out/frame_*.png and out/crowd.gif.
 demo: deps
 	$(CARGO) build --release
-	./target/release/crowd render
+	./target/release/crowd render --speeds wave
 
 # The GPU tests run on whatever Vulkan device there is (lavapipe in CI) with validation on;
 # no device fails them. The last line checks a 10k crowd and names the device it ran on.

@@ -213,7 +213,11 @@ struct Sampling {
 }
 
 fn sampling_of(s: GpuMotionState) -> Sampling {
-    let blend = gait_blend(s.speed);
+    return sampling_in(gait_blend(s.speed), s);
+}
+
+// The key intervals of `blend` (the blend at the state's speed).
+fn sampling_in(blend: Blend, s: GpuMotionState) -> Sampling {
     let first = key_interval(gait.data[blend.first].clip, layer_time(blend.first, s));
     var second = first;
     if blend.layers == 2u {
@@ -308,10 +312,10 @@ fn step(@builtin(global_invocation_id) id: vec3<u32>) {
         heading = wrap_angle(heading + clamp(turn, -max_turn, max_turn));
     }
     let direction = vec2<f32>(sin(heading), cos(heading));
-    let cycle = gait_blend(speed).cycle;
+    let blend = gait_blend(speed);
     var phase = s.phase;
-    if cycle > 0.0 {
-        phase = rem_euclid(s.phase + dt / cycle, 1.0);
+    if blend.cycle > 0.0 {
+        phase = rem_euclid(s.phase + dt / blend.cycle, 1.0);
     }
     var next = GpuMotionState(
         s.position + direction * (speed * dt),
@@ -326,17 +330,19 @@ fn step(@builtin(global_invocation_id) id: vec3<u32>) {
     );
     // Feet: one that has come down is held where the clips put it, one held stays held, one
     // in the air is free (MotionState::lock_feet).
+    // The clips are sampled only when a foot comes down: twice a cycle.
     if params.left_ankle < params.joint_count {
-        let sampling = sampling_of(next);
-        let hold = contact(sampling.blend, next.phase);
+        let hold = contact(blend, next.phase);
         if hold.x < 0.0 {
             next.left_lock = vec4<f32>(0.0);
         } else if next.left_lock.w == 0.0 {
+            let sampling = sampling_in(blend, next);
             next.left_lock = vec4<f32>(unlocked_ankle(next, sampling, params.left_ankle), 1.0);
         }
         if hold.y < 0.0 {
             next.right_lock = vec4<f32>(0.0);
         } else if next.right_lock.w == 0.0 {
+            let sampling = sampling_in(blend, next);
             next.right_lock = vec4<f32>(unlocked_ankle(next, sampling, params.right_ankle), 1.0);
         }
     }

@@ -114,11 +114,11 @@ fn the_viewer_steers_speed_selection_and_clip() {
 
 #[test]
 fn a_walker_follows_up_down_through_its_gait_and_turns_at_its_own_rate() {
-    // Up for 1 s asks for 1 m/s: a walk; Left for 1 s turns the desired direction by 90
+    // Down until it stands, then Up for 1 s asks for 1 m/s: a walk; Left for 1 s turns the desired direction by 90
     // degrees, and the body follows within its 270 degrees a second.
     let (ok, stdout, stderr) = view_with(
         &["--speeds", "wave"],
-        "hold Down 1; hold Up 1.0; wait 1.5; hold Left 1.0; wait 0.5; press Escape",
+        "hold Down 5; hold Up 1.0; wait 1.5; hold Left 1.0; wait 0.5; press Escape",
     );
     assert!(ok, "viewer failed:\n{stdout}\n{stderr}");
     assert!(stdout.contains("walking on the speed wave"), "{stdout}");

@@ -46,10 +46,6 @@ pub struct MotionPass {
     watch: Buffer,
 }
 
-/// The most steps one frame records; a crowd further behind (after a stall) skips the rest
-/// rather than catch up.
-pub const MAX_STEPS_PER_FRAME: u64 = 8;
-
 impl GpuMotionState {
     pub fn of(s: &MotionState) -> GpuMotionState {
         let lock = |l: Option<glam::Vec3>| l.map_or([0.0; 4], |p| p.extend(1.0).to_array());
@@ -441,12 +437,12 @@ impl Animation for MotionPass {
         let target = (f64::from(t.max(0.0)) / f64::from(self.params.dt)).round() as u64;
         let due = target.saturating_sub(self.steps.get());
         self.timer.start(ctx, cmd, slot);
-        for _ in 0..due.min(MAX_STEPS_PER_FRAME) {
+        for _ in 0..due {
             self.record_step(ctx, cmd);
         }
         self.record_pose(ctx, cmd);
         self.timer.stop(ctx, cmd, slot);
-        self.steps.set(self.steps.get().max(target));
+        self.steps.set(self.steps.get() + due);
         let size = std::mem::size_of::<GpuMotionState>() as u64;
         barrier::memory(ctx, cmd, Scope::COMPUTE_WRITE, Scope::TRANSFER_READ);
         let region = [vk::BufferCopy::default()

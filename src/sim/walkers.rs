@@ -131,8 +131,8 @@ impl Walkers {
 
     /// `humans` members from `seed` on the speed wave, on rings over the default ground, all
     /// going the same way round; a fifth stroll (peaks of 0.8 to 1.4 m/s), half walk briskly
-    /// or jog (up to 2.8 m/s), the rest run (up to 4.2 m/s). They start standing, at random
-    /// points of their gait and of the wave.
+    /// or jog (up to 2.8 m/s), the rest run (up to 4.2 m/s). They start at random points of
+    /// the wave, at its speed there, and of their gait.
     pub fn wave(
         skeleton: Skeleton,
         clips: Vec<Clip>,
@@ -171,7 +171,9 @@ impl Walkers {
                 // Standing at the trough: face along the ring all the same.
                 (-position.y).atan2(position.x)
             };
+            // Already at the wave's speed, so that the first frame shows the crowd in motion.
             let mut state = MotionState::at(position, heading);
+            state.speed = along.length().min(gait.max_speed());
             state.phase = rng.unit();
             states.push(state);
             steering.push(Steering::Wave(wave));
