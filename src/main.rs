@@ -5,7 +5,7 @@ use clap::{Parser, Subcommand};
 
 mod cli;
 
-use cli::{bench, gait, inspect, poses, render, values, verify, view};
+use cli::{bench, gait, inspect, poses, render, simulate, values, verify, view};
 
 /// Keyframe crowd animation: quaternion slerp and forward kinematics for thousands of humans.
 #[derive(Parser)]
@@ -24,6 +24,7 @@ enum Command {
     View(view::ViewArgs),
     Render(render::RenderArgs),
     Gait(gait::GaitArgs),
+    Simulate(simulate::SimulateArgs),
 }
 
 fn main() -> ExitCode {
@@ -52,6 +53,7 @@ fn run(command: &Command) -> Result<()> {
         Command::View(args) => view::run(args),
         Command::Render(args) => render::run(args),
         Command::Gait(args) => gait::run(args),
+        Command::Simulate(args) => simulate::run(args),
     }
 }
 

@@ -14,6 +14,7 @@ pub mod import;
 pub mod keyframes;
 pub mod output;
 pub mod poses_json;
+pub mod scenario;
 
 use std::path::{Path, PathBuf};
 
@@ -57,7 +58,55 @@ pub const SHIPPED_FILES: &[(&str, &str)] = &[
         "keyframes/humanoid.gait.xml",
         include_str!("../../keyframes/humanoid.gait.xml"),
     ),
+    (
+        "scenarios/circle.scenario.xml",
+        include_str!("../../scenarios/circle.scenario.xml"),
+    ),
+    (
+        "scenarios/circle-rvo2.scenario.xml",
+        include_str!("../../scenarios/circle-rvo2.scenario.xml"),
+    ),
+    (
+        "scenarios/blocks.scenario.xml",
+        include_str!("../../scenarios/blocks.scenario.xml"),
+    ),
+    (
+        "scenarios/crossing.scenario.xml",
+        include_str!("../../scenarios/crossing.scenario.xml"),
+    ),
+    (
+        "scenarios/corridor.scenario.xml",
+        include_str!("../../scenarios/corridor.scenario.xml"),
+    ),
+    (
+        "scenarios/bottleneck.scenario.xml",
+        include_str!("../../scenarios/bottleneck.scenario.xml"),
+    ),
+    (
+        "scenarios/plaza.scenario.xml",
+        include_str!("../../scenarios/plaza.scenario.xml"),
+    ),
 ];
+
+/// The shipped scenarios, by name (`scenarios/NAME.scenario.xml`).
+pub const SHIPPED_SCENARIOS: &[&str] = &[
+    "circle",
+    "circle-rvo2",
+    "blocks",
+    "crossing",
+    "corridor",
+    "bottleneck",
+    "plaza",
+];
+
+/// The file of a shipped scenario's name, or the path as given.
+pub fn scenario_path(name_or_path: &str) -> PathBuf {
+    if SHIPPED_SCENARIOS.contains(&name_or_path) {
+        PathBuf::from(format!("scenarios/{name_or_path}.scenario.xml"))
+    } else {
+        PathBuf::from(name_or_path)
+    }
+}
 
 /// The shipped humanoid's gait: idle, walk and run.
 pub const SHIPPED_GAIT: &str = "keyframes/humanoid.gait.xml";

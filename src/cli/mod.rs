@@ -7,6 +7,7 @@ pub mod gait;
 pub mod inspect;
 pub mod poses;
 pub mod render;
+pub mod simulate;
 pub mod values;
 pub mod verify;
 pub mod view;

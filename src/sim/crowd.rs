@@ -338,6 +338,7 @@ pub fn wrap_square(p: Vec2, size: f32) -> Vec2 {
 
 /// SplitMix64: a seed names the same crowd on every platform and with every dependency version,
 /// which a general-purpose RNG crate does not promise.
+#[derive(Debug, Clone)]
 pub(crate) struct SplitMix64(pub(crate) u64);
 
 impl SplitMix64 {

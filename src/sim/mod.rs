@@ -4,4 +4,7 @@
 pub mod crowd;
 pub mod locomotion;
 pub mod motion;
+pub mod neighbors;
+pub mod orca;
+pub mod scenario;
 pub mod walkers;

@@ -1,0 +1,474 @@
+//! Scenario files (`scenarios/*.scenario.xml`): groups of agents, where they start and where
+//! they go, the obstacles, the time step and how long the run lasts.
+//!
+//! ```xml
+//! <scenario name="circle" dt="0.25" seconds="2000">
+//!   <avoidance neighbor-dist="15" max-neighbors="10" time-horizon="10" time-horizon-obst="10"/>
+//!   <group count="250" speed="1" max-speed="2" radius="1.5">
+//!     <circle center="0 0" radius="199"/>
+//!     <antipode center="0 0"/>
+//!   </group>
+//!   <obstacle points="-5 -5, 5 -5, 5 5, -5 5"/>
+//!   <wall points="0 -20, 0 20"/>
+//! </scenario>
+//! ```
+//!
+//! Points are `x z` pairs in metres, separated by commas; polygons go anticlockwise in the
+//! (x, z) plane drawn with x to the right and z up (as RVO2 has them), agents outside them.
+
+use std::path::{Path, PathBuf};
+
+use glam::Vec2;
+
+use super::dom::{Attr, Document, Element};
+use super::files;
+use crate::error::{short, Error, Result};
+use crate::sim::scenario::{Avoidance, Goals, Group, Placement, Scenario};
+
+/// The most agents a scenario file may ask for.
+pub const MAX_AGENTS: usize = 4_000_000;
+/// The most obstacle points.
+pub const MAX_POINTS: usize = 100_000;
+
+/// A scenario and the gait its bodies walk with, if it names one.
+#[derive(Debug, Clone)]
+pub struct ScenarioFile {
+    pub scenario: Scenario,
+    pub gait: Option<PathBuf>,
+}
+
+pub fn load(path: &Path) -> Result<ScenarioFile> {
+    parse(&super::read_text(path)?, path)
+}
+
+pub fn parse(text: &str, path: &Path) -> Result<ScenarioFile> {
+    let doc = Document::parse(text, path)?;
+    let root = &doc.root;
+    if root.name != "scenario" {
+        return Err(doc.error(
+            root.pos,
+            format!("expected a <scenario> file, found <{}>", short(&root.name)),
+        ));
+    }
+    root.check_attrs(&doc, &["name", "dt", "seconds", "gait"])?;
+    let dt = positive(&doc, root.required(&doc, "dt")?, 1.0)?;
+    let seconds = positive(&doc, root.required(&doc, "seconds")?, 1e6)?;
+    let gait = match root.attr("gait") {
+        Some(a) => Some(
+            files::resolve(path, &a.value)
+                .map_err(|why| doc.error(a.pos, format!("gait: {why}")))?,
+        ),
+        None => None,
+    };
+    let mut avoidance = Avoidance {
+        neighbor_dist: 5.0,
+        max_neighbors: 10,
+        time_horizon: 3.0,
+        time_horizon_obst: 2.0,
+        margin: 0.03,
+    };
+    let mut groups = Vec::new();
+    let mut obstacles = Vec::new();
+    let mut agents = 0usize;
+    for el in &root.children {
+        match el.name.as_str() {
+            "avoidance" => {
+                el.check_attrs(
+                    &doc,
+                    &[
+                        "neighbor-dist",
+                        "max-neighbors",
+                        "time-horizon",
+                        "time-horizon-obst",
+                        "margin",
+                    ],
+                )?;
+                if let Some(a) = el.attr("neighbor-dist") {
+                    avoidance.neighbor_dist = positive(&doc, a, 1000.0)?;
+                }
+                if let Some(a) = el.attr("max-neighbors") {
+                    avoidance.max_neighbors = whole(&doc, a, 1, 64)?;
+                }
+                if let Some(a) = el.attr("time-horizon") {
+                    avoidance.time_horizon = positive(&doc, a, 1000.0)?;
+                }
+                if let Some(a) = el.attr("time-horizon-obst") {
+                    avoidance.time_horizon_obst = positive(&doc, a, 1000.0)?;
+                }
+                if let Some(a) = el.attr("margin") {
+                    avoidance.margin = within(&doc, a, 0.0, 10.0)?;
+                }
+            }
+            "group" => {
+                let group = parse_group(&doc, el)?;
+                agents += group.count;
+                if agents > MAX_AGENTS {
+                    return Err(doc.error(
+                        el.pos,
+                        format!("the scenario has more than {MAX_AGENTS} agents"),
+                    ));
+                }
+                groups.push(group);
+            }
+            "obstacle" | "wall" => {
+                el.check_attrs(&doc, &["points"])?;
+                let a = el.required(&doc, "points")?;
+                let points = points(&doc, a)?;
+                let wall = el.name == "wall";
+                if wall && points.len() != 2 {
+                    return Err(doc.error(
+                        a.pos,
+                        format!("a <wall> has 2 points, not {}", points.len()),
+                    ));
+                }
+                if !wall && points.len() < 3 {
+                    return Err(doc.error(
+                        a.pos,
+                        format!(
+                            "a polygon needs at least 3 points, found {}; use <wall points=\"x z, x z\"/> for a wall",
+                            points.len()
+                        ),
+                    ));
+                }
+                if !wall && signed_area(&points) <= 0.0 {
+                    return Err(doc.error(
+                        a.pos,
+                        "the polygon goes clockwise (or has no area): list its points anticlockwise, x to the right and z up",
+                    ));
+                }
+                if obstacles.iter().map(Vec::len).sum::<usize>() + points.len() > MAX_POINTS {
+                    return Err(doc.error(a.pos, format!("more than {MAX_POINTS} obstacle points")));
+                }
+                obstacles.push(points);
+            }
+            other => {
+                return Err(doc.error(
+                    el.pos,
+                    format!(
+                        "unknown element <{}> in <scenario>; expected <avoidance>, <group>, <obstacle> or <wall>",
+                        short(other)
+                    ),
+                ))
+            }
+        }
+    }
+    if groups.is_empty() {
+        return Err(doc.error(root.pos, "the scenario has no <group> of agents"));
+    }
+    let name = root.attr("name").map_or_else(
+        || {
+            path.file_name()
+                .map(|f| {
+                    f.to_string_lossy()
+                        .trim_end_matches(".scenario.xml")
+                        .to_string()
+                })
+                .unwrap_or_default()
+        },
+        |a| a.value.clone(),
+    );
+    Ok(ScenarioFile {
+        scenario: Scenario {
+            name,
+            dt,
+            seconds,
+            avoidance,
+            groups,
+            obstacles,
+        },
+        gait,
+    })
+}
+
+fn parse_group(doc: &Document, el: &Element) -> Result<Group> {
+    el.check_attrs(
+        doc,
+        &[
+            "count",
+            "speed",
+            "speed-spread",
+            "max-speed",
+            "radius",
+            "arrive",
+        ],
+    )?;
+    let count = whole(doc, el.required(doc, "count")?, 1, MAX_AGENTS)?;
+    let speed = positive(doc, el.required(doc, "speed")?, 20.0)?;
+    let speed_spread = match el.attr("speed-spread") {
+        Some(a) => {
+            let v = within(doc, a, 0.0, 20.0)?;
+            if v >= speed {
+                return Err(doc.error(
+                    a.pos,
+                    format!("speed-spread {v} must be below the speed {speed}: a speed is above 0"),
+                ));
+            }
+            v
+        }
+        None => 0.0,
+    };
+    let max_speed = match el.attr("max-speed") {
+        Some(a) => {
+            let v = positive(doc, a, 40.0)?;
+            if v < speed + speed_spread {
+                return Err(doc.error(
+                    a.pos,
+                    format!(
+                        "max-speed {v} is below the fastest preferred speed {}",
+                        speed + speed_spread
+                    ),
+                ));
+            }
+            v
+        }
+        None => 1.5 * (speed + speed_spread),
+    };
+    let radius = positive(doc, el.required(doc, "radius")?, 10.0)?;
+    let arrive = match el.attr("arrive") {
+        Some(a) => positive(doc, a, 1e4)?,
+        None => radius,
+    };
+    let mut placement = None;
+    let mut goals = None;
+    for child in &el.children {
+        let p = |name: &str| -> Result<Vec2> { point(doc, child.required(doc, name)?) };
+        let set_once = |slot: bool, what: &str| -> Result<()> {
+            if slot {
+                return Err(doc.error(
+                    child.pos,
+                    format!("a <group> has one {what}; this is a second"),
+                ));
+            }
+            Ok(())
+        };
+        match child.name.as_str() {
+            "circle" | "rectangle" | "rings" | "random" => {
+                set_once(placement.is_some(), "start (<circle>, <rectangle>, <rings> or <random>)")?;
+                placement = Some(match child.name.as_str() {
+                    "circle" => {
+                        child.check_attrs(doc, &["center", "radius"])?;
+                        Placement::Circle {
+                            center: p("center")?,
+                            radius: positive(doc, child.required(doc, "radius")?, 1e6)?,
+                        }
+                    }
+                    "rings" => {
+                        child.check_attrs(doc, &["center", "spacing"])?;
+                        Placement::Rings {
+                            center: p("center")?,
+                            spacing: positive(doc, child.required(doc, "spacing")?, 1e4)?,
+                        }
+                    }
+                    kind => {
+                        child.check_attrs(doc, &["min", "max"])?;
+                        let (min, max) = (p("min")?, p("max")?);
+                        if !(max.x > min.x && max.y > min.y) {
+                            return Err(doc.error(
+                                child.pos,
+                                "'max' must lie beyond 'min' in x and in z",
+                            ));
+                        }
+                        if kind == "rectangle" {
+                            Placement::Rectangle { min, max }
+                        } else {
+                            Placement::Random { min, max }
+                        }
+                    }
+                });
+            }
+            "antipode" | "goal" | "shift" | "waypoints" | "wander" => {
+                set_once(
+                    goals.is_some(),
+                    "goal (<antipode>, <goal>, <shift>, <waypoints> or <wander>)",
+                )?;
+                goals = Some(match child.name.as_str() {
+                    "antipode" => {
+                        child.check_attrs(doc, &["center"])?;
+                        Goals::Antipode { center: p("center")? }
+                    }
+                    "goal" => {
+                        child.check_attrs(doc, &["at"])?;
+                        Goals::Point(p("at")?)
+                    }
+                    "shift" => {
+                        child.check_attrs(doc, &["by"])?;
+                        Goals::Shift(p("by")?)
+                    }
+                    "waypoints" => {
+                        child.check_attrs(doc, &["points"])?;
+                        let a = child.required(doc, "points")?;
+                        Goals::Waypoints(points(doc, a)?)
+                    }
+                    _ => {
+                        child.check_attrs(doc, &["min", "max", "stand", "pause"])?;
+                        let (min, max) = (p("min")?, p("max")?);
+                        if !(max.x > min.x && max.y > min.y) {
+                            return Err(doc.error(
+                                child.pos,
+                                "'max' must lie beyond 'min' in x and in z",
+                            ));
+                        }
+                        let stand = match child.attr("stand") {
+                            Some(a) => within(doc, a, 0.0, 1.0)?,
+                            None => 0.0,
+                        };
+                        let pause = match child.attr("pause") {
+                            Some(a) => within(doc, a, 0.0, 3600.0)?,
+                            None => 0.0,
+                        };
+                        Goals::Wander {
+                            min,
+                            max,
+                            stand,
+                            pause,
+                        }
+                    }
+                });
+            }
+            other => {
+                return Err(doc.error(
+                    child.pos,
+                    format!(
+                        "unknown element <{}> in <group>; expected a start (<circle>, <rectangle>, <rings>, <random>) and a goal (<antipode>, <goal>, <shift>, <waypoints>, <wander>)",
+                        short(other)
+                    ),
+                ))
+            }
+        }
+    }
+    let placement = placement.ok_or_else(|| {
+        doc.error(
+            el.pos,
+            "the <group> needs a start: <circle>, <rectangle>, <rings> or <random>",
+        )
+    })?;
+    let goals = goals.ok_or_else(|| {
+        doc.error(
+            el.pos,
+            "the <group> needs a goal: <antipode>, <goal>, <shift>, <waypoints> or <wander>",
+        )
+    })?;
+    Ok(Group {
+        count,
+        placement,
+        goals,
+        speed,
+        speed_spread,
+        max_speed_factor: max_speed / speed,
+        radius,
+        arrive,
+    })
+}
+
+/// A number above 0 and at most `max`.
+fn positive(doc: &Document, a: &Attr, max: f32) -> Result<f32> {
+    let v = a.f32(doc)?;
+    if !(v > 0.0 && v <= max) {
+        return Err(doc.error(
+            a.pos,
+            format!("'{}' is {v}; it must be above 0 and at most {max}", a.name),
+        ));
+    }
+    Ok(v)
+}
+
+fn within(doc: &Document, a: &Attr, lo: f32, hi: f32) -> Result<f32> {
+    let v = a.f32(doc)?;
+    if !(lo..=hi).contains(&v) {
+        return Err(doc.error(
+            a.pos,
+            format!("'{}' is {v}; it must be from {lo} to {hi}", a.name),
+        ));
+    }
+    Ok(v)
+}
+
+fn whole(doc: &Document, a: &Attr, lo: usize, hi: usize) -> Result<usize> {
+    a.value
+        .trim()
+        .parse::<usize>()
+        .ok()
+        .filter(|v| (lo..=hi).contains(v))
+        .ok_or_else(|| {
+            doc.error(
+                a.pos,
+                format!(
+                    "'{}' is {}; it must be a whole number from {lo} to {hi}",
+                    a.name,
+                    crate::error::quoted(&a.value)
+                ),
+            )
+        })
+}
+
+/// A reach bound on scenario coordinates, metres.
+const MAX_COORDINATE: f32 = 1e5;
+
+fn point(doc: &Document, a: &Attr) -> Result<Vec2> {
+    let [x, z] = a.floats::<2>(doc)?;
+    check_reach(doc, a, x, z)?;
+    Ok(Vec2::new(x, z))
+}
+
+fn check_reach(doc: &Document, a: &Attr, x: f32, z: f32) -> Result<()> {
+    if x.abs() > MAX_COORDINATE || z.abs() > MAX_COORDINATE {
+        return Err(doc.error(
+            a.pos,
+            format!(
+                "'{}': ({x}, {z}) lies beyond {MAX_COORDINATE} m of the origin",
+                a.name
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// `x z, x z, ...`.
+fn points(doc: &Document, a: &Attr) -> Result<Vec<Vec2>> {
+    let mut out = Vec::new();
+    for (k, pair) in a.value.split(',').enumerate() {
+        let nums: Vec<&str> = pair.split_whitespace().collect();
+        let parsed: Option<Vec<f32>> = nums
+            .iter()
+            .map(|n| n.parse::<f32>().ok().filter(|v| v.is_finite()))
+            .collect();
+        match parsed.as_deref() {
+            Some([x, z]) => {
+                check_reach(doc, a, *x, *z)?;
+                out.push(Vec2::new(*x, *z));
+            }
+            _ => {
+                return Err(doc.error(
+                    a.pos,
+                    format!(
+                        "'{}': point {} is {}; give each point as two numbers 'x z', points separated by commas",
+                        a.name,
+                        k + 1,
+                        crate::error::quoted(pair.trim())
+                    ),
+                ))
+            }
+        }
+        if out.len() > MAX_POINTS {
+            return Err(doc.error(a.pos, format!("more than {MAX_POINTS} points")));
+        }
+    }
+    Ok(out)
+}
+
+/// Twice the polygon's signed area in the (x, z) plane: positive anticlockwise.
+fn signed_area(points: &[Vec2]) -> f32 {
+    let n = points.len();
+    (0..n)
+        .map(|i| {
+            let (a, b) = (points[i], points[(i + 1) % n]);
+            a.x * b.y - b.x * a.y
+        })
+        .sum()
+}
+
+/// An [`Error`] for a scenario that parsed but cannot run (agents in obstacles...), naming
+/// the file.
+pub fn invalid(path: &Path, why: impl std::fmt::Display) -> Error {
+    Error::Invalid(format!("{}: {why}", path.display()))
+}

@@ -1,0 +1,148 @@
+//! `crowd simulate`: a scenario run headless, its metrics printed and written.
+
+use std::fmt::Write as _;
+use std::io::Write as _;
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::{bail, Result};
+
+use super::values;
+use crowd::asset;
+use crowd::sim::scenario::{Metrics, Simulation};
+
+/// Run a scenario headless and measure it: arrivals, collisions, detours, time per step.
+#[derive(clap::Args)]
+pub struct SimulateArgs {
+    /// A shipped scenario (circle, circle-rvo2, blocks, crossing, corridor, bottleneck, plaza)
+    /// or a scenario file.
+    pub scenario: String,
+    /// Agents in all (each group scaled in proportion; a circle grows with its count).
+    #[arg(long, allow_negative_numbers = true, value_parser = values::whole::<usize>(1, asset::scenario::MAX_AGENTS as u64, "agents"))]
+    pub agents: Option<usize>,
+    /// Seconds to run (default: the scenario's), ending early when every agent has arrived.
+    #[arg(long, allow_negative_numbers = true, value_parser = values::number(0.001, 1e6, "seconds"))]
+    pub seconds: Option<f32>,
+    /// Where the step runs.
+    #[arg(long, value_enum, default_value = "cpu")]
+    pub backend: Backend,
+    /// Seed for random placements and goals.
+    #[arg(long, default_value_t = 1, allow_negative_numbers = true, value_parser = values::seed)]
+    pub seed: u64,
+    /// The metrics as JSON.
+    #[arg(long, value_parser = values::path)]
+    pub metrics: Option<PathBuf>,
+    /// Positions and velocities as CSV (step,agent,x,z,vx,vz), every --trace-every steps.
+    #[arg(long, value_parser = values::path)]
+    pub trace: Option<PathBuf>,
+    #[arg(long, default_value_t = 10, allow_negative_numbers = true, value_parser = values::whole::<usize>(1, 1_000_000, "steps"))]
+    pub trace_every: usize,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Backend {
+    /// The CPU reference, one thread.
+    Cpu,
+    /// Compute passes on the GPU.
+    Gpu,
+}
+
+pub fn run(args: &SimulateArgs) -> Result<()> {
+    for path in [&args.metrics, &args.trace].into_iter().flatten() {
+        asset::output::check_output_path(path)?;
+    }
+    if args.backend == Backend::Gpu {
+        bail!("the GPU backend of the simulation step is not built yet; run it with --backend cpu");
+    }
+    let path = asset::scenario_path(&args.scenario);
+    let file = asset::scenario::load(&path)?;
+    let scenario = match args.agents {
+        Some(n) => file.scenario.with_agents(n),
+        None => file.scenario,
+    };
+    let mut sim =
+        Simulation::new(&scenario, args.seed).map_err(|e| asset::scenario::invalid(&path, e))?;
+    let seconds = args.seconds.unwrap_or(scenario.seconds);
+    let steps = (seconds / scenario.dt).round().max(1.0) as usize;
+    let mut trace = String::new();
+    if args.trace.is_some() {
+        trace.push_str("step,agent,x,z,vx,vz\n");
+    }
+    let started = Instant::now();
+    for step in 0..steps {
+        if args.trace.is_some() && step % args.trace_every == 0 {
+            record(&sim, step, &mut trace);
+        }
+        sim.step();
+        if sim.finished() {
+            break;
+        }
+    }
+    let elapsed = started.elapsed().as_secs_f64();
+    if args.trace.is_some() {
+        record(&sim, sim.steps, &mut trace);
+    }
+    let metrics = sim.metrics();
+    let ms_per_step = elapsed * 1e3 / metrics.steps.max(1) as f64;
+    print_metrics(&scenario.name, &metrics, ms_per_step);
+    if let Some(out) = &args.metrics {
+        asset::output::write_file(out, json(&metrics, ms_per_step).as_bytes())?;
+        println!("metrics     {}", out.display());
+    }
+    if let Some(out) = &args.trace {
+        asset::output::write_file(out, trace.as_bytes())?;
+        println!("trace       {}", out.display());
+    }
+    std::io::stdout().flush()?;
+    Ok(())
+}
+
+fn record(sim: &Simulation, step: usize, out: &mut String) {
+    for (i, (p, v)) in sim.positions.iter().zip(&sim.velocities).enumerate() {
+        let _ = writeln!(out, "{step},{i},{},{},{},{}", p.x, p.y, v.x, v.y);
+    }
+}
+
+fn print_metrics(name: &str, m: &Metrics, ms_per_step: f64) {
+    println!(
+        "scenario    {name}: {} agents, {} steps of {} s ({:.1} s), CPU reference on one thread",
+        m.agents,
+        m.steps,
+        m.dt,
+        m.steps as f32 * m.dt
+    );
+    println!("reached     {:.1}% (stuck: {})", 100.0 * m.reached, m.stuck);
+    println!(
+        "collisions  {:.5} per agent per step deeper than 1 cm, deepest {:.3} m (radius {} m); obstacle penetrations {}",
+        m.collisions_per_agent_step, m.max_penetration_m, m.radius, m.obstacle_penetrations
+    );
+    println!(
+        "detours     time ratio {:.3}, path ratio {:.3}",
+        m.time_ratio, m.path_ratio
+    );
+    println!(
+        "speed       {ms_per_step:.3} ms per step, {:.2} us per agent per step",
+        ms_per_step * 1e3 / m.agents.max(1) as f64
+    );
+}
+
+fn json(m: &Metrics, ms_per_step: f64) -> String {
+    serde_json::json!({
+        "agents": m.agents,
+        "steps": m.steps,
+        "dt": m.dt,
+        "radius": m.radius,
+        "reached": m.reached,
+        "stuck": m.stuck,
+        "collisions_per_agent_step": m.collisions_per_agent_step,
+        "max_penetration_m": m.max_penetration_m,
+        "obstacle_penetrations": m.obstacle_penetrations,
+        "time_ratio": m.time_ratio,
+        "path_ratio": m.path_ratio,
+        "planted_foot_speed_p95": serde_json::Value::Null,
+        "ms_per_step": ms_per_step,
+        "backend": "cpu",
+        "device": "CPU, one thread",
+    })
+    .to_string()
+}

@@ -1,0 +1,752 @@
+//! Scenarios: groups of agents with places to go among static obstacles, and the simulation
+//! that runs them at a fixed step: preferred velocities towards the goals, neighbours from the
+//! grid, ORCA's new velocities, then positions (or bodies on a gait that follow the new
+//! velocities), goals, and the metrics.
+
+use glam::Vec2;
+
+use crate::sim::crowd::SplitMix64;
+use crate::sim::neighbors::NeighborGrid;
+use crate::sim::orca::{self, Obstacles, OrcaAgent, OrcaParams, OrcaScratch};
+
+/// Where a group starts.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Placement {
+    /// Evenly round a circle.
+    Circle { center: Vec2, radius: f32 },
+    /// Rows and columns filling a rectangle.
+    Rectangle { min: Vec2, max: Vec2 },
+    /// A disk of rings `spacing` apart (and agents `spacing` apart along each ring).
+    Rings { center: Vec2, spacing: f32 },
+    /// At random in a rectangle, apart from each other and from the obstacles.
+    Random { min: Vec2, max: Vec2 },
+}
+
+/// Where a group goes.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Goals {
+    /// The point opposite its start about `center`.
+    Antipode {
+        center: Vec2,
+    },
+    Point(Vec2),
+    /// Its start moved by this much.
+    Shift(Vec2),
+    /// These in order.
+    Waypoints(Vec<Vec2>),
+    /// A new random point in a rectangle on each arrival; with probability `stand`, standing
+    /// `pause` seconds first.
+    Wander {
+        min: Vec2,
+        max: Vec2,
+        stand: f32,
+        pause: f32,
+    },
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Group {
+    pub count: usize,
+    pub placement: Placement,
+    pub goals: Goals,
+    /// Preferred speed, m/s, and the spread of it (each agent's is within +-spread).
+    pub speed: f32,
+    pub speed_spread: f32,
+    /// The fastest ORCA may choose, as a multiple of the agent's preferred speed.
+    pub max_speed_factor: f32,
+    pub radius: f32,
+    /// An agent within this distance of its final goal has arrived (and stands there).
+    pub arrive: f32,
+}
+
+/// How agents look ahead (RVO2's parameters).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Avoidance {
+    pub neighbor_dist: f32,
+    pub max_neighbors: usize,
+    pub time_horizon: f32,
+    pub time_horizon_obst: f32,
+    /// Metres added to every radius when avoiding (personal space), so that where the linear
+    /// program has no room and lets a constraint go, the bodies themselves still do not touch.
+    pub margin: f32,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scenario {
+    pub name: String,
+    pub dt: f32,
+    pub seconds: f32,
+    pub avoidance: Avoidance,
+    pub groups: Vec<Group>,
+    /// Polygons, anticlockwise; two points make a wall.
+    pub obstacles: Vec<Vec<Vec2>>,
+}
+
+/// Why a scenario cannot run.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ScenarioError {
+    #[error("group {group}: agent {agent} starts at ({x:.2}, {z:.2}), inside or against an obstacle; move the group or the obstacle")]
+    StartBlocked {
+        group: usize,
+        agent: usize,
+        x: f32,
+        z: f32,
+    },
+    #[error("agent {first} of group {first_group} and agent {second} of group {second_group} start {distance:.2} m apart and overlap (radius {radius} m); give the groups more room or fewer agents")]
+    Overlapping {
+        first_group: usize,
+        first: usize,
+        second_group: usize,
+        second: usize,
+        distance: f32,
+        radius: f32,
+    },
+    #[error(
+        "group {group}: a goal at ({x:.2}, {z:.2}) lies inside or against an obstacle; move it"
+    )]
+    GoalBlocked { group: usize, x: f32, z: f32 },
+    #[error("group {group}: cannot place {count} agents at random in the region without overlaps; make the region larger or the group smaller")]
+    NoRoom { group: usize, count: usize },
+}
+
+impl Scenario {
+    /// The same scenario with `agents` agents in all, each group scaled in proportion (at least
+    /// one agent): circles grow with their count so that neighbours keep their spacing, and
+    /// rectangles and regions grow in area, keeping their density.
+    pub fn with_agents(&self, agents: usize) -> Scenario {
+        let total: usize = self.groups.iter().map(|g| g.count).sum();
+        let factor = agents as f32 / total.max(1) as f32;
+        let mut s = self.clone();
+        for g in &mut s.groups {
+            let count = ((g.count as f32 * factor).round() as usize).max(1);
+            let grow = (count as f32 / g.count as f32).sqrt();
+            let spread = |min: Vec2, max: Vec2| {
+                let c = (min + max) / 2.0;
+                (c + (min - c) * grow, c + (max - c) * grow)
+            };
+            match &mut g.placement {
+                Placement::Circle { radius, .. } => *radius *= count as f32 / g.count as f32,
+                Placement::Rectangle { min, max } | Placement::Random { min, max } => {
+                    (*min, *max) = spread(*min, *max);
+                }
+                Placement::Rings { .. } => {}
+            }
+            g.count = count;
+        }
+        s
+    }
+}
+
+/// What a run measured.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Metrics {
+    pub agents: usize,
+    pub steps: usize,
+    pub dt: f32,
+    /// The largest agent radius.
+    pub radius: f32,
+    /// Fraction of agents at their final goal (wandering agents: that reached a goal).
+    pub reached: f32,
+    /// Agents slower than 0.05 m/s for more than 10 s away from their goal.
+    pub stuck: usize,
+    /// Pairs closer than the sum of their radii by more than 1 cm, per agent per step.
+    pub collisions_per_agent_step: f64,
+    pub max_penetration_m: f32,
+    /// Agent steps with an agent overlapping an obstacle by more than 1 cm.
+    pub obstacle_penetrations: usize,
+    /// Over completed legs: time taken over the time at preferred speed in a straight line.
+    pub time_ratio: f32,
+    /// Over completed legs: path length over the straight-line length.
+    pub path_ratio: f32,
+}
+
+/// An agent's progress towards its goals.
+#[derive(Debug, Clone)]
+struct Progress {
+    goal: Vec2,
+    /// Index of the next waypoint, for waypoint goals.
+    waypoint: usize,
+    done: bool,
+    reached_any: bool,
+    standing_until: f32,
+    leg_start: Vec2,
+    leg_time: f32,
+    leg_path: f32,
+    /// Seconds spent slow away from the goal (the stuck rule and metric).
+    slow_for: f32,
+    stuck_for: f32,
+    sidestep_until: f32,
+    rng: SplitMix64,
+}
+
+/// Seconds slow before an agent steps aside (up to twice that, by agent), and for how long
+/// it does.
+const SIDESTEP_AFTER: f32 = 3.0;
+const SIDESTEP_FOR: f32 = 1.0;
+/// Slower than this fraction of its preferred speed counts as slow for the stuck rule.
+const SLOW: f32 = 0.1;
+/// How far to the right of the way to its goal an agent prefers to walk, radians.
+pub const KEEP_RIGHT: f32 = 0.05;
+/// A waypoint on the way counts as passed within this distance, metres (a doorway is passed,
+/// not touched by everyone in turn).
+pub const WAYPOINT_REACH: f32 = 1.0;
+/// Jacobi passes of contact resolution per step.
+pub const CONTACT_PASSES: usize = 2;
+/// The symmetry-breaking perturbation of preferred velocities, m/s (as RVO2's Blocks example).
+const PERTURBATION: f32 = 1e-4;
+
+/// A scenario running.
+pub struct Simulation {
+    pub positions: Vec<Vec2>,
+    pub velocities: Vec<Vec2>,
+    pub preferred: Vec<Vec2>,
+    pub radii: Vec<f32>,
+    arrive: Vec<f32>,
+    pub speeds: Vec<f32>,
+    pub max_speeds: Vec<f32>,
+    group_of: Vec<usize>,
+    goals: Vec<Goals>,
+    progress: Vec<Progress>,
+    pub obstacles: Obstacles,
+    params: OrcaParams,
+    avoidance: Avoidance,
+    grid: NeighborGrid,
+    scratch: OrcaScratch,
+    neighbours: Vec<(f32, u32)>,
+    edges: Vec<(f32, usize)>,
+    pub time: f32,
+    pub steps: usize,
+    // Metric sums.
+    collisions: u64,
+    max_penetration: f32,
+    obstacle_penetrations: usize,
+    legs: usize,
+    time_ratio_sum: f64,
+    path_ratio_sum: f64,
+}
+
+impl Simulation {
+    /// Places every group's agents (reproducibly from `seed`) and checks that none starts in
+    /// an obstacle or on another, and that no goal lies in an obstacle.
+    pub fn new(scenario: &Scenario, seed: u64) -> Result<Simulation, ScenarioError> {
+        let mut obstacles = Obstacles::default();
+        for polygon in &scenario.obstacles {
+            obstacles.add(polygon);
+        }
+        let mut rng = SplitMix64(seed);
+        let mut sim = Simulation {
+            positions: Vec::new(),
+            velocities: Vec::new(),
+            preferred: Vec::new(),
+            radii: Vec::new(),
+            arrive: Vec::new(),
+            speeds: Vec::new(),
+            max_speeds: Vec::new(),
+            group_of: Vec::new(),
+            goals: scenario.groups.iter().map(|g| g.goals.clone()).collect(),
+            progress: Vec::new(),
+            obstacles,
+            params: OrcaParams {
+                time_horizon: scenario.avoidance.time_horizon,
+                time_horizon_obst: scenario.avoidance.time_horizon_obst,
+                dt: scenario.dt,
+            },
+            avoidance: scenario.avoidance,
+            grid: NeighborGrid::default(),
+            scratch: OrcaScratch::default(),
+            neighbours: Vec::new(),
+            edges: Vec::new(),
+            time: 0.0,
+            steps: 0,
+            collisions: 0,
+            max_penetration: 0.0,
+            obstacle_penetrations: 0,
+            legs: 0,
+            time_ratio_sum: 0.0,
+            path_ratio_sum: 0.0,
+        };
+        for (gi, group) in scenario.groups.iter().enumerate() {
+            let first = sim.positions.len();
+            let starts = place(group, gi, &sim.obstacles, &mut rng)?;
+            for (k, p) in starts.into_iter().enumerate() {
+                if sim.obstacles.blocks(p, group.radius) {
+                    return Err(ScenarioError::StartBlocked {
+                        group: gi + 1,
+                        agent: k + 1,
+                        x: p.x,
+                        z: p.y,
+                    });
+                }
+                let speed = group.speed + group.speed_spread * (2.0 * rng.unit() - 1.0);
+                let mut agent_rng = SplitMix64(seed ^ (0x5EED_0000 + (first + k) as u64));
+                let goal = first_goal(group, p, &sim.obstacles, &mut agent_rng);
+                let wanders = matches!(group.goals, Goals::Wander { .. });
+                if !wanders && sim.obstacles.blocks(goal, group.radius) {
+                    return Err(ScenarioError::GoalBlocked {
+                        group: gi + 1,
+                        x: goal.x,
+                        z: goal.y,
+                    });
+                }
+                sim.positions.push(p);
+                sim.velocities.push(Vec2::ZERO);
+                sim.preferred.push(Vec2::ZERO);
+                sim.radii.push(group.radius);
+                sim.arrive.push(group.arrive);
+                sim.speeds.push(speed);
+                sim.max_speeds.push(speed * group.max_speed_factor);
+                sim.group_of.push(gi);
+                sim.progress.push(Progress {
+                    goal,
+                    waypoint: 0,
+                    done: false,
+                    reached_any: false,
+                    standing_until: 0.0,
+                    leg_start: p,
+                    leg_time: 0.0,
+                    leg_path: 0.0,
+                    slow_for: 0.0,
+                    stuck_for: 0.0,
+                    sidestep_until: 0.0,
+                    rng: agent_rng,
+                });
+            }
+            for goal in goal_points(&group.goals) {
+                if sim.obstacles.blocks(goal, group.radius) {
+                    return Err(ScenarioError::GoalBlocked {
+                        group: gi + 1,
+                        x: goal.x,
+                        z: goal.y,
+                    });
+                }
+            }
+        }
+        sim.check_overlaps()?;
+        Ok(sim)
+    }
+
+    fn check_overlaps(&mut self) -> Result<(), ScenarioError> {
+        let cell = self.avoidance.neighbor_dist.max(2.0 * self.max_radius());
+        self.grid.build(&self.positions, cell);
+        for i in 0..self.positions.len() {
+            self.grid
+                .nearest(&self.positions, i, 1, cell, &mut self.neighbours);
+            if let Some(&(d, j)) = self.neighbours.first() {
+                let limit = self.radii[i] + self.radii[j as usize];
+                if d.sqrt() < limit - 0.01 {
+                    let (a, b) = (i.min(j as usize), i.max(j as usize));
+                    let within = |k: usize| {
+                        let g = self.group_of[k];
+                        (
+                            g + 1,
+                            k - self.group_of.iter().position(|&x| x == g).unwrap_or(0) + 1,
+                        )
+                    };
+                    let ((first_group, first), (second_group, second)) = (within(a), within(b));
+                    return Err(ScenarioError::Overlapping {
+                        first_group,
+                        first,
+                        second_group,
+                        second,
+                        distance: d.sqrt(),
+                        radius: self.radii[i],
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+
+    pub fn len(&self) -> usize {
+        self.positions.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.positions.is_empty()
+    }
+
+    pub fn max_radius(&self) -> f32 {
+        self.radii.iter().copied().fold(0.0, f32::max)
+    }
+
+    /// The preferred velocities of this step: towards each agent's goal at its preferred
+    /// speed, slowing within a second of it; standing still where it stands; turned aside
+    /// while it steps aside; and a tiny deterministic perturbation that breaks symmetric
+    /// deadlocks.
+    pub fn prefer(&mut self) {
+        for i in 0..self.len() {
+            let p = &self.progress[i];
+            let to_goal = p.goal - self.positions[i];
+            let mut v = if self.time < p.standing_until || p.done {
+                Vec2::ZERO
+            } else {
+                to_goal.clamp_length_max(self.speeds[i])
+            };
+            if self.time < p.sidestep_until {
+                // Stepping aside, 60 degrees off the way to the goal: to the right for even
+                // agents, to the left for odd, so that neighbours stuck together part.
+                let side = if i % 2 == 0 { -1.0 } else { 1.0 };
+                v = Vec2::from_angle(side * std::f32::consts::FRAC_PI_3).rotate(v);
+            }
+            let (angle, size) = perturbation(i, self.steps);
+            self.preferred[i] = v + Vec2::from_angle(angle) * size;
+        }
+    }
+
+    /// One step: preferred velocities, neighbours, ORCA's new velocities, positions, goals.
+    pub fn step(&mut self) {
+        self.prefer();
+        let new = self.new_velocities();
+        self.advance(&new);
+    }
+
+    /// ORCA's new velocity for every agent from the current positions and velocities.
+    pub fn new_velocities(&mut self) -> Vec<Vec2> {
+        let n = self.len();
+        self.grid
+            .build(&self.positions, self.avoidance.neighbor_dist);
+        let mut out = Vec::with_capacity(n);
+        for i in 0..n {
+            self.grid.nearest(
+                &self.positions,
+                i,
+                self.avoidance.max_neighbors,
+                self.avoidance.neighbor_dist,
+                &mut self.neighbours,
+            );
+            let margin = self.avoidance.margin;
+            // Among others, people keep a little to the right, which sorts counter-flows
+            // into lanes and turns a symmetric jam into a roundabout.
+            let preferred = if self.neighbours.is_empty() {
+                self.preferred[i]
+            } else {
+                Vec2::from_angle(-KEEP_RIGHT).rotate(self.preferred[i])
+            };
+            let me = OrcaAgent {
+                position: self.positions[i],
+                velocity: self.velocities[i],
+                radius: self.radii[i] + margin,
+            };
+            let range = self.params.time_horizon_obst * self.max_speeds[i] + self.radii[i];
+            self.obstacles.near(me.position, range, &mut self.edges);
+            let (positions, velocities, radii) = (&self.positions, &self.velocities, &self.radii);
+            let neighbours = self.neighbours.iter().map(|&(_, j)| OrcaAgent {
+                position: positions[j as usize],
+                velocity: velocities[j as usize],
+                radius: radii[j as usize] + margin,
+            });
+            out.push(orca::new_velocity(
+                &me,
+                preferred,
+                self.max_speeds[i],
+                neighbours,
+                &self.obstacles,
+                &self.edges,
+                &self.params,
+                &mut self.scratch,
+            ));
+        }
+        out
+    }
+
+    /// Takes the agents' velocities (at once: point agents) and moves them a step, then
+    /// updates their goals and the metrics.
+    pub fn advance(&mut self, velocities: &[Vec2]) {
+        let dt = self.params.dt;
+        let before = self.positions.clone();
+        self.velocities.copy_from_slice(velocities);
+        for (p, v) in self.positions.iter_mut().zip(velocities) {
+            *p += *v * dt;
+        }
+        self.resolve_contacts();
+        for ((progress, p), b) in self.progress.iter_mut().zip(&self.positions).zip(&before) {
+            progress.leg_path += (*p - *b).length();
+        }
+        self.time += dt;
+        self.steps += 1;
+        self.update_goals();
+    }
+
+    /// Where agents overlap after a step (ORCA's linear program had no room, or the 3-D
+    /// fallback let some constraint go), they push each other apart, each by half the
+    /// overlap averaged over its contacts, and out of obstacles: up to [`CONTACT_PASSES`]
+    /// Jacobi passes (every correction from the same positions, then all applied), the same on
+    /// every backend. The pass that finds nothing to push (or the one after the last push)
+    /// measures the step.
+    fn resolve_contacts(&mut self) {
+        let n = self.len();
+        let reach = (2.0 * self.max_radius()).max(1e-3);
+        let mut push = vec![Vec2::ZERO; n];
+        for pass in 0..=CONTACT_PASSES {
+            self.grid.build(&self.positions, reach);
+            let (mut collisions, mut deepest, mut in_obstacles, mut pushed) =
+                (0u64, 0.0f32, 0, false);
+            for (i, correction) in push.iter_mut().enumerate() {
+                *correction = Vec2::ZERO;
+                self.grid
+                    .nearest(&self.positions, i, 16, reach, &mut self.neighbours);
+                let mut contacts = 0;
+                for &(d, j) in &self.neighbours {
+                    let j = j as usize;
+                    let overlap = self.radii[i] + self.radii[j] - d.sqrt();
+                    if overlap > 0.0 && d > 0.0 {
+                        let away = (self.positions[i] - self.positions[j]) / d.sqrt();
+                        *correction += away * (0.5 * overlap);
+                        contacts += 1;
+                        if j > i {
+                            collisions += u64::from(overlap > 0.01);
+                            deepest = deepest.max(overlap);
+                        }
+                    }
+                }
+                if contacts > 1 {
+                    *correction /= contacts as f32;
+                }
+                let out = self.obstacles.push_out(self.positions[i], self.radii[i]);
+                if out.length() > 0.01 {
+                    in_obstacles += 1;
+                }
+                *correction += out;
+                pushed |= *correction != Vec2::ZERO;
+            }
+            if !pushed || pass == CONTACT_PASSES {
+                self.collisions += collisions;
+                self.max_penetration = self.max_penetration.max(deepest);
+                self.obstacle_penetrations += in_obstacles;
+                return;
+            }
+            for (p, c) in self.positions.iter_mut().zip(&push) {
+                *p += *c;
+            }
+        }
+    }
+
+    fn update_goals(&mut self) {
+        let dt = self.params.dt;
+        for i in 0..self.len() {
+            let position = self.positions[i];
+            let radius = self.radii[i];
+            let speed = self.speeds[i];
+            let group = self.group_of[i];
+            let p = &mut self.progress[i];
+            p.leg_time += dt;
+            // Waypoints on the way are reached within the radius, the final goal within the
+            // group's arrival distance.
+            let last = match &self.goals[group] {
+                Goals::Waypoints(points) => p.waypoint + 1 == points.len(),
+                Goals::Wander { .. } => false,
+                _ => true,
+            };
+            let arrive = if last {
+                self.arrive[i].max(radius)
+            } else {
+                WAYPOINT_REACH.max(radius)
+            };
+            let near = (p.goal - position).length() <= arrive;
+            if near && !p.done && self.time >= p.standing_until {
+                // A leg is complete.
+                // The straight line ends where the goal is reached, short of it.
+                let straight = (p.goal - p.leg_start).length() - arrive;
+                if straight > 2.0 * radius {
+                    self.legs += 1;
+                    self.time_ratio_sum += f64::from(p.leg_time / (straight / speed));
+                    self.path_ratio_sum += f64::from(p.leg_path / straight);
+                }
+                p.reached_any = true;
+                match &self.goals[group] {
+                    Goals::Waypoints(points) if p.waypoint + 1 < points.len() => {
+                        p.waypoint += 1;
+                        p.goal = points[p.waypoint];
+                    }
+                    Goals::Wander {
+                        min,
+                        max,
+                        stand,
+                        pause,
+                    } => {
+                        if p.rng.unit() < *stand {
+                            p.standing_until = self.time + pause * (0.5 + p.rng.unit());
+                        }
+                        p.goal = random_point(*min, *max, radius, &self.obstacles, &mut p.rng);
+                    }
+                    _ => p.done = true,
+                }
+                p.leg_start = position;
+                p.leg_time = 0.0;
+                p.leg_path = 0.0;
+            }
+            // The stuck rule: slow for a while far from the goal, it steps aside.
+            let far = (p.goal - position).length() > 2.0 * arrive;
+            let waiting = self.time < p.standing_until || p.done;
+            let speed_now = self.velocities[i].length();
+            if far && !waiting && speed_now < SLOW * speed {
+                p.slow_for += dt;
+                // Each after its own while, so that a stuck crowd does not step aside as one.
+                let after = SIDESTEP_AFTER * (1.0 + perturbation(i, 0).0 / std::f32::consts::TAU);
+                if p.slow_for > after {
+                    p.sidestep_until = self.time + SIDESTEP_FOR;
+                    p.slow_for = 0.0;
+                }
+            } else {
+                p.slow_for = 0.0;
+            }
+            if far && !waiting && speed_now < 0.05 {
+                p.stuck_for += dt;
+            } else {
+                p.stuck_for = 0.0;
+            }
+        }
+    }
+
+    /// The metrics so far.
+    pub fn metrics(&self) -> Metrics {
+        let n = self.len().max(1);
+        let reached = self
+            .progress
+            .iter()
+            .zip(&self.group_of)
+            .filter(|(p, &g)| match self.goals[g] {
+                Goals::Wander { .. } => p.reached_any,
+                _ => p.done,
+            })
+            .count();
+        Metrics {
+            agents: self.len(),
+            steps: self.steps,
+            dt: self.params.dt,
+            radius: self.max_radius(),
+            reached: reached as f32 / n as f32,
+            stuck: self.progress.iter().filter(|p| p.stuck_for > 10.0).count(),
+            collisions_per_agent_step: self.collisions as f64
+                / (n as f64 * self.steps.max(1) as f64),
+            max_penetration_m: self.max_penetration,
+            obstacle_penetrations: self.obstacle_penetrations,
+            time_ratio: (self.time_ratio_sum / self.legs.max(1) as f64) as f32,
+            path_ratio: (self.path_ratio_sum / self.legs.max(1) as f64) as f32,
+        }
+    }
+
+    /// Whether every agent with a final goal is there (wanderers never are).
+    pub fn finished(&self) -> bool {
+        self.progress.iter().all(|p| p.done)
+    }
+}
+
+/// The perturbation of agent `i`'s preferred velocity at step `step`: an angle and a size up
+/// to [`PERTURBATION`], from a hash of both (the same on every backend).
+pub fn perturbation(i: usize, step: usize) -> (f32, f32) {
+    let mut h = (i as u32).wrapping_mul(0x9E37_79B9) ^ (step as u32).wrapping_mul(0x85EB_CA6B);
+    let mut next = || {
+        h ^= h >> 16;
+        h = h.wrapping_mul(0x7FEB_352D);
+        h ^= h >> 15;
+        h = h.wrapping_mul(0x846C_A68B);
+        h ^= h >> 16;
+        (h >> 8) as f32 / (1u32 << 24) as f32
+    };
+    (next() * std::f32::consts::TAU, next() * PERTURBATION)
+}
+
+fn place(
+    group: &Group,
+    gi: usize,
+    obstacles: &Obstacles,
+    rng: &mut SplitMix64,
+) -> Result<Vec<Vec2>, ScenarioError> {
+    let n = group.count;
+    Ok(match group.placement {
+        Placement::Circle { center, radius } => (0..n)
+            .map(|k| {
+                let a = std::f32::consts::TAU * k as f32 / n as f32;
+                center + radius * Vec2::new(a.cos(), a.sin())
+            })
+            .collect(),
+        Placement::Rectangle { min, max } => {
+            let size = max - min;
+            let cols = ((n as f32 * size.x / size.y.max(1e-3)).sqrt().ceil() as usize).max(1);
+            let rows = n.div_ceil(cols);
+            (0..n)
+                .map(|k| {
+                    let (c, r) = (k % cols, k / cols);
+                    min + size
+                        * Vec2::new(
+                            (c as f32 + 0.5) / cols as f32,
+                            (r as f32 + 0.5) / rows as f32,
+                        )
+                })
+                .collect()
+        }
+        Placement::Rings { center, spacing } => {
+            let mut out = vec![center];
+            let mut ring = 1;
+            while out.len() < n {
+                let r = ring as f32 * spacing;
+                let count = (std::f32::consts::TAU * ring as f32).floor() as usize;
+                for k in 0..count.min(n - out.len()) {
+                    let a = std::f32::consts::TAU * k as f32 / count as f32;
+                    out.push(center + r * Vec2::new(a.cos(), a.sin()));
+                }
+                ring += 1;
+            }
+            out.truncate(n);
+            out
+        }
+        Placement::Random { min, max } => {
+            let mut out: Vec<Vec2> = Vec::with_capacity(n);
+            let gap = 2.0 * group.radius + 0.05;
+            let mut tries = 0;
+            while out.len() < n {
+                tries += 1;
+                if tries > 200 * n + 1000 {
+                    return Err(ScenarioError::NoRoom {
+                        group: gi + 1,
+                        count: n,
+                    });
+                }
+                let p = min + (max - min) * Vec2::new(rng.unit(), rng.unit());
+                if obstacles.blocks(p, group.radius + 0.05)
+                    || out.iter().any(|q| (*q - p).length() < gap)
+                {
+                    continue;
+                }
+                out.push(p);
+            }
+            out
+        }
+    })
+}
+
+fn first_goal(group: &Group, start: Vec2, obstacles: &Obstacles, rng: &mut SplitMix64) -> Vec2 {
+    match &group.goals {
+        Goals::Antipode { center } => 2.0 * *center - start,
+        Goals::Point(p) => *p,
+        Goals::Shift(by) => start + *by,
+        Goals::Waypoints(points) => points[0],
+        Goals::Wander { min, max, .. } => random_point(*min, *max, group.radius, obstacles, rng),
+    }
+}
+
+/// The fixed goal points of a group, to check against the obstacles.
+fn goal_points(goals: &Goals) -> Vec<Vec2> {
+    match goals {
+        Goals::Point(p) => vec![*p],
+        Goals::Waypoints(points) => points.clone(),
+        _ => Vec::new(),
+    }
+}
+
+fn random_point(
+    min: Vec2,
+    max: Vec2,
+    radius: f32,
+    obstacles: &Obstacles,
+    rng: &mut SplitMix64,
+) -> Vec2 {
+    for _ in 0..64 {
+        let p = min + (max - min) * Vec2::new(rng.unit(), rng.unit());
+        if !obstacles.blocks(p, radius + 0.1) {
+            return p;
+        }
+    }
+    (min + max) / 2.0
+}

@@ -1,0 +1,158 @@
+//! ORCA on the CPU (`sim::orca`, `sim::scenario`): head-on agents pass, a lone agent walks the
+//! straight line, obstacles are never entered, and RVO2's Circle arrives without collisions.
+
+use crowd::sim::scenario::{Avoidance, Goals, Group, Placement, Scenario, Simulation};
+use glam::Vec2;
+
+/// RVO2's Circle example: agents 1.5 m in radius on a circle swap to the antipode at 1 m/s
+/// (at most 2), looking 10 s ahead at 10 neighbours within 15 m, at 0.25 s steps.
+const MARGIN: f32 = 0.1;
+
+fn rvo2_circle(agents: usize) -> Scenario {
+    Scenario {
+        name: "circle".into(),
+        dt: 0.25,
+        seconds: 2000.0,
+        avoidance: Avoidance {
+            neighbor_dist: 15.0,
+            max_neighbors: 10,
+            time_horizon: 10.0,
+            time_horizon_obst: 10.0,
+            margin: MARGIN,
+        },
+        groups: vec![Group {
+            count: agents,
+            // Neighbours 5 m apart along the circle.
+            placement: Placement::Circle {
+                center: Vec2::ZERO,
+                radius: 5.0 * agents as f32 / std::f32::consts::TAU,
+            },
+            goals: Goals::Antipode { center: Vec2::ZERO },
+            speed: 1.0,
+            speed_spread: 0.0,
+            max_speed_factor: 2.0,
+            radius: 1.5,
+            arrive: 1.5,
+        }],
+        obstacles: Vec::new(),
+    }
+}
+
+fn human(count: usize, placement: Placement, goals: Goals, obstacles: Vec<Vec<Vec2>>) -> Scenario {
+    Scenario {
+        name: "test".into(),
+        dt: 1.0 / 30.0,
+        seconds: 60.0,
+        avoidance: Avoidance {
+            neighbor_dist: 5.0,
+            max_neighbors: 10,
+            time_horizon: 3.0,
+            time_horizon_obst: 2.0,
+            margin: 0.03,
+        },
+        groups: vec![Group {
+            count,
+            placement,
+            goals,
+            speed: 1.3,
+            speed_spread: 0.0,
+            max_speed_factor: 1.5,
+            radius: 0.3,
+            arrive: 0.3,
+        }],
+        obstacles,
+    }
+}
+
+fn run(sim: &mut Simulation, seconds: f32) {
+    let steps = (seconds / sim.metrics().dt) as usize;
+    for _ in 0..steps {
+        sim.step();
+        if sim.finished() {
+            break;
+        }
+    }
+}
+
+#[test]
+fn two_agents_head_on_pass_each_other() {
+    let scenario = human(
+        2,
+        Placement::Circle {
+            center: Vec2::ZERO,
+            radius: 5.0,
+        },
+        Goals::Antipode { center: Vec2::ZERO },
+        Vec::new(),
+    );
+    let mut sim = Simulation::new(&scenario, 1).unwrap();
+    run(&mut sim, 30.0);
+    let m = sim.metrics();
+    assert_eq!(m.reached, 1.0, "{m:?}");
+    assert_eq!(m.collisions_per_agent_step, 0.0, "{m:?}");
+    // They swerved round each other, but not far.
+    assert!(m.path_ratio > 1.0 && m.path_ratio < 1.1, "{m:?}");
+}
+
+#[test]
+fn a_lone_agent_walks_the_straight_line_at_its_preferred_speed() {
+    let scenario = human(
+        1,
+        Placement::Circle {
+            center: Vec2::new(5.0, 0.0),
+            radius: 5.0,
+        },
+        Goals::Point(Vec2::new(30.0, 0.0)),
+        Vec::new(),
+    );
+    let mut sim = Simulation::new(&scenario, 1).unwrap();
+    run(&mut sim, 40.0);
+    let m = sim.metrics();
+    assert_eq!(m.reached, 1.0, "{m:?}");
+    assert!((m.path_ratio - 1.0).abs() < 1e-3, "{m:?}");
+    // 20 m at 1.3 m/s, the last second slowing down onto the goal.
+    assert!(m.time_ratio < 1.07, "{m:?}");
+}
+
+#[test]
+fn agents_never_enter_an_obstacle() {
+    // Twenty agents walk at a box between them and their goal, past its corner.
+    let block = vec![
+        Vec2::new(-2.0, -2.0),
+        Vec2::new(2.0, -2.0),
+        Vec2::new(2.0, 2.0),
+        Vec2::new(-2.0, 2.0),
+    ];
+    let scenario = human(
+        20,
+        Placement::Rectangle {
+            min: Vec2::new(-4.0, -12.0),
+            max: Vec2::new(4.0, -8.0),
+        },
+        Goals::Point(Vec2::new(3.5, 12.0)),
+        vec![block],
+    );
+    // All make for one point: they have arrived within 2.5 m of it.
+    let mut scenario = scenario;
+    scenario.groups[0].arrive = 2.5;
+    let mut sim = Simulation::new(&scenario, 1).unwrap();
+    run(&mut sim, 60.0);
+    let m = sim.metrics();
+    assert_eq!(m.obstacle_penetrations, 0, "{m:?}");
+    assert_eq!(m.reached, 1.0, "{m:?}");
+}
+
+#[test]
+fn rvo2s_circle_of_1000_arrives_within_the_targets() {
+    // RVO2 itself, on this kind of machine: 0.017 collisions per agent step, 0.84 m deep at
+    // most, time ratio 1.29, path ratio 1.08.
+    let mut sim = Simulation::new(&rvo2_circle(1000), 1).unwrap();
+    run(&mut sim, 4000.0);
+    let m = sim.metrics();
+    println!("{m:?}");
+    assert_eq!(m.reached, 1.0, "{m:?}");
+    assert_eq!(m.stuck, 0, "{m:?}");
+    assert!(m.collisions_per_agent_step <= 0.002, "{m:?}");
+    assert!(m.max_penetration_m <= 0.10, "{m:?}");
+    assert!(m.time_ratio <= 1.29 && m.path_ratio <= 1.08, "{m:?}");
+}

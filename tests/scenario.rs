@@ -1,0 +1,167 @@
+//! Scenario files: the shipped ones load and their agents arrive; bad ones are refused with the
+//! file, the line and what to fix; `crowd simulate` prints and writes the metrics.
+
+mod common;
+
+use std::path::Path;
+
+use crowd::asset;
+use crowd::sim::scenario::Simulation;
+
+fn error_of(text: &str) -> String {
+    let path = Path::new("bad.scenario.xml");
+    match asset::scenario::parse(text, path) {
+        Ok(file) => match Simulation::new(&file.scenario, 1) {
+            Ok(_) => panic!("accepted:\n{text}"),
+            Err(e) => asset::scenario::invalid(path, e).to_string(),
+        },
+        Err(e) => e.to_string(),
+    }
+}
+
+const GROUP: &str = r#"<group count="4" speed="1.3" radius="0.3"><circle center="0 0" radius="5"/><antipode center="0 0"/></group>"#;
+
+#[test]
+fn every_shipped_scenario_loads_and_places_its_agents() {
+    for name in asset::SHIPPED_SCENARIOS {
+        let file = asset::scenario::load(&asset::scenario_path(name))
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
+        let sim = Simulation::new(&file.scenario, 1).unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert!(!sim.is_empty(), "{name}");
+    }
+}
+
+#[test]
+fn bad_scenario_files_name_the_file_the_line_and_what_to_fix() {
+    let cases: Vec<(String, &[&str])> = vec![
+        (
+            format!(r#"<scenario dt="0" seconds="10">{GROUP}</scenario>"#),
+            &["bad.scenario.xml:1", "'dt' is 0", "above 0"],
+        ),
+        (
+            format!(r#"<scenario dt="-0.1" seconds="10">{GROUP}</scenario>"#),
+            &["'dt' is -0.1"],
+        ),
+        (
+            r#"<scenario dt="0.1" seconds="10"><group count="4" speed="0" radius="0.3"><circle center="0 0" radius="5"/><antipode center="0 0"/></group></scenario>"#.into(),
+            &["'speed' is 0"],
+        ),
+        (
+            r#"<scenario dt="0.1" seconds="10"><group count="4" speed="1" radius="-1"><circle center="0 0" radius="5"/><antipode center="0 0"/></group></scenario>"#.into(),
+            &["'radius' is -1"],
+        ),
+        (
+            format!(r#"<scenario dt="0.1" seconds="10">{GROUP}<obstacle points="0 0, 1 0"/></scenario>"#),
+            &["at least 3 points, found 2", "<wall"],
+        ),
+        (
+            format!(r#"<scenario dt="0.1" seconds="10">{GROUP}<obstacle points="0 0, 0 1, 1 0"/></scenario>"#),
+            &["clockwise", "anticlockwise"],
+        ),
+        (
+            format!(r#"<scenario dt="0.1" seconds="10">{GROUP}<obstacle points="4 -1, 6 -1, 6 1, 4 1"/></scenario>"#),
+            &["bad.scenario.xml", "group 1", "inside or against an obstacle"],
+        ),
+        (
+            r#"<scenario dt="0.1" seconds="10"><group count="50" speed="1" radius="0.3"><circle center="0 0" radius="1"/><antipode center="0 0"/></group></scenario>"#.into(),
+            &["overlap", "more room"],
+        ),
+        (
+            r#"<scenario dt="0.1" seconds="10"><group count="4" speed="1" radius="0.3"><circle center="0 0" radius="5"/><goal at="20 0"/></group><obstacle points="19 -1, 21 -1, 21 1, 19 1"/></scenario>"#.into(),
+            &["goal at (20.00, 0.00)", "inside or against an obstacle"],
+        ),
+        (
+            r#"<scenario dt="0.1" seconds="10"><group count="4" speed="1" radius="0.3"><antipode center="0 0"/></group></scenario>"#.into(),
+            &["needs a start"],
+        ),
+        (
+            format!(r#"<scenario dt="0.1" seconds="10">{GROUP}<crowd/></scenario>"#),
+            &["unknown element <crowd>"],
+        ),
+        (
+            format!(r#"<scenario dt="0.1" seconds="10" gait="../elsewhere.gait.xml">{GROUP}</scenario>"#),
+            &["gait:"],
+        ),
+        (
+            format!(r#"<scenario dt="0.1" seconds="10">{GROUP}<obstacle points="0 0, 1 nan, 1 1"/></scenario>"#),
+            &["point 2", "'x z'"],
+        ),
+        (
+            r#"<scenario dt="0.1" seconds="10"><group count="4" speed="1" radius="0.3">"#.into(),
+            &["bad.scenario.xml:1:"],
+        ),
+    ];
+    for (text, wanted) in cases {
+        let message = error_of(&text);
+        for w in wanted {
+            assert!(message.contains(w), "{message}\nlacks '{w}' for:\n{text}");
+        }
+    }
+}
+
+#[test]
+fn crowd_simulate_prints_and_writes_the_metrics() {
+    let dir = common::temp_dir("simulate");
+    let outcome = common::run_crowd(
+        &dir,
+        &[
+            "simulate",
+            "circle",
+            "--agents",
+            "100",
+            "--metrics",
+            "m.json",
+            "--trace",
+            "t.csv",
+            "--trace-every",
+            "30",
+        ],
+    );
+    assert_eq!(outcome.code, 0, "{}", outcome.stderr);
+    assert!(
+        outcome.stdout.contains("reached     100.0%"),
+        "{}",
+        outcome.stdout
+    );
+    let m: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("m.json")).unwrap()).unwrap();
+    for key in [
+        "agents",
+        "steps",
+        "dt",
+        "radius",
+        "reached",
+        "stuck",
+        "collisions_per_agent_step",
+        "max_penetration_m",
+        "obstacle_penetrations",
+        "time_ratio",
+        "path_ratio",
+        "planted_foot_speed_p95",
+        "ms_per_step",
+        "backend",
+        "device",
+    ] {
+        assert!(m.get(key).is_some(), "no {key} in {m}");
+    }
+    assert_eq!(m["agents"], 100);
+    assert_eq!(m["reached"], 1.0);
+    let trace = std::fs::read_to_string(dir.join("t.csv")).unwrap();
+    assert!(
+        trace.starts_with("step,agent,x,z,vx,vz\n0,0,"),
+        "{}",
+        &trace[..80]
+    );
+    // A circle of 100 keeps the spacing of 250: radius 39.79 x 100 / 250.
+    let first: Vec<f32> = trace
+        .lines()
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    assert!((first[2] - 39.79 * 100.0 / 250.0).abs() < 1e-3, "{first:?}");
+    let bad = common::run_crowd(&dir, &["simulate", "nowhere"]);
+    assert_eq!(bad.code, 1);
+    assert!(bad.stderr.contains("nowhere"), "{}", bad.stderr);
+}
