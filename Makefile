@@ -6,11 +6,11 @@ CARGO ?= cargo
 deps:
 	@bash scripts/vulkan-deps.sh
 
-# 1000 humans on the speed wave (standing, walking, running, changing), 3 s at 30 fps,
-# 1280x720: out/frame_*.png and out/crowd.gif.
+# The plaza scenario: 1000 people with places to go, strolling to running, avoiding each other
+# and the obstacles, 3 s at 30 fps, 1280x720: out/frame_*.png and out/crowd.gif.
 demo: deps
 	$(CARGO) build --release
-	./target/release/crowd render --speeds wave
+	./target/release/crowd render --scenario plaza --distance 40 --height 22
 
 # The GPU tests run on whatever Vulkan device there is (lavapipe in CI) with validation on;
 # no device fails them. The last line checks a 10k crowd and names the device it ran on.

@@ -1,6 +1,6 @@
 // Draws the crowd: every bone of every agent as a lit box, read straight from the animation
-// pass's world matrices, and the ground as a two-colour checker on the crowd's square, set in
-// darker surroundings. Colours come from src/render/scene.rs.
+// pass's world matrices, the obstacles' walls as boxes, and the ground as a two-colour checker
+// on the crowd's square, set in darker surroundings. Colours come from src/render/scene.rs.
 // Layouts are defined once in Rust (src/render/layout.rs); a test checks these against them.
 
 struct DrawParams {
@@ -37,6 +37,8 @@ var<immediate> params: DrawParams;
 @group(0) @binding(1) var<storage, read> bones: Bones;
 @group(0) @binding(2) var<storage, read> tints: Tints;
 @group(0) @binding(3) var<storage, read> palette: Palette;
+// Obstacle walls, in world space (their `joint` unused).
+@group(0) @binding(4) var<storage, read> walls: Bones;
 
 struct BoneOut {
     @builtin(position) clip: vec4<f32>,
@@ -78,6 +80,20 @@ fn bone_vertex(@builtin(vertex_index) vertex: u32, @builtin(instance_index) inst
     var out: BoneOut;
     out.clip = params.view_proj * world;
     out.color = bone.color.rgb * tints.data[agent].rgb * light;
+    return out;
+}
+
+// A wall box of the obstacles, lit as the bones are.
+@vertex
+fn wall_vertex(@builtin(vertex_index) vertex: u32, @builtin(instance_index) instance: u32) -> BoneOut {
+    let wall = walls.data[instance];
+    let world = wall.center + rotate(wall.rotation, corner(FACE_CORNERS[vertex]) * wall.size);
+    let normal = rotate(wall.rotation, FACE_NORMALS[vertex / 6u]);
+    let diffuse = max(dot(normal, params.light.xyz), 0.0);
+    let light = params.light.w + (1.0 - params.light.w) * diffuse;
+    var out: BoneOut;
+    out.clip = params.view_proj * vec4<f32>(world, 1.0);
+    out.color = wall.color.rgb * light;
     return out;
 }
 

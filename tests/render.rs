@@ -28,6 +28,7 @@ fn render(
         crowd.skeleton(),
         crowd.agents().len(),
         crowd.ground_size(),
+        &[],
         &animate,
         width,
         height,
@@ -430,4 +431,59 @@ fn crowd_render_draws_a_walking_crowd_on_the_speed_wave() {
         .collect();
     // A tenth of a second apart (six steps), the walkers have moved.
     assert!(frames[0] != frames[1] && frames[1] != frames[2]);
+}
+
+#[test]
+fn crowd_render_draws_a_scenario_with_its_obstacles() {
+    let dir = common::temp_dir("cli-render-scenario");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_crowd"))
+        .args([
+            "render",
+            "--scenario",
+            "bottleneck",
+            "--frames",
+            "2",
+            "--fps",
+            "2",
+            "--size",
+            "160x90",
+            "--no-gif",
+            "--validation",
+            "--distance",
+            "14",
+            "--height",
+            "10",
+        ])
+        .arg("--out")
+        .arg(&dir)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(
+        stderr.contains("rendering 50 humans (scenario bottleneck"),
+        "{stderr}"
+    );
+    let decode = |f: u32| {
+        let file = std::fs::File::open(dir.join(format!("frame_{f:04}.png"))).unwrap();
+        let mut reader = png::Decoder::new(std::io::BufReader::new(file))
+            .read_info()
+            .unwrap();
+        let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+        reader.next_frame(&mut buf).unwrap();
+        buf
+    };
+    let (a, b) = (decode(0), decode(1));
+    assert!(a != b, "half a second later the room looks the same");
+    // The walls are drawn in their own grey: some pixel has it (lit to some degree, so the
+    // three channels in the wall's proportions).
+    let [r, g, bl, _] = scene::WALL;
+    let walls = a
+        .chunks(3)
+        .filter(|p| {
+            let (pr, pg, pb) = (p[0] as f32, p[1] as f32, p[2] as f32);
+            pr > 20.0 && (pg / pr - g / r).abs() < 0.02 && (pb / pr - bl / r).abs() < 0.02
+        })
+        .count();
+    assert!(walls > 20, "{walls} wall pixels");
 }

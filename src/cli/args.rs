@@ -119,6 +119,11 @@ pub struct SpeedArgs {
 }
 
 impl SpeedArgs {
+    /// Whether `--gait` names another gait than the shipped one.
+    pub fn gait_given(&self) -> bool {
+        self.gait != std::path::Path::new(asset::SHIPPED_GAIT)
+    }
+
     /// The crowd on the speed wave, from `humans` and `seed`, at 60 steps a second.
     pub fn walkers(&self, humans: usize, seed: u64, import: &ImportArgs) -> Result<Walkers> {
         let set = asset::gait::load(&self.gait, &import.options())?;

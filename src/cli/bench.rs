@@ -252,6 +252,7 @@ pub fn run(
             crowd.skeleton(),
             crowd.agents().len(),
             crowd.ground_size(),
+            &[],
             &animate,
             w,
             h,

@@ -16,6 +16,7 @@ use crowd::asset::output::GifWriter;
 use crowd::render::scene::{Camera, CameraRig, Followed};
 use crowd::render::{AnimatePass, Animation, DrawPass, MotionPass};
 use crowd::sim::crowd::{Crowd, CrowdConfig};
+use crowd::sim::scenario::Simulation;
 use crowd::sim::walkers::Walkers;
 use crowd::vk::{GpuContext, GpuError};
 
@@ -34,6 +35,14 @@ pub struct RenderArgs {
     pub clips: ClipArgs,
     #[command(flatten)]
     pub speeds: SpeedArgs,
+    /// A scenario to simulate and draw (a shipped name such as plaza, or a file): agents with
+    /// goals avoiding each other and the obstacles (ORCA on the CPU), their bodies on the
+    /// gait (--gait, or the scenario's). Takes the place of --speeds and --clips.
+    #[arg(long, value_parser = values::name_or_path)]
+    pub scenario: Option<String>,
+    /// Agents in the scenario (its groups scaled in proportion).
+    #[arg(long, requires = "scenario", allow_negative_numbers = true, value_parser = values::whole::<usize>(1, crowd::asset::scenario::MAX_AGENTS as u64, "agents"))]
+    pub agents: Option<usize>,
     /// Number of frames.
     #[arg(long, default_value_t = 90, allow_negative_numbers = true, value_parser = values::whole::<u32>(1, 100_000, "frames"))]
     pub frames: u32,
@@ -81,27 +90,31 @@ pub fn run(job: &RenderArgs) -> Result<()> {
     if let Some(gif) = &gif {
         crowd::asset::output::check_output_path(gif)?;
     }
-    let scene = match job.speeds.speeds {
-        Speeds::Clips => {
-            let (skeleton, clips) = job.clips.load()?;
-            check_drawable(&skeleton)?;
-            let config = CrowdConfig::new(job.humans, job.seed);
-            Scene::Clips(Crowd::generate(skeleton, clips, &config)?)
-        }
-        Speeds::Wave => Scene::Walking(job.speeds.walkers(
-            job.humans,
-            job.seed,
-            &job.clips.import,
-        )?),
+    let scene = match (&job.scenario, job.speeds.speeds) {
+        (Some(name), _) => Scene::Scenario(Box::new(scenario_with_bodies(job, name)?)),
+        (None, speeds) => match speeds {
+            Speeds::Clips => {
+                let (skeleton, clips) = job.clips.load()?;
+                check_drawable(&skeleton)?;
+                let config = CrowdConfig::new(job.humans, job.seed);
+                Scene::Clips(Crowd::generate(skeleton, clips, &config)?)
+            }
+            Speeds::Wave => Scene::Walking(job.speeds.walkers(
+                job.humans,
+                job.seed,
+                &job.clips.import,
+            )?),
+        },
     };
+    let humans = scene.humans(job);
     let ctx = GpuContext::new(&job.gpu.options())?;
-    check_crowd_fits(&ctx, job.humans, scene.skeleton().len())?;
+    check_crowd_fits(&ctx, humans, scene.skeleton().len())?;
     crowd::render::draw::check_image_size(&ctx, job.size.0, job.size.1)?;
     crowd::asset::output::create_dir(&job.out)?;
     crowd::asset::output::stop_on_signals();
     eprintln!(
         "rendering {} humans ({}) on {}: {} frames at {} fps, {}x{}",
-        job.humans,
+        humans,
         scene.describe(job),
         ctx.device_name(),
         job.frames,
@@ -110,17 +123,22 @@ pub fn run(job: &RenderArgs) -> Result<()> {
         job.size.1
     );
     let (skeleton, ground_size) = (scene.skeleton().clone(), scene.ground_size());
-    let passes = Passes::new(&ctx, scene)?;
+    let walls = match &scene {
+        Scene::Scenario(sim) => crowd::render::scene::wall_boxes(sim.obstacle_polygons()),
+        _ => Vec::new(),
+    };
+    let mut passes = Passes::new(&ctx, scene)?;
     let draw = DrawPass::new(
         &ctx,
         &skeleton,
-        job.humans,
+        humans,
         ground_size,
+        &walls,
         passes.animation(),
         job.size.0,
         job.size.1,
     )?;
-    let result = render_frames(job, gif.as_deref(), &ctx, &passes, &draw);
+    let result = render_frames(job, gif.as_deref(), &ctx, &mut passes, &draw);
     drop((draw, passes));
     let stats = match (result, &gif) {
         (Err(e), Some(gif)) => {
@@ -193,6 +211,7 @@ struct RenderStats {
 enum Scene {
     Clips(Crowd),
     Walking(Walkers),
+    Scenario(Box<Simulation>),
 }
 
 impl Scene {
@@ -200,6 +219,7 @@ impl Scene {
         match self {
             Scene::Clips(crowd) => crowd.skeleton(),
             Scene::Walking(walkers) => walkers.skeleton(),
+            Scene::Scenario(sim) => sim.bodies().expect("with bodies").skeleton(),
         }
     }
 
@@ -207,6 +227,14 @@ impl Scene {
         match self {
             Scene::Clips(crowd) => crowd.ground_size(),
             Scene::Walking(walkers) => walkers.ground_size(),
+            Scene::Scenario(sim) => sim.bodies().expect("with bodies").ground_size(),
+        }
+    }
+
+    fn humans(&self, job: &RenderArgs) -> usize {
+        match self {
+            Scene::Scenario(sim) => sim.len(),
+            _ => job.humans,
         }
     }
 
@@ -222,6 +250,10 @@ impl Scene {
                     .collect();
                 format!("on the speed wave, gait {}", names.join(", "))
             }
+            Scene::Scenario(_) => format!(
+                "scenario {}, ORCA on the CPU",
+                job.scenario.as_deref().unwrap_or_default()
+            ),
         }
     }
 }
@@ -230,6 +262,8 @@ impl Scene {
 enum Passes {
     Clips(Crowd, Box<AnimatePass>),
     Walking(Walkers, Box<MotionPass>),
+    /// Stepped on the CPU, posed on the GPU from the uploaded states.
+    Scenario(Box<Simulation>, Box<MotionPass>),
 }
 
 impl Passes {
@@ -243,13 +277,29 @@ impl Passes {
                 let pass = Box::new(MotionPass::new(ctx, &walkers, false)?);
                 Passes::Walking(walkers, pass)
             }
+            Scene::Scenario(sim) => {
+                let pass = Box::new(MotionPass::posing(ctx, sim.bodies().expect("with bodies"))?);
+                Passes::Scenario(sim, pass)
+            }
         })
+    }
+
+    /// A simulated scenario steps up to time `t` and hands its bodies' states to the GPU.
+    fn advance(&mut self, ctx: &GpuContext, t: f32) -> Result<()> {
+        if let Passes::Scenario(sim, pass) = self {
+            let target = (t / sim.metrics().dt).round() as usize;
+            while sim.steps < target {
+                sim.step();
+            }
+            pass.upload_states(ctx, sim.bodies().expect("with bodies").states())?;
+        }
+        Ok(())
     }
 
     fn animation(&self) -> &dyn Animation {
         match self {
             Passes::Clips(_, pass) => pass.as_ref(),
-            Passes::Walking(_, pass) => pass.as_ref(),
+            Passes::Walking(_, pass) | Passes::Scenario(_, pass) => pass.as_ref(),
         }
     }
 
@@ -272,15 +322,47 @@ impl Passes {
                 };
                 rig.frame(walkers.ground_size(), followed)
             }
+            Passes::Scenario(sim, _) => {
+                let walkers = sim.bodies().expect("with bodies");
+                let followed = rig.follow.map(|i| {
+                    let s = walkers.states()[i.min(walkers.len() - 1)];
+                    Followed {
+                        root: glam::Vec3::new(s.position.x, 0.0, s.position.y),
+                        heading: s.heading,
+                        scale: 1.0,
+                    }
+                });
+                rig.frame(walkers.ground_size(), followed)
+            }
         })
     }
+}
+
+/// The scenario `name` with bodies on its gait (or `--gait`).
+fn scenario_with_bodies(job: &RenderArgs, name: &str) -> Result<Simulation> {
+    let path = crowd::asset::scenario_path(name);
+    let file = crowd::asset::scenario::load(&path)?;
+    let scenario = match job.agents {
+        Some(n) => file.scenario.with_agents(n),
+        None => file.scenario,
+    };
+    let mut sim = Simulation::new(&scenario, job.seed)
+        .map_err(|e| crowd::asset::scenario::invalid(&path, e))?;
+    let gait = match (&file.gait, job.speeds.gait_given()) {
+        (Some(g), false) => g.clone(),
+        _ => job.speeds.gait.clone(),
+    };
+    let set = crowd::asset::gait::load(&gait, &job.clips.import.options())?;
+    check_drawable(&set.skeleton)?;
+    sim.with_bodies(set.skeleton, set.clips, set.gait)?;
+    Ok(sim)
 }
 
 fn render_frames(
     job: &RenderArgs,
     gif: Option<&std::path::Path>,
     ctx: &GpuContext,
-    passes: &Passes,
+    passes: &mut Passes,
     draw: &DrawPass,
 ) -> Result<RenderStats> {
     let mut gif = gif
@@ -297,6 +379,7 @@ fn render_frames(
             break;
         }
         let t = frame as f32 / job.fps;
+        passes.advance(ctx, t)?;
         let camera = passes.camera(ctx, &rig, t)?;
         let timing = draw.render(ctx, passes.animation(), t, &camera)?;
         stats.compute_ns.extend(timing.compute_ns);

@@ -18,6 +18,7 @@ use crate::vk::frame::{Idle, FRAMES_IN_FLIGHT};
 use crate::vk::image::Image;
 use crate::vk::timer::Timer;
 use crate::vk::{shader, GpuContext, GpuError, Owned};
+use bytemuck::Zeroable;
 
 pub const COLOR_FORMAT: vk::Format = vk::Format::R8G8B8A8_UNORM;
 const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
@@ -27,10 +28,13 @@ const BOX_VERTICES: u32 = 36;
 pub struct DrawPass {
     bone_pipeline: Owned<vk::Pipeline>,
     ground_pipeline: Owned<vk::Pipeline>,
+    wall_pipeline: Owned<vk::Pipeline>,
     pipeline_layout: Owned<vk::PipelineLayout>,
     descriptors: StorageSet,
     timer: Timer,
     _bones: Buffer,
+    _walls: Buffer,
+    wall_count: u32,
     /// Per-agent colour multipliers; the viewer highlights the selected agent.
     tints: Buffer,
     _palette: Buffer,
@@ -61,12 +65,14 @@ pub fn check_image_size(ctx: &GpuContext, width: u32, height: u32) -> Result<(),
 
 impl DrawPass {
     /// Draws `agents` bodies of `skeleton` from the matrices `animation` writes, on a ground
-    /// of side `ground_size`.
+    /// of side `ground_size`, with the obstacles' `walls`.
+    #[allow(clippy::too_many_arguments)]
     pub fn new(
         ctx: &GpuContext,
         skeleton: &Skeleton,
         agents: usize,
         ground_size: f32,
+        walls: &[scene::WallBox],
         animation: &dyn Animation,
         width: u32,
         height: u32,
@@ -101,6 +107,25 @@ impl DrawPass {
         let bone_buffer = Buffer::with_data(ctx, "bones", storage, &bones)?;
         let tints = Buffer::with_data(ctx, "agent tints", storage, &tints)?;
         let palette = Buffer::with_data(ctx, "palette", storage, &[palette])?;
+        let wall_boxes: Vec<GpuBone> = walls
+            .iter()
+            .map(|w| GpuBone {
+                center: w.center.to_array(),
+                joint: 0,
+                size: w.size.to_array(),
+                pad: 0,
+                rotation: glam::Quat::from_rotation_y(w.yaw).to_array(),
+                color: scene::WALL,
+            })
+            .collect();
+        // A storage buffer holds something: one unused box when there are no walls.
+        let placeholder = [GpuBone::zeroed()];
+        let wall_data = if wall_boxes.is_empty() {
+            &placeholder[..]
+        } else {
+            &wall_boxes
+        };
+        let wall_buffer = Buffer::with_data(ctx, "obstacle walls", storage, wall_data)?;
         let extent = vk::Extent2D { width, height };
         let color = Image::new(
             ctx,
@@ -132,6 +157,7 @@ impl DrawPass {
             (slots::BONES, &bone_buffer),
             (slots::TINTS, &tints),
             (slots::PALETTE, &palette),
+            (slots::WALLS, &wall_buffer),
         ];
         let descriptors = StorageSet::new(ctx, "draw", stages, &bound)?;
         let pipeline_layout =
@@ -154,9 +180,18 @@ impl DrawPass {
             vk::CullModeFlags::NONE,
             "ground pipeline",
         )?;
+        let wall_pipeline = pipeline(
+            slots::WALL_VERTEX,
+            slots::BONE_FRAGMENT,
+            vk::CullModeFlags::BACK,
+            "wall pipeline",
+        )?;
         Ok(DrawPass {
             bone_pipeline,
             ground_pipeline,
+            wall_pipeline,
+            _walls: wall_buffer,
+            wall_count: wall_boxes.len() as u32,
             pipeline_layout,
             descriptors,
             timer: Timer::new(ctx, "draw timestamps", FRAMES_IN_FLIGHT)?,
@@ -358,6 +393,10 @@ impl DrawPass {
             d.cmd_draw(cmd, 6, 1, 0, 0);
             d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, *self.bone_pipeline);
             d.cmd_draw(cmd, BOX_VERTICES, self.agent_count * self.bone_count, 0, 0);
+            if self.wall_count > 0 {
+                d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, *self.wall_pipeline);
+                d.cmd_draw(cmd, BOX_VERTICES, self.wall_count, 0, 0);
+            }
             d.cmd_end_rendering(cmd);
         }
         self.timer.stop(ctx, cmd, slot);

@@ -139,14 +139,21 @@ pub mod draw {
     pub const BONES: Binding = Binding::new(1, "bones");
     pub const TINTS: Binding = Binding::new(2, "tints");
     pub const PALETTE: Binding = Binding::new(3, "palette");
-    pub const BINDINGS: [Binding; 4] = [MATRICES, BONES, TINTS, PALETTE];
+    pub const WALLS: Binding = Binding::new(4, "walls");
+    pub const BINDINGS: [Binding; 5] = [MATRICES, BONES, TINTS, PALETTE, WALLS];
 
     pub const BONE_VERTEX: &std::ffi::CStr = c"bone_vertex";
     pub const BONE_FRAGMENT: &std::ffi::CStr = c"bone_fragment";
     pub const GROUND_VERTEX: &std::ffi::CStr = c"ground_vertex";
     pub const GROUND_FRAGMENT: &std::ffi::CStr = c"ground_fragment";
-    pub const ENTRY_POINTS: [&std::ffi::CStr; 4] =
-        [BONE_VERTEX, BONE_FRAGMENT, GROUND_VERTEX, GROUND_FRAGMENT];
+    pub const WALL_VERTEX: &std::ffi::CStr = c"wall_vertex";
+    pub const ENTRY_POINTS: [&std::ffi::CStr; 5] = [
+        BONE_VERTEX,
+        BONE_FRAGMENT,
+        GROUND_VERTEX,
+        GROUND_FRAGMENT,
+        WALL_VERTEX,
+    ];
 }
 
 /// Push constants: the only thing that changes per frame is `time`.

@@ -31,6 +31,8 @@ pub struct MotionPass {
     _clip_data: [Buffer; 5],
     _gait: Buffer,
     states: Buffer,
+    /// Host-side copy for [`MotionPass::upload_states`].
+    upload: Buffer,
     desired: Buffer,
     waves: Buffer,
     /// World matrices, member-major: `member * joints + joint`.
@@ -40,6 +42,8 @@ pub struct MotionPass {
     params: MotionParams,
     /// Steps recorded so far: [`Animation::record`] steps up to the frame's time.
     steps: std::cell::Cell<u64>,
+    /// Whether frames step the states (or only pose what the host uploads).
+    stepping: bool,
     /// The member whose state each frame copies to the host (the viewer's selected one), and
     /// a copy per frame slot.
     watched: std::cell::Cell<u32>,
@@ -252,6 +256,7 @@ impl MotionPass {
             _clip_data: clip_data,
             _gait: gait_buffer,
             states: states_buffer,
+            upload,
             desired,
             waves,
             output,
@@ -276,8 +281,40 @@ impl MotionPass {
                 pad1: 0,
             },
             steps: std::cell::Cell::new(0),
+            stepping: true,
             watched: std::cell::Cell::new(0),
             watch,
+        })
+    }
+
+    /// A pass whose frames only pose the states the host uploads
+    /// ([`MotionPass::upload_states`]): a simulation stepped elsewhere, drawn.
+    pub fn posing(ctx: &GpuContext, walkers: &Walkers) -> Result<MotionPass, GpuError> {
+        Ok(MotionPass {
+            stepping: false,
+            ..MotionPass::new(ctx, walkers, false)?
+        })
+    }
+
+    /// Replaces every member's state, and waits. No frame that reads the states may be in
+    /// flight (a caller that waits for each frame, as `crowd render` does).
+    pub fn upload_states(&self, ctx: &GpuContext, states: &[MotionState]) -> Result<(), GpuError> {
+        let gpu: Vec<GpuMotionState> = states.iter().map(GpuMotionState::of).collect();
+        let bytes: &[u8] = bytemuck::cast_slice(&gpu);
+        self.upload.write(0, bytes);
+        ctx.submit_and_wait(|cmd| {
+            barrier::memory(
+                ctx,
+                cmd,
+                Scope::COMPUTE_READ_WRITE.and(Scope::TRANSFER_READ),
+                Scope::TRANSFER_WRITE,
+            );
+            let region = [vk::BufferCopy::default().size(bytes.len() as u64)];
+            // SAFETY: `cmd` is recording; both buffers are alive and hold every state.
+            unsafe {
+                ctx.device
+                    .cmd_copy_buffer(cmd, *self.upload.buffer, *self.states.buffer, &region)
+            };
         })
     }
 
@@ -435,7 +472,11 @@ impl Animation for MotionPass {
     /// not moved on a step: paused), then its poses.
     fn record(&self, ctx: &GpuContext, cmd: vk::CommandBuffer, t: f32, slot: usize) {
         let target = (f64::from(t.max(0.0)) / f64::from(self.params.dt)).round() as u64;
-        let due = target.saturating_sub(self.steps.get());
+        let due = if self.stepping {
+            target.saturating_sub(self.steps.get())
+        } else {
+            0
+        };
         self.timer.start(ctx, cmd, slot);
         for _ in 0..due {
             self.record_step(ctx, cmd);

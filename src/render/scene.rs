@@ -15,6 +15,41 @@ pub const SURROUNDINGS: [f32; 4] = [0.24, 0.27, 0.24, 1.0];
 /// ([`Camera::light_direction`]), so the faces the camera sees are lit.
 pub const AMBIENT: f32 = 0.4;
 
+/// Obstacle walls: their colour, height and thickness (metres).
+pub const WALL: [f32; 4] = [0.50, 0.55, 0.60, 1.0];
+pub const WALL_HEIGHT: f32 = 1.2;
+pub const WALL_THICKNESS: f32 = 0.2;
+
+/// A box of an obstacle's wall, in world space.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WallBox {
+    pub center: Vec3,
+    /// Thickness, height, length.
+    pub size: Vec3,
+    /// Radians about +Y from +Z to the wall's length.
+    pub yaw: f32,
+}
+
+/// The walls that draw obstacles (polygons, and two-point walls): one box per edge, on the
+/// ground, centred on the edge.
+pub fn wall_boxes(obstacles: &[Vec<glam::Vec2>]) -> Vec<WallBox> {
+    let mut out = Vec::new();
+    for polygon in obstacles {
+        let n = polygon.len();
+        let edges = if n == 2 { 1 } else { n };
+        for k in 0..edges {
+            let (a, b) = (polygon[k], polygon[(k + 1) % n]);
+            let along = b - a;
+            out.push(WallBox {
+                center: Vec3::new((a.x + b.x) / 2.0, WALL_HEIGHT / 2.0, (a.y + b.y) / 2.0),
+                size: Vec3::new(WALL_THICKNESS, WALL_HEIGHT, along.length() + WALL_THICKNESS),
+                yaw: along.x.atan2(along.y),
+            });
+        }
+    }
+    out
+}
+
 /// A body part, from the joint's name, for its colour.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum BodyPart {

@@ -5,9 +5,14 @@
 
 use glam::Vec2;
 
+use crate::anim::clip::Clip;
+use crate::anim::gait::Gait;
+use crate::anim::skeleton::Skeleton;
 use crate::sim::crowd::SplitMix64;
+use crate::sim::motion::{GaitScratch, MotionLimits, MotionState};
 use crate::sim::neighbors::NeighborGrid;
 use crate::sim::orca::{self, Obstacles, OrcaAgent, OrcaParams, OrcaScratch};
+use crate::sim::walkers::{Steering, Walkers, WalkersError};
 
 /// Where a group starts.
 #[derive(Debug, Clone, PartialEq)]
@@ -179,6 +184,12 @@ struct Progress {
     rng: SplitMix64,
 }
 
+/// Bodies on a gait and their scratch space.
+struct Bodies {
+    walkers: Walkers,
+    scratch: GaitScratch,
+}
+
 /// Seconds slow before an agent steps aside (up to twice that, by agent), and for how long
 /// it does.
 const SIDESTEP_AFTER: f32 = 3.0;
@@ -208,12 +219,14 @@ pub struct Simulation {
     goals: Vec<Goals>,
     progress: Vec<Progress>,
     pub obstacles: Obstacles,
+    polygons: Vec<Vec<Vec2>>,
     params: OrcaParams,
     avoidance: Avoidance,
     grid: NeighborGrid,
     scratch: OrcaScratch,
     neighbours: Vec<(f32, u32)>,
     edges: Vec<(f32, usize)>,
+    bodies: Option<Bodies>,
     pub time: f32,
     pub steps: usize,
     // Metric sums.
@@ -246,6 +259,7 @@ impl Simulation {
             goals: scenario.groups.iter().map(|g| g.goals.clone()).collect(),
             progress: Vec::new(),
             obstacles,
+            polygons: scenario.obstacles.clone(),
             params: OrcaParams {
                 time_horizon: scenario.avoidance.time_horizon,
                 time_horizon_obst: scenario.avoidance.time_horizon_obst,
@@ -256,6 +270,7 @@ impl Simulation {
             scratch: OrcaScratch::default(),
             neighbours: Vec::new(),
             edges: Vec::new(),
+            bodies: None,
             time: 0.0,
             steps: 0,
             collisions: 0,
@@ -357,6 +372,57 @@ impl Simulation {
         Ok(())
     }
 
+    /// Gives every agent a body on `gait`, facing its first goal: from now on ORCA's new
+    /// velocity is the body's desired velocity, and the agent is where its body is and moves
+    /// as it does (speeding up and turning within a person's limits, its gait following).
+    /// ORCA then plans with the velocities the bodies have, not the ones it chose.
+    pub fn with_bodies(
+        &mut self,
+        skeleton: Skeleton,
+        clips: Vec<Clip>,
+        gait: Gait,
+    ) -> Result<(), WalkersError> {
+        let fastest = gait.max_speed();
+        for m in &mut self.max_speeds {
+            *m = m.min(fastest);
+        }
+        let states: Vec<MotionState> = (0..self.len())
+            .map(|i| {
+                let to = self.progress[i].goal - self.positions[i];
+                MotionState::at(self.positions[i], to.x.atan2(to.y))
+            })
+            .collect();
+        let extent = self
+            .positions
+            .iter()
+            .map(|p| p.abs().max_element())
+            .fold(10.0f32, f32::max);
+        let walkers = Walkers::new(
+            skeleton,
+            clips,
+            gait,
+            MotionLimits::default(),
+            self.params.dt,
+            states,
+            vec![Vec2::ZERO; self.len()],
+            vec![Steering::Held; self.len()],
+            2.0 * extent + 4.0,
+        )?;
+        let scratch = GaitScratch::new(walkers.skeleton());
+        self.bodies = Some(Bodies { walkers, scratch });
+        Ok(())
+    }
+
+    /// The obstacles as the scenario gave them: polygons, and two-point walls.
+    pub fn obstacle_polygons(&self) -> &[Vec<Vec2>] {
+        &self.polygons
+    }
+
+    /// The bodies, once [`Simulation::with_bodies`] gave them.
+    pub fn bodies(&self) -> Option<&Walkers> {
+        self.bodies.as_ref().map(|b| &b.walkers)
+    }
+
     pub fn len(&self) -> usize {
         self.positions.len()
     }
@@ -454,11 +520,30 @@ impl Simulation {
     pub fn advance(&mut self, velocities: &[Vec2]) {
         let dt = self.params.dt;
         let before = self.positions.clone();
-        self.velocities.copy_from_slice(velocities);
-        for (p, v) in self.positions.iter_mut().zip(velocities) {
-            *p += *v * dt;
+        match &mut self.bodies {
+            Some(b) => {
+                for (i, v) in velocities.iter().enumerate() {
+                    b.walkers.set_desired(i, *v);
+                }
+                b.walkers.step(&mut b.scratch);
+                for (i, s) in b.walkers.states().iter().enumerate() {
+                    self.positions[i] = s.position;
+                    self.velocities[i] = s.direction() * s.speed;
+                }
+            }
+            None => {
+                self.velocities.copy_from_slice(velocities);
+                for (p, v) in self.positions.iter_mut().zip(velocities) {
+                    *p += *v * dt;
+                }
+            }
         }
         self.resolve_contacts();
+        if let Some(b) = &mut self.bodies {
+            for (i, p) in self.positions.iter().enumerate() {
+                b.walkers.state_mut(i).position = *p;
+            }
+        }
         for ((progress, p), b) in self.progress.iter_mut().zip(&self.positions).zip(&before) {
             progress.leg_path += (*p - *b).length();
         }

@@ -216,6 +216,11 @@ impl Walkers {
         self.states = states;
     }
 
+    /// Member `i`'s state, to move it (a simulation pushing bodies apart).
+    pub fn state_mut(&mut self, i: usize) -> &mut MotionState {
+        &mut self.states[i]
+    }
+
     /// Holds member `i` to `velocity` from the next step on.
     pub fn set_desired(&mut self, i: usize, velocity: Vec2) {
         self.steering[i] = Steering::Held;

@@ -196,6 +196,7 @@ impl Session {
             skeleton,
             self.animated.len(),
             ground_size,
+            &[],
             self.animated.animation(),
             extent.width,
             extent.height,
