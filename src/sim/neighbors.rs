@@ -15,6 +15,8 @@ pub struct NeighborGrid {
     starts: Vec<u32>,
     /// Agents, bucket by bucket, each bucket in agent order.
     order: Vec<u32>,
+    /// Their positions in the same order, so that a bucket is read in one run of memory.
+    sorted: Vec<Vec2>,
     buckets: Vec<u32>,
 }
 
@@ -54,9 +56,53 @@ impl NeighborGrid {
         self.order.clear();
         self.order.resize(n, 0);
         let mut fill = self.starts[..size].to_vec();
+        self.sorted.clear();
+        self.sorted.resize(n, Vec2::ZERO);
         for (i, &b) in self.buckets.iter().enumerate() {
-            self.order[fill[b as usize] as usize] = i as u32;
+            let at = fill[b as usize] as usize;
+            self.order[at] = i as u32;
+            self.sorted[at] = positions[i];
             fill[b as usize] += 1;
+        }
+    }
+
+    /// The buckets of the 3 x 3 cells around `p`, each once (two cells may share one), as
+    /// ranges of `order`: `runs[..count]`.
+    fn around(&self, p: Vec2) -> ([std::ops::Range<usize>; 9], usize) {
+        let (cx, cy) = cell_of(p, self.cell);
+        let mut buckets = [0u32; 9];
+        let mut runs: [std::ops::Range<usize>; 9] = Default::default();
+        let mut count = 0;
+        for dy in -1..=1 {
+            for dx in -1..=1 {
+                let b = bucket_of((cx + dx, cy + dy), self.mask);
+                let mut seen = false;
+                for &earlier in &buckets[..count] {
+                    seen |= earlier == b;
+                }
+                let (start, end) = (self.starts[b as usize], self.starts[b as usize + 1]);
+                if !seen && start < end {
+                    buckets[count] = b;
+                    runs[count] = start as usize..end as usize;
+                    count += 1;
+                }
+            }
+        }
+        (runs, count)
+    }
+
+    /// Calls `visit(j, squared distance)` for every other agent within `range` (at most the
+    /// cell size) of agent `i`, in no particular order.
+    pub fn within(&self, p: Vec2, i: usize, range: f32, mut visit: impl FnMut(usize, f32)) {
+        let range_sq = range * range;
+        let (runs, count) = self.around(p);
+        for run in runs[..count].iter().cloned() {
+            for (&j, &q) in self.order[run.clone()].iter().zip(&self.sorted[run]) {
+                let d = (q - p).length_squared();
+                if d < range_sq && j as usize != i {
+                    visit(j as usize, d);
+                }
+            }
         }
     }
 
@@ -75,25 +121,14 @@ impl NeighborGrid {
             return;
         }
         let p = positions[i];
-        let (cx, cy) = cell_of(p, self.cell);
         let mut range_sq = range * range;
-        let mut seen = [u32::MAX; 9];
-        for (n, (dx, dy)) in (-1..=1)
-            .flat_map(|dy| (-1..=1).map(move |dx| (dx, dy)))
-            .enumerate()
-        {
-            let b = bucket_of((cx + dx, cy + dy), self.mask);
-            // Two cells may share a bucket: scan it once.
-            if seen[..n].contains(&b) {
-                continue;
-            }
-            seen[n] = b;
-            let (start, end) = (self.starts[b as usize], self.starts[b as usize + 1]);
-            for &j in &self.order[start as usize..end as usize] {
+        let (runs, count) = self.around(p);
+        for run in runs[..count].iter().cloned() {
+            for (&j, &q) in self.order[run.clone()].iter().zip(&self.sorted[run]) {
                 if j as usize == i {
                     continue;
                 }
-                let d = (positions[j as usize] - p).length_squared();
+                let d = (q - p).length_squared();
                 if d >= range_sq {
                     continue;
                 }

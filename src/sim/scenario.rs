@@ -566,16 +566,14 @@ impl Simulation {
             self.grid.build(&self.positions, reach);
             let (mut collisions, mut deepest, mut in_obstacles, mut pushed) =
                 (0u64, 0.0f32, 0, false);
+            let (positions, radii) = (&self.positions, &self.radii);
             for (i, correction) in push.iter_mut().enumerate() {
                 *correction = Vec2::ZERO;
-                self.grid
-                    .nearest(&self.positions, i, 16, reach, &mut self.neighbours);
                 let mut contacts = 0;
-                for &(d, j) in &self.neighbours {
-                    let j = j as usize;
-                    let overlap = self.radii[i] + self.radii[j] - d.sqrt();
+                self.grid.within(positions[i], i, reach, |j, d| {
+                    let overlap = radii[i] + radii[j] - d.sqrt();
                     if overlap > 0.0 && d > 0.0 {
-                        let away = (self.positions[i] - self.positions[j]) / d.sqrt();
+                        let away = (positions[i] - positions[j]) / d.sqrt();
                         *correction += away * (0.5 * overlap);
                         contacts += 1;
                         if j > i {
@@ -583,7 +581,7 @@ impl Simulation {
                             deepest = deepest.max(overlap);
                         }
                     }
-                }
+                });
                 if contacts > 1 {
                     *correction /= contacts as f32;
                 }
