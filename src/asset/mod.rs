@@ -67,6 +67,10 @@ pub const SHIPPED_FILES: &[(&str, &str)] = &[
         include_str!("../../scenarios/circle-rvo2.scenario.xml"),
     ),
     (
+        "scenarios/disk-rvo2.scenario.xml",
+        include_str!("../../scenarios/disk-rvo2.scenario.xml"),
+    ),
+    (
         "scenarios/blocks.scenario.xml",
         include_str!("../../scenarios/blocks.scenario.xml"),
     ),
@@ -92,6 +96,7 @@ pub const SHIPPED_FILES: &[(&str, &str)] = &[
 pub const SHIPPED_SCENARIOS: &[&str] = &[
     "circle",
     "circle-rvo2",
+    "disk-rvo2",
     "blocks",
     "crossing",
     "corridor",

@@ -41,9 +41,22 @@ pub struct BenchArgs {
     pub size: (u32, u32),
     #[command(flatten)]
     pub gpu: GpuArgs,
+    /// Measure a scenario's simulation step instead (a shipped name or a file), at each of
+    /// --agents.
+    #[arg(long, value_parser = values::name_or_path)]
+    pub scenario: Option<String>,
+    /// Agents in the scenario, comma-separated (its groups scaled in proportion).
+    #[arg(long, value_delimiter = ',', default_value = "1000,10000", allow_hyphen_values = true, value_parser = values::humans)]
+    pub agents: Vec<usize>,
+    /// Steps measured per size, after as many unmeasured.
+    #[arg(long, default_value_t = 200, allow_negative_numbers = true, value_parser = values::whole::<usize>(1, 1_000_000, "steps"))]
+    pub steps: usize,
 }
 
 pub fn command(args: &BenchArgs) -> Result<()> {
+    if let Some(name) = &args.scenario {
+        return simulation(args, name);
+    }
     let (humans, frames, clips, size) = (&args.humans, args.frames, &args.clips, args.size);
     let (csv, chart) = (args.csv.as_path(), args.plot.as_path());
     if humans.is_empty() {
@@ -409,4 +422,66 @@ pub fn cpu_name() -> String {
                 .map(|l| l.split(':').nth(1).unwrap_or("").trim().to_string())
         })
         .unwrap_or_else(|| "unknown CPU".into())
+}
+
+/// `crowd bench --scenario`: the simulation step of a scenario at several sizes, on the CPU
+/// reference (one thread): median and mean time per step over `--steps` steps after as many
+/// unmeasured ones.
+fn simulation(args: &BenchArgs, name: &str) -> Result<()> {
+    use crowd::sim::scenario::Simulation;
+    crowd::asset::output::check_output_path(&args.csv)?;
+    let path = crowd::asset::scenario_path(name);
+    let file = crowd::asset::scenario::load(&path)?;
+    println!(
+        "cpu         {} (the simulation step on one thread)",
+        cpu_name()
+    );
+    println!(
+        "scenario    {}: {} unmeasured steps, then the median and mean of {} steps of {} s",
+        file.scenario.name, args.steps, args.steps, file.scenario.dt
+    );
+    println!(
+        "{:>10}  {:>14}  {:>14}  {:>16}",
+        "agents", "median ms/step", "mean ms/step", "us/agent/step"
+    );
+    let mut csv = String::from(
+        "scenario,agents,backend,median_ms_per_step,mean_ms_per_step,us_per_agent_step\n",
+    );
+    for &agents in &args.agents {
+        let scenario = file.scenario.with_agents(agents);
+        let mut sim =
+            Simulation::new(&scenario, 1).map_err(|e| crowd::asset::scenario::invalid(&path, e))?;
+        for _ in 0..args.steps {
+            sim.step();
+        }
+        let mut times: Vec<f64> = (0..args.steps)
+            .map(|_| {
+                let start = Instant::now();
+                sim.step();
+                start.elapsed().as_secs_f64()
+            })
+            .collect();
+        let mean = times.iter().sum::<f64>() / times.len() as f64;
+        times.sort_by(f64::total_cmp);
+        let median = times[times.len() / 2];
+        let per_agent = median * 1e6 / sim.len() as f64;
+        println!(
+            "{:>10}  {:>14.3}  {:>14.3}  {:>16.3}",
+            sim.len(),
+            median * 1e3,
+            mean * 1e3,
+            per_agent
+        );
+        csv.push_str(&format!(
+            "{},{},cpu,{},{},{}\n",
+            scenario.name,
+            sim.len(),
+            median * 1e3,
+            mean * 1e3,
+            per_agent
+        ));
+    }
+    crowd::asset::output::write_file(&args.csv, csv.as_bytes())?;
+    println!("csv         {}", args.csv.display());
+    Ok(())
 }

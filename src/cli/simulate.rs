@@ -7,6 +7,7 @@ use std::time::Instant;
 
 use anyhow::{bail, Result};
 
+use super::args::ImportArgs;
 use super::values;
 use crowd::asset;
 use crowd::sim::scenario::{Metrics, Simulation};
@@ -37,7 +38,19 @@ pub struct SimulateArgs {
     pub trace: Option<PathBuf>,
     #[arg(long, default_value_t = 10, allow_negative_numbers = true, value_parser = values::whole::<usize>(1, 1_000_000, "steps"))]
     pub trace_every: usize,
+    /// Give the agents bodies on a gait (the scenario's, or --gait) that follow ORCA's
+    /// velocities, and measure how fast their planted feet slide.
+    #[arg(long)]
+    pub bodies: bool,
+    /// The gait of the bodies, over the scenario's.
+    #[arg(long, value_parser = values::path)]
+    pub gait: Option<PathBuf>,
+    #[command(flatten)]
+    pub import: ImportArgs,
 }
+
+/// Bodies whose feet are measured, at most.
+const FOOT_SAMPLE: usize = 32;
 
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum Backend {
@@ -62,6 +75,16 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     };
     let mut sim =
         Simulation::new(&scenario, args.seed).map_err(|e| asset::scenario::invalid(&path, e))?;
+    if args.bodies {
+        let gait = args
+            .gait
+            .clone()
+            .or(file.gait.clone())
+            .unwrap_or_else(|| PathBuf::from(asset::SHIPPED_GAIT));
+        let set = asset::gait::load(&gait, &args.import.options())?;
+        sim.with_bodies(set.skeleton, set.clips, set.gait)?;
+    }
+    let mut feet = FeetRecord::default();
     let seconds = args.seconds.unwrap_or(scenario.seconds);
     let steps = (seconds / scenario.dt).round().max(1.0) as usize;
     let mut trace = String::new();
@@ -74,6 +97,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
             record(&sim, step, &mut trace);
         }
         sim.step();
+        feet.record(&sim);
         if sim.finished() {
             break;
         }
@@ -83,10 +107,13 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         record(&sim, sim.steps, &mut trace);
     }
     let metrics = sim.metrics();
+    // The feet are posed and measured inside the loop: the time per step is the simulation's
+    // with them, so it is reported as measured only without bodies.
     let ms_per_step = elapsed * 1e3 / metrics.steps.max(1) as f64;
-    print_metrics(&scenario.name, &metrics, ms_per_step);
+    let foot_p95 = feet.planted_p95(sim.metrics().dt);
+    print_metrics(&scenario.name, &metrics, ms_per_step, foot_p95, args.bodies);
     if let Some(out) = &args.metrics {
-        asset::output::write_file(out, json(&metrics, ms_per_step).as_bytes())?;
+        asset::output::write_file(out, json(&metrics, ms_per_step, foot_p95).as_bytes())?;
         println!("metrics     {}", out.display());
     }
     if let Some(out) = &args.trace {
@@ -103,10 +130,15 @@ fn record(sim: &Simulation, step: usize, out: &mut String) {
     }
 }
 
-fn print_metrics(name: &str, m: &Metrics, ms_per_step: f64) {
+fn print_metrics(name: &str, m: &Metrics, ms_per_step: f64, foot: Option<f32>, bodies: bool) {
     println!(
-        "scenario    {name}: {} agents, {} steps of {} s ({:.1} s), CPU reference on one thread",
+        "scenario    {name}: {} agents{}, {} steps of {} s ({:.1} s), CPU reference on one thread",
         m.agents,
+        if bodies {
+            " with bodies on the gait"
+        } else {
+            ""
+        },
         m.steps,
         m.dt,
         m.steps as f32 * m.dt
@@ -120,13 +152,75 @@ fn print_metrics(name: &str, m: &Metrics, ms_per_step: f64) {
         "detours     time ratio {:.3}, path ratio {:.3}",
         m.time_ratio, m.path_ratio
     );
+    if let Some(p95) = foot {
+        println!("feet        planted foot speed {p95:.3} m/s at the 95th percentile (first {FOOT_SAMPLE} bodies)");
+    }
     println!(
-        "speed       {ms_per_step:.3} ms per step, {:.2} us per agent per step",
-        ms_per_step * 1e3 / m.agents.max(1) as f64
+        "speed       {ms_per_step:.3} ms per step, {:.2} us per agent per step{}",
+        ms_per_step * 1e3 / m.agents.max(1) as f64,
+        if bodies {
+            " (bodies and their posed feet included)"
+        } else {
+            ""
+        }
     );
 }
 
-fn json(m: &Metrics, ms_per_step: f64) -> String {
+/// The ankles of the first bodies, step by step.
+#[derive(Default)]
+struct FeetRecord {
+    /// Per body and foot, the ankle's world position at each step.
+    tracks: Vec<Vec<glam::Vec3>>,
+    world: Vec<glam::Mat4>,
+}
+
+impl FeetRecord {
+    fn record(&mut self, sim: &Simulation) {
+        let Some(walkers) = sim.bodies() else {
+            return;
+        };
+        let Some((left, right)) = walkers.skeleton().feet() else {
+            return;
+        };
+        let count = walkers.len().min(FOOT_SAMPLE);
+        if self.tracks.is_empty() {
+            self.tracks = vec![Vec::new(); 2 * count];
+            self.world = vec![glam::Mat4::IDENTITY; walkers.skeleton().len()];
+        }
+        let mut scratch = crowd::sim::motion::GaitScratch::new(walkers.skeleton());
+        for i in 0..count {
+            walkers.pose(i, &mut scratch, &mut self.world);
+            self.tracks[2 * i].push(self.world[left].w_axis.truncate());
+            self.tracks[2 * i + 1].push(self.world[right].w_axis.truncate());
+        }
+    }
+
+    /// The 95th percentile of the ground speed of ankles within 1.5 cm of their lowest (the
+    /// 2nd percentile of their heights), as `crowd gait` measures it.
+    fn planted_p95(&self, dt: f32) -> Option<f32> {
+        let mut speeds = Vec::new();
+        for track in &self.tracks {
+            if track.len() < 2 {
+                continue;
+            }
+            let mut heights: Vec<f32> = track.iter().map(|p| p.y).collect();
+            heights.sort_by(f32::total_cmp);
+            let low = heights[heights.len() / 50];
+            for w in track.windows(2) {
+                if w[1].y <= low + super::gait::GROUND_BAND {
+                    speeds.push(glam::Vec2::new(w[1].x - w[0].x, w[1].z - w[0].z).length() / dt);
+                }
+            }
+        }
+        if speeds.is_empty() {
+            return None;
+        }
+        speeds.sort_by(f32::total_cmp);
+        Some(speeds[((speeds.len() - 1) as f32 * 0.95).round() as usize])
+    }
+}
+
+fn json(m: &Metrics, ms_per_step: f64, foot_p95: Option<f32>) -> String {
     serde_json::json!({
         "agents": m.agents,
         "steps": m.steps,
@@ -139,7 +233,7 @@ fn json(m: &Metrics, ms_per_step: f64) -> String {
         "obstacle_penetrations": m.obstacle_penetrations,
         "time_ratio": m.time_ratio,
         "path_ratio": m.path_ratio,
-        "planted_foot_speed_p95": serde_json::Value::Null,
+        "planted_foot_speed_p95": foot_p95,
         "ms_per_step": ms_per_step,
         "backend": "cpu",
         "device": "CPU, one thread",
