@@ -6,8 +6,9 @@
 use std::mem::{offset_of, size_of};
 
 use crowd::render::layout::{
-    animate, draw, motion, DrawParams, GpuAgent, GpuBone, GpuClip, GpuGaitClip, GpuMotionState,
-    GpuPose, GpuWave, JointMatrix, MotionParams, Palette, Params,
+    animate, draw, motion, orca, DrawParams, GpuAgent, GpuBone, GpuClip, GpuGaitClip,
+    GpuMotionState, GpuObstacleVertex, GpuOrcaAgent, GpuPose, GpuWave, JointMatrix, MotionParams,
+    OrcaParams, Palette, Params,
 };
 use crowd::vk::descriptors::Binding;
 
@@ -59,6 +60,10 @@ fn bindings_match_the_wgsl_by_name_and_number() {
     assert_eq!(
         storage_bindings(&shader("motion.wgsl")),
         rust_bindings(&motion::BINDINGS)
+    );
+    assert_eq!(
+        storage_bindings(&shader("orca.wgsl")),
+        rust_bindings(&orca::BINDINGS)
     );
 }
 
@@ -286,4 +291,73 @@ fn shared_constants_match_the_rust() {
         }
         ref other => panic!("MAX_CHAIN is not a u32 literal: {other:?}"),
     }
+}
+
+#[test]
+fn orca_wgsl_matches_the_rust_layout() {
+    let module = shader("orca.wgsl");
+    assert_layout!(
+        &module,
+        OrcaParams,
+        [
+            agent_count,
+            vertex_count,
+            table_mask,
+            max_neighbors,
+            cell,
+            time_horizon,
+            time_horizon_obst,
+            dt,
+            margin,
+            keep_right_cos,
+            keep_right_sin,
+            pad
+        ]
+    );
+    assert_layout!(
+        &module,
+        GpuOrcaAgent,
+        [position, velocity, preferred, radius, max_speed]
+    );
+    assert_layout!(
+        &module,
+        GpuObstacleVertex,
+        [point, unit_dir, convex, next, prev, pad]
+    );
+    for (entry, size) in [
+        (orca::CLEAR_ENTRY, orca::WORKGROUP_SIZE),
+        (orca::COUNT_ENTRY, orca::WORKGROUP_SIZE),
+        (orca::SCAN_ENTRY, orca::SCAN_THREADS),
+        (orca::SCATTER_ENTRY, orca::WORKGROUP_SIZE),
+        (orca::VELOCITIES_ENTRY, orca::WORKGROUP_SIZE),
+    ] {
+        let name = entry.to_str().unwrap();
+        let e = module
+            .entry_points
+            .iter()
+            .find(|e| e.name == name)
+            .unwrap_or_else(|| panic!("no entry point {name} in {:?}", entry_points(&module)));
+        assert_eq!(e.workgroup_size, [size, 1, 1], "{name}");
+    }
+    let u32_constant = |name: &str| {
+        let (_, c) = module
+            .constants
+            .iter()
+            .find(|(_, c)| c.name.as_deref() == Some(name))
+            .unwrap_or_else(|| panic!("no constant {name} in orca.wgsl"));
+        match module.global_expressions[c.init] {
+            naga::Expression::Literal(naga::Literal::U32(v)) => v as usize,
+            ref other => panic!("{name} is not a u32 literal: {other:?}"),
+        }
+    };
+    assert_eq!(
+        u32_constant("MAX_NEIGHBORS"),
+        crowd::sim::orca::MAX_NEIGHBORS
+    );
+    assert_eq!(u32_constant("MAX_EDGES"), crowd::sim::orca::MAX_EDGES);
+    assert_eq!(
+        u32_constant("MAX_LINES"),
+        crowd::sim::orca::MAX_NEIGHBORS + crowd::sim::orca::MAX_EDGES
+    );
+    assert_eq!(u32_constant("SCAN_THREADS") as u32, orca::SCAN_THREADS);
 }

@@ -87,7 +87,8 @@ pub fn parse(text: &str, path: &Path) -> Result<ScenarioFile> {
                     avoidance.neighbor_dist = positive(&doc, a, 1000.0)?;
                 }
                 if let Some(a) = el.attr("max-neighbors") {
-                    avoidance.max_neighbors = whole(&doc, a, 1, 64)?;
+                    avoidance.max_neighbors =
+                        whole(&doc, a, 1, crate::sim::orca::MAX_NEIGHBORS)?;
                 }
                 if let Some(a) = el.attr("time-horizon") {
                     avoidance.time_horizon = positive(&doc, a, 1000.0)?;

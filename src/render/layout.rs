@@ -63,6 +63,70 @@ pub mod motion {
     pub const WORKGROUP_SIZE: u32 = 64;
 }
 
+/// `shaders/orca.wgsl`.
+pub mod orca {
+    use super::Binding;
+
+    pub const AGENTS: Binding = Binding::new(0, "agents");
+    pub const VERTICES: Binding = Binding::new(1, "vertices");
+    pub const STARTS: Binding = Binding::new(2, "starts");
+    pub const FILL: Binding = Binding::new(3, "fill");
+    pub const ORDER: Binding = Binding::new(4, "order");
+    pub const NEW_VELOCITIES: Binding = Binding::new(5, "new_velocities");
+    pub const BINDINGS: [Binding; 6] = [AGENTS, VERTICES, STARTS, FILL, ORDER, NEW_VELOCITIES];
+
+    pub const CLEAR_ENTRY: &std::ffi::CStr = c"clear";
+    pub const COUNT_ENTRY: &std::ffi::CStr = c"count";
+    pub const SCAN_ENTRY: &std::ffi::CStr = c"scan";
+    pub const SCATTER_ENTRY: &std::ffi::CStr = c"scatter";
+    pub const VELOCITIES_ENTRY: &std::ffi::CStr = c"velocities";
+    pub const WORKGROUP_SIZE: u32 = 64;
+    /// The one workgroup of `scan`.
+    pub const SCAN_THREADS: u32 = 256;
+}
+
+/// Push constants of the ORCA passes.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable)]
+pub struct OrcaParams {
+    pub agent_count: u32,
+    pub vertex_count: u32,
+    /// Buckets of the grid's table, less one.
+    pub table_mask: u32,
+    pub max_neighbors: u32,
+    pub cell: f32,
+    pub time_horizon: f32,
+    pub time_horizon_obst: f32,
+    pub dt: f32,
+    pub margin: f32,
+    pub keep_right_cos: f32,
+    pub keep_right_sin: f32,
+    pub pad: u32,
+}
+
+/// An agent as ORCA sees it on the GPU.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable)]
+pub struct GpuOrcaAgent {
+    pub position: [f32; 2],
+    pub velocity: [f32; 2],
+    pub preferred: [f32; 2],
+    pub radius: f32,
+    pub max_speed: f32,
+}
+
+/// A vertex of an obstacle (`sim::orca::ObstacleVertex`).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable)]
+pub struct GpuObstacleVertex {
+    pub point: [f32; 2],
+    pub unit_dir: [f32; 2],
+    pub convex: u32,
+    pub next: u32,
+    pub prev: u32,
+    pub pad: u32,
+}
+
 /// Push constants of the walking crowd's passes.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Pod, Zeroable)]

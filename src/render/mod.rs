@@ -5,6 +5,7 @@ pub mod animate;
 pub mod draw;
 pub mod layout;
 pub mod motion;
+pub mod orca;
 pub mod poses;
 pub mod scene;
 pub mod shaders;

@@ -9,3 +9,6 @@ pub const DRAW_SPV: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/draw.spv")
 
 /// `shaders/motion.wgsl`, entry point `step`.
 pub const MOTION_SPV: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/motion.spv"));
+
+/// `shaders/orca.wgsl`, entry points `clear`, `count`, `scan`, `scatter`, `velocities`.
+pub const ORCA_SPV: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/orca.spv"));

@@ -7,6 +7,11 @@
 
 use glam::Vec2;
 
+/// The most neighbours and obstacle edges an agent avoids (the compute shader's arrays hold
+/// this many).
+pub const MAX_NEIGHBORS: usize = 32;
+pub const MAX_EDGES: usize = 32;
+
 /// Two lines closer to parallel than this (the determinant of their directions) are parallel.
 const EPSILON: f32 = 1e-5;
 
@@ -63,7 +68,8 @@ impl Obstacles {
     }
 
     /// The edges (by first vertex) within `range` of `position` that face it (it is on their
-    /// right, outside), nearest first, as RVO2's obstacle query gives them.
+    /// right, outside), nearest first, as RVO2's obstacle query gives them; at most the
+    /// [`MAX_EDGES`] nearest.
     pub fn near(&self, position: Vec2, range: f32, out: &mut Vec<(f32, usize)>) {
         out.clear();
         let range_sq = range * range;
@@ -77,7 +83,10 @@ impl Obstacles {
             let d = dist_sq_point_segment(v.point, next, position);
             if d < range_sq {
                 let at = out.partition_point(|&(e, _)| e <= d);
-                out.insert(at, (d, i));
+                if at < MAX_EDGES {
+                    out.insert(at, (d, i));
+                    out.truncate(MAX_EDGES);
+                }
             }
         }
     }

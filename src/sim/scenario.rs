@@ -413,6 +413,11 @@ impl Simulation {
         Ok(())
     }
 
+    /// How agents look ahead.
+    pub fn avoidance(&self) -> &Avoidance {
+        &self.avoidance
+    }
+
     /// The obstacles as the scenario gave them: polygons, and two-point walls.
     pub fn obstacle_polygons(&self) -> &[Vec<Vec2>] {
         &self.polygons
