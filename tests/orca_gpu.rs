@@ -72,3 +72,38 @@ fn one_step_gives_the_same_new_velocities_on_gpu_and_cpu() {
         );
     }
 }
+
+#[test]
+fn whole_runs_agree_on_the_metrics() {
+    let file = asset::scenario::load(&asset::scenario_path("circle")).unwrap();
+    let scenario = file.scenario.with_agents(100);
+    let mut cpu = Simulation::new(&scenario, 1).unwrap();
+    let mut gpu = Simulation::new(&scenario, 1).unwrap();
+    common::gpu_test(|ctx| {
+        let pass = OrcaPass::new(ctx, &gpu).unwrap();
+        for _ in 0..3000 {
+            if !cpu.finished() {
+                cpu.step();
+            }
+            if !gpu.finished() {
+                gpu.prefer();
+                let v = pass.new_velocities(ctx, &gpu).unwrap();
+                gpu.advance(&v);
+            }
+        }
+    });
+    let (c, g) = (cpu.metrics(), gpu.metrics());
+    println!("cpu {c:?}\ngpu {g:?}");
+    assert_eq!((c.reached, g.reached), (1.0, 1.0));
+    assert_eq!((c.stuck, g.stuck), (0, 0));
+    assert!(c.collisions_per_agent_step <= 0.002 && g.collisions_per_agent_step <= 0.002);
+    // Rounding parts the runs a little in the jam: the detours agree within 5%.
+    assert!(
+        (c.time_ratio / g.time_ratio - 1.0).abs() < 0.05,
+        "{c:?}\n{g:?}"
+    );
+    assert!(
+        (c.path_ratio / g.path_ratio - 1.0).abs() < 0.05,
+        "{c:?}\n{g:?}"
+    );
+}

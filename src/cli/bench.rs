@@ -424,63 +424,82 @@ pub fn cpu_name() -> String {
         .unwrap_or_else(|| "unknown CPU".into())
 }
 
-/// `crowd bench --scenario`: the simulation step of a scenario at several sizes, on the CPU
-/// reference (one thread): median and mean time per step over `--steps` steps after as many
-/// unmeasured ones.
+/// `crowd bench --scenario`: the simulation step of a scenario at several sizes, with ORCA's
+/// velocities on the CPU reference (one thread) and on the GPU (grid and ORCA as compute
+/// passes; the rest of the step on the CPU, with the upload and read-back it takes): median
+/// and mean time per step over `--steps` steps after as many unmeasured ones.
 fn simulation(args: &BenchArgs, name: &str) -> Result<()> {
+    use crowd::render::orca::OrcaPass;
     use crowd::sim::scenario::Simulation;
     crowd::asset::output::check_output_path(&args.csv)?;
     let path = crowd::asset::scenario_path(name);
     let file = crowd::asset::scenario::load(&path)?;
-    println!(
-        "cpu         {} (the simulation step on one thread)",
-        cpu_name()
-    );
+    let ctx = GpuContext::new(&args.gpu.options())?;
+    println!("cpu         {} (the CPU backend on one thread)", cpu_name());
+    println!("device      {}", ctx.device_name());
     println!(
         "scenario    {}: {} unmeasured steps, then the median and mean of {} steps of {} s",
         file.scenario.name, args.steps, args.steps, file.scenario.dt
     );
     println!(
-        "{:>10}  {:>14}  {:>14}  {:>16}",
-        "agents", "median ms/step", "mean ms/step", "us/agent/step"
+        "{:>10}  {:>8}  {:>14}  {:>14}  {:>16}",
+        "agents", "backend", "median ms/step", "mean ms/step", "us/agent/step"
     );
     let mut csv = String::from(
         "scenario,agents,backend,median_ms_per_step,mean_ms_per_step,us_per_agent_step\n",
     );
     for &agents in &args.agents {
         let scenario = file.scenario.with_agents(agents);
-        let mut sim =
-            Simulation::new(&scenario, 1).map_err(|e| crowd::asset::scenario::invalid(&path, e))?;
-        for _ in 0..args.steps {
-            sim.step();
-        }
-        let mut times: Vec<f64> = (0..args.steps)
-            .map(|_| {
+        for backend in ["cpu", "gpu"] {
+            let mut sim = Simulation::new(&scenario, 1)
+                .map_err(|e| crowd::asset::scenario::invalid(&path, e))?;
+            let pass = match backend {
+                "gpu" => Some(OrcaPass::new(&ctx, &sim)?),
+                _ => None,
+            };
+            let step = |sim: &mut Simulation| -> Result<()> {
+                match &pass {
+                    None => sim.step(),
+                    Some(pass) => {
+                        sim.prefer();
+                        let velocities = pass.new_velocities(&ctx, sim)?;
+                        sim.advance(&velocities);
+                    }
+                }
+                Ok(())
+            };
+            for _ in 0..args.steps {
+                step(&mut sim)?;
+            }
+            let mut times = Vec::with_capacity(args.steps);
+            for _ in 0..args.steps {
                 let start = Instant::now();
-                sim.step();
-                start.elapsed().as_secs_f64()
-            })
-            .collect();
-        let mean = times.iter().sum::<f64>() / times.len() as f64;
-        times.sort_by(f64::total_cmp);
-        let median = times[times.len() / 2];
-        let per_agent = median * 1e6 / sim.len() as f64;
-        println!(
-            "{:>10}  {:>14.3}  {:>14.3}  {:>16.3}",
-            sim.len(),
-            median * 1e3,
-            mean * 1e3,
-            per_agent
-        );
-        csv.push_str(&format!(
-            "{},{},cpu,{},{},{}\n",
-            scenario.name,
-            sim.len(),
-            median * 1e3,
-            mean * 1e3,
-            per_agent
-        ));
+                step(&mut sim)?;
+                times.push(start.elapsed().as_secs_f64());
+            }
+            let mean = times.iter().sum::<f64>() / times.len() as f64;
+            times.sort_by(f64::total_cmp);
+            let median = times[times.len() / 2];
+            let per_agent = median * 1e6 / sim.len() as f64;
+            println!(
+                "{:>10}  {:>8}  {:>14.3}  {:>14.3}  {:>16.3}",
+                sim.len(),
+                backend,
+                median * 1e3,
+                mean * 1e3,
+                per_agent
+            );
+            csv.push_str(&format!(
+                "{},{},{backend},{},{},{}\n",
+                scenario.name,
+                sim.len(),
+                median * 1e3,
+                mean * 1e3,
+                per_agent
+            ));
+        }
     }
+    check_validation(&ctx)?;
     crowd::asset::output::write_file(&args.csv, csv.as_bytes())?;
     println!("csv         {}", args.csv.display());
     Ok(())

@@ -5,12 +5,14 @@ use std::io::Write as _;
 use std::path::PathBuf;
 use std::time::Instant;
 
-use anyhow::{bail, Result};
+use anyhow::Result;
 
-use super::args::ImportArgs;
+use super::args::{check_validation, GpuArgs, ImportArgs};
 use super::values;
 use crowd::asset;
+use crowd::render::orca::OrcaPass;
 use crowd::sim::scenario::{Metrics, Simulation};
+use crowd::vk::GpuContext;
 
 /// Run a scenario headless and measure it: arrivals, collisions, detours, time per step.
 #[derive(clap::Args)]
@@ -24,7 +26,7 @@ pub struct SimulateArgs {
     /// Seconds to run (default: the scenario's), ending early when every agent has arrived.
     #[arg(long, allow_negative_numbers = true, value_parser = values::number(0.001, 1e6, "seconds"))]
     pub seconds: Option<f32>,
-    /// Where the step runs.
+    /// Where ORCA's new velocities are computed (the rest of the step runs on the CPU).
     #[arg(long, value_enum, default_value = "cpu")]
     pub backend: Backend,
     /// Seed for random placements and goals.
@@ -47,6 +49,8 @@ pub struct SimulateArgs {
     pub gait: Option<PathBuf>,
     #[command(flatten)]
     pub import: ImportArgs,
+    #[command(flatten)]
+    pub gpu: GpuArgs,
 }
 
 /// Bodies whose feet are measured, at most.
@@ -56,16 +60,14 @@ const FOOT_SAMPLE: usize = 32;
 pub enum Backend {
     /// The CPU reference, one thread.
     Cpu,
-    /// Compute passes on the GPU.
+    /// The grid and ORCA as compute passes on the GPU; each step uploads the agents and reads
+    /// the new velocities back.
     Gpu,
 }
 
 pub fn run(args: &SimulateArgs) -> Result<()> {
     for path in [&args.metrics, &args.trace].into_iter().flatten() {
         asset::output::check_output_path(path)?;
-    }
-    if args.backend == Backend::Gpu {
-        bail!("the GPU backend of the simulation step is not built yet; run it with --backend cpu");
     }
     let path = asset::scenario_path(&args.scenario);
     let file = asset::scenario::load(&path)?;
@@ -85,6 +87,14 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         sim.with_bodies(set.skeleton, set.clips, set.gait)?;
     }
     let mut feet = FeetRecord::default();
+    let gpu = match args.backend {
+        Backend::Cpu => None,
+        Backend::Gpu => {
+            let ctx = GpuContext::new(&args.gpu.options())?;
+            let pass = OrcaPass::new(&ctx, &sim)?;
+            Some((ctx, pass))
+        }
+    };
     let seconds = args.seconds.unwrap_or(scenario.seconds);
     let steps = (seconds / scenario.dt).round().max(1.0) as usize;
     let mut trace = String::new();
@@ -96,7 +106,14 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         if args.trace.is_some() && step % args.trace_every == 0 {
             record(&sim, step, &mut trace);
         }
-        sim.step();
+        match &gpu {
+            None => sim.step(),
+            Some((ctx, pass)) => {
+                sim.prefer();
+                let velocities = pass.new_velocities(ctx, &sim)?;
+                sim.advance(&velocities);
+            }
+        }
         feet.record(&sim);
         if sim.finished() {
             break;
@@ -111,9 +128,29 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     // with them, so it is reported as measured only without bodies.
     let ms_per_step = elapsed * 1e3 / metrics.steps.max(1) as f64;
     let foot_p95 = feet.planted_p95(sim.metrics().dt);
-    print_metrics(&scenario.name, &metrics, ms_per_step, foot_p95, args.bodies);
+    let device = match &gpu {
+        None => "CPU, one thread".to_string(),
+        Some((ctx, _)) => ctx.device_name(),
+    };
+    print_metrics(
+        &scenario.name,
+        &metrics,
+        ms_per_step,
+        foot_p95,
+        args.bodies,
+        &device,
+    );
+    if let Some((ctx, pass)) = gpu {
+        drop(pass);
+        check_validation(&ctx)?;
+    }
     if let Some(out) = &args.metrics {
-        asset::output::write_file(out, json(&metrics, ms_per_step, foot_p95).as_bytes())?;
+        let backend = match args.backend {
+            Backend::Cpu => "cpu",
+            Backend::Gpu => "gpu",
+        };
+        let text = json(&metrics, ms_per_step, foot_p95, backend, &device);
+        asset::output::write_file(out, text.as_bytes())?;
         println!("metrics     {}", out.display());
     }
     if let Some(out) = &args.trace {
@@ -130,9 +167,16 @@ fn record(sim: &Simulation, step: usize, out: &mut String) {
     }
 }
 
-fn print_metrics(name: &str, m: &Metrics, ms_per_step: f64, foot: Option<f32>, bodies: bool) {
+fn print_metrics(
+    name: &str,
+    m: &Metrics,
+    ms_per_step: f64,
+    foot: Option<f32>,
+    bodies: bool,
+    device: &str,
+) {
     println!(
-        "scenario    {name}: {} agents{}, {} steps of {} s ({:.1} s), CPU reference on one thread",
+        "scenario    {name}: {} agents{}, {} steps of {} s ({:.1} s), ORCA on {device}",
         m.agents,
         if bodies {
             " with bodies on the gait"
@@ -220,7 +264,13 @@ impl FeetRecord {
     }
 }
 
-fn json(m: &Metrics, ms_per_step: f64, foot_p95: Option<f32>) -> String {
+fn json(
+    m: &Metrics,
+    ms_per_step: f64,
+    foot_p95: Option<f32>,
+    backend: &str,
+    device: &str,
+) -> String {
     serde_json::json!({
         "agents": m.agents,
         "steps": m.steps,
@@ -235,8 +285,8 @@ fn json(m: &Metrics, ms_per_step: f64, foot_p95: Option<f32>) -> String {
         "path_ratio": m.path_ratio,
         "planted_foot_speed_p95": foot_p95,
         "ms_per_step": ms_per_step,
-        "backend": "cpu",
-        "device": "CPU, one thread",
+        "backend": backend,
+        "device": device,
     })
     .to_string()
 }
