@@ -143,6 +143,22 @@ fn a_walker_follows_up_down_through_its_gait_and_turns_at_its_own_rate() {
 }
 
 #[test]
+fn a_scenario_runs_live_and_its_selected_agent_is_steered_among_the_others() {
+    // The crossing's first agent, steered north by the keys, through the other flow.
+    let (ok, stdout, stderr) = view_with(
+        &["--scenario", "crossing"],
+        "wait 0.5; hold Left 1.0; hold Up 1.0; wait 1.0; press Escape",
+    );
+    assert!(ok, "viewer failed:\n{stdout}\n{stderr}");
+    assert!(stdout.contains("200 humans in the scenario"), "{stdout}");
+    // Its desired speed is what the keys set: its own preferred speed, plus a second of Up.
+    let desired = number_after(&stdout, "(desired ");
+    assert!(desired > 1.5, "{stdout}");
+    let speed = number_after(&stdout, "), speed ");
+    assert!(speed > 0.5, "the steered agent does not move:\n{stdout}");
+}
+
+#[test]
 fn without_a_display_the_viewer_says_what_to_do() {
     let out = Command::new(env!("CARGO_BIN_EXE_crowd"))
         .args(["view", "--humans", "5"])

@@ -10,6 +10,7 @@ use crowd::anim::skeleton::Skeleton;
 use crowd::asset;
 use crowd::asset::import::{ImportOptions, UpAxis};
 use crowd::render::scene::CameraRig;
+use crowd::sim::scenario::Simulation;
 use crowd::sim::walkers::Walkers;
 use crowd::vk::{GpuContext, GpuOptions};
 
@@ -137,6 +138,33 @@ impl SpeedArgs {
             WALK_STEP,
         )?)
     }
+}
+
+/// The scenario `name` (shipped, or a file), scaled to `agents`, its agents with bodies on
+/// its gait (or `--gait`, when given).
+pub fn scenario_with_bodies(
+    name: &str,
+    agents: Option<usize>,
+    seed: u64,
+    speeds: &SpeedArgs,
+    import: &ImportArgs,
+) -> Result<Simulation> {
+    let path = asset::scenario_path(name);
+    let file = asset::scenario::load(&path)?;
+    let scenario = match agents {
+        Some(n) => file.scenario.with_agents(n),
+        None => file.scenario,
+    };
+    let mut sim =
+        Simulation::new(&scenario, seed).map_err(|e| asset::scenario::invalid(&path, e))?;
+    let gait = match (&file.gait, speeds.gait_given()) {
+        (Some(g), false) => g.clone(),
+        _ => speeds.gait.clone(),
+    };
+    let set = asset::gait::load(&gait, &import.options())?;
+    check_drawable(&set.skeleton)?;
+    sim.with_bodies(set.skeleton, set.clips, set.gait)?;
+    Ok(sim)
 }
 
 /// The time step of a walking crowd, seconds.

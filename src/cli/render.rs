@@ -7,8 +7,8 @@ use anyhow::{bail, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use super::args::{
-    check_crowd_fits, check_drawable, check_validation, parse_size, CameraArgs, ClipArgs, GpuArgs,
-    SpeedArgs, Speeds,
+    check_crowd_fits, check_drawable, check_validation, parse_size, scenario_with_bodies,
+    CameraArgs, ClipArgs, GpuArgs, SpeedArgs, Speeds,
 };
 use super::values;
 use crowd::anim::skeleton::Skeleton;
@@ -91,7 +91,13 @@ pub fn run(job: &RenderArgs) -> Result<()> {
         crowd::asset::output::check_output_path(gif)?;
     }
     let scene = match (&job.scenario, job.speeds.speeds) {
-        (Some(name), _) => Scene::Scenario(Box::new(scenario_with_bodies(job, name)?)),
+        (Some(name), _) => Scene::Scenario(Box::new(scenario_with_bodies(
+            name,
+            job.agents,
+            job.seed,
+            &job.speeds,
+            &job.clips.import,
+        )?)),
         (None, speeds) => match speeds {
             Speeds::Clips => {
                 let (skeleton, clips) = job.clips.load()?;
@@ -336,26 +342,6 @@ impl Passes {
             }
         })
     }
-}
-
-/// The scenario `name` with bodies on its gait (or `--gait`).
-fn scenario_with_bodies(job: &RenderArgs, name: &str) -> Result<Simulation> {
-    let path = crowd::asset::scenario_path(name);
-    let file = crowd::asset::scenario::load(&path)?;
-    let scenario = match job.agents {
-        Some(n) => file.scenario.with_agents(n),
-        None => file.scenario,
-    };
-    let mut sim = Simulation::new(&scenario, job.seed)
-        .map_err(|e| crowd::asset::scenario::invalid(&path, e))?;
-    let gait = match (&file.gait, job.speeds.gait_given()) {
-        (Some(g), false) => g.clone(),
-        _ => job.speeds.gait.clone(),
-    };
-    let set = crowd::asset::gait::load(&gait, &job.clips.import.options())?;
-    check_drawable(&set.skeleton)?;
-    sim.with_bodies(set.skeleton, set.clips, set.gait)?;
-    Ok(sim)
 }
 
 fn render_frames(

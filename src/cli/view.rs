@@ -4,7 +4,9 @@ use std::path::PathBuf;
 
 use anyhow::{bail, Result};
 
-use super::args::{check_drawable, parse_size, ClipArgs, GpuArgs, SpeedArgs, Speeds};
+use super::args::{
+    check_drawable, parse_size, scenario_with_bodies, ClipArgs, GpuArgs, SpeedArgs, Speeds,
+};
 use super::values;
 use crowd::sim::crowd::{Crowd, CrowdConfig};
 use crowd::viewer::ViewScene;
@@ -20,6 +22,14 @@ pub struct ViewArgs {
     pub clips: ClipArgs,
     #[command(flatten)]
     pub speeds: SpeedArgs,
+    /// A scenario to simulate live (a shipped name such as plaza, or a file): its agents
+    /// avoid each other and the selected one, whom the keys steer. Takes the place of
+    /// --speeds and --clips.
+    #[arg(long, value_parser = values::name_or_path)]
+    pub scenario: Option<String>,
+    /// Agents in the scenario (its groups scaled in proportion).
+    #[arg(long, requires = "scenario", allow_negative_numbers = true, value_parser = values::whole::<usize>(1, crowd::asset::scenario::MAX_AGENTS as u64, "agents"))]
+    pub agents: Option<usize>,
     /// Seed for the crowd's random parameters.
     #[arg(long, default_value_t = 1, allow_negative_numbers = true, value_parser = values::seed)]
     pub seed: u64,
@@ -45,14 +55,21 @@ pub fn run(args: &ViewArgs) -> Result<()> {
         .map(crowd::viewer::parse_script)
         .transpose()
         .map_err(|e| anyhow::anyhow!("--script: {e}"))?;
-    let scene = match args.speeds.speeds {
-        Speeds::Clips => {
+    let scene = match (&args.scenario, args.speeds.speeds) {
+        (Some(name), _) => ViewScene::Scenario(Box::new(scenario_with_bodies(
+            name,
+            args.agents,
+            args.seed,
+            &args.speeds,
+            &args.clips.import,
+        )?)),
+        (None, Speeds::Clips) => {
             let (skeleton, clips) = args.clips.load()?;
             check_drawable(&skeleton)?;
             let config = CrowdConfig::new(args.humans, args.seed);
             ViewScene::Clips(Crowd::generate(skeleton, clips, &config)?)
         }
-        Speeds::Wave => ViewScene::Walking(args.speeds.walkers(
+        (None, Speeds::Wave) => ViewScene::Walking(args.speeds.walkers(
             args.humans,
             args.seed,
             &args.clips.import,

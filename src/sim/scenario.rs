@@ -227,6 +227,8 @@ pub struct Simulation {
     neighbours: Vec<(f32, u32)>,
     edges: Vec<(f32, usize)>,
     bodies: Option<Bodies>,
+    /// Preferred velocities set from outside (the viewer's keys), over the goals.
+    steered: Vec<Option<Vec2>>,
     pub time: f32,
     pub steps: usize,
     // Metric sums.
@@ -271,6 +273,7 @@ impl Simulation {
             neighbours: Vec::new(),
             edges: Vec::new(),
             bodies: None,
+            steered: Vec::new(),
             time: 0.0,
             steps: 0,
             collisions: 0,
@@ -337,6 +340,7 @@ impl Simulation {
             }
         }
         sim.check_overlaps()?;
+        sim.steered = vec![None; sim.len()];
         Ok(sim)
     }
 
@@ -413,6 +417,12 @@ impl Simulation {
         Ok(())
     }
 
+    /// Agent `i` prefers `velocity` from now on, whatever its goals (`None`: its goals again);
+    /// the others still avoid it, and it them.
+    pub fn steer(&mut self, i: usize, velocity: Option<Vec2>) {
+        self.steered[i] = velocity;
+    }
+
     /// How agents look ahead.
     pub fn avoidance(&self) -> &Avoidance {
         &self.avoidance
@@ -453,7 +463,9 @@ impl Simulation {
             } else {
                 to_goal.clamp_length_max(self.speeds[i])
             };
-            if self.time < p.sidestep_until {
+            if let Some(steered) = self.steered[i] {
+                v = steered;
+            } else if self.time < p.sidestep_until {
                 // Stepping aside, 60 degrees off the way to the goal: to the right for even
                 // agents, to the left for odd, so that neighbours stuck together part.
                 let side = if i % 2 == 0 { -1.0 } else { 1.0 };

@@ -44,6 +44,8 @@ pub enum ViewScene {
     Clips(Crowd),
     /// A walking crowd on a gait.
     Walking(Walkers),
+    /// A scenario whose agents have bodies (`Simulation::with_bodies`).
+    Scenario(Box<crate::sim::scenario::Simulation>),
 }
 
 pub struct ViewOptions {

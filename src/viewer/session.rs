@@ -16,6 +16,7 @@ use crate::render::layout::GpuMotionState;
 use crate::render::scene::{agent_tint, Camera, CameraRig, Followed};
 use crate::render::{AnimatePass, Animation, DrawPass, MotionPass};
 use crate::sim::crowd::Crowd;
+use crate::sim::scenario::Simulation;
 use crate::sim::walkers::Walkers;
 use crate::vk::GpuContext;
 
@@ -38,6 +39,9 @@ struct Walking {
     /// The selected member's desired speed (m/s) and direction (radians, as a heading), once
     /// keys have steered it.
     desired: Option<(f32, f32)>,
+    /// A scenario stepped on the CPU (ORCA), whose bodies' states each frame uploads; `None`
+    /// for the speed wave, which steps on the GPU.
+    sim: Option<Box<Simulation>>,
 }
 
 impl Animated {
@@ -112,6 +116,19 @@ impl Session {
                     pass,
                     state,
                     desired: None,
+                    sim: None,
+                }))
+            }
+            ViewScene::Scenario(sim) => {
+                let walkers = sim.bodies().expect("a scenario with bodies").clone();
+                let pass = MotionPass::posing(&ctx, &walkers)?;
+                let state = GpuMotionState::of(&walkers.states()[0]);
+                Animated::Walking(Box::new(Walking {
+                    walkers,
+                    pass,
+                    state,
+                    desired: None,
+                    sim: Some(sim),
                 }))
             }
         };
@@ -152,8 +169,9 @@ impl Session {
         format!(
             "crowd view: {} humans{} on {}; press H for the controls",
             self.animated.len(),
-            match self.animated {
+            match &self.animated {
                 Animated::Clips(..) => "",
+                Animated::Walking(w) if w.sim.is_some() => " in the scenario",
                 Animated::Walking(_) => " walking on the speed wave",
             },
             self.ctx.device_name()
@@ -191,12 +209,18 @@ impl Session {
             Animated::Clips(crowd, _) => (crowd.skeleton(), crowd.ground_size()),
             Animated::Walking(w) => (w.walkers.skeleton(), w.walkers.ground_size()),
         };
+        let walls = match &self.animated {
+            Animated::Walking(w) => w.sim.as_ref().map_or_else(Vec::new, |sim| {
+                crate::render::scene::wall_boxes(sim.obstacle_polygons())
+            }),
+            Animated::Clips(..) => Vec::new(),
+        };
         self.draw = Some(DrawPass::new(
             &self.ctx,
             skeleton,
             self.animated.len(),
             ground_size,
-            &[],
+            &walls,
             self.animated.animation(),
             extent.width,
             extent.height,
@@ -288,11 +312,38 @@ impl Session {
                 if let Some(desired) = self.held.steer_walker(start, max, dt) {
                     w.desired = Some(desired);
                     let velocity = glam::Vec2::new(desired.1.sin(), desired.1.cos()) * desired.0;
-                    let idle = self.presenter.idle(&self.ctx)?;
-                    w.pass.set_desired(&idle, self.selected, velocity);
+                    match &mut w.sim {
+                        Some(sim) => sim.steer(self.selected, Some(velocity)),
+                        None => {
+                            let idle = self.presenter.idle(&self.ctx)?;
+                            w.pass.set_desired(&idle, self.selected, velocity);
+                        }
+                    }
                 }
             }
         }
+        Ok(())
+    }
+
+    /// A scenario steps on the CPU up to the session's time and hands its bodies' states to
+    /// the GPU, once no frame is in flight.
+    fn simulate(&mut self) -> Result<()> {
+        let Animated::Walking(w) = &mut self.animated else {
+            return Ok(());
+        };
+        let Some(sim) = &mut w.sim else {
+            return Ok(());
+        };
+        let target = (self.time / sim.metrics().dt).round() as usize;
+        if sim.steps >= target {
+            return Ok(());
+        }
+        while sim.steps < target {
+            sim.step();
+        }
+        let _idle = self.presenter.idle(&self.ctx)?;
+        let states = sim.bodies().expect("a scenario with bodies").states();
+        w.pass.upload_states(&self.ctx, states)?;
         Ok(())
     }
 
@@ -358,6 +409,7 @@ impl Session {
             return Ok(false);
         }
         self.steer(dt)?;
+        self.simulate()?;
         if self.stale {
             self.rebuild()?;
         }
