@@ -165,3 +165,19 @@ fn crowd_simulate_prints_and_writes_the_metrics() {
     assert_eq!(bad.code, 1);
     assert!(bad.stderr.contains("nowhere"), "{}", bad.stderr);
 }
+
+#[test]
+fn a_scenario_naming_a_missing_gait_says_which_file() {
+    let dir = common::temp_dir("scenario-gait");
+    std::fs::write(
+        dir.join("walk.scenario.xml"),
+        format!(r#"<scenario dt="0.05" seconds="1" gait="nowhere.gait.xml">{GROUP}</scenario>"#),
+    )
+    .unwrap();
+    let out = common::run_crowd(
+        &dir,
+        &["render", "--scenario", "walk.scenario.xml", "--frames", "1", "--no-gif"],
+    );
+    assert_eq!(out.code, 1, "{}", out.stderr);
+    assert!(out.stderr.contains("nowhere.gait.xml"), "{}", out.stderr);
+}
