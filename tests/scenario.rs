@@ -176,7 +176,14 @@ fn a_scenario_naming_a_missing_gait_says_which_file() {
     .unwrap();
     let out = common::run_crowd(
         &dir,
-        &["render", "--scenario", "walk.scenario.xml", "--frames", "1", "--no-gif"],
+        &[
+            "render",
+            "--scenario",
+            "walk.scenario.xml",
+            "--frames",
+            "1",
+            "--no-gif",
+        ],
     );
     assert_eq!(out.code, 1, "{}", out.stderr);
     assert!(out.stderr.contains("nowhere.gait.xml"), "{}", out.stderr);

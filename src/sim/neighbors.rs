@@ -132,17 +132,25 @@ impl NeighborGrid {
                 if d >= range_sq {
                     continue;
                 }
-                let at = out.partition_point(|&(e, o)| (e, o) < (d, j));
-                if at < k {
-                    if out.len() == k {
-                        out.pop();
+                // Into place from the end, as the shader does (no call to move memory).
+                if out.len() == k {
+                    let (e, o) = out[k - 1];
+                    if (e, o) < (d, j) {
+                        continue;
                     }
-                    out.insert(at, (d, j));
-                    if out.len() == k {
-                        // Full: only agents as near as the K-th matter now (RVO2 shrinks its
-                        // range so too).
-                        range_sq = f32::from_bits(out[k - 1].0.to_bits() + 1).min(range_sq);
-                    }
+                    out[k - 1] = (d, j);
+                } else {
+                    out.push((d, j));
+                }
+                let mut at = out.len() - 1;
+                while at > 0 && (d, j) < out[at - 1] {
+                    out.swap(at, at - 1);
+                    at -= 1;
+                }
+                if out.len() == k {
+                    // Full: only agents as near as the K-th matter now (RVO2 shrinks its range
+                    // so too).
+                    range_sq = f32::from_bits(out[k - 1].0.to_bits() + 1).min(range_sq);
                 }
             }
         }
