@@ -106,8 +106,10 @@ impl NeighborGrid {
         }
     }
 
-    /// The `k` nearest agents to agent `i` within `range` (at most the cell size), as
-    /// (squared distance, agent), nearest first, ties by agent index.
+    /// The `k` nearest agents to agent `i` within `range`, as (squared distance, agent),
+    /// nearest first, ties by agent index. Cells are scanned ring by ring around the agent's,
+    /// stopping at the first ring that cannot hold an agent nearer than the k-th found (as
+    /// RVO2's kd-tree query shrinks its range).
     pub fn nearest(
         &self,
         positions: &[Vec2],
@@ -121,37 +123,61 @@ impl NeighborGrid {
             return;
         }
         let p = positions[i];
+        let (cx, cy) = cell_of(p, self.cell);
+        let rings = (range / self.cell).ceil() as i32;
         let mut range_sq = range * range;
-        let (runs, count) = self.around(p);
-        for run in runs[..count].iter().cloned() {
-            for (&j, &q) in self.order[run.clone()].iter().zip(&self.sorted[run]) {
-                if j as usize == i {
+        for ring in 0..=rings {
+            let near_edge = (ring - 1).max(0) as f32 * self.cell;
+            if near_edge * near_edge >= range_sq {
+                break;
+            }
+            for dy in -ring..=ring {
+                // The ring's cells: its whole top and bottom rows, the ends of the others.
+                let step = if dy.abs() == ring { 1 } else { 2 * ring };
+                let mut dx = -ring;
+                while dx <= ring {
+                    let b = bucket_of((cx + dx, cy + dy), self.mask) as usize;
+                    dx += step;
+                    let run = self.starts[b] as usize..self.starts[b + 1] as usize;
+                    self.offer(p, i, k, run, &mut range_sq, out);
+                }
+            }
+        }
+    }
+
+    /// Offers the agents of one bucket to the `k` nearest so far. Two cells may share a
+    /// bucket, so an agent may be offered twice: it is kept once.
+    fn offer(
+        &self,
+        p: Vec2,
+        i: usize,
+        k: usize,
+        run: std::ops::Range<usize>,
+        range_sq: &mut f32,
+        out: &mut Vec<(f32, u32)>,
+    ) {
+        for (&j, &q) in self.order[run.clone()].iter().zip(&self.sorted[run]) {
+            let d = (q - p).length_squared();
+            if d >= *range_sq || j as usize == i || out.iter().any(|&(_, o)| o == j) {
+                continue;
+            }
+            // Into place from the end, as the shader does (no call to move memory).
+            if out.len() == k {
+                if out[k - 1] < (d, j) {
                     continue;
                 }
-                let d = (q - p).length_squared();
-                if d >= range_sq {
-                    continue;
-                }
-                // Into place from the end, as the shader does (no call to move memory).
-                if out.len() == k {
-                    let (e, o) = out[k - 1];
-                    if (e, o) < (d, j) {
-                        continue;
-                    }
-                    out[k - 1] = (d, j);
-                } else {
-                    out.push((d, j));
-                }
-                let mut at = out.len() - 1;
-                while at > 0 && (d, j) < out[at - 1] {
-                    out.swap(at, at - 1);
-                    at -= 1;
-                }
-                if out.len() == k {
-                    // Full: only agents as near as the K-th matter now (RVO2 shrinks its range
-                    // so too).
-                    range_sq = f32::from_bits(out[k - 1].0.to_bits() + 1).min(range_sq);
-                }
+                out[k - 1] = (d, j);
+            } else {
+                out.push((d, j));
+            }
+            let mut at = out.len() - 1;
+            while at > 0 && (d, j) < out[at - 1] {
+                out.swap(at, at - 1);
+                at -= 1;
+            }
+            if out.len() == k {
+                // Full: only agents as near as the K-th matter now.
+                *range_sq = f32::from_bits(out[k - 1].0.to_bits() + 1).min(*range_sq);
             }
         }
     }
