@@ -124,7 +124,7 @@ fn crowd_simulate_prints_and_writes_the_metrics() {
         outcome.stdout
     );
     let m: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(dir.join("m.json")).unwrap()).unwrap();
+        serde_json::from_slice(&std::fs::read(dir.join("out/m.json")).unwrap()).unwrap();
     for key in [
         "agents",
         "steps",

@@ -18,13 +18,19 @@ pub struct OutputFile {
 }
 
 impl OutputFile {
-    /// Starts writing `path`, refusing a path that names something other than a regular file
-    /// (a folder, a device): renaming over it would replace it.
+    /// Starts writing `path` (making its folder if there is none), refusing a path that names
+    /// something other than a regular file (a folder, a device): renaming over it would
+    /// replace it.
     pub fn create(path: &Path) -> Result<OutputFile> {
         check_output_path(path)?;
         let name = path
             .file_name()
             .ok_or_else(|| Error::in_file(path, "names no file; give a file name"))?;
+        if let Some(folder) = path.parent().filter(|f| !f.as_os_str().is_empty()) {
+            std::fs::create_dir_all(folder).map_err(|reason| {
+                Error::in_file(folder, format!("cannot create the folder: {reason}"))
+            })?;
+        }
         let mut hidden = std::ffi::OsString::from(".");
         hidden.push(name);
         hidden.push(format!(".{}.partial", std::process::id()));
