@@ -110,7 +110,7 @@ fn crowd_simulate_prints_and_writes_the_metrics() {
             "--agents",
             "100",
             "--metrics",
-            "m.json",
+            "out/m.json",
             "--trace",
             "t.csv",
             "--trace-every",
