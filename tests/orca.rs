@@ -65,7 +65,7 @@ fn human(count: usize, placement: Placement, goals: Goals, obstacles: Vec<Vec<Ve
 }
 
 fn run(sim: &mut Simulation, seconds: f32) {
-    let steps = (seconds / sim.metrics().dt) as usize;
+    let steps = (seconds / sim.dt()) as usize;
     for _ in 0..steps {
         sim.step();
         if sim.finished() {

@@ -293,7 +293,7 @@ impl Passes {
     /// A simulated scenario steps up to time `t` and hands its bodies' states to the GPU.
     fn advance(&mut self, ctx: &GpuContext, t: f32) -> Result<()> {
         if let Passes::Scenario(sim, pass) = self {
-            let target = (t / sim.metrics().dt).round() as usize;
+            let target = (t / sim.dt()).round() as usize;
             while sim.steps < target {
                 sim.step();
             }

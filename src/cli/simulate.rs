@@ -127,7 +127,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     // The feet are posed and measured inside the loop: the time per step is the simulation's
     // with them, so it is reported as measured only without bodies.
     let ms_per_step = elapsed * 1e3 / metrics.steps.max(1) as f64;
-    let foot_p95 = feet.planted_p95(sim.metrics().dt);
+    let foot_p95 = feet.planted_p95(sim.dt());
     let device = match &gpu {
         None => "CPU, one thread".to_string(),
         Some((ctx, _)) => ctx.device_name(),

@@ -151,7 +151,7 @@ impl OrcaPass {
                 cell: avoidance.neighbor_dist,
                 time_horizon: avoidance.time_horizon,
                 time_horizon_obst: avoidance.time_horizon_obst,
-                dt: sim.metrics().dt,
+                dt: sim.dt(),
                 margin: avoidance.margin,
                 keep_right_cos: turn.x,
                 keep_right_sin: -turn.y,

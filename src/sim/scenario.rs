@@ -423,6 +423,11 @@ impl Simulation {
         self.steered[i] = velocity;
     }
 
+    /// Seconds a step lasts.
+    pub fn dt(&self) -> f32 {
+        self.params.dt
+    }
+
     /// How agents look ahead.
     pub fn avoidance(&self) -> &Avoidance {
         &self.avoidance

@@ -334,7 +334,7 @@ impl Session {
         let Some(sim) = &mut w.sim else {
             return Ok(());
         };
-        let target = (self.time / sim.metrics().dt).round() as usize;
+        let target = (self.time / sim.dt()).round() as usize;
         if sim.steps >= target {
             return Ok(());
         }
