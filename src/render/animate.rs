@@ -191,7 +191,6 @@ impl AnimatePass {
             (slots::OUTPUT, &output),
         ];
         let descriptors = StorageSet::new(ctx, "animate", vk::ShaderStageFlags::COMPUTE, &bound)?;
-        let device = &ctx.device;
         let pipeline_layout = descriptors.pipeline_layout(
             ctx,
             "animate",
@@ -199,23 +198,13 @@ impl AnimatePass {
             std::mem::size_of::<Params>(),
         )?;
         let module = shader::create_module(ctx, "animate.wgsl", shaders::ANIMATE_SPV)?;
-        let stage = vk::PipelineShaderStageCreateInfo::default()
-            .stage(vk::ShaderStageFlags::COMPUTE)
-            .module(*module)
-            .name(shape.entry_point());
-        let pipeline_info = [vk::ComputePipelineCreateInfo::default()
-            .stage(stage)
-            .layout(*pipeline_layout)];
-        // SAFETY: the create info and what it points to live until the call returns.
-        let pipeline = unsafe {
-            device.create_compute_pipelines(vk::PipelineCache::null(), &pipeline_info, None)
-        }
-        .map_err(|(_, result)| GpuError::Vulkan {
-            what: "vkCreateComputePipelines",
-            result,
-        })?[0];
-        let pipeline = Owned::new(device, pipeline);
-        ctx.label(*pipeline, "animate pipeline");
+        let pipeline = shader::compute_pipeline(
+            ctx,
+            *module,
+            *pipeline_layout,
+            shape.entry_point(),
+            "animate pipeline",
+        )?;
         Ok(AnimatePass {
             pipeline,
             pipeline_layout,
@@ -236,7 +225,6 @@ impl AnimatePass {
     /// barriers around it: earlier reads and writes of the output (a previous frame's copy or
     /// draw) finish before the shader writes it again.
     pub fn record(&self, ctx: &GpuContext, cmd: vk::CommandBuffer, t: f32, slot: usize) {
-        let device = &ctx.device;
         let params = Params {
             time: t,
             agent_count: self.agent_count,
@@ -255,30 +243,18 @@ impl AnimatePass {
             Scope::COMPUTE_READ_WRITE,
         );
         self.timer.start(ctx, cmd, slot);
-        // SAFETY: `cmd` is recording; every bound object belongs to this pass and outlives the
-        // submission (the caller waits for it).
-        unsafe {
-            device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::COMPUTE, *self.pipeline);
-            device.cmd_bind_descriptor_sets(
-                cmd,
-                vk::PipelineBindPoint::COMPUTE,
-                *self.pipeline_layout,
-                0,
-                &[self.descriptors.set],
-                &[],
-            );
-            device.cmd_push_constants(
-                cmd,
-                *self.pipeline_layout,
-                vk::ShaderStageFlags::COMPUTE,
-                0,
-                bytemuck::bytes_of(&params),
-            );
-            let groups = self
-                .agent_count
-                .div_ceil(self.shape.agents_per_group(self.joint_count));
-            device.cmd_dispatch(cmd, groups, 1, 1);
+        let groups = self
+            .agent_count
+            .div_ceil(self.shape.agents_per_group(self.joint_count));
+        // Every bound object belongs to this pass and outlives the submission (the caller
+        // waits for it).
+        shader::Dispatch {
+            pipeline: *self.pipeline,
+            layout: *self.pipeline_layout,
+            set: self.descriptors.set,
+            push: bytemuck::bytes_of(&params),
         }
+        .record(ctx, cmd, groups);
         self.timer.stop(ctx, cmd, slot);
     }
 

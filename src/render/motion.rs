@@ -205,25 +205,7 @@ impl MotionPass {
         )?;
         let module = shader::create_module(ctx, "motion.wgsl", shaders::MOTION_SPV)?;
         let pipeline = |entry: &std::ffi::CStr, label: &str| {
-            let stage = vk::PipelineShaderStageCreateInfo::default()
-                .stage(vk::ShaderStageFlags::COMPUTE)
-                .module(*module)
-                .name(entry);
-            let info = [vk::ComputePipelineCreateInfo::default()
-                .stage(stage)
-                .layout(*pipeline_layout)];
-            // SAFETY: the create info and what it points to live until the call returns.
-            let pipeline = unsafe {
-                ctx.device
-                    .create_compute_pipelines(vk::PipelineCache::null(), &info, None)
-            }
-            .map_err(|(_, result)| GpuError::Vulkan {
-                what: "vkCreateComputePipelines",
-                result,
-            })?[0];
-            let pipeline = Owned::new(&ctx.device, pipeline);
-            ctx.label(*pipeline, label);
-            Ok::<_, GpuError>(pipeline)
+            shader::compute_pipeline(ctx, *module, *pipeline_layout, entry, label)
         };
         let steer = pipeline(slots::STEER_ENTRY, "motion steer pipeline")?;
         let step = pipeline(slots::STEP_ENTRY, "motion step pipeline")?;
@@ -327,29 +309,13 @@ impl MotionPass {
     }
 
     fn dispatch(&self, ctx: &GpuContext, cmd: vk::CommandBuffer, pipeline: vk::Pipeline) {
-        let groups = self.params.agent_count.div_ceil(WORKGROUP_SIZE);
-        // SAFETY: `cmd` is recording; every bound object belongs to this pass and outlives the
-        // submission (the caller waits for it).
-        unsafe {
-            let d = &ctx.device;
-            d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::COMPUTE, pipeline);
-            d.cmd_bind_descriptor_sets(
-                cmd,
-                vk::PipelineBindPoint::COMPUTE,
-                *self.pipeline_layout,
-                0,
-                &[self.descriptors.set],
-                &[],
-            );
-            d.cmd_push_constants(
-                cmd,
-                *self.pipeline_layout,
-                vk::ShaderStageFlags::COMPUTE,
-                0,
-                bytemuck::bytes_of(&self.params),
-            );
-            d.cmd_dispatch(cmd, groups, 1, 1);
+        shader::Dispatch {
+            pipeline,
+            layout: *self.pipeline_layout,
+            set: self.descriptors.set,
+            push: bytemuck::bytes_of(&self.params),
         }
+        .record(ctx, cmd, self.params.agent_count.div_ceil(WORKGROUP_SIZE));
     }
 
     /// Records one step into `cmd`, after what came before: the desired velocities from the

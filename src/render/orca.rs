@@ -101,28 +101,8 @@ impl OrcaPass {
         )?;
         let module = shader::create_module(ctx, "orca.wgsl", shaders::ORCA_SPV)?;
         let pipeline = |entry: &std::ffi::CStr| {
-            let stage = vk::PipelineShaderStageCreateInfo::default()
-                .stage(vk::ShaderStageFlags::COMPUTE)
-                .module(*module)
-                .name(entry);
-            let info = [vk::ComputePipelineCreateInfo::default()
-                .stage(stage)
-                .layout(*pipeline_layout)];
-            // SAFETY: the create info and what it points to live until the call returns.
-            let pipeline = unsafe {
-                ctx.device
-                    .create_compute_pipelines(vk::PipelineCache::null(), &info, None)
-            }
-            .map_err(|(_, result)| GpuError::Vulkan {
-                what: "vkCreateComputePipelines",
-                result,
-            })?[0];
-            let pipeline = Owned::new(&ctx.device, pipeline);
-            ctx.label(
-                *pipeline,
-                &format!("orca {} pipeline", entry.to_string_lossy()),
-            );
-            Ok::<_, GpuError>(pipeline)
+            let label = format!("orca {} pipeline", entry.to_string_lossy());
+            shader::compute_pipeline(ctx, *module, *pipeline_layout, entry, &label)
         };
         let pipelines = [
             pipeline(slots::CLEAR_ENTRY)?,
@@ -161,28 +141,13 @@ impl OrcaPass {
     }
 
     fn dispatch(&self, ctx: &GpuContext, cmd: vk::CommandBuffer, pass: usize, groups: u32) {
-        // SAFETY: `cmd` is recording; every bound object belongs to this pass and outlives the
-        // submission (the caller waits for it).
-        unsafe {
-            let d = &ctx.device;
-            d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::COMPUTE, *self.pipelines[pass]);
-            d.cmd_bind_descriptor_sets(
-                cmd,
-                vk::PipelineBindPoint::COMPUTE,
-                *self.pipeline_layout,
-                0,
-                &[self.descriptors.set],
-                &[],
-            );
-            d.cmd_push_constants(
-                cmd,
-                *self.pipeline_layout,
-                vk::ShaderStageFlags::COMPUTE,
-                0,
-                bytemuck::bytes_of(&self.params),
-            );
-            d.cmd_dispatch(cmd, groups, 1, 1);
+        shader::Dispatch {
+            pipeline: *self.pipelines[pass],
+            layout: *self.pipeline_layout,
+            set: self.descriptors.set,
+            push: bytemuck::bytes_of(&self.params),
         }
+        .record(ctx, cmd, groups);
     }
 
     /// ORCA's new velocity of every agent of `sim` in its current state (positions,

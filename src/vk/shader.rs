@@ -20,3 +20,70 @@ pub fn create_module(
     ctx.label(module, label);
     Ok(Owned::new(&ctx.device, module))
 }
+
+/// A compute pipeline of `entry` in `module`, labelled.
+pub fn compute_pipeline(
+    ctx: &GpuContext,
+    module: vk::ShaderModule,
+    layout: vk::PipelineLayout,
+    entry: &std::ffi::CStr,
+    label: &str,
+) -> Result<Owned<vk::Pipeline>, GpuError> {
+    let stage = vk::PipelineShaderStageCreateInfo::default()
+        .stage(vk::ShaderStageFlags::COMPUTE)
+        .module(module)
+        .name(entry);
+    let info = [vk::ComputePipelineCreateInfo::default()
+        .stage(stage)
+        .layout(layout)];
+    // SAFETY: the create info and what it points to live until the call returns.
+    let pipeline = unsafe {
+        ctx.device
+            .create_compute_pipelines(vk::PipelineCache::null(), &info, None)
+    }
+    .map_err(|(_, result)| GpuError::Vulkan {
+        what: "vkCreateComputePipelines",
+        result,
+    })?[0];
+    let pipeline = Owned::new(&ctx.device, pipeline);
+    ctx.label(*pipeline, label);
+    Ok(pipeline)
+}
+
+/// What one compute dispatch binds: the pipeline, its layout, the descriptor set and the push
+/// constants.
+pub struct Dispatch<'a> {
+    pub pipeline: vk::Pipeline,
+    pub layout: vk::PipelineLayout,
+    pub set: vk::DescriptorSet,
+    pub push: &'a [u8],
+}
+
+impl Dispatch<'_> {
+    /// Records the dispatch of `groups` workgroups into `cmd`, which is recording; what it
+    /// binds must outlive the submission.
+    pub fn record(&self, ctx: &GpuContext, cmd: vk::CommandBuffer, groups: u32) {
+        // SAFETY: `cmd` is recording; the caller keeps every bound object alive until the
+        // submission has finished.
+        unsafe {
+            let d = &ctx.device;
+            d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::COMPUTE, self.pipeline);
+            d.cmd_bind_descriptor_sets(
+                cmd,
+                vk::PipelineBindPoint::COMPUTE,
+                self.layout,
+                0,
+                &[self.set],
+                &[],
+            );
+            d.cmd_push_constants(
+                cmd,
+                self.layout,
+                vk::ShaderStageFlags::COMPUTE,
+                0,
+                self.push,
+            );
+            d.cmd_dispatch(cmd, groups, 1, 1);
+        }
+    }
+}
