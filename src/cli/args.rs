@@ -140,6 +140,19 @@ impl SpeedArgs {
     }
 }
 
+/// A scenario in the place of `--speeds` and `--clips`.
+#[derive(clap::Args, Clone)]
+pub struct ScenarioArgs {
+    /// A scenario (a shipped name such as plaza, or a file): agents with goals avoiding each
+    /// other and the obstacles (ORCA, stepped on the CPU as it goes), their bodies on the gait
+    /// (--gait, or the scenario's). Takes the place of --speeds and --clips.
+    #[arg(long, value_parser = values::name_or_path)]
+    pub scenario: Option<String>,
+    /// Agents in the scenario (its groups scaled in proportion).
+    #[arg(long, requires = "scenario", allow_negative_numbers = true, value_parser = values::whole::<usize>(1, asset::scenario::MAX_AGENTS as u64, "agents"))]
+    pub agents: Option<usize>,
+}
+
 /// The scenario `name` (shipped, or a file), scaled to `agents`, its agents with bodies on
 /// its gait (or `--gait`, when given).
 pub fn scenario_with_bodies(

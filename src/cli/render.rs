@@ -8,7 +8,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use super::args::{
     check_crowd_fits, check_drawable, check_validation, parse_size, scenario_with_bodies,
-    CameraArgs, ClipArgs, GpuArgs, SpeedArgs, Speeds,
+    CameraArgs, ClipArgs, GpuArgs, ScenarioArgs, SpeedArgs, Speeds,
 };
 use super::values;
 use crowd::anim::skeleton::Skeleton;
@@ -35,14 +35,8 @@ pub struct RenderArgs {
     pub clips: ClipArgs,
     #[command(flatten)]
     pub speeds: SpeedArgs,
-    /// A scenario to simulate and draw (a shipped name such as plaza, or a file): agents with
-    /// goals avoiding each other and the obstacles (ORCA on the CPU), their bodies on the
-    /// gait (--gait, or the scenario's). Takes the place of --speeds and --clips.
-    #[arg(long, value_parser = values::name_or_path)]
-    pub scenario: Option<String>,
-    /// Agents in the scenario (its groups scaled in proportion).
-    #[arg(long, requires = "scenario", allow_negative_numbers = true, value_parser = values::whole::<usize>(1, crowd::asset::scenario::MAX_AGENTS as u64, "agents"))]
-    pub agents: Option<usize>,
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
     /// Number of frames.
     #[arg(long, default_value_t = 90, allow_negative_numbers = true, value_parser = values::whole::<u32>(1, 100_000, "frames"))]
     pub frames: u32,
@@ -90,10 +84,10 @@ pub fn run(job: &RenderArgs) -> Result<()> {
     if let Some(gif) = &gif {
         crowd::asset::output::check_output_path(gif)?;
     }
-    let scene = match (&job.scenario, job.speeds.speeds) {
+    let scene = match (&job.scenario.scenario, job.speeds.speeds) {
         (Some(name), _) => Scene::Scenario(Box::new(scenario_with_bodies(
             name,
-            job.agents,
+            job.scenario.agents,
             job.seed,
             &job.speeds,
             &job.clips.import,
@@ -258,7 +252,7 @@ impl Scene {
             }
             Scene::Scenario(_) => format!(
                 "scenario {}, ORCA on the CPU",
-                job.scenario.as_deref().unwrap_or_default()
+                job.scenario.scenario.as_deref().unwrap_or_default()
             ),
         }
     }

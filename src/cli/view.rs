@@ -5,7 +5,8 @@ use std::path::PathBuf;
 use anyhow::{bail, Result};
 
 use super::args::{
-    check_drawable, parse_size, scenario_with_bodies, ClipArgs, GpuArgs, SpeedArgs, Speeds,
+    check_drawable, parse_size, scenario_with_bodies, ClipArgs, GpuArgs, ScenarioArgs, SpeedArgs,
+    Speeds,
 };
 use super::values;
 use crowd::sim::crowd::{Crowd, CrowdConfig};
@@ -22,14 +23,8 @@ pub struct ViewArgs {
     pub clips: ClipArgs,
     #[command(flatten)]
     pub speeds: SpeedArgs,
-    /// A scenario to simulate live (a shipped name such as plaza, or a file): its agents
-    /// avoid each other and the selected one, whom the keys steer. Takes the place of
-    /// --speeds and --clips.
-    #[arg(long, value_parser = values::name_or_path)]
-    pub scenario: Option<String>,
-    /// Agents in the scenario (its groups scaled in proportion).
-    #[arg(long, requires = "scenario", allow_negative_numbers = true, value_parser = values::whole::<usize>(1, crowd::asset::scenario::MAX_AGENTS as u64, "agents"))]
-    pub agents: Option<usize>,
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
     /// Seed for the crowd's random parameters.
     #[arg(long, default_value_t = 1, allow_negative_numbers = true, value_parser = values::seed)]
     pub seed: u64,
@@ -55,10 +50,10 @@ pub fn run(args: &ViewArgs) -> Result<()> {
         .map(crowd::viewer::parse_script)
         .transpose()
         .map_err(|e| anyhow::anyhow!("--script: {e}"))?;
-    let scene = match (&args.scenario, args.speeds.speeds) {
+    let scene = match (&args.scenario.scenario, args.speeds.speeds) {
         (Some(name), _) => ViewScene::Scenario(Box::new(scenario_with_bodies(
             name,
-            args.agents,
+            args.scenario.agents,
             args.seed,
             &args.speeds,
             &args.clips.import,
