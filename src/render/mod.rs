@@ -1,5 +1,6 @@
-//! The GPU passes over a crowd: the one GPU data layout, the motion step, the animate compute
-//! pass, the draw pass (bone boxes and ground) and the scene they draw.
+//! The GPU passes over a crowd: the one GPU data layout, the animate compute pass (clips), the
+//! walking crowd's passes (steer, step, pose), ORCA's grid and velocities, the draw pass (bone
+//! boxes, obstacle walls, ground) and the scene they draw.
 
 pub mod animate;
 pub mod draw;

@@ -1,5 +1,7 @@
-//! The crowd: agents made from a seed, and how they move (today's stateless straight-line
-//! locomotion, and imported motion made to loop in place).
+//! The crowd and how it moves: agents playing clips along straight lines (`crowd`, with
+//! imported motion made to loop in place by `locomotion`); bodies whose gait follows a
+//! desired velocity (`motion`, `walkers`); and scenarios, where agents with goals avoid each
+//! other and the obstacles (`scenario`, with `orca` and the `neighbors` grid).
 
 pub mod crowd;
 pub mod locomotion;
