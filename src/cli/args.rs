@@ -112,9 +112,11 @@ pub enum Speeds {
 /// Where the crowd's speeds come from, and the gait of a walking crowd.
 #[derive(clap::Args, Clone)]
 pub struct SpeedArgs {
+    /// Where the crowd's speeds come from.
     #[arg(long, value_enum, default_value = "clips")]
     pub speeds: Speeds,
-    /// The gait of a walking crowd (--speeds wave).
+    /// The gait of a walking crowd (--speeds wave), and of a scenario's bodies (over the one
+    /// the scenario names).
     #[arg(long, default_value = asset::SHIPPED_GAIT, value_parser = values::path)]
     pub gait: PathBuf,
 }
