@@ -188,3 +188,40 @@ fn a_scenario_naming_a_missing_gait_says_which_file() {
     assert_eq!(out.code, 1, "{}", out.stderr);
     assert!(out.stderr.contains("nowhere.gait.xml"), "{}", out.stderr);
 }
+
+#[test]
+fn crowd_bench_times_a_scenarios_step_on_both_backends() {
+    let dir = common::temp_dir("bench-scenario");
+    let out = common::run_crowd(
+        &dir,
+        &[
+            "bench",
+            "--scenario",
+            "circle",
+            "--agents",
+            "50,100",
+            "--steps",
+            "3",
+            "--csv",
+            "b.csv",
+            "--validation",
+        ],
+    );
+    assert_eq!(out.code, 0, "{}", out.stderr);
+    let csv = std::fs::read_to_string(dir.join("b.csv")).unwrap();
+    let rows: Vec<&str> = csv.lines().skip(1).collect();
+    assert_eq!(rows.len(), 4, "{csv}");
+    for (row, (agents, backend)) in
+        rows.iter()
+            .zip([(50, "cpu"), (50, "gpu"), (100, "cpu"), (100, "gpu")])
+    {
+        let fields: Vec<&str> = row.split(',').collect();
+        assert_eq!(
+            (fields[1], fields[2]),
+            (agents.to_string().as_str(), backend),
+            "{row}"
+        );
+        let ms: f64 = fields[3].parse().unwrap();
+        assert!(ms > 0.0 && ms.is_finite(), "{row}");
+    }
+}
