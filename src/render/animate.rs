@@ -278,14 +278,7 @@ impl AnimatePass {
         ctx.submit_and_wait(|cmd| {
             self.record(ctx, cmd, t, 0);
             if let Some(readback) = readback {
-                barrier::memory(ctx, cmd, Scope::COMPUTE_WRITE, Scope::TRANSFER_READ);
-                let region = [vk::BufferCopy::default().size(self.output.size)];
-                // SAFETY: `cmd` is recording; both buffers are alive and large enough.
-                unsafe {
-                    ctx.device
-                        .cmd_copy_buffer(cmd, *self.output.buffer, *readback.buffer, &region)
-                };
-                barrier::memory(ctx, cmd, Scope::TRANSFER_WRITE, Scope::HOST_READ);
+                self.output.record_read_back(ctx, cmd, readback);
             }
         })?;
         Ok(DispatchTiming {

@@ -212,12 +212,8 @@ impl MotionPass {
         let pose = pipeline(slots::POSE_ENTRY, "motion pose pipeline")?;
         // The states start on the GPU and stay there.
         ctx.submit_and_wait(|cmd| {
-            let region = [vk::BufferCopy::default().size(state_bytes)];
-            // SAFETY: `cmd` is recording; both buffers are alive and `state_bytes` long.
-            unsafe {
-                ctx.device
-                    .cmd_copy_buffer(cmd, *upload.buffer, *states_buffer.buffer, &region)
-            };
+            let region = vk::BufferCopy::default().size(state_bytes);
+            upload.record_copy(ctx, cmd, &states_buffer, region);
         })?;
         let watch = Buffer::new(
             ctx,
@@ -291,12 +287,8 @@ impl MotionPass {
                 Scope::COMPUTE_READ_WRITE.and(Scope::TRANSFER_READ),
                 Scope::TRANSFER_WRITE,
             );
-            let region = [vk::BufferCopy::default().size(bytes.len() as u64)];
-            // SAFETY: `cmd` is recording; both buffers are alive and hold every state.
-            unsafe {
-                ctx.device
-                    .cmd_copy_buffer(cmd, *self.upload.buffer, *self.states.buffer, &region)
-            };
+            let region = vk::BufferCopy::default().size(bytes.len() as u64);
+            self.upload.record_copy(ctx, cmd, &self.states, region);
         })
     }
 
@@ -360,14 +352,7 @@ impl MotionPass {
             .expect("the pass was made with readback");
         ctx.submit_and_wait(|cmd| {
             self.record_pose(ctx, cmd);
-            barrier::memory(ctx, cmd, Scope::COMPUTE_WRITE, Scope::TRANSFER_READ);
-            let region = [vk::BufferCopy::default().size(self.output.size)];
-            // SAFETY: `cmd` is recording; both buffers are alive and large enough.
-            unsafe {
-                ctx.device
-                    .cmd_copy_buffer(cmd, *self.output.buffer, *readback.buffer, &region)
-            };
-            barrier::memory(ctx, cmd, Scope::TRANSFER_WRITE, Scope::HOST_READ);
+            self.output.record_read_back(ctx, cmd, readback);
         })
     }
 
@@ -386,18 +371,8 @@ impl MotionPass {
     /// Copies the states back and returns them.
     pub fn read_states(&self, ctx: &GpuContext) -> Result<Vec<GpuMotionState>, GpuError> {
         ctx.submit_and_wait(|cmd| {
-            barrier::memory(ctx, cmd, Scope::COMPUTE_WRITE, Scope::TRANSFER_READ);
-            let region = [vk::BufferCopy::default().size(self.states.size)];
-            // SAFETY: `cmd` is recording; both buffers are alive and large enough.
-            unsafe {
-                ctx.device.cmd_copy_buffer(
-                    cmd,
-                    *self.states.buffer,
-                    *self.states_readback.buffer,
-                    &region,
-                )
-            };
-            barrier::memory(ctx, cmd, Scope::TRANSFER_WRITE, Scope::HOST_READ);
+            self.states
+                .record_read_back(ctx, cmd, &self.states_readback)
         })?;
         Ok(bytemuck::cast_slice(self.states_readback.read()).to_vec())
     }
@@ -452,15 +427,11 @@ impl Animation for MotionPass {
         self.steps.set(self.steps.get() + due);
         let size = std::mem::size_of::<GpuMotionState>() as u64;
         barrier::memory(ctx, cmd, Scope::COMPUTE_WRITE, Scope::TRANSFER_READ);
-        let region = [vk::BufferCopy::default()
+        let region = vk::BufferCopy::default()
             .src_offset(u64::from(self.watched.get()) * size)
             .dst_offset(slot as u64 * size)
-            .size(size)];
-        // SAFETY: `cmd` is recording; both buffers are alive and the regions inside them.
-        unsafe {
-            ctx.device
-                .cmd_copy_buffer(cmd, *self.states.buffer, *self.watch.buffer, &region)
-        };
+            .size(size);
+        self.states.record_copy(ctx, cmd, &self.watch, region);
         barrier::memory(ctx, cmd, Scope::TRANSFER_WRITE, Scope::HOST_READ);
     }
 

@@ -188,18 +188,7 @@ impl OrcaPass {
             self.dispatch(ctx, cmd, 3, agent_groups);
             between(cmd);
             self.dispatch(ctx, cmd, 4, agent_groups);
-            barrier::memory(ctx, cmd, Scope::COMPUTE_WRITE, Scope::TRANSFER_READ);
-            let region = [vk::BufferCopy::default().size(self.velocities.size)];
-            // SAFETY: `cmd` is recording; both buffers are alive and large enough.
-            unsafe {
-                ctx.device.cmd_copy_buffer(
-                    cmd,
-                    *self.velocities.buffer,
-                    *self.readback.buffer,
-                    &region,
-                )
-            };
-            barrier::memory(ctx, cmd, Scope::TRANSFER_WRITE, Scope::HOST_READ);
+            self.velocities.record_read_back(ctx, cmd, &self.readback);
         })?;
         let raw: &[[f32; 2]] = bytemuck::cast_slice(self.readback.read());
         Ok(raw.iter().map(|v| Vec2::from(*v)).collect())

@@ -2,6 +2,7 @@
 
 use ash::vk;
 
+use super::barrier::{self, Scope};
 use super::{GpuContext, GpuError, Owned, VkContext};
 
 pub struct Buffer {
@@ -93,6 +94,31 @@ impl Buffer {
         );
         // SAFETY: the mapping covers `size` bytes and does not overlap `bytes`.
         unsafe { std::ptr::copy_nonoverlapping(bytes.as_ptr(), ptr.add(offset), bytes.len()) };
+    }
+
+    /// Records a copy of `region` of this buffer into `to`, into `cmd`, which is recording;
+    /// both buffers must outlive the submission.
+    pub fn record_copy(
+        &self,
+        ctx: &GpuContext,
+        cmd: vk::CommandBuffer,
+        to: &Buffer,
+        region: vk::BufferCopy,
+    ) {
+        // SAFETY: `cmd` is recording; the caller keeps both buffers alive until the
+        // submission has finished, and `region` lies inside both.
+        unsafe {
+            ctx.device
+                .cmd_copy_buffer(cmd, *self.buffer, *to.buffer, &[region])
+        };
+    }
+
+    /// Records the copy of this whole buffer, once the compute writes recorded before it are
+    /// done, into the host buffer `to`, readable by the host when the submission finishes.
+    pub fn record_read_back(&self, ctx: &GpuContext, cmd: vk::CommandBuffer, to: &Buffer) {
+        barrier::memory(ctx, cmd, Scope::COMPUTE_WRITE, Scope::TRANSFER_READ);
+        self.record_copy(ctx, cmd, to, vk::BufferCopy::default().size(self.size));
+        barrier::memory(ctx, cmd, Scope::TRANSFER_WRITE, Scope::HOST_READ);
     }
 
     /// The contents of a host buffer. The caller makes sure the GPU is done writing it.
