@@ -216,6 +216,7 @@ struct FeetRecord {
     /// Per body and foot, the ankle's world position at each step.
     tracks: Vec<Vec<glam::Vec3>>,
     world: Vec<glam::Mat4>,
+    scratch: Option<crowd::sim::motion::GaitScratch>,
 }
 
 impl FeetRecord {
@@ -231,9 +232,11 @@ impl FeetRecord {
             self.tracks = vec![Vec::new(); 2 * count];
             self.world = vec![glam::Mat4::IDENTITY; walkers.skeleton().len()];
         }
-        let mut scratch = crowd::sim::motion::GaitScratch::new(walkers.skeleton());
+        let scratch = self
+            .scratch
+            .get_or_insert_with(|| crowd::sim::motion::GaitScratch::new(walkers.skeleton()));
         for i in 0..count {
-            walkers.pose(i, &mut scratch, &mut self.world);
+            walkers.pose(i, scratch, &mut self.world);
             self.tracks[2 * i].push(self.world[left].w_axis.truncate());
             self.tracks[2 * i + 1].push(self.world[right].w_axis.truncate());
         }

@@ -110,26 +110,14 @@ impl Session {
             }
             ViewScene::Walking(walkers) => {
                 let pass = MotionPass::new(&ctx, &walkers, false)?;
-                let state = GpuMotionState::of(&walkers.states()[0]);
-                Animated::Walking(Box::new(Walking {
-                    walkers,
-                    pass,
-                    state,
-                    desired: None,
-                    sim: None,
-                }))
+                Animated::Walking(Box::new(Walking::new(walkers, pass, None)))
             }
             ViewScene::Scenario(sim) => {
+                // The bodies' skeleton, gait and ground, kept beside the simulation that moves
+                // them.
                 let walkers = sim.bodies().expect("a scenario with bodies").clone();
                 let pass = MotionPass::posing(&ctx, &walkers)?;
-                let state = GpuMotionState::of(&walkers.states()[0]);
-                Animated::Walking(Box::new(Walking {
-                    walkers,
-                    pass,
-                    state,
-                    desired: None,
-                    sim: Some(sim),
-                }))
+                Animated::Walking(Box::new(Walking::new(walkers, pass, Some(sim))))
             }
         };
         let presenter = Presenter::new(&ctx, surface)?;
@@ -537,6 +525,16 @@ impl Session {
 }
 
 impl Walking {
+    fn new(walkers: Walkers, pass: MotionPass, sim: Option<Box<Simulation>>) -> Walking {
+        Walking {
+            state: GpuMotionState::of(&walkers.states()[0]),
+            walkers,
+            pass,
+            desired: None,
+            sim,
+        }
+    }
+
     /// The gait's clips and weights at the selected member's speed, e.g. "walk 0.40, run 0.60".
     fn weights(&self) -> String {
         weights_at(&self.walkers, self.state.speed)
