@@ -2,59 +2,10 @@
 // velocities (sim::scenario::Simulation::new_velocities, sim::orca and sim::neighbors on the
 // CPU): the hashed grid by counting sort (`clear`, `count`, `scan`, `scatter`), then per agent
 // its K nearest neighbours, the obstacle edges facing it, their half-planes, and the linear
-// programs (`velocities`). The arithmetic follows the CPU reference line for line. Layouts are
-// defined once in Rust (src/render/layout.rs); a test checks these against them.
+// programs (`velocities`). The arithmetic follows the CPU reference line for line. The grid
+// passes also serve the contact passes of step.wgsl, with their own cell.
 
-struct OrcaParams {
-    agent_count: u32,
-    vertex_count: u32,
-    // Buckets of the grid's table, less one (a power of two, less one).
-    table_mask: u32,
-    max_neighbors: u32,
-    cell: f32,
-    time_horizon: f32,
-    time_horizon_obst: f32,
-    dt: f32,
-    margin: f32,
-    // cos and sin of the keep-right turn, as the CPU computes them.
-    keep_right_cos: f32,
-    keep_right_sin: f32,
-    pad: u32,
-}
-
-struct GpuOrcaAgent {
-    position: vec2<f32>,
-    velocity: vec2<f32>,
-    preferred: vec2<f32>,
-    radius: f32,
-    max_speed: f32,
-}
-
-struct GpuObstacleVertex {
-    point: vec2<f32>,
-    unit_dir: vec2<f32>,
-    convex: u32,
-    next: u32,
-    prev: u32,
-    pad: u32,
-}
-
-struct OrcaAgents { data: array<GpuOrcaAgent> }
-struct ObstacleVertices { data: array<GpuObstacleVertex> }
-struct Counters { data: array<atomic<u32>> }
-struct Indices { data: array<u32> }
-struct Velocities { data: array<vec2<f32>> }
-
-var<immediate> params: OrcaParams;
-@group(0) @binding(0) var<storage, read> agents: OrcaAgents;
-@group(0) @binding(1) var<storage, read> vertices: ObstacleVertices;
-// Per bucket, its agents' count, then (after `scan`) where they start in `order`; one more
-// entry than buckets.
-@group(0) @binding(2) var<storage, read_write> starts: Counters;
-// Per bucket, how many of its agents `scatter` has placed.
-@group(0) @binding(3) var<storage, read_write> fill: Counters;
-@group(0) @binding(4) var<storage, read_write> order: Indices;
-@group(0) @binding(5) var<storage, read_write> new_velocities: Velocities;
+// include: sim_state.wgsl
 
 const EPSILON: f32 = 1e-5;
 // Array sizes (MAX_NEIGHBORS, MAX_EDGES and MAX_LINES in src/sim/orca.rs).
@@ -62,23 +13,6 @@ const MAX_NEIGHBORS: u32 = 32u;
 const MAX_EDGES: u32 = 32u;
 const MAX_LINES: u32 = 64u;
 const SCAN_THREADS: u32 = 256u;
-
-fn det(a: vec2<f32>, b: vec2<f32>) -> f32 {
-    return a.x * b.y - a.y * b.x;
-}
-
-fn left_of(a: vec2<f32>, b: vec2<f32>, c: vec2<f32>) -> f32 {
-    return det(a - c, b - a);
-}
-
-fn cell_of(p: vec2<f32>) -> vec2<i32> {
-    return vec2<i32>(i32(floor(p.x / params.cell)), i32(floor(p.y / params.cell)));
-}
-
-// bucket_of in src/sim/neighbors.rs.
-fn bucket_of(c: vec2<i32>) -> u32 {
-    return ((u32(c.x) * 73856093u) ^ (u32(c.y) * 19349663u)) & params.table_mask;
-}
 
 @compute @workgroup_size(64)
 fn clear(@builtin(global_invocation_id) id: vec3<u32>) {
@@ -166,73 +100,48 @@ fn before(d: f32, j: u32, e: f32, k: u32) -> bool {
     return d < e || (d == e && j < k);
 }
 
-// NeighborGrid::nearest.
+// NeighborGrid::nearest (the neighbour distance is the cell).
 fn find_neighbours(i: u32, p: vec2<f32>) {
     near_count = 0u;
     let k = min(params.max_neighbors, MAX_NEIGHBORS);
     var range_sq = params.cell * params.cell;
-    let c = cell_of(p);
-    var seen: array<u32, 9>;
-    var seen_count = 0u;
-    for (var dy = -1; dy <= 1; dy++) {
-        for (var dx = -1; dx <= 1; dx++) {
-            let b = bucket_of(c + vec2<i32>(dx, dy));
-            var again = false;
-            for (var s = 0u; s < seen_count; s++) {
-                again = again || seen[s] == b;
-            }
-            let start = atomicLoad(&starts.data[b]);
-            let end = atomicLoad(&starts.data[b + 1u]);
-            if again || start >= end {
+    let cells = around(p);
+    for (var s = 0u; s < cells.count; s++) {
+        let b = cells.buckets[s];
+        let start = atomicLoad(&starts.data[b]);
+        let end = atomicLoad(&starts.data[b + 1u]);
+        for (var at = start; at < end; at++) {
+            let j = order.data[at];
+            if j == i {
                 continue;
             }
-            seen[seen_count] = b;
-            seen_count += 1u;
-            for (var at = start; at < end; at++) {
-                let j = order.data[at];
-                if j == i {
-                    continue;
-                }
-                let q = agents.data[j].position - p;
-                let d = dot(q, q);
-                if d >= range_sq {
-                    continue;
-                }
-                // Where (d, j) goes among the nearest so far.
-                var place = near_count;
-                while place > 0u && before(d, j, near_d[place - 1u], near_j[place - 1u]) {
-                    place -= 1u;
-                }
-                if place >= k {
-                    continue;
-                }
-                var last = min(near_count, k - 1u);
-                while last > place {
-                    near_d[last] = near_d[last - 1u];
-                    near_j[last] = near_j[last - 1u];
-                    last -= 1u;
-                }
-                near_d[place] = d;
-                near_j[place] = j;
-                near_count = min(near_count + 1u, k);
-                if near_count == k {
-                    range_sq = min(bitcast<f32>(bitcast<u32>(near_d[k - 1u]) + 1u), range_sq);
-                }
+            let q = agents.data[j].position - p;
+            let d = dot(q, q);
+            if d >= range_sq {
+                continue;
+            }
+            // Where (d, j) goes among the nearest so far.
+            var place = near_count;
+            while place > 0u && before(d, j, near_d[place - 1u], near_j[place - 1u]) {
+                place -= 1u;
+            }
+            if place >= k {
+                continue;
+            }
+            var last = min(near_count, k - 1u);
+            while last > place {
+                near_d[last] = near_d[last - 1u];
+                near_j[last] = near_j[last - 1u];
+                last -= 1u;
+            }
+            near_d[place] = d;
+            near_j[place] = j;
+            near_count = min(near_count + 1u, k);
+            if near_count == k {
+                range_sq = min(bitcast<f32>(bitcast<u32>(near_d[k - 1u]) + 1u), range_sq);
             }
         }
     }
-}
-
-fn dist_sq_point_segment(a: vec2<f32>, b: vec2<f32>, c: vec2<f32>) -> f32 {
-    let r = dot(c - a, b - a) / dot(b - a, b - a);
-    if r < 0.0 {
-        return dot(c - a, c - a);
-    }
-    if r > 1.0 {
-        return dot(c - b, c - b);
-    }
-    let q = c - (a + r * (b - a));
-    return dot(q, q);
 }
 
 // Obstacles::near.

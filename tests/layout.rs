@@ -6,9 +6,9 @@
 use std::mem::{offset_of, size_of};
 
 use crowd::render::layout::{
-    animate, draw, motion, orca, DrawParams, GpuAgent, GpuBone, GpuClip, GpuGaitClip,
-    GpuMotionState, GpuObstacleVertex, GpuOrcaAgent, GpuPose, GpuWave, JointMatrix, MotionParams,
-    OrcaParams, Palette, Params,
+    animate, draw, motion, simulation, DrawParams, GpuAgent, GpuBone, GpuClip, GpuGaitClip,
+    GpuGroup, GpuMotionState, GpuObstacleVertex, GpuOrcaAgent, GpuPose, GpuProgress, GpuStatus,
+    GpuWave, JointMatrix, MotionParams, Palette, Params, SimParams,
 };
 use crowd::vk::descriptors::Binding;
 
@@ -61,10 +61,13 @@ fn bindings_match_the_wgsl_by_name_and_number() {
         storage_bindings(&shader("motion.wgsl")),
         rust_bindings(&motion::BINDINGS)
     );
-    assert_eq!(
-        storage_bindings(&shader("orca.wgsl")),
-        rust_bindings(&orca::BINDINGS)
-    );
+    for pass in ["orca.wgsl", "step.wgsl"] {
+        assert_eq!(
+            storage_bindings(&shader(pass)),
+            rust_bindings(&simulation::BINDINGS),
+            "{pass}"
+        );
+    }
 }
 
 #[test]
@@ -294,49 +297,109 @@ fn shared_constants_match_the_rust() {
 }
 
 #[test]
-fn orca_wgsl_matches_the_rust_layout() {
+fn simulation_wgsl_matches_the_rust_layout() {
     let module = shader("orca.wgsl");
-    assert_layout!(
-        &module,
-        OrcaParams,
-        [
-            agent_count,
-            vertex_count,
-            table_mask,
-            max_neighbors,
-            cell,
-            time_horizon,
-            time_horizon_obst,
-            dt,
-            margin,
-            keep_right_cos,
-            keep_right_sin,
-            pad
-        ]
-    );
-    assert_layout!(
-        &module,
-        GpuOrcaAgent,
-        [position, velocity, preferred, radius, max_speed]
-    );
-    assert_layout!(
-        &module,
-        GpuObstacleVertex,
-        [point, unit_dir, convex, next, prev, pad]
-    );
-    for (entry, size) in [
-        (orca::CLEAR_ENTRY, orca::WORKGROUP_SIZE),
-        (orca::COUNT_ENTRY, orca::WORKGROUP_SIZE),
-        (orca::SCAN_ENTRY, orca::SCAN_THREADS),
-        (orca::SCATTER_ENTRY, orca::WORKGROUP_SIZE),
-        (orca::VELOCITIES_ENTRY, orca::WORKGROUP_SIZE),
-    ] {
+    let step = shader("step.wgsl");
+    for m in [&module, &step] {
+        assert_layout!(
+            m,
+            SimParams,
+            [
+                agent_count,
+                vertex_count,
+                table_mask,
+                max_neighbors,
+                cell,
+                time_horizon,
+                time_horizon_obst,
+                dt,
+                margin,
+                keep_right_cos,
+                keep_right_sin,
+                time,
+                step,
+                measure,
+                sidestep_cos,
+                sidestep_sin
+            ]
+        );
+        assert_layout!(
+            m,
+            GpuOrcaAgent,
+            [position, velocity, preferred, radius, max_speed]
+        );
+        assert_layout!(
+            m,
+            GpuObstacleVertex,
+            [point, unit_dir, convex, next, prev, pad]
+        );
+        assert_layout!(
+            m,
+            GpuProgress,
+            [
+                goal,
+                leg_start,
+                last,
+                waypoint,
+                flags,
+                standing_until,
+                sidestep_until,
+                leg_time,
+                leg_path,
+                slow_for,
+                stuck_for,
+                speed,
+                arrive,
+                group,
+                key,
+                draws,
+                legs,
+                time_ratio_sum,
+                path_ratio_sum,
+                collisions,
+                deepest,
+                obstacle_hits,
+                pad
+            ]
+        );
+        assert_layout!(
+            m,
+            GpuGroup,
+            [kind, first, count, pad, min, max, stand, pause, pad2]
+        );
+        assert_layout!(m, GpuStatus, [done, finished_step]);
+    }
+    let entries = [
+        (&module, simulation::CLEAR_ENTRY, simulation::WORKGROUP_SIZE),
+        (&module, simulation::COUNT_ENTRY, simulation::WORKGROUP_SIZE),
+        (&module, simulation::SCAN_ENTRY, simulation::SCAN_THREADS),
+        (
+            &module,
+            simulation::SCATTER_ENTRY,
+            simulation::WORKGROUP_SIZE,
+        ),
+        (
+            &module,
+            simulation::VELOCITIES_ENTRY,
+            simulation::WORKGROUP_SIZE,
+        ),
+        (&step, simulation::PREFER_ENTRY, simulation::WORKGROUP_SIZE),
+        (&step, simulation::ADVANCE_ENTRY, simulation::WORKGROUP_SIZE),
+        (
+            &step,
+            simulation::CONTACTS_ENTRY,
+            simulation::WORKGROUP_SIZE,
+        ),
+        (&step, simulation::APPLY_ENTRY, simulation::WORKGROUP_SIZE),
+        (&step, simulation::GOALS_ENTRY, simulation::WORKGROUP_SIZE),
+    ];
+    for (m, entry, size) in entries {
         let name = entry.to_str().unwrap();
-        let e = module
+        let e = m
             .entry_points
             .iter()
             .find(|e| e.name == name)
-            .unwrap_or_else(|| panic!("no entry point {name} in {:?}", entry_points(&module)));
+            .unwrap_or_else(|| panic!("no entry point {name} in {:?}", entry_points(m)));
         assert_eq!(e.workgroup_size, [size, 1, 1], "{name}");
     }
     let u32_constant = |name: &str| {
@@ -359,5 +422,17 @@ fn orca_wgsl_matches_the_rust_layout() {
         u32_constant("MAX_LINES"),
         crowd::sim::orca::MAX_NEIGHBORS + crowd::sim::orca::MAX_EDGES
     );
-    assert_eq!(u32_constant("SCAN_THREADS") as u32, orca::SCAN_THREADS);
+    assert_eq!(
+        u32_constant("SCAN_THREADS") as u32,
+        simulation::SCAN_THREADS
+    );
+    for (name, value) in [
+        ("FINAL_GOAL", simulation::FINAL_GOAL),
+        ("WAYPOINTS", simulation::WAYPOINTS_GOAL),
+        ("WANDER", simulation::WANDER_GOAL),
+        ("DONE", simulation::DONE),
+        ("REACHED_ANY", simulation::REACHED_ANY),
+    ] {
+        assert_eq!(u32_constant(name) as u32, value, "{name}");
+    }
 }

@@ -1,11 +1,12 @@
-//! ORCA's new velocities on the GPU against the CPU reference, from the same state: RVO2's
-//! Circle of 10,000 in its jam, and the Blocks among their obstacles.
+//! The simulation step on the GPU against the CPU reference: ORCA's new velocities from the
+//! same state, whole steps from the same state (positions, goals, the metrics' sums), and
+//! whole runs with the state kept on the GPU.
 
 mod common;
 
 use crowd::asset;
-use crowd::render::orca::OrcaPass;
-use crowd::sim::scenario::Simulation;
+use crowd::render::simulation::SimulationPass;
+use crowd::sim::scenario::{Metrics, Simulation};
 
 /// After `steps` CPU steps of `name` (scaled to `agents`), one step's new velocities on both;
 /// (agents compared, agents differing by more than 1e-4 m/s, the largest difference).
@@ -22,7 +23,7 @@ fn compare(name: &str, agents: Option<usize>, steps: usize) -> (usize, usize, f3
     sim.prefer();
     let mut result = (0, 0, 0.0);
     common::gpu_test(|ctx| {
-        let pass = OrcaPass::new(ctx, &sim).unwrap();
+        let pass = SimulationPass::new(ctx, &sim).unwrap();
         let gpu = pass.new_velocities(ctx, &sim).unwrap();
         let cpu = sim.new_velocities();
         let mut differ = 0;
@@ -73,37 +74,124 @@ fn one_step_gives_the_same_new_velocities_on_gpu_and_cpu() {
     }
 }
 
+fn load(name: &str, agents: Option<usize>) -> Simulation {
+    let file = asset::scenario::load(&asset::scenario_path(name)).unwrap();
+    let scenario = match agents {
+        Some(n) => file.scenario.with_agents(n),
+        None => file.scenario,
+    };
+    Simulation::new(&scenario, 1).unwrap()
+}
+
 #[test]
-fn whole_runs_agree_on_the_metrics() {
-    let file = asset::scenario::load(&asset::scenario_path("circle")).unwrap();
-    let scenario = file.scenario.with_agents(100);
-    let mut cpu = Simulation::new(&scenario, 1).unwrap();
-    let mut gpu = Simulation::new(&scenario, 1).unwrap();
-    common::gpu_test(|ctx| {
-        let pass = OrcaPass::new(ctx, &gpu).unwrap();
-        for _ in 0..3000 {
-            if !cpu.finished() {
-                cpu.step();
-            }
-            if !gpu.finished() {
-                gpu.prefer();
-                let v = pass.new_velocities(ctx, &gpu).unwrap();
-                gpu.advance(&v);
-            }
+fn one_whole_step_from_the_same_state_agrees() {
+    // Contacts in RVO2's Circle jam, a waypoint at the bottleneck's door, and the plaza's
+    // wanderers drawing new goals.
+    let cases = [
+        ("circle-rvo2", Some(1000), 3000),
+        ("bottleneck", None, 300),
+        ("plaza", Some(300), 600),
+    ];
+    for (name, agents, steps) in cases {
+        let mut cpu = load(name, agents);
+        for _ in 0..steps {
+            cpu.step();
         }
+        let mut gpu = load(name, agents);
+        common::gpu_test(|ctx| {
+            let mut pass = SimulationPass::new(ctx, &cpu).unwrap();
+            pass.run(ctx, 1).unwrap();
+            pass.download(ctx, &mut gpu).unwrap();
+        });
+        cpu.step();
+        assert_eq!((gpu.steps, gpu.time), (cpu.steps, cpu.time), "{name}");
+        let n = cpu.len();
+        // A velocity within 1e-4 m/s for a step, and the rounding of a position.
+        let tolerance = |i: usize| 1e-4 * cpu.dt() + 1e-6 * (1.0 + cpu.positions[i].length());
+        let moved = (0..n)
+            .filter(|&i| (gpu.positions[i] - cpu.positions[i]).length() > tolerance(i))
+            .count();
+        let worst = (0..n)
+            .map(|i| (gpu.positions[i] - cpu.positions[i]).length())
+            .fold(0.0f32, f32::max);
+        let same_goal = cpu
+            .progress()
+            .iter()
+            .zip(gpu.progress())
+            .filter(|(c, g)| {
+                (c.goal - g.goal).length() < 1e-4
+                    && c.done == g.done
+                    && c.draws == g.draws
+                    && c.waypoint == g.waypoint
+            })
+            .count();
+        println!("{name}: {moved} of {n} positions differ beyond 1e-4 m/s x dt (largest {worst:.2e} m); {same_goal} same goals");
+        // Only where a linear program's branch flips by rounding, and those it pushes.
+        assert!(
+            moved * 100 <= n,
+            "{name}: {moved} of {n} moved apart; largest {worst}"
+        );
+        assert_eq!(same_goal, n, "{name}");
+        let (c, g) = (cpu.metrics(), gpu.metrics());
+        assert_eq!((c.reached, c.stuck), (g.reached, g.stuck), "{name}");
+        assert!((c.time_ratio - g.time_ratio).abs() < 1e-3, "{c:?}\n{g:?}");
+        assert!((c.path_ratio - g.path_ratio).abs() < 1e-3, "{c:?}\n{g:?}");
+    }
+}
+
+/// A whole run of `name` on both backends, the GPU's kept on the GPU from start to end; their
+/// metrics.
+fn both_runs(name: &str, agents: Option<usize>, seconds: f32) -> (Metrics, Metrics) {
+    let mut cpu = load(name, agents);
+    let mut gpu = load(name, agents);
+    let steps = (seconds / cpu.dt()).round() as usize;
+    for _ in 0..steps {
+        cpu.step();
+        if cpu.finished() {
+            break;
+        }
+    }
+    common::gpu_test(|ctx| {
+        let mut pass = SimulationPass::new(ctx, &gpu).unwrap();
+        let mut left = steps;
+        while left > 0 && !pass.finished(ctx).unwrap() {
+            let run = left.min(100);
+            pass.run(ctx, run).unwrap();
+            left -= run;
+        }
+        pass.download(ctx, &mut gpu).unwrap();
     });
     let (c, g) = (cpu.metrics(), gpu.metrics());
-    println!("cpu {c:?}\ngpu {g:?}");
+    println!("{name}\ncpu {c:?}\ngpu {g:?}");
+    (c, g)
+}
+
+#[test]
+fn whole_runs_on_the_gpu_agree_on_the_metrics() {
+    let (c, g) = both_runs("circle", Some(100), 100.0);
     assert_eq!((c.reached, g.reached), (1.0, 1.0));
     assert_eq!((c.stuck, g.stuck), (0, 0));
     assert!(c.collisions_per_agent_step <= 0.002 && g.collisions_per_agent_step <= 0.002);
-    // Rounding parts the runs a little in the jam: the detours agree within 5%.
+    // Rounding parts the runs a little in the jam: the step counts and detours agree within 5%.
+    assert!(
+        (c.steps as f32 / g.steps as f32 - 1.0).abs() < 0.05,
+        "{c:?}\n{g:?}"
+    );
     assert!(
         (c.time_ratio / g.time_ratio - 1.0).abs() < 0.05,
         "{c:?}\n{g:?}"
     );
     assert!(
         (c.path_ratio / g.path_ratio - 1.0).abs() < 0.05,
+        "{c:?}\n{g:?}"
+    );
+    // Obstacles, waypoints and wanderers with new goals and pauses.
+    let (c, g) = both_runs("plaza", Some(200), 20.0);
+    assert_eq!((c.steps, g.steps), (600, 600));
+    assert!((c.reached - g.reached).abs() <= 0.05, "{c:?}\n{g:?}");
+    assert_eq!((c.obstacle_penetrations, g.obstacle_penetrations), (0, 0));
+    assert!(
+        (c.time_ratio / g.time_ratio - 1.0).abs() < 0.1,
         "{c:?}\n{g:?}"
     );
 }

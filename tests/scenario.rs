@@ -167,6 +167,57 @@ fn crowd_simulate_prints_and_writes_the_metrics() {
 }
 
 #[test]
+fn crowd_simulate_on_the_gpu_traces_and_measures_as_the_cpu_does() {
+    let dir = common::temp_dir("simulate-gpu");
+    let run = |backend: &str| {
+        let trace = format!("{backend}.csv");
+        let metrics = format!("{backend}.json");
+        let outcome = common::run_crowd(
+            &dir,
+            &[
+                "simulate",
+                "bottleneck",
+                "--seconds",
+                "10",
+                "--backend",
+                backend,
+                "--validation",
+                "--trace",
+                &trace,
+                "--trace-every",
+                "50",
+                "--metrics",
+                &metrics,
+            ],
+        );
+        assert_eq!(outcome.code, 0, "{}", outcome.stderr);
+        let m: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(dir.join(&metrics)).unwrap()).unwrap();
+        let rows: Vec<Vec<f32>> = std::fs::read_to_string(dir.join(&trace))
+            .unwrap()
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+            .collect();
+        (m, rows)
+    };
+    let (cpu, cpu_rows) = run("cpu");
+    let (gpu, gpu_rows) = run("gpu");
+    assert_eq!(gpu["backend"], "gpu");
+    assert_eq!(gpu["steps"], cpu["steps"]);
+    assert_eq!(gpu["obstacle_penetrations"], 0);
+    // Every 50 steps and at the end, the same agents at the same steps, in the same places
+    // within what rounding parts in 300 steps of a jam at a door.
+    assert_eq!(gpu_rows.len(), cpu_rows.len());
+    assert_eq!(gpu_rows.len(), 50 * (300 / 50 + 1));
+    for (c, g) in cpu_rows.iter().zip(&gpu_rows) {
+        assert_eq!(c[..2], g[..2]);
+        let apart = ((c[2] - g[2]).powi(2) + (c[3] - g[3]).powi(2)).sqrt();
+        assert!(apart < 0.05, "step {} agent {}: {c:?} / {g:?}", c[0], c[1]);
+    }
+}
+
+#[test]
 fn a_scenario_naming_a_missing_gait_says_which_file() {
     let dir = common::temp_dir("scenario-gait");
     std::fs::write(

@@ -424,12 +424,12 @@ pub fn cpu_name() -> String {
         .unwrap_or_else(|| "unknown CPU".into())
 }
 
-/// `crowd bench --scenario`: the simulation step of a scenario at several sizes, with ORCA's
-/// velocities on the CPU reference (one thread) and on the GPU (grid and ORCA as compute
-/// passes; the rest of the step on the CPU, with the upload and read-back it takes): median
-/// and mean time per step over `--steps` steps after as many unmeasured ones.
+/// `crowd bench --scenario`: the simulation step of a scenario at several sizes, on the CPU
+/// reference (one thread) and on the GPU (the whole step as compute passes, each step its own
+/// submission and wait, nothing read back): median and mean time per step over `--steps`
+/// steps after as many unmeasured ones.
 fn simulation(args: &BenchArgs, name: &str) -> Result<()> {
-    use crowd::render::orca::OrcaPass;
+    use crowd::render::simulation::SimulationPass;
     use crowd::sim::scenario::Simulation;
     crowd::asset::output::check_output_path(&args.csv)?;
     let path = crowd::asset::scenario_path(name);
@@ -453,18 +453,14 @@ fn simulation(args: &BenchArgs, name: &str) -> Result<()> {
         for backend in ["cpu", "gpu"] {
             let mut sim = Simulation::new(&scenario, 1)
                 .map_err(|e| crowd::asset::scenario::invalid(&path, e))?;
-            let pass = match backend {
-                "gpu" => Some(OrcaPass::new(&ctx, &sim)?),
+            let mut pass = match backend {
+                "gpu" => Some(SimulationPass::new(&ctx, &sim)?),
                 _ => None,
             };
-            let step = |sim: &mut Simulation| -> Result<()> {
-                match &pass {
+            let mut step = |sim: &mut Simulation| -> Result<()> {
+                match &mut pass {
                     None => sim.step(),
-                    Some(pass) => {
-                        sim.prefer();
-                        let velocities = pass.new_velocities(&ctx, sim)?;
-                        sim.advance(&velocities);
-                    }
+                    Some(pass) => pass.run(&ctx, 1)?,
                 }
                 Ok(())
             };

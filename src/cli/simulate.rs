@@ -10,7 +10,7 @@ use anyhow::Result;
 use super::args::{check_validation, GpuArgs, ImportArgs};
 use super::values;
 use crowd::asset;
-use crowd::render::orca::OrcaPass;
+use crowd::render::simulation::SimulationPass;
 use crowd::sim::scenario::{Metrics, Simulation};
 use crowd::vk::GpuContext;
 
@@ -26,7 +26,8 @@ pub struct SimulateArgs {
     /// Seconds to run (default: the scenario's), ending early when every agent has arrived.
     #[arg(long, allow_negative_numbers = true, value_parser = values::number(0.001, 1e6, "seconds"))]
     pub seconds: Option<f32>,
-    /// Where ORCA's new velocities are computed (the rest of the step runs on the CPU).
+    /// Where the step runs (with --bodies, the GPU computes ORCA's velocities and the bodies
+    /// step on the CPU).
     #[arg(long, value_enum, default_value = "cpu")]
     pub backend: Backend,
     /// Seed for random placements and goals.
@@ -55,13 +56,14 @@ pub struct SimulateArgs {
 
 /// Bodies whose feet are measured, at most.
 const FOOT_SAMPLE: usize = 32;
+/// Steps the GPU runs between checks that every agent has arrived.
+const ARRIVAL_CHECK_EVERY: usize = 128;
 
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum Backend {
     /// The CPU reference, one thread.
     Cpu,
-    /// The grid and ORCA as compute passes on the GPU; each step uploads the agents and reads
-    /// the new velocities back.
+    /// The whole step as compute passes on the GPU, its state kept there between steps.
     Gpu,
 }
 
@@ -87,11 +89,11 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         sim.with_bodies(set.skeleton, set.clips, set.gait)?;
     }
     let mut feet = FeetRecord::default();
-    let gpu = match args.backend {
+    let mut gpu = match args.backend {
         Backend::Cpu => None,
         Backend::Gpu => {
             let ctx = GpuContext::new(&args.gpu.options())?;
-            let pass = OrcaPass::new(&ctx, &sim)?;
+            let pass = SimulationPass::new(&ctx, &sim)?;
             Some((ctx, pass))
         }
     };
@@ -101,22 +103,51 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     if args.trace.is_some() {
         trace.push_str("step,agent,x,z,vx,vz\n");
     }
+    let tracing = |step: usize| args.trace.is_some() && step % args.trace_every == 0;
     let started = Instant::now();
-    for step in 0..steps {
-        if args.trace.is_some() && step % args.trace_every == 0 {
-            record(&sim, step, &mut trace);
-        }
-        match &gpu {
-            None => sim.step(),
-            Some((ctx, pass)) => {
-                sim.prefer();
-                let velocities = pass.new_velocities(ctx, &sim)?;
-                sim.advance(&velocities);
+    match &mut gpu {
+        // The whole step on the GPU, read back only for the trace, the check that all have
+        // arrived (between runs of steps) and the metrics at the end.
+        Some((ctx, pass)) if !args.bodies => {
+            let run = if args.trace.is_some() {
+                args.trace_every
+            } else {
+                ARRIVAL_CHECK_EVERY
+            };
+            let mut step = 0;
+            while step < steps {
+                if tracing(step) {
+                    pass.download(ctx, &mut sim)?;
+                    record(&sim, step, &mut trace);
+                }
+                let count = run.min(steps - step);
+                pass.run(ctx, count)?;
+                step += count;
+                if pass.finished(ctx)? {
+                    break;
+                }
             }
+            pass.download(ctx, &mut sim)?;
         }
-        feet.record(&sim);
-        if sim.finished() {
-            break;
+        // Bodies step on the CPU: ORCA's velocities come from the GPU each step.
+        gpu => {
+            for step in 0..steps {
+                if tracing(step) {
+                    record(&sim, step, &mut trace);
+                }
+                match gpu {
+                    None => sim.step(),
+                    Some((ctx, pass)) => {
+                        sim.prefer();
+                        let velocities = pass.new_velocities(ctx, &sim)?;
+                        sim.advance(&velocities);
+                    }
+                }
+                feet.record(&sim);
+                if sim.finished() {
+                    break;
+                }
+            }
         }
     }
     let elapsed = started.elapsed().as_secs_f64();
@@ -176,7 +207,7 @@ fn print_metrics(
     device: &str,
 ) {
     println!(
-        "scenario    {name}: {} agents{}, {} steps of {} s ({:.1} s), ORCA on {device}",
+        "scenario    {name}: {} agents{}, {} steps of {} s ({:.1} s), on {device}",
         m.agents,
         if bodies {
             " with bodies on the gait"

@@ -63,8 +63,9 @@ pub mod motion {
     pub const WORKGROUP_SIZE: u32 = 64;
 }
 
-/// `shaders/orca.wgsl`.
-pub mod orca {
+/// `shaders/orca.wgsl` and `shaders/step.wgsl`: one set of bindings
+/// (`shaders/include/sim_state.wgsl`) and one pipeline layout for the whole simulation step.
+pub mod simulation {
     use super::Binding;
 
     pub const AGENTS: Binding = Binding::new(0, "agents");
@@ -73,27 +74,60 @@ pub mod orca {
     pub const FILL: Binding = Binding::new(3, "fill");
     pub const ORDER: Binding = Binding::new(4, "order");
     pub const NEW_VELOCITIES: Binding = Binding::new(5, "new_velocities");
-    pub const BINDINGS: [Binding; 6] = [AGENTS, VERTICES, STARTS, FILL, ORDER, NEW_VELOCITIES];
+    pub const PROGRESS: Binding = Binding::new(6, "progress");
+    pub const GROUPS: Binding = Binding::new(7, "groups");
+    pub const WAYPOINTS: Binding = Binding::new(8, "waypoints");
+    pub const PUSH: Binding = Binding::new(9, "push");
+    pub const STATUS: Binding = Binding::new(10, "status");
+    pub const BINDINGS: [Binding; 11] = [
+        AGENTS,
+        VERTICES,
+        STARTS,
+        FILL,
+        ORDER,
+        NEW_VELOCITIES,
+        PROGRESS,
+        GROUPS,
+        WAYPOINTS,
+        PUSH,
+        STATUS,
+    ];
 
+    /// `orca.wgsl`: the grid by counting sort, and ORCA's new velocities.
     pub const CLEAR_ENTRY: &std::ffi::CStr = c"clear";
     pub const COUNT_ENTRY: &std::ffi::CStr = c"count";
     pub const SCAN_ENTRY: &std::ffi::CStr = c"scan";
     pub const SCATTER_ENTRY: &std::ffi::CStr = c"scatter";
     pub const VELOCITIES_ENTRY: &std::ffi::CStr = c"velocities";
+    /// `step.wgsl`: the rest of the step.
+    pub const PREFER_ENTRY: &std::ffi::CStr = c"prefer";
+    pub const ADVANCE_ENTRY: &std::ffi::CStr = c"advance";
+    pub const CONTACTS_ENTRY: &std::ffi::CStr = c"contacts";
+    pub const APPLY_ENTRY: &std::ffi::CStr = c"apply";
+    pub const GOALS_ENTRY: &std::ffi::CStr = c"goals";
     pub const WORKGROUP_SIZE: u32 = 64;
     /// The one workgroup of `scan`.
     pub const SCAN_THREADS: u32 = 256;
+
+    /// `GpuGroup::kind`.
+    pub const FINAL_GOAL: u32 = 0;
+    pub const WAYPOINTS_GOAL: u32 = 1;
+    pub const WANDER_GOAL: u32 = 2;
+    /// `GpuProgress::flags`.
+    pub const DONE: u32 = 1;
+    pub const REACHED_ANY: u32 = 2;
 }
 
-/// Push constants of the ORCA passes.
+/// Push constants of the simulation's passes.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Pod, Zeroable)]
-pub struct OrcaParams {
+pub struct SimParams {
     pub agent_count: u32,
     pub vertex_count: u32,
     /// Buckets of the grid's table, less one.
     pub table_mask: u32,
     pub max_neighbors: u32,
+    /// The grid's cell: the neighbour distance for ORCA, the contact reach for contacts.
     pub cell: f32,
     pub time_horizon: f32,
     pub time_horizon_obst: f32,
@@ -101,7 +135,67 @@ pub struct OrcaParams {
     pub margin: f32,
     pub keep_right_cos: f32,
     pub keep_right_sin: f32,
+    /// Seconds simulated: before the step for `prefer`, after it for `goals`.
+    pub time: f32,
+    pub step: u32,
+    /// 1 in the contact pass that measures the step.
+    pub measure: u32,
+    pub sidestep_cos: f32,
+    pub sidestep_sin: f32,
+}
+
+/// An agent's progress (`sim::scenario::Progress`) with its speed, arrival distance and group.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable)]
+pub struct GpuProgress {
+    pub goal: [f32; 2],
+    pub leg_start: [f32; 2],
+    pub last: [f32; 2],
+    pub waypoint: u32,
+    pub flags: u32,
+    pub standing_until: f32,
+    pub sidestep_until: f32,
+    pub leg_time: f32,
+    pub leg_path: f32,
+    pub slow_for: f32,
+    pub stuck_for: f32,
+    pub speed: f32,
+    pub arrive: f32,
+    pub group: u32,
+    pub key: u32,
+    pub draws: u32,
+    pub legs: u32,
+    pub time_ratio_sum: f32,
+    pub path_ratio_sum: f32,
+    pub collisions: u32,
+    pub deepest: f32,
+    pub obstacle_hits: u32,
     pub pad: u32,
+}
+
+/// A group's goals (`sim::scenario::Goals`).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable)]
+pub struct GpuGroup {
+    pub kind: u32,
+    /// Waypoints: the first in the waypoint buffer, and how many.
+    pub first: u32,
+    pub count: u32,
+    pub pad: u32,
+    /// Wandering: the region, and the chance and seconds of standing.
+    pub min: [f32; 2],
+    pub max: [f32; 2],
+    pub stand: f32,
+    pub pause: f32,
+    pub pad2: [u32; 2],
+}
+
+/// Agents at their final goal, and the step after which all were (0 while some are not).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable)]
+pub struct GpuStatus {
+    pub done: u32,
+    pub finished_step: u32,
 }
 
 /// An agent as ORCA sees it on the GPU.

@@ -6,10 +6,10 @@ pub mod animate;
 pub mod draw;
 pub mod layout;
 pub mod motion;
-pub mod orca;
 pub mod poses;
 pub mod scene;
 pub mod shaders;
+pub mod simulation;
 
 pub use animate::{AnimatePass, Animation};
 pub use draw::DrawPass;

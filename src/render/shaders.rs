@@ -7,8 +7,11 @@ pub const ANIMATE_SPV: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/animate
 /// `ground_fragment`.
 pub const DRAW_SPV: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/draw.spv"));
 
-/// `shaders/motion.wgsl`, entry point `step`.
+/// `shaders/motion.wgsl`, entry points `steer`, `step`, `pose`.
 pub const MOTION_SPV: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/motion.spv"));
 
 /// `shaders/orca.wgsl`, entry points `clear`, `count`, `scan`, `scatter`, `velocities`.
 pub const ORCA_SPV: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/orca.spv"));
+
+/// `shaders/step.wgsl`, entry points `prefer`, `advance`, `contacts`, `apply`, `goals`.
+pub const STEP_SPV: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/step.spv"));

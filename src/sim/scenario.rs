@@ -165,23 +165,81 @@ pub struct Metrics {
     pub path_ratio: f32,
 }
 
-/// An agent's progress towards its goals.
-#[derive(Debug, Clone)]
-struct Progress {
-    goal: Vec2,
+/// An agent's progress towards its goals, and its share of the metrics (kept per agent, so
+/// that a backend that steps agents in parallel sums them the same way).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Progress {
+    pub goal: Vec2,
     /// Index of the next waypoint, for waypoint goals.
-    waypoint: usize,
-    done: bool,
-    reached_any: bool,
-    standing_until: f32,
-    leg_start: Vec2,
-    leg_time: f32,
-    leg_path: f32,
+    pub waypoint: u32,
+    pub done: bool,
+    pub reached_any: bool,
+    pub standing_until: f32,
+    pub leg_start: Vec2,
+    pub leg_time: f32,
+    pub leg_path: f32,
     /// Seconds spent slow away from the goal (the stuck rule and metric).
-    slow_for: f32,
-    stuck_for: f32,
-    sidestep_until: f32,
-    rng: SplitMix64,
+    pub slow_for: f32,
+    pub stuck_for: f32,
+    pub sidestep_until: f32,
+    pub draws: Draws,
+    /// Completed legs, and their time and path ratios summed.
+    pub legs: u32,
+    pub time_ratio_sum: f32,
+    pub path_ratio_sum: f32,
+    /// Contacts deeper than 1 cm with higher-numbered agents, over the steps.
+    pub collisions: u32,
+    /// The deepest overlap with another agent.
+    pub deepest: f32,
+    /// Steps ending more than 1 cm into an obstacle.
+    pub obstacle_hits: u32,
+}
+
+/// One agent's random numbers (wander goals, standing): the n-th is a hash of the agent's key
+/// and n, so that any backend that keeps the count draws the same ones.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Draws {
+    pub key: u32,
+    pub count: u32,
+}
+
+impl Draws {
+    pub fn new(seed: u64, agent: usize) -> Draws {
+        let high = mix((seed >> 32) as u32 ^ (agent as u32).wrapping_mul(0x9E37_79B9));
+        Draws {
+            key: mix(seed as u32 ^ high),
+            count: 0,
+        }
+    }
+
+    /// The next number, in [0, 1).
+    pub fn unit(&mut self) -> f32 {
+        let h = mix(self.key ^ self.count.wrapping_mul(0x85EB_CA6B));
+        self.count = self.count.wrapping_add(1);
+        unit_of(h)
+    }
+}
+
+/// A 32-bit integer hash (the "lowbias32" mixer), the same in the compute shader.
+pub fn mix(mut h: u32) -> u32 {
+    h ^= h >> 16;
+    h = h.wrapping_mul(0x7FEB_352D);
+    h ^= h >> 15;
+    h = h.wrapping_mul(0x846C_A68B);
+    h ^ (h >> 16)
+}
+
+/// The top 24 bits of a hash as a number in [0, 1).
+fn unit_of(h: u32) -> f32 {
+    (h >> 8) as f32 / (1u32 << 24) as f32
+}
+
+/// What a contact pass measured of one agent.
+#[derive(Debug, Clone, Copy, Default)]
+struct Contact {
+    collisions: u32,
+    deepest: f32,
+    in_obstacle: bool,
 }
 
 /// Bodies on a gait and their scratch space.
@@ -226,18 +284,15 @@ pub struct Simulation {
     scratch: OrcaScratch,
     neighbours: Vec<(f32, u32)>,
     edges: Vec<(f32, usize)>,
+    /// Scratch of a step: positions before it, and the contact passes' pushes and measures.
+    before: Vec<Vec2>,
+    push: Vec<Vec2>,
+    contact: Vec<Contact>,
     bodies: Option<Bodies>,
     /// Preferred velocities set from outside (the viewer's keys), over the goals.
     steered: Vec<Option<Vec2>>,
     pub time: f32,
     pub steps: usize,
-    // Metric sums.
-    collisions: u64,
-    max_penetration: f32,
-    obstacle_penetrations: usize,
-    legs: usize,
-    time_ratio_sum: f64,
-    path_ratio_sum: f64,
 }
 
 impl Simulation {
@@ -272,16 +327,13 @@ impl Simulation {
             scratch: OrcaScratch::default(),
             neighbours: Vec::new(),
             edges: Vec::new(),
+            before: Vec::new(),
+            push: Vec::new(),
+            contact: Vec::new(),
             bodies: None,
             steered: Vec::new(),
             time: 0.0,
             steps: 0,
-            collisions: 0,
-            max_penetration: 0.0,
-            obstacle_penetrations: 0,
-            legs: 0,
-            time_ratio_sum: 0.0,
-            path_ratio_sum: 0.0,
         };
         for (gi, group) in scenario.groups.iter().enumerate() {
             let first = sim.positions.len();
@@ -296,8 +348,8 @@ impl Simulation {
                     });
                 }
                 let speed = group.speed + group.speed_spread * (2.0 * rng.unit() - 1.0);
-                let mut agent_rng = SplitMix64(seed ^ (0x5EED_0000 + (first + k) as u64));
-                let goal = first_goal(group, p, &sim.obstacles, &mut agent_rng);
+                let mut draws = Draws::new(seed, first + k);
+                let goal = first_goal(group, p, &sim.obstacles, &mut draws);
                 let wanders = matches!(group.goals, Goals::Wander { .. });
                 if !wanders && sim.obstacles.blocks(goal, group.radius) {
                     return Err(ScenarioError::GoalBlocked {
@@ -316,17 +368,9 @@ impl Simulation {
                 sim.group_of.push(gi);
                 sim.progress.push(Progress {
                     goal,
-                    waypoint: 0,
-                    done: false,
-                    reached_any: false,
-                    standing_until: 0.0,
                     leg_start: p,
-                    leg_time: 0.0,
-                    leg_path: 0.0,
-                    slow_for: 0.0,
-                    stuck_for: 0.0,
-                    sidestep_until: 0.0,
-                    rng: agent_rng,
+                    draws,
+                    ..Progress::default()
                 });
             }
             for goal in goal_points(&group.goals) {
@@ -443,6 +487,37 @@ impl Simulation {
         self.bodies.as_ref().map(|b| &b.walkers)
     }
 
+    /// Each group's goals, and each agent's group.
+    pub fn goals(&self) -> (&[Goals], &[usize]) {
+        (&self.goals, &self.group_of)
+    }
+
+    /// Each agent's arrival distance at its final goal.
+    pub fn arrive(&self) -> &[f32] {
+        &self.arrive
+    }
+
+    /// Each agent's progress and metric sums.
+    pub fn progress(&self) -> &[Progress] {
+        &self.progress
+    }
+
+    /// For another backend to hand back the state its steps reached (with `positions`,
+    /// `velocities`, `time` and `steps`).
+    pub fn progress_mut(&mut self) -> &mut [Progress] {
+        &mut self.progress
+    }
+
+    /// The reach of the contact passes: twice the largest radius.
+    pub fn contact_reach(&self) -> f32 {
+        (2.0 * self.max_radius()).max(1e-3)
+    }
+
+    /// The sidestep's turn as a rotation: (cos, sin) of 60 degrees.
+    pub fn sidestep_turn() -> Vec2 {
+        Vec2::from_angle(std::f32::consts::FRAC_PI_3)
+    }
+
     pub fn len(&self) -> usize {
         self.positions.len()
     }
@@ -473,8 +548,9 @@ impl Simulation {
             } else if self.time < p.sidestep_until {
                 // Stepping aside, 60 degrees off the way to the goal: to the right for even
                 // agents, to the left for odd, so that neighbours stuck together part.
+                let turn = Simulation::sidestep_turn();
                 let side = if i % 2 == 0 { -1.0 } else { 1.0 };
-                v = Vec2::from_angle(side * std::f32::consts::FRAC_PI_3).rotate(v);
+                v = Vec2::new(turn.x, side * turn.y).rotate(v);
             }
             let (angle, size) = perturbation(i, self.steps);
             self.preferred[i] = v + Vec2::from_angle(angle) * size;
@@ -541,7 +617,7 @@ impl Simulation {
     /// updates their goals and the metrics.
     pub fn advance(&mut self, velocities: &[Vec2]) {
         let dt = self.params.dt;
-        let before = self.positions.clone();
+        self.before.clone_from(&self.positions);
         match &mut self.bodies {
             Some(b) => {
                 for (i, v) in velocities.iter().enumerate() {
@@ -566,7 +642,12 @@ impl Simulation {
                 b.walkers.state_mut(i).position = *p;
             }
         }
-        for ((progress, p), b) in self.progress.iter_mut().zip(&self.positions).zip(&before) {
+        for ((progress, p), b) in self
+            .progress
+            .iter_mut()
+            .zip(&self.positions)
+            .zip(&self.before)
+        {
             progress.leg_path += (*p - *b).length();
         }
         self.time += dt;
@@ -582,15 +663,18 @@ impl Simulation {
     /// measures the step.
     fn resolve_contacts(&mut self) {
         let n = self.len();
-        let reach = (2.0 * self.max_radius()).max(1e-3);
-        let mut push = vec![Vec2::ZERO; n];
+        let reach = self.contact_reach();
+        self.push.resize(n, Vec2::ZERO);
+        self.contact.resize(n, Contact::default());
         for pass in 0..=CONTACT_PASSES {
             self.grid.build(&self.positions, reach);
-            let (mut collisions, mut deepest, mut in_obstacles, mut pushed) =
-                (0u64, 0.0f32, 0, false);
+            let mut pushed = false;
             let (positions, radii) = (&self.positions, &self.radii);
-            for (i, correction) in push.iter_mut().enumerate() {
+            for (i, (correction, contact)) in
+                self.push.iter_mut().zip(&mut self.contact).enumerate()
+            {
                 *correction = Vec2::ZERO;
+                *contact = Contact::default();
                 let mut contacts = 0;
                 self.grid.within(positions[i], i, reach, |j, d| {
                     let overlap = radii[i] + radii[j] - d.sqrt();
@@ -599,28 +683,28 @@ impl Simulation {
                         *correction += away * (0.5 * overlap);
                         contacts += 1;
                         if j > i {
-                            collisions += u64::from(overlap > 0.01);
-                            deepest = deepest.max(overlap);
+                            contact.collisions += u32::from(overlap > 0.01);
+                            contact.deepest = contact.deepest.max(overlap);
                         }
                     }
                 });
                 if contacts > 1 {
                     *correction /= contacts as f32;
                 }
-                let out = self.obstacles.push_out(self.positions[i], self.radii[i]);
-                if out.length() > 0.01 {
-                    in_obstacles += 1;
-                }
+                let out = self.obstacles.push_out(positions[i], radii[i]);
+                contact.in_obstacle = out.length() > 0.01;
                 *correction += out;
                 pushed |= *correction != Vec2::ZERO;
             }
             if !pushed || pass == CONTACT_PASSES {
-                self.collisions += collisions;
-                self.max_penetration = self.max_penetration.max(deepest);
-                self.obstacle_penetrations += in_obstacles;
+                for (p, c) in self.progress.iter_mut().zip(&self.contact) {
+                    p.collisions += c.collisions;
+                    p.deepest = p.deepest.max(c.deepest);
+                    p.obstacle_hits += u32::from(c.in_obstacle);
+                }
                 return;
             }
-            for (p, c) in self.positions.iter_mut().zip(&push) {
+            for (p, c) in self.positions.iter_mut().zip(&self.push) {
                 *p += *c;
             }
         }
@@ -638,7 +722,7 @@ impl Simulation {
             // Waypoints on the way are reached within the radius, the final goal within the
             // group's arrival distance.
             let last = match &self.goals[group] {
-                Goals::Waypoints(points) => p.waypoint + 1 == points.len(),
+                Goals::Waypoints(points) => p.waypoint as usize + 1 == points.len(),
                 Goals::Wander { .. } => false,
                 _ => true,
             };
@@ -653,15 +737,15 @@ impl Simulation {
                 // The straight line ends where the goal is reached, short of it.
                 let straight = (p.goal - p.leg_start).length() - arrive;
                 if straight > 2.0 * radius {
-                    self.legs += 1;
-                    self.time_ratio_sum += f64::from(p.leg_time / (straight / speed));
-                    self.path_ratio_sum += f64::from(p.leg_path / straight);
+                    p.legs += 1;
+                    p.time_ratio_sum += p.leg_time / (straight / speed);
+                    p.path_ratio_sum += p.leg_path / straight;
                 }
                 p.reached_any = true;
                 match &self.goals[group] {
-                    Goals::Waypoints(points) if p.waypoint + 1 < points.len() => {
+                    Goals::Waypoints(points) if p.waypoint as usize + 1 < points.len() => {
                         p.waypoint += 1;
-                        p.goal = points[p.waypoint];
+                        p.goal = points[p.waypoint as usize];
                     }
                     Goals::Wander {
                         min,
@@ -669,10 +753,10 @@ impl Simulation {
                         stand,
                         pause,
                     } => {
-                        if p.rng.unit() < *stand {
-                            p.standing_until = self.time + pause * (0.5 + p.rng.unit());
+                        if p.draws.unit() < *stand {
+                            p.standing_until = self.time + pause * (0.5 + p.draws.unit());
                         }
-                        p.goal = random_point(*min, *max, radius, &self.obstacles, &mut p.rng);
+                        p.goal = random_point(*min, *max, radius, &self.obstacles, &mut p.draws);
                     }
                     _ => p.done = true,
                 }
@@ -715,6 +799,8 @@ impl Simulation {
                 _ => p.done,
             })
             .count();
+        let sum = |f: fn(&Progress) -> f64| self.progress.iter().map(f).sum::<f64>();
+        let legs = sum(|p| f64::from(p.legs)).max(1.0);
         Metrics {
             agents: self.len(),
             steps: self.steps,
@@ -722,12 +808,12 @@ impl Simulation {
             radius: self.max_radius(),
             reached: reached as f32 / n as f32,
             stuck: self.progress.iter().filter(|p| p.stuck_for > 10.0).count(),
-            collisions_per_agent_step: self.collisions as f64
+            collisions_per_agent_step: sum(|p| f64::from(p.collisions))
                 / (n as f64 * self.steps.max(1) as f64),
-            max_penetration_m: self.max_penetration,
-            obstacle_penetrations: self.obstacle_penetrations,
-            time_ratio: (self.time_ratio_sum / self.legs.max(1) as f64) as f32,
-            path_ratio: (self.path_ratio_sum / self.legs.max(1) as f64) as f32,
+            max_penetration_m: self.progress.iter().map(|p| p.deepest).fold(0.0, f32::max),
+            obstacle_penetrations: self.progress.iter().map(|p| p.obstacle_hits as usize).sum(),
+            time_ratio: (sum(|p| f64::from(p.time_ratio_sum)) / legs) as f32,
+            path_ratio: (sum(|p| f64::from(p.path_ratio_sum)) / legs) as f32,
         }
     }
 
@@ -740,16 +826,12 @@ impl Simulation {
 /// The perturbation of agent `i`'s preferred velocity at step `step`: an angle and a size up
 /// to [`PERTURBATION`], from a hash of both (the same on every backend).
 pub fn perturbation(i: usize, step: usize) -> (f32, f32) {
-    let mut h = (i as u32).wrapping_mul(0x9E37_79B9) ^ (step as u32).wrapping_mul(0x85EB_CA6B);
-    let mut next = || {
-        h ^= h >> 16;
-        h = h.wrapping_mul(0x7FEB_352D);
-        h ^= h >> 15;
-        h = h.wrapping_mul(0x846C_A68B);
-        h ^= h >> 16;
-        (h >> 8) as f32 / (1u32 << 24) as f32
-    };
-    (next() * std::f32::consts::TAU, next() * PERTURBATION)
+    let angle = mix((i as u32).wrapping_mul(0x9E37_79B9) ^ (step as u32).wrapping_mul(0x85EB_CA6B));
+    let size = mix(angle);
+    (
+        unit_of(angle) * std::f32::consts::TAU,
+        unit_of(size) * PERTURBATION,
+    )
 }
 
 fn place(
@@ -821,13 +903,13 @@ fn place(
     })
 }
 
-fn first_goal(group: &Group, start: Vec2, obstacles: &Obstacles, rng: &mut SplitMix64) -> Vec2 {
+fn first_goal(group: &Group, start: Vec2, obstacles: &Obstacles, draws: &mut Draws) -> Vec2 {
     match &group.goals {
         Goals::Antipode { center } => 2.0 * *center - start,
         Goals::Point(p) => *p,
         Goals::Shift(by) => start + *by,
         Goals::Waypoints(points) => points[0],
-        Goals::Wander { min, max, .. } => random_point(*min, *max, group.radius, obstacles, rng),
+        Goals::Wander { min, max, .. } => random_point(*min, *max, group.radius, obstacles, draws),
     }
 }
 
@@ -845,10 +927,10 @@ fn random_point(
     max: Vec2,
     radius: f32,
     obstacles: &Obstacles,
-    rng: &mut SplitMix64,
+    draws: &mut Draws,
 ) -> Vec2 {
     for _ in 0..64 {
-        let p = min + (max - min) * Vec2::new(rng.unit(), rng.unit());
+        let p = min + (max - min) * Vec2::new(draws.unit(), draws.unit());
         if !obstacles.blocks(p, radius + 0.1) {
             return p;
         }

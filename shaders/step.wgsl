@@ -1,0 +1,276 @@
+// The simulation step on the GPU around ORCA's passes (sim::scenario::Simulation on the CPU,
+// in the same order): `prefer` (preferred velocities), then orca.wgsl's grid and `velocities`,
+// `advance` (point agents take the new velocity at once), up to three contact passes of the
+// grid with the contact cell, `contacts` and `apply`, and `goals` (arrivals, new goals, the
+// stuck rule, the metrics). Every pass leaves its results in buffers that stay on the GPU.
+// Once every agent has arrived, later steps change nothing (`finished`), as the CPU stops.
+
+// include: sim_state.wgsl
+
+// sim::scenario: SIDESTEP_AFTER, SIDESTEP_FOR, SLOW, WAYPOINT_REACH, PERTURBATION.
+const SIDESTEP_AFTER: f32 = 3.0;
+const SIDESTEP_FOR: f32 = 1.0;
+const SLOW: f32 = 0.1;
+const WAYPOINT_REACH: f32 = 1.0;
+const PERTURBATION: f32 = 1e-4;
+const TAU: f32 = 6.2831855;
+
+// sim::scenario::mix.
+fn mix(x: u32) -> u32 {
+    var h = x;
+    h ^= h >> 16u;
+    h *= 0x7FEB352Du;
+    h ^= h >> 15u;
+    h *= 0x846CA68Bu;
+    return h ^ (h >> 16u);
+}
+
+fn unit_of(h: u32) -> f32 {
+    return f32(h >> 8u) / 16777216.0;
+}
+
+// The perturbation's angle and size (sim::scenario::perturbation).
+fn perturbation(i: u32, step: u32) -> vec2<f32> {
+    let angle = mix((i * 0x9E3779B9u) ^ (step * 0x85EBCA6Bu));
+    let size = mix(angle);
+    return vec2<f32>(unit_of(angle) * TAU, unit_of(size) * PERTURBATION);
+}
+
+// Draws::unit on the agent's progress.
+fn draw(p: ptr<function, GpuProgress>) -> f32 {
+    let h = mix((*p).key ^ ((*p).draws * 0x85EBCA6Bu));
+    (*p).draws += 1u;
+    return unit_of(h);
+}
+
+// Whether every agent had arrived before this step.
+fn finished() -> bool {
+    let at = atomicLoad(&status.finished_step);
+    return at != 0u && at <= params.step;
+}
+
+// Vec2::clamp_length_max.
+fn clamp_length_max(v: vec2<f32>, max: f32) -> vec2<f32> {
+    let length_sq = dot(v, v);
+    if length_sq > max * max {
+        return max * (v / sqrt(length_sq));
+    }
+    return v;
+}
+
+// Vec2::rotate by (cos, sin).
+fn rotate_2d(v: vec2<f32>, c: f32, s: f32) -> vec2<f32> {
+    return vec2<f32>(v.x * c - v.y * s, v.y * c + v.x * s);
+}
+
+@compute @workgroup_size(64)
+fn prefer(@builtin(global_invocation_id) id: vec3<u32>) {
+    let i = id.x;
+    if i >= params.agent_count || finished() {
+        return;
+    }
+    let p = progress.data[i];
+    var v = vec2<f32>(0.0);
+    if !(params.time < p.standing_until || (p.flags & DONE) != 0u) {
+        v = clamp_length_max(p.goal - agents.data[i].position, p.speed);
+    }
+    if params.time < p.sidestep_until {
+        // Even agents to the right, odd to the left.
+        var side = 1.0;
+        if i % 2u == 0u {
+            side = -1.0;
+        }
+        v = rotate_2d(v, params.sidestep_cos, side * params.sidestep_sin);
+    }
+    let wobble = perturbation(i, params.step);
+    agents.data[i].preferred = v + vec2<f32>(cos(wobble.x), sin(wobble.x)) * wobble.y;
+}
+
+@compute @workgroup_size(64)
+fn advance(@builtin(global_invocation_id) id: vec3<u32>) {
+    let i = id.x;
+    if i >= params.agent_count || finished() {
+        return;
+    }
+    let v = new_velocities.data[i];
+    progress.data[i].last = agents.data[i].position;
+    agents.data[i].velocity = v;
+    agents.data[i].position += v * params.dt;
+}
+
+// Obstacles::push_out.
+fn push_out(p: vec2<f32>, radius: f32) -> vec2<f32> {
+    var out = vec2<f32>(0.0);
+    for (var k = 0u; k < params.vertex_count; k++) {
+        let a = vertices.data[k].point;
+        let b = vertices.data[vertices.data[k].next].point;
+        let r = clamp(dot(p - a, b - a) / dot(b - a, b - a), 0.0, 1.0);
+        let nearest = a + r * (b - a);
+        let d = length(p - nearest);
+        if d < radius && d > 0.0 {
+            out += (p - nearest) / d * (radius - d);
+        }
+    }
+    return out;
+}
+
+// One Jacobi contact pass (Simulation::resolve_contacts), on the grid built with the contact
+// cell: each agent's push away from those it overlaps, averaged, and out of obstacles.
+@compute @workgroup_size(64)
+fn contacts(@builtin(global_invocation_id) id: vec3<u32>) {
+    let i = id.x;
+    if i >= params.agent_count || finished() {
+        return;
+    }
+    let p = agents.data[i].position;
+    let radius = agents.data[i].radius;
+    let range_sq = params.cell * params.cell;
+    var correction = vec2<f32>(0.0);
+    var touching = 0u;
+    var collisions = 0u;
+    var deepest = 0.0;
+    let cells = around(p);
+    for (var s = 0u; s < cells.count; s++) {
+        let b = cells.buckets[s];
+        let end = atomicLoad(&starts.data[b + 1u]);
+        for (var at = atomicLoad(&starts.data[b]); at < end; at++) {
+            let j = order.data[at];
+            let q = agents.data[j].position;
+            let d = dot(q - p, q - p);
+            if d >= range_sq || j == i {
+                continue;
+            }
+            let overlap = radius + agents.data[j].radius - sqrt(d);
+            if overlap > 0.0 && d > 0.0 {
+                let away = (p - q) / sqrt(d);
+                correction += away * (0.5 * overlap);
+                touching += 1u;
+                if j > i {
+                    collisions += u32(overlap > 0.01);
+                    deepest = max(deepest, overlap);
+                }
+            }
+        }
+    }
+    if touching > 1u {
+        correction /= f32(touching);
+    }
+    let out = push_out(p, radius);
+    push.data[i] = correction + out;
+    if params.measure != 0u {
+        progress.data[i].collisions += collisions;
+        progress.data[i].deepest = max(progress.data[i].deepest, deepest);
+        progress.data[i].obstacle_hits += u32(length(out) > 0.01);
+    }
+}
+
+@compute @workgroup_size(64)
+fn apply(@builtin(global_invocation_id) id: vec3<u32>) {
+    let i = id.x;
+    if i >= params.agent_count || finished() {
+        return;
+    }
+    agents.data[i].position += push.data[i];
+}
+
+// Obstacles::blocks.
+fn blocks(p: vec2<f32>, margin: f32) -> bool {
+    var inside = false;
+    for (var k = 0u; k < params.vertex_count; k++) {
+        let v = vertices.data[k];
+        let a = v.point;
+        let b = vertices.data[v.next].point;
+        if dist_sq_point_segment(a, b, p) < margin * margin {
+            return true;
+        }
+        // A two-point wall has no inside: its one vertex's next is its previous.
+        if v.next != v.prev {
+            if (a.y > p.y) != (b.y > p.y) && p.x < a.x + (p.y - a.y) / (b.y - a.y) * (b.x - a.x) {
+                inside = !inside;
+            }
+        }
+    }
+    return inside;
+}
+
+// random_point in sim::scenario.
+fn random_point(lo: vec2<f32>, hi: vec2<f32>, radius: f32, p: ptr<function, GpuProgress>) -> vec2<f32> {
+    for (var k = 0; k < 64; k++) {
+        let x = draw(p);
+        let y = draw(p);
+        let q = lo + (hi - lo) * vec2<f32>(x, y);
+        if !blocks(q, radius + 0.1) {
+            return q;
+        }
+    }
+    return (lo + hi) / 2.0;
+}
+
+// Simulation::update_goals, after the step's time has been added.
+@compute @workgroup_size(64)
+fn goals(@builtin(global_invocation_id) id: vec3<u32>) {
+    let i = id.x;
+    if i >= params.agent_count || finished() {
+        return;
+    }
+    let position = agents.data[i].position;
+    let radius = agents.data[i].radius;
+    var p = progress.data[i];
+    p.leg_path += length(position - p.last);
+    p.leg_time += params.dt;
+    let group = groups.data[p.group];
+    let last = group.kind == FINAL_GOAL || (group.kind == WAYPOINTS && p.waypoint + 1u == group.count);
+    var arrive = max(WAYPOINT_REACH, radius);
+    if last {
+        arrive = max(p.arrive, radius);
+    }
+    let near = length(p.goal - position) <= arrive;
+    if near && (p.flags & DONE) == 0u && params.time >= p.standing_until {
+        // A leg is complete; the straight line ends where the goal is reached, short of it.
+        let straight = length(p.goal - p.leg_start) - arrive;
+        if straight > 2.0 * radius {
+            p.legs += 1u;
+            p.time_ratio_sum += p.leg_time / (straight / p.speed);
+            p.path_ratio_sum += p.leg_path / straight;
+        }
+        p.flags |= REACHED_ANY;
+        if group.kind == WAYPOINTS && p.waypoint + 1u < group.count {
+            p.waypoint += 1u;
+            p.goal = waypoints.data[group.first + p.waypoint];
+        } else if group.kind == WANDER {
+            if draw(&p) < group.stand {
+                p.standing_until = params.time + group.pause * (0.5 + draw(&p));
+            }
+            p.goal = random_point(group.min, group.max, radius, &p);
+        } else {
+            p.flags |= DONE;
+            if atomicAdd(&status.done, 1u) + 1u == params.agent_count {
+                atomicStore(&status.finished_step, params.step + 1u);
+            }
+        }
+        p.leg_start = position;
+        p.leg_time = 0.0;
+        p.leg_path = 0.0;
+    }
+    // The stuck rule: slow for a while far from the goal, it steps aside.
+    let far = length(p.goal - position) > 2.0 * arrive;
+    let waiting = params.time < p.standing_until || (p.flags & DONE) != 0u;
+    let speed_now = length(agents.data[i].velocity);
+    if far && !waiting && speed_now < SLOW * p.speed {
+        p.slow_for += params.dt;
+        // Each after its own while, so that a stuck crowd does not step aside as one.
+        let after = SIDESTEP_AFTER * (1.0 + perturbation(i, 0u).x / TAU);
+        if p.slow_for > after {
+            p.sidestep_until = params.time + SIDESTEP_FOR;
+            p.slow_for = 0.0;
+        }
+    } else {
+        p.slow_for = 0.0;
+    }
+    if far && !waiting && speed_now < 0.05 {
+        p.stuck_for += params.dt;
+    } else {
+        p.stuck_for = 0.0;
+    }
+    progress.data[i] = p;
+}

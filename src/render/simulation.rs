@@ -1,0 +1,535 @@
+//! The simulation step on the GPU (`shaders/orca.wgsl`, `shaders/step.wgsl`), in the CPU
+//! reference's order (`sim::scenario::Simulation::step`): preferred velocities; the hashed grid
+//! by counting sort (clear, count, prefix sum, scatter) and ORCA's new velocities, one thread
+//! per agent; positions; up to three contact passes, each on a grid of its own; goals, the
+//! stuck rule and the metrics. The state stays on the GPU between steps: the host uploads it
+//! once, records steps, and reads it back only when asked (metrics, traces, whether all have
+//! arrived).
+
+use ash::vk;
+use bytemuck::Zeroable;
+use glam::Vec2;
+
+use super::layout::simulation::{self as slots, WORKGROUP_SIZE};
+use super::layout::{GpuGroup, GpuObstacleVertex, GpuOrcaAgent, GpuProgress, GpuStatus, SimParams};
+use super::shaders;
+use crate::sim::scenario::{Draws, Goals, Progress, Simulation, CONTACT_PASSES, KEEP_RIGHT};
+use crate::vk::barrier::{self, Scope};
+use crate::vk::buffer::{Buffer, Location};
+use crate::vk::descriptors::StorageSet;
+use crate::vk::{shader, GpuContext, GpuError, Owned};
+
+/// Steps recorded into one submission by [`SimulationPass::run`].
+const STEPS_PER_SUBMIT: usize = 64;
+
+/// A buffer on the GPU and the host buffer that fills it and reads it back.
+struct Mirrored {
+    device: Buffer,
+    host: Buffer,
+}
+
+impl Mirrored {
+    fn new(ctx: &GpuContext, label: &str, bytes: usize) -> Result<Mirrored, GpuError> {
+        let usage = vk::BufferUsageFlags::TRANSFER_SRC | vk::BufferUsageFlags::TRANSFER_DST;
+        Ok(Mirrored {
+            device: Buffer::new(
+                ctx,
+                label,
+                bytes as u64,
+                vk::BufferUsageFlags::STORAGE_BUFFER | usage,
+                Location::Device,
+            )?,
+            host: Buffer::new(
+                ctx,
+                &format!("{label} transfer"),
+                bytes as u64,
+                usage,
+                Location::Host,
+            )?,
+        })
+    }
+
+    /// Records the copy of the host buffer (already written) to the GPU's, after any use of
+    /// it by compute passes recorded before.
+    fn record_upload(&self, ctx: &GpuContext, cmd: vk::CommandBuffer) {
+        barrier::memory(ctx, cmd, Scope::COMPUTE_READ_WRITE, Scope::TRANSFER_WRITE);
+        let region = vk::BufferCopy::default().size(self.device.size);
+        self.host.record_copy(ctx, cmd, &self.device, region);
+        barrier::memory(ctx, cmd, Scope::TRANSFER_WRITE, Scope::COMPUTE_READ_WRITE);
+    }
+}
+
+pub struct SimulationPass {
+    /// clear, count, scan, scatter (orca.wgsl).
+    grid: [Owned<vk::Pipeline>; 4],
+    velocities: Owned<vk::Pipeline>,
+    /// prefer, advance, contacts, apply, goals (step.wgsl).
+    step: [Owned<vk::Pipeline>; 5],
+    pipeline_layout: Owned<vk::PipelineLayout>,
+    descriptors: StorageSet,
+    agents: Mirrored,
+    progress: Mirrored,
+    status: Mirrored,
+    new_velocities: Mirrored,
+    _fixed: [Buffer; 3],
+    _scratch: [Buffer; 4],
+    params: SimParams,
+    /// The contact passes' grid cell (`Simulation::contact_reach`).
+    contact_cell: f32,
+    /// Seconds and steps simulated, kept as the CPU keeps them (f32 sums of dt), and as they
+    /// were at the upload.
+    time: f32,
+    steps: usize,
+    uploaded: (f32, usize),
+}
+
+/// Which of the step's passes (`SimulationPass::step`).
+#[derive(Clone, Copy)]
+enum Step {
+    Prefer = 0,
+    Advance = 1,
+    Contacts = 2,
+    Apply = 3,
+    Goals = 4,
+}
+
+impl SimulationPass {
+    /// Buffers for `sim`'s agents, goals and obstacles, the pipelines, and `sim`'s state
+    /// uploaded.
+    pub fn new(ctx: &GpuContext, sim: &Simulation) -> Result<SimulationPass, GpuError> {
+        let n = sim.len();
+        let table = (2 * n).next_power_of_two().max(64);
+        let storage = vk::BufferUsageFlags::STORAGE_BUFFER;
+        let vertices: Vec<GpuObstacleVertex> = sim
+            .obstacles
+            .vertices
+            .iter()
+            .map(|v| GpuObstacleVertex {
+                point: v.point.to_array(),
+                unit_dir: v.unit_dir.to_array(),
+                convex: v.convex as u32,
+                next: v.next as u32,
+                prev: v.prev as u32,
+                pad: 0,
+            })
+            .collect();
+        let (goals, _) = sim.goals();
+        let mut waypoints: Vec<[f32; 2]> = Vec::new();
+        let groups: Vec<GpuGroup> = goals.iter().map(|g| gpu_group(g, &mut waypoints)).collect();
+        // A storage buffer holds something: one unused entry where there is nothing.
+        let fixed = [
+            with_data_or_one(ctx, "obstacle vertices", &vertices)?,
+            with_data_or_one(ctx, "scenario groups", &groups)?,
+            with_data_or_one(ctx, "scenario waypoints", &waypoints)?,
+        ];
+        let scratch_buffer = |label: &str, bytes: usize| {
+            Buffer::new(ctx, label, bytes as u64, storage, Location::Device)
+        };
+        let scratch = [
+            scratch_buffer("grid starts", 4 * (table + 1))?,
+            scratch_buffer("grid fill", 4 * table)?,
+            scratch_buffer("grid order", 4 * n)?,
+            scratch_buffer("contact pushes", 8 * n)?,
+        ];
+        let agents = Mirrored::new(ctx, "orca agents", n * std::mem::size_of::<GpuOrcaAgent>())?;
+        let progress = Mirrored::new(
+            ctx,
+            "agent progress",
+            n * std::mem::size_of::<GpuProgress>(),
+        )?;
+        let status = Mirrored::new(ctx, "simulation status", std::mem::size_of::<GpuStatus>())?;
+        let new_velocities = Mirrored::new(ctx, "new velocities", 8 * n)?;
+        let [vertex_buffer, group_buffer, waypoint_buffer] = &fixed;
+        let [starts, fill, order, push] = &scratch;
+        let bound = [
+            (slots::AGENTS, &agents.device),
+            (slots::VERTICES, vertex_buffer),
+            (slots::STARTS, starts),
+            (slots::FILL, fill),
+            (slots::ORDER, order),
+            (slots::NEW_VELOCITIES, &new_velocities.device),
+            (slots::PROGRESS, &progress.device),
+            (slots::GROUPS, group_buffer),
+            (slots::WAYPOINTS, waypoint_buffer),
+            (slots::PUSH, push),
+            (slots::STATUS, &status.device),
+        ];
+        let descriptors =
+            StorageSet::new(ctx, "simulation", vk::ShaderStageFlags::COMPUTE, &bound)?;
+        let pipeline_layout = descriptors.pipeline_layout(
+            ctx,
+            "simulation",
+            vk::ShaderStageFlags::COMPUTE,
+            std::mem::size_of::<SimParams>(),
+        )?;
+        let orca = shader::create_module(ctx, "orca.wgsl", shaders::ORCA_SPV)?;
+        let step = shader::create_module(ctx, "step.wgsl", shaders::STEP_SPV)?;
+        let pipeline = |module: vk::ShaderModule, entry: &std::ffi::CStr| {
+            let label = format!("simulation {} pipeline", entry.to_string_lossy());
+            shader::compute_pipeline(ctx, module, *pipeline_layout, entry, &label)
+        };
+        let grid = [
+            pipeline(*orca, slots::CLEAR_ENTRY)?,
+            pipeline(*orca, slots::COUNT_ENTRY)?,
+            pipeline(*orca, slots::SCAN_ENTRY)?,
+            pipeline(*orca, slots::SCATTER_ENTRY)?,
+        ];
+        let velocities = pipeline(*orca, slots::VELOCITIES_ENTRY)?;
+        let step = [
+            pipeline(*step, slots::PREFER_ENTRY)?,
+            pipeline(*step, slots::ADVANCE_ENTRY)?,
+            pipeline(*step, slots::CONTACTS_ENTRY)?,
+            pipeline(*step, slots::APPLY_ENTRY)?,
+            pipeline(*step, slots::GOALS_ENTRY)?,
+        ];
+        let avoidance = sim.avoidance();
+        // The turns as the CPU applies them: Vec2::from_angle(-KEEP_RIGHT) and the sidestep's.
+        let keep_right = Vec2::from_angle(-KEEP_RIGHT);
+        let sidestep = Simulation::sidestep_turn();
+        let mut pass = SimulationPass {
+            grid,
+            velocities,
+            step,
+            pipeline_layout,
+            descriptors,
+            agents,
+            progress,
+            status,
+            new_velocities,
+            _fixed: fixed,
+            _scratch: scratch,
+            params: SimParams {
+                agent_count: n as u32,
+                vertex_count: vertices.len() as u32,
+                table_mask: table as u32 - 1,
+                max_neighbors: avoidance.max_neighbors as u32,
+                cell: avoidance.neighbor_dist,
+                time_horizon: avoidance.time_horizon,
+                time_horizon_obst: avoidance.time_horizon_obst,
+                dt: sim.dt(),
+                margin: avoidance.margin,
+                keep_right_cos: keep_right.x,
+                keep_right_sin: -keep_right.y,
+                time: 0.0,
+                step: 0,
+                measure: 0,
+                sidestep_cos: sidestep.x,
+                sidestep_sin: sidestep.y,
+            },
+            contact_cell: sim.contact_reach(),
+            time: sim.time,
+            steps: sim.steps,
+            uploaded: (sim.time, sim.steps),
+        };
+        pass.upload(ctx, sim)?;
+        Ok(pass)
+    }
+
+    /// Replaces the GPU's state with `sim`'s: agents, progress, time and steps.
+    pub fn upload(&mut self, ctx: &GpuContext, sim: &Simulation) -> Result<(), GpuError> {
+        (self.time, self.steps) = (sim.time, sim.steps);
+        self.uploaded = (sim.time, sim.steps);
+        let agents = orca_agents(sim);
+        self.agents.host.write(0, bytemuck::cast_slice(&agents));
+        let (_, group_of) = sim.goals();
+        let progress: Vec<GpuProgress> = (0..sim.len())
+            .map(|i| {
+                gpu_progress(
+                    &sim.progress()[i],
+                    sim.speeds[i],
+                    sim.arrive()[i],
+                    group_of[i],
+                )
+            })
+            .collect();
+        self.progress.host.write(0, bytemuck::cast_slice(&progress));
+        let done = sim.progress().iter().filter(|p| p.done).count() as u32;
+        let status = GpuStatus {
+            done,
+            finished_step: if sim.finished() {
+                sim.steps as u32 + 1
+            } else {
+                0
+            },
+        };
+        self.status.host.write(0, bytemuck::bytes_of(&status));
+        ctx.submit_and_wait(|cmd| {
+            self.agents.record_upload(ctx, cmd);
+            self.progress.record_upload(ctx, cmd);
+            self.status.record_upload(ctx, cmd);
+        })
+    }
+
+    fn dispatch(
+        &self,
+        ctx: &GpuContext,
+        cmd: vk::CommandBuffer,
+        pipeline: &Owned<vk::Pipeline>,
+        params: &SimParams,
+        groups: u32,
+    ) {
+        shader::Dispatch {
+            pipeline: **pipeline,
+            layout: *self.pipeline_layout,
+            set: self.descriptors.set,
+            push: bytemuck::bytes_of(params),
+        }
+        .record(ctx, cmd, groups);
+        barrier::memory(
+            ctx,
+            cmd,
+            Scope::COMPUTE_READ_WRITE,
+            Scope::COMPUTE_READ_WRITE,
+        );
+    }
+
+    /// Records the grid over the agents' current positions with cells of `params.cell`.
+    fn record_grid(&self, ctx: &GpuContext, cmd: vk::CommandBuffer, params: &SimParams) {
+        let agent_groups = params.agent_count.div_ceil(WORKGROUP_SIZE);
+        let table_groups = (params.table_mask + 2).div_ceil(WORKGROUP_SIZE);
+        let [clear, count, scan, scatter] = &self.grid;
+        self.dispatch(ctx, cmd, clear, params, table_groups);
+        self.dispatch(ctx, cmd, count, params, agent_groups);
+        self.dispatch(ctx, cmd, scan, params, 1);
+        self.dispatch(ctx, cmd, scatter, params, agent_groups);
+    }
+
+    fn record_orca(&self, ctx: &GpuContext, cmd: vk::CommandBuffer, params: &SimParams) {
+        self.record_grid(ctx, cmd, params);
+        let groups = params.agent_count.div_ceil(WORKGROUP_SIZE);
+        self.dispatch(ctx, cmd, &self.velocities, params, groups);
+    }
+
+    /// Records one whole step from `time` (seconds) at step number `step`.
+    fn record_step(&self, ctx: &GpuContext, cmd: vk::CommandBuffer, step: usize, time: f32) {
+        let groups = self.params.agent_count.div_ceil(WORKGROUP_SIZE);
+        let params = SimParams {
+            time,
+            step: step as u32,
+            ..self.params
+        };
+        let pass = |which: Step, params: &SimParams| {
+            self.dispatch(ctx, cmd, &self.step[which as usize], params, groups);
+        };
+        pass(Step::Prefer, &params);
+        self.record_orca(ctx, cmd, &params);
+        pass(Step::Advance, &params);
+        // Every contact pass runs (a pass after one that pushed nothing changes nothing), and
+        // the last measures: the CPU measures the first that pushes nothing, the same state.
+        for contact_pass in 0..=CONTACT_PASSES {
+            let contact = SimParams {
+                cell: self.contact_cell,
+                measure: u32::from(contact_pass == CONTACT_PASSES),
+                ..params
+            };
+            self.record_grid(ctx, cmd, &contact);
+            pass(Step::Contacts, &contact);
+            if contact_pass < CONTACT_PASSES {
+                pass(Step::Apply, &contact);
+            }
+        }
+        let after = SimParams {
+            time: time + self.params.dt,
+            ..params
+        };
+        pass(Step::Goals, &after);
+    }
+
+    /// Runs `steps` steps on the GPU, a submission per [`STEPS_PER_SUBMIT`], and waits. Once
+    /// every agent has arrived, further steps change nothing and are not counted.
+    pub fn run(&mut self, ctx: &GpuContext, steps: usize) -> Result<(), GpuError> {
+        let mut left = steps;
+        while left > 0 {
+            let count = left.min(STEPS_PER_SUBMIT);
+            let (start, mut time) = (self.steps, self.time);
+            ctx.submit_and_wait(|cmd| {
+                for k in 0..count {
+                    self.record_step(ctx, cmd, start + k, time);
+                    time += self.params.dt;
+                }
+            })?;
+            self.steps += count;
+            self.time = time;
+            left -= count;
+        }
+        Ok(())
+    }
+
+    /// Whether every agent is at its final goal (a read of eight bytes); the steps counted
+    /// then end where they arrived.
+    pub fn finished(&mut self, ctx: &GpuContext) -> Result<bool, GpuError> {
+        let status: GpuStatus = ctx
+            .submit_and_wait(|cmd| {
+                self.status
+                    .device
+                    .record_read_back(ctx, cmd, &self.status.host)
+            })
+            .map(|()| bytemuck::pod_read_unaligned(self.status.host.read()))?;
+        if status.finished_step == 0 {
+            return Ok(false);
+        }
+        let steps = status.finished_step as usize - 1;
+        if steps < self.steps {
+            // The time summed as the CPU sums it, from the upload to that step.
+            let (time, from) = self.uploaded;
+            let dt = self.params.dt;
+            self.time = (from..steps).fold(time, |t, _| t + dt);
+            self.steps = steps;
+        }
+        Ok(true)
+    }
+
+    /// Reads the GPU's state back into `sim`: positions, velocities, progress, time and steps.
+    pub fn download(&self, ctx: &GpuContext, sim: &mut Simulation) -> Result<(), GpuError> {
+        ctx.submit_and_wait(|cmd| {
+            self.agents
+                .device
+                .record_read_back(ctx, cmd, &self.agents.host);
+            self.progress
+                .device
+                .record_read_back(ctx, cmd, &self.progress.host);
+        })?;
+        let agents: &[GpuOrcaAgent] = bytemuck::cast_slice(self.agents.host.read());
+        for (i, a) in agents.iter().enumerate() {
+            sim.positions[i] = Vec2::from(a.position);
+            sim.velocities[i] = Vec2::from(a.velocity);
+            sim.preferred[i] = Vec2::from(a.preferred);
+        }
+        let progress: &[GpuProgress] = bytemuck::cast_slice(self.progress.host.read());
+        for (p, g) in sim.progress_mut().iter_mut().zip(progress) {
+            *p = cpu_progress(g);
+        }
+        sim.time = self.time;
+        sim.steps = self.steps;
+        Ok(())
+    }
+
+    /// ORCA's new velocity of every agent of `sim` in its current state (positions,
+    /// velocities, preferred velocities: call `Simulation::prefer` first), and waits. The
+    /// agents uploaded replace the GPU's.
+    pub fn new_velocities(
+        &self,
+        ctx: &GpuContext,
+        sim: &Simulation,
+    ) -> Result<Vec<Vec2>, GpuError> {
+        let agents = orca_agents(sim);
+        self.agents.host.write(0, bytemuck::cast_slice(&agents));
+        ctx.submit_and_wait(|cmd| {
+            self.agents.record_upload(ctx, cmd);
+            self.record_orca(ctx, cmd, &self.params);
+            self.new_velocities
+                .device
+                .record_read_back(ctx, cmd, &self.new_velocities.host);
+        })?;
+        let raw: &[[f32; 2]] = bytemuck::cast_slice(self.new_velocities.host.read());
+        Ok(raw.iter().map(|v| Vec2::from(*v)).collect())
+    }
+}
+
+fn orca_agents(sim: &Simulation) -> Vec<GpuOrcaAgent> {
+    (0..sim.len())
+        .map(|i| GpuOrcaAgent {
+            position: sim.positions[i].to_array(),
+            velocity: sim.velocities[i].to_array(),
+            preferred: sim.preferred[i].to_array(),
+            radius: sim.radii[i],
+            max_speed: sim.max_speeds[i],
+        })
+        .collect()
+}
+
+fn with_data_or_one<T: bytemuck::Pod>(
+    ctx: &GpuContext,
+    label: &str,
+    data: &[T],
+) -> Result<Buffer, GpuError> {
+    let placeholder = [T::zeroed()];
+    let data = if data.is_empty() {
+        &placeholder[..]
+    } else {
+        data
+    };
+    Buffer::with_data(ctx, label, vk::BufferUsageFlags::STORAGE_BUFFER, data)
+}
+
+fn gpu_group(goals: &Goals, waypoints: &mut Vec<[f32; 2]>) -> GpuGroup {
+    let mut group = GpuGroup::zeroed();
+    match goals {
+        Goals::Antipode { .. } | Goals::Point(_) | Goals::Shift(_) => {
+            group.kind = slots::FINAL_GOAL;
+        }
+        Goals::Waypoints(points) => {
+            group.kind = slots::WAYPOINTS_GOAL;
+            group.first = waypoints.len() as u32;
+            group.count = points.len() as u32;
+            waypoints.extend(points.iter().map(|p| p.to_array()));
+        }
+        Goals::Wander {
+            min,
+            max,
+            stand,
+            pause,
+        } => {
+            group.kind = slots::WANDER_GOAL;
+            group.min = min.to_array();
+            group.max = max.to_array();
+            group.stand = *stand;
+            group.pause = *pause;
+        }
+    }
+    group
+}
+
+fn gpu_progress(p: &Progress, speed: f32, arrive: f32, group: usize) -> GpuProgress {
+    GpuProgress {
+        goal: p.goal.to_array(),
+        leg_start: p.leg_start.to_array(),
+        last: [0.0; 2],
+        waypoint: p.waypoint,
+        flags: (u32::from(p.done) * slots::DONE) | (u32::from(p.reached_any) * slots::REACHED_ANY),
+        standing_until: p.standing_until,
+        sidestep_until: p.sidestep_until,
+        leg_time: p.leg_time,
+        leg_path: p.leg_path,
+        slow_for: p.slow_for,
+        stuck_for: p.stuck_for,
+        speed,
+        arrive,
+        group: group as u32,
+        key: p.draws.key,
+        draws: p.draws.count,
+        legs: p.legs,
+        time_ratio_sum: p.time_ratio_sum,
+        path_ratio_sum: p.path_ratio_sum,
+        collisions: p.collisions,
+        deepest: p.deepest,
+        obstacle_hits: p.obstacle_hits,
+        pad: 0,
+    }
+}
+
+fn cpu_progress(g: &GpuProgress) -> Progress {
+    Progress {
+        goal: Vec2::from(g.goal),
+        waypoint: g.waypoint,
+        done: g.flags & slots::DONE != 0,
+        reached_any: g.flags & slots::REACHED_ANY != 0,
+        standing_until: g.standing_until,
+        leg_start: Vec2::from(g.leg_start),
+        leg_time: g.leg_time,
+        leg_path: g.leg_path,
+        slow_for: g.slow_for,
+        stuck_for: g.stuck_for,
+        sidestep_until: g.sidestep_until,
+        draws: Draws {
+            key: g.key,
+            count: g.draws,
+        },
+        legs: g.legs,
+        time_ratio_sum: g.time_ratio_sum,
+        path_ratio_sum: g.path_ratio_sum,
+        collisions: g.collisions,
+        deepest: g.deepest,
+        obstacle_hits: g.obstacle_hits,
+    }
+}
