@@ -11,6 +11,7 @@
 
 // include: clip_data.wgsl
 // include: joint_output.wgsl
+// include: motion_state.wgsl
 
 struct MotionParams {
     dt: f32,
@@ -31,19 +32,6 @@ struct MotionParams {
     right_ankle: u32,
     pad0: u32,
     pad1: u32,
-}
-
-struct GpuMotionState {
-    position: vec2<f32>,
-    heading: f32,
-    speed: f32,
-    phase: f32,
-    time: f32,
-    pad0: f32,
-    pad1: f32,
-    // Where each foot is held (xyz), w 1 while held and 0 when free.
-    left_lock: vec4<f32>,
-    right_lock: vec4<f32>,
 }
 
 struct GpuGaitClip {

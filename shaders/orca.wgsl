@@ -5,6 +5,7 @@
 // programs (`velocities`). The arithmetic follows the CPU reference line for line. The grid
 // passes also serve the contact passes of step.wgsl, with their own cell.
 
+// include: motion_state.wgsl
 // include: sim_state.wgsl
 
 const EPSILON: f32 = 1e-5;

@@ -1,10 +1,12 @@
 // The simulation step on the GPU around ORCA's passes (sim::scenario::Simulation on the CPU,
 // in the same order): `prefer` (preferred velocities), then orca.wgsl's grid and `velocities`,
-// `advance` (point agents take the new velocity at once), up to three contact passes of the
-// grid with the contact cell, `contacts` and `apply`, and `goals` (arrivals, new goals, the
-// stuck rule, the metrics). Every pass leaves its results in buffers that stay on the GPU.
+// `advance` (point agents take the new velocity at once; with bodies, `lead_bodies`, the
+// walking crowd's step, `follow_bodies`), up to three contact passes of the grid with the
+// contact cell, `contacts` and `apply` (then `place_bodies`), and `goals` (arrivals, new
+// goals, the stuck rule, the metrics). Every pass leaves its results in buffers that stay on the GPU.
 // Once every agent has arrived, later steps change nothing (`finished`), as the CPU stops.
 
+// include: motion_state.wgsl
 // include: sim_state.wgsl
 
 // sim::scenario: SIDESTEP_AFTER, SIDESTEP_FOR, SLOW, WAYPOINT_REACH, PERTURBATION.
@@ -96,6 +98,45 @@ fn advance(@builtin(global_invocation_id) id: vec3<u32>) {
     progress.data[i].last = agents.data[i].position;
     agents.data[i].velocity = v;
     agents.data[i].position += v * params.dt;
+}
+
+// With bodies, instead of `advance`: ORCA's velocity becomes the body's desired velocity (the
+// walking crowd's `step` follows it), and the step starts from where the agent is.
+@compute @workgroup_size(64)
+fn lead_bodies(@builtin(global_invocation_id) id: vec3<u32>) {
+    let i = id.x;
+    if i >= params.agent_count {
+        return;
+    }
+    // Arrived, the bodies come to a stop.
+    if finished() {
+        body_desired.data[i] = vec2<f32>(0.0);
+        return;
+    }
+    progress.data[i].last = agents.data[i].position;
+    body_desired.data[i] = new_velocities.data[i];
+}
+
+// After the walking crowd's `step`: the agent is where its body is, moving as it does.
+@compute @workgroup_size(64)
+fn follow_bodies(@builtin(global_invocation_id) id: vec3<u32>) {
+    let i = id.x;
+    if i >= params.agent_count || finished() {
+        return;
+    }
+    let s = bodies.data[i];
+    agents.data[i].position = s.position;
+    agents.data[i].velocity = vec2<f32>(sin(s.heading), cos(s.heading)) * s.speed;
+}
+
+// After the contact passes: the body is where they left the agent.
+@compute @workgroup_size(64)
+fn place_bodies(@builtin(global_invocation_id) id: vec3<u32>) {
+    let i = id.x;
+    if i >= params.agent_count || finished() {
+        return;
+    }
+    bodies.data[i].position = agents.data[i].position;
 }
 
 // Obstacles::push_out.

@@ -392,6 +392,21 @@ fn simulation_wgsl_matches_the_rust_layout() {
         ),
         (&step, simulation::APPLY_ENTRY, simulation::WORKGROUP_SIZE),
         (&step, simulation::GOALS_ENTRY, simulation::WORKGROUP_SIZE),
+        (
+            &step,
+            simulation::LEAD_BODIES_ENTRY,
+            simulation::WORKGROUP_SIZE,
+        ),
+        (
+            &step,
+            simulation::FOLLOW_BODIES_ENTRY,
+            simulation::WORKGROUP_SIZE,
+        ),
+        (
+            &step,
+            simulation::PLACE_BODIES_ENTRY,
+            simulation::WORKGROUP_SIZE,
+        ),
     ];
     for (m, entry, size) in entries {
         let name = entry.to_str().unwrap();

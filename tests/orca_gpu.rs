@@ -6,6 +6,7 @@ mod common;
 
 use crowd::asset;
 use crowd::render::simulation::SimulationPass;
+use crowd::render::MotionPass;
 use crowd::sim::scenario::{Metrics, Simulation};
 
 /// After `steps` CPU steps of `name` (scaled to `agents`), one step's new velocities on both;
@@ -23,7 +24,7 @@ fn compare(name: &str, agents: Option<usize>, steps: usize) -> (usize, usize, f3
     sim.prefer();
     let mut result = (0, 0, 0.0);
     common::gpu_test(|ctx| {
-        let pass = SimulationPass::new(ctx, &sim).unwrap();
+        let pass = SimulationPass::new(ctx, &sim, None).unwrap();
         let gpu = pass.new_velocities(ctx, &sim).unwrap();
         let cpu = sim.new_velocities();
         let mut differ = 0;
@@ -99,9 +100,9 @@ fn one_whole_step_from_the_same_state_agrees() {
         }
         let mut gpu = load(name, agents);
         common::gpu_test(|ctx| {
-            let mut pass = SimulationPass::new(ctx, &cpu).unwrap();
-            pass.run(ctx, 1).unwrap();
-            pass.download(ctx, &mut gpu).unwrap();
+            let pass = SimulationPass::new(ctx, &cpu, None).unwrap();
+            pass.run(ctx, 1, None).unwrap();
+            pass.download(ctx, &mut gpu, None).unwrap();
         });
         cpu.step();
         assert_eq!((gpu.steps, gpu.time), (cpu.steps, cpu.time), "{name}");
@@ -152,14 +153,14 @@ fn both_runs(name: &str, agents: Option<usize>, seconds: f32) -> (Metrics, Metri
         }
     }
     common::gpu_test(|ctx| {
-        let mut pass = SimulationPass::new(ctx, &gpu).unwrap();
+        let pass = SimulationPass::new(ctx, &gpu, None).unwrap();
         let mut left = steps;
         while left > 0 && !pass.finished(ctx).unwrap() {
             let run = left.min(100);
-            pass.run(ctx, run).unwrap();
+            pass.run(ctx, run, None).unwrap();
             left -= run;
         }
-        pass.download(ctx, &mut gpu).unwrap();
+        pass.download(ctx, &mut gpu, None).unwrap();
     });
     let (c, g) = (cpu.metrics(), gpu.metrics());
     println!("{name}\ncpu {c:?}\ngpu {g:?}");
@@ -190,6 +191,86 @@ fn whole_runs_on_the_gpu_agree_on_the_metrics() {
     assert_eq!((c.steps, g.steps), (600, 600));
     assert!((c.reached - g.reached).abs() <= 0.05, "{c:?}\n{g:?}");
     assert_eq!((c.obstacle_penetrations, g.obstacle_penetrations), (0, 0));
+    assert!(
+        (c.time_ratio / g.time_ratio - 1.0).abs() < 0.1,
+        "{c:?}\n{g:?}"
+    );
+}
+
+/// `name` with bodies on the shipped humanoid gait.
+fn with_bodies(name: &str, agents: Option<usize>) -> Simulation {
+    let mut sim = load(name, agents);
+    let set = asset::gait::load(
+        &common::repo_path(asset::SHIPPED_GAIT),
+        &asset::import::ImportOptions::default(),
+    )
+    .unwrap();
+    sim.with_bodies(set.skeleton, set.clips, set.gait).unwrap();
+    sim
+}
+
+#[test]
+fn bodies_step_on_the_gpu_as_on_the_cpu() {
+    // One step from the same state, in the crossing's flows.
+    let mut cpu = with_bodies("crossing", Some(120));
+    for _ in 0..400 {
+        cpu.step();
+    }
+    let mut gpu = with_bodies("crossing", Some(120));
+    common::gpu_test(|ctx| {
+        let bodies = MotionPass::new(ctx, cpu.bodies().unwrap(), false).unwrap();
+        let pass = SimulationPass::new(ctx, &cpu, Some(&bodies)).unwrap();
+        pass.run(ctx, 1, Some(&bodies)).unwrap();
+        pass.download(ctx, &mut gpu, Some(&bodies)).unwrap();
+    });
+    cpu.step();
+    let (c, g) = (cpu.bodies().unwrap(), gpu.bodies().unwrap());
+    let mut worst = 0.0f32;
+    for i in 0..cpu.len() {
+        let (a, b) = (c.states()[i], g.states()[i]);
+        // The motion step's tolerance (tests/motion_gpu.rs), on positions and headings.
+        let tolerance = 5.4e-5 * (1.0 + a.position.length());
+        let apart = (a.position - b.position).length();
+        assert!(apart <= tolerance, "body {i}: {a:?} / {b:?}");
+        assert!(
+            (a.heading - b.heading).abs() <= 1e-4,
+            "body {i}: {a:?} / {b:?}"
+        );
+        assert!(
+            (cpu.positions[i] - gpu.positions[i]).length() <= tolerance,
+            "agent {i}"
+        );
+        assert_eq!(
+            a.locks.map(|l| l.is_some()),
+            b.locks.map(|l| l.is_some()),
+            "body {i}"
+        );
+        worst = worst.max(apart);
+    }
+    println!(
+        "{} bodies: largest position difference {worst:.2e} m",
+        cpu.len()
+    );
+    // A whole run: both arrive, without collisions, with detours within 10%.
+    let mut cpu = with_bodies("crossing", Some(60));
+    let mut gpu = with_bodies("crossing", Some(60));
+    let steps = (60.0 / cpu.dt()) as usize;
+    for _ in 0..steps {
+        cpu.step();
+    }
+    common::gpu_test(|ctx| {
+        let bodies = MotionPass::new(ctx, gpu.bodies().unwrap(), false).unwrap();
+        let pass = SimulationPass::new(ctx, &gpu, Some(&bodies)).unwrap();
+        pass.run(ctx, steps, Some(&bodies)).unwrap();
+        pass.download(ctx, &mut gpu, Some(&bodies)).unwrap();
+    });
+    let (c, g) = (cpu.metrics(), gpu.metrics());
+    println!("cpu {c:?}\ngpu {g:?}");
+    assert_eq!((c.reached, g.reached), (1.0, 1.0));
+    assert_eq!(
+        (c.collisions_per_agent_step, g.collisions_per_agent_step),
+        (0.0, 0.0)
+    );
     assert!(
         (c.time_ratio / g.time_ratio - 1.0).abs() < 0.1,
         "{c:?}\n{g:?}"

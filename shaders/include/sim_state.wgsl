@@ -1,5 +1,6 @@
 // The simulation's state on the GPU, shared by the ORCA passes (orca.wgsl) and the rest of the
-// step (step.wgsl): one pipeline layout binds the same buffers for both. Layouts are defined
+// step (step.wgsl): one pipeline layout binds the same buffers for both. Needs
+// motion_state.wgsl included before it. Layouts are defined
 // once in Rust (src/render/layout.rs); a test checks these against them.
 
 struct SimParams {
@@ -101,6 +102,7 @@ struct Indices { data: array<u32> }
 struct Vectors { data: array<vec2<f32>> }
 struct Progresses { data: array<GpuProgress> }
 struct Groups { data: array<GpuGroup> }
+struct Bodies { data: array<GpuMotionState> }
 
 const FINAL_GOAL: u32 = 0u;
 const WAYPOINTS: u32 = 1u;
@@ -124,6 +126,10 @@ var<immediate> params: SimParams;
 // Each agent's correction in a contact pass.
 @group(0) @binding(9) var<storage, read_write> push: Vectors;
 @group(0) @binding(10) var<storage, read_write> status: GpuStatus;
+// With bodies: the walking crowd's states (motion.wgsl's), and the desired velocities it
+// steps towards. Without, one unused entry each.
+@group(0) @binding(11) var<storage, read_write> bodies: Bodies;
+@group(0) @binding(12) var<storage, read_write> body_desired: Vectors;
 
 fn det(a: vec2<f32>, b: vec2<f32>) -> f32 {
     return a.x * b.y - a.y * b.x;

@@ -454,13 +454,13 @@ fn simulation(args: &BenchArgs, name: &str) -> Result<()> {
             let mut sim = Simulation::new(&scenario, 1)
                 .map_err(|e| crowd::asset::scenario::invalid(&path, e))?;
             let mut pass = match backend {
-                "gpu" => Some(SimulationPass::new(&ctx, &sim)?),
+                "gpu" => Some(SimulationPass::new(&ctx, &sim, None)?),
                 _ => None,
             };
             let mut step = |sim: &mut Simulation| -> Result<()> {
                 match &mut pass {
                     None => sim.step(),
-                    Some(pass) => pass.run(&ctx, 1)?,
+                    Some(pass) => pass.run(&ctx, 1, None)?,
                 }
                 Ok(())
             };

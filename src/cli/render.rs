@@ -14,6 +14,7 @@ use super::values;
 use crowd::anim::skeleton::Skeleton;
 use crowd::asset::output::GifWriter;
 use crowd::render::scene::{Camera, CameraRig, Followed};
+use crowd::render::simulation::SimulatedCrowd;
 use crowd::render::{AnimatePass, Animation, DrawPass, MotionPass};
 use crowd::sim::crowd::{Crowd, CrowdConfig};
 use crowd::sim::scenario::Simulation;
@@ -251,7 +252,7 @@ impl Scene {
                 format!("on the speed wave, gait {}", names.join(", "))
             }
             Scene::Scenario(_) => format!(
-                "scenario {}, ORCA on the CPU",
+                "scenario {}, simulated on the GPU",
                 job.scenario.scenario.as_deref().unwrap_or_default()
             ),
         }
@@ -262,8 +263,8 @@ impl Scene {
 enum Passes {
     Clips(Crowd, Box<AnimatePass>),
     Walking(Walkers, Box<MotionPass>),
-    /// Stepped on the CPU, posed on the GPU from the uploaded states.
-    Scenario(Box<Simulation>, Box<MotionPass>),
+    /// Stepped and posed on the GPU (the CPU's copy keeps the start, for the ground).
+    Scenario(Box<Simulation>, Box<SimulatedCrowd>),
 }
 
 impl Passes {
@@ -278,28 +279,17 @@ impl Passes {
                 Passes::Walking(walkers, pass)
             }
             Scene::Scenario(sim) => {
-                let pass = Box::new(MotionPass::posing(ctx, sim.bodies().expect("with bodies"))?);
+                let pass = Box::new(SimulatedCrowd::new(ctx, &sim)?);
                 Passes::Scenario(sim, pass)
             }
         })
     }
 
-    /// A simulated scenario steps up to time `t` and hands its bodies' states to the GPU.
-    fn advance(&mut self, ctx: &GpuContext, t: f32) -> Result<()> {
-        if let Passes::Scenario(sim, pass) = self {
-            let target = (t / sim.dt()).round() as usize;
-            while sim.steps < target {
-                sim.step();
-            }
-            pass.upload_states(ctx, sim.bodies().expect("with bodies").states())?;
-        }
-        Ok(())
-    }
-
     fn animation(&self) -> &dyn Animation {
         match self {
             Passes::Clips(_, pass) => pass.as_ref(),
-            Passes::Walking(_, pass) | Passes::Scenario(_, pass) => pass.as_ref(),
+            Passes::Walking(_, pass) => pass.as_ref(),
+            Passes::Scenario(_, pass) => pass.as_ref(),
         }
     }
 
@@ -309,33 +299,30 @@ impl Passes {
         Ok(match self {
             Passes::Clips(crowd, _) => rig.camera(crowd, t),
             Passes::Walking(walkers, pass) => {
-                let followed = match rig.follow {
-                    Some(i) => {
-                        let s = pass.read_states(ctx)?[i];
-                        Some(Followed {
-                            root: glam::Vec3::new(s.position[0], 0.0, s.position[1]),
-                            heading: s.heading,
-                            scale: 1.0,
-                        })
-                    }
-                    None => None,
-                };
-                rig.frame(walkers.ground_size(), followed)
+                rig.frame(walkers.ground_size(), followed(ctx, rig, pass)?)
             }
-            Passes::Scenario(sim, _) => {
+            Passes::Scenario(sim, crowd) => {
                 let walkers = sim.bodies().expect("with bodies");
-                let followed = rig.follow.map(|i| {
-                    let s = walkers.states()[i.min(walkers.len() - 1)];
-                    Followed {
-                        root: glam::Vec3::new(s.position.x, 0.0, s.position.y),
-                        heading: s.heading,
-                        scale: 1.0,
-                    }
-                });
-                rig.frame(walkers.ground_size(), followed)
+                rig.frame(walkers.ground_size(), followed(ctx, rig, &crowd.bodies)?)
             }
         })
     }
+}
+
+/// The followed member of a walking crowd, where the last frame left it.
+fn followed(ctx: &GpuContext, rig: &CameraRig, pass: &MotionPass) -> Result<Option<Followed>> {
+    Ok(match rig.follow {
+        Some(i) => {
+            let states = pass.read_states(ctx)?;
+            let s = states[i.min(states.len() - 1)];
+            Some(Followed {
+                root: glam::Vec3::new(s.position[0], 0.0, s.position[1]),
+                heading: s.heading,
+                scale: 1.0,
+            })
+        }
+        None => None,
+    })
 }
 
 fn render_frames(
@@ -359,7 +346,6 @@ fn render_frames(
             break;
         }
         let t = frame as f32 / job.fps;
-        passes.advance(ctx, t)?;
         let camera = passes.camera(ctx, &rig, t)?;
         let timing = draw.render(ctx, passes.animation(), t, &camera)?;
         stats.compute_ns.extend(timing.compute_ns);

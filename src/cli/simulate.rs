@@ -11,6 +11,7 @@ use super::args::{check_validation, GpuArgs, ImportArgs};
 use super::values;
 use crowd::asset;
 use crowd::render::simulation::SimulationPass;
+use crowd::render::MotionPass;
 use crowd::sim::scenario::{Metrics, Simulation};
 use crowd::vk::GpuContext;
 
@@ -26,8 +27,7 @@ pub struct SimulateArgs {
     /// Seconds to run (default: the scenario's), ending early when every agent has arrived.
     #[arg(long, allow_negative_numbers = true, value_parser = values::number(0.001, 1e6, "seconds"))]
     pub seconds: Option<f32>,
-    /// Where the step runs (with --bodies, the GPU computes ORCA's velocities and the bodies
-    /// step on the CPU).
+    /// Where the step runs.
     #[arg(long, value_enum, default_value = "cpu")]
     pub backend: Backend,
     /// Seed for random placements and goals.
@@ -89,12 +89,16 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         sim.with_bodies(set.skeleton, set.clips, set.gait)?;
     }
     let mut feet = FeetRecord::default();
-    let mut gpu = match args.backend {
+    let gpu = match args.backend {
         Backend::Cpu => None,
         Backend::Gpu => {
             let ctx = GpuContext::new(&args.gpu.options())?;
-            let pass = SimulationPass::new(&ctx, &sim)?;
-            Some((ctx, pass))
+            let bodies = sim
+                .bodies()
+                .map(|walkers| MotionPass::new(&ctx, walkers, false))
+                .transpose()?;
+            let pass = SimulationPass::new(&ctx, &sim, bodies.as_ref())?;
+            Some((ctx, pass, bodies))
         }
     };
     let seconds = args.seconds.unwrap_or(scenario.seconds);
@@ -105,44 +109,42 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     }
     let tracing = |step: usize| args.trace.is_some() && step % args.trace_every == 0;
     let started = Instant::now();
-    match &mut gpu {
+    match &gpu {
         // The whole step on the GPU, read back only for the trace, the check that all have
-        // arrived (between runs of steps) and the metrics at the end.
-        Some((ctx, pass)) if !args.bodies => {
-            let run = if args.trace.is_some() {
-                args.trace_every
-            } else {
-                ARRIVAL_CHECK_EVERY
+        // arrived (between runs of steps), the bodies' feet (each step) and the metrics.
+        Some((ctx, pass, bodies)) => {
+            let run = match (bodies, &args.trace) {
+                (Some(_), _) => 1,
+                (None, Some(_)) => args.trace_every,
+                (None, None) => ARRIVAL_CHECK_EVERY,
             };
             let mut step = 0;
             while step < steps {
                 if tracing(step) {
-                    pass.download(ctx, &mut sim)?;
+                    if bodies.is_none() {
+                        pass.download(ctx, &mut sim, None)?;
+                    }
                     record(&sim, step, &mut trace);
                 }
                 let count = run.min(steps - step);
-                pass.run(ctx, count)?;
+                pass.run(ctx, count, bodies.as_ref())?;
                 step += count;
+                if bodies.is_some() {
+                    pass.download(ctx, &mut sim, bodies.as_ref())?;
+                    feet.record(&sim);
+                }
                 if pass.finished(ctx)? {
                     break;
                 }
             }
-            pass.download(ctx, &mut sim)?;
+            pass.download(ctx, &mut sim, bodies.as_ref())?;
         }
-        // Bodies step on the CPU: ORCA's velocities come from the GPU each step.
-        gpu => {
+        None => {
             for step in 0..steps {
                 if tracing(step) {
                     record(&sim, step, &mut trace);
                 }
-                match gpu {
-                    None => sim.step(),
-                    Some((ctx, pass)) => {
-                        sim.prefer();
-                        let velocities = pass.new_velocities(ctx, &sim)?;
-                        sim.advance(&velocities);
-                    }
-                }
+                sim.step();
                 feet.record(&sim);
                 if sim.finished() {
                     break;
@@ -161,7 +163,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     let foot_p95 = feet.planted_p95(sim.dt());
     let device = match &gpu {
         None => "CPU, one thread".to_string(),
-        Some((ctx, _)) => ctx.device_name(),
+        Some((ctx, _, _)) => ctx.device_name(),
     };
     print_metrics(
         &scenario.name,
@@ -171,8 +173,8 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         args.bodies,
         &device,
     );
-    if let Some((ctx, pass)) = gpu {
-        drop(pass);
+    if let Some((ctx, pass, bodies)) = gpu {
+        drop((pass, bodies));
         check_validation(&ctx)?;
     }
     if let Some(out) = &args.metrics {

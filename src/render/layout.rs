@@ -79,7 +79,9 @@ pub mod simulation {
     pub const WAYPOINTS: Binding = Binding::new(8, "waypoints");
     pub const PUSH: Binding = Binding::new(9, "push");
     pub const STATUS: Binding = Binding::new(10, "status");
-    pub const BINDINGS: [Binding; 11] = [
+    pub const BODIES: Binding = Binding::new(11, "bodies");
+    pub const BODY_DESIRED: Binding = Binding::new(12, "body_desired");
+    pub const BINDINGS: [Binding; 13] = [
         AGENTS,
         VERTICES,
         STARTS,
@@ -91,6 +93,8 @@ pub mod simulation {
         WAYPOINTS,
         PUSH,
         STATUS,
+        BODIES,
+        BODY_DESIRED,
     ];
 
     /// `orca.wgsl`: the grid by counting sort, and ORCA's new velocities.
@@ -105,6 +109,11 @@ pub mod simulation {
     pub const CONTACTS_ENTRY: &std::ffi::CStr = c"contacts";
     pub const APPLY_ENTRY: &std::ffi::CStr = c"apply";
     pub const GOALS_ENTRY: &std::ffi::CStr = c"goals";
+    /// With bodies, in place of `advance` (around the walking crowd's step), and after the
+    /// contact passes.
+    pub const LEAD_BODIES_ENTRY: &std::ffi::CStr = c"lead_bodies";
+    pub const FOLLOW_BODIES_ENTRY: &std::ffi::CStr = c"follow_bodies";
+    pub const PLACE_BODIES_ENTRY: &std::ffi::CStr = c"place_bodies";
     pub const WORKGROUP_SIZE: u32 = 64;
     /// The one workgroup of `scan`.
     pub const SCAN_THREADS: u32 = 256;

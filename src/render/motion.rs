@@ -334,6 +334,35 @@ impl MotionPass {
         self.dispatch(ctx, cmd, *self.pose);
     }
 
+    /// Records a frame into `cmd`: `steps` (what moves the members), then the poses, timed in
+    /// frame slot `slot`, and a copy of the watched member's state for the host.
+    pub fn record_frame(
+        &self,
+        ctx: &GpuContext,
+        cmd: vk::CommandBuffer,
+        slot: usize,
+        steps: impl FnOnce(vk::CommandBuffer),
+    ) {
+        self.timer.start(ctx, cmd, slot);
+        steps(cmd);
+        self.record_pose(ctx, cmd);
+        self.timer.stop(ctx, cmd, slot);
+        let size = std::mem::size_of::<GpuMotionState>() as u64;
+        barrier::memory(ctx, cmd, Scope::COMPUTE_WRITE, Scope::TRANSFER_READ);
+        let region = vk::BufferCopy::default()
+            .src_offset(u64::from(self.watched.get()) * size)
+            .dst_offset(slot as u64 * size)
+            .size(size);
+        self.states.record_copy(ctx, cmd, &self.watch, region);
+        barrier::memory(ctx, cmd, Scope::TRANSFER_WRITE, Scope::HOST_READ);
+    }
+
+    /// The members' states and desired velocities, for a pass that steers them (the
+    /// simulation's, `render::simulation`).
+    pub fn states_and_desired(&self) -> (&Buffer, &Buffer) {
+        (&self.states, &self.desired)
+    }
+
     /// Runs `steps` steps in one submission and waits for them.
     pub fn step(&self, ctx: &GpuContext, steps: usize) -> Result<(), GpuError> {
         ctx.submit_and_wait(|cmd| {
@@ -418,21 +447,12 @@ impl Animation for MotionPass {
         } else {
             0
         };
-        self.timer.start(ctx, cmd, slot);
-        for _ in 0..due {
-            self.record_step(ctx, cmd);
-        }
-        self.record_pose(ctx, cmd);
-        self.timer.stop(ctx, cmd, slot);
+        self.record_frame(ctx, cmd, slot, |cmd| {
+            for _ in 0..due {
+                self.record_step(ctx, cmd);
+            }
+        });
         self.steps.set(self.steps.get() + due);
-        let size = std::mem::size_of::<GpuMotionState>() as u64;
-        barrier::memory(ctx, cmd, Scope::COMPUTE_WRITE, Scope::TRANSFER_READ);
-        let region = vk::BufferCopy::default()
-            .src_offset(u64::from(self.watched.get()) * size)
-            .dst_offset(slot as u64 * size)
-            .size(size);
-        self.states.record_copy(ctx, cmd, &self.watch, region);
-        barrier::memory(ctx, cmd, Scope::TRANSFER_WRITE, Scope::HOST_READ);
     }
 
     fn compute_ns(&self, ctx: &GpuContext, slot: usize) -> Result<Option<f64>, GpuError> {

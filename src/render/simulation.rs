@@ -8,10 +8,14 @@
 
 use ash::vk;
 use bytemuck::Zeroable;
+use std::cell::Cell;
+
 use glam::Vec2;
 
+use super::animate::Animation;
 use super::layout::simulation::{self as slots, WORKGROUP_SIZE};
 use super::layout::{GpuGroup, GpuObstacleVertex, GpuOrcaAgent, GpuProgress, GpuStatus, SimParams};
+use super::motion::MotionPass;
 use super::shaders;
 use crate::sim::scenario::{Draws, Goals, Progress, Simulation, CONTACT_PASSES, KEEP_RIGHT};
 use crate::vk::barrier::{self, Scope};
@@ -63,8 +67,9 @@ pub struct SimulationPass {
     /// clear, count, scan, scatter (orca.wgsl).
     grid: [Owned<vk::Pipeline>; 4],
     velocities: Owned<vk::Pipeline>,
-    /// prefer, advance, contacts, apply, goals (step.wgsl).
-    step: [Owned<vk::Pipeline>; 5],
+    /// prefer, advance, contacts, apply, goals, lead_bodies, follow_bodies, place_bodies
+    /// (step.wgsl).
+    step: [Owned<vk::Pipeline>; 8],
     pipeline_layout: Owned<vk::PipelineLayout>,
     descriptors: StorageSet,
     agents: Mirrored,
@@ -73,14 +78,16 @@ pub struct SimulationPass {
     new_velocities: Mirrored,
     _fixed: [Buffer; 3],
     _scratch: [Buffer; 4],
+    /// Unused entries for the bodies' bindings when there are no bodies.
+    _no_bodies: Option<[Buffer; 2]>,
     params: SimParams,
     /// The contact passes' grid cell (`Simulation::contact_reach`).
     contact_cell: f32,
     /// Seconds and steps simulated, kept as the CPU keeps them (f32 sums of dt), and as they
     /// were at the upload.
-    time: f32,
-    steps: usize,
-    uploaded: (f32, usize),
+    time: Cell<f32>,
+    steps: Cell<usize>,
+    uploaded: Cell<(f32, usize)>,
 }
 
 /// Which of the step's passes (`SimulationPass::step`).
@@ -91,12 +98,20 @@ enum Step {
     Contacts = 2,
     Apply = 3,
     Goals = 4,
+    LeadBodies = 5,
+    FollowBodies = 6,
+    PlaceBodies = 7,
 }
 
 impl SimulationPass {
     /// Buffers for `sim`'s agents, goals and obstacles, the pipelines, and `sim`'s state
-    /// uploaded.
-    pub fn new(ctx: &GpuContext, sim: &Simulation) -> Result<SimulationPass, GpuError> {
+    /// uploaded. With `bodies` (the walking crowd of `sim`'s bodies), every step steps them
+    /// too: give the same pass to [`SimulationPass::run`].
+    pub fn new(
+        ctx: &GpuContext,
+        sim: &Simulation,
+        bodies: Option<&MotionPass>,
+    ) -> Result<SimulationPass, GpuError> {
         let n = sim.len();
         let table = (2 * n).next_power_of_two().max(64);
         let storage = vk::BufferUsageFlags::STORAGE_BUFFER;
@@ -139,6 +154,18 @@ impl SimulationPass {
         )?;
         let status = Mirrored::new(ctx, "simulation status", std::mem::size_of::<GpuStatus>())?;
         let new_velocities = Mirrored::new(ctx, "new velocities", 8 * n)?;
+        let no_bodies = match bodies {
+            Some(_) => None,
+            None => Some([
+                scratch_buffer("no motion states", 64)?,
+                scratch_buffer("no desired velocities", 8)?,
+            ]),
+        };
+        let (states, desired) = match (bodies, &no_bodies) {
+            (Some(b), _) => b.states_and_desired(),
+            (None, Some([s, d])) => (s, d),
+            (None, None) => unreachable!("placeholders are made where there are no bodies"),
+        };
         let [vertex_buffer, group_buffer, waypoint_buffer] = &fixed;
         let [starts, fill, order, push] = &scratch;
         let bound = [
@@ -153,6 +180,8 @@ impl SimulationPass {
             (slots::WAYPOINTS, waypoint_buffer),
             (slots::PUSH, push),
             (slots::STATUS, &status.device),
+            (slots::BODIES, states),
+            (slots::BODY_DESIRED, desired),
         ];
         let descriptors =
             StorageSet::new(ctx, "simulation", vk::ShaderStageFlags::COMPUTE, &bound)?;
@@ -181,12 +210,15 @@ impl SimulationPass {
             pipeline(*step, slots::CONTACTS_ENTRY)?,
             pipeline(*step, slots::APPLY_ENTRY)?,
             pipeline(*step, slots::GOALS_ENTRY)?,
+            pipeline(*step, slots::LEAD_BODIES_ENTRY)?,
+            pipeline(*step, slots::FOLLOW_BODIES_ENTRY)?,
+            pipeline(*step, slots::PLACE_BODIES_ENTRY)?,
         ];
         let avoidance = sim.avoidance();
         // The turns as the CPU applies them: Vec2::from_angle(-KEEP_RIGHT) and the sidestep's.
         let keep_right = Vec2::from_angle(-KEEP_RIGHT);
         let sidestep = Simulation::sidestep_turn();
-        let mut pass = SimulationPass {
+        let pass = SimulationPass {
             grid,
             velocities,
             step,
@@ -198,6 +230,7 @@ impl SimulationPass {
             new_velocities,
             _fixed: fixed,
             _scratch: scratch,
+            _no_bodies: no_bodies,
             params: SimParams {
                 agent_count: n as u32,
                 vertex_count: vertices.len() as u32,
@@ -217,18 +250,19 @@ impl SimulationPass {
                 sidestep_sin: sidestep.y,
             },
             contact_cell: sim.contact_reach(),
-            time: sim.time,
-            steps: sim.steps,
-            uploaded: (sim.time, sim.steps),
+            time: Cell::new(sim.time),
+            steps: Cell::new(sim.steps),
+            uploaded: Cell::new((sim.time, sim.steps)),
         };
         pass.upload(ctx, sim)?;
         Ok(pass)
     }
 
     /// Replaces the GPU's state with `sim`'s: agents, progress, time and steps.
-    pub fn upload(&mut self, ctx: &GpuContext, sim: &Simulation) -> Result<(), GpuError> {
-        (self.time, self.steps) = (sim.time, sim.steps);
-        self.uploaded = (sim.time, sim.steps);
+    pub fn upload(&self, ctx: &GpuContext, sim: &Simulation) -> Result<(), GpuError> {
+        self.time.set(sim.time);
+        self.steps.set(sim.steps);
+        self.uploaded.set((sim.time, sim.steps));
         let agents = orca_agents(sim);
         self.agents.host.write(0, bytemuck::cast_slice(&agents));
         let (_, group_of) = sim.goals();
@@ -301,7 +335,14 @@ impl SimulationPass {
     }
 
     /// Records one whole step from `time` (seconds) at step number `step`.
-    fn record_step(&self, ctx: &GpuContext, cmd: vk::CommandBuffer, step: usize, time: f32) {
+    fn record_step(
+        &self,
+        ctx: &GpuContext,
+        cmd: vk::CommandBuffer,
+        step: usize,
+        time: f32,
+        bodies: Option<&MotionPass>,
+    ) {
         let groups = self.params.agent_count.div_ceil(WORKGROUP_SIZE);
         let params = SimParams {
             time,
@@ -313,7 +354,20 @@ impl SimulationPass {
         };
         pass(Step::Prefer, &params);
         self.record_orca(ctx, cmd, &params);
-        pass(Step::Advance, &params);
+        match bodies {
+            Some(walking) => {
+                pass(Step::LeadBodies, &params);
+                walking.record_step(ctx, cmd);
+                barrier::memory(
+                    ctx,
+                    cmd,
+                    Scope::COMPUTE_READ_WRITE,
+                    Scope::COMPUTE_READ_WRITE,
+                );
+                pass(Step::FollowBodies, &params);
+            }
+            None => pass(Step::Advance, &params),
+        }
         // Every contact pass runs (a pass after one that pushed nothing changes nothing), and
         // the last measures: the CPU measures the first that pushes nothing, the same state.
         for contact_pass in 0..=CONTACT_PASSES {
@@ -328,6 +382,9 @@ impl SimulationPass {
                 pass(Step::Apply, &contact);
             }
         }
+        if bodies.is_some() {
+            pass(Step::PlaceBodies, &params);
+        }
         let after = SimParams {
             time: time + self.params.dt,
             ..params
@@ -335,29 +392,50 @@ impl SimulationPass {
         pass(Step::Goals, &after);
     }
 
+    /// Records `count` steps from where the last recorded left off (with the walking crowd
+    /// of `bodies`, as given to [`SimulationPass::new`]).
+    pub fn record_steps(
+        &self,
+        ctx: &GpuContext,
+        cmd: vk::CommandBuffer,
+        count: usize,
+        bodies: Option<&MotionPass>,
+    ) {
+        let (start, mut time) = (self.steps.get(), self.time.get());
+        for k in 0..count {
+            self.record_step(ctx, cmd, start + k, time, bodies);
+            time += self.params.dt;
+        }
+        self.steps.set(start + count);
+        self.time.set(time);
+    }
+
     /// Runs `steps` steps on the GPU, a submission per [`STEPS_PER_SUBMIT`], and waits. Once
     /// every agent has arrived, further steps change nothing and are not counted.
-    pub fn run(&mut self, ctx: &GpuContext, steps: usize) -> Result<(), GpuError> {
+    pub fn run(
+        &self,
+        ctx: &GpuContext,
+        steps: usize,
+        bodies: Option<&MotionPass>,
+    ) -> Result<(), GpuError> {
         let mut left = steps;
         while left > 0 {
             let count = left.min(STEPS_PER_SUBMIT);
-            let (start, mut time) = (self.steps, self.time);
-            ctx.submit_and_wait(|cmd| {
-                for k in 0..count {
-                    self.record_step(ctx, cmd, start + k, time);
-                    time += self.params.dt;
-                }
-            })?;
-            self.steps += count;
-            self.time = time;
+            ctx.submit_and_wait(|cmd| self.record_steps(ctx, cmd, count, bodies))?;
             left -= count;
         }
         Ok(())
     }
 
+    /// Steps recorded so far (ending where every agent arrived, once
+    /// [`SimulationPass::finished`] has seen it).
+    pub fn steps(&self) -> usize {
+        self.steps.get()
+    }
+
     /// Whether every agent is at its final goal (a read of eight bytes); the steps counted
     /// then end where they arrived.
-    pub fn finished(&mut self, ctx: &GpuContext) -> Result<bool, GpuError> {
+    pub fn finished(&self, ctx: &GpuContext) -> Result<bool, GpuError> {
         let status: GpuStatus = ctx
             .submit_and_wait(|cmd| {
                 self.status
@@ -369,18 +447,24 @@ impl SimulationPass {
             return Ok(false);
         }
         let steps = status.finished_step as usize - 1;
-        if steps < self.steps {
+        if steps < self.steps.get() {
             // The time summed as the CPU sums it, from the upload to that step.
-            let (time, from) = self.uploaded;
+            let (time, from) = self.uploaded.get();
             let dt = self.params.dt;
-            self.time = (from..steps).fold(time, |t, _| t + dt);
-            self.steps = steps;
+            self.time.set((from..steps).fold(time, |t, _| t + dt));
+            self.steps.set(steps);
         }
         Ok(true)
     }
 
-    /// Reads the GPU's state back into `sim`: positions, velocities, progress, time and steps.
-    pub fn download(&self, ctx: &GpuContext, sim: &mut Simulation) -> Result<(), GpuError> {
+    /// Reads the GPU's state back into `sim`: positions, velocities, progress, time and steps,
+    /// and with `bodies` the bodies' motion states.
+    pub fn download(
+        &self,
+        ctx: &GpuContext,
+        sim: &mut Simulation,
+        bodies: Option<&MotionPass>,
+    ) -> Result<(), GpuError> {
         ctx.submit_and_wait(|cmd| {
             self.agents
                 .device
@@ -399,8 +483,13 @@ impl SimulationPass {
         for (p, g) in sim.progress_mut().iter_mut().zip(progress) {
             *p = cpu_progress(g);
         }
-        sim.time = self.time;
-        sim.steps = self.steps;
+        sim.time = self.time.get();
+        sim.steps = self.steps.get();
+        if let (Some(walking), Some(walkers)) = (bodies, sim.bodies_mut()) {
+            for (i, s) in walking.read_states(ctx)?.iter().enumerate() {
+                *walkers.state_mut(i) = s.to_state();
+            }
+        }
         Ok(())
     }
 
@@ -423,6 +512,45 @@ impl SimulationPass {
         })?;
         let raw: &[[f32; 2]] = bytemuck::cast_slice(self.new_velocities.host.read());
         Ok(raw.iter().map(|v| Vec2::from(*v)).collect())
+    }
+}
+
+/// A scenario with bodies stepped and posed on the GPU, frame by frame: the steps up to the
+/// frame's time, then the bodies' poses.
+pub struct SimulatedCrowd {
+    pub simulation: SimulationPass,
+    pub bodies: MotionPass,
+}
+
+impl SimulatedCrowd {
+    pub fn new(ctx: &GpuContext, sim: &Simulation) -> Result<SimulatedCrowd, GpuError> {
+        let walkers = sim
+            .bodies()
+            .expect("a simulated crowd is given bodies (Simulation::with_bodies) first");
+        let bodies = MotionPass::new(ctx, walkers, false)?;
+        let simulation = SimulationPass::new(ctx, sim, Some(&bodies))?;
+        Ok(SimulatedCrowd { simulation, bodies })
+    }
+}
+
+impl Animation for SimulatedCrowd {
+    fn output(&self) -> &Buffer {
+        self.bodies.output()
+    }
+
+    /// The steps that bring the scenario up to time `t` (none when paused), then the poses.
+    fn record(&self, ctx: &GpuContext, cmd: vk::CommandBuffer, t: f32, slot: usize) {
+        let dt = self.simulation.params.dt;
+        let target = (f64::from(t.max(0.0)) / f64::from(dt)).round() as usize;
+        let due = target.saturating_sub(self.simulation.steps());
+        self.bodies.record_frame(ctx, cmd, slot, |cmd| {
+            self.simulation
+                .record_steps(ctx, cmd, due, Some(&self.bodies))
+        });
+    }
+
+    fn compute_ns(&self, ctx: &GpuContext, slot: usize) -> Result<Option<f64>, GpuError> {
+        self.bodies.compute_ns(ctx, slot)
     }
 }
 

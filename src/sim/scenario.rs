@@ -487,6 +487,11 @@ impl Simulation {
         self.bodies.as_ref().map(|b| &b.walkers)
     }
 
+    /// For another backend to hand back the bodies' states its steps reached.
+    pub fn bodies_mut(&mut self) -> Option<&mut Walkers> {
+        self.bodies.as_mut().map(|b| &mut b.walkers)
+    }
+
     /// Each group's goals, and each agent's group.
     pub fn goals(&self) -> (&[Goals], &[usize]) {
         (&self.goals, &self.group_of)
