@@ -20,6 +20,25 @@ pub struct NeighborGrid {
     buckets: Vec<u32>,
 }
 
+/// The 3 x 3 cells around an agent's, as offsets: its own first (its agents are the likeliest
+/// nearest), then those sharing a side, then the corners.
+const AROUND: [(i32, i32); 9] = [
+    (0, 0),
+    (0, -1),
+    (-1, 0),
+    (1, 0),
+    (0, 1),
+    (-1, -1),
+    (1, -1),
+    (-1, 1),
+    (1, 1),
+];
+
+/// A cell is passed over by [`NeighborGrid::nearest`] when its nearest point is farther than
+/// the K-th nearest found by this factor: the margin keeps rounding (of the cell an agent
+/// falls in, and of the distances) from passing over a cell that holds a nearer agent.
+const PASS_OVER: f32 = 1.0 + 1e-3;
+
 /// The cell a position falls in.
 pub fn cell_of(p: Vec2, cell: f32) -> (i32, i32) {
     ((p.x / cell).floor() as i32, (p.y / cell).floor() as i32)
@@ -67,25 +86,24 @@ impl NeighborGrid {
     }
 
     /// The buckets of the 3 x 3 cells around `p`, each once (two cells may share one), as
-    /// ranges of `order`: `runs[..count]`.
+    /// ranges of `order`: `runs[..count]`. Its own cell's comes first: its agents are the
+    /// likeliest nearest, and once K are found the rest are mostly passed over.
     fn around(&self, p: Vec2) -> ([std::ops::Range<usize>; 9], usize) {
         let (cx, cy) = cell_of(p, self.cell);
         let mut buckets = [0u32; 9];
         let mut runs: [std::ops::Range<usize>; 9] = Default::default();
         let mut count = 0;
-        for dy in -1..=1 {
-            for dx in -1..=1 {
-                let b = bucket_of((cx + dx, cy + dy), self.mask);
-                let mut seen = false;
-                for &earlier in &buckets[..count] {
-                    seen |= earlier == b;
-                }
-                let (start, end) = (self.starts[b as usize], self.starts[b as usize + 1]);
-                if !seen && start < end {
-                    buckets[count] = b;
-                    runs[count] = start as usize..end as usize;
-                    count += 1;
-                }
+        for (dx, dy) in AROUND {
+            let b = bucket_of((cx + dx, cy + dy), self.mask);
+            let mut seen = false;
+            for &earlier in &buckets[..count] {
+                seen |= earlier == b;
+            }
+            let (start, end) = (self.starts[b as usize], self.starts[b as usize + 1]);
+            if !seen && start < end {
+                buckets[count] = b;
+                runs[count] = start as usize..end as usize;
+                count += 1;
             }
         }
         (runs, count)
@@ -106,10 +124,9 @@ impl NeighborGrid {
         }
     }
 
-    /// The `k` nearest agents to agent `i` within `range`, as (squared distance, agent),
-    /// nearest first, ties by agent index. Cells are scanned ring by ring around the agent's,
-    /// stopping at the first ring that cannot hold an agent nearer than the k-th found (as
-    /// RVO2's kd-tree query shrinks its range).
+    /// The `k` nearest agents to agent `i` within `range` (at most the cell size), as
+    /// (squared distance, agent), nearest first, ties by agent index, from the 3 x 3 cells
+    /// around it (each bucket once, so that no agent is offered twice).
     pub fn nearest(
         &self,
         positions: &[Vec2],
@@ -122,31 +139,39 @@ impl NeighborGrid {
         if k == 0 {
             return;
         }
+        debug_assert!(
+            range <= self.cell,
+            "the 3 x 3 cells hold every agent within range"
+        );
         let p = positions[i];
-        let (cx, cy) = cell_of(p, self.cell);
-        let rings = (range / self.cell).ceil() as i32;
         let mut range_sq = range * range;
-        for ring in 0..=rings {
-            let near_edge = (ring - 1).max(0) as f32 * self.cell;
-            if near_edge * near_edge >= range_sq {
-                break;
+        let (cx, cy) = cell_of(p, self.cell);
+        // How far the agent is from its cell's sides: the nearest a neighbouring cell comes.
+        let low = p - Vec2::new(cx as f32, cy as f32) * self.cell;
+        let high = Vec2::splat(self.cell) - low;
+        let gap = |d: i32, low: f32, high: f32| match d {
+            -1 => low.max(0.0),
+            1 => high.max(0.0),
+            _ => 0.0,
+        };
+        let mut visited = [u32::MAX; 9];
+        for (slot, (dx, dy)) in AROUND.into_iter().enumerate() {
+            let (gx, gy) = (gap(dx, low.x, high.x), gap(dy, low.y, high.y));
+            if (gx * gx + gy * gy) >= range_sq * PASS_OVER {
+                continue;
             }
-            for dy in -ring..=ring {
-                // The ring's cells: its whole top and bottom rows, the ends of the others.
-                let step = if dy.abs() == ring { 1 } else { 2 * ring };
-                let mut dx = -ring;
-                while dx <= ring {
-                    let b = bucket_of((cx + dx, cy + dy), self.mask) as usize;
-                    dx += step;
-                    let run = self.starts[b] as usize..self.starts[b + 1] as usize;
-                    self.offer(p, i, k, run, &mut range_sq, out);
-                }
+            let b = bucket_of((cx + dx, cy + dy), self.mask);
+            // Two cells may share a bucket: it is read once.
+            if visited[..slot].contains(&b) {
+                continue;
             }
+            visited[slot] = b;
+            let run = self.starts[b as usize] as usize..self.starts[b as usize + 1] as usize;
+            self.offer(p, i, k, run, &mut range_sq, out);
         }
     }
 
-    /// Offers the agents of one bucket to the `k` nearest so far. Two cells may share a
-    /// bucket, so an agent may be offered twice: it is kept once.
+    /// Offers the agents of one bucket to the `k` nearest so far.
     fn offer(
         &self,
         p: Vec2,
@@ -158,7 +183,7 @@ impl NeighborGrid {
     ) {
         for (&j, &q) in self.order[run.clone()].iter().zip(&self.sorted[run]) {
             let d = (q - p).length_squared();
-            if d >= *range_sq || j as usize == i || out.iter().any(|&(_, o)| o == j) {
+            if d >= *range_sq || j as usize == i {
                 continue;
             }
             // Into place from the end, as the shader does (no call to move memory).
