@@ -1,9 +1,10 @@
 // The simulation step on the GPU around ORCA's passes (sim::scenario::Simulation on the CPU,
 // in the same order): `prefer` (preferred velocities), then orca.wgsl's grid and `velocities`,
 // `advance` (point agents take the new velocity at once; with bodies, `lead_bodies`, the
-// walking crowd's step, `follow_bodies`), up to three contact passes of the grid with the
-// contact cell, `contacts` and `apply` (then `place_bodies`), and `goals` (arrivals, new
-// goals, the stuck rule, the metrics). Every pass leaves its results in buffers that stay on the GPU.
+// walking crowd's step, `follow_bodies`), up to three contact passes (each the grid with the
+// contact cell and `contacts`; `gate` lets the next pass and this one's `apply` run only if
+// someone was pushed), `place_bodies` with bodies, and `goals` (arrivals, new goals, the
+// stuck rule, the metrics). Every pass leaves its results in buffers that stay on the GPU.
 // Once every agent has arrived, later steps change nothing (`finished`), as the CPU stops.
 
 // include: motion_state.wgsl
@@ -197,12 +198,27 @@ fn contacts(@builtin(global_invocation_id) id: vec3<u32>) {
         correction /= f32(touching);
     }
     let out = push_out(p, radius);
-    push.data[i] = correction + out;
-    if params.measure != 0u {
-        progress.data[i].collisions += collisions;
-        progress.data[i].deepest = max(progress.data[i].deepest, deepest);
-        progress.data[i].obstacle_hits += u32(length(out) > 0.01);
+    let push = correction + out;
+    contact.data[i] = GpuContact(push, collisions, deepest, u32(length(out) > 0.01), 0u);
+    if any(push != vec2<f32>(0.0)) {
+        atomicOr(&status.pushed, 1u);
     }
+}
+
+// Between contact passes, one thread: the next pass (and the push of this one) runs only if
+// this one pushed someone, as the CPU stops at the first pass that pushes nobody.
+@compute @workgroup_size(1)
+fn gate() {
+    var groups = 0u;
+    if atomicExchange(&status.pushed, 0u) != 0u {
+        groups = 1u;
+    }
+    // Workgroups of 64 (layout::simulation::WORKGROUP_SIZE).
+    let agent_groups = (params.agent_count + 63u) / 64u;
+    let table_groups = (params.table_mask + 2u + 63u) / 64u;
+    dispatches.agents = DispatchArgs(groups * agent_groups, 1u, 1u);
+    dispatches.table = DispatchArgs(groups * table_groups, 1u, 1u);
+    dispatches.one = DispatchArgs(groups, 1u, 1u);
 }
 
 @compute @workgroup_size(64)
@@ -211,7 +227,7 @@ fn apply(@builtin(global_invocation_id) id: vec3<u32>) {
     if i >= params.agent_count || finished() {
         return;
     }
-    agents.data[i].position += push.data[i];
+    agents.data[i].position += contact.data[i].push;
 }
 
 // Obstacles::blocks.
@@ -257,6 +273,11 @@ fn goals(@builtin(global_invocation_id) id: vec3<u32>) {
     let position = agents.data[i].position;
     let radius = agents.data[i].radius;
     var p = progress.data[i];
+    // The step's contacts, as the last contact pass that ran measured them.
+    let measured = contact.data[i];
+    p.collisions += measured.collisions;
+    p.deepest = max(p.deepest, measured.deepest);
+    p.obstacle_hits += measured.in_obstacle;
     p.leg_path += length(position - p.last);
     p.leg_time += params.dt;
     let group = groups.data[p.group];

@@ -6,9 +6,9 @@
 use std::mem::{offset_of, size_of};
 
 use crowd::render::layout::{
-    animate, draw, motion, simulation, DrawParams, GpuAgent, GpuBone, GpuClip, GpuGaitClip,
-    GpuGroup, GpuMotionState, GpuObstacleVertex, GpuOrcaAgent, GpuPose, GpuProgress, GpuStatus,
-    GpuWave, JointMatrix, MotionParams, Palette, Params, SimParams,
+    animate, draw, motion, simulation, ContactDispatches, DrawParams, GpuAgent, GpuBone, GpuClip,
+    GpuContact, GpuGaitClip, GpuGroup, GpuMotionState, GpuObstacleVertex, GpuOrcaAgent, GpuPose,
+    GpuProgress, GpuStatus, GpuWave, JointMatrix, MotionParams, Palette, Params, SimParams,
 };
 use crowd::vk::descriptors::Binding;
 
@@ -318,7 +318,7 @@ fn simulation_wgsl_matches_the_rust_layout() {
                 keep_right_sin,
                 time,
                 step,
-                measure,
+                pad,
                 sidestep_cos,
                 sidestep_sin
             ]
@@ -367,7 +367,9 @@ fn simulation_wgsl_matches_the_rust_layout() {
             GpuGroup,
             [kind, first, count, pad, min, max, stand, pause, pad2]
         );
-        assert_layout!(m, GpuStatus, [done, finished_step]);
+        assert_layout!(m, GpuStatus, [done, finished_step, pushed, pad]);
+        assert_layout!(m, GpuContact, [push, collisions, deepest, in_obstacle, pad]);
+        assert_layout!(m, ContactDispatches, [agents, table, one]);
     }
     let entries = [
         (&module, simulation::CLEAR_ENTRY, simulation::WORKGROUP_SIZE),
@@ -391,6 +393,7 @@ fn simulation_wgsl_matches_the_rust_layout() {
             simulation::WORKGROUP_SIZE,
         ),
         (&step, simulation::APPLY_ENTRY, simulation::WORKGROUP_SIZE),
+        (&step, simulation::GATE_ENTRY, 1),
         (&step, simulation::GOALS_ENTRY, simulation::WORKGROUP_SIZE),
         (
             &step,

@@ -140,6 +140,52 @@ fn one_whole_step_from_the_same_state_agrees() {
     }
 }
 
+#[test]
+fn overlapping_agents_are_pushed_apart_alike() {
+    // Pairs placed into each other, some deeper than one pass of contact resolution mends:
+    // every contact pass runs, on both backends, and measures the same.
+    let mut cpu = load("circle", Some(100));
+    let pairs = [(0usize, 0.05f32), (10, 0.3), (20, 0.55), (30, 0.59)];
+    for (pair, overlap) in pairs {
+        let (a, b) = (cpu.positions[pair], cpu.positions[pair + 1]);
+        let away = (b - a).normalize();
+        cpu.positions[pair + 1] = a + away * (2.0 * 0.3 - overlap);
+    }
+    // Three in a row, the middle one overlapping both: its pushes average, so one pass is
+    // not enough.
+    let (a, c) = (cpu.positions[50], cpu.positions[52]);
+    cpu.positions[51] = (a + c) / 2.0;
+    cpu.positions[52] = cpu.positions[51] + (c - a).normalize() * 0.4;
+    cpu.positions[50] = cpu.positions[51] - (c - a).normalize() * 0.4;
+    let mut gpu = load("circle", Some(100));
+    common::gpu_test(|ctx| {
+        let pass = SimulationPass::new(ctx, &cpu, None).unwrap();
+        pass.run(ctx, 1, None).unwrap();
+        pass.download(ctx, &mut gpu, None).unwrap();
+    });
+    cpu.step();
+    for i in 0..cpu.len() {
+        let apart = (cpu.positions[i] - gpu.positions[i]).length();
+        assert!(
+            apart < 1e-5,
+            "agent {i}: {} / {}",
+            cpu.positions[i],
+            gpu.positions[i]
+        );
+    }
+    for (pair, _) in pairs {
+        let gap = (gpu.positions[pair + 1] - gpu.positions[pair]).length();
+        assert!(gap > 0.6 - 1e-3, "pair {pair} still {gap} m apart");
+    }
+    let (c, g) = (cpu.metrics(), gpu.metrics());
+    println!("cpu {c:?}\ngpu {g:?}");
+    assert_eq!(c.collisions_per_agent_step, g.collisions_per_agent_step);
+    assert!(
+        (c.max_penetration_m - g.max_penetration_m).abs() < 1e-5,
+        "{c:?}\n{g:?}"
+    );
+}
+
 /// A whole run of `name` on both backends, the GPU's kept on the GPU from start to end; their
 /// metrics.
 fn both_runs(name: &str, agents: Option<usize>, seconds: f32) -> (Metrics, Metrics) {

@@ -22,8 +22,7 @@ struct SimParams {
     time: f32,
     // The step's number from the start.
     step: u32,
-    // 1 when this contact pass is the one that measures the step.
-    measure: u32,
+    pad: u32,
     // cos and sin of the sidestep's turn (60 degrees), as the CPU computes them.
     sidestep_cos: f32,
     sidestep_sin: f32,
@@ -89,10 +88,30 @@ struct GpuGroup {
     pad2: vec2<u32>,
 }
 
-// Agents at their final goal, and the step after which all were (0 while some are not).
+// Agents at their final goal, the step after which all were (0 while some are not), and
+// whether the contact pass running pushed anyone.
 struct GpuStatus {
     done: atomic<u32>,
     finished_step: atomic<u32>,
+    pushed: atomic<u32>,
+    pad: u32,
+}
+
+// What a contact pass found for one agent: its push, and the measures of the step (kept from
+// the last pass that ran).
+struct GpuContact {
+    push: vec2<f32>,
+    collisions: u32,
+    deepest: f32,
+    in_obstacle: u32,
+    pad: u32,
+}
+
+// VkDispatchIndirectCommand.
+struct DispatchArgs {
+    x: u32,
+    y: u32,
+    z: u32,
 }
 
 struct OrcaAgents { data: array<GpuOrcaAgent> }
@@ -103,6 +122,14 @@ struct Vectors { data: array<vec2<f32>> }
 struct Progresses { data: array<GpuProgress> }
 struct Groups { data: array<GpuGroup> }
 struct Bodies { data: array<GpuMotionState> }
+struct Contacts { data: array<GpuContact> }
+// The dispatches of the next contact pass: over the agents, over the grid's table, and one
+// workgroup; each zero when the pass before pushed nobody.
+struct ContactDispatches {
+    agents: DispatchArgs,
+    table: DispatchArgs,
+    one: DispatchArgs,
+}
 
 const FINAL_GOAL: u32 = 0u;
 const WAYPOINTS: u32 = 1u;
@@ -123,13 +150,13 @@ var<immediate> params: SimParams;
 @group(0) @binding(6) var<storage, read_write> progress: Progresses;
 @group(0) @binding(7) var<storage, read> groups: Groups;
 @group(0) @binding(8) var<storage, read> waypoints: Vectors;
-// Each agent's correction in a contact pass.
-@group(0) @binding(9) var<storage, read_write> push: Vectors;
+@group(0) @binding(9) var<storage, read_write> contact: Contacts;
 @group(0) @binding(10) var<storage, read_write> status: GpuStatus;
 // With bodies: the walking crowd's states (motion.wgsl's), and the desired velocities it
 // steps towards. Without, one unused entry each.
 @group(0) @binding(11) var<storage, read_write> bodies: Bodies;
 @group(0) @binding(12) var<storage, read_write> body_desired: Vectors;
+@group(0) @binding(13) var<storage, read_write> dispatches: ContactDispatches;
 
 fn det(a: vec2<f32>, b: vec2<f32>) -> f32 {
     return a.x * b.y - a.y * b.x;

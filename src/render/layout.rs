@@ -77,11 +77,12 @@ pub mod simulation {
     pub const PROGRESS: Binding = Binding::new(6, "progress");
     pub const GROUPS: Binding = Binding::new(7, "groups");
     pub const WAYPOINTS: Binding = Binding::new(8, "waypoints");
-    pub const PUSH: Binding = Binding::new(9, "push");
+    pub const CONTACT: Binding = Binding::new(9, "contact");
     pub const STATUS: Binding = Binding::new(10, "status");
     pub const BODIES: Binding = Binding::new(11, "bodies");
     pub const BODY_DESIRED: Binding = Binding::new(12, "body_desired");
-    pub const BINDINGS: [Binding; 13] = [
+    pub const DISPATCHES: Binding = Binding::new(13, "dispatches");
+    pub const BINDINGS: [Binding; 14] = [
         AGENTS,
         VERTICES,
         STARTS,
@@ -91,10 +92,11 @@ pub mod simulation {
         PROGRESS,
         GROUPS,
         WAYPOINTS,
-        PUSH,
+        CONTACT,
         STATUS,
         BODIES,
         BODY_DESIRED,
+        DISPATCHES,
     ];
 
     /// `orca.wgsl`: the grid by counting sort, and ORCA's new velocities.
@@ -108,6 +110,8 @@ pub mod simulation {
     pub const ADVANCE_ENTRY: &std::ffi::CStr = c"advance";
     pub const CONTACTS_ENTRY: &std::ffi::CStr = c"contacts";
     pub const APPLY_ENTRY: &std::ffi::CStr = c"apply";
+    /// One thread between contact passes: the next pass's dispatch arguments.
+    pub const GATE_ENTRY: &std::ffi::CStr = c"gate";
     pub const GOALS_ENTRY: &std::ffi::CStr = c"goals";
     /// With bodies, in place of `advance` (around the walking crowd's step), and after the
     /// contact passes.
@@ -147,8 +151,7 @@ pub struct SimParams {
     /// Seconds simulated: before the step for `prefer`, after it for `goals`.
     pub time: f32,
     pub step: u32,
-    /// 1 in the contact pass that measures the step.
-    pub measure: u32,
+    pub pad: u32,
     pub sidestep_cos: f32,
     pub sidestep_sin: f32,
 }
@@ -199,12 +202,36 @@ pub struct GpuGroup {
     pub pad2: [u32; 2],
 }
 
-/// Agents at their final goal, and the step after which all were (0 while some are not).
+/// Agents at their final goal, the step after which all were (0 while some are not), and
+/// whether the contact pass running pushed anyone.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Pod, Zeroable)]
 pub struct GpuStatus {
     pub done: u32,
     pub finished_step: u32,
+    pub pushed: u32,
+    pub pad: u32,
+}
+
+/// What a contact pass found for one agent: its push, and the step's measures.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable)]
+pub struct GpuContact {
+    pub push: [f32; 2],
+    pub collisions: u32,
+    pub deepest: f32,
+    pub in_obstacle: u32,
+    pub pad: u32,
+}
+
+/// The next contact pass's dispatches (`VkDispatchIndirectCommand`s): over the agents, over
+/// the grid's table, and one workgroup.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable)]
+pub struct ContactDispatches {
+    pub agents: [u32; 3],
+    pub table: [u32; 3],
+    pub one: [u32; 3],
 }
 
 /// An agent as ORCA sees it on the GPU.

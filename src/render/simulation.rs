@@ -14,7 +14,10 @@ use glam::Vec2;
 
 use super::animate::Animation;
 use super::layout::simulation::{self as slots, WORKGROUP_SIZE};
-use super::layout::{GpuGroup, GpuObstacleVertex, GpuOrcaAgent, GpuProgress, GpuStatus, SimParams};
+use super::layout::{
+    ContactDispatches, GpuContact, GpuGroup, GpuObstacleVertex, GpuOrcaAgent, GpuProgress,
+    GpuStatus, SimParams,
+};
 use super::motion::MotionPass;
 use super::shaders;
 use crate::sim::scenario::{Draws, Goals, Progress, Simulation, CONTACT_PASSES, KEEP_RIGHT};
@@ -67,9 +70,9 @@ pub struct SimulationPass {
     /// clear, count, scan, scatter (orca.wgsl).
     grid: [Owned<vk::Pipeline>; 4],
     velocities: Owned<vk::Pipeline>,
-    /// prefer, advance, contacts, apply, goals, lead_bodies, follow_bodies, place_bodies
-    /// (step.wgsl).
-    step: [Owned<vk::Pipeline>; 8],
+    /// prefer, advance, contacts, apply, goals, lead_bodies, follow_bodies, place_bodies,
+    /// gate (step.wgsl).
+    step: [Owned<vk::Pipeline>; 9],
     pipeline_layout: Owned<vk::PipelineLayout>,
     descriptors: StorageSet,
     agents: Mirrored,
@@ -78,6 +81,8 @@ pub struct SimulationPass {
     new_velocities: Mirrored,
     _fixed: [Buffer; 3],
     _scratch: [Buffer; 4],
+    /// The gated contact passes' dispatch arguments.
+    dispatches: Buffer,
     /// Unused entries for the bodies' bindings when there are no bodies.
     _no_bodies: Option<[Buffer; 2]>,
     params: SimParams,
@@ -101,6 +106,17 @@ enum Step {
     LeadBodies = 5,
     FollowBodies = 6,
     PlaceBodies = 7,
+    Gate = 8,
+}
+
+/// What a dispatch runs over.
+#[derive(Clone, Copy)]
+enum Size {
+    Agents,
+    /// The grid's table of buckets (and one more).
+    Table,
+    /// One workgroup.
+    One,
 }
 
 impl SimulationPass {
@@ -144,8 +160,15 @@ impl SimulationPass {
             scratch_buffer("grid starts", 4 * (table + 1))?,
             scratch_buffer("grid fill", 4 * table)?,
             scratch_buffer("grid order", 4 * n)?,
-            scratch_buffer("contact pushes", 8 * n)?,
+            scratch_buffer("contact passes", n * std::mem::size_of::<GpuContact>())?,
         ];
+        let dispatches = Buffer::new(
+            ctx,
+            "contact pass dispatches",
+            std::mem::size_of::<ContactDispatches>() as u64,
+            storage | vk::BufferUsageFlags::INDIRECT_BUFFER,
+            Location::Device,
+        )?;
         let agents = Mirrored::new(ctx, "orca agents", n * std::mem::size_of::<GpuOrcaAgent>())?;
         let progress = Mirrored::new(
             ctx,
@@ -167,7 +190,7 @@ impl SimulationPass {
             (None, None) => unreachable!("placeholders are made where there are no bodies"),
         };
         let [vertex_buffer, group_buffer, waypoint_buffer] = &fixed;
-        let [starts, fill, order, push] = &scratch;
+        let [starts, fill, order, contacts] = &scratch;
         let bound = [
             (slots::AGENTS, &agents.device),
             (slots::VERTICES, vertex_buffer),
@@ -178,10 +201,11 @@ impl SimulationPass {
             (slots::PROGRESS, &progress.device),
             (slots::GROUPS, group_buffer),
             (slots::WAYPOINTS, waypoint_buffer),
-            (slots::PUSH, push),
+            (slots::CONTACT, contacts),
             (slots::STATUS, &status.device),
             (slots::BODIES, states),
             (slots::BODY_DESIRED, desired),
+            (slots::DISPATCHES, &dispatches),
         ];
         let descriptors =
             StorageSet::new(ctx, "simulation", vk::ShaderStageFlags::COMPUTE, &bound)?;
@@ -213,6 +237,7 @@ impl SimulationPass {
             pipeline(*step, slots::LEAD_BODIES_ENTRY)?,
             pipeline(*step, slots::FOLLOW_BODIES_ENTRY)?,
             pipeline(*step, slots::PLACE_BODIES_ENTRY)?,
+            pipeline(*step, slots::GATE_ENTRY)?,
         ];
         let avoidance = sim.avoidance();
         // The turns as the CPU applies them: Vec2::from_angle(-KEEP_RIGHT) and the sidestep's.
@@ -230,6 +255,7 @@ impl SimulationPass {
             new_velocities,
             _fixed: fixed,
             _scratch: scratch,
+            dispatches,
             _no_bodies: no_bodies,
             params: SimParams {
                 agent_count: n as u32,
@@ -245,7 +271,7 @@ impl SimulationPass {
                 keep_right_sin: -keep_right.y,
                 time: 0.0,
                 step: 0,
-                measure: 0,
+                pad: 0,
                 sidestep_cos: sidestep.x,
                 sidestep_sin: sidestep.y,
             },
@@ -285,6 +311,8 @@ impl SimulationPass {
             } else {
                 0
             },
+            pushed: 0,
+            pad: 0,
         };
         self.status.host.write(0, bytemuck::bytes_of(&status));
         ctx.submit_and_wait(|cmd| {
@@ -294,44 +322,63 @@ impl SimulationPass {
         })
     }
 
+    /// Records a dispatch of `pipeline` over `size`, the number of workgroups given now or,
+    /// `gated`, by the last `gate` (none when the contact pass before pushed nobody); then
+    /// the barrier before the next.
     fn dispatch(
         &self,
         ctx: &GpuContext,
         cmd: vk::CommandBuffer,
         pipeline: &Owned<vk::Pipeline>,
         params: &SimParams,
-        groups: u32,
+        size: Size,
+        gated: bool,
     ) {
-        shader::Dispatch {
+        let dispatch = shader::Dispatch {
             pipeline: **pipeline,
             layout: *self.pipeline_layout,
             set: self.descriptors.set,
             push: bytemuck::bytes_of(params),
+        };
+        if gated {
+            let offset = match size {
+                Size::Agents => std::mem::offset_of!(ContactDispatches, agents),
+                Size::Table => std::mem::offset_of!(ContactDispatches, table),
+                Size::One => std::mem::offset_of!(ContactDispatches, one),
+            };
+            dispatch.record_indirect(ctx, cmd, *self.dispatches.buffer, offset as u64);
+        } else {
+            let groups = match size {
+                Size::Agents => params.agent_count.div_ceil(WORKGROUP_SIZE),
+                Size::Table => (params.table_mask + 2).div_ceil(WORKGROUP_SIZE),
+                Size::One => 1,
+            };
+            dispatch.record(ctx, cmd, groups);
         }
-        .record(ctx, cmd, groups);
-        barrier::memory(
-            ctx,
-            cmd,
-            Scope::COMPUTE_READ_WRITE,
-            Scope::COMPUTE_READ_WRITE,
-        );
+        // Each pass reads what the one before wrote; `gate` writes what later dispatches
+        // read as their arguments, and must wait for those that read its last ones.
+        let both = Scope::COMPUTE_READ_WRITE.and(Scope::INDIRECT_READ);
+        barrier::memory(ctx, cmd, both, both);
     }
 
     /// Records the grid over the agents' current positions with cells of `params.cell`.
-    fn record_grid(&self, ctx: &GpuContext, cmd: vk::CommandBuffer, params: &SimParams) {
-        let agent_groups = params.agent_count.div_ceil(WORKGROUP_SIZE);
-        let table_groups = (params.table_mask + 2).div_ceil(WORKGROUP_SIZE);
+    fn record_grid(
+        &self,
+        ctx: &GpuContext,
+        cmd: vk::CommandBuffer,
+        params: &SimParams,
+        gated: bool,
+    ) {
         let [clear, count, scan, scatter] = &self.grid;
-        self.dispatch(ctx, cmd, clear, params, table_groups);
-        self.dispatch(ctx, cmd, count, params, agent_groups);
-        self.dispatch(ctx, cmd, scan, params, 1);
-        self.dispatch(ctx, cmd, scatter, params, agent_groups);
+        self.dispatch(ctx, cmd, clear, params, Size::Table, gated);
+        self.dispatch(ctx, cmd, count, params, Size::Agents, gated);
+        self.dispatch(ctx, cmd, scan, params, Size::One, gated);
+        self.dispatch(ctx, cmd, scatter, params, Size::Agents, gated);
     }
 
     fn record_orca(&self, ctx: &GpuContext, cmd: vk::CommandBuffer, params: &SimParams) {
-        self.record_grid(ctx, cmd, params);
-        let groups = params.agent_count.div_ceil(WORKGROUP_SIZE);
-        self.dispatch(ctx, cmd, &self.velocities, params, groups);
+        self.record_grid(ctx, cmd, params, false);
+        self.dispatch(ctx, cmd, &self.velocities, params, Size::Agents, false);
     }
 
     /// Records one whole step from `time` (seconds) at step number `step`.
@@ -343,20 +390,23 @@ impl SimulationPass {
         time: f32,
         bodies: Option<&MotionPass>,
     ) {
-        let groups = self.params.agent_count.div_ceil(WORKGROUP_SIZE);
         let params = SimParams {
             time,
             step: step as u32,
             ..self.params
         };
-        let pass = |which: Step, params: &SimParams| {
-            self.dispatch(ctx, cmd, &self.step[which as usize], params, groups);
+        let pass = |which: Step, params: &SimParams, gated: bool| {
+            let size = match which {
+                Step::Gate => Size::One,
+                _ => Size::Agents,
+            };
+            self.dispatch(ctx, cmd, &self.step[which as usize], params, size, gated);
         };
-        pass(Step::Prefer, &params);
+        pass(Step::Prefer, &params, false);
         self.record_orca(ctx, cmd, &params);
         match bodies {
             Some(walking) => {
-                pass(Step::LeadBodies, &params);
+                pass(Step::LeadBodies, &params, false);
                 walking.record_step(ctx, cmd);
                 barrier::memory(
                     ctx,
@@ -364,32 +414,33 @@ impl SimulationPass {
                     Scope::COMPUTE_READ_WRITE,
                     Scope::COMPUTE_READ_WRITE,
                 );
-                pass(Step::FollowBodies, &params);
+                pass(Step::FollowBodies, &params, false);
             }
-            None => pass(Step::Advance, &params),
+            None => pass(Step::Advance, &params, false),
         }
-        // Every contact pass runs (a pass after one that pushed nothing changes nothing), and
-        // the last measures: the CPU measures the first that pushes nothing, the same state.
-        for contact_pass in 0..=CONTACT_PASSES {
-            let contact = SimParams {
-                cell: self.contact_cell,
-                measure: u32::from(contact_pass == CONTACT_PASSES),
-                ..params
-            };
-            self.record_grid(ctx, cmd, &contact);
-            pass(Step::Contacts, &contact);
-            if contact_pass < CONTACT_PASSES {
-                pass(Step::Apply, &contact);
-            }
+        // Contact passes as the CPU's: the first always; each further one, after the push of
+        // the one before, only if that one pushed someone (`gate`), so that the last to run
+        // measured a state that needs no more pushing, or the last allowed.
+        let contact = SimParams {
+            cell: self.contact_cell,
+            ..params
+        };
+        self.record_grid(ctx, cmd, &contact, false);
+        pass(Step::Contacts, &contact, false);
+        for _ in 0..CONTACT_PASSES {
+            pass(Step::Gate, &contact, false);
+            pass(Step::Apply, &contact, true);
+            self.record_grid(ctx, cmd, &contact, true);
+            pass(Step::Contacts, &contact, true);
         }
         if bodies.is_some() {
-            pass(Step::PlaceBodies, &params);
+            pass(Step::PlaceBodies, &params, false);
         }
         let after = SimParams {
             time: time + self.params.dt,
             ..params
         };
-        pass(Step::Goals, &after);
+        pass(Step::Goals, &after, false);
     }
 
     /// Records `count` steps from where the last recorded left off (with the walking crowd

@@ -34,6 +34,11 @@ impl Scope {
         vk::PipelineStageFlags::VERTEX_SHADER,
         vk::AccessFlags::SHADER_READ,
     );
+    /// Indirect dispatches and draws reading their arguments.
+    pub const INDIRECT_READ: Scope = Scope::new(
+        vk::PipelineStageFlags::DRAW_INDIRECT,
+        vk::AccessFlags::INDIRECT_COMMAND_READ,
+    );
     pub const TRANSFER_READ: Scope = Scope::new(
         vk::PipelineStageFlags::TRANSFER,
         vk::AccessFlags::TRANSFER_READ,

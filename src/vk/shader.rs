@@ -63,6 +63,27 @@ impl Dispatch<'_> {
     /// Records the dispatch of `groups` workgroups into `cmd`, which is recording; what it
     /// binds must outlive the submission.
     pub fn record(&self, ctx: &GpuContext, cmd: vk::CommandBuffer, groups: u32) {
+        self.bind(ctx, cmd);
+        // SAFETY: `cmd` is recording, with the pipeline and its bindings bound.
+        unsafe { ctx.device.cmd_dispatch(cmd, groups, 1, 1) };
+    }
+
+    /// Records the dispatch of as many workgroups as the `VkDispatchIndirectCommand` at
+    /// `offset` in `args` says when it runs (written by an earlier pass, or zero to skip).
+    pub fn record_indirect(
+        &self,
+        ctx: &GpuContext,
+        cmd: vk::CommandBuffer,
+        args: vk::Buffer,
+        offset: u64,
+    ) {
+        self.bind(ctx, cmd);
+        // SAFETY: `cmd` is recording, with the pipeline and its bindings bound; the caller
+        // keeps `args` alive and made with INDIRECT_BUFFER usage.
+        unsafe { ctx.device.cmd_dispatch_indirect(cmd, args, offset) };
+    }
+
+    fn bind(&self, ctx: &GpuContext, cmd: vk::CommandBuffer) {
         // SAFETY: `cmd` is recording; the caller keeps every bound object alive until the
         // submission has finished.
         unsafe {
@@ -83,7 +104,6 @@ impl Dispatch<'_> {
                 0,
                 self.push,
             );
-            d.cmd_dispatch(cmd, groups, 1, 1);
         }
     }
 }
