@@ -10,9 +10,10 @@
 // include: motion_state.wgsl
 // include: sim_state.wgsl
 
-// sim::scenario: SIDESTEP_AFTER, SIDESTEP_FOR, SLOW, WAYPOINT_REACH, PERTURBATION.
+// sim::scenario: SIDESTEP_AFTER, SIDESTEP_FOR, SIDESTEP_PROBE, SLOW, WAYPOINT_REACH, PERTURBATION.
 const SIDESTEP_AFTER: f32 = 3.0;
 const SIDESTEP_FOR: f32 = 1.0;
+const SIDESTEP_PROBE: f32 = 1.0;
 const SLOW: f32 = 0.1;
 const WAYPOINT_REACH: f32 = 1.0;
 const PERTURBATION: f32 = 1e-4;
@@ -78,12 +79,8 @@ fn prefer(@builtin(global_invocation_id) id: vec3<u32>) {
         v = clamp_length_max(p.goal - agents.data[i].position, p.speed);
     }
     if params.time < p.sidestep_until {
-        // Even agents to the right, odd to the left.
-        var side = 1.0;
-        if i % 2u == 0u {
-            side = -1.0;
-        }
-        v = rotate_2d(v, params.sidestep_cos, side * params.sidestep_sin);
+        // To the side chosen when it began (sidestep_side).
+        v = rotate_2d(v, params.sidestep_cos, p.sidestep_side * params.sidestep_sin);
     }
     let wobble = perturbation(i, params.step);
     agents.data[i].preferred = v + vec2<f32>(cos(wobble.x), sin(wobble.x)) * wobble.y;
@@ -250,6 +247,18 @@ fn blocks(p: vec2<f32>, margin: f32) -> bool {
     return inside;
 }
 
+// Obstacles::sees: whether the segment from a to b crosses no obstacle edge.
+fn sees(a: vec2<f32>, b: vec2<f32>) -> bool {
+    for (var k = 0u; k < params.vertex_count; k++) {
+        let c = vertices.data[k].point;
+        let d = vertices.data[vertices.data[k].next].point;
+        if left_of(c, d, a) * left_of(c, d, b) < 0.0 && left_of(a, b, c) * left_of(a, b, d) < 0.0 {
+            return false;
+        }
+    }
+    return true;
+}
+
 // random_point in sim::scenario.
 fn random_point(lo: vec2<f32>, hi: vec2<f32>, radius: f32, p: ptr<function, GpuProgress>) -> vec2<f32> {
     for (var k = 0; k < 64; k++) {
@@ -261,6 +270,37 @@ fn random_point(lo: vec2<f32>, hi: vec2<f32>, radius: f32, p: ptr<function, GpuP
         }
     }
     return (lo + hi) / 2.0;
+}
+
+// Whether an obstacle lies within SIDESTEP_PROBE along `along` from `position`, at points a
+// quarter of it apart.
+fn way_blocked(position: vec2<f32>, along: vec2<f32>, radius: f32) -> bool {
+    for (var k = 1; k <= 4; k++) {
+        if blocks(position + along * (SIDESTEP_PROBE * f32(k) / 4.0), radius) {
+            return true;
+        }
+    }
+    return false;
+}
+
+// sim::scenario::sidestep_side: even agents right, odd left, unless an obstacle lies within
+// a metre along that way and not along the other.
+fn sidestep_side(i: u32, position: vec2<f32>, goal: vec2<f32>, radius: f32) -> f32 {
+    var side = 1.0;
+    if i % 2u == 0u {
+        side = -1.0;
+    }
+    let to = goal - position;
+    var way = vec2<f32>(0.0);
+    if dot(to, to) > 0.0 {
+        way = normalize(to);
+    }
+    let this_way = rotate_2d(way, params.sidestep_cos, side * params.sidestep_sin);
+    let other_way = rotate_2d(way, params.sidestep_cos, -side * params.sidestep_sin);
+    if way_blocked(position, this_way, radius) && !way_blocked(position, other_way, radius) {
+        return -side;
+    }
+    return side;
 }
 
 // Simulation::update_goals, after the step's time has been added.
@@ -281,12 +321,22 @@ fn goals(@builtin(global_invocation_id) id: vec3<u32>) {
     p.leg_path += length(position - p.last);
     p.leg_time += params.dt;
     let group = groups.data[p.group];
+    // Pushed back behind a wall after passing a waypoint, it heads for that waypoint again.
+    if group.kind == WAYPOINTS && p.waypoint > 0u && !sees(position, p.goal) {
+        p.waypoint -= 1u;
+        p.goal = waypoints.data[group.first + p.waypoint];
+    }
     let last = group.kind == FINAL_GOAL || (group.kind == WAYPOINTS && p.waypoint + 1u == group.count);
     var arrive = max(WAYPOINT_REACH, radius);
     if last {
         arrive = max(p.arrive, radius);
     }
-    let near = length(p.goal - position) <= arrive;
+    // A waypoint on the way is passed once the next is in sight.
+    var in_sight = true;
+    if group.kind == WAYPOINTS && !last {
+        in_sight = sees(position, waypoints.data[group.first + p.waypoint + 1u]);
+    }
+    let near = length(p.goal - position) <= arrive && in_sight;
     if near && (p.flags & DONE) == 0u && params.time >= p.standing_until {
         // A leg is complete; the straight line ends where the goal is reached, short of it.
         let straight = length(p.goal - p.leg_start) - arrive;
@@ -323,6 +373,7 @@ fn goals(@builtin(global_invocation_id) id: vec3<u32>) {
         // Each after its own while, so that a stuck crowd does not step aside as one.
         let after = SIDESTEP_AFTER * (1.0 + perturbation(i, 0u).x / TAU);
         if p.slow_for > after {
+            p.sidestep_side = sidestep_side(i, position, p.goal, radius);
             p.sidestep_until = params.time + SIDESTEP_FOR;
             p.slow_for = 0.0;
         }

@@ -359,7 +359,7 @@ fn simulation_wgsl_matches_the_rust_layout() {
                 collisions,
                 deepest,
                 obstacle_hits,
-                pad
+                sidestep_side
             ]
         );
         assert_layout!(

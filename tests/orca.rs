@@ -156,3 +156,60 @@ fn rvo2s_circle_of_1000_arrives_within_the_targets() {
     assert!(m.max_penetration_m <= 0.10, "{m:?}");
     assert!(m.time_ratio <= 1.29 && m.path_ratio <= 1.08, "{m:?}");
 }
+
+/// A room's wall with a 1 m door at x = 0, and an agent in the room below the door.
+fn door(start: Vec2) -> Scenario {
+    let wall = |a: (f32, f32), b: (f32, f32)| vec![Vec2::from(a), Vec2::from(b)];
+    human(
+        1,
+        Placement::Rectangle {
+            min: start - 0.01,
+            max: start + 0.01,
+        },
+        Goals::Waypoints(vec![Vec2::new(0.5, 0.0), Vec2::new(8.0, 0.0)]),
+        vec![wall((0.0, -5.0), (0.0, -0.5)), wall((0.0, 0.5), (0.0, 5.0))],
+    )
+}
+
+#[test]
+fn an_agent_pushed_back_behind_the_wall_heads_for_the_door_again() {
+    // As if the crowd had pushed it back below the door after it passed: its goal is the
+    // point beyond, straight through the wall.
+    let mut sim = Simulation::new(&door(Vec2::new(-0.3, -0.9)), 1).unwrap();
+    let p = &mut sim.progress_mut()[0];
+    p.waypoint = 1;
+    p.goal = Vec2::new(8.0, 0.0);
+    run(&mut sim, 20.0);
+    assert!(sim.finished(), "still at {} after 20 s", sim.positions[0]);
+}
+
+#[test]
+fn a_door_is_passed_only_once_the_way_beyond_is_in_sight() {
+    // Within a metre of the door's waypoint but below the wall's end: the next waypoint lies
+    // behind the wall, so the door is still the goal.
+    let mut sim = Simulation::new(&door(Vec2::new(-0.31, -0.55)), 1).unwrap();
+    sim.step();
+    assert_eq!(sim.progress()[0].waypoint, 0);
+    run(&mut sim, 20.0);
+    assert!(sim.finished(), "still at {} after 20 s", sim.positions[0]);
+}
+
+#[test]
+fn an_agent_pinned_against_a_wall_steps_aside_away_from_it() {
+    use crowd::sim::scenario::sidestep_side;
+    let mut obstacles = crowd::sim::orca::Obstacles::default();
+    obstacles.add(&[Vec2::new(0.0, -5.0), Vec2::new(0.0, 5.0)]);
+    // At x = -0.3 beside the wall at x = 0, going up and to the right through it: the right
+    // (an even agent's side) runs into the wall, the left is open; and the mirror image for
+    // an odd agent going down and to the right.
+    let at = Vec2::new(-0.3, 0.0);
+    let (up, down) = (Vec2::new(5.0, 5.0), Vec2::new(5.0, -5.0));
+    assert_eq!(sidestep_side(0, at, up, 0.25, &obstacles), 1.0);
+    assert_eq!(sidestep_side(1, at, up, 0.25, &obstacles), 1.0);
+    assert_eq!(sidestep_side(1, at, down, 0.25, &obstacles), -1.0);
+    let goal = up;
+    // In the open, even agents go right and odd ones left.
+    let open = crowd::sim::orca::Obstacles::default();
+    assert_eq!(sidestep_side(0, at, goal, 0.25, &open), -1.0);
+    assert_eq!(sidestep_side(1, at, goal, 0.25, &open), 1.0);
+}

@@ -71,7 +71,7 @@ struct GpuProgress {
     collisions: u32,
     deepest: f32,
     obstacle_hits: u32,
-    pad: u32,
+    sidestep_side: f32,
 }
 
 // A group's goals (sim::scenario::Goals): FINAL_GOAL, WAYPOINTS (first and count in

@@ -182,7 +182,7 @@ pub struct GpuProgress {
     pub collisions: u32,
     pub deepest: f32,
     pub obstacle_hits: u32,
-    pub pad: u32,
+    pub sidestep_side: f32,
 }
 
 /// A group's goals (`sim::scenario::Goals`).

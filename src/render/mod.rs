@@ -1,6 +1,7 @@
 //! The GPU passes over a crowd: the one GPU data layout, the animate compute pass (clips), the
-//! walking crowd's passes (steer, step, pose), ORCA's grid and velocities, the draw pass (bone
-//! boxes, obstacle walls, ground) and the scene they draw.
+//! walking crowd's passes (steer, step, pose), a scenario's simulation step (grid, ORCA,
+//! positions, contacts, goals, bodies), the draw pass (bone boxes, obstacle walls, ground) and
+//! the scene they draw.
 
 pub mod animate;
 pub mod draw;

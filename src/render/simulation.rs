@@ -683,7 +683,7 @@ fn gpu_progress(p: &Progress, speed: f32, arrive: f32, group: usize) -> GpuProgr
         collisions: p.collisions,
         deepest: p.deepest,
         obstacle_hits: p.obstacle_hits,
-        pad: 0,
+        sidestep_side: p.sidestep_side,
     }
 }
 
@@ -700,6 +700,7 @@ fn cpu_progress(g: &GpuProgress) -> Progress {
         slow_for: g.slow_for,
         stuck_for: g.stuck_for,
         sidestep_until: g.sidestep_until,
+        sidestep_side: g.sidestep_side,
         draws: Draws {
             key: g.key,
             count: g.draws,

@@ -114,6 +114,15 @@ impl Obstacles {
 }
 
 impl Obstacles {
+    /// Whether the segment from `a` to `b` crosses no obstacle edge.
+    pub fn sees(&self, a: Vec2, b: Vec2) -> bool {
+        self.vertices.iter().all(|v| {
+            let (c, d) = (v.point, self.vertices[v.next].point);
+            !(left_of(c, d, a) * left_of(c, d, b) < 0.0
+                && left_of(a, b, c) * left_of(a, b, d) < 0.0)
+        })
+    }
+
     /// How far to move a disc of `radius` at `p` so that it overlaps no edge: the sum over
     /// the edges it overlaps of the push out along each edge's normal (from the nearest point).
     pub fn push_out(&self, p: Vec2, radius: f32) -> Vec2 {

@@ -182,6 +182,8 @@ pub struct Progress {
     pub slow_for: f32,
     pub stuck_for: f32,
     pub sidestep_until: f32,
+    /// Which way the agent steps aside: -1 right, +1 left (`sidestep_side`).
+    pub sidestep_side: f32,
     pub draws: Draws,
     /// Completed legs, and their time and path ratios summed.
     pub legs: u32,
@@ -252,6 +254,8 @@ struct Bodies {
 /// it does.
 const SIDESTEP_AFTER: f32 = 3.0;
 const SIDESTEP_FOR: f32 = 1.0;
+/// How far ahead a sidestep's way is looked along for an obstacle, metres.
+const SIDESTEP_PROBE: f32 = 1.0;
 /// Slower than this fraction of its preferred speed counts as slow for the stuck rule.
 const SLOW: f32 = 0.1;
 /// How far to the right of the way to its goal an agent prefers to walk, radians.
@@ -551,11 +555,10 @@ impl Simulation {
             if let Some(steered) = self.steered[i] {
                 v = steered;
             } else if self.time < p.sidestep_until {
-                // Stepping aside, 60 degrees off the way to the goal: to the right for even
-                // agents, to the left for odd, so that neighbours stuck together part.
+                // Stepping aside, 60 degrees off the way to the goal, to the side chosen
+                // when it began.
                 let turn = Simulation::sidestep_turn();
-                let side = if i % 2 == 0 { -1.0 } else { 1.0 };
-                v = Vec2::new(turn.x, side * turn.y).rotate(v);
+                v = Vec2::new(turn.x, p.sidestep_side * turn.y).rotate(v);
             }
             let (angle, size) = perturbation(i, self.steps);
             self.preferred[i] = v + Vec2::from_angle(angle) * size;
@@ -724,19 +727,32 @@ impl Simulation {
             let group = self.group_of[i];
             let p = &mut self.progress[i];
             p.leg_time += dt;
-            // Waypoints on the way are reached within the radius, the final goal within the
+            // Pushed back behind a wall after passing a waypoint, an agent heads for that
+            // waypoint again.
+            if let Goals::Waypoints(points) = &self.goals[group] {
+                if p.waypoint > 0 && !self.obstacles.sees(position, p.goal) {
+                    p.waypoint -= 1;
+                    p.goal = points[p.waypoint as usize];
+                }
+            }
+            // Waypoints on the way are passed within WAYPOINT_REACH once the next is in
+            // sight (not past the end of the wall beside a door), the final goal within the
             // group's arrival distance.
-            let last = match &self.goals[group] {
-                Goals::Waypoints(points) => p.waypoint as usize + 1 == points.len(),
-                Goals::Wander { .. } => false,
-                _ => true,
+            let (last, next) = match &self.goals[group] {
+                Goals::Waypoints(points) => {
+                    let k = p.waypoint as usize;
+                    (k + 1 == points.len(), points.get(k + 1).copied())
+                }
+                Goals::Wander { .. } => (false, None),
+                _ => (true, None),
             };
             let arrive = if last {
                 self.arrive[i].max(radius)
             } else {
                 WAYPOINT_REACH.max(radius)
             };
-            let near = (p.goal - position).length() <= arrive;
+            let in_sight = next.is_none_or(|q| self.obstacles.sees(position, q));
+            let near = (p.goal - position).length() <= arrive && in_sight;
             if near && !p.done && self.time >= p.standing_until {
                 // A leg is complete.
                 // The straight line ends where the goal is reached, short of it.
@@ -778,6 +794,7 @@ impl Simulation {
                 // Each after its own while, so that a stuck crowd does not step aside as one.
                 let after = SIDESTEP_AFTER * (1.0 + perturbation(i, 0).0 / std::f32::consts::TAU);
                 if p.slow_for > after {
+                    p.sidestep_side = sidestep_side(i, position, p.goal, radius, &self.obstacles);
                     p.sidestep_until = self.time + SIDESTEP_FOR;
                     p.slow_for = 0.0;
                 }
@@ -837,6 +854,36 @@ pub fn perturbation(i: usize, step: usize) -> (f32, f32) {
         unit_of(angle) * std::f32::consts::TAU,
         unit_of(size) * PERTURBATION,
     )
+}
+
+/// Which way agent `i` at `position` steps aside from the way to `goal`, as a sign of the
+/// turn: even agents to the right, odd to the left, so that neighbours stuck together part;
+/// but to the other side where an obstacle lies within a metre along this way and not along
+/// the other (an agent pinned against a wall steps away from it).
+pub fn sidestep_side(
+    i: usize,
+    position: Vec2,
+    goal: Vec2,
+    radius: f32,
+    obstacles: &Obstacles,
+) -> f32 {
+    let side = if i % 2 == 0 { -1.0 } else { 1.0 };
+    let way = (goal - position).normalize_or_zero();
+    let turn = Simulation::sidestep_turn();
+    // Points a quarter of the probe apart along the way, so that a thin wall is not stepped
+    // over.
+    let blocked = |side: f32| {
+        let along = Vec2::new(turn.x, side * turn.y).rotate(way);
+        (1..=4).any(|k| {
+            let at = position + along * (SIDESTEP_PROBE * k as f32 / 4.0);
+            obstacles.blocks(at, radius)
+        })
+    };
+    if blocked(side) && !blocked(-side) {
+        -side
+    } else {
+        side
+    }
 }
 
 fn place(
