@@ -50,14 +50,15 @@ fn corner(c: u32) -> vec3<f32> {
     return vec3<f32>(f32(c & 1u), f32((c >> 1u) & 1u), f32((c >> 2u) & 1u)) - vec3<f32>(0.5);
 }
 
-// 6 faces x 2 triangles, counter-clockwise seen from outside: corner indices and normals.
-const FACE_CORNERS: array<u32, 36> = array<u32, 36>(
-    1u, 3u, 7u, 1u, 7u, 5u, // +x
-    0u, 4u, 6u, 0u, 6u, 2u, // -x
-    2u, 6u, 7u, 2u, 7u, 3u, // +y
-    0u, 1u, 5u, 0u, 5u, 4u, // -y
-    4u, 5u, 7u, 4u, 7u, 6u, // +z
-    0u, 2u, 3u, 0u, 3u, 1u, // -z
+// 6 faces of 4 corners each, counter-clockwise seen from outside (the index buffer makes two
+// triangles of each: 0 1 2 and 0 2 3, render::draw::BOX_INDICES), and their normals.
+const FACE_CORNERS: array<u32, 24> = array<u32, 24>(
+    1u, 3u, 7u, 5u, // +x
+    0u, 4u, 6u, 2u, // -x
+    2u, 6u, 7u, 3u, // +y
+    0u, 1u, 5u, 4u, // -y
+    4u, 5u, 7u, 6u, // +z
+    0u, 2u, 3u, 1u, // -z
 );
 const FACE_NORMALS: array<vec3<f32>, 6> = array<vec3<f32>, 6>(
     vec3<f32>(1.0, 0.0, 0.0), vec3<f32>(-1.0, 0.0, 0.0),
@@ -73,7 +74,7 @@ fn bone_vertex(@builtin(vertex_index) vertex: u32, @builtin(instance_index) inst
     let world_from_joint = transpose(mat4x4<f32>(rows[0], rows[1], rows[2], vec4<f32>(0.0, 0.0, 0.0, 1.0)));
     let local = bone.center + rotate(bone.rotation, corner(FACE_CORNERS[vertex]) * bone.size);
     let world = world_from_joint * vec4<f32>(local, 1.0);
-    let face_normal = rotate(bone.rotation, FACE_NORMALS[vertex / 6u]);
+    let face_normal = rotate(bone.rotation, FACE_NORMALS[vertex / 4u]);
     let normal = normalize((world_from_joint * vec4<f32>(face_normal, 0.0)).xyz);
     let diffuse = max(dot(normal, params.light.xyz), 0.0);
     let light = params.light.w + (1.0 - params.light.w) * diffuse;
@@ -88,7 +89,7 @@ fn bone_vertex(@builtin(vertex_index) vertex: u32, @builtin(instance_index) inst
 fn wall_vertex(@builtin(vertex_index) vertex: u32, @builtin(instance_index) instance: u32) -> BoneOut {
     let wall = walls.data[instance];
     let world = wall.center + rotate(wall.rotation, corner(FACE_CORNERS[vertex]) * wall.size);
-    let normal = rotate(wall.rotation, FACE_NORMALS[vertex / 6u]);
+    let normal = rotate(wall.rotation, FACE_NORMALS[vertex / 4u]);
     let diffuse = max(dot(normal, params.light.xyz), 0.0);
     let light = params.light.w + (1.0 - params.light.w) * diffuse;
     var out: BoneOut;

@@ -22,8 +22,26 @@ use bytemuck::Zeroable;
 
 pub const COLOR_FORMAT: vk::Format = vk::Format::R8G8B8A8_UNORM;
 const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
-/// Vertices of a box drawn from `vertex_index` (6 faces x 2 triangles).
-const BOX_VERTICES: u32 = 36;
+/// A box's triangles as indices of its 24 vertices (6 faces of 4 corners, `FACE_CORNERS` in
+/// draw.wgsl): 0 1 2 and 0 2 3 of each face, so that the vertex shader runs 24 times a box,
+/// not 36, and each vertex keeps its face's normal.
+pub const BOX_INDICES: [u16; 36] = box_indices();
+
+const fn box_indices() -> [u16; 36] {
+    let mut out = [0u16; 36];
+    let mut face = 0;
+    while face < 6 {
+        let (first, at) = (4 * face as u16, 6 * face);
+        let quad = [0, 1, 2, 0, 2, 3];
+        let mut k = 0;
+        while k < 6 {
+            out[at + k] = first + quad[k];
+            k += 1;
+        }
+        face += 1;
+    }
+    out
+}
 
 pub struct DrawPass {
     bone_pipeline: Owned<vk::Pipeline>,
@@ -34,6 +52,7 @@ pub struct DrawPass {
     timer: Timer,
     _bones: Buffer,
     _walls: Buffer,
+    box_indices: Buffer,
     wall_count: u32,
     /// Per-agent colour multipliers; the viewer highlights the selected agent.
     tints: Buffer,
@@ -126,6 +145,12 @@ impl DrawPass {
             &wall_boxes
         };
         let wall_buffer = Buffer::with_data(ctx, "obstacle walls", storage, wall_data)?;
+        let box_indices = Buffer::with_data(
+            ctx,
+            "box indices",
+            vk::BufferUsageFlags::INDEX_BUFFER,
+            &BOX_INDICES,
+        )?;
         let extent = vk::Extent2D { width, height };
         let color = Image::new(
             ctx,
@@ -191,6 +216,7 @@ impl DrawPass {
             ground_pipeline,
             wall_pipeline,
             _walls: wall_buffer,
+            box_indices,
             wall_count: wall_boxes.len() as u32,
             pipeline_layout,
             descriptors,
@@ -391,11 +417,13 @@ impl DrawPass {
             );
             d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, *self.ground_pipeline);
             d.cmd_draw(cmd, 6, 1, 0, 0);
+            let indices = BOX_INDICES.len() as u32;
+            d.cmd_bind_index_buffer(cmd, *self.box_indices.buffer, 0, vk::IndexType::UINT16);
             d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, *self.bone_pipeline);
-            d.cmd_draw(cmd, BOX_VERTICES, self.agent_count * self.bone_count, 0, 0);
+            d.cmd_draw_indexed(cmd, indices, self.agent_count * self.bone_count, 0, 0, 0);
             if self.wall_count > 0 {
                 d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, *self.wall_pipeline);
-                d.cmd_draw(cmd, BOX_VERTICES, self.wall_count, 0, 0);
+                d.cmd_draw_indexed(cmd, indices, self.wall_count, 0, 0, 0);
             }
             d.cmd_end_rendering(cmd);
         }
