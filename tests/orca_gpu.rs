@@ -322,3 +322,27 @@ fn bodies_step_on_the_gpu_as_on_the_cpu() {
         "{c:?}\n{g:?}"
     );
 }
+
+#[test]
+fn a_simulation_too_big_for_the_device_names_the_limit() {
+    use crowd::render::simulation::check_simulation_fits;
+    use crowd::vk::GpuError;
+    common::gpu_test(|ctx| {
+        check_simulation_fits(ctx, 100_000).unwrap();
+        let Err(e) = check_simulation_fits(ctx, 50_000_000) else {
+            panic!("50 million agents fit");
+        };
+        let message = e.to_string();
+        println!("{message}");
+        let GpuError::SimulationTooLarge { max_agents, .. } = e else {
+            panic!("{message}");
+        };
+        assert!(
+            message.contains("maxStorageBufferRange")
+                || message.contains("maxComputeWorkGroupCount")
+        );
+        // The most that fit do, and one more does not.
+        check_simulation_fits(ctx, max_agents as usize).unwrap();
+        assert!(check_simulation_fits(ctx, max_agents as usize + 1).is_err());
+    });
+}

@@ -29,6 +29,52 @@ use crate::vk::{shader, GpuContext, GpuError, Owned};
 /// Steps recorded into one submission by [`SimulationPass::run`].
 const STEPS_PER_SUBMIT: usize = 64;
 
+/// Buckets of the grid's table for `agents` agents: at least twice as many, a power of two
+/// (`sim::neighbors::NeighborGrid::build`).
+fn table_size(agents: usize) -> usize {
+    (2 * agents).next_power_of_two().max(64)
+}
+
+/// Whether a simulation of `agents` agents fits this device: its largest buffer (the
+/// agents' progress) within `maxStorageBufferRange`, and the dispatch over the grid's table
+/// (the largest) within `maxComputeWorkGroupCount[0]`.
+pub fn check_simulation_fits(ctx: &GpuContext, agents: usize) -> Result<(), GpuError> {
+    let limits = &ctx.properties.limits;
+    let range = u64::from(limits.max_storage_buffer_range);
+    let per_agent = std::mem::size_of::<GpuProgress>() as u64;
+    let groups = u64::from(limits.max_compute_work_group_count[0]);
+    let table_groups = |buckets: u64| (buckets + 1).div_ceil(u64::from(WORKGROUP_SIZE));
+    // The largest table whose dispatch fits serves half as many agents.
+    let mut table = 64u64;
+    while table_groups(2 * table) <= groups {
+        table *= 2;
+    }
+    let max_agents = (range / per_agent).min(table / 2);
+    let bytes = agents as u64 * per_agent;
+    if bytes > range {
+        return Err(GpuError::SimulationTooLarge {
+            agents,
+            what: "bytes of agent progress",
+            needed: bytes,
+            limit_name: "maxStorageBufferRange",
+            limit: range,
+            max_agents,
+        });
+    }
+    let needed = table_groups(table_size(agents) as u64);
+    if needed > groups {
+        return Err(GpuError::SimulationTooLarge {
+            agents,
+            what: "workgroups over the grid's buckets (twice the agents, to a power of two)",
+            needed,
+            limit_name: "maxComputeWorkGroupCount[0]",
+            limit: groups,
+            max_agents,
+        });
+    }
+    Ok(())
+}
+
 /// A buffer on the GPU and the host buffer that fills it and reads it back.
 struct Mirrored {
     device: Buffer,
@@ -129,7 +175,8 @@ impl SimulationPass {
         bodies: Option<&MotionPass>,
     ) -> Result<SimulationPass, GpuError> {
         let n = sim.len();
-        let table = (2 * n).next_power_of_two().max(64);
+        check_simulation_fits(ctx, n)?;
+        let table = table_size(n);
         let storage = vk::BufferUsageFlags::STORAGE_BUFFER;
         let vertices: Vec<GpuObstacleVertex> = sim
             .obstacles

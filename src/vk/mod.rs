@@ -58,6 +58,19 @@ pub enum GpuError {
         limit: u64,
         max_humans: u64,
     },
+    #[error(
+        "a simulation of {agents} agents needs {needed} {what}, over this device's {limit_name} \
+         of {limit}; the most agents that fit are {max_agents}: run fewer (--agents) or on the CPU \
+         (--backend cpu)"
+    )]
+    SimulationTooLarge {
+        agents: usize,
+        what: &'static str,
+        needed: u64,
+        limit_name: &'static str,
+        limit: u64,
+        max_agents: u64,
+    },
     #[error("the per-joint dispatch shape handles skeletons of up to {limit} joints, this one has {joints}")]
     TooManyJoints { joints: usize, limit: usize },
     #[error("drawing needs Vulkan 1.3 (dynamic rendering); {0} does not have it: update its driver, or pick another with --device")]
