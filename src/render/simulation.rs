@@ -1,15 +1,16 @@
 //! The simulation step on the GPU (`shaders/orca.wgsl`, `shaders/step.wgsl`), in the CPU
 //! reference's order (`sim::scenario::Simulation::step`): preferred velocities; the hashed grid
 //! by counting sort (clear, count, prefix sum, scatter) and ORCA's new velocities, one thread
-//! per agent; positions; up to three contact passes, each on a grid of its own; goals, the
-//! stuck rule and the metrics. The state stays on the GPU between steps: the host uploads it
-//! once, records steps, and reads it back only when asked (metrics, traces, whether all have
+//! per agent; positions (or, with bodies, the walking crowd's step towards ORCA's
+//! velocities); up to three contact passes, each on a grid of its own; goals, the stuck rule
+//! and the metrics. The state stays on the GPU between steps: the host uploads it once,
+//! records steps, and reads it back only when asked (metrics, traces, whether all have
 //! arrived).
+
+use std::cell::Cell;
 
 use ash::vk;
 use bytemuck::Zeroable;
-use std::cell::Cell;
-
 use glam::Vec2;
 
 use super::animate::Animation;
