@@ -331,12 +331,12 @@ fn goals(@builtin(global_invocation_id) id: vec3<u32>) {
     if last {
         arrive = max(p.arrive, radius);
     }
-    // A waypoint on the way is passed once the next is in sight.
-    var in_sight = true;
-    if group.kind == WAYPOINTS && !last {
-        in_sight = sees(position, waypoints.data[group.first + p.waypoint + 1u]);
+    // A waypoint on the way is passed once the next is in sight (looked for only within
+    // reach).
+    var near = length(p.goal - position) <= arrive;
+    if near && group.kind == WAYPOINTS && !last {
+        near = sees(position, waypoints.data[group.first + p.waypoint + 1u]);
     }
-    let near = length(p.goal - position) <= arrive && in_sight;
     if near && (p.flags & DONE) == 0u && params.time >= p.standing_until {
         // A leg is complete; the straight line ends where the goal is reached, short of it.
         let straight = length(p.goal - p.leg_start) - arrive;

@@ -21,6 +21,7 @@ use super::layout::{
 };
 use super::motion::MotionPass;
 use super::shaders;
+use crate::sim::neighbors::table_size;
 use crate::sim::scenario::{Draws, Goals, Progress, Simulation, CONTACT_PASSES, KEEP_RIGHT};
 use crate::vk::barrier::{self, Scope};
 use crate::vk::buffer::{Buffer, Location};
@@ -29,12 +30,6 @@ use crate::vk::{shader, GpuContext, GpuError, Owned};
 
 /// Steps recorded into one submission by [`SimulationPass::run`].
 const STEPS_PER_SUBMIT: usize = 64;
-
-/// Buckets of the grid's table for `agents` agents: at least twice as many, a power of two
-/// (`sim::neighbors::NeighborGrid::build`).
-fn table_size(agents: usize) -> usize {
-    (2 * agents).next_power_of_two().max(64)
-}
 
 /// Whether a simulation of `agents` agents fits this device: its largest buffer (the
 /// agents' progress) within `maxStorageBufferRange`, and the dispatch over the grid's table
@@ -333,7 +328,7 @@ impl SimulationPass {
     }
 
     /// Replaces the GPU's state with `sim`'s: agents, progress, time and steps.
-    pub fn upload(&self, ctx: &GpuContext, sim: &Simulation) -> Result<(), GpuError> {
+    fn upload(&self, ctx: &GpuContext, sim: &Simulation) -> Result<(), GpuError> {
         self.time.set(sim.time);
         self.steps.set(sim.steps);
         self.uploaded.set((sim.time, sim.steps));

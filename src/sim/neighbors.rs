@@ -49,12 +49,18 @@ pub fn bucket_of(cell: (i32, i32), mask: u32) -> u32 {
     ((cell.0 as u32).wrapping_mul(73_856_093) ^ (cell.1 as u32).wrapping_mul(19_349_663)) & mask
 }
 
+/// Buckets of the table for `agents` agents: at least twice as many, a power of two (the
+/// compute shader's table is the same size).
+pub fn table_size(agents: usize) -> usize {
+    (2 * agents).next_power_of_two().max(64)
+}
+
 impl NeighborGrid {
-    /// Sorts `positions` into cells of side `cell` (the neighbour distance), in a table of at
-    /// least twice as many buckets as agents.
+    /// Sorts `positions` into cells of side `cell` (the neighbour distance), in a table of
+    /// [`table_size`] buckets.
     pub fn build(&mut self, positions: &[Vec2], cell: f32) {
         let n = positions.len();
-        let size = (2 * n).next_power_of_two().max(64);
+        let size = table_size(n);
         self.cell = cell;
         self.mask = size as u32 - 1;
         self.buckets.clear();

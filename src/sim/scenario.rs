@@ -751,8 +751,8 @@ impl Simulation {
             } else {
                 WAYPOINT_REACH.max(radius)
             };
-            let in_sight = next.is_none_or(|q| self.obstacles.sees(position, q));
-            let near = (p.goal - position).length() <= arrive && in_sight;
+            let near = (p.goal - position).length() <= arrive
+                && next.is_none_or(|q| self.obstacles.sees(position, q));
             if near && !p.done && self.time >= p.standing_until {
                 // A leg is complete.
                 // The straight line ends where the goal is reached, short of it.
