@@ -101,6 +101,35 @@ fn before(d: f32, j: u32, e: f32, k: u32) -> bool {
     return d < e || (d == e && j < k);
 }
 
+// Offers (d, j) to a list of `count` entries nearest first (`before`), kept to `cap`; the
+// new count. For the K nearest agents and the nearest obstacle edges alike (MAX_NEIGHBORS
+// and MAX_EDGES are equal).
+fn offer_nearest(
+    ds: ptr<private, array<f32, MAX_NEIGHBORS>>,
+    js: ptr<private, array<u32, MAX_NEIGHBORS>>,
+    count: u32,
+    cap: u32,
+    d: f32,
+    j: u32,
+) -> u32 {
+    var place = count;
+    while place > 0u && before(d, j, (*ds)[place - 1u], (*js)[place - 1u]) {
+        place -= 1u;
+    }
+    if place >= cap {
+        return count;
+    }
+    var last = min(count, cap - 1u);
+    while last > place {
+        (*ds)[last] = (*ds)[last - 1u];
+        (*js)[last] = (*js)[last - 1u];
+        last -= 1u;
+    }
+    (*ds)[place] = d;
+    (*js)[place] = j;
+    return min(count + 1u, cap);
+}
+
 // NeighborGrid::nearest (the neighbour distance is the cell).
 fn find_neighbours(i: u32, p: vec2<f32>) {
     near_count = 0u;
@@ -121,23 +150,7 @@ fn find_neighbours(i: u32, p: vec2<f32>) {
             if d >= range_sq {
                 continue;
             }
-            // Where (d, j) goes among the nearest so far.
-            var place = near_count;
-            while place > 0u && before(d, j, near_d[place - 1u], near_j[place - 1u]) {
-                place -= 1u;
-            }
-            if place >= k {
-                continue;
-            }
-            var last = min(near_count, k - 1u);
-            while last > place {
-                near_d[last] = near_d[last - 1u];
-                near_j[last] = near_j[last - 1u];
-                last -= 1u;
-            }
-            near_d[place] = d;
-            near_j[place] = j;
-            near_count = min(near_count + 1u, k);
+            near_count = offer_nearest(&near_d, &near_j, near_count, k, d, j);
             if near_count == k {
                 range_sq = min(bitcast<f32>(bitcast<u32>(near_d[k - 1u]) + 1u), range_sq);
             }
@@ -161,23 +174,9 @@ fn find_edges(p: vec2<f32>, range: f32) {
         if d >= range_sq {
             continue;
         }
-        // After every edge as near (a stable sort), among the nearest MAX_EDGES.
-        var place = edge_count;
-        while place > 0u && d < edge_d[place - 1u] {
-            place -= 1u;
-        }
-        if place >= MAX_EDGES {
-            continue;
-        }
-        var last = min(edge_count, MAX_EDGES - 1u);
-        while last > place {
-            edge_d[last] = edge_d[last - 1u];
-            edge_v[last] = edge_v[last - 1u];
-            last -= 1u;
-        }
-        edge_d[place] = d;
-        edge_v[place] = i;
-        edge_count = min(edge_count + 1u, MAX_EDGES);
+        // Vertices come in index order: ties by index keep every edge after those as near
+        // (the CPU's stable order).
+        edge_count = offer_nearest(&edge_d, &edge_v, edge_count, MAX_EDGES, d, i);
     }
 }
 
