@@ -32,16 +32,31 @@ enum Animated {
 }
 
 struct Walking {
-    walkers: Walkers,
+    moved_by: MovedBy,
     pass: MotionPass,
     /// The selected member's state, as the last finished frame left it.
     state: GpuMotionState,
     /// The selected member's desired speed (m/s) and direction (radians, as a heading), once
     /// keys have steered it.
     desired: Option<(f32, f32)>,
-    /// A scenario stepped on the CPU (ORCA), whose bodies' states each frame uploads; `None`
-    /// for the speed wave, which steps on the GPU.
-    sim: Option<Box<Simulation>>,
+}
+
+/// What moves a walking crowd.
+enum MovedBy {
+    /// The speed wave, stepped on the GPU.
+    Wave(Box<Walkers>),
+    /// A scenario stepped on the CPU (ORCA), whose bodies' states each frame uploads.
+    Scenario(Box<Simulation>),
+}
+
+impl MovedBy {
+    /// The members: their skeleton, gait, clips and ground (with a scenario, its bodies).
+    fn walkers(&self) -> &Walkers {
+        match self {
+            MovedBy::Wave(walkers) => walkers,
+            MovedBy::Scenario(sim) => sim.bodies().expect("a scenario with bodies"),
+        }
+    }
 }
 
 impl Animated {
@@ -55,7 +70,7 @@ impl Animated {
     fn len(&self) -> usize {
         match self {
             Animated::Clips(crowd, _) => crowd.agents().len(),
-            Animated::Walking(w) => w.walkers.len(),
+            Animated::Walking(w) => w.walkers().len(),
         }
     }
 
@@ -110,14 +125,14 @@ impl Session {
             }
             ViewScene::Walking(walkers) => {
                 let pass = MotionPass::new(&ctx, &walkers, false)?;
-                Animated::Walking(Box::new(Walking::new(walkers, pass, None)))
+                Animated::Walking(Box::new(Walking::new(
+                    MovedBy::Wave(Box::new(walkers)),
+                    pass,
+                )))
             }
             ViewScene::Scenario(sim) => {
-                // The bodies' skeleton, gait and ground, kept beside the simulation that moves
-                // them.
-                let walkers = sim.bodies().expect("a scenario with bodies").clone();
-                let pass = MotionPass::posing(&ctx, &walkers)?;
-                Animated::Walking(Box::new(Walking::new(walkers, pass, Some(sim))))
+                let pass = MotionPass::posing(&ctx, sim.bodies().expect("a scenario with bodies"))?;
+                Animated::Walking(Box::new(Walking::new(MovedBy::Scenario(sim), pass)))
             }
         };
         let presenter = Presenter::new(&ctx, surface)?;
@@ -159,7 +174,9 @@ impl Session {
             self.animated.len(),
             match &self.animated {
                 Animated::Clips(..) => "",
-                Animated::Walking(w) if w.sim.is_some() => " in the scenario",
+                Animated::Walking(w) if matches!(w.moved_by, MovedBy::Scenario(_)) => {
+                    " in the scenario"
+                }
                 Animated::Walking(_) => " walking on the speed wave",
             },
             self.ctx.device_name()
@@ -195,12 +212,13 @@ impl Session {
         self.draw = None;
         let (skeleton, ground_size) = match &self.animated {
             Animated::Clips(crowd, _) => (crowd.skeleton(), crowd.ground_size()),
-            Animated::Walking(w) => (w.walkers.skeleton(), w.walkers.ground_size()),
+            Animated::Walking(w) => (w.walkers().skeleton(), w.walkers().ground_size()),
         };
         let walls = match &self.animated {
-            Animated::Walking(w) => w.sim.as_ref().map_or_else(Vec::new, |sim| {
-                crate::render::scene::wall_boxes(sim.obstacle_polygons())
-            }),
+            Animated::Walking(w) => match &w.moved_by {
+                MovedBy::Scenario(sim) => crate::render::scene::wall_boxes(sim.obstacle_polygons()),
+                MovedBy::Wave(_) => Vec::new(),
+            },
             Animated::Clips(..) => Vec::new(),
         };
         self.draw = Some(DrawPass::new(
@@ -296,13 +314,13 @@ impl Session {
             }
             Animated::Walking(w) => {
                 let start = w.desired.unwrap_or((w.state.speed, w.state.heading));
-                let max = w.walkers.gait().max_speed();
+                let max = w.walkers().gait().max_speed();
                 if let Some(desired) = self.held.steer_walker(start, max, dt) {
                     w.desired = Some(desired);
                     let velocity = glam::Vec2::new(desired.1.sin(), desired.1.cos()) * desired.0;
-                    match &mut w.sim {
-                        Some(sim) => sim.steer(self.selected, Some(velocity)),
-                        None => {
+                    match &mut w.moved_by {
+                        MovedBy::Scenario(sim) => sim.steer(self.selected, Some(velocity)),
+                        MovedBy::Wave(_) => {
                             let idle = self.presenter.idle(&self.ctx)?;
                             w.pass.set_desired(&idle, self.selected, velocity);
                         }
@@ -319,7 +337,7 @@ impl Session {
         let Animated::Walking(w) = &mut self.animated else {
             return Ok(());
         };
-        let Some(sim) = &mut w.sim else {
+        let MovedBy::Scenario(sim) = &mut w.moved_by else {
             return Ok(());
         };
         let target = (self.time / sim.dt()).round() as usize;
@@ -346,7 +364,7 @@ impl Session {
                         heading: w.state.heading,
                         scale: 1.0,
                     });
-                    rig.frame(w.walkers.ground_size(), followed)
+                    rig.frame(w.walkers().ground_size(), followed)
                 }
             })
     }
@@ -504,7 +522,7 @@ impl Session {
                 self.report.walking = Some(WalkReport {
                     speed: state.speed,
                     desired_speed: w.desired.map(|d| d.0),
-                    gait: weights_at(&w.walkers, state.speed),
+                    gait: weights_at(w.walkers(), state.speed),
                 });
             }
         }
@@ -525,19 +543,22 @@ impl Session {
 }
 
 impl Walking {
-    fn new(walkers: Walkers, pass: MotionPass, sim: Option<Box<Simulation>>) -> Walking {
+    fn new(moved_by: MovedBy, pass: MotionPass) -> Walking {
         Walking {
-            state: GpuMotionState::of(&walkers.states()[0]),
-            walkers,
+            state: GpuMotionState::of(&moved_by.walkers().states()[0]),
+            moved_by,
             pass,
             desired: None,
-            sim,
         }
+    }
+
+    fn walkers(&self) -> &Walkers {
+        self.moved_by.walkers()
     }
 
     /// The gait's clips and weights at the selected member's speed, e.g. "walk 0.40, run 0.60".
     fn weights(&self) -> String {
-        weights_at(&self.walkers, self.state.speed)
+        weights_at(self.walkers(), self.state.speed)
     }
 }
 
