@@ -42,7 +42,7 @@ var<immediate> params: DrawParams;
 
 struct BoneOut {
     @builtin(position) clip: vec4<f32>,
-    @location(0) color: vec3<f32>,
+    @location(0) @interpolate(flat) color: vec3<f32>,
 }
 
 // Corner `c` (0..7) of the unit cube centred on the origin: bit 0 is x, bit 1 y, bit 2 z.
@@ -50,20 +50,15 @@ fn corner(c: u32) -> vec3<f32> {
     return vec3<f32>(f32(c & 1u), f32((c >> 1u) & 1u), f32((c >> 2u) & 1u)) - vec3<f32>(0.5);
 }
 
-// 6 faces of 4 corners each, counter-clockwise seen from outside (the index buffer makes two
-// triangles of each: 0 1 2 and 0 2 3, render::draw::BOX_INDICES), and their normals.
-const FACE_CORNERS: array<u32, 24> = array<u32, 24>(
-    1u, 3u, 7u, 5u, // +x
-    0u, 4u, 6u, 2u, // -x
-    2u, 6u, 7u, 3u, // +y
-    0u, 1u, 5u, 4u, // -y
-    4u, 5u, 7u, 6u, // +z
-    0u, 2u, 3u, 1u, // -z
-);
-const FACE_NORMALS: array<vec3<f32>, 6> = array<vec3<f32>, 6>(
-    vec3<f32>(1.0, 0.0, 0.0), vec3<f32>(-1.0, 0.0, 0.0),
-    vec3<f32>(0.0, 1.0, 0.0), vec3<f32>(0.0, -1.0, 0.0),
-    vec3<f32>(0.0, 0.0, 1.0), vec3<f32>(0.0, 0.0, -1.0),
+// A box is drawn from its 8 corners with flat shading: each face's two triangles start at a
+// corner of that face that starts no other face's (render::draw::BOX_INDICES), so that corner,
+// the provoking vertex, carries the face's colour. CORNER_NORMALS[c] is the normal of the face
+// corner c starts; corners 4 and 7 start none.
+const CORNER_NORMALS: array<vec3<f32>, 8> = array<vec3<f32>, 8>(
+    vec3<f32>(-1.0, 0.0, 0.0), vec3<f32>(1.0, 0.0, 0.0),
+    vec3<f32>(0.0, 0.0, -1.0), vec3<f32>(0.0, 1.0, 0.0),
+    vec3<f32>(0.0, 0.0, 1.0), vec3<f32>(0.0, -1.0, 0.0),
+    vec3<f32>(0.0, 0.0, 1.0), vec3<f32>(0.0, 1.0, 0.0),
 );
 
 @vertex
@@ -72,9 +67,9 @@ fn bone_vertex(@builtin(vertex_index) vertex: u32, @builtin(instance_index) inst
     let bone = bones.data[instance % params.bone_count];
     let rows = matrices.data[agent * params.joint_count + bone.joint].rows;
     let world_from_joint = transpose(mat4x4<f32>(rows[0], rows[1], rows[2], vec4<f32>(0.0, 0.0, 0.0, 1.0)));
-    let local = bone.center + rotate(bone.rotation, corner(FACE_CORNERS[vertex]) * bone.size);
+    let local = bone.center + rotate(bone.rotation, corner(vertex) * bone.size);
     let world = world_from_joint * vec4<f32>(local, 1.0);
-    let face_normal = rotate(bone.rotation, FACE_NORMALS[vertex / 4u]);
+    let face_normal = rotate(bone.rotation, CORNER_NORMALS[vertex]);
     let normal = normalize((world_from_joint * vec4<f32>(face_normal, 0.0)).xyz);
     let diffuse = max(dot(normal, params.light.xyz), 0.0);
     let light = params.light.w + (1.0 - params.light.w) * diffuse;
@@ -88,8 +83,8 @@ fn bone_vertex(@builtin(vertex_index) vertex: u32, @builtin(instance_index) inst
 @vertex
 fn wall_vertex(@builtin(vertex_index) vertex: u32, @builtin(instance_index) instance: u32) -> BoneOut {
     let wall = walls.data[instance];
-    let world = wall.center + rotate(wall.rotation, corner(FACE_CORNERS[vertex]) * wall.size);
-    let normal = rotate(wall.rotation, FACE_NORMALS[vertex / 4u]);
+    let world = wall.center + rotate(wall.rotation, corner(vertex) * wall.size);
+    let normal = rotate(wall.rotation, CORNER_NORMALS[vertex]);
     let diffuse = max(dot(normal, params.light.xyz), 0.0);
     let light = params.light.w + (1.0 - params.light.w) * diffuse;
     var out: BoneOut;

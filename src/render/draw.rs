@@ -22,20 +22,32 @@ use bytemuck::Zeroable;
 
 pub const COLOR_FORMAT: vk::Format = vk::Format::R8G8B8A8_UNORM;
 const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
-/// A box's triangles as indices of its 24 vertices (6 faces of 4 corners, `FACE_CORNERS` in
-/// draw.wgsl): 0 1 2 and 0 2 3 of each face, so that the vertex shader runs 24 times a box,
-/// not 36, and each vertex keeps its face's normal.
+/// A box's 12 triangles as indices of its 8 corners (bit 0 of a corner is x, bit 1 y, bit 2
+/// z), counter-clockwise seen from outside. Both triangles of a face start at that face's
+/// provoking corner, which starts no other face's, so with flat shading the vertex shader
+/// runs 8 times a box and each face keeps its own normal (`CORNER_NORMALS` in draw.wgsl).
 pub const BOX_INDICES: [u16; 36] = box_indices();
+
+/// Each face's corners counter-clockwise from outside, its provoking corner first:
+/// +x, -x, +y, -y, +z, -z.
+const BOX_FACES: [[u16; 4]; 6] = [
+    [1, 3, 7, 5],
+    [0, 4, 6, 2],
+    [3, 2, 6, 7],
+    [5, 4, 0, 1],
+    [6, 4, 5, 7],
+    [2, 3, 1, 0],
+];
 
 const fn box_indices() -> [u16; 36] {
     let mut out = [0u16; 36];
     let mut face = 0;
     while face < 6 {
-        let (first, at) = (4 * face as u16, 6 * face);
-        let quad = [0, 1, 2, 0, 2, 3];
+        let [a, b, c, d] = BOX_FACES[face];
+        let triangles = [a, b, c, a, c, d];
         let mut k = 0;
         while k < 6 {
-            out[at + k] = first + quad[k];
+            out[6 * face + k] = triangles[k];
             k += 1;
         }
         face += 1;
@@ -546,4 +558,66 @@ fn create_pipeline(
         what: "vkCreateGraphicsPipelines",
         result,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::Vec3;
+
+    fn corner(c: u16) -> Vec3 {
+        Vec3::new(
+            f32::from(c & 1),
+            f32::from((c >> 1) & 1),
+            f32::from((c >> 2) & 1),
+        ) - Vec3::splat(0.5)
+    }
+
+    /// CORNER_NORMALS as draw.wgsl defines it.
+    fn shader_corner_normals() -> Vec<Vec3> {
+        let wgsl = include_str!("../../shaders/draw.wgsl");
+        let table = wgsl
+            .split("const CORNER_NORMALS")
+            .nth(1)
+            .and_then(|rest| rest.split(");").next())
+            .expect("draw.wgsl defines CORNER_NORMALS");
+        table
+            .split("vec3<f32>(")
+            .skip(1)
+            .map(|v| {
+                let n: Vec<f32> = v
+                    .split(')')
+                    .next()
+                    .unwrap()
+                    .split(',')
+                    .map(|x| x.trim().parse().unwrap())
+                    .collect();
+                Vec3::new(n[0], n[1], n[2])
+            })
+            .collect()
+    }
+
+    #[test]
+    fn every_triangle_faces_out_and_starts_at_a_corner_with_its_normal() {
+        let normals = shader_corner_normals();
+        assert_eq!(normals.len(), 8);
+        let mut provoking = Vec::new();
+        for triangle in BOX_INDICES.chunks(3) {
+            let [a, b, c] = [0, 1, 2].map(|k| corner(triangle[k]));
+            let normal = (b - a).cross(c - a).normalize();
+            // Outward: the normal points the way of the triangle's centre from the box's.
+            assert!(normal.dot(a + b + c) > 0.0, "{triangle:?} faces in");
+            assert_eq!(normals[triangle[0] as usize], normal, "{triangle:?}");
+            provoking.push(triangle[0]);
+        }
+        provoking.dedup();
+        let mut distinct = provoking.clone();
+        distinct.sort();
+        distinct.dedup();
+        assert_eq!(
+            distinct.len(),
+            6,
+            "one provoking corner per face: {provoking:?}"
+        );
+    }
 }
