@@ -1,5 +1,6 @@
-// Draws the crowd: every bone of every agent as a lit box, read straight from the animation
-// pass's world matrices, the obstacles' walls as boxes, and the ground as a two-colour checker
+// Draws the crowd: the boxes of each agent's level of detail (one indirect draw a level, one
+// instance a body of the agents the cull pass listed for it, 8 vertices a box), lit and placed
+// by the animation pass's world matrices, the obstacles' walls as boxes, and the ground as a two-colour checker
 // on the crowd's square, set in darker surroundings. Colours come from src/render/scene.rs.
 // Layouts are defined once in Rust (src/render/layout.rs); a test checks these against them.
 
@@ -7,10 +8,16 @@ struct DrawParams {
     view_proj: mat4x4<f32>,
     // xyz: unit direction towards the light; w: ambient light.
     light: vec4<f32>,
-    bone_count: u32,
     joint_count: u32,
     ground_size: f32,
     checker_size: f32,
+    first_box: u32,
+    visible_offset: u32,
+    level: u32,
+    show_levels: u32,
+    far_vertices: u32,
+    // xyz: the camera's position (impostors turn to face it).
+    eye: vec4<f32>,
 }
 
 struct GpuBone {
@@ -31,6 +38,7 @@ struct Palette {
 struct Matrices { data: array<JointMatrix> }
 struct Bones { data: array<GpuBone> }
 struct Tints { data: array<vec4<f32>> }
+struct AgentList { data: array<u32> }
 
 var<immediate> params: DrawParams;
 @group(0) @binding(0) var<storage, read> matrices: Matrices;
@@ -39,6 +47,13 @@ var<immediate> params: DrawParams;
 @group(0) @binding(3) var<storage, read> palette: Palette;
 // Obstacle walls, in world space (their `joint` unused).
 @group(0) @binding(4) var<storage, read> walls: Bones;
+// The agents of each level, listed by the cull pass.
+@group(0) @binding(5) var<storage, read> visible: AgentList;
+
+// Colours of the levels near, middle and far, with --lod-colors.
+const LEVEL_COLORS: array<vec3<f32>, 3> = array<vec3<f32>, 3>(
+    vec3<f32>(0.25, 0.75, 0.30), vec3<f32>(0.95, 0.80, 0.20), vec3<f32>(0.85, 0.25, 0.25),
+);
 
 struct BoneOut {
     @builtin(position) clip: vec4<f32>,
@@ -63,19 +78,56 @@ const CORNER_NORMALS: array<vec3<f32>, 8> = array<vec3<f32>, 8>(
 
 @vertex
 fn bone_vertex(@builtin(vertex_index) vertex: u32, @builtin(instance_index) instance: u32) -> BoneOut {
-    let agent = instance / params.bone_count;
-    let bone = bones.data[instance % params.bone_count];
+    let agent = visible.data[params.visible_offset + instance];
+    let bone = bones.data[params.first_box + vertex / 8u];
+    let c = vertex % 8u;
     let rows = matrices.data[agent * params.joint_count + bone.joint].rows;
     let world_from_joint = transpose(mat4x4<f32>(rows[0], rows[1], rows[2], vec4<f32>(0.0, 0.0, 0.0, 1.0)));
-    let local = bone.center + rotate(bone.rotation, corner(vertex) * bone.size);
+    let local = bone.center + rotate(bone.rotation, corner(c) * bone.size);
     let world = world_from_joint * vec4<f32>(local, 1.0);
-    let face_normal = rotate(bone.rotation, CORNER_NORMALS[vertex]);
+    let face_normal = rotate(bone.rotation, CORNER_NORMALS[c]);
     let normal = normalize((world_from_joint * vec4<f32>(face_normal, 0.0)).xyz);
     let diffuse = max(dot(normal, params.light.xyz), 0.0);
     let light = params.light.w + (1.0 - params.light.w) * diffuse;
     var out: BoneOut;
     out.clip = params.view_proj * world;
-    out.color = bone.color.rgb * tints.data[agent].rgb * light;
+    var color = bone.color.rgb * tints.data[agent].rgb;
+    if params.show_levels != 0u {
+        color = LEVEL_COLORS[params.level];
+    }
+    out.color = color * light;
+    return out;
+}
+
+// The far level, all its bodies in one instance: each box of a body (trunk, legs) as an
+// upright quad turned to the camera, the box's width and height, at the box's centre; 4
+// vertices a quad, counter-clockwise from the lower left, indexed 0 1 2, 0 2 3, and a body's
+// quads numbered after the previous body's (render::draw::far_indices). Lit as a face towards
+// the camera.
+@vertex
+fn impostor_vertex(@builtin(vertex_index) vertex: u32, @builtin(instance_index) instance: u32) -> BoneOut {
+    let body_vertex = vertex % params.far_vertices;
+    let agent = visible.data[params.visible_offset + vertex / params.far_vertices];
+    let bone = bones.data[params.first_box + body_vertex / 4u];
+    let c = body_vertex % 4u;
+    let rows = matrices.data[agent * params.joint_count + bone.joint].rows;
+    let world_from_joint = transpose(mat4x4<f32>(rows[0], rows[1], rows[2], vec4<f32>(0.0, 0.0, 0.0, 1.0)));
+    let center = (world_from_joint * vec4<f32>(bone.center, 1.0)).xyz;
+    let scale = length(world_from_joint[1].xyz);
+    let toward_eye = vec3<f32>(params.eye.x - center.x, 0.0, params.eye.z - center.z);
+    let facing = normalize(select(toward_eye, vec3<f32>(0.0, 0.0, 1.0), dot(toward_eye, toward_eye) < 1e-8));
+    let right = vec3<f32>(facing.z, 0.0, -facing.x);
+    let corner = vec2<f32>(select(-0.5, 0.5, c == 1u || c == 2u), select(-0.5, 0.5, c >= 2u));
+    let world = center + (right * corner.x * bone.size.x + vec3<f32>(0.0, corner.y * bone.size.y, 0.0)) * scale;
+    let diffuse = max(dot(facing, params.light.xyz), 0.0);
+    let light = params.light.w + (1.0 - params.light.w) * diffuse;
+    var color = bone.color.rgb * tints.data[agent].rgb;
+    if params.show_levels != 0u {
+        color = LEVEL_COLORS[params.level];
+    }
+    var out: BoneOut;
+    out.clip = params.view_proj * vec4<f32>(world, 1.0);
+    out.color = color * light;
     return out;
 }
 

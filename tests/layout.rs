@@ -6,9 +6,10 @@
 use std::mem::{offset_of, size_of};
 
 use crowd::render::layout::{
-    animate, draw, motion, simulation, ContactDispatches, DrawParams, GpuAgent, GpuBone, GpuClip,
-    GpuContact, GpuGaitClip, GpuGroup, GpuMotionState, GpuObstacleVertex, GpuOrcaAgent, GpuPose,
-    GpuProgress, GpuStatus, GpuWave, JointMatrix, MotionParams, Palette, Params, SimParams,
+    animate, draw, motion, simulation, ContactDispatches, CullParams, DrawParams, GpuAgent,
+    GpuBone, GpuClip, GpuContact, GpuDrawArgs, GpuGaitClip, GpuGroup, GpuMotionState,
+    GpuObstacleVertex, GpuOrcaAgent, GpuPose, GpuProgress, GpuStatus, GpuWave, JointMatrix,
+    MotionParams, Palette, Params, SimParams,
 };
 use crowd::vk::descriptors::Binding;
 
@@ -60,6 +61,10 @@ fn bindings_match_the_wgsl_by_name_and_number() {
     assert_eq!(
         storage_bindings(&shader("motion.wgsl")),
         rust_bindings(&motion::BINDINGS)
+    );
+    assert_eq!(
+        storage_bindings(&shader("cull.wgsl")),
+        rust_bindings(&draw::CULL_BINDINGS)
     );
     for pass in ["orca.wgsl", "step.wgsl"] {
         assert_eq!(
@@ -193,10 +198,15 @@ fn draw_wgsl_structs_match_the_rust_layout() {
         [
             view_proj,
             light,
-            bone_count,
             joint_count,
             ground_size,
-            checker_size
+            checker_size,
+            first_box,
+            visible_offset,
+            level,
+            show_levels,
+            far_vertices,
+            eye
         ]
     );
     assert_layout!(
@@ -206,6 +216,60 @@ fn draw_wgsl_structs_match_the_rust_layout() {
     );
     assert_layout!(&module, Palette, [ground_light, ground_dark, surroundings]);
     assert_layout!(&module, JointMatrix, [rows]);
+}
+
+#[test]
+fn cull_wgsl_matches_the_rust_layout() {
+    let module = shader("cull.wgsl");
+    assert_layout!(
+        &module,
+        CullParams,
+        [
+            view_proj,
+            agent_count,
+            joint_count,
+            radius,
+            pixels_per_unit,
+            near_pixels,
+            middle_pixels,
+            far_pixels,
+            hysteresis,
+            far_indices,
+            pad0,
+            pad1,
+            pad2
+        ]
+    );
+    assert_layout!(
+        &module,
+        GpuDrawArgs,
+        [
+            index_count,
+            instance_count,
+            first_index,
+            vertex_offset,
+            first_instance
+        ]
+    );
+    let e = module
+        .entry_points
+        .iter()
+        .find(|e| e.name == draw::CULL_ENTRY.to_str().unwrap())
+        .expect("cull.wgsl has the cull entry point");
+    assert_eq!(e.workgroup_size, [draw::CULL_WORKGROUP_SIZE, 1, 1]);
+    for (name, level) in draw::LEVEL_CONSTANTS {
+        let (_, constant) = module
+            .constants
+            .iter()
+            .find(|(_, c)| c.name.as_deref() == Some(name))
+            .unwrap_or_else(|| panic!("no constant {name} in cull.wgsl"));
+        match module.global_expressions[constant.init] {
+            naga::Expression::Literal(naga::Literal::U32(v)) => {
+                assert_eq!(v, level.code(), "{name}")
+            }
+            ref other => panic!("{name} is not a u32 literal: {other:?}"),
+        }
+    }
 }
 
 #[test]

@@ -7,6 +7,7 @@ mod common;
 use crowd::anim::clip::Clip;
 use crowd::asset;
 use crowd::render::draw::checker_size;
+use crowd::render::lod::{BodyBoxes, LodSettings};
 use crowd::render::scene::{self, Camera};
 use crowd::render::{AnimatePass, DrawPass};
 use crowd::sim::crowd::{Agent, Crowd, CrowdConfig, Player};
@@ -22,10 +23,31 @@ fn render(
     width: u32,
     height: u32,
 ) -> Vec<u8> {
-    let animate = AnimatePass::new(ctx, crowd, false).unwrap();
-    let draw = DrawPass::new(
+    render_with(
         ctx,
-        crowd.skeleton(),
+        crowd,
+        t,
+        camera,
+        (width, height),
+        LodSettings::default(),
+    )
+    .0
+}
+
+/// Renders one frame at these levels of detail: its pixels, and the bodies drawn near, middle
+/// and far.
+fn render_with(
+    ctx: &GpuContext,
+    crowd: &Crowd,
+    t: f32,
+    camera: &Camera,
+    (width, height): (u32, u32),
+    lod: LodSettings,
+) -> (Vec<u8>, [u32; 3]) {
+    let animate = AnimatePass::new(ctx, crowd, false).unwrap();
+    let mut draw = DrawPass::new(
+        ctx,
+        &BodyBoxes::of_crowd(crowd),
         crowd.agents().len(),
         crowd.ground_size(),
         &[],
@@ -34,9 +56,9 @@ fn render(
         height,
     )
     .unwrap();
+    draw.set_lod(lod, false);
     draw.render(ctx, &animate, t, camera).unwrap();
-    let pixels = draw.pixels().to_vec();
-    pixels
+    (draw.pixels().to_vec(), draw.level_counts())
 }
 
 fn one_human(clip: &str) -> Crowd {
@@ -158,7 +180,28 @@ fn bones_ground_and_sky_are_where_the_cpu_says() {
             fov_y: 45f32.to_radians(),
         };
         let t = 0.0;
-        let pixels = render(ctx, &crowd, t, &camera, width, height);
+        let (pixels, levels) = render_with(
+            ctx,
+            &crowd,
+            t,
+            &camera,
+            (width, height),
+            LodSettings::default(),
+        );
+        assert_eq!(levels, [1, 0, 0], "a close-up is drawn at the near level");
+        // The near level is every bone box: the same picture as without levels of detail.
+        let (all_near, _) = render_with(
+            ctx,
+            &crowd,
+            t,
+            &camera,
+            (width, height),
+            LodSettings::ALL_NEAR,
+        );
+        assert!(
+            pixels == all_near,
+            "the near level differs from every bone drawn"
+        );
         let view_proj = camera.view_proj(width as f32 / height as f32);
         let world = crowd.animate(t);
         let light = camera.light_direction();

@@ -228,6 +228,20 @@ impl Clip {
     /// Checks that every joint stays within [`MAX_REACH`] of the origin in every pose the clip
     /// can make, keys and everything between them (see [`Skeleton::first_out_of_reach`]).
     pub fn check_reach(&self, skeleton: &Skeleton) -> Result<(), ClipError> {
+        let (offsets, scales, widest) = self.joint_extremes();
+        match skeleton.first_out_of_reach(&offsets, &scales) {
+            None => Ok(()),
+            Some(j) => Err(ClipError::OutOfReach {
+                joint: skeleton.joints()[j].name.clone(),
+                key: widest[j] + 1,
+                offset: offsets[j],
+            }),
+        }
+    }
+
+    /// For each joint, the largest length of its offset and the largest scale it takes over
+    /// the keys (and so over every pose between them), and the key with the longest offset.
+    pub fn joint_extremes(&self) -> (Vec<f32>, Vec<f32>, Vec<usize>) {
         let n = self.joint_count;
         let mut offsets = vec![0.0f32; n];
         let mut scales = vec![0.0f32; n];
@@ -241,14 +255,7 @@ impl Clip {
             }
             scales[j] = scales[j].max(t.scale.abs().max_element());
         }
-        match skeleton.first_out_of_reach(&offsets, &scales) {
-            None => Ok(()),
-            Some(j) => Err(ClipError::OutOfReach {
-                joint: skeleton.joints()[j].name.clone(),
-                key: widest[j] + 1,
-                offset: offsets[j],
-            }),
-        }
+        (offsets, scales, widest)
     }
 
     /// Time of the last key: the loop period of a looping clip.

@@ -270,6 +270,28 @@ impl Skeleton {
         None
     }
 
+    /// A radius about joint 0 (the first root) that every joint and bone box corner stays
+    /// within in every pose, given the same per-joint bounds as
+    /// [`Skeleton::first_out_of_reach`], in the units of the skeleton's model space. Another
+    /// root hangs from the model's origin, as joint 0 does: it is within both offsets of it.
+    pub fn reach_from_root(&self, max_offset: &[f32], max_scale: &[f32]) -> f32 {
+        let mut reach = vec![0.0f32; self.len()];
+        let mut scale = vec![1.0f32; self.len()];
+        let mut widest = 0.0f32;
+        for (j, joint) in self.joints.iter().enumerate() {
+            (reach[j], scale[j]) = match joint.parent {
+                Some(p) => (reach[p] + scale[p] * max_offset[j], scale[p] * max_scale[j]),
+                None if j == 0 => (0.0, max_scale[0]),
+                None => (max_offset[0] + max_offset[j], max_scale[j]),
+            };
+            let bone = joint
+                .bone
+                .map_or(0.0, |b| b.center.length() + b.size.length() / 2.0);
+            widest = widest.max(reach[j] + scale[j] * bone);
+        }
+        widest
+    }
+
     pub fn name(&self) -> &str {
         &self.name
     }

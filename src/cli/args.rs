@@ -9,6 +9,7 @@ use crowd::anim::clip::Clip;
 use crowd::anim::skeleton::Skeleton;
 use crowd::asset;
 use crowd::asset::import::{ImportOptions, UpAxis};
+use crowd::render::lod::LodSettings;
 use crowd::render::scene::CameraRig;
 use crowd::sim::scenario::Simulation;
 use crowd::sim::walkers::Walkers;
@@ -222,6 +223,10 @@ pub struct CameraArgs {
     /// followed anyway.
     #[arg(long, allow_negative_numbers = true, value_parser = values::whole::<usize>(0, u64::MAX, "an agent index"))]
     pub follow: Option<usize>,
+    /// Stand the camera in the crowd (2.5 m up, near its edge) looking along it, instead of
+    /// framing it from above.
+    #[arg(long, conflicts_with = "follow")]
+    pub inside: bool,
 }
 
 impl CameraArgs {
@@ -231,8 +236,62 @@ impl CameraArgs {
             height: self.height,
             distance: self.distance,
             follow: self.follow,
+            inside: self.inside,
         }
     }
+}
+
+/// Levels of detail, for `crowd render` and `crowd view`.
+#[derive(clap::Args, Clone)]
+pub struct LodArgs {
+    /// Levels of detail by an agent's height on screen: every bone box from NEAR pixels up,
+    /// merged boxes from MIDDLE, two boxes from FAR, nothing below.
+    #[arg(long, value_name = "NEAR,MIDDLE,FAR", default_value = "64,20,1.5", value_parser = parse_lod_pixels)]
+    pub lod_pixels: LodSettings,
+    /// Draw every agent in view with every bone box (no levels of detail).
+    #[arg(long, conflicts_with = "lod_pixels")]
+    pub no_lod: bool,
+    /// Colour each agent by its level of detail: green near, yellow middle, red far.
+    #[arg(long)]
+    pub lod_colors: bool,
+}
+
+impl LodArgs {
+    pub fn settings(&self) -> LodSettings {
+        if self.no_lod {
+            LodSettings::ALL_NEAR
+        } else {
+            self.lod_pixels
+        }
+    }
+}
+
+fn parse_lod_pixels(s: &str) -> Result<LodSettings, String> {
+    let sizes: Vec<f32> = s
+        .split(',')
+        .map(|v| v.trim().parse::<f32>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| {
+            format!(
+                "{} is not NEAR,MIDDLE,FAR in pixels, e.g. 64,20,1.5",
+                crowd::error::quoted(s)
+            )
+        })?;
+    let [near_pixels, middle_pixels, far_pixels] = sizes[..] else {
+        return Err(format!(
+            "{} gives {} sizes: give three, NEAR,MIDDLE,FAR in pixels, e.g. 64,20,1.5",
+            crowd::error::quoted(s),
+            sizes.len()
+        ));
+    };
+    let settings = LodSettings {
+        near_pixels,
+        middle_pixels,
+        far_pixels,
+        ..LodSettings::default()
+    };
+    settings.check()?;
+    Ok(settings)
 }
 
 /// The device's limits for a crowd, checked before anything is allocated for it.

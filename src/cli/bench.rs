@@ -13,6 +13,7 @@ use crowd::anim::fast::FastCrowd;
 use crowd::anim::matrix::JointMatrix;
 use crowd::anim::skeleton::Skeleton;
 use crowd::error::Error;
+use crowd::render::lod::BodyBoxes;
 use crowd::render::scene::CameraRig;
 use crowd::render::{AnimatePass, DrawPass};
 use crowd::sim::crowd::{Crowd, CrowdConfig};
@@ -262,7 +263,7 @@ pub fn run(
         let (w, h) = config.frame_size;
         let draw = DrawPass::new(
             ctx,
-            crowd.skeleton(),
+            &BodyBoxes::of_crowd(crowd),
             crowd.agents().len(),
             crowd.ground_size(),
             &[],

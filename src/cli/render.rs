@@ -8,11 +8,12 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use super::args::{
     check_crowd_fits, check_drawable, check_validation, parse_size, scenario_with_bodies,
-    CameraArgs, ClipArgs, GpuArgs, ScenarioArgs, SpeedArgs, Speeds,
+    CameraArgs, ClipArgs, GpuArgs, LodArgs, ScenarioArgs, SpeedArgs, Speeds,
 };
 use super::values;
 use crowd::anim::skeleton::Skeleton;
 use crowd::asset::output::GifWriter;
+use crowd::render::lod::BodyBoxes;
 use crowd::render::scene::{Camera, CameraRig, Followed};
 use crowd::render::simulation::SimulatedCrowd;
 use crowd::render::{AnimatePass, Animation, DrawPass, MotionPass};
@@ -62,6 +63,8 @@ pub struct RenderArgs {
     pub seed: u64,
     #[command(flatten)]
     pub camera: CameraArgs,
+    #[command(flatten)]
+    pub lod: LodArgs,
     #[command(flatten)]
     pub gpu: GpuArgs,
 }
@@ -123,15 +126,15 @@ pub fn run(job: &RenderArgs) -> Result<()> {
         job.size.0,
         job.size.1
     );
-    let (skeleton, ground_size) = (scene.skeleton().clone(), scene.ground_size());
+    let (bodies, ground_size) = (scene.bodies(), scene.ground_size());
     let walls = match &scene {
         Scene::Scenario(sim) => crowd::render::scene::wall_boxes(sim.obstacle_polygons()),
         _ => Vec::new(),
     };
     let mut passes = Passes::new(&ctx, scene)?;
-    let draw = DrawPass::new(
+    let mut draw = DrawPass::new(
         &ctx,
-        &skeleton,
+        &bodies,
         humans,
         ground_size,
         &walls,
@@ -139,6 +142,7 @@ pub fn run(job: &RenderArgs) -> Result<()> {
         job.size.0,
         job.size.1,
     )?;
+    draw.set_lod(job.lod.settings(), job.lod.lod_colors);
     let result = render_frames(job, gif.as_deref(), &ctx, &mut passes, &draw);
     drop((draw, passes));
     let stats = match (result, &gif) {
@@ -170,6 +174,12 @@ pub fn run(job: &RenderArgs) -> Result<()> {
         ms(median(&mut compute)),
         ms(median(&mut draw_times)),
         job.frames
+    );
+    let [near, middle, far] = stats.levels;
+    println!(
+        "levels      near {near}, middle {middle}, far {far}, not drawn {} (out of view or under {} px; last frame)",
+        humans as u32 - near - middle - far,
+        job.lod.settings().far_pixels
     );
     println!(
         "encoding    PNG {:.1} ms per frame{}",
@@ -206,6 +216,8 @@ struct RenderStats {
     draw_ns: Vec<f64>,
     png_s: f64,
     gif_s: f64,
+    /// Bodies drawn near, middle and far in the last frame.
+    levels: [u32; 3],
 }
 
 /// What is drawn: agents playing clips, or a walking crowd.
@@ -221,6 +233,14 @@ impl Scene {
             Scene::Clips(crowd) => crowd.skeleton(),
             Scene::Walking(walkers) => walkers.skeleton(),
             Scene::Scenario(sim) => sim.bodies().expect("with bodies").skeleton(),
+        }
+    }
+
+    fn bodies(&self) -> BodyBoxes {
+        match self {
+            Scene::Clips(crowd) => BodyBoxes::of_crowd(crowd),
+            Scene::Walking(walkers) => BodyBoxes::of_walkers(walkers),
+            Scene::Scenario(sim) => BodyBoxes::of_walkers(sim.bodies().expect("with bodies")),
         }
     }
 
@@ -350,6 +370,7 @@ fn render_frames(
         let timing = draw.render(ctx, passes.animation(), t, &camera)?;
         stats.compute_ns.extend(timing.compute_ns);
         stats.draw_ns.extend(timing.draw_ns);
+        stats.levels = draw.level_counts();
         let started = Instant::now();
         let path = job.out.join(crowd::asset::output::frame_name(frame));
         crowd::asset::output::write_png(&path, draw.width(), draw.height(), draw.pixels())?;

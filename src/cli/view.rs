@@ -5,8 +5,8 @@ use std::path::PathBuf;
 use anyhow::{bail, Result};
 
 use super::args::{
-    check_drawable, parse_size, scenario_with_bodies, ClipArgs, GpuArgs, ScenarioArgs, SpeedArgs,
-    Speeds,
+    check_drawable, parse_size, scenario_with_bodies, ClipArgs, GpuArgs, LodArgs, ScenarioArgs,
+    SpeedArgs, Speeds,
 };
 use super::values;
 use crowd::sim::crowd::{Crowd, CrowdConfig};
@@ -39,6 +39,8 @@ pub struct ViewArgs {
     /// Write the last frame to this PNG file when the window closes.
     #[arg(long, value_parser = values::path)]
     pub screenshot: Option<PathBuf>,
+    #[command(flatten)]
+    pub lod: LodArgs,
     #[command(flatten)]
     pub gpu: GpuArgs,
 }
@@ -76,6 +78,8 @@ pub fn run(args: &ViewArgs) -> Result<()> {
         size: args.size,
         script,
         screenshot: args.screenshot.clone(),
+        lod: args.lod.settings(),
+        show_levels: args.lod.lod_colors,
     })?;
     println!(
         "presented   {} frames; swapchain built {} times",

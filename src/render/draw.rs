@@ -1,15 +1,16 @@
-//! The draw pass: every bone of every agent as an instanced box, read in the vertex shader
-//! straight from the animation pass's output buffer (no copy through the CPU), over a
-//! two-colour ground, into an offscreen RGBA8 target with a depth buffer, copied back to the
-//! host for writing images.
+//! The draw pass: a cull pass in compute picks each agent's level of detail and lists the
+//! agents in view (render::lod, shaders/cull.wgsl); then each level is one indirect, instanced
+//! draw of its boxes, placed in the vertex shader straight from the animation pass's output
+//! buffer (nothing of the crowd goes through the CPU), over a two-colour ground, into an
+//! offscreen RGBA8 target with a depth buffer, copied back to the host for writing images.
 
 use ash::vk;
 
 use super::animate::Animation;
 use super::layout::draw as slots;
-use super::layout::{DrawParams, GpuBone, Palette};
+use super::layout::{CullParams, DrawParams, GpuBone, GpuDrawArgs, Palette};
+use super::lod::{self, BodyBoxes, Level, LodSettings};
 use super::shaders;
-use crate::anim::skeleton::Skeleton;
 use crate::render::scene::{self, Camera};
 use crate::vk::barrier::{self, ImageUse, Scope};
 use crate::vk::buffer::{Buffer, Location};
@@ -27,6 +28,45 @@ const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
 /// provoking corner, which starts no other face's, so with flat shading the vertex shader
 /// runs 8 times a box and each face keeps its own normal (`CORNER_NORMALS` in draw.wgsl).
 pub const BOX_INDICES: [u16; 36] = box_indices();
+
+/// An impostor quad's two triangles of its 4 corners (`impostor_vertex` in draw.wgsl).
+pub const QUAD_INDICES: [u16; 6] = [0, 1, 2, 0, 2, 3];
+
+/// The indices of one body at `level` of `boxes` boxes: each box's (at the far level each
+/// quad's) triangles, its vertices numbered after the previous box's. A near or middle body is
+/// one instance of them; far bodies, of only 8 vertices, are one instance together
+/// ([`far_indices`]), as tiny instances waste a GPU's vertex batches.
+pub fn body_indices(level: Level, boxes: usize) -> Vec<u32> {
+    let (shape, corners) = match level {
+        Level::Far => (&QUAD_INDICES[..], 4),
+        _ => (&BOX_INDICES[..], 8),
+    };
+    (0..boxes as u32)
+        .flat_map(|b| shape.iter().map(move |&i| b * corners + u32::from(i)))
+        .collect()
+}
+
+/// The far level's indices for `agents` bodies of `boxes` quads: body `k`'s vertices follow
+/// body `k - 1`'s.
+pub fn far_indices(agents: usize, boxes: usize) -> Vec<u32> {
+    let body = body_indices(Level::Far, boxes);
+    let vertices = 4 * boxes as u32;
+    (0..agents as u32)
+        .flat_map(|k| body.iter().map(move |&i| k * vertices + i))
+        .collect()
+}
+
+/// Bodies drawn at each drawn level by these draw arguments.
+fn bodies_drawn(args: &[GpuDrawArgs], far_indices_per_body: u32) -> [u32; 3] {
+    [
+        args[0].instance_count,
+        args[1].instance_count,
+        args[2]
+            .index_count
+            .checked_div(far_indices_per_body)
+            .unwrap_or(0),
+    ]
+}
 
 /// Each face's corners counter-clockwise from outside, its provoking corner first:
 /// +x, -x, +y, -y, +z, -z.
@@ -56,7 +96,10 @@ const fn box_indices() -> [u16; 36] {
 }
 
 pub struct DrawPass {
+    cull_pipeline: Owned<vk::Pipeline>,
+    cull_layout: Owned<vk::PipelineLayout>,
     bone_pipeline: Owned<vk::Pipeline>,
+    impostor_pipeline: Owned<vk::Pipeline>,
     ground_pipeline: Owned<vk::Pipeline>,
     wall_pipeline: Owned<vk::Pipeline>,
     pipeline_layout: Owned<vk::PipelineLayout>,
@@ -66,13 +109,25 @@ pub struct DrawPass {
     _walls: Buffer,
     box_indices: Buffer,
     wall_count: u32,
+    /// Per level: where its boxes start in the bones buffer, and how many a body has.
+    level_boxes: [(u32, u32); 3],
+    /// Per level: where its indices start in the body index buffer, and how many a body has.
+    level_indices: [(u32, u32); 3],
+    body_indices: Buffer,
+    radius: f32,
+    lod: LodSettings,
+    show_levels: bool,
+    _visible: Buffer,
+    _levels: Buffer,
+    draw_args: Buffer,
+    /// The last frame's draw arguments, copied with its pixels.
+    args_readback: Buffer,
     /// Per-agent colour multipliers; the viewer highlights the selected agent.
     tints: Buffer,
     _palette: Buffer,
     color: Image,
     depth: Image,
     readback: Buffer,
-    bone_count: u32,
     agent_count: u32,
     joint_count: u32,
     ground_size: f32,
@@ -95,12 +150,12 @@ pub fn check_image_size(ctx: &GpuContext, width: u32, height: u32) -> Result<(),
 }
 
 impl DrawPass {
-    /// Draws `agents` bodies of `skeleton` from the matrices `animation` writes, on a ground
-    /// of side `ground_size`, with the obstacles' `walls`.
+    /// Draws `agents` of `bodies` from the matrices `animation` writes, on a ground of side
+    /// `ground_size`, with the obstacles' `walls`, at the default levels of detail.
     #[allow(clippy::too_many_arguments)]
     pub fn new(
         ctx: &GpuContext,
-        skeleton: &Skeleton,
+        bodies: &BodyBoxes,
         agents: usize,
         ground_size: f32,
         walls: &[scene::WallBox],
@@ -112,22 +167,28 @@ impl DrawPass {
             return Err(GpuError::NeedsVulkan13(ctx.device_name()));
         }
         check_image_size(ctx, width, height)?;
-        let bones: Vec<GpuBone> = scene::bone_colors(skeleton)
-            .into_iter()
-            .map(|(j, color)| {
-                let b = skeleton.joints()[j]
-                    .bone
-                    .expect("bone_colors lists joints with boxes");
-                GpuBone {
-                    center: b.center.to_array(),
-                    joint: j as u32,
-                    size: b.size.to_array(),
-                    pad: 0,
-                    rotation: b.rotation.to_array(),
-                    color,
-                }
-            })
-            .collect();
+        let mut bones: Vec<GpuBone> = Vec::new();
+        let mut indices: Vec<u32> = Vec::new();
+        let mut level_boxes = [(0, 0); 3];
+        let mut level_indices = [(0, 0); 3];
+        for level in Level::DRAWN {
+            let boxes = bodies.level(level);
+            level_boxes[level as usize] = (bones.len() as u32, boxes.len() as u32);
+            let body = body_indices(level, boxes.len());
+            level_indices[level as usize] = (indices.len() as u32, body.len() as u32);
+            match level {
+                Level::Far => indices.extend(far_indices(agents, boxes.len())),
+                _ => indices.extend(body),
+            }
+            bones.extend(boxes.iter().map(|b| GpuBone {
+                center: b.center.to_array(),
+                joint: b.joint as u32,
+                size: b.size.to_array(),
+                pad: 0,
+                rotation: b.rotation.to_array(),
+                color: b.color,
+            }));
+        }
         let tints: Vec<[f32; 4]> = (0..agents).map(scene::agent_tint).collect();
         let palette = Palette {
             ground_light: scene::GROUND_LIGHT,
@@ -163,6 +224,41 @@ impl DrawPass {
             vk::BufferUsageFlags::INDEX_BUFFER,
             &BOX_INDICES,
         )?;
+        let body_indices = Buffer::with_data(
+            ctx,
+            "body indices",
+            vk::BufferUsageFlags::INDEX_BUFFER,
+            &indices,
+        )?;
+        let agent_slots = 4 * agents as u64 * Level::DRAWN.len() as u64;
+        // Both are read back by tests (DrawPass::read_drawn).
+        let readable = storage | vk::BufferUsageFlags::TRANSFER_SRC;
+        let visible = Buffer::new(
+            ctx,
+            "visible agents",
+            agent_slots,
+            readable,
+            Location::Device,
+        )?;
+        let levels =
+            Buffer::with_data(ctx, "agent levels", readable, &vec![lod::NO_LEVEL; agents])?;
+        let draw_args = Buffer::new(
+            ctx,
+            "level draw arguments",
+            std::mem::size_of::<[GpuDrawArgs; 3]>() as u64,
+            storage
+                | vk::BufferUsageFlags::INDIRECT_BUFFER
+                | vk::BufferUsageFlags::TRANSFER_DST
+                | vk::BufferUsageFlags::TRANSFER_SRC,
+            Location::Device,
+        )?;
+        let args_readback = Buffer::new(
+            ctx,
+            "level draw arguments readback",
+            draw_args.size,
+            vk::BufferUsageFlags::TRANSFER_DST,
+            Location::Host,
+        )?;
         let extent = vk::Extent2D { width, height };
         let color = Image::new(
             ctx,
@@ -195,10 +291,28 @@ impl DrawPass {
             (slots::TINTS, &tints),
             (slots::PALETTE, &palette),
             (slots::WALLS, &wall_buffer),
+            (slots::VISIBLE, &visible),
+            (slots::DRAW_ARGS, &draw_args),
+            (slots::LEVELS, &levels),
         ];
-        let descriptors = StorageSet::new(ctx, "draw", stages, &bound)?;
+        let descriptors =
+            StorageSet::new(ctx, "draw", stages | vk::ShaderStageFlags::COMPUTE, &bound)?;
         let pipeline_layout =
             descriptors.pipeline_layout(ctx, "draw", stages, std::mem::size_of::<DrawParams>())?;
+        let cull_layout = descriptors.pipeline_layout(
+            ctx,
+            "cull",
+            vk::ShaderStageFlags::COMPUTE,
+            std::mem::size_of::<CullParams>(),
+        )?;
+        let cull_module = shader::create_module(ctx, "cull.wgsl", shaders::CULL_SPV)?;
+        let cull_pipeline = shader::compute_pipeline(
+            ctx,
+            *cull_module,
+            *cull_layout,
+            slots::CULL_ENTRY,
+            "cull pipeline",
+        )?;
         let module = shader::create_module(ctx, "draw.wgsl", shaders::DRAW_SPV)?;
         let pipeline = |vertex, fragment, cull, label| {
             let pipeline = create_pipeline(ctx, *module, *pipeline_layout, vertex, fragment, cull)?;
@@ -210,6 +324,12 @@ impl DrawPass {
             slots::BONE_FRAGMENT,
             vk::CullModeFlags::BACK,
             "bone pipeline",
+        )?;
+        let impostor_pipeline = pipeline(
+            slots::IMPOSTOR_VERTEX,
+            slots::BONE_FRAGMENT,
+            vk::CullModeFlags::NONE,
+            "impostor pipeline",
         )?;
         let ground_pipeline = pipeline(
             slots::GROUND_VERTEX,
@@ -224,12 +344,25 @@ impl DrawPass {
             "wall pipeline",
         )?;
         Ok(DrawPass {
+            cull_pipeline,
+            cull_layout,
             bone_pipeline,
+            impostor_pipeline,
             ground_pipeline,
             wall_pipeline,
             _walls: wall_buffer,
             box_indices,
             wall_count: wall_boxes.len() as u32,
+            level_boxes,
+            level_indices,
+            body_indices,
+            radius: bodies.radius(),
+            lod: LodSettings::default(),
+            show_levels: false,
+            _visible: visible,
+            _levels: levels,
+            draw_args,
+            args_readback,
             pipeline_layout,
             descriptors,
             timer: Timer::new(ctx, "draw timestamps", FRAMES_IN_FLIGHT)?,
@@ -239,11 +372,63 @@ impl DrawPass {
             color,
             depth,
             readback,
-            bone_count: bones.len() as u32,
             agent_count: agents as u32,
-            joint_count: skeleton.len() as u32,
+            joint_count: bodies.joint_count() as u32,
             ground_size,
         })
+    }
+
+    /// The levels of detail from the next frame on, and whether bodies are coloured by level.
+    pub fn set_lod(&mut self, lod: LodSettings, show_levels: bool) {
+        self.lod = lod;
+        self.show_levels = show_levels;
+    }
+
+    pub fn lod(&self) -> LodSettings {
+        self.lod
+    }
+
+    /// Bodies drawn at the near, middle and far levels in the last frame copied to the host.
+    pub fn level_counts(&self) -> [u32; 3] {
+        bodies_drawn(
+            bytemuck::cast_slice(self.args_readback.read()),
+            self.level_indices[2].1,
+        )
+    }
+
+    /// The agents the last frame drew at each drawn level, in ascending order, and each
+    /// agent's level code (render::lod::Level, or lod::NO_LEVEL before any frame), read back.
+    pub fn read_drawn(&self, ctx: &GpuContext) -> Result<([Vec<u32>; 3], Vec<u32>), GpuError> {
+        let host = |label, from: &Buffer| {
+            Buffer::new(
+                ctx,
+                label,
+                from.size,
+                vk::BufferUsageFlags::TRANSFER_DST,
+                Location::Host,
+            )
+        };
+        let (visible, levels, args) = (
+            host("visible agents readback", &self._visible)?,
+            host("agent levels readback", &self._levels)?,
+            host("level draw arguments readback", &self.draw_args)?,
+        );
+        ctx.submit_and_wait(|cmd| {
+            self._visible.record_read_back(ctx, cmd, &visible);
+            self._levels.record_read_back(ctx, cmd, &levels);
+            self.draw_args.record_read_back(ctx, cmd, &args);
+        })?;
+        let lists: &[u32] = bytemuck::cast_slice(visible.read());
+        let drawn_args: &[GpuDrawArgs] = bytemuck::cast_slice(args.read());
+        let slots = self.agent_count as usize;
+        let counts = bodies_drawn(drawn_args, self.level_indices[2].1);
+        let drawn = [0, 1, 2].map(|level| {
+            let count = counts[level] as usize;
+            let mut agents = lists[level * slots..level * slots + count].to_vec();
+            agents.sort_unstable();
+            agents
+        });
+        Ok((drawn, bytemuck::cast_slice(levels.read()).to_vec()))
     }
 
     pub fn width(&self) -> u32 {
@@ -288,12 +473,20 @@ impl DrawPass {
                 .view_proj(extent.width as f32 / extent.height as f32)
                 .to_cols_array_2d(),
             light: camera.light_direction().extend(scene::AMBIENT).to_array(),
-            bone_count: self.bone_count,
             joint_count: self.joint_count,
             ground_size: self.ground_size,
             checker_size: checker_size(self.ground_size),
+            first_box: 0,
+            visible_offset: 0,
+            level: 0,
+            show_levels: u32::from(self.show_levels),
+            far_vertices: 4 * self.level_boxes[2].1,
+            eye: camera.eye.extend(1.0).to_array(),
         };
         animation.record(ctx, cmd, t, slot);
+        // Drawing is timed from the cull pass on.
+        self.timer.start(ctx, cmd, slot);
+        self.record_cull(ctx, cmd, camera);
         self.record_draw(ctx, cmd, slot, &params, to_host);
     }
 
@@ -324,6 +517,74 @@ impl DrawPass {
         *self.color.image
     }
 
+    /// Records the cull pass: the draw arguments reset, then each agent's level and, in view,
+    /// its place in its level's list.
+    fn record_cull(&self, ctx: &GpuContext, cmd: vk::CommandBuffer, camera: &Camera) {
+        let extent = self.color.extent;
+        let cull = CullParams {
+            view_proj: camera
+                .view_proj(extent.width as f32 / extent.height as f32)
+                .to_cols_array_2d(),
+            agent_count: self.agent_count,
+            joint_count: self.joint_count,
+            radius: self.radius,
+            pixels_per_unit: camera.pixels_per_unit(extent.height),
+            near_pixels: self.lod.near_pixels,
+            middle_pixels: self.lod.middle_pixels,
+            far_pixels: self.lod.far_pixels,
+            hysteresis: self.lod.hysteresis,
+            far_indices: self.level_indices[2].1,
+            pad0: 0,
+            pad1: 0,
+            pad2: 0,
+        };
+        // Near and middle count instances; far counts indices, in one instance.
+        let args = Level::DRAWN.map(|level| {
+            let (first_index, per_body) = self.level_indices[level as usize];
+            let far = level == Level::Far;
+            GpuDrawArgs {
+                index_count: if far { 0 } else { per_body },
+                instance_count: u32::from(far),
+                first_index,
+                vertex_offset: 0,
+                first_instance: 0,
+            }
+        });
+        // The last frame's draws, its copy of the arguments and its cull are done with the
+        // lists and arguments, and the animation's matrices are written, before the reset.
+        barrier::memory(
+            ctx,
+            cmd,
+            Scope::INDIRECT_READ
+                .and(Scope::VERTEX_READ)
+                .and(Scope::TRANSFER_READ)
+                .and(Scope::COMPUTE_WRITE),
+            Scope::TRANSFER_WRITE.and(Scope::COMPUTE_READ_WRITE),
+        );
+        // SAFETY: `cmd` is recording outside rendering; the buffer has TRANSFER_DST usage and
+        // holds the three commands.
+        unsafe {
+            ctx.device.cmd_update_buffer(
+                cmd,
+                *self.draw_args.buffer,
+                0,
+                bytemuck::cast_slice(&args),
+            )
+        };
+        barrier::memory(ctx, cmd, Scope::TRANSFER_WRITE, Scope::COMPUTE_READ_WRITE);
+        shader::Dispatch {
+            pipeline: *self.cull_pipeline,
+            layout: *self.cull_layout,
+            set: self.descriptors.set,
+            push: bytemuck::bytes_of(&cull),
+        }
+        .record(
+            ctx,
+            cmd,
+            self.agent_count.div_ceil(slots::CULL_WORKGROUP_SIZE),
+        );
+    }
+
     /// Records the draw into `cmd`, which is recording outside rendering; the objects it uses
     /// belong to this pass, which outlives the submission.
     fn record_draw(
@@ -336,9 +597,17 @@ impl DrawPass {
     ) {
         let d = &ctx.device;
         let extent = self.color.extent;
-        // The compute shader's matrices are read by the vertex shader; the previous frame's
-        // copy and depth writes finish before this frame overwrites the targets.
-        barrier::memory(ctx, cmd, Scope::COMPUTE_WRITE, Scope::VERTEX_READ);
+        // The compute passes' matrices, lists and arguments are read by the draws and the
+        // copy; the previous frame's copy and depth writes finish before this frame
+        // overwrites the targets.
+        barrier::memory(
+            ctx,
+            cmd,
+            Scope::COMPUTE_WRITE,
+            Scope::VERTEX_READ
+                .and(Scope::INDIRECT_READ)
+                .and(Scope::TRANSFER_READ),
+        );
         barrier::image(
             ctx,
             cmd,
@@ -364,7 +633,6 @@ impl DrawPass {
                 Scope::DEPTH_READ_WRITE,
             ),
         );
-        self.timer.start(ctx, cmd, slot);
         // SAFETY: `cmd` is recording (see above); the targets are in the layouts the barriers
         // just set, and every bound object belongs to this pass.
         unsafe {
@@ -420,20 +688,43 @@ impl DrawPass {
                 &[self.descriptors.set],
                 &[],
             );
-            d.cmd_push_constants(
-                cmd,
-                *self.pipeline_layout,
-                vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT,
-                0,
-                bytemuck::bytes_of(params),
-            );
+            let push = |params: &DrawParams| {
+                d.cmd_push_constants(
+                    cmd,
+                    *self.pipeline_layout,
+                    vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT,
+                    0,
+                    bytemuck::bytes_of(params),
+                )
+            };
+            push(params);
             d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, *self.ground_pipeline);
             d.cmd_draw(cmd, 6, 1, 0, 0);
-            let indices = BOX_INDICES.len() as u32;
-            d.cmd_bind_index_buffer(cmd, *self.box_indices.buffer, 0, vk::IndexType::UINT16);
-            d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, *self.bone_pipeline);
-            d.cmd_draw_indexed(cmd, indices, self.agent_count * self.bone_count, 0, 0, 0);
+            d.cmd_bind_index_buffer(cmd, *self.body_indices.buffer, 0, vk::IndexType::UINT32);
+            let stride = std::mem::size_of::<GpuDrawArgs>() as u32;
+            for level in Level::DRAWN {
+                let pipeline = match level {
+                    Level::Far => *self.impostor_pipeline,
+                    _ => *self.bone_pipeline,
+                };
+                d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline);
+                push(&DrawParams {
+                    first_box: self.level_boxes[level as usize].0,
+                    visible_offset: level.code() * self.agent_count,
+                    level: level.code(),
+                    ..*params
+                });
+                d.cmd_draw_indexed_indirect(
+                    cmd,
+                    *self.draw_args.buffer,
+                    u64::from(level.code() * stride),
+                    1,
+                    stride,
+                );
+            }
             if self.wall_count > 0 {
+                let indices = BOX_INDICES.len() as u32;
+                d.cmd_bind_index_buffer(cmd, *self.box_indices.buffer, 0, vk::IndexType::UINT16);
                 d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, *self.wall_pipeline);
                 d.cmd_draw_indexed(cmd, indices, self.wall_count, 0, 0, 0);
             }
@@ -476,6 +767,12 @@ impl DrawPass {
                 &region,
             )
         };
+        self.draw_args.record_copy(
+            ctx,
+            cmd,
+            &self.args_readback,
+            vk::BufferCopy::default().size(self.draw_args.size),
+        );
         barrier::memory(ctx, cmd, Scope::TRANSFER_WRITE, Scope::HOST_READ);
     }
 

@@ -334,19 +334,39 @@ pub mod draw {
     pub const TINTS: Binding = Binding::new(2, "tints");
     pub const PALETTE: Binding = Binding::new(3, "palette");
     pub const WALLS: Binding = Binding::new(4, "walls");
-    pub const BINDINGS: [Binding; 5] = [MATRICES, BONES, TINTS, PALETTE, WALLS];
+    /// The agents drawn at each level, `agent_count` slots a level (written by the cull pass).
+    pub const VISIBLE: Binding = Binding::new(5, "visible");
+    /// One `VkDrawIndexedIndirectCommand` a drawn level (written by the cull pass).
+    pub const DRAW_ARGS: Binding = Binding::new(6, "draw_args");
+    /// Each agent's level last frame, for hysteresis.
+    pub const LEVELS: Binding = Binding::new(7, "levels");
+    /// What draw.wgsl declares.
+    pub const BINDINGS: [Binding; 6] = [MATRICES, BONES, TINTS, PALETTE, WALLS, VISIBLE];
+    /// What cull.wgsl declares.
+    pub const CULL_BINDINGS: [Binding; 4] = [MATRICES, VISIBLE, DRAW_ARGS, LEVELS];
 
     pub const BONE_VERTEX: &std::ffi::CStr = c"bone_vertex";
     pub const BONE_FRAGMENT: &std::ffi::CStr = c"bone_fragment";
     pub const GROUND_VERTEX: &std::ffi::CStr = c"ground_vertex";
     pub const GROUND_FRAGMENT: &std::ffi::CStr = c"ground_fragment";
     pub const WALL_VERTEX: &std::ffi::CStr = c"wall_vertex";
-    pub const ENTRY_POINTS: [&std::ffi::CStr; 5] = [
+    pub const IMPOSTOR_VERTEX: &std::ffi::CStr = c"impostor_vertex";
+    pub const ENTRY_POINTS: [&std::ffi::CStr; 6] = [
         BONE_VERTEX,
+        IMPOSTOR_VERTEX,
         BONE_FRAGMENT,
         GROUND_VERTEX,
         GROUND_FRAGMENT,
         WALL_VERTEX,
+    ];
+    pub const CULL_ENTRY: &std::ffi::CStr = c"cull";
+    pub const CULL_WORKGROUP_SIZE: u32 = 64;
+    /// The level codes as cull.wgsl names them (render::lod::Level).
+    pub const LEVEL_CONSTANTS: [(&str, crate::render::lod::Level); 4] = [
+        ("LEVEL_NEAR", crate::render::lod::Level::Near),
+        ("LEVEL_MIDDLE", crate::render::lod::Level::Middle),
+        ("LEVEL_FAR", crate::render::lod::Level::Far),
+        ("LEVEL_HIDDEN", crate::render::lod::Level::Hidden),
     ];
 }
 
@@ -498,10 +518,56 @@ pub struct DrawParams {
     pub view_proj: [[f32; 4]; 4],
     /// xyz: unit direction towards the light; w: ambient light.
     pub light: [f32; 4],
-    pub bone_count: u32,
     pub joint_count: u32,
     pub ground_size: f32,
     pub checker_size: f32,
+    /// Where the drawn level's boxes start in the bones buffer.
+    pub first_box: u32,
+    /// Where the level's agents start in the visible list.
+    pub visible_offset: u32,
+    /// The level drawn (render::lod::Level code).
+    pub level: u32,
+    /// 1: colour each body by its level instead of its parts.
+    pub show_levels: u32,
+    /// Vertices a body at the far level: 4 a quad.
+    pub far_vertices: u32,
+    /// xyz: the camera's position, which impostors face.
+    pub eye: [f32; 4],
+}
+
+/// Push constants of the cull pass.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable)]
+pub struct CullParams {
+    pub view_proj: [[f32; 4]; 4],
+    pub agent_count: u32,
+    pub joint_count: u32,
+    /// Metres about joint 0 that a body stays within (render::lod::BodyBoxes::radius).
+    pub radius: f32,
+    /// Pixels of one metre seen from one metre away.
+    pub pixels_per_unit: f32,
+    pub near_pixels: f32,
+    pub middle_pixels: f32,
+    pub far_pixels: f32,
+    pub hysteresis: f32,
+    /// Indices a far body takes in the far level's one draw.
+    pub far_indices: u32,
+    pub pad0: u32,
+    pub pad1: u32,
+    pub pad2: u32,
+}
+
+/// `VkDrawIndexedIndirectCommand`: one drawn level's arguments.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable, PartialEq, Eq)]
+pub struct GpuDrawArgs {
+    /// Far: the far bodies' indices.
+    pub index_count: u32,
+    /// Near and middle: one instance a body.
+    pub instance_count: u32,
+    pub first_index: u32,
+    pub vertex_offset: i32,
+    pub first_instance: u32,
 }
 
 /// A bone box to draw: which joint carries it, where in the joint's space, and its colour.

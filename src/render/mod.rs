@@ -6,6 +6,7 @@
 pub mod animate;
 pub mod draw;
 pub mod layout;
+pub mod lod;
 pub mod motion;
 pub mod poses;
 pub mod scene;

@@ -145,6 +145,8 @@ pub struct CameraRig {
     pub distance: Option<f32>,
     /// Follow this agent (by index) rather than frame the whole crowd.
     pub follow: Option<usize>,
+    /// Stand in the crowd looking along it rather than frame it from above.
+    pub inside: bool,
 }
 
 /// The agent a camera follows: where its root is, which way it faces and how tall it is.
@@ -192,6 +194,16 @@ impl CameraRig {
                     fov_y: 40f32.to_radians(),
                 }
             }
+            None if self.inside => {
+                let orbit = self.orbit.unwrap_or(30.0).to_radians();
+                let toward_eye = Vec3::new(orbit.sin(), 0.0, orbit.cos());
+                let distance = self.distance.unwrap_or(0.45 * ground_size);
+                Camera {
+                    eye: toward_eye * distance + Vec3::Y * self.height.unwrap_or(2.5),
+                    target: -toward_eye * distance + Vec3::Y,
+                    fov_y: 50f32.to_radians(),
+                }
+            }
             None => {
                 let orbit = self.orbit.unwrap_or(30.0).to_radians();
                 let distance = self.distance.unwrap_or(0.9 * ground_size);
@@ -212,6 +224,11 @@ impl Camera {
         let back = (self.eye - self.target).normalize();
         let left = Vec3::Y.cross(back).normalize_or_zero();
         (back + Vec3::Y * 1.2 + left * 0.5).normalize()
+    }
+
+    /// Pixels on an image `height` pixels tall of one metre seen face-on from one metre away.
+    pub fn pixels_per_unit(&self, height: u32) -> f32 {
+        height as f32 / 2.0 / (self.fov_y / 2.0).tan()
     }
 
     /// World to Vulkan clip space (y down, depth 0..1) for an image of this aspect ratio.

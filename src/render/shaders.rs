@@ -3,6 +3,9 @@
 /// `shaders/animate.wgsl`, entry point `animate`.
 pub const ANIMATE_SPV: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/animate.spv"));
 
+/// `shaders/cull.wgsl`, entry point `cull`.
+pub const CULL_SPV: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/cull.spv"));
+
 /// `shaders/draw.wgsl`, entry points `bone_vertex`, `bone_fragment`, `ground_vertex`,
 /// `ground_fragment`.
 pub const DRAW_SPV: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/draw.spv"));

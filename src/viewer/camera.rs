@@ -59,6 +59,7 @@ impl OrbitCamera {
             height: None,
             distance: None,
             follow: self.follow.then_some(selected),
+            inside: false,
         };
         let mut camera = frame(&rig);
         let offset = (camera.eye - camera.target) * self.zoom;

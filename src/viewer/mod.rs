@@ -55,6 +55,9 @@ pub struct ViewOptions {
     pub script: Option<Vec<ScriptStep>>,
     /// Write the last frame to this PNG file when the window closes.
     pub screenshot: Option<std::path::PathBuf>,
+    /// Levels of detail, and whether agents are coloured by theirs.
+    pub lod: crate::render::lod::LodSettings,
+    pub show_levels: bool,
 }
 
 /// What a viewing session did, printed when it ends (tests read it).

@@ -13,6 +13,7 @@ use super::presenter::{Presented, Presenter};
 use super::steering::{clip_key, HeldKeys};
 use super::{Result, ViewOptions, ViewReport, ViewScene, ViewerError, WalkReport};
 use crate::render::layout::GpuMotionState;
+use crate::render::lod::{BodyBoxes, LodSettings};
 use crate::render::scene::{agent_tint, Camera, CameraRig, Followed};
 use crate::render::{AnimatePass, Animation, DrawPass, MotionPass};
 use crate::sim::crowd::Crowd;
@@ -87,6 +88,8 @@ impl Animated {
 /// the context's pool) before the context, Vulkan before the window.
 pub struct Session {
     draw: Option<DrawPass>,
+    lod: LodSettings,
+    show_levels: bool,
     animated: Animated,
     presenter: Presenter,
     ctx: GpuContext,
@@ -144,6 +147,8 @@ impl Session {
                 ..ViewReport::default()
             },
             draw: None,
+            lod: options.lod,
+            show_levels: options.show_levels,
             animated,
             presenter,
             ctx,
@@ -210,9 +215,12 @@ impl Session {
         let extent = self.presenter.extent().expect("just made");
         // The old pass goes first; `rebuild` left no frame in flight.
         self.draw = None;
-        let (skeleton, ground_size) = match &self.animated {
-            Animated::Clips(crowd, _) => (crowd.skeleton(), crowd.ground_size()),
-            Animated::Walking(w) => (w.walkers().skeleton(), w.walkers().ground_size()),
+        let (bodies, ground_size) = match &self.animated {
+            Animated::Clips(crowd, _) => (BodyBoxes::of_crowd(crowd), crowd.ground_size()),
+            Animated::Walking(w) => (
+                BodyBoxes::of_walkers(w.walkers()),
+                w.walkers().ground_size(),
+            ),
         };
         let walls = match &self.animated {
             Animated::Walking(w) => match &w.moved_by {
@@ -223,7 +231,7 @@ impl Session {
         };
         self.draw = Some(DrawPass::new(
             &self.ctx,
-            skeleton,
+            &bodies,
             self.animated.len(),
             ground_size,
             &walls,
@@ -231,6 +239,9 @@ impl Session {
             extent.width,
             extent.height,
         )?);
+        if let Some(draw) = &mut self.draw {
+            draw.set_lod(self.lod, self.show_levels);
+        }
         self.highlight(self.selected, true)?;
         // The new pass has timed no frame yet.
         self.last_slot = None;
