@@ -213,6 +213,8 @@ fn bench_prints_a_table_and_writes_csv_and_chart() {
         "cpu_fast_threads",
         "gpu_compute_readback",
         "gpu_frame",
+        "gpu_frame_no_lod",
+        "gpu_frame_inside",
     ];
     let csv_text = std::fs::read_to_string(&csv).unwrap();
     for backend in backends {

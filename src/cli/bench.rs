@@ -13,7 +13,7 @@ use crowd::anim::fast::FastCrowd;
 use crowd::anim::matrix::JointMatrix;
 use crowd::anim::skeleton::Skeleton;
 use crowd::error::Error;
-use crowd::render::lod::BodyBoxes;
+use crowd::render::lod::{BodyBoxes, LodSettings};
 use crowd::render::scene::CameraRig;
 use crowd::render::{AnimatePass, DrawPass};
 use crowd::sim::crowd::{Crowd, CrowdConfig};
@@ -133,6 +133,8 @@ pub struct BenchRow {
     pub frame_ns: f64,
     /// Frames measured.
     pub frames: usize,
+    /// For frame rows: bodies drawn near, middle and far, and not drawn, in the last frame.
+    pub levels: Option<[u32; 4]>,
 }
 
 impl BenchRow {
@@ -145,13 +147,15 @@ impl BenchRow {
     }
 }
 
-pub const BACKENDS: [&str; 6] = [
+pub const BACKENDS: [&str; 8] = [
     "cpu_reference",
     "cpu_fast_1thread",
     "cpu_fast_threads",
     "gpu_compute",
     "gpu_compute_readback",
     "gpu_frame",
+    "gpu_frame_no_lod",
+    "gpu_frame_inside",
 ];
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -192,13 +196,14 @@ pub fn run(
             Crowd::generate(skeleton.clone(), clips.to_vec(), &crowd)
         })
         .collect::<Result<Vec<Crowd>, _>>()?;
-    let mut push = |backend, crowd: &Crowd, frame_ns, frames| {
+    let mut push = |backend, crowd: &Crowd, frame_ns, frames, levels| {
         let row = BenchRow {
             backend,
             humans: crowd.agents().len(),
             joints: crowd.skeleton().len(),
             frame_ns,
             frames,
+            levels,
         };
         progress(&row);
         rows.push(row);
@@ -216,7 +221,7 @@ pub fn run(
                 Ok(())
             })
         })?;
-        push("cpu_reference", crowd, ns, reference_frames);
+        push("cpu_reference", crowd, ns, reference_frames, None);
 
         let fast = FastCrowd::new(crowd)?;
         let mut out = vec![
@@ -231,14 +236,14 @@ pub fn run(
                 Ok(())
             })
         })?;
-        push("cpu_fast_1thread", crowd, ns, config.frames);
+        push("cpu_fast_1thread", crowd, ns, config.frames, None);
         let ns = measure(config.frames, |t| {
             wall(|| {
                 fast.animate_parallel(t, &mut out);
                 Ok(())
             })
         })?;
-        push("cpu_fast_threads", crowd, ns, config.frames);
+        push("cpu_fast_threads", crowd, ns, config.frames, None);
     }
     // All compute measurements before any drawing: on Mesa lavapipe 22.3 the timestamps of a
     // compute pass made after a draw pass has been destroyed come out far too short.
@@ -249,12 +254,12 @@ pub fn run(
                 let timing = animate.dispatch(ctx, t, false)?;
                 Ok(timing.compute_ns.expect("the device has timestamps"))
             })?;
-            push("gpu_compute", crowd, ns, config.frames);
+            push("gpu_compute", crowd, ns, config.frames, None);
         }
         let ns = measure(config.frames, |t| {
             wall(|| Ok(animate.dispatch(ctx, t, true).map(|_| ())?))
         })?;
-        push("gpu_compute_readback", crowd, ns, config.frames);
+        push("gpu_compute_readback", crowd, ns, config.frames, None);
     }
     // Whole frames (compute, draw, copy to the host) are slow on a CPU driver: fewer of them.
     let render_frames = (config.frames / 10).max(3);
@@ -271,15 +276,30 @@ pub fn run(
             w,
             h,
         )?;
-        let rig = CameraRig::default();
-        let ns = measure(render_frames, |t| {
-            wall(|| {
-                Ok(draw
-                    .render(ctx, &animate, t, &rig.camera(crowd, t))
-                    .map(|_| ())?)
-            })
-        })?;
-        push("gpu_frame", crowd, ns, render_frames);
+        let mut draw = draw;
+        let humans = crowd.agents().len() as u32;
+        let overview = CameraRig::default();
+        let inside = CameraRig {
+            inside: true,
+            ..CameraRig::default()
+        };
+        for (backend, rig, lod) in [
+            ("gpu_frame", overview, LodSettings::default()),
+            ("gpu_frame_no_lod", overview, LodSettings::ALL_NEAR),
+            ("gpu_frame_inside", inside, LodSettings::default()),
+        ] {
+            draw.set_lod(lod, false);
+            let ns = measure(render_frames, |t| {
+                wall(|| {
+                    Ok(draw
+                        .render(ctx, &animate, t, &rig.camera(crowd, t))
+                        .map(|_| ())?)
+                })
+            })?;
+            let [near, middle, far] = draw.level_counts();
+            let levels = [near, middle, far, humans - near - middle - far];
+            push(backend, crowd, ns, render_frames, Some(levels));
+        }
     }
     rows.sort_by_key(|r| (r.humans, BACKENDS.iter().position(|b| *b == r.backend)));
     Ok(rows)
@@ -309,14 +329,30 @@ pub fn table(rows: &[BenchRow]) -> String {
             speedup(rows, r)
         );
     }
+    s += "\nframes drawn, bodies a level in the last frame (gpu_frame: the default camera; no_lod: every\nbody in view with every box; inside: the camera standing in the crowd):\n";
+    s += &format!(
+        "{:<22} {:>8} {:>9} {:>9} {:>9} {:>10}\n",
+        "backend", "humans", "near", "middle", "far", "not drawn"
+    );
+    for r in rows {
+        if let Some([near, middle, far, hidden]) = r.levels {
+            s += &format!(
+                "{:<22} {:>8} {near:>9} {middle:>9} {far:>9} {hidden:>10}\n",
+                r.backend, r.humans
+            );
+        }
+    }
     s
 }
 
 pub fn write_csv(path: &Path, rows: &[BenchRow], cpu: &str, device: &str) -> Result<()> {
-    let mut s = String::from("backend,humans,joints,frames,ms_per_frame,ns_per_agent_per_frame,joints_per_second,speedup_over_reference,cpu,device\n");
+    let mut s = String::from("backend,humans,joints,frames,ms_per_frame,ns_per_agent_per_frame,joints_per_second,speedup_over_reference,cpu,device,near,middle,far,not_drawn\n");
     for r in rows {
+        let levels = r
+            .levels
+            .map_or(",,,".to_string(), |l| l.map(|n| n.to_string()).join(","));
         s += &format!(
-            "{},{},{},{},{:.6},{:.3},{:.6e},{:.3},\"{cpu}\",\"{device}\"\n",
+            "{},{},{},{},{:.6},{:.3},{:.6e},{:.3},\"{cpu}\",\"{device}\",{levels}\n",
             r.backend,
             r.humans,
             r.joints,
