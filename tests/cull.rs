@@ -301,8 +301,8 @@ fn merged_boxes_enclose_the_bones_they_stand_for() {
     let middle = bodies.level(Level::Middle).len();
     let far = bodies.level(Level::Far).len();
     assert_eq!(near, 17);
-    // Hands, feet, head and chest merged into their parents: 17 - 6.
-    assert_eq!(middle, 11, "{:?}", bodies.level(Level::Middle));
+    // Torso, head, and each limb's upper and lower part.
+    assert_eq!(middle, 10, "{:?}", bodies.level(Level::Middle));
     assert_eq!(far, 2);
     // Every corner of every bone in the rest pose lies within the merged box of its joint or
     // of the joint it merged into, and within the radius of joint 0.

@@ -159,7 +159,8 @@ impl BodyBoxes {
     /// The boxes of `skeleton`'s bodies playing `clips`, agents scaled up to `max_scale`.
     ///
     /// Middle: a bone merges into its parent's box when both are the same body part and no
-    /// child of it is (hands into forearms, feet into shins, head into neck, chest into spine).
+    /// child of it is (hands into forearms, feet into shins, head into neck), and the torso's
+    /// bones all merge into one box.
     /// Far: one box around the legs and one around the trunk, carried by joint 0, drawn as
     /// quads of their width and height. Merged boxes enclose their bones in the rest pose.
     pub fn new(skeleton: &Skeleton, clips: &[Clip], max_scale: f32) -> BodyBoxes {
@@ -188,17 +189,23 @@ impl BodyBoxes {
             (0..joints.len()).any(|c| joints[c].parent == Some(j) && boxed(c) && part(c) == part(j))
         };
         let merged_into = |j: usize| {
-            joints[j]
-                .parent
-                .filter(|&p| boxed(p) && part(p) == part(j) && !has_same_part_child(j))
+            joints[j].parent.filter(|&p| {
+                boxed(p)
+                    && part(p) == part(j)
+                    && (part(j) == BodyPart::Torso || !has_same_part_child(j))
+            })
+        };
+        let carrier_of = |mut j: usize| {
+            while let Some(p) = merged_into(j) {
+                j = p;
+            }
+            j
         };
         let middle = near
             .iter()
             .filter(|b| merged_into(b.joint).is_none())
             .map(|carrier| {
-                let members = near.iter().filter(|m| {
-                    m.joint == carrier.joint || merged_into(m.joint) == Some(carrier.joint)
-                });
+                let members = near.iter().filter(|m| carrier_of(m.joint) == carrier.joint);
                 let color = mean_color(members.clone());
                 enclosing_box(&model, carrier.joint, carrier.rotation, members, color)
             })
