@@ -29,6 +29,11 @@ fn main() {
             panic!("shader {} does not compile (message above)", path.display());
         });
         let name = path.file_stem().unwrap().to_string_lossy();
+        // The animate pass is finished at run time, for each skeleton (src/render/shaders.rs).
+        if name == "animate" {
+            std::fs::write(Path::new(&out_dir).join("animate.composed.wgsl"), &source)
+                .expect("write the composed WGSL to OUT_DIR");
+        }
         let bytes: Vec<u8> = words.iter().flat_map(|w| w.to_le_bytes()).collect();
         std::fs::write(Path::new(&out_dir).join(format!("{name}.spv")), bytes)
             .expect("write SPIR-V to OUT_DIR");

@@ -1,7 +1,7 @@
 // Animates the whole crowd: per agent, the clip-local time, the key interval, slerp / nlerp /
 // step per joint, forward kinematics in parents-first order and the agent's placement. Two
-// entry points, two dispatch shapes: `animate` (a thread per agent, the default) and
-// `animate_joints` (a thread per joint of each agent).
+// dispatch shapes: `animate` (a thread per agent, the default; its entry point is made for
+// each skeleton, below) and `animate_joints` (a thread per joint of each agent).
 //
 // This mirrors the CPU reference step for step (src/anim/interp.rs, src/anim/sampling.rs, src/sim/crowd.rs,
 // src/anim/transform.rs): the same shortest-path flip, small-angle threshold, polynomial acos and
@@ -38,43 +38,62 @@ struct GpuAgent {
 
 struct Agents { data: array<GpuAgent> }
 
+// render::layout::GpuInterval: one joint between two keys, ready to interpolate.
+struct GpuInterval {
+    from_rotation: vec4<f32>,
+    to_rotation: vec4<f32>,
+    from_translation: vec3<f32>,
+    angle: f32,
+    to_translation: vec3<f32>,
+    inverse_sine: f32,
+    from_scale: vec3<f32>,
+    mode: u32,
+    to_scale: vec3<f32>,
+    pad: u32,
+}
+
+struct Intervals { data: array<GpuInterval> }
+
 var<immediate> params: Params;
 @group(0) @binding(5) var<storage, read> agents: Agents;
+// Laid out as the poses: the interval from key k of a clip of joint j at
+// (first_key + k) * joints + j.
+@group(0) @binding(7) var<storage, read> intervals: Intervals;
 
 fn wrap_ground(v: f32, size: f32) -> f32 {
     let s = v + size * 0.5;
     return s - floor(s / size) * size - size * 0.5;
 }
 
-@compute @workgroup_size(64)
-fn animate(@builtin(global_invocation_id) id: vec3<u32>) {
-    let agent_index = id.x;
-    if agent_index >= params.agent_count {
-        return;
-    }
+// What a thread of the agent shape works out once for all of an agent's joints.
+struct AgentFrame {
+    interval: KeyRow,
+    previous: KeyRow,
+    weight: f32,
+    placement: mat4x4<f32>,
+    base: u32,
+}
+
+fn agent_frame(agent_index: u32) -> AgentFrame {
     let agent = agents.data[agent_index];
-    let joints = params.joint_count;
-    let interval = key_interval_of(agent.clip, agent.rate, agent.time_offset);
+    let interval = key_row_of(agent.clip, agent.rate, agent.time_offset);
     let weight = blend_weight(agent);
     var previous = interval;
     if weight < 1.0 {
-        previous = key_interval_of(agent.from_clip, agent.from_rate, agent.from_time_offset);
+        previous = key_row_of(agent.from_clip, agent.from_rate, agent.from_time_offset);
     }
-    let placement = placement_of(agent);
-    let base = agent_index * joints;
-    for (var j = 0u; j < joints; j++) {
-        let local = agent_local(agent, interval, previous, weight, j);
-        // Forward kinematics: the parent comes first and is already in the output.
-        let parent = parents.data[j];
-        var world: mat4x4<f32>;
-        if parent < 0 {
-            world = placement * local;
-        } else {
-            world = load(base + u32(parent)) * local;
-        }
-        store(base + j, world);
-    }
+    return AgentFrame(interval, previous, weight, placement_of(agent), agent_index * params.joint_count);
 }
+
+// The agent shape's entry point `animate` is made for each skeleton (render::animate,
+// agent_entry_point): its hierarchy unrolled, each joint's world matrix kept in a register for
+// its children, as
+//
+//   let f = agent_frame(agent_index);
+//   let w0 = f.placement * agent_local(f.interval, f.previous, f.weight, 0u);
+//   store(f.base + 0u, w0);
+//   let w1 = w0 * agent_local(f.interval, f.previous, f.weight, 1u);
+//   ...
 
 // The other dispatch shape: one thread per (agent, joint). A workgroup holds
 // floor(64 / joints) agents; each thread samples its joint into workgroup memory, then forward
@@ -104,13 +123,13 @@ fn animate_joints(
             up = parents.data[u32(up)];
         }
         let agent = agents.data[agent_index];
-        let interval = key_interval_of(agent.clip, agent.rate, agent.time_offset);
+        let interval = key_row_of(agent.clip, agent.rate, agent.time_offset);
         let weight = blend_weight(agent);
         var previous = interval;
         if weight < 1.0 {
-            previous = key_interval_of(agent.from_clip, agent.from_rate, agent.from_time_offset);
+            previous = key_row_of(agent.from_clip, agent.from_rate, agent.from_time_offset);
         }
-        let local = agent_local(agent, interval, previous, weight, j);
+        let local = agent_local(interval, previous, weight, j);
         if parent < 0 {
             group_world[lane] = placement_of(agent) * local;
         } else {
@@ -128,9 +147,16 @@ fn animate_joints(
     }
 }
 
+// Where a clip's key interval starts in the interval records, and how far into it.
+struct KeyRow {
+    row: u32,
+    alpha: f32,
+}
+
 // The key interval of a clip played at `rate` from `offset`, at the frame's time.
-fn key_interval_of(clip_index: u32, rate: f32, offset: f32) -> Interval {
-    return key_interval(clip_index, clip_local_time(clip_index, params.time * rate + offset));
+fn key_row_of(clip_index: u32, rate: f32, offset: f32) -> KeyRow {
+    let interval = key_interval(clip_index, clip_local_time(clip_index, params.time * rate + offset));
+    return KeyRow((clips.data[clip_index].first_key + interval.first) * params.joint_count, interval.alpha);
 }
 
 fn placement_of(agent: GpuAgent) -> mat4x4<f32> {
@@ -150,13 +176,38 @@ fn blend_weight(agent: GpuAgent) -> f32 {
     return clamp((params.time - agent.blend_start) / agent.blend_duration, 0.0, 1.0);
 }
 
+// Joint j of a clip at a key interval, from its interval record: the arithmetic of
+// local_trs (slerp_quat, nlerp_quat) after their dot product, flip and acos, which the record
+// holds.
+fn sample_interval(key: KeyRow, j: u32) -> Trs {
+    let r = intervals.data[key.row + j];
+    let alpha = key.alpha;
+    if r.mode == MODE_STEP {
+        if alpha < 1.0 {
+            return Trs(r.from_translation, r.from_rotation, r.from_scale);
+        }
+        return Trs(r.to_translation, r.to_rotation, r.to_scale);
+    }
+    var q: vec4<f32>;
+    if r.inverse_sine == 0.0 {
+        q = normalize(r.from_rotation * (1.0 - alpha) + r.to_rotation * alpha);
+    } else {
+        let wa = sin((1.0 - alpha) * r.angle) * r.inverse_sine;
+        let wb = sin(alpha * r.angle) * r.inverse_sine;
+        q = normalize(r.from_rotation * wa + r.to_rotation * wb);
+    }
+    let t = r.from_translation + (r.to_translation - r.from_translation) * alpha;
+    let s = r.from_scale + (r.to_scale - r.from_scale) * alpha;
+    return Trs(t, q, s);
+}
+
 // The agent's local matrix of joint j: its clip, crossfaded from the previous one (BlendJob).
-fn agent_local(agent: GpuAgent, interval: Interval, previous: Interval, weight: f32, j: u32) -> mat4x4<f32> {
-    let to = sample_joint(agent.clip, interval, j, params.joint_count);
+fn agent_local(interval: KeyRow, previous: KeyRow, weight: f32, j: u32) -> mat4x4<f32> {
+    let to = sample_interval(interval, j);
     if weight >= 1.0 {
         return trs_matrix(to.t, to.q, to.s);
     }
-    let was = sample_joint(agent.from_clip, previous, j, params.joint_count);
+    let was = sample_interval(previous, j);
     var sum = blend_start();
     sum = blend_add(sum, was, 1.0 - weight);
     sum = blend_add(sum, to, weight);

@@ -6,7 +6,7 @@ use ash::vk;
 use glam::Mat4;
 
 use super::layout::animate::{self as slots, WORKGROUP_SIZE};
-use super::layout::{ClipData, CrowdData, JointMatrix, Params};
+use super::layout::{ClipData, CrowdData, GpuInterval, JointMatrix, Params};
 use super::shaders;
 use crate::sim::crowd::Crowd;
 use crate::vk::barrier::{self, Scope};
@@ -52,6 +52,7 @@ pub struct AnimatePass {
     /// The crowd's clips and agents, bound as `slots::BINDINGS` name them; the agents change
     /// when the viewer steers one.
     _clip_data: [Buffer; 5],
+    _intervals: Buffer,
     agents: Buffer,
     /// World matrices, agent-major: `agent * joints + joint`.
     pub output: Buffer,
@@ -76,6 +77,29 @@ pub fn upload_clips(ctx: &GpuContext, data: &ClipData) -> Result<[Buffer; 5], Gp
 
 /// The compute work a frame is drawn from: it writes every agent's world matrices to its
 /// output, which the draw pass reads.
+/// The agent shape's entry point for a skeleton of these parents (parents first, -1 for a
+/// root): its hierarchy unrolled, so that each joint's parent is a register rather than a
+/// read of the output buffer or of an array indexed at run time (1.4x faster on lavapipe).
+pub fn agent_entry_point(parents: &[i32]) -> String {
+    let mut s = format!(
+        "@compute @workgroup_size({WORKGROUP_SIZE})\n\
+         fn animate(@builtin(global_invocation_id) id: vec3<u32>) {{\n    \
+         if id.x >= params.agent_count {{\n        return;\n    }}\n    \
+         let f = agent_frame(id.x);\n"
+    );
+    for (j, &parent) in parents.iter().enumerate() {
+        let from = match parent {
+            -1 => "f.placement".to_string(),
+            p => format!("w{p}"),
+        };
+        s += &format!(
+            "    let w{j} = {from} * agent_local(f.interval, f.previous, f.weight, {j}u);\n    \
+             store(f.base + {j}u, w{j});\n"
+        );
+    }
+    s + "}\n"
+}
+
 pub trait Animation {
     fn output(&self) -> &Buffer;
     /// Records the frame's compute work for time `t` into `cmd`, timed in frame slot `slot`.
@@ -161,6 +185,12 @@ impl AnimatePass {
         let storage = vk::BufferUsageFlags::STORAGE_BUFFER;
         let clip_data = upload_clips(ctx, &data.clips)?;
         let agents = Buffer::with_data(ctx, "agents", storage, &data.agents)?;
+        let intervals = Buffer::with_data(
+            ctx,
+            "key intervals",
+            storage,
+            &GpuInterval::pack(crowd.clips()),
+        )?;
         let output = Buffer::new(
             ctx,
             "world matrices",
@@ -189,6 +219,7 @@ impl AnimatePass {
             (slots::MODES, modes),
             (slots::AGENTS, &agents),
             (slots::OUTPUT, &output),
+            (slots::INTERVALS, &intervals),
         ];
         let descriptors = StorageSet::new(ctx, "animate", vk::ShaderStageFlags::COMPUTE, &bound)?;
         let pipeline_layout = descriptors.pipeline_layout(
@@ -197,7 +228,20 @@ impl AnimatePass {
             vk::ShaderStageFlags::COMPUTE,
             std::mem::size_of::<Params>(),
         )?;
-        let module = shader::create_module(ctx, "animate.wgsl", shaders::ANIMATE_SPV)?;
+        let module = match shape {
+            DispatchShape::AgentPerThread => {
+                let source = format!(
+                    "{}\n{}",
+                    shaders::ANIMATE_WGSL,
+                    agent_entry_point(&crowd.skeleton().parent_indices())
+                );
+                let spv = shaders::compile("animate.wgsl (unrolled)", &source)?;
+                shader::create_module(ctx, "animate.wgsl, unrolled for the skeleton", &spv)?
+            }
+            DispatchShape::JointPerThread => {
+                shader::create_module(ctx, "animate.wgsl", shaders::ANIMATE_SPV)?
+            }
+        };
         let pipeline = shader::compute_pipeline(
             ctx,
             *module,
@@ -211,6 +255,7 @@ impl AnimatePass {
             descriptors,
             timer: Timer::new(ctx, "animate timestamps", FRAMES_IN_FLIGHT)?,
             _clip_data: clip_data,
+            _intervals: intervals,
             agents,
             output,
             readback,
@@ -332,5 +377,24 @@ impl AnimatePass {
             index * std::mem::size_of::<JointMatrix>(),
             bytemuck::bytes_of(&m),
         );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::agent_entry_point;
+
+    #[test]
+    fn the_unrolled_entry_point_takes_each_joint_from_its_parent() {
+        let source = agent_entry_point(&[-1, 0, 1, 0]);
+        for line in [
+            "let w0 = f.placement * agent_local(f.interval, f.previous, f.weight, 0u);",
+            "let w1 = w0 * agent_local(f.interval, f.previous, f.weight, 1u);",
+            "let w2 = w1 * agent_local(f.interval, f.previous, f.weight, 2u);",
+            "let w3 = w0 * agent_local(f.interval, f.previous, f.weight, 3u);",
+            "store(f.base + 3u, w3);",
+        ] {
+            assert!(source.contains(line), "{line} not in\n{source}");
+        }
     }
 }

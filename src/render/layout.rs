@@ -4,9 +4,12 @@
 //! these.
 
 use bytemuck::{Pod, Zeroable};
+use glam::Vec4;
 
 use crate::anim::clip::Clip;
+use crate::anim::interp::{acos_unit, Interpolation, SLERP_NLERP_DOT};
 use crate::anim::skeleton::Skeleton;
+use crate::anim::transform::Transform;
 use crate::sim::crowd::Crowd;
 
 pub use crate::anim::matrix::JointMatrix;
@@ -23,7 +26,11 @@ pub mod animate {
     pub const MODES: Binding = Binding::new(4, "modes");
     pub const AGENTS: Binding = Binding::new(5, "agents");
     pub const OUTPUT: Binding = Binding::new(6, "output");
-    pub const BINDINGS: [Binding; 7] = [PARENTS, CLIPS, KEY_TIMES, POSES, MODES, AGENTS, OUTPUT];
+    /// Each key interval of each joint, ready to interpolate (super::GpuInterval).
+    pub const INTERVALS: Binding = Binding::new(7, "intervals");
+    pub const BINDINGS: [Binding; 8] = [
+        PARENTS, CLIPS, KEY_TIMES, POSES, MODES, AGENTS, OUTPUT, INTERVALS,
+    ];
 
     /// A thread per agent.
     pub const AGENT_ENTRY: &std::ffi::CStr = c"animate";
@@ -465,6 +472,83 @@ pub struct ClipData {
     pub key_times: Vec<f32>,
     pub poses: Vec<GpuPose>,
     pub modes: Vec<u32>,
+}
+
+/// One joint between two keys of a clip, worked out once for every frame that falls between
+/// them (as `anim::fast` keeps its keys): the second rotation already in the first's
+/// hemisphere, and for slerp the angle between them and 1 / its sine, so the shader does no
+/// dot product, flip or acos per joint.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable, PartialEq)]
+pub struct GpuInterval {
+    pub from_rotation: [f32; 4],
+    pub to_rotation: [f32; 4],
+    pub from_translation: [f32; 3],
+    /// Radians between the rotations (slerp).
+    pub angle: f32,
+    pub to_translation: [f32; 3],
+    /// 1 / sin(angle) for slerp; 0 to lerp and normalise instead (nlerp, and slerp of keys
+    /// closer than SLERP_NLERP_DOT).
+    pub inverse_sine: f32,
+    pub from_scale: [f32; 3],
+    /// Interpolation code (crate::anim::interp::Interpolation::code).
+    pub mode: u32,
+    pub to_scale: [f32; 3],
+    pub pad: u32,
+}
+
+impl GpuInterval {
+    /// The interval from key pose `a` to `b` of a joint interpolated by `mode`.
+    pub fn between(a: &Transform, b: &Transform, mode: Interpolation) -> GpuInterval {
+        let from = Vec4::from(a.rotation);
+        let mut to = Vec4::from(b.rotation);
+        let (mut angle, mut inverse_sine) = (0.0, 0.0);
+        if mode != Interpolation::Step {
+            let mut d = from.dot(to);
+            if d < 0.0 {
+                to = -to;
+                d = -d;
+            }
+            if mode == Interpolation::Slerp && d <= SLERP_NLERP_DOT {
+                angle = acos_unit(d);
+                inverse_sine = 1.0 / angle.sin();
+            }
+        }
+        GpuInterval {
+            from_rotation: from.to_array(),
+            to_rotation: to.to_array(),
+            from_translation: a.translation.to_array(),
+            angle,
+            to_translation: b.translation.to_array(),
+            inverse_sine,
+            from_scale: a.scale.to_array(),
+            mode: mode.code(),
+            to_scale: b.scale.to_array(),
+            pad: 0,
+        }
+    }
+
+    /// Every interval of the clips, as the poses are laid out: the interval from key k of a
+    /// clip (to key k + 1, or to itself at the last key) of joint j at
+    /// `(first_key + k) * joints + j`.
+    pub fn pack(clip_list: &[Clip]) -> Vec<GpuInterval> {
+        let mut out = Vec::new();
+        for clip in clip_list {
+            let (joints, keys) = (clip.joint_count(), clip.key_count());
+            let poses = clip.poses();
+            for k in 0..keys {
+                let next = (k + 1).min(keys - 1);
+                for j in 0..joints {
+                    out.push(GpuInterval::between(
+                        &poses[k * joints + j],
+                        &poses[next * joints + j],
+                        clip.interpolation()[j],
+                    ));
+                }
+            }
+        }
+        out
+    }
 }
 
 impl ClipData {

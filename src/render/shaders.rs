@@ -1,7 +1,37 @@
-//! SPIR-V compiled from `shaders/*.wgsl` by build.rs, embedded in the binary.
+//! SPIR-V compiled from `shaders/*.wgsl` by build.rs, embedded in the binary, and the one
+//! shader finished at run time.
 
-/// `shaders/animate.wgsl`, entry point `animate`.
+use crate::vk::GpuError;
+
+/// `shaders/animate.wgsl`, entry point `animate_joints`.
 pub const ANIMATE_SPV: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/animate.spv"));
+
+/// `shaders/animate.wgsl` as build.rs composes it, for the entry point made for a skeleton.
+pub const ANIMATE_WGSL: &str = include_str!(concat!(env!("OUT_DIR"), "/animate.composed.wgsl"));
+
+/// SPIR-V of WGSL made at run time, compiled as build.rs compiles the shipped shaders.
+pub fn compile(label: &str, source: &str) -> Result<Vec<u8>, GpuError> {
+    let fail = |message: String| GpuError::ShaderCompile {
+        label: label.to_string(),
+        message,
+    };
+    let module = naga::front::wgsl::parse_str(source)
+        .map_err(|e| fail(e.emit_to_string_with_path(source, label)))?;
+    let info = naga::valid::Validator::new(
+        naga::valid::ValidationFlags::all(),
+        naga::valid::Capabilities::IMMEDIATES,
+    )
+    .validate(&module)
+    .map_err(|e| fail(e.emit_to_string_with_path(source, label)))?;
+    let options = naga::back::spv::Options {
+        lang_version: (1, 3),
+        flags: naga::back::spv::WriterFlags::empty(),
+        ..Default::default()
+    };
+    let words = naga::back::spv::write_vec(&module, &info, &options, None)
+        .map_err(|e| fail(format!("SPIR-V output failed: {e}")))?;
+    Ok(words.iter().flat_map(|w| w.to_le_bytes()).collect())
+}
 
 /// `shaders/cull.wgsl`, entry point `cull`.
 pub const CULL_SPV: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/cull.spv"));

@@ -79,6 +79,9 @@ pub enum GpuError {
     ImageSize { width: u32, height: u32, max: u32 },
     #[error("no memory type on this device is {0:?}")]
     NoMemoryType(vk::MemoryPropertyFlags),
+    /// A shader made at run time (for one skeleton) that does not compile: a bug in crowd.
+    #[error("the {label} shader made for this skeleton does not compile (a bug in crowd, please report it): {message}")]
+    ShaderCompile { label: String, message: String },
 }
 
 /// Adds what was being done to a Vulkan error code.
