@@ -117,8 +117,8 @@ pub struct DrawPass {
     radius: f32,
     lod: LodSettings,
     show_levels: bool,
-    _visible: Buffer,
-    _levels: Buffer,
+    visible: Buffer,
+    levels: Buffer,
     draw_args: Buffer,
     /// The last frame's draw arguments, copied with its pixels.
     args_readback: Buffer,
@@ -359,8 +359,8 @@ impl DrawPass {
             radius: bodies.radius(),
             lod: LodSettings::default(),
             show_levels: false,
-            _visible: visible,
-            _levels: levels,
+            visible,
+            levels,
             draw_args,
             args_readback,
             pipeline_layout,
@@ -409,13 +409,13 @@ impl DrawPass {
             )
         };
         let (visible, levels, args) = (
-            host("visible agents readback", &self._visible)?,
-            host("agent levels readback", &self._levels)?,
+            host("visible agents readback", &self.visible)?,
+            host("agent levels readback", &self.levels)?,
             host("level draw arguments readback", &self.draw_args)?,
         );
         ctx.submit_and_wait(|cmd| {
-            self._visible.record_read_back(ctx, cmd, &visible);
-            self._levels.record_read_back(ctx, cmd, &levels);
+            self.visible.record_read_back(ctx, cmd, &visible);
+            self.levels.record_read_back(ctx, cmd, &levels);
             self.draw_args.record_read_back(ctx, cmd, &args);
         })?;
         let lists: &[u32] = bytemuck::cast_slice(visible.read());
