@@ -27,6 +27,7 @@ fn gpu_compute(c: &mut Criterion) {
             ));
             for (name, shape) in [
                 ("agent", DispatchShape::AgentPerThread),
+                ("agent_coalesced", DispatchShape::AgentPerThreadCoalesced),
                 ("joint", DispatchShape::JointPerThread),
             ] {
                 let pass = AnimatePass::with_shape(&ctx, &crowd, false, shape).unwrap();

@@ -12,6 +12,13 @@ use crowd::anim::skeleton::{JointDesc, Skeleton};
 use crowd::anim::transform::Transform;
 use crowd::asset::{self, SHIPPED_CLIPS};
 use crowd::render::animate::{check_crowd_fits, DispatchShape};
+
+/// Every dispatch shape of the animate pass.
+const SHAPES: [DispatchShape; 3] = [
+    DispatchShape::AgentPerThread,
+    DispatchShape::AgentPerThreadCoalesced,
+    DispatchShape::JointPerThread,
+];
 use crowd::render::poses::gpu_model_poses;
 use crowd::render::AnimatePass;
 use crowd::sim::crowd::{Crowd, CrowdConfig};
@@ -57,14 +64,14 @@ fn gpu_matches_cpu_for_every_shipped_clip_at_keys_between_keys_and_across_the_wr
 }
 
 #[test]
-fn gpu_matches_cpu_for_a_crowd_of_10000_with_random_parameters_in_both_dispatch_shapes() {
+fn gpu_matches_cpu_for_a_crowd_of_10000_with_random_parameters_in_every_dispatch_shape() {
     common::gpu_test(|ctx| {
         let (skeleton, clips) = shipped_clips();
         let config = CrowdConfig::new(10_000, 42).with_ground_size(80.0);
         let crowd = Crowd::generate(skeleton, clips, &config).unwrap();
         let times = [0.0f32, 0.5, 1.23, 7.77, 123.4];
         let references: Vec<Vec<Mat4>> = times.iter().map(|&t| crowd.animate(t)).collect();
-        for shape in [DispatchShape::AgentPerThread, DispatchShape::JointPerThread] {
+        for shape in SHAPES {
             let pass = AnimatePass::with_shape(ctx, &crowd, true, shape).unwrap();
             for (&t, reference) in times.iter().zip(&references) {
                 pass.dispatch(ctx, t, true).unwrap();
@@ -180,7 +187,8 @@ fn gpu_matches_cpu_on_edge_cases() {
 fn gpu_matches_cpu_while_agents_crossfade_between_clips() {
     common::gpu_test(|ctx| {
         let (skeleton, clips) = shipped_clips();
-        let config = CrowdConfig::new(2000, 77);
+        // Not a multiple of any workgroup: the last group of each shape is part full.
+        let config = CrowdConfig::new(2003, 77);
         let mut crowd = Crowd::generate(skeleton, clips, &config).unwrap();
         // Every third agent switches clips at a time of its own in the first two seconds.
         for i in (0..crowd.agents().len()).step_by(3) {
@@ -200,7 +208,7 @@ fn gpu_matches_cpu_while_agents_crossfade_between_clips() {
             .filter(|&i| crowd.agent_blend(i, t).is_some())
             .count()
             > 50));
-        for shape in [DispatchShape::AgentPerThread, DispatchShape::JointPerThread] {
+        for shape in SHAPES {
             let pass = AnimatePass::with_shape(ctx, &crowd, true, shape).unwrap();
             for (&t, reference) in times.iter().zip(&references) {
                 pass.dispatch(ctx, t, true).unwrap();

@@ -81,7 +81,7 @@ fn entry_points_exist_with_the_workgroup_size() {
     let dir = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/shaders"));
     let (source, _) = compose_shader(dir, "animate.wgsl").unwrap();
     let (skeleton, _) = crowd::asset::load_clip(&crowd::asset::clip_path("walk"), None).unwrap();
-    let entry = crowd::render::animate::agent_entry_point(&skeleton.parent_indices());
+    let entry = crowd::render::animate::agent_entry_point(&skeleton.parent_indices(), None);
     let module = naga::front::wgsl::parse_str(&format!("{source}\n{entry}")).unwrap();
     for entry in [animate::AGENT_ENTRY, animate::JOINT_ENTRY] {
         let name = entry.to_str().unwrap();

@@ -24,7 +24,8 @@ pub struct VerifyArgs {
     pub times: Vec<f32>,
     #[command(flatten)]
     pub clips: ClipArgs,
-    /// Dispatch shape: a thread per agent, or a thread per joint of each agent.
+    /// Dispatch shape: a thread per agent, the same with its writes staged in workgroup
+    /// memory and coalesced, or a thread per joint of each agent.
     #[arg(long, value_enum, default_value = "agent")]
     pub shape: Shape,
     #[command(flatten)]
@@ -34,6 +35,7 @@ pub struct VerifyArgs {
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum Shape {
     Agent,
+    AgentCoalesced,
     Joint,
 }
 
@@ -41,6 +43,7 @@ pub fn run(args: &VerifyArgs) -> Result<()> {
     let (humans, seed, times) = (args.humans, args.seed, &args.times);
     let shape = match args.shape {
         Shape::Agent => DispatchShape::AgentPerThread,
+        Shape::AgentCoalesced => DispatchShape::AgentPerThreadCoalesced,
         Shape::Joint => DispatchShape::JointPerThread,
     };
     if times.is_empty() {

@@ -26,12 +26,36 @@ pub enum DispatchShape {
     /// One thread per (agent, joint), forward kinematics level by level in workgroup memory
     /// (entry point `animate_joints`); skeletons of up to 64 joints.
     JointPerThread,
+    /// One thread per agent as `AgentPerThread`, its matrices staged in workgroup memory and
+    /// written out by the workgroup together, neighbouring threads to neighbouring addresses,
+    /// as a real GPU's memory wants; skeletons of up to [`MAX_STAGED_JOINTS`] joints.
+    AgentPerThreadCoalesced,
+}
+
+/// The workgroup memory the coalesced shape stages a workgroup's matrices in: Vulkan's
+/// guaranteed minimum of `maxComputeSharedMemorySize`.
+const STAGING_BYTES: usize = 16384;
+
+/// The largest skeleton the coalesced shape stages (one agent a workgroup).
+pub const MAX_STAGED_JOINTS: usize = STAGING_BYTES / std::mem::size_of::<JointMatrix>();
+
+/// Agents a workgroup of the coalesced shape: the largest power of two up to the workgroup
+/// size whose matrices fit the staging memory (16 for the humanoid's 17 joints).
+pub fn staged_agents(joints: usize) -> u32 {
+    let fit = STAGING_BYTES / (joints.max(1) * std::mem::size_of::<JointMatrix>());
+    let mut agents = WORKGROUP_SIZE;
+    while agents as usize > fit && agents > 1 {
+        agents /= 2;
+    }
+    agents
 }
 
 impl DispatchShape {
     fn entry_point(self) -> &'static std::ffi::CStr {
         match self {
-            DispatchShape::AgentPerThread => slots::AGENT_ENTRY,
+            DispatchShape::AgentPerThread | DispatchShape::AgentPerThreadCoalesced => {
+                slots::AGENT_ENTRY
+            }
             DispatchShape::JointPerThread => slots::JOINT_ENTRY,
         }
     }
@@ -40,6 +64,7 @@ impl DispatchShape {
         match self {
             DispatchShape::AgentPerThread => WORKGROUP_SIZE,
             DispatchShape::JointPerThread => WORKGROUP_SIZE / joints,
+            DispatchShape::AgentPerThreadCoalesced => staged_agents(joints as usize),
         }
     }
 }
@@ -80,21 +105,66 @@ pub fn upload_clips(ctx: &GpuContext, data: &ClipData) -> Result<[Buffer; 5], Gp
 /// The agent shape's entry point for a skeleton of these parents (parents first, -1 for a
 /// root): its hierarchy unrolled, so that each joint's parent is a register rather than a
 /// read of the output buffer or of an array indexed at run time (1.4x faster on lavapipe).
-pub fn agent_entry_point(parents: &[i32]) -> String {
-    let mut s = format!(
-        "@compute @workgroup_size({WORKGROUP_SIZE})\n\
-         fn animate(@builtin(global_invocation_id) id: vec3<u32>) {{\n    \
-         if id.x >= params.agent_count {{\n        return;\n    }}\n    \
-         let f = agent_frame(id.x);\n"
-    );
+/// With `staged` agents a workgroup, the matrices go to workgroup memory first and the
+/// workgroup writes its agents' block out together, thread `i` the `i`-th row of each pass.
+pub fn agent_entry_point(parents: &[i32], staged: Option<u32>) -> String {
+    let joints = parents.len();
+    let mut s = String::new();
+    let indent = match staged {
+        None => {
+            s += &format!(
+                "@compute @workgroup_size({WORKGROUP_SIZE})\n\
+                 fn animate(@builtin(global_invocation_id) id: vec3<u32>) {{\n    \
+                 if id.x >= params.agent_count {{\n        return;\n    }}\n    \
+                 let f = agent_frame(id.x);\n"
+            );
+            "    "
+        }
+        Some(agents) => {
+            let rows = agents as usize * joints * 3;
+            s += &format!(
+                "var<workgroup> staged: array<vec4<f32>, {rows}>;\n\n\
+                 fn stage(index: u32, m: mat4x4<f32>) {{\n    \
+                 let t = transpose(m);\n    \
+                 staged[3u * index] = t[0];\n    \
+                 staged[3u * index + 1u] = t[1];\n    \
+                 staged[3u * index + 2u] = t[2];\n}}\n\n\
+                 @compute @workgroup_size({agents})\n\
+                 fn animate(\n    \
+                 @builtin(global_invocation_id) id: vec3<u32>,\n    \
+                 @builtin(local_invocation_index) lane: u32,\n    \
+                 @builtin(workgroup_id) group: vec3<u32>,\n) {{\n    \
+                 if id.x < params.agent_count {{\n        \
+                 let f = agent_frame(id.x);\n        \
+                 let s = lane * {joints}u;\n"
+            );
+            "        "
+        }
+    };
     for (j, &parent) in parents.iter().enumerate() {
         let from = match parent {
             -1 => "f.placement".to_string(),
             p => format!("w{p}"),
         };
+        let put = match staged {
+            None => format!("store(f.base + {j}u, w{j});"),
+            Some(_) => format!("stage(s + {j}u, w{j});"),
+        };
         s += &format!(
-            "    let w{j} = {from} * agent_local(f.interval, f.previous, f.weight, {j}u);\n    \
-             store(f.base + {j}u, w{j});\n"
+            "{indent}let w{j} = {from} * agent_local(f.interval, f.previous, f.weight, {j}u);\n\
+             {indent}{put}\n"
+        );
+    }
+    if let Some(agents) = staged {
+        s += &format!(
+            "    }}\n    \
+             workgroupBarrier();\n    \
+             let first = group.x * {agents}u;\n    \
+             let rows = min(params.agent_count - first, {agents}u) * {rows_per_agent}u;\n    \
+             for (var i = lane; i < rows; i += {agents}u) {{\n        \
+             output.data[first * {joints}u + i / 3u].rows[i % 3u] = staged[i];\n    \
+             }}\n",
+            rows_per_agent = joints * 3
         );
     }
     s + "}\n"
@@ -174,10 +244,16 @@ impl AnimatePass {
         shape: DispatchShape,
     ) -> Result<AnimatePass, GpuError> {
         let joints = crowd.skeleton().len();
-        if shape == DispatchShape::JointPerThread && joints > WORKGROUP_SIZE as usize {
+        let (limit, name) = match shape {
+            DispatchShape::AgentPerThread => (usize::MAX, "agent"),
+            DispatchShape::JointPerThread => (WORKGROUP_SIZE as usize, "joint"),
+            DispatchShape::AgentPerThreadCoalesced => (MAX_STAGED_JOINTS, "agent-coalesced"),
+        };
+        if joints > limit {
             return Err(GpuError::TooManyJoints {
+                shape: name,
                 joints,
-                limit: WORKGROUP_SIZE as usize,
+                limit,
             });
         }
         let output_bytes = check_crowd_fits(ctx, crowd.agents().len(), joints)?;
@@ -229,12 +305,15 @@ impl AnimatePass {
             std::mem::size_of::<Params>(),
         )?;
         let module = match shape {
-            DispatchShape::AgentPerThread => {
-                let source = format!(
-                    "{}\n{}",
-                    shaders::ANIMATE_WGSL,
-                    agent_entry_point(&crowd.skeleton().parent_indices())
-                );
+            DispatchShape::AgentPerThread | DispatchShape::AgentPerThreadCoalesced => {
+                let parents = crowd.skeleton().parent_indices();
+                let entry = match shape {
+                    DispatchShape::AgentPerThreadCoalesced => {
+                        agent_entry_point(&parents, Some(staged_agents(joints)))
+                    }
+                    _ => agent_entry_point(&parents, None),
+                };
+                let source = format!("{}\n{entry}", shaders::ANIMATE_WGSL);
                 let spv = shaders::compile("animate.wgsl (unrolled)", &source)?;
                 shader::create_module(ctx, "animate.wgsl, unrolled for the skeleton", &spv)?
             }
@@ -382,11 +461,23 @@ impl AnimatePass {
 
 #[cfg(test)]
 mod tests {
-    use super::agent_entry_point;
+    use super::{agent_entry_point, staged_agents, MAX_STAGED_JOINTS};
+
+    #[test]
+    fn the_coalesced_shape_stages_as_many_agents_as_fit_16_kib() {
+        assert_eq!(staged_agents(1), 64);
+        assert_eq!(staged_agents(17), 16);
+        assert_eq!(staged_agents(100), 2);
+        assert_eq!(staged_agents(MAX_STAGED_JOINTS), 1);
+        let source = agent_entry_point(&[-1, 0], Some(16));
+        assert!(source.contains("var<workgroup> staged: array<vec4<f32>, 96>;"));
+        assert!(source.contains("stage(s + 1u, w1);"));
+        assert!(source.contains("for (var i = lane; i < rows; i += 16u)"));
+    }
 
     #[test]
     fn the_unrolled_entry_point_takes_each_joint_from_its_parent() {
-        let source = agent_entry_point(&[-1, 0, 1, 0]);
+        let source = agent_entry_point(&[-1, 0, 1, 0], None);
         for line in [
             "let w0 = f.placement * agent_local(f.interval, f.previous, f.weight, 0u);",
             "let w1 = w0 * agent_local(f.interval, f.previous, f.weight, 1u);",

@@ -71,8 +71,12 @@ pub enum GpuError {
         limit: u64,
         max_agents: u64,
     },
-    #[error("the per-joint dispatch shape handles skeletons of up to {limit} joints, this one has {joints}")]
-    TooManyJoints { joints: usize, limit: usize },
+    #[error("the {shape} dispatch shape handles skeletons of up to {limit} joints, this one has {joints}: use --shape agent")]
+    TooManyJoints {
+        shape: &'static str,
+        joints: usize,
+        limit: usize,
+    },
     #[error("drawing needs Vulkan 1.3 (dynamic rendering); {0} does not have it: update its driver, or pick another with --device")]
     NeedsVulkan13(String),
     #[error("image size {width}x{height} is not between 1 and this device's maximum of {max} pixels a side")]
