@@ -342,33 +342,6 @@ fn load_error(path: &Path) -> String {
     message
 }
 
-/// A GLB's JSON chunk and binary chunk.
-fn glb_parts(bytes: &[u8]) -> (serde_json::Value, Vec<u8>) {
-    let json_len = u32::from_le_bytes(bytes[12..16].try_into().unwrap()) as usize;
-    let json = serde_json::from_slice(&bytes[20..20 + json_len]).unwrap();
-    let bin_start = 20 + json_len + 8;
-    (json, bytes[bin_start..].to_vec())
-}
-
-fn glb(json: &serde_json::Value, bin: &[u8]) -> Vec<u8> {
-    let mut j = serde_json::to_vec(json).unwrap();
-    while j.len() % 4 != 0 {
-        j.push(b' ');
-    }
-    let total = 12 + 8 + j.len() + 8 + bin.len();
-    let mut out = Vec::with_capacity(total);
-    out.extend_from_slice(b"glTF");
-    out.extend_from_slice(&2u32.to_le_bytes());
-    out.extend_from_slice(&(total as u32).to_le_bytes());
-    out.extend_from_slice(&(j.len() as u32).to_le_bytes());
-    out.extend_from_slice(b"JSON");
-    out.extend_from_slice(&j);
-    out.extend_from_slice(&(bin.len() as u32).to_le_bytes());
-    out.extend_from_slice(b"BIN\0");
-    out.extend_from_slice(bin);
-    out
-}
-
 #[test]
 fn bad_gltf_files_give_clear_errors() {
     let dir = common::temp_dir("bad-gltf");
@@ -382,7 +355,7 @@ fn bad_gltf_files_give_clear_errors() {
         load_error(&truncated)
     );
 
-    let (json, bin) = glb_parts(&original);
+    let (json, bin) = common::glb_parts(&original);
     let mut external = json.clone();
     external["buffers"][0]["uri"] = "missing.bin".into();
     let missing = dir.join("missing-buffer.gltf");
@@ -397,7 +370,7 @@ fn bad_gltf_files_give_clear_errors() {
     let mut outside = json.clone();
     outside["animations"][0]["channels"][0]["target"]["node"] = 2.into();
     let aimed = dir.join("channel-outside-skin.glb");
-    std::fs::write(&aimed, glb(&outside, &bin)).unwrap();
+    std::fs::write(&aimed, common::glb_of(&outside, &bin)).unwrap();
     let message = load_error(&aimed);
     assert!(
         message.contains("Cylinder") && message.contains("not a joint of the skin"),
@@ -406,7 +379,7 @@ fn bad_gltf_files_give_clear_errors() {
 
     // The same file written back unchanged still loads: the edits above are what fail.
     let same = dir.join("same.glb");
-    std::fs::write(&same, glb(&json, &bin)).unwrap();
+    std::fs::write(&same, common::glb_of(&json, &bin)).unwrap();
     assert!(load_clip_with(&same, None, &ImportOptions::default()).is_ok());
 }
 

@@ -14,4 +14,5 @@ pub mod player;
 pub mod poses;
 pub mod sampling;
 pub mod skeleton;
+pub mod skinning;
 pub mod transform;

@@ -45,6 +45,7 @@ const ROTATIONS: Expect = Expect {
         ComponentType::I16,
         ComponentType::U16,
     ],
+    plain_ints: &[],
 };
 
 pub fn load(path: &Path, options: &ImportOptions) -> Result<(Skeleton, Clip)> {

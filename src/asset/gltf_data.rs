@@ -24,6 +24,8 @@ pub struct Expect {
     pub ty: Type,
     /// Floats, and the integer types allowed when normalised.
     pub normalized_ints: &'static [ComponentType],
+    /// The integer types allowed as plain values (joint indices, vertex indices).
+    pub plain_ints: &'static [ComponentType],
 }
 
 impl Expect {
@@ -31,6 +33,7 @@ impl Expect {
         Expect {
             ty,
             normalized_ints: &[],
+            plain_ints: &[],
         }
     }
 }
@@ -134,22 +137,30 @@ impl<'a> Data<'a> {
             .map(|c| c.0)
             .ok_or_else(|| format!("{what}: its componentType is not valid"))?;
         let allowed = match component {
-            ComponentType::F32 => !accessor.normalized,
-            c => accessor.normalized && expect.normalized_ints.contains(&c),
+            ComponentType::F32 => !accessor.normalized && expect.plain_ints.is_empty(),
+            c if accessor.normalized => expect.normalized_ints.contains(&c),
+            c => expect.plain_ints.contains(&c),
         };
         if !allowed {
+            let mut wanted: Vec<String> = Vec::new();
+            if expect.plain_ints.is_empty() {
+                wanted.push("F32".into());
+            }
+            wanted.extend(
+                expect
+                    .normalized_ints
+                    .iter()
+                    .map(|c| format!("normalized {c:?}")),
+            );
+            wanted.extend(expect.plain_ints.iter().map(|c| format!("{c:?}")));
             return Err(format!(
-                "{what} holds {}{component:?}, which this use does not allow (it needs F32{})",
+                "{what} holds {}{component:?}, which this use does not allow (it needs {})",
                 if accessor.normalized {
                     "normalized "
                 } else {
                     ""
                 },
-                if expect.normalized_ints.is_empty() {
-                    ""
-                } else {
-                    " or normalized integers"
-                }
+                wanted.join(" or ")
             ));
         }
         let n = ty.multiplicity();
@@ -217,6 +228,32 @@ impl<'a> Data<'a> {
             }
         }
         Ok(values)
+    }
+
+    /// The bytes of buffer view `index` (an embedded image's, say), checked to lie in its buffer.
+    pub fn view_bytes(&self, index: usize) -> Result<&[u8], String> {
+        let view = self
+            .root
+            .buffer_views
+            .get(index)
+            .ok_or_else(|| format!("buffer view {index} does not exist"))?;
+        let buffer = self.buffers.get(view.buffer.value()).ok_or_else(|| {
+            format!(
+                "buffer view {index}: buffer {} does not exist",
+                view.buffer.value()
+            )
+        })?;
+        let start = view.byte_offset.map_or(0, |o| o.0);
+        start
+            .checked_add(view.byte_length.0)
+            .filter(|&end| end <= buffer.len() as u64)
+            .map(|end| &buffer[start as usize..end as usize])
+            .ok_or_else(|| {
+                format!(
+                    "buffer view {index} runs past its buffer's {} bytes",
+                    buffer.len()
+                )
+            })
     }
 
     /// Counts `values` floats against the file's budget, before they are allocated.

@@ -12,6 +12,7 @@ pub mod gltf;
 mod gltf_data;
 pub mod import;
 pub mod keyframes;
+pub mod mesh;
 pub mod output;
 pub mod poses_json;
 pub mod scenario;

@@ -183,3 +183,14 @@ pub fn glb_chunks(bytes: &[u8]) -> (Vec<u8>, Vec<u8>) {
     let (json, next) = chunk(12);
     (json, chunk(next).0)
 }
+
+/// A GLB's JSON chunk, parsed, and its binary chunk.
+pub fn glb_parts(bytes: &[u8]) -> (serde_json::Value, Vec<u8>) {
+    let (json, bin) = glb_chunks(bytes);
+    (serde_json::from_slice(&json).unwrap(), bin)
+}
+
+/// A GLB of this JSON and binary chunk.
+pub fn glb_of(json: &serde_json::Value, bin: &[u8]) -> Vec<u8> {
+    glb(&serde_json::to_vec(json).unwrap(), bin)
+}
