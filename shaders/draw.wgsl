@@ -33,7 +33,19 @@ struct Palette {
     ground_light: vec4<f32>,
     ground_dark: vec4<f32>,
     surroundings: vec4<f32>,
+    mesh_color: vec4<f32>,
 }
+
+struct GpuMeshVertex {
+    position: vec3<f32>,
+    u: f32,
+    normal: vec3<f32>,
+    v: f32,
+    joints: vec4<u32>,
+    weights: vec4<f32>,
+}
+
+struct MeshVertices { data: array<GpuMeshVertex> }
 
 struct Matrices { data: array<JointMatrix> }
 struct Bones { data: array<GpuBone> }
@@ -49,6 +61,11 @@ var<immediate> params: DrawParams;
 @group(0) @binding(4) var<storage, read> walls: Bones;
 // The agents of each level, listed by the cull pass.
 @group(0) @binding(5) var<storage, read> visible: AgentList;
+// A skinned mesh, and each joint's inverse bind matrix (as the top three rows).
+@group(0) @binding(8) var<storage, read> mesh_vertices: MeshVertices;
+@group(0) @binding(9) var<storage, read> inverse_binds: Matrices;
+@group(1) @binding(0) var base_texture: texture_2d<f32>;
+@group(1) @binding(1) var base_sampler: sampler;
 
 // Colours of the levels near, middle and far, with --lod-colors.
 const LEVEL_COLORS: array<vec3<f32>, 3> = array<vec3<f32>, 3>(
@@ -129,6 +146,56 @@ fn impostor_vertex(@builtin(vertex_index) vertex: u32, @builtin(instance_index) 
     out.clip = params.view_proj * vec4<f32>(world, 1.0);
     out.color = color * light;
     return out;
+}
+
+fn affine(rows: array<vec4<f32>, 3>) -> mat4x4<f32> {
+    return transpose(mat4x4<f32>(rows[0], rows[1], rows[2], vec4<f32>(0.0, 0.0, 0.0, 1.0)));
+}
+
+struct MeshOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) uv: vec2<f32>,
+    // The tint (or the level's colour) times the light, which the texture multiplies.
+    @location(1) shade: vec3<f32>,
+}
+
+// A vertex of an agent's skinned mesh (near and middle levels): linear blend skinning by the
+// agent's joint matrices times their inverse bind matrices (anim::skinning on the CPU).
+@vertex
+fn mesh_vertex(@builtin(vertex_index) vertex: u32, @builtin(instance_index) instance: u32) -> MeshOut {
+    let agent = visible.data[params.visible_offset + instance];
+    let v = mesh_vertices.data[vertex];
+    var skin = mat4x4<f32>(vec4<f32>(0.0), vec4<f32>(0.0), vec4<f32>(0.0), vec4<f32>(0.0));
+    for (var k = 0u; k < 4u; k++) {
+        let w = v.weights[k];
+        if w > 0.0 {
+            let j = v.joints[k];
+            let joint = affine(matrices.data[agent * params.joint_count + j].rows);
+            skin += joint * affine(inverse_binds.data[j].rows) * w;
+        }
+    }
+    let world = skin * vec4<f32>(v.position, 1.0);
+    let normal = normalize((skin * vec4<f32>(v.normal, 0.0)).xyz);
+    let diffuse = max(dot(normal, params.light.xyz), 0.0);
+    let light = params.light.w + (1.0 - params.light.w) * diffuse;
+    var tint = tints.data[agent].rgb;
+    if params.show_levels != 0u {
+        tint = LEVEL_COLORS[params.level];
+    }
+    var out: MeshOut;
+    out.clip = params.view_proj * world;
+    out.uv = vec2<f32>(v.u, v.v);
+    out.shade = tint * light;
+    return out;
+}
+
+@fragment
+fn mesh_fragment(in: MeshOut) -> @location(0) vec4<f32> {
+    var base = textureSample(base_texture, base_sampler, in.uv) * palette.mesh_color;
+    if params.show_levels != 0u {
+        base = vec4<f32>(1.0);
+    }
+    return vec4<f32>(base.rgb * in.shade, 1.0);
 }
 
 // A wall box of the obstacles, lit as the bones are.

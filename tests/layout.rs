@@ -7,9 +7,9 @@ use std::mem::{offset_of, size_of};
 
 use crowd::render::layout::{
     animate, draw, motion, simulation, ContactDispatches, CullParams, DrawParams, GpuAgent,
-    GpuBone, GpuClip, GpuContact, GpuDrawArgs, GpuGaitClip, GpuGroup, GpuMotionState,
-    GpuObstacleVertex, GpuOrcaAgent, GpuPose, GpuProgress, GpuStatus, GpuWave, JointMatrix,
-    MotionParams, Palette, Params, SimParams,
+    GpuBone, GpuClip, GpuContact, GpuDrawArgs, GpuGaitClip, GpuGroup, GpuMeshVertex,
+    GpuMotionState, GpuObstacleVertex, GpuOrcaAgent, GpuPose, GpuProgress, GpuStatus, GpuWave,
+    JointMatrix, MotionParams, Palette, Params, SimParams,
 };
 use crowd::vk::descriptors::Binding;
 
@@ -219,7 +219,16 @@ fn draw_wgsl_structs_match_the_rust_layout() {
         GpuBone,
         [center, joint, size, pad, rotation, color]
     );
-    assert_layout!(&module, Palette, [ground_light, ground_dark, surroundings]);
+    assert_layout!(
+        &module,
+        Palette,
+        [ground_light, ground_dark, surroundings, mesh_color]
+    );
+    assert_layout!(
+        &module,
+        GpuMeshVertex,
+        [position, u, normal, v, joints, weights]
+    );
     assert_layout!(&module, JointMatrix, [rows]);
 }
 

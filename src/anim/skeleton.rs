@@ -275,21 +275,31 @@ impl Skeleton {
     /// [`Skeleton::first_out_of_reach`], in the units of the skeleton's model space. Another
     /// root hangs from the model's origin, as joint 0 does: it is within both offsets of it.
     pub fn reach_from_root(&self, max_offset: &[f32], max_scale: &[f32]) -> f32 {
-        let mut reach = vec![0.0f32; self.len()];
-        let mut scale = vec![1.0f32; self.len()];
-        let mut widest = 0.0f32;
+        self.joint_reach(max_offset, max_scale)
+            .iter()
+            .zip(&self.joints)
+            .map(|(&(reach, scale), joint)| {
+                let bone = joint
+                    .bone
+                    .map_or(0.0, |b| b.center.length() + b.size.length() / 2.0);
+                reach + scale * bone
+            })
+            .fold(0.0, f32::max)
+    }
+
+    /// For each joint, how far from joint 0 its origin may lie and how much its space may be
+    /// scaled, in every pose, given the bounds of [`Skeleton::reach_from_root`]: a point `d`
+    /// from a joint's origin in its space stays within `reach + scale * d` of joint 0.
+    pub fn joint_reach(&self, max_offset: &[f32], max_scale: &[f32]) -> Vec<(f32, f32)> {
+        let mut out: Vec<(f32, f32)> = Vec::with_capacity(self.len());
         for (j, joint) in self.joints.iter().enumerate() {
-            (reach[j], scale[j]) = match joint.parent {
-                Some(p) => (reach[p] + scale[p] * max_offset[j], scale[p] * max_scale[j]),
+            out.push(match joint.parent {
+                Some(p) => (out[p].0 + out[p].1 * max_offset[j], out[p].1 * max_scale[j]),
                 None if j == 0 => (0.0, max_scale[0]),
                 None => (max_offset[0] + max_offset[j], max_scale[j]),
-            };
-            let bone = joint
-                .bone
-                .map_or(0.0, |b| b.center.length() + b.size.length() / 2.0);
-            widest = widest.max(reach[j] + scale[j] * bone);
+            });
         }
-        widest
+        out
     }
 
     pub fn name(&self) -> &str {

@@ -80,7 +80,7 @@ pub struct SkinnedMesh {
     /// Three a triangle, counter-clockwise seen from outside.
     pub indices: Vec<u32>,
     /// For each skeleton joint, from the mesh's bind space to the joint's space: its inverse
-    /// bind matrix (identity for joints the skin does not list).
+    /// bind matrix, in crowd's units (identity for joints the skin does not list).
     pub inverse_bind: Vec<Mat4>,
     /// The material's base colour factor (linear RGBA).
     pub base_color: [f32; 4],
@@ -97,7 +97,32 @@ pub fn load(path: &Path, skeleton: &Skeleton) -> Result<SkinnedMesh> {
         .map_err(|e| fail(format!("not a readable glTF 2.0 file ({e})")))?;
     let root = gltf.document.as_json();
     let data = Data::load(path, root, gltf.blob.as_deref()).map_err(fail)?;
-    read_mesh(path, root, &data, skeleton).map_err(fail)
+    let mut mesh = read_mesh(path, root, &data, skeleton).map_err(fail)?;
+    // The importer scaled every translation by its unit (chosen, or given with --scale),
+    // which scales the joints' spaces about their origins: the bind space scales with them.
+    let unit = Mat4::from_scale(Vec3::splat(import_unit(root, skeleton)));
+    for m in &mut mesh.inverse_bind {
+        *m = unit * *m;
+    }
+    Ok(mesh)
+}
+
+/// Metres per file unit, as the import chose it: a non-root joint's offset in the skeleton
+/// against its node's in the file (1 when no joint is offset).
+fn import_unit(root: &Root, skeleton: &Skeleton) -> f32 {
+    skeleton
+        .joints()
+        .iter()
+        .filter(|j| j.parent.is_some())
+        .find_map(|joint| {
+            let node = root
+                .nodes
+                .iter()
+                .find(|n| n.name.as_deref() == Some(&joint.name))?;
+            let file = Vec3::from(node.translation.unwrap_or([0.0; 3])).length();
+            (file > 1e-6).then(|| joint.rest.translation.length() / file)
+        })
+        .unwrap_or(1.0)
 }
 
 fn read_mesh(

@@ -9,6 +9,7 @@ use crowd::anim::clip::Clip;
 use crowd::anim::skeleton::Skeleton;
 use crowd::asset;
 use crowd::asset::import::{ImportOptions, UpAxis};
+use crowd::asset::mesh::SkinnedMesh;
 use crowd::render::lod::LodSettings;
 use crowd::render::scene::CameraRig;
 use crowd::sim::scenario::Simulation;
@@ -84,9 +85,49 @@ pub struct ClipArgs {
     pub clip: Option<String>,
     #[command(flatten)]
     pub import: ImportArgs,
+    /// How bodies look: a glTF file's skinned mesh, or bone boxes (the default for files
+    /// without a mesh, and the keyframed humanoid's look).
+    #[arg(long, value_enum)]
+    pub look: Option<Look>,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, Debug, clap::ValueEnum)]
+pub enum Look {
+    Mesh,
+    Boxes,
 }
 
 impl ClipArgs {
+    /// The skinned mesh the bodies are drawn as: the first clip file's, unless `--look boxes`
+    /// or it is not a glTF file with one (then, asked for with `--look mesh`, an error).
+    pub fn mesh(&self, skeleton: &Skeleton) -> Result<Option<SkinnedMesh>> {
+        let first = self.names().into_iter().next().unwrap_or_default();
+        let path = std::path::Path::new(&first);
+        let gltf = path
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("glb") || e.eq_ignore_ascii_case("gltf"));
+        match (self.look, gltf) {
+            (Some(Look::Boxes), _) => Ok(None),
+            (Some(Look::Mesh), false) => bail!(
+                "--look mesh: {first} has no mesh (meshes come from glTF files); drop --look or use --look boxes"
+            ),
+            (look, true) => match crowd::asset::mesh::load(path, skeleton) {
+                Ok(mesh) => {
+                    for note in &mesh.notes {
+                        eprintln!("note: {}: {note}", path.display());
+                    }
+                    Ok(Some(mesh))
+                }
+                Err(e) if look.is_none() => {
+                    eprintln!("drawing bone boxes: {e}");
+                    Ok(None)
+                }
+                Err(e) => Err(anyhow::Error::new(e).context("--look mesh")),
+            },
+            (None, false) => Ok(None),
+        }
+    }
+
     pub fn names(&self) -> Vec<String> {
         match &self.clip {
             Some(c) => vec![c.clone()],

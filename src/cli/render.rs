@@ -126,7 +126,15 @@ pub fn run(job: &RenderArgs) -> Result<()> {
         job.size.0,
         job.size.1
     );
-    let (bodies, ground_size) = (scene.bodies(), scene.ground_size());
+    let mesh = match &scene {
+        Scene::Clips(crowd) => job.clips.mesh(crowd.skeleton())?,
+        _ => None,
+    };
+    let bodies = match mesh {
+        Some(mesh) => scene.bodies().with_mesh(mesh),
+        None => scene.bodies(),
+    };
+    let ground_size = scene.ground_size();
     let walls = match &scene {
         Scene::Scenario(sim) => crowd::render::scene::wall_boxes(sim.obstacle_polygons()),
         _ => Vec::new(),

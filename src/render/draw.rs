@@ -8,8 +8,11 @@ use ash::vk;
 
 use super::animate::Animation;
 use super::layout::draw as slots;
-use super::layout::{CullParams, DrawParams, GpuBone, GpuDrawArgs, Palette};
+use super::layout::{
+    CullParams, DrawParams, GpuBone, GpuDrawArgs, GpuMeshVertex, JointMatrix, Palette,
+};
 use super::lod::{self, BodyBoxes, Level, LodSettings};
+use super::mesh::{MeshData, MeshLook};
 use super::shaders;
 use crate::render::scene::{self, Camera};
 use crate::vk::barrier::{self, ImageUse, Scope};
@@ -114,6 +117,10 @@ pub struct DrawPass {
     /// Per level: where its indices start in the body index buffer, and how many a body has.
     level_indices: [(u32, u32); 3],
     body_indices: Buffer,
+    /// The skinned mesh the near and middle levels draw instead of boxes, if any.
+    mesh: Option<MeshLook>,
+    /// Bound at the mesh's bindings when there is none.
+    _mesh_placeholder: (Buffer, Buffer),
     radius: f32,
     lod: LodSettings,
     show_levels: bool,
@@ -167,6 +174,16 @@ impl DrawPass {
             return Err(GpuError::NeedsVulkan13(ctx.device_name()));
         }
         check_image_size(ctx, width, height)?;
+        let storage = vk::BufferUsageFlags::STORAGE_BUFFER;
+        let mesh_placeholder = (
+            Buffer::with_data(ctx, "no mesh vertices", storage, &[GpuMeshVertex::zeroed()])?,
+            Buffer::with_data(
+                ctx,
+                "no inverse binds",
+                storage,
+                &[JointMatrix::from_mat4(&glam::Mat4::IDENTITY)],
+            )?,
+        );
         let mut bones: Vec<GpuBone> = Vec::new();
         let mut indices: Vec<u32> = Vec::new();
         let mut level_boxes = [(0, 0); 3];
@@ -194,8 +211,21 @@ impl DrawPass {
             ground_light: scene::GROUND_LIGHT,
             ground_dark: scene::GROUND_DARK,
             surroundings: scene::SURROUNDINGS,
+            mesh_color: bodies.mesh().map_or([1.0; 4], |m| m.base_color),
         };
-        let storage = vk::BufferUsageFlags::STORAGE_BUFFER;
+        let mesh = bodies
+            .mesh()
+            .map(|m| MeshData::upload(ctx, m))
+            .transpose()?;
+        if let Some(mesh) = &mesh {
+            for level in [Level::Near, Level::Middle] {
+                level_indices[level as usize] = (0, mesh.index_count);
+            }
+        }
+        let (mesh_vertices, inverse_binds) = match &mesh {
+            Some(m) => (&m.vertices, &m.inverse_binds),
+            None => (&mesh_placeholder.0, &mesh_placeholder.1),
+        };
         let bone_buffer = Buffer::with_data(ctx, "bones", storage, &bones)?;
         let tints = Buffer::with_data(ctx, "agent tints", storage, &tints)?;
         let palette = Buffer::with_data(ctx, "palette", storage, &[palette])?;
@@ -294,6 +324,8 @@ impl DrawPass {
             (slots::VISIBLE, &visible),
             (slots::DRAW_ARGS, &draw_args),
             (slots::LEVELS, &levels),
+            (slots::MESH_VERTICES, mesh_vertices),
+            (slots::INVERSE_BINDS, inverse_binds),
         ];
         let descriptors =
             StorageSet::new(ctx, "draw", stages | vk::ShaderStageFlags::COMPUTE, &bound)?;
@@ -319,6 +351,9 @@ impl DrawPass {
             ctx.label(*pipeline, label);
             Ok::<_, GpuError>(pipeline)
         };
+        let mesh = mesh
+            .map(|data| MeshLook::new(ctx, data, *module, &descriptors))
+            .transpose()?;
         let bone_pipeline = pipeline(
             slots::BONE_VERTEX,
             slots::BONE_FRAGMENT,
@@ -356,6 +391,8 @@ impl DrawPass {
             level_boxes,
             level_indices,
             body_indices,
+            mesh,
+            _mesh_placeholder: mesh_placeholder,
             radius: bodies.radius(),
             lod: LodSettings::default(),
             show_levels: false,
@@ -700,13 +737,24 @@ impl DrawPass {
             push(params);
             d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, *self.ground_pipeline);
             d.cmd_draw(cmd, 6, 1, 0, 0);
-            d.cmd_bind_index_buffer(cmd, *self.body_indices.buffer, 0, vk::IndexType::UINT32);
             let stride = std::mem::size_of::<GpuDrawArgs>() as u32;
             for level in Level::DRAWN {
-                let pipeline = match level {
-                    Level::Far => *self.impostor_pipeline,
-                    _ => *self.bone_pipeline,
+                let (pipeline, indices) = match (level, &self.mesh) {
+                    (Level::Far, _) => (*self.impostor_pipeline, &self.body_indices),
+                    (_, Some(mesh)) => {
+                        d.cmd_bind_descriptor_sets(
+                            cmd,
+                            vk::PipelineBindPoint::GRAPHICS,
+                            *mesh.layout,
+                            1,
+                            &[mesh.data.texture.set],
+                            &[],
+                        );
+                        (*mesh.pipeline, &mesh.data.indices)
+                    }
+                    (_, None) => (*self.bone_pipeline, &self.body_indices),
                 };
+                d.cmd_bind_index_buffer(cmd, *indices.buffer, 0, vk::IndexType::UINT32);
                 d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline);
                 push(&DrawParams {
                     first_box: self.level_boxes[level as usize].0,
@@ -787,7 +835,7 @@ pub fn checker_size(ground_size: f32) -> f32 {
     (ground_size / 15.0).round().max(1.0)
 }
 
-fn create_pipeline(
+pub(super) fn create_pipeline(
     ctx: &GpuContext,
     module: vk::ShaderModule,
     layout: vk::PipelineLayout,

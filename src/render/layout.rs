@@ -347,8 +347,20 @@ pub mod draw {
     pub const DRAW_ARGS: Binding = Binding::new(6, "draw_args");
     /// Each agent's level last frame, for hysteresis.
     pub const LEVELS: Binding = Binding::new(7, "levels");
+    /// A skinned mesh's vertices (super::GpuMeshVertex) and each joint's inverse bind matrix.
+    pub const MESH_VERTICES: Binding = Binding::new(8, "mesh_vertices");
+    pub const INVERSE_BINDS: Binding = Binding::new(9, "inverse_binds");
     /// What draw.wgsl declares.
-    pub const BINDINGS: [Binding; 6] = [MATRICES, BONES, TINTS, PALETTE, WALLS, VISIBLE];
+    pub const BINDINGS: [Binding; 8] = [
+        MATRICES,
+        BONES,
+        TINTS,
+        PALETTE,
+        WALLS,
+        VISIBLE,
+        MESH_VERTICES,
+        INVERSE_BINDS,
+    ];
     /// What cull.wgsl declares.
     pub const CULL_BINDINGS: [Binding; 4] = [MATRICES, VISIBLE, DRAW_ARGS, LEVELS];
 
@@ -358,9 +370,13 @@ pub mod draw {
     pub const GROUND_FRAGMENT: &std::ffi::CStr = c"ground_fragment";
     pub const WALL_VERTEX: &std::ffi::CStr = c"wall_vertex";
     pub const IMPOSTOR_VERTEX: &std::ffi::CStr = c"impostor_vertex";
-    pub const ENTRY_POINTS: [&std::ffi::CStr; 6] = [
+    pub const MESH_VERTEX: &std::ffi::CStr = c"mesh_vertex";
+    pub const MESH_FRAGMENT: &std::ffi::CStr = c"mesh_fragment";
+    pub const ENTRY_POINTS: [&std::ffi::CStr; 8] = [
         BONE_VERTEX,
         IMPOSTOR_VERTEX,
+        MESH_VERTEX,
+        MESH_FRAGMENT,
         BONE_FRAGMENT,
         GROUND_VERTEX,
         GROUND_FRAGMENT,
@@ -674,4 +690,19 @@ pub struct Palette {
     pub ground_light: [f32; 4],
     pub ground_dark: [f32; 4],
     pub surroundings: [f32; 4],
+    /// A skinned mesh's base colour factor, which multiplies its texture.
+    pub mesh_color: [f32; 4],
+}
+
+/// A skinned mesh's vertex: position and normal in bind space, texture coordinates, and up to
+/// four joints (skeleton indices) with their weights.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable)]
+pub struct GpuMeshVertex {
+    pub position: [f32; 3],
+    pub u: f32,
+    pub normal: [f32; 3],
+    pub v: f32,
+    pub joints: [u32; 4],
+    pub weights: [f32; 4],
 }

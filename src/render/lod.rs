@@ -7,6 +7,7 @@ use glam::{Mat4, Quat, Vec3, Vec4};
 
 use crate::anim::clip::Clip;
 use crate::anim::skeleton::Skeleton;
+use crate::asset::mesh::SkinnedMesh;
 use crate::render::scene::BodyPart;
 use crate::sim::crowd::Crowd;
 use crate::sim::walkers::Walkers;
@@ -153,6 +154,10 @@ pub struct BodyBoxes {
     levels: [Vec<LodBox>; 3],
     radius: f32,
     joint_count: usize,
+    /// Each joint's reach from joint 0 and scale (Skeleton::joint_reach), for a mesh's bound.
+    joint_reach: Vec<(f32, f32)>,
+    max_scale: f32,
+    mesh: Option<SkinnedMesh>,
 }
 
 impl BodyBoxes {
@@ -247,7 +252,35 @@ impl BodyBoxes {
             levels: [near, middle, far],
             radius,
             joint_count: joints.len(),
+            joint_reach: skeleton.joint_reach(&max_offset, &max_joint_scale),
+            max_scale,
+            mesh: None,
         }
+    }
+
+    /// These bodies drawn as `mesh` skinned at the near and middle levels (the far level stays
+    /// impostors); the radius grows to hold every vertex of every pose (each lies within
+    /// its joints' reach plus its distance from them).
+    pub fn with_mesh(mut self, mesh: SkinnedMesh) -> BodyBoxes {
+        for (v, p) in mesh.positions.iter().enumerate() {
+            for k in 0..4 {
+                if mesh.weights[v][k] > 0.0 {
+                    let j = mesh.joints[v][k] as usize;
+                    let (reach, scale) = self.joint_reach[j];
+                    let from_joint = mesh.inverse_bind[j].transform_point3(*p).length();
+                    self.radius = self
+                        .radius
+                        .max((reach + scale * from_joint) * self.max_scale);
+                }
+            }
+        }
+        self.mesh = Some(mesh);
+        self
+    }
+
+    /// The skinned mesh the near and middle levels draw, if any.
+    pub fn mesh(&self) -> Option<&SkinnedMesh> {
+        self.mesh.as_ref()
     }
 
     /// The bodies of a crowd playing clips.

@@ -7,6 +7,7 @@ pub mod animate;
 pub mod draw;
 pub mod layout;
 pub mod lod;
+pub mod mesh;
 pub mod motion;
 pub mod poses;
 pub mod scene;

@@ -13,6 +13,7 @@ pub mod instance;
 pub mod owned;
 pub mod shader;
 pub mod swapchain;
+pub mod texture;
 pub mod timer;
 
 pub use context::{GpuContext, GpuOptions, Surface};

@@ -44,6 +44,7 @@ destroy_with! {
     vk::Fence => destroy_fence,
     vk::Semaphore => destroy_semaphore,
     vk::CommandPool => destroy_command_pool,
+    vk::Sampler => destroy_sampler,
 }
 
 /// A command buffer and the pool it goes back to.
