@@ -85,8 +85,13 @@ pub struct ClipArgs {
     pub clip: Option<String>,
     #[command(flatten)]
     pub import: ImportArgs,
-    /// How bodies look: a glTF file's skinned mesh, or bone boxes (the default for files
-    /// without a mesh, and the keyframed humanoid's look).
+}
+
+/// How bodies are drawn, for `crowd render` and `crowd view`.
+#[derive(clap::Args, Clone)]
+pub struct LookArgs {
+    /// How bodies look: a glTF clip file's skinned mesh (the default when it has one), or
+    /// bone boxes (the keyframed humanoid's look).
     #[arg(long, value_enum)]
     pub look: Option<Look>,
 }
@@ -97,11 +102,11 @@ pub enum Look {
     Boxes,
 }
 
-impl ClipArgs {
+impl LookArgs {
     /// The skinned mesh the bodies are drawn as: the first clip file's, unless `--look boxes`
     /// or it is not a glTF file with one (then, asked for with `--look mesh`, an error).
-    pub fn mesh(&self, skeleton: &Skeleton) -> Result<Option<SkinnedMesh>> {
-        let first = self.names().into_iter().next().unwrap_or_default();
+    pub fn mesh(&self, clips: &ClipArgs, skeleton: &Skeleton) -> Result<Option<SkinnedMesh>> {
+        let first = clips.names().into_iter().next().unwrap_or_default();
         let path = std::path::Path::new(&first);
         let gltf = path
             .extension()
@@ -127,7 +132,9 @@ impl ClipArgs {
             (None, false) => Ok(None),
         }
     }
+}
 
+impl ClipArgs {
     pub fn names(&self) -> Vec<String> {
         match &self.clip {
             Some(c) => vec![c.clone()],

@@ -8,7 +8,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use super::args::{
     check_crowd_fits, check_drawable, check_validation, parse_size, scenario_with_bodies,
-    CameraArgs, ClipArgs, GpuArgs, LodArgs, ScenarioArgs, SpeedArgs, Speeds,
+    CameraArgs, ClipArgs, GpuArgs, LodArgs, LookArgs, ScenarioArgs, SpeedArgs, Speeds,
 };
 use super::values;
 use crowd::anim::skeleton::Skeleton;
@@ -64,6 +64,8 @@ pub struct RenderArgs {
     #[command(flatten)]
     pub camera: CameraArgs,
     #[command(flatten)]
+    pub look: LookArgs,
+    #[command(flatten)]
     pub lod: LodArgs,
     #[command(flatten)]
     pub gpu: GpuArgs,
@@ -110,6 +112,10 @@ pub fn run(job: &RenderArgs) -> Result<()> {
             )?),
         },
     };
+    let mesh = match &scene {
+        Scene::Clips(crowd) => job.look.mesh(&job.clips, crowd.skeleton())?,
+        _ => None,
+    };
     let humans = scene.humans(job);
     let ctx = GpuContext::new(&job.gpu.options())?;
     check_crowd_fits(&ctx, humans, scene.skeleton().len())?;
@@ -126,10 +132,6 @@ pub fn run(job: &RenderArgs) -> Result<()> {
         job.size.0,
         job.size.1
     );
-    let mesh = match &scene {
-        Scene::Clips(crowd) => job.clips.mesh(crowd.skeleton())?,
-        _ => None,
-    };
     let bodies = match mesh {
         Some(mesh) => scene.bodies().with_mesh(mesh),
         None => scene.bodies(),

@@ -5,8 +5,8 @@ use std::path::PathBuf;
 use anyhow::{bail, Result};
 
 use super::args::{
-    check_drawable, parse_size, scenario_with_bodies, ClipArgs, GpuArgs, LodArgs, ScenarioArgs,
-    SpeedArgs, Speeds,
+    check_drawable, parse_size, scenario_with_bodies, ClipArgs, GpuArgs, LodArgs, LookArgs,
+    ScenarioArgs, SpeedArgs, Speeds,
 };
 use super::values;
 use crowd::sim::crowd::{Crowd, CrowdConfig};
@@ -40,6 +40,8 @@ pub struct ViewArgs {
     #[arg(long, value_parser = values::path)]
     pub screenshot: Option<PathBuf>,
     #[command(flatten)]
+    pub look: LookArgs,
+    #[command(flatten)]
     pub lod: LodArgs,
     #[command(flatten)]
     pub gpu: GpuArgs,
@@ -52,6 +54,7 @@ pub fn run(args: &ViewArgs) -> Result<()> {
         .map(crowd::viewer::parse_script)
         .transpose()
         .map_err(|e| anyhow::anyhow!("--script: {e}"))?;
+    let mut mesh = None;
     let scene = match (&args.scenario.scenario, args.speeds.speeds) {
         (Some(name), _) => ViewScene::Scenario(Box::new(scenario_with_bodies(
             name,
@@ -63,6 +66,7 @@ pub fn run(args: &ViewArgs) -> Result<()> {
         (None, Speeds::Clips) => {
             let (skeleton, clips) = args.clips.load()?;
             check_drawable(&skeleton)?;
+            mesh = args.look.mesh(&args.clips, &skeleton)?;
             let config = CrowdConfig::new(args.humans, args.seed);
             ViewScene::Clips(Crowd::generate(skeleton, clips, &config)?)
         }
@@ -80,6 +84,7 @@ pub fn run(args: &ViewArgs) -> Result<()> {
         screenshot: args.screenshot.clone(),
         lod: args.lod.settings(),
         show_levels: args.lod.lod_colors,
+        mesh,
     })?;
     println!(
         "presented   {} frames; swapchain built {} times",

@@ -58,6 +58,8 @@ pub struct ViewOptions {
     /// Levels of detail, and whether agents are coloured by theirs.
     pub lod: crate::render::lod::LodSettings,
     pub show_levels: bool,
+    /// A clip crowd's skinned mesh, drawn instead of its bone boxes.
+    pub mesh: Option<crate::asset::mesh::SkinnedMesh>,
 }
 
 /// What a viewing session did, printed when it ends (tests read it).

@@ -12,6 +12,7 @@ use super::input::{Script, ScriptAction, CONTROLS, SCRIPT_STEP};
 use super::presenter::{Presented, Presenter};
 use super::steering::{clip_key, HeldKeys};
 use super::{Result, ViewOptions, ViewReport, ViewScene, ViewerError, WalkReport};
+use crate::asset::mesh::SkinnedMesh;
 use crate::render::layout::GpuMotionState;
 use crate::render::lod::{BodyBoxes, LodSettings};
 use crate::render::scene::{agent_tint, Camera, CameraRig, Followed};
@@ -90,6 +91,7 @@ pub struct Session {
     draw: Option<DrawPass>,
     lod: LodSettings,
     show_levels: bool,
+    mesh: Option<SkinnedMesh>,
     animated: Animated,
     presenter: Presenter,
     ctx: GpuContext,
@@ -149,6 +151,7 @@ impl Session {
             draw: None,
             lod: options.lod,
             show_levels: options.show_levels,
+            mesh: options.mesh,
             animated,
             presenter,
             ctx,
@@ -216,7 +219,14 @@ impl Session {
         // The old pass goes first; `rebuild` left no frame in flight.
         self.draw = None;
         let (bodies, ground_size) = match &self.animated {
-            Animated::Clips(crowd, _) => (BodyBoxes::of_crowd(crowd), crowd.ground_size()),
+            Animated::Clips(crowd, _) => {
+                let bodies = BodyBoxes::of_crowd(crowd);
+                let bodies = match &self.mesh {
+                    Some(mesh) => bodies.with_mesh(mesh.clone()),
+                    None => bodies,
+                };
+                (bodies, crowd.ground_size())
+            }
             Animated::Walking(w) => (
                 BodyBoxes::of_walkers(w.walkers()),
                 w.walkers().ground_size(),
