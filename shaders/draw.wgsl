@@ -61,9 +61,10 @@ var<immediate> params: DrawParams;
 @group(0) @binding(4) var<storage, read> walls: Bones;
 // The agents of each level, listed by the cull pass.
 @group(0) @binding(5) var<storage, read> visible: AgentList;
-// A skinned mesh, and each joint's inverse bind matrix (as the top three rows).
+// A skinned mesh.
 @group(0) @binding(8) var<storage, read> mesh_vertices: MeshVertices;
-@group(0) @binding(9) var<storage, read> inverse_binds: Matrices;
+// Each agent's skinning matrices, written by the skin pass (shaders/skin.wgsl).
+@group(0) @binding(10) var<storage, read> skin_matrices: Matrices;
 @group(1) @binding(0) var base_texture: texture_2d<f32>;
 @group(1) @binding(1) var base_sampler: sampler;
 
@@ -160,7 +161,7 @@ struct MeshOut {
 }
 
 // A vertex of an agent's skinned mesh (near and middle levels): linear blend skinning by the
-// agent's joint matrices times their inverse bind matrices (anim::skinning on the CPU).
+// agent's skinning matrices, joint matrices times inverse bind matrices (anim::skinning).
 @vertex
 fn mesh_vertex(@builtin(vertex_index) vertex: u32, @builtin(instance_index) instance: u32) -> MeshOut {
     let agent = visible.data[params.visible_offset + instance];
@@ -169,9 +170,7 @@ fn mesh_vertex(@builtin(vertex_index) vertex: u32, @builtin(instance_index) inst
     for (var k = 0u; k < 4u; k++) {
         let w = v.weights[k];
         if w > 0.0 {
-            let j = v.joints[k];
-            let joint = affine(matrices.data[agent * params.joint_count + j].rows);
-            skin += joint * affine(inverse_binds.data[j].rows) * w;
+            skin += affine(skin_matrices.data[agent * params.joint_count + v.joints[k]].rows) * w;
         }
     }
     let world = skin * vec4<f32>(v.position, 1.0);

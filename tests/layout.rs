@@ -66,6 +66,10 @@ fn bindings_match_the_wgsl_by_name_and_number() {
         storage_bindings(&shader("cull.wgsl")),
         rust_bindings(&draw::CULL_BINDINGS)
     );
+    assert_eq!(
+        storage_bindings(&shader("skin.wgsl")),
+        rust_bindings(&draw::SKIN_BINDINGS)
+    );
     for pass in ["orca.wgsl", "step.wgsl"] {
         assert_eq!(
             storage_bindings(&shader(pass)),
@@ -234,6 +238,31 @@ fn draw_wgsl_structs_match_the_rust_layout() {
 
 #[test]
 fn cull_wgsl_matches_the_rust_layout() {
+    // The skin pass takes the cull pass's push constants.
+    let skin = shader("skin.wgsl");
+    assert!(skin
+        .entry_points
+        .iter()
+        .any(|e| e.name == draw::SKIN_ENTRY.to_str().unwrap()));
+    assert_layout!(
+        &skin,
+        CullParams,
+        [
+            view_proj,
+            agent_count,
+            joint_count,
+            radius,
+            pixels_per_unit,
+            near_pixels,
+            middle_pixels,
+            far_pixels,
+            hysteresis,
+            far_indices,
+            pad0,
+            pad1,
+            pad2
+        ]
+    );
     let module = shader("cull.wgsl");
     assert_layout!(
         &module,

@@ -121,6 +121,9 @@ pub struct DrawPass {
     mesh: Option<MeshLook>,
     /// Bound at the mesh's bindings when there is none.
     _mesh_placeholder: (Buffer, Buffer),
+    /// With a mesh: the pass that forms each agent's skinning matrices, and where.
+    skin_pipeline: Option<Owned<vk::Pipeline>>,
+    _skin_matrices: Option<Buffer>,
     radius: f32,
     lod: LodSettings,
     show_levels: bool,
@@ -222,9 +225,38 @@ impl DrawPass {
                 level_indices[level as usize] = (0, mesh.index_count);
             }
         }
-        let (mesh_vertices, inverse_binds) = match &mesh {
-            Some(m) => (&m.vertices, &m.inverse_binds),
-            None => (&mesh_placeholder.0, &mesh_placeholder.1),
+        let joints = bodies.joint_count();
+        let skin_matrices = match &mesh {
+            Some(_) => {
+                let max_groups = u64::from(ctx.properties.limits.max_compute_work_group_count[0]);
+                let matrices = (agents * joints) as u64;
+                if matrices > max_groups * 64 {
+                    return Err(GpuError::CrowdTooLarge {
+                        humans: agents,
+                        joints,
+                        bytes: matrices * std::mem::size_of::<JointMatrix>() as u64,
+                        limit_name: "maxComputeWorkGroupCount[0] x 64 threads (in skinned joints)",
+                        limit: max_groups * 64,
+                        max_humans: max_groups * 64 / joints as u64,
+                    });
+                }
+                Some(Buffer::new(
+                    ctx,
+                    "skinning matrices",
+                    matrices * std::mem::size_of::<JointMatrix>() as u64,
+                    storage,
+                    Location::Device,
+                )?)
+            }
+            None => None,
+        };
+        let (mesh_vertices, inverse_binds, skin_buffer) = match (&mesh, &skin_matrices) {
+            (Some(m), Some(skin)) => (&m.vertices, &m.inverse_binds, skin),
+            _ => (
+                &mesh_placeholder.0,
+                &mesh_placeholder.1,
+                &mesh_placeholder.1,
+            ),
         };
         let bone_buffer = Buffer::with_data(ctx, "bones", storage, &bones)?;
         let tints = Buffer::with_data(ctx, "agent tints", storage, &tints)?;
@@ -326,6 +358,7 @@ impl DrawPass {
             (slots::LEVELS, &levels),
             (slots::MESH_VERTICES, mesh_vertices),
             (slots::INVERSE_BINDS, inverse_binds),
+            (slots::SKIN_MATRICES, skin_buffer),
         ];
         let descriptors =
             StorageSet::new(ctx, "draw", stages | vk::ShaderStageFlags::COMPUTE, &bound)?;
@@ -345,6 +378,19 @@ impl DrawPass {
             slots::CULL_ENTRY,
             "cull pipeline",
         )?;
+        let skin_pipeline = match &mesh {
+            Some(_) => {
+                let module = shader::create_module(ctx, "skin.wgsl", shaders::SKIN_SPV)?;
+                Some(shader::compute_pipeline(
+                    ctx,
+                    *module,
+                    *cull_layout,
+                    slots::SKIN_ENTRY,
+                    "skin pipeline",
+                )?)
+            }
+            None => None,
+        };
         let module = shader::create_module(ctx, "draw.wgsl", shaders::DRAW_SPV)?;
         let pipeline = |vertex, fragment, cull, label| {
             let pipeline = create_pipeline(ctx, *module, *pipeline_layout, vertex, fragment, cull)?;
@@ -393,6 +439,8 @@ impl DrawPass {
             body_indices,
             mesh,
             _mesh_placeholder: mesh_placeholder,
+            skin_pipeline,
+            _skin_matrices: skin_matrices,
             radius: bodies.radius(),
             lod: LodSettings::default(),
             show_levels: false,
@@ -609,6 +657,16 @@ impl DrawPass {
             )
         };
         barrier::memory(ctx, cmd, Scope::TRANSFER_WRITE, Scope::COMPUTE_READ_WRITE);
+        if let Some(skin) = &self.skin_pipeline {
+            let matrices = self.agent_count * self.joint_count;
+            shader::Dispatch {
+                pipeline: **skin,
+                layout: *self.cull_layout,
+                set: self.descriptors.set,
+                push: bytemuck::bytes_of(&cull),
+            }
+            .record(ctx, cmd, matrices.div_ceil(slots::CULL_WORKGROUP_SIZE));
+        }
         shader::Dispatch {
             pipeline: *self.cull_pipeline,
             layout: *self.cull_layout,

@@ -350,6 +350,8 @@ pub mod draw {
     /// A skinned mesh's vertices (super::GpuMeshVertex) and each joint's inverse bind matrix.
     pub const MESH_VERTICES: Binding = Binding::new(8, "mesh_vertices");
     pub const INVERSE_BINDS: Binding = Binding::new(9, "inverse_binds");
+    /// Each agent's joints' skinning matrices (world times inverse bind), by the skin pass.
+    pub const SKIN_MATRICES: Binding = Binding::new(10, "skin_matrices");
     /// What draw.wgsl declares.
     pub const BINDINGS: [Binding; 8] = [
         MATRICES,
@@ -359,8 +361,11 @@ pub mod draw {
         WALLS,
         VISIBLE,
         MESH_VERTICES,
-        INVERSE_BINDS,
+        SKIN_MATRICES,
     ];
+    /// What skin.wgsl declares.
+    pub const SKIN_BINDINGS: [Binding; 3] = [MATRICES, INVERSE_BINDS, SKIN_MATRICES];
+    pub const SKIN_ENTRY: &std::ffi::CStr = c"skin";
     /// What cull.wgsl declares.
     pub const CULL_BINDINGS: [Binding; 4] = [MATRICES, VISIBLE, DRAW_ARGS, LEVELS];
 

@@ -46,5 +46,8 @@ pub const MOTION_SPV: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/motion.s
 /// `shaders/orca.wgsl`, entry points `clear`, `count`, `scan`, `scatter`, `velocities`.
 pub const ORCA_SPV: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/orca.spv"));
 
+/// `shaders/skin.wgsl`, entry point `skin`.
+pub const SKIN_SPV: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/skin.spv"));
+
 /// `shaders/step.wgsl`, entry points `prefer`, `advance`, `contacts`, `apply`, `goals`.
 pub const STEP_SPV: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/step.spv"));
