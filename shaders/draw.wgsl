@@ -160,12 +160,14 @@ struct MeshOut {
     @location(1) shade: vec3<f32>,
 }
 
-// A vertex of an agent's skinned mesh (near and middle levels): linear blend skinning by the
-// agent's skinning matrices, joint matrices times inverse bind matrices (anim::skinning).
-@vertex
-fn mesh_vertex(@builtin(vertex_index) vertex: u32, @builtin(instance_index) instance: u32) -> MeshOut {
-    let agent = visible.data[params.visible_offset + instance];
-    let v = mesh_vertices.data[vertex];
+struct Skinned {
+    position: vec3<f32>,
+    normal: vec3<f32>,
+}
+
+// Linear blend skinning of a mesh vertex by agent's skinning matrices, joint matrices times
+// inverse bind matrices (anim::skinning on the CPU).
+fn skinned(agent: u32, v: GpuMeshVertex) -> Skinned {
     var skin = mat4x4<f32>(vec4<f32>(0.0), vec4<f32>(0.0), vec4<f32>(0.0), vec4<f32>(0.0));
     for (var k = 0u; k < 4u; k++) {
         let w = v.weights[k];
@@ -173,8 +175,31 @@ fn mesh_vertex(@builtin(vertex_index) vertex: u32, @builtin(instance_index) inst
             skin += affine(skin_matrices.data[agent * params.joint_count + v.joints[k]].rows) * w;
         }
     }
-    let world = skin * vec4<f32>(v.position, 1.0);
-    let normal = normalize((skin * vec4<f32>(v.normal, 0.0)).xyz);
+    return Skinned((skin * vec4<f32>(v.position, 1.0)).xyz, normalize((skin * vec4<f32>(v.normal, 0.0)).xyz));
+}
+
+struct SkinnedVertices { data: array<vec4<f32>> }
+// Test mode only (DrawPass::skinned_positions): one agent's skinned vertex positions.
+@group(0) @binding(11) var<storage, read_write> skinned_positions: SkinnedVertices;
+
+// Writes agent `params.visible_offset`'s skinned positions, as mesh_vertex makes them.
+@compute @workgroup_size(64)
+fn skin_vertices(@builtin(global_invocation_id) id: vec3<u32>) {
+    if id.x >= arrayLength(&mesh_vertices.data) {
+        return;
+    }
+    let s = skinned(params.visible_offset, mesh_vertices.data[id.x]);
+    skinned_positions.data[id.x] = vec4<f32>(s.position, 1.0);
+}
+
+// A vertex of an agent's skinned mesh (near and middle levels).
+@vertex
+fn mesh_vertex(@builtin(vertex_index) vertex: u32, @builtin(instance_index) instance: u32) -> MeshOut {
+    let agent = visible.data[params.visible_offset + instance];
+    let v = mesh_vertices.data[vertex];
+    let s = skinned(agent, v);
+    let world = vec4<f32>(s.position, 1.0);
+    let normal = s.normal;
     let diffuse = max(dot(normal, params.light.xyz), 0.0);
     let light = params.light.w + (1.0 - params.light.w) * diffuse;
     var tint = tints.data[agent].rgb;

@@ -1,6 +1,7 @@
 //! Skinned meshes drawn on lavapipe with validation fatal: close-ups of CesiumMan, the Fox and
 //! RiggedFigure, each silhouette against a CPU rasterisation of the CPU-skinned triangles, and
-//! the texture's colours (or the base colour) where the mesh's texture coordinates put them.
+//! the texture's colours (or the base colour) where the mesh's texture coordinates put them;
+//! and the skinned vertex positions themselves, read back in the draw pass's test mode.
 
 mod common;
 
@@ -236,4 +237,70 @@ fn close_up(ctx: &GpuContext, file: &str, t: f32) {
         checked > 200 && share >= 0.95,
         "{file} at {t} s: {matched} of {checked}"
     );
+}
+
+#[test]
+fn gpu_skinned_positions_match_the_cpu_reference() {
+    common::gpu_test(|ctx| {
+        for (file, times) in [
+            ("tests/data/gltf/CesiumMan.glb", [0.0f32, 0.55, 1.7]),
+            ("tests/data/gltf/Fox.glb", [0.1, 0.9, 2.3]),
+            ("tests/data/gltf/RiggedFigure.glb", [0.0, 0.3, 0.8]),
+        ] {
+            // A few agents apart, so that the matrices of agent 2 are not agent 0's.
+            let (one, mesh) = character(file, Vec2::ZERO);
+            let mut agents = one.agents().to_vec();
+            for k in 1..3 {
+                let mut a = agents[0];
+                a.start = Vec2::new(3.0 * k as f32, -2.0 * k as f32);
+                a.heading = 0.4 * k as f32;
+                a.player.phase = 0.3 * k as f32;
+                agents.push(a);
+            }
+            let crowd = Crowd::new(
+                one.skeleton().clone(),
+                one.clips().to_vec(),
+                agents,
+                one.ground_size(),
+            )
+            .unwrap();
+            let animate = AnimatePass::new(ctx, &crowd, false).unwrap();
+            let draw = DrawPass::new(
+                ctx,
+                &BodyBoxes::of_crowd(&crowd).with_mesh(mesh.clone()),
+                3,
+                crowd.ground_size(),
+                &[],
+                &animate,
+                64,
+                64,
+            )
+            .unwrap();
+            let camera = Camera {
+                eye: Vec3::new(0.0, 2.0, 8.0),
+                target: Vec3::ZERO,
+                fov_y: 45f32.to_radians(),
+            };
+            let joints = crowd.skeleton().len();
+            let mut worst = 0.0f32;
+            for t in times {
+                draw.render(ctx, &animate, t, &camera).unwrap();
+                let world = crowd.animate(t);
+                for agent in [0usize, 2] {
+                    let gpu = draw.skinned_positions(ctx, agent as u32).unwrap().unwrap();
+                    let (cpu, _) = skin(&mesh, &world[agent * joints..(agent + 1) * joints]);
+                    assert_eq!(gpu.len(), cpu.len());
+                    for (v, (g, c)) in gpu.iter().zip(&cpu).enumerate() {
+                        let error = (*g - *c).length() / (1.0 + c.length());
+                        worst = worst.max(error);
+                        assert!(
+                            error <= 1e-5,
+                            "{file} at {t} s, agent {agent}, vertex {v}: {g} against {c}"
+                        );
+                    }
+                }
+            }
+            eprintln!("{file}: largest error {worst:.2e} x (1 + |p|)");
+        }
+    });
 }

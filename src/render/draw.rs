@@ -124,6 +124,8 @@ pub struct DrawPass {
     /// With a mesh: the pass that forms each agent's skinning matrices, and where.
     skin_pipeline: Option<Owned<vk::Pipeline>>,
     _skin_matrices: Option<Buffer>,
+    /// With a mesh: the test mode's buffer, pipeline and layout (DrawPass::skinned_positions).
+    skinned: Option<(Buffer, Owned<vk::Pipeline>, Owned<vk::PipelineLayout>)>,
     radius: f32,
     lod: LodSettings,
     show_levels: bool,
@@ -250,14 +252,30 @@ impl DrawPass {
             }
             None => None,
         };
-        let (mesh_vertices, inverse_binds, skin_buffer) = match (&mesh, &skin_matrices) {
-            (Some(m), Some(skin)) => (&m.vertices, &m.inverse_binds, skin),
-            _ => (
-                &mesh_placeholder.0,
-                &mesh_placeholder.1,
-                &mesh_placeholder.1,
-            ),
-        };
+        let skinned_positions = mesh
+            .as_ref()
+            .map(|m| {
+                Buffer::new(
+                    ctx,
+                    "skinned positions (tests)",
+                    m.vertices.size / std::mem::size_of::<GpuMeshVertex>() as u64 * 16,
+                    storage | vk::BufferUsageFlags::TRANSFER_SRC,
+                    Location::Device,
+                )
+            })
+            .transpose()?;
+        let (mesh_vertices, inverse_binds, skin_buffer, skinned_buffer) =
+            match (&mesh, &skin_matrices, &skinned_positions) {
+                (Some(m), Some(skin), Some(skinned)) => {
+                    (&m.vertices, &m.inverse_binds, skin, skinned)
+                }
+                _ => (
+                    &mesh_placeholder.0,
+                    &mesh_placeholder.1,
+                    &mesh_placeholder.1,
+                    &mesh_placeholder.1,
+                ),
+            };
         let bone_buffer = Buffer::with_data(ctx, "bones", storage, &bones)?;
         let tints = Buffer::with_data(ctx, "agent tints", storage, &tints)?;
         let palette = Buffer::with_data(ctx, "palette", storage, &[palette])?;
@@ -359,6 +377,7 @@ impl DrawPass {
             (slots::MESH_VERTICES, mesh_vertices),
             (slots::INVERSE_BINDS, inverse_binds),
             (slots::SKIN_MATRICES, skin_buffer),
+            (slots::SKINNED_POSITIONS, skinned_buffer),
         ];
         let descriptors =
             StorageSet::new(ctx, "draw", stages | vk::ShaderStageFlags::COMPUTE, &bound)?;
@@ -392,6 +411,25 @@ impl DrawPass {
             None => None,
         };
         let module = shader::create_module(ctx, "draw.wgsl", shaders::DRAW_SPV)?;
+        let skinned = match skinned_positions {
+            Some(buffer) => {
+                let layout = descriptors.pipeline_layout(
+                    ctx,
+                    "skinned positions",
+                    vk::ShaderStageFlags::COMPUTE,
+                    std::mem::size_of::<DrawParams>(),
+                )?;
+                let pipeline = shader::compute_pipeline(
+                    ctx,
+                    *module,
+                    *layout,
+                    slots::SKINNED_ENTRY,
+                    "skinned positions pipeline",
+                )?;
+                Some((buffer, pipeline, layout))
+            }
+            None => None,
+        };
         let pipeline = |vertex, fragment, cull, label| {
             let pipeline = create_pipeline(ctx, *module, *pipeline_layout, vertex, fragment, cull)?;
             ctx.label(*pipeline, label);
@@ -441,6 +479,7 @@ impl DrawPass {
             _mesh_placeholder: mesh_placeholder,
             skin_pipeline,
             _skin_matrices: skin_matrices,
+            skinned,
             radius: bodies.radius(),
             lod: LodSettings::default(),
             show_levels: false,
@@ -514,6 +553,54 @@ impl DrawPass {
             agents
         });
         Ok((drawn, bytemuck::cast_slice(levels.read()).to_vec()))
+    }
+
+    /// Test mode: the skinned positions of agent `agent`'s mesh vertices, as the vertex shader
+    /// makes them, from the last rendered frame's skinning matrices; `None` without a mesh.
+    pub fn skinned_positions(
+        &self,
+        ctx: &GpuContext,
+        agent: u32,
+    ) -> Result<Option<Vec<glam::Vec3>>, GpuError> {
+        let Some((buffer, pipeline, layout)) = &self.skinned else {
+            return Ok(None);
+        };
+        let host = Buffer::new(
+            ctx,
+            "skinned positions readback",
+            buffer.size,
+            vk::BufferUsageFlags::TRANSFER_DST,
+            Location::Host,
+        )?;
+        let params = DrawParams {
+            joint_count: self.joint_count,
+            visible_offset: agent,
+            ..DrawParams::zeroed()
+        };
+        let vertices = (buffer.size / 16) as u32;
+        ctx.submit_and_wait(|cmd| {
+            barrier::memory(
+                ctx,
+                cmd,
+                Scope::COMPUTE_WRITE.and(Scope::TRANSFER_READ),
+                Scope::COMPUTE_READ_WRITE,
+            );
+            shader::Dispatch {
+                pipeline: **pipeline,
+                layout: **layout,
+                set: self.descriptors.set,
+                push: bytemuck::bytes_of(&params),
+            }
+            .record(ctx, cmd, vertices.div_ceil(64));
+            buffer.record_read_back(ctx, cmd, &host);
+        })?;
+        let values: &[[f32; 4]] = bytemuck::cast_slice(host.read());
+        Ok(Some(
+            values
+                .iter()
+                .map(|v| glam::Vec3::new(v[0], v[1], v[2]))
+                .collect(),
+        ))
     }
 
     pub fn width(&self) -> u32 {

@@ -352,8 +352,11 @@ pub mod draw {
     pub const INVERSE_BINDS: Binding = Binding::new(9, "inverse_binds");
     /// Each agent's joints' skinning matrices (world times inverse bind), by the skin pass.
     pub const SKIN_MATRICES: Binding = Binding::new(10, "skin_matrices");
+    /// Test mode: one agent's skinned vertex positions (DrawPass::skinned_positions).
+    pub const SKINNED_POSITIONS: Binding = Binding::new(11, "skinned_positions");
+    pub const SKINNED_ENTRY: &std::ffi::CStr = c"skin_vertices";
     /// What draw.wgsl declares.
-    pub const BINDINGS: [Binding; 8] = [
+    pub const BINDINGS: [Binding; 9] = [
         MATRICES,
         BONES,
         TINTS,
@@ -362,6 +365,7 @@ pub mod draw {
         VISIBLE,
         MESH_VERTICES,
         SKIN_MATRICES,
+        SKINNED_POSITIONS,
     ];
     /// What skin.wgsl declares.
     pub const SKIN_BINDINGS: [Binding; 3] = [MATRICES, INVERSE_BINDS, SKIN_MATRICES];
