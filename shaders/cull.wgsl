@@ -6,22 +6,7 @@
 // the CPU never sees the crowd. This mirrors src/render/lod.rs step for step; layouts are defined once
 // in Rust (src/render/layout.rs) and a test checks these against them.
 
-struct CullParams {
-    view_proj: mat4x4<f32>,
-    agent_count: u32,
-    joint_count: u32,
-    radius: f32,
-    pixels_per_unit: f32,
-    near_pixels: f32,
-    middle_pixels: f32,
-    far_pixels: f32,
-    hysteresis: f32,
-    // Indices a far body takes in the far level's one draw.
-    far_indices: u32,
-    pad0: u32,
-    pad1: u32,
-    pad2: u32,
-}
+// include: cull_params.wgsl
 
 // VkDrawIndexedIndirectCommand.
 struct GpuDrawArgs {

@@ -3,21 +3,7 @@
 // blends four ready matrices instead of forming them per vertex (anim::skinning on the CPU).
 // Push constants are the cull pass's, of which it reads the counts.
 
-struct CullParams {
-    view_proj: mat4x4<f32>,
-    agent_count: u32,
-    joint_count: u32,
-    radius: f32,
-    pixels_per_unit: f32,
-    near_pixels: f32,
-    middle_pixels: f32,
-    far_pixels: f32,
-    hysteresis: f32,
-    far_indices: u32,
-    pad0: u32,
-    pad1: u32,
-    pad2: u32,
-}
+// include: cull_params.wgsl
 
 struct Matrices { data: array<JointMatrix> }
 

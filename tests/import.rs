@@ -184,7 +184,7 @@ fn gltf_key_values_compose_to_the_node_world_matrices() {
                     .nodes()
                     .find(|n| n.name() == Some(joint.name.as_str()))
                     .expect("joint names are node names here");
-                let world = world_matrix(&doc, &local, node.index());
+                let world = common::world_matrix(&doc, &local, node.index());
                 let tol = 2e-6 * (1.0 + world.w_axis.truncate().length());
                 assert_close(
                     &ours[j],
@@ -201,19 +201,6 @@ fn gltf_raw(path: &Path) -> (gltf::Document, Vec<Vec<u8>>, ()) {
     let g = gltf::Gltf::open(path).unwrap();
     let blob = g.blob.clone().unwrap();
     (g.document, vec![blob], ())
-}
-
-fn world_matrix(doc: &gltf::Document, local: &[(Vec3, Quat, Vec3)], node: usize) -> Mat4 {
-    let parent = doc
-        .nodes()
-        .find(|n| n.children().any(|c| c.index() == node))
-        .map(|n| n.index());
-    let (t, r, s) = local[node];
-    let m = Mat4::from_scale_rotation_translation(s, r.normalize(), t);
-    match parent {
-        Some(p) => world_matrix(doc, local, p) * m,
-        None => m,
-    }
 }
 
 #[test]

@@ -244,45 +244,28 @@ fn cull_wgsl_matches_the_rust_layout() {
         .entry_points
         .iter()
         .any(|e| e.name == draw::SKIN_ENTRY.to_str().unwrap()));
-    assert_layout!(
-        &skin,
-        CullParams,
-        [
-            view_proj,
-            agent_count,
-            joint_count,
-            radius,
-            pixels_per_unit,
-            near_pixels,
-            middle_pixels,
-            far_pixels,
-            hysteresis,
-            far_indices,
-            pad0,
-            pad1,
-            pad2
-        ]
-    );
     let module = shader("cull.wgsl");
-    assert_layout!(
-        &module,
-        CullParams,
-        [
-            view_proj,
-            agent_count,
-            joint_count,
-            radius,
-            pixels_per_unit,
-            near_pixels,
-            middle_pixels,
-            far_pixels,
-            hysteresis,
-            far_indices,
-            pad0,
-            pad1,
-            pad2
-        ]
-    );
+    for pass in [&skin, &module] {
+        assert_layout!(
+            pass,
+            CullParams,
+            [
+                view_proj,
+                agent_count,
+                joint_count,
+                radius,
+                pixels_per_unit,
+                near_pixels,
+                middle_pixels,
+                far_pixels,
+                hysteresis,
+                far_indices,
+                pad0,
+                pad1,
+                pad2
+            ]
+        );
+    }
     assert_layout!(
         &module,
         GpuDrawArgs,

@@ -30,20 +30,6 @@ fn options(animation: Option<&str>) -> ImportOptions {
     }
 }
 
-/// A node's world matrix from the nodes' local transforms, up the scene graph.
-fn world_matrix(doc: &gltf::Document, local: &[(Vec3, Quat, Vec3)], node: usize) -> Mat4 {
-    let parent = doc
-        .nodes()
-        .find(|n| n.children().any(|c| c.index() == node))
-        .map(|n| n.index());
-    let (t, r, s) = local[node];
-    let m = Mat4::from_scale_rotation_translation(s, r.normalize(), t);
-    match parent {
-        Some(p) => world_matrix(doc, local, p) * m,
-        None => m,
-    }
-}
-
 #[test]
 fn cpu_skinning_matches_the_gltf_scene_at_its_keys() {
     for (file, animation) in FILES {
@@ -130,7 +116,7 @@ fn cpu_skinning_matches_the_gltf_scene_at_its_keys() {
             let joint_matrices: Vec<Mat4> = skin_nodes
                 .iter()
                 .zip(&inverse_bind)
-                .map(|(&node, ib)| world_matrix(&doc, &local, node) * *ib)
+                .map(|(&node, ib)| common::world_matrix(&doc, &local, node) * *ib)
                 .collect();
             let pose = &model_poses(&skeleton, &clip, &[keys[k]])[0];
             let (positions, _) = skin(&ours, pose);

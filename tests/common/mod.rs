@@ -194,3 +194,22 @@ pub fn glb_parts(bytes: &[u8]) -> (serde_json::Value, Vec<u8>) {
 pub fn glb_of(json: &serde_json::Value, bin: &[u8]) -> Vec<u8> {
     glb(&serde_json::to_vec(json).unwrap(), bin)
 }
+
+/// A glTF node's world matrix from every node's local (translation, rotation, scale), up the
+/// scene graph.
+pub fn world_matrix(
+    doc: &gltf::Document,
+    local: &[(glam::Vec3, Quat, glam::Vec3)],
+    node: usize,
+) -> Mat4 {
+    let parent = doc
+        .nodes()
+        .find(|n| n.children().any(|c| c.index() == node))
+        .map(|n| n.index());
+    let (t, r, s) = local[node];
+    let m = Mat4::from_scale_rotation_translation(s, r.normalize(), t);
+    match parent {
+        Some(p) => world_matrix(doc, local, p) * m,
+        None => m,
+    }
+}
