@@ -118,7 +118,8 @@ fn bone_vertex(@builtin(vertex_index) vertex: u32, @builtin(instance_index) inst
 }
 
 // The far level, all its bodies in one instance: each box of a body (trunk, legs) as an
-// upright quad turned to the camera, the box's width and height, at the box's centre; 4
+// upright quad turned to the camera, the box's height and its greater width, at the box's
+// centre (the box's axes are the model's at rest, y up); 4
 // vertices a quad, counter-clockwise from the lower left, indexed 0 1 2, 0 2 3, and a body's
 // quads numbered after the previous body's (render::draw::far_indices). Lit as a face towards
 // the camera.
@@ -136,7 +137,8 @@ fn impostor_vertex(@builtin(vertex_index) vertex: u32, @builtin(instance_index) 
     let facing = normalize(select(toward_eye, vec3<f32>(0.0, 0.0, 1.0), dot(toward_eye, toward_eye) < 1e-8));
     let right = vec3<f32>(facing.z, 0.0, -facing.x);
     let corner = vec2<f32>(select(-0.5, 0.5, c == 1u || c == 2u), select(-0.5, 0.5, c >= 2u));
-    let world = center + (right * corner.x * bone.size.x + vec3<f32>(0.0, corner.y * bone.size.y, 0.0)) * scale;
+    let width = max(bone.size.x, bone.size.z);
+    let world = center + (right * corner.x * width + vec3<f32>(0.0, corner.y * bone.size.y, 0.0)) * scale;
     let diffuse = max(dot(facing, params.light.xyz), 0.0);
     let light = params.light.w + (1.0 - params.light.w) * diffuse;
     var color = bone.color.rgb * tints.data[agent].rgb;

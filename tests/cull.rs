@@ -323,3 +323,31 @@ fn merged_boxes_enclose_the_bones_they_stand_for() {
         assert!(in_some, "corner {corner} outside every merged box");
     }
 }
+
+#[test]
+fn a_meshs_far_boxes_stand_up_around_its_vertices() {
+    let path = common::repo_path("tests/data/gltf/CesiumMan.glb");
+    let (skeleton, clip): (_, Clip) = asset::load_clip(&path, None).unwrap();
+    let mesh = crowd::asset::mesh::load(&path, &skeleton).unwrap();
+    let bodies =
+        BodyBoxes::new(&skeleton, std::slice::from_ref(&clip), 1.0).with_mesh(mesh.clone());
+    let far = bodies.level(Level::Far);
+    assert_eq!(far.len(), 2, "trunk and legs");
+    let pose = &crowd::anim::poses::model_poses(&skeleton, &clip, &[0.0])[0];
+    let (positions, _) = crowd::anim::skinning::skin(&mesh, pose);
+    for p in positions {
+        let inside = far.iter().any(|b| {
+            let local =
+                b.rotation.inverse() * (pose[b.joint].inverse().transform_point3(p) - b.center);
+            (local.abs() - b.size / 2.0).max_element() <= 1e-4
+        });
+        assert!(inside, "vertex {p} outside both far boxes");
+    }
+    // Upright in the model (CesiumMan's root turns Z up to Y): each box is taller than wide.
+    for b in far {
+        let up =
+            (pose[b.joint] * glam::Mat4::from_quat(b.rotation)).transform_vector3(glam::Vec3::Y);
+        assert!(up.normalize().y > 0.9, "{b:?} leans: its y is {up}");
+        assert!(b.size.y > b.size.x.max(b.size.z) * 0.5, "{b:?}");
+    }
+}

@@ -157,6 +157,10 @@ pub struct BodyBoxes {
     /// Each joint's reach from joint 0 and scale (Skeleton::joint_reach), for a mesh's bound.
     joint_reach: Vec<(f32, f32)>,
     max_scale: f32,
+    /// Whether each joint is part of a leg, and the joints' model matrices in the pose that
+    /// a mesh's far boxes enclose.
+    legs: Vec<bool>,
+    pose_model: Vec<Mat4>,
     mesh: Option<SkinnedMesh>,
 }
 
@@ -166,8 +170,8 @@ impl BodyBoxes {
     /// Middle: a bone merges into its parent's box when both are the same body part and no
     /// child of it is (hands into forearms, feet into shins, head into neck), and the torso's
     /// bones all merge into one box.
-    /// Far: one box around the legs and one around the trunk, carried by joint 0, drawn as
-    /// quads of their width and height. Merged boxes enclose their bones in the rest pose.
+    /// Far: one box around the legs and one around the trunk, carried by joint 0 with the
+    /// model's axes at rest, drawn as quads of their height and greater width. Merged boxes enclose their bones in the rest pose.
     pub fn new(skeleton: &Skeleton, clips: &[Clip], max_scale: f32) -> BodyBoxes {
         let joints = skeleton.joints();
         let mut model: Vec<Mat4> = Vec::with_capacity(joints.len());
@@ -231,7 +235,10 @@ impl BodyBoxes {
         .filter(|(shape, _)| !shape.is_empty())
         .map(|(shape, colored)| {
             let color = mean_color(colored.iter().copied());
-            enclosing_box(&model, 0, Quat::IDENTITY, shape.iter().copied(), color)
+            // Axes of the model at rest, whatever way joint 0 turns (an imported root often
+            // turns Z up to Y): the impostor stands its box's height along y.
+            let model_axes = model[0].to_scale_rotation_translation().1.inverse();
+            enclosing_box(&model, 0, model_axes, shape.iter().copied(), color)
         })
         .collect();
 
@@ -254,14 +261,25 @@ impl BodyBoxes {
             joint_count: joints.len(),
             joint_reach: skeleton.joint_reach(&max_offset, &max_joint_scale),
             max_scale,
+            legs: (0..joints.len())
+                .map(|j| matches!(part(j), BodyPart::LeftLeg | BodyPart::RightLeg))
+                .collect(),
+            // A mesh's far boxes enclose it in the first clip's first pose: its bind pose may
+            // hold the arms out.
+            pose_model: clips
+                .first()
+                .map(|clip| crate::anim::poses::model_poses(skeleton, clip, &[0.0]).remove(0))
+                .unwrap_or(model),
             mesh: None,
         }
     }
 
     /// These bodies drawn as `mesh` skinned at the near and middle levels (the far level stays
-    /// impostors); the radius grows to hold every vertex of every pose (each lies within
+    /// impostors, in the mesh's mean colour: its texture at the vertices' coordinates times its
+    /// base colour); the radius grows to hold every vertex of every pose (each lies within
     /// its joints' reach plus its distance from them).
     pub fn with_mesh(mut self, mesh: SkinnedMesh) -> BodyBoxes {
+        self.levels[Level::Far as usize] = self.mesh_impostors(&mesh);
         for (v, p) in mesh.positions.iter().enumerate() {
             for k in 0..4 {
                 if mesh.weights[v][k] > 0.0 {
@@ -276,6 +294,49 @@ impl BodyBoxes {
         }
         self.mesh = Some(mesh);
         self
+    }
+
+    /// The far level of a mesh: the boxes around its legs' and its trunk's vertices in the
+    /// first clip's first pose (a vertex goes with its heaviest joint), in the model's axes
+    /// carried by joint 0, each in the mean colour of its vertices' texels times the base
+    /// colour.
+    fn mesh_impostors(&self, mesh: &SkinnedMesh) -> Vec<LodBox> {
+        let model_axes = self.pose_model[0]
+            .to_scale_rotation_translation()
+            .1
+            .inverse();
+        let frame = (self.pose_model[0] * Mat4::from_quat(model_axes)).inverse();
+        let skinning: Vec<Mat4> = self
+            .pose_model
+            .iter()
+            .zip(&mesh.inverse_bind)
+            .map(|(m, inverse_bind)| frame * *m * *inverse_bind)
+            .collect();
+        let base = Vec4::from(mesh.base_color);
+        // Trunk, legs: bounds and colour sums.
+        let mut groups = [(Vec3::INFINITY, Vec3::NEG_INFINITY, Vec4::ZERO, 0usize); 2];
+        for v in 0..mesh.positions.len() {
+            let (j, w) = (mesh.joints[v], mesh.weights[v]);
+            let heaviest = (0..4).max_by(|&a, &b| w[a].total_cmp(&w[b])).unwrap_or(0);
+            let blended = (0..4).fold(Mat4::ZERO, |sum, k| sum + skinning[j[k] as usize] * w[k]);
+            let p = blended.transform_point3(mesh.positions[v]);
+            let texel = mesh.texture.as_ref().map_or(Vec4::ONE, |t| {
+                Vec4::from(t.texel(mesh.uvs[v]).map(f32::from)) / 255.0
+            });
+            let g = &mut groups[usize::from(self.legs[j[heaviest] as usize])];
+            (g.0, g.1, g.2, g.3) = (g.0.min(p), g.1.max(p), g.2 + texel * base, g.3 + 1);
+        }
+        groups
+            .iter()
+            .filter(|g| g.3 > 0)
+            .map(|&(lo, hi, color, count)| LodBox {
+                joint: 0,
+                center: model_axes * ((lo + hi) / 2.0),
+                size: hi - lo,
+                rotation: model_axes,
+                color: (color / count as f32).with_w(1.0).to_array(),
+            })
+            .collect()
     }
 
     /// The skinned mesh the near and middle levels draw, if any.
