@@ -121,11 +121,6 @@ pub struct DrawPass {
     mesh: Option<MeshLook>,
     /// Bound at the mesh's bindings when there is none.
     _mesh_placeholder: (Buffer, Buffer),
-    /// With a mesh: the pass that forms each agent's skinning matrices, and where.
-    skin_pipeline: Option<Owned<vk::Pipeline>>,
-    _skin_matrices: Option<Buffer>,
-    /// With a mesh: the test mode's buffer, pipeline and layout (DrawPass::skinned_positions).
-    skinned: Option<(Buffer, Owned<vk::Pipeline>, Owned<vk::PipelineLayout>)>,
     radius: f32,
     lod: LodSettings,
     show_levels: bool,
@@ -220,62 +215,22 @@ impl DrawPass {
         };
         let mesh = bodies
             .mesh()
-            .map(|m| MeshData::upload(ctx, m))
+            .map(|m| MeshData::upload(ctx, m, agents, bodies.joint_count()))
             .transpose()?;
         if let Some(mesh) = &mesh {
             for level in [Level::Near, Level::Middle] {
                 level_indices[level as usize] = (0, mesh.index_count);
             }
         }
-        let joints = bodies.joint_count();
-        let skin_matrices = match &mesh {
-            Some(_) => {
-                let max_groups = u64::from(ctx.properties.limits.max_compute_work_group_count[0]);
-                let matrices = (agents * joints) as u64;
-                if matrices > max_groups * 64 {
-                    return Err(GpuError::CrowdTooLarge {
-                        humans: agents,
-                        joints,
-                        bytes: matrices * std::mem::size_of::<JointMatrix>() as u64,
-                        limit_name: "maxComputeWorkGroupCount[0] x 64 threads (in skinned joints)",
-                        limit: max_groups * 64,
-                        max_humans: max_groups * 64 / joints as u64,
-                    });
-                }
-                Some(Buffer::new(
-                    ctx,
-                    "skinning matrices",
-                    matrices * std::mem::size_of::<JointMatrix>() as u64,
-                    storage,
-                    Location::Device,
-                )?)
-            }
-            None => None,
+        let mesh_bindings = match &mesh {
+            Some(m) => m.bindings(),
+            None => [
+                (slots::MESH_VERTICES, &mesh_placeholder.0),
+                (slots::INVERSE_BINDS, &mesh_placeholder.1),
+                (slots::SKIN_MATRICES, &mesh_placeholder.1),
+                (slots::SKINNED_POSITIONS, &mesh_placeholder.1),
+            ],
         };
-        let skinned_positions = mesh
-            .as_ref()
-            .map(|m| {
-                Buffer::new(
-                    ctx,
-                    "skinned positions (tests)",
-                    m.vertices.size / std::mem::size_of::<GpuMeshVertex>() as u64 * 16,
-                    storage | vk::BufferUsageFlags::TRANSFER_SRC,
-                    Location::Device,
-                )
-            })
-            .transpose()?;
-        let (mesh_vertices, inverse_binds, skin_buffer, skinned_buffer) =
-            match (&mesh, &skin_matrices, &skinned_positions) {
-                (Some(m), Some(skin), Some(skinned)) => {
-                    (&m.vertices, &m.inverse_binds, skin, skinned)
-                }
-                _ => (
-                    &mesh_placeholder.0,
-                    &mesh_placeholder.1,
-                    &mesh_placeholder.1,
-                    &mesh_placeholder.1,
-                ),
-            };
         let bone_buffer = Buffer::with_data(ctx, "bones", storage, &bones)?;
         let tints = Buffer::with_data(ctx, "agent tints", storage, &tints)?;
         let palette = Buffer::with_data(ctx, "palette", storage, &[palette])?;
@@ -374,11 +329,8 @@ impl DrawPass {
             (slots::VISIBLE, &visible),
             (slots::DRAW_ARGS, &draw_args),
             (slots::LEVELS, &levels),
-            (slots::MESH_VERTICES, mesh_vertices),
-            (slots::INVERSE_BINDS, inverse_binds),
-            (slots::SKIN_MATRICES, skin_buffer),
-            (slots::SKINNED_POSITIONS, skinned_buffer),
         ];
+        let bound: Vec<_> = bound.into_iter().chain(mesh_bindings).collect();
         let descriptors =
             StorageSet::new(ctx, "draw", stages | vk::ShaderStageFlags::COMPUTE, &bound)?;
         let pipeline_layout =
@@ -397,46 +349,14 @@ impl DrawPass {
             slots::CULL_ENTRY,
             "cull pipeline",
         )?;
-        let skin_pipeline = match &mesh {
-            Some(_) => {
-                let module = shader::create_module(ctx, "skin.wgsl", shaders::SKIN_SPV)?;
-                Some(shader::compute_pipeline(
-                    ctx,
-                    *module,
-                    *cull_layout,
-                    slots::SKIN_ENTRY,
-                    "skin pipeline",
-                )?)
-            }
-            None => None,
-        };
         let module = shader::create_module(ctx, "draw.wgsl", shaders::DRAW_SPV)?;
-        let skinned = match skinned_positions {
-            Some(buffer) => {
-                let layout = descriptors.pipeline_layout(
-                    ctx,
-                    "skinned positions",
-                    vk::ShaderStageFlags::COMPUTE,
-                    std::mem::size_of::<DrawParams>(),
-                )?;
-                let pipeline = shader::compute_pipeline(
-                    ctx,
-                    *module,
-                    *layout,
-                    slots::SKINNED_ENTRY,
-                    "skinned positions pipeline",
-                )?;
-                Some((buffer, pipeline, layout))
-            }
-            None => None,
-        };
         let pipeline = |vertex, fragment, cull, label| {
             let pipeline = create_pipeline(ctx, *module, *pipeline_layout, vertex, fragment, cull)?;
             ctx.label(*pipeline, label);
             Ok::<_, GpuError>(pipeline)
         };
         let mesh = mesh
-            .map(|data| MeshLook::new(ctx, data, *module, &descriptors))
+            .map(|data| MeshLook::new(ctx, data, *module, &descriptors, *cull_layout))
             .transpose()?;
         let bone_pipeline = pipeline(
             slots::BONE_VERTEX,
@@ -477,9 +397,6 @@ impl DrawPass {
             body_indices,
             mesh,
             _mesh_placeholder: mesh_placeholder,
-            skin_pipeline,
-            _skin_matrices: skin_matrices,
-            skinned,
             radius: bodies.radius(),
             lod: LodSettings::default(),
             show_levels: false,
@@ -506,10 +423,6 @@ impl DrawPass {
     pub fn set_lod(&mut self, lod: LodSettings, show_levels: bool) {
         self.lod = lod;
         self.show_levels = show_levels;
-    }
-
-    pub fn lod(&self) -> LodSettings {
-        self.lod
     }
 
     /// Bodies drawn at the near, middle and far levels in the last frame copied to the host.
@@ -562,9 +475,10 @@ impl DrawPass {
         ctx: &GpuContext,
         agent: u32,
     ) -> Result<Option<Vec<glam::Vec3>>, GpuError> {
-        let Some((buffer, pipeline, layout)) = &self.skinned else {
+        let Some(mesh) = &self.mesh else {
             return Ok(None);
         };
+        let buffer = &mesh.data.skinned_positions;
         let host = Buffer::new(
             ctx,
             "skinned positions readback",
@@ -586,8 +500,8 @@ impl DrawPass {
                 Scope::COMPUTE_READ_WRITE,
             );
             shader::Dispatch {
-                pipeline: **pipeline,
-                layout: **layout,
+                pipeline: *mesh.skinned_pipeline,
+                layout: *mesh.skinned_layout,
                 set: self.descriptors.set,
                 push: bytemuck::bytes_of(&params),
             }
@@ -640,10 +554,11 @@ impl DrawPass {
         to_host: bool,
     ) {
         let extent = self.color.extent;
+        let view_proj = camera
+            .view_proj(extent.width as f32 / extent.height as f32)
+            .to_cols_array_2d();
         let params = DrawParams {
-            view_proj: camera
-                .view_proj(extent.width as f32 / extent.height as f32)
-                .to_cols_array_2d(),
+            view_proj,
             light: camera.light_direction().extend(scene::AMBIENT).to_array(),
             joint_count: self.joint_count,
             ground_size: self.ground_size,
@@ -658,7 +573,7 @@ impl DrawPass {
         animation.record(ctx, cmd, t, slot);
         // Drawing is timed from the cull pass on.
         self.timer.start(ctx, cmd, slot);
-        self.record_cull(ctx, cmd, camera);
+        self.record_cull(ctx, cmd, camera, view_proj);
         self.record_draw(ctx, cmd, slot, &params, to_host);
     }
 
@@ -691,12 +606,16 @@ impl DrawPass {
 
     /// Records the cull pass: the draw arguments reset, then each agent's level and, in view,
     /// its place in its level's list.
-    fn record_cull(&self, ctx: &GpuContext, cmd: vk::CommandBuffer, camera: &Camera) {
+    fn record_cull(
+        &self,
+        ctx: &GpuContext,
+        cmd: vk::CommandBuffer,
+        camera: &Camera,
+        view_proj: [[f32; 4]; 4],
+    ) {
         let extent = self.color.extent;
         let cull = CullParams {
-            view_proj: camera
-                .view_proj(extent.width as f32 / extent.height as f32)
-                .to_cols_array_2d(),
+            view_proj,
             agent_count: self.agent_count,
             joint_count: self.joint_count,
             radius: self.radius,
@@ -744,10 +663,10 @@ impl DrawPass {
             )
         };
         barrier::memory(ctx, cmd, Scope::TRANSFER_WRITE, Scope::COMPUTE_READ_WRITE);
-        if let Some(skin) = &self.skin_pipeline {
+        if let Some(mesh) = &self.mesh {
             let matrices = self.agent_count * self.joint_count;
             shader::Dispatch {
-                pipeline: **skin,
+                pipeline: *mesh.skin_pipeline,
                 layout: *self.cull_layout,
                 set: self.descriptors.set,
                 push: bytemuck::bytes_of(&cull),

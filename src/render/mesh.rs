@@ -1,29 +1,57 @@
 //! A skinned mesh on the GPU for the draw pass: its vertices, indices, inverse bind matrices
-//! and base colour texture, and the pipeline that skins and draws it (`mesh_vertex`,
-//! `mesh_fragment` in draw.wgsl) at the near and middle levels.
+//! and base colour texture; the skin pass that forms each agent's skinning matrices
+//! (shaders/skin.wgsl); the pipeline that skins and draws it (`mesh_vertex`, `mesh_fragment`
+//! in draw.wgsl) at the near and middle levels; and the test mode that reads skinned vertices
+//! back (`skin_vertices`).
 
 use ash::vk;
 
 use super::draw::create_pipeline;
 use super::layout::draw as slots;
 use super::layout::{DrawParams, GpuMeshVertex, JointMatrix};
+use super::shaders;
 use crate::asset::mesh::SkinnedMesh;
-use crate::vk::buffer::Buffer;
+use crate::vk::buffer::{Buffer, Location};
 use crate::vk::descriptors::StorageSet;
 use crate::vk::texture::Texture;
-use crate::vk::{GpuContext, GpuError, Owned, VkContext};
+use crate::vk::{shader, GpuContext, GpuError, Owned, VkContext};
 
+/// The mesh's buffers, made before the draw pass's descriptor set, which binds them.
 pub struct MeshData {
     pub vertices: Buffer,
     pub inverse_binds: Buffer,
     pub indices: Buffer,
     pub index_count: u32,
     pub texture: Texture,
+    /// Each agent's skinning matrices, written by the skin pass.
+    pub skin_matrices: Buffer,
+    /// Test mode: one agent's skinned positions.
+    pub skinned_positions: Buffer,
 }
 
 impl MeshData {
-    /// Uploads `mesh`; a mesh without a texture samples one white texel.
-    pub fn upload(ctx: &GpuContext, mesh: &SkinnedMesh) -> Result<MeshData, GpuError> {
+    /// Uploads `mesh` for `agents` bodies of `joints` joints; a mesh without a texture samples
+    /// one white texel.
+    pub fn upload(
+        ctx: &GpuContext,
+        mesh: &SkinnedMesh,
+        agents: usize,
+        joints: usize,
+    ) -> Result<MeshData, GpuError> {
+        let max_groups = u64::from(ctx.properties.limits.max_compute_work_group_count[0]);
+        let matrices = (agents * joints) as u64;
+        let matrix_bytes = std::mem::size_of::<JointMatrix>() as u64;
+        if matrices > max_groups * u64::from(slots::CULL_WORKGROUP_SIZE) {
+            let limit = max_groups * u64::from(slots::CULL_WORKGROUP_SIZE);
+            return Err(GpuError::CrowdTooLarge {
+                humans: agents,
+                joints,
+                bytes: matrices * matrix_bytes,
+                limit_name: "maxComputeWorkGroupCount[0] x 64 threads (in skinned joints)",
+                limit,
+                max_humans: limit / joints as u64,
+            });
+        }
         let vertices: Vec<GpuMeshVertex> = (0..mesh.positions.len())
             .map(|v| GpuMeshVertex {
                 position: mesh.positions[v].to_array(),
@@ -60,23 +88,54 @@ impl MeshData {
             )?,
             index_count: mesh.indices.len() as u32,
             texture,
+            skin_matrices: Buffer::new(
+                ctx,
+                "skinning matrices",
+                matrices * matrix_bytes,
+                storage,
+                Location::Device,
+            )?,
+            skinned_positions: Buffer::new(
+                ctx,
+                "skinned positions (tests)",
+                16 * vertices.len() as u64,
+                storage | vk::BufferUsageFlags::TRANSFER_SRC,
+                Location::Device,
+            )?,
         })
+    }
+
+    /// The buffers at the mesh's bindings of the draw pass's set.
+    pub fn bindings(&self) -> [(crate::vk::descriptors::Binding, &Buffer); 4] {
+        [
+            (slots::MESH_VERTICES, &self.vertices),
+            (slots::INVERSE_BINDS, &self.inverse_binds),
+            (slots::SKIN_MATRICES, &self.skin_matrices),
+            (slots::SKINNED_POSITIONS, &self.skinned_positions),
+        ]
     }
 }
 
-/// The mesh and its pipeline, whose layout adds the texture's set (set 1) to the draw pass's.
+/// The mesh and its pipelines: the draw, whose layout adds the texture's set (set 1) to the
+/// draw pass's; the skin pass, on the cull pass's layout; the test mode's.
 pub struct MeshLook {
     pub pipeline: Owned<vk::Pipeline>,
     pub layout: Owned<vk::PipelineLayout>,
+    pub skin_pipeline: Owned<vk::Pipeline>,
+    pub skinned_pipeline: Owned<vk::Pipeline>,
+    pub skinned_layout: Owned<vk::PipelineLayout>,
     pub data: MeshData,
 }
 
 impl MeshLook {
+    /// `draw_module` is draw.wgsl's; `storage` the draw pass's set; `cull_layout` the
+    /// pipeline layout the cull and skin passes share.
     pub fn new(
         ctx: &GpuContext,
         data: MeshData,
-        module: vk::ShaderModule,
+        draw_module: vk::ShaderModule,
         storage: &StorageSet,
+        cull_layout: vk::PipelineLayout,
     ) -> Result<MeshLook, GpuError> {
         let push = [vk::PushConstantRange::default()
             .stage_flags(vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT)
@@ -94,16 +153,40 @@ impl MeshLook {
         ctx.label(*layout, "mesh pipeline layout");
         let pipeline = create_pipeline(
             ctx,
-            module,
+            draw_module,
             *layout,
             slots::MESH_VERTEX,
             slots::MESH_FRAGMENT,
             vk::CullModeFlags::BACK,
         )?;
         ctx.label(*pipeline, "mesh pipeline");
+        let skin_module = shader::create_module(ctx, "skin.wgsl", shaders::SKIN_SPV)?;
+        let skin_pipeline = shader::compute_pipeline(
+            ctx,
+            *skin_module,
+            cull_layout,
+            slots::SKIN_ENTRY,
+            "skin pipeline",
+        )?;
+        let skinned_layout = storage.pipeline_layout(
+            ctx,
+            "skinned positions",
+            vk::ShaderStageFlags::COMPUTE,
+            std::mem::size_of::<DrawParams>(),
+        )?;
+        let skinned_pipeline = shader::compute_pipeline(
+            ctx,
+            draw_module,
+            *skinned_layout,
+            slots::SKINNED_ENTRY,
+            "skinned positions pipeline",
+        )?;
         Ok(MeshLook {
             pipeline,
             layout,
+            skin_pipeline,
+            skinned_pipeline,
+            skinned_layout,
             data,
         })
     }
