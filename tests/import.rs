@@ -164,19 +164,7 @@ fn gltf_key_values_compose_to_the_node_world_matrices() {
             let t = channel_times[k];
             for (node, outputs, times) in &channels {
                 assert_eq!(times[k], t, "{file}: channels keyed apart");
-                let entry = &mut local[*node];
-                match outputs {
-                    gltf::animation::util::ReadOutputs::Translations(it) => {
-                        entry.0 = Vec3::from(it.clone().nth(k).unwrap())
-                    }
-                    gltf::animation::util::ReadOutputs::Rotations(r) => {
-                        entry.1 = Quat::from_array(r.clone().into_f32().nth(k).unwrap())
-                    }
-                    gltf::animation::util::ReadOutputs::Scales(it) => {
-                        entry.2 = Vec3::from(it.clone().nth(k).unwrap())
-                    }
-                    _ => {}
-                }
+                common::set_to_key(&mut local[*node], outputs, k);
             }
             let ours = &model_poses(&skeleton, &clip, &[t])[0];
             for (j, joint) in skeleton.joints().iter().enumerate() {

@@ -99,19 +99,7 @@ fn cpu_skinning_matches_the_gltf_scene_at_its_keys() {
         for k in [0, keys.len() / 3, keys.len() - 1] {
             for (node, outputs, times) in &channels {
                 assert_eq!(times[k], keys[k], "{file}: channels keyed apart");
-                let entry = &mut local[*node];
-                match outputs {
-                    gltf::animation::util::ReadOutputs::Translations(it) => {
-                        entry.0 = Vec3::from(it.clone().nth(k).unwrap())
-                    }
-                    gltf::animation::util::ReadOutputs::Rotations(r) => {
-                        entry.1 = Quat::from_array(r.clone().into_f32().nth(k).unwrap())
-                    }
-                    gltf::animation::util::ReadOutputs::Scales(it) => {
-                        entry.2 = Vec3::from(it.clone().nth(k).unwrap())
-                    }
-                    _ => {}
-                }
+                common::set_to_key(&mut local[*node], outputs, k);
             }
             let joint_matrices: Vec<Mat4> = skin_nodes
                 .iter()

@@ -213,3 +213,21 @@ pub fn world_matrix(
         None => m,
     }
 }
+
+/// Sets a node's local (translation, rotation, scale) to an animation channel's value at key
+/// `k`.
+pub fn set_to_key(
+    local: &mut (glam::Vec3, Quat, glam::Vec3),
+    outputs: &gltf::animation::util::ReadOutputs,
+    k: usize,
+) {
+    use gltf::animation::util::ReadOutputs;
+    match outputs {
+        ReadOutputs::Translations(it) => local.0 = glam::Vec3::from(it.clone().nth(k).unwrap()),
+        ReadOutputs::Rotations(r) => {
+            local.1 = Quat::from_array(r.clone().into_f32().nth(k).unwrap())
+        }
+        ReadOutputs::Scales(it) => local.2 = glam::Vec3::from(it.clone().nth(k).unwrap()),
+        _ => {}
+    }
+}
