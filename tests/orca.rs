@@ -91,7 +91,10 @@ fn two_agents_head_on_pass_each_other() {
     assert_eq!(m.reached, 1.0, "{m:?}");
     assert_eq!(m.collisions_per_agent_step, 0.0, "{m:?}");
     // They swerved round each other, but not far.
-    assert!(m.path_ratio > 1.0 && m.path_ratio < 1.1, "{m:?}");
+    assert!(
+        m.path_ratio.unwrap() > 1.0 && m.path_ratio.unwrap() < 1.1,
+        "{m:?}"
+    );
 }
 
 #[test]
@@ -109,9 +112,9 @@ fn a_lone_agent_walks_the_straight_line_at_its_preferred_speed() {
     run(&mut sim, 40.0);
     let m = sim.metrics();
     assert_eq!(m.reached, 1.0, "{m:?}");
-    assert!((m.path_ratio - 1.0).abs() < 1e-3, "{m:?}");
+    assert!((m.path_ratio.unwrap() - 1.0).abs() < 1e-3, "{m:?}");
     // 20 m at 1.3 m/s, the last second slowing down onto the goal.
-    assert!(m.time_ratio < 1.07, "{m:?}");
+    assert!(m.time_ratio.unwrap() < 1.07, "{m:?}");
 }
 
 #[test]
@@ -154,7 +157,10 @@ fn rvo2s_circle_of_1000_arrives_within_the_targets() {
     assert_eq!(m.stuck, 0, "{m:?}");
     assert!(m.collisions_per_agent_step <= 0.002, "{m:?}");
     assert!(m.max_penetration_m <= 0.10, "{m:?}");
-    assert!(m.time_ratio <= 1.29 && m.path_ratio <= 1.08, "{m:?}");
+    assert!(
+        m.time_ratio.unwrap() <= 1.29 && m.path_ratio.unwrap() <= 1.08,
+        "{m:?}"
+    );
 }
 
 /// A room's wall with a 1 m door at x = 0, and an agent in the room below the door.

@@ -135,8 +135,14 @@ fn one_whole_step_from_the_same_state_agrees() {
         assert_eq!(same_goal, n, "{name}");
         let (c, g) = (cpu.metrics(), gpu.metrics());
         assert_eq!((c.reached, c.stuck), (g.reached, g.stuck), "{name}");
-        assert!((c.time_ratio - g.time_ratio).abs() < 1e-3, "{c:?}\n{g:?}");
-        assert!((c.path_ratio - g.path_ratio).abs() < 1e-3, "{c:?}\n{g:?}");
+        assert!(
+            (c.time_ratio.unwrap() - g.time_ratio.unwrap()).abs() < 1e-3,
+            "{c:?}\n{g:?}"
+        );
+        assert!(
+            (c.path_ratio.unwrap() - g.path_ratio.unwrap()).abs() < 1e-3,
+            "{c:?}\n{g:?}"
+        );
     }
 }
 
@@ -225,11 +231,11 @@ fn whole_runs_on_the_gpu_agree_on_the_metrics() {
         "{c:?}\n{g:?}"
     );
     assert!(
-        (c.time_ratio / g.time_ratio - 1.0).abs() < 0.05,
+        (c.time_ratio.unwrap() / g.time_ratio.unwrap() - 1.0).abs() < 0.05,
         "{c:?}\n{g:?}"
     );
     assert!(
-        (c.path_ratio / g.path_ratio - 1.0).abs() < 0.05,
+        (c.path_ratio.unwrap() / g.path_ratio.unwrap() - 1.0).abs() < 0.05,
         "{c:?}\n{g:?}"
     );
     // Obstacles, waypoints and wanderers with new goals and pauses.
@@ -238,7 +244,7 @@ fn whole_runs_on_the_gpu_agree_on_the_metrics() {
     assert!((c.reached - g.reached).abs() <= 0.05, "{c:?}\n{g:?}");
     assert_eq!((c.obstacle_penetrations, g.obstacle_penetrations), (0, 0));
     assert!(
-        (c.time_ratio / g.time_ratio - 1.0).abs() < 0.1,
+        (c.time_ratio.unwrap() / g.time_ratio.unwrap() - 1.0).abs() < 0.1,
         "{c:?}\n{g:?}"
     );
 }
@@ -318,7 +324,7 @@ fn bodies_step_on_the_gpu_as_on_the_cpu() {
         (0.0, 0.0)
     );
     assert!(
-        (c.time_ratio / g.time_ratio - 1.0).abs() < 0.1,
+        (c.time_ratio.unwrap() / g.time_ratio.unwrap() - 1.0).abs() < 0.1,
         "{c:?}\n{g:?}"
     );
 }

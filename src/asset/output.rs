@@ -95,6 +95,26 @@ pub fn check_output_path(path: &Path) -> Result<()> {
     }
 }
 
+/// Refuses two outputs of one command that name the same file, the later of which would
+/// silently replace the earlier: `outputs` are (option, path) pairs.
+pub fn check_distinct(outputs: &[(&str, &Path)]) -> Result<()> {
+    let key = |p: &Path| {
+        std::fs::canonicalize(p)
+            .or_else(|_| std::path::absolute(p))
+            .map(|a| a.components().collect::<PathBuf>())
+            .unwrap_or_else(|_| p.to_path_buf())
+    };
+    for (i, (option, path)) in outputs.iter().enumerate() {
+        if let Some((other, _)) = outputs[..i].iter().find(|(_, p)| key(p) == key(path)) {
+            return Err(Error::in_file(
+                path,
+                format!("{option} and {other} name the same file; give each output its own"),
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// Writes a whole file at once through [`OutputFile`].
 pub fn write_file(path: &Path, bytes: &[u8]) -> Result<()> {
     let mut file = OutputFile::create(path)?;

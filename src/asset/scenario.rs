@@ -23,12 +23,25 @@ use glam::Vec2;
 use super::dom::{Attr, Document, Element};
 use super::files;
 use crate::error::{short, Error, Result};
-use crate::sim::scenario::{Avoidance, Goals, Group, Placement, Scenario};
+use crate::sim::scenario::{Avoidance, Goals, Group, Placement, Scenario, MAX_SECONDS, MAX_STEPS};
 
 /// The most agents a scenario file may ask for.
 pub const MAX_AGENTS: usize = 4_000_000;
 /// The most obstacle points.
 pub const MAX_POINTS: usize = 100_000;
+/// The shortest time step, seconds: a tenth of the finest step a crowd is simulated at.
+pub const MIN_DT: f32 = 1e-3;
+
+/// Refuses a run of `seconds` at steps of `dt` that would take more than [`MAX_STEPS`] steps.
+pub fn check_steps(seconds: f32, dt: f32) -> std::result::Result<(), String> {
+    let steps = (f64::from(seconds) / f64::from(dt)).round();
+    if steps > MAX_STEPS as f64 {
+        return Err(format!(
+            "{seconds} s at steps of {dt} s is {steps:.0} steps; a run takes at most {MAX_STEPS}: run for less time or give a longer 'dt'"
+        ));
+    }
+    Ok(())
+}
 
 /// A scenario and the gait its bodies walk with, if it names one.
 #[derive(Debug, Clone)]
@@ -51,8 +64,11 @@ pub fn parse(text: &str, path: &Path) -> Result<ScenarioFile> {
         ));
     }
     root.check_attrs(&doc, &["name", "dt", "seconds", "gait"])?;
-    let dt = positive(&doc, root.required(&doc, "dt")?, 1.0)?;
-    let seconds = positive(&doc, root.required(&doc, "seconds")?, 1e6)?;
+    let dt_attr = root.required(&doc, "dt")?;
+    let dt = within(&doc, dt_attr, MIN_DT, 1.0)?;
+    let seconds_attr = root.required(&doc, "seconds")?;
+    let seconds = positive(&doc, seconds_attr, MAX_SECONDS)?;
+    check_steps(seconds, dt).map_err(|why| doc.error(seconds_attr.pos, why))?;
     let gait = match root.attr("gait") {
         Some(a) => Some(
             files::resolve(path, &a.value)

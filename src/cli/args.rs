@@ -47,7 +47,7 @@ pub struct ImportArgs {
     pub anim: Option<String>,
     /// Metres per file unit (default: 1 for glTF; for BVH chosen from the skeleton's height:
     /// 0.01 for centimetres, 0.056444 for CMU units).
-    #[arg(long, allow_negative_numbers = true, value_parser = values::number(1e-6, 1e6, "metres per unit"))]
+    #[arg(long, allow_hyphen_values = true, value_parser = values::number(1e-6, 1e6, "metres per unit"))]
     pub scale: Option<f32>,
     /// The file's up axis.
     #[arg(long, value_enum, default_value = "y")]
@@ -200,7 +200,7 @@ pub struct ScenarioArgs {
     #[arg(long, value_parser = values::name_or_path)]
     pub scenario: Option<String>,
     /// Agents in the scenario (its groups scaled in proportion).
-    #[arg(long, requires = "scenario", allow_negative_numbers = true, value_parser = values::whole::<usize>(1, asset::scenario::MAX_AGENTS as u64, "agents"))]
+    #[arg(long, requires = "scenario", allow_hyphen_values = true, value_parser = values::whole::<usize>(1, asset::scenario::MAX_AGENTS as u64, "agents"))]
     pub agents: Option<usize>,
 }
 
@@ -228,7 +228,19 @@ pub fn scenario_with_bodies(
     let set = asset::gait::load(&gait, &import.options())?;
     check_drawable(&set.skeleton)?;
     sim.with_bodies(set.skeleton, set.clips, set.gait)?;
+    note_body_steps(&path, scenario.dt, sim.dt());
     Ok(sim)
+}
+
+/// Says where a scenario's steps are too coarse for bodies and run finer with them.
+pub fn note_body_steps(path: &std::path::Path, scenario_dt: f32, body_dt: f32) {
+    if body_dt < scenario_dt {
+        eprintln!(
+            "note: {}: its steps of {scenario_dt} s are too coarse for bodies on a gait; with bodies it is stepped every {body_dt} s ({} steps each)",
+            path.display(),
+            (scenario_dt / body_dt).round()
+        );
+    }
 }
 
 /// The time step of a walking crowd, seconds.
@@ -259,17 +271,17 @@ pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
 #[derive(clap::Args, Clone)]
 pub struct CameraArgs {
     /// Camera angle about the vertical, in degrees (when following: from the agent's front).
-    #[arg(long, allow_negative_numbers = true, value_parser = values::number(-3600.0, 3600.0, "degrees"))]
+    #[arg(long, allow_hyphen_values = true, value_parser = values::number(-3600.0, 3600.0, "degrees"))]
     pub orbit: Option<f32>,
     /// Camera height above the ground in metres.
-    #[arg(long, allow_negative_numbers = true, value_parser = values::number(0.05, 100_000.0, "metres"))]
+    #[arg(long, allow_hyphen_values = true, value_parser = values::number(0.05, 100_000.0, "metres"))]
     pub height: Option<f32>,
     /// Camera distance from its target along the ground, in metres.
-    #[arg(long, allow_negative_numbers = true, value_parser = values::number(0.5, 100_000.0, "metres"))]
+    #[arg(long, allow_hyphen_values = true, value_parser = values::number(0.5, 100_000.0, "metres"))]
     pub distance: Option<f32>,
     /// Follow this agent (0-based index) instead of framing the crowd; a crowd of one is
     /// followed anyway.
-    #[arg(long, allow_negative_numbers = true, value_parser = values::whole::<usize>(0, u64::MAX, "an agent index"))]
+    #[arg(long, allow_hyphen_values = true, value_parser = values::whole::<usize>(0, u64::MAX, "an agent index"))]
     pub follow: Option<usize>,
     /// Stand the camera in the crowd (2.5 m up, near its edge) looking along it, instead of
     /// framing it from above.

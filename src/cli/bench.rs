@@ -27,14 +27,14 @@ pub struct BenchArgs {
     #[arg(long, value_delimiter = ',', default_value = "1000,10000,100000", allow_hyphen_values = true, value_parser = values::humans)]
     pub humans: Vec<usize>,
     /// Frames measured per backend and size (whole rendered frames: a tenth, at least 3).
-    #[arg(long, default_value_t = 50, allow_negative_numbers = true, value_parser = values::whole::<usize>(1, 10_000, "frames"))]
+    #[arg(long, default_value_t = 50, allow_hyphen_values = true, value_parser = values::whole::<usize>(1, 10_000, "frames"))]
     pub frames: usize,
     #[command(flatten)]
     pub clips: ClipArgs,
     /// CSV file of the results.
     #[arg(long, default_value = "out/bench.csv", value_parser = values::path)]
     pub csv: PathBuf,
-    /// PNG chart of time per frame against crowd size.
+    /// PNG chart of time per frame (with --scenario: per step) against crowd size.
     #[arg(long, default_value = "out/bench.png", value_parser = values::path)]
     pub plot: PathBuf,
     /// Image size of the rendered frames, WIDTHxHEIGHT.
@@ -47,10 +47,10 @@ pub struct BenchArgs {
     #[arg(long, value_parser = values::name_or_path)]
     pub scenario: Option<String>,
     /// Agents in the scenario, comma-separated (its groups scaled in proportion).
-    #[arg(long, value_delimiter = ',', default_value = "1000,10000", allow_hyphen_values = true, value_parser = values::humans)]
+    #[arg(long, value_delimiter = ',', default_value = "1000,10000", allow_hyphen_values = true, value_parser = values::agents)]
     pub agents: Vec<usize>,
     /// Steps measured per size, after as many unmeasured.
-    #[arg(long, default_value_t = 200, allow_negative_numbers = true, value_parser = values::whole::<usize>(1, 1_000_000, "steps"))]
+    #[arg(long, default_value_t = 200, allow_hyphen_values = true, value_parser = values::whole::<usize>(1, 1_000_000, "steps"))]
     pub steps: usize,
 }
 
@@ -63,9 +63,7 @@ pub fn command(args: &BenchArgs) -> Result<()> {
     if humans.is_empty() {
         bail!("--humans: give one or more crowd sizes");
     }
-    for path in [csv, chart] {
-        crowd::asset::output::check_output_path(path)?;
-    }
+    check_outputs(args)?;
     let (skeleton, clips_loaded) = clips.load()?;
     let ctx = GpuContext::new(&args.gpu.options())?;
     // Every limit before anything runs: the largest crowd, and the frame size.
@@ -74,9 +72,9 @@ pub fn command(args: &BenchArgs) -> Result<()> {
     crowd::render::draw::check_image_size(&ctx, size.0, size.1)?;
     let cpu = cpu_name();
     let threads = rayon::current_num_threads();
-    println!("cpu         {cpu} ({threads} threads)");
-    println!("device      {}", ctx.device_name());
-    println!(
+    say!("cpu         {cpu} ({threads} threads)");
+    say!("device      {}", ctx.device_name());
+    say!(
         "crowd       {} ({} joints), time advancing 1/60 s a frame, median of {frames} frames",
         clips.names().join(", "),
         skeleton.len()
@@ -86,6 +84,7 @@ pub fn command(args: &BenchArgs) -> Result<()> {
         frames,
         frame_size: size,
     };
+    crowd::asset::output::stop_on_signals();
     let rows = run(&ctx, &skeleton, &clips_loaded, &config, |row| {
         eprintln!(
             "  {:<22} {:>8} humans: {:>10.3} ms per frame",
@@ -95,8 +94,8 @@ pub fn command(args: &BenchArgs) -> Result<()> {
         );
     })?;
     check_validation(&ctx)?;
-    println!();
-    print!("{}", table(&rows));
+    say!();
+    say_raw!("{}", table(&rows));
     for path in [csv, chart] {
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
             crowd::asset::output::create_dir(dir)?;
@@ -109,10 +108,21 @@ pub fn command(args: &BenchArgs) -> Result<()> {
         cpu,
         ctx.device_name()
     );
-    plot(chart, &rows, &title)?;
-    println!();
-    println!("csv         {}", csv.display());
-    println!("chart       {}", chart.display());
+    let series: Vec<Series> = BACKENDS
+        .iter()
+        .map(|&backend| {
+            let points = rows
+                .iter()
+                .filter(|r| r.backend == backend)
+                .map(|r| (r.humans as f64, r.frame_ns / 1e6))
+                .collect();
+            (backend, points)
+        })
+        .collect();
+    plot(chart, &series, &title, ("humans", "ms per frame"))?;
+    say!();
+    say!("csv         {}", csv.display());
+    say!("chart       {}", chart.display());
     Ok(())
 }
 
@@ -168,9 +178,29 @@ fn median(mut v: Vec<f64>) -> f64 {
 fn measure(frames: usize, mut frame: impl FnMut(f32) -> Result<f64>) -> Result<f64> {
     frame(0.0)?;
     let times = (1..=frames)
-        .map(|f| frame(f as f32 / 60.0))
+        .map(|f| {
+            stop_if_interrupted()?;
+            frame(f as f32 / 60.0)
+        })
         .collect::<Result<Vec<f64>>>()?;
     Ok(median(times))
+}
+
+/// Ends the bench, writing nothing, once Ctrl-C (or SIGTERM) has arrived.
+fn stop_if_interrupted() -> Result<()> {
+    if crowd::asset::output::interrupted() {
+        bail!("interrupted; no CSV or chart was written");
+    }
+    Ok(())
+}
+
+/// The CSV and the chart: regular files (or new ones), and not the same.
+fn check_outputs(args: &BenchArgs) -> Result<()> {
+    crowd::asset::output::check_distinct(&[("--csv", &args.csv), ("--plot", &args.plot)])?;
+    for path in [&args.csv, &args.plot] {
+        crowd::asset::output::check_output_path(path)?;
+    }
+    Ok(())
 }
 
 fn wall(f: impl FnOnce() -> Result<()>) -> Result<f64> {
@@ -366,15 +396,19 @@ pub fn write_csv(path: &Path, rows: &[BenchRow], cpu: &str, device: &str) -> Res
     Ok(crowd::asset::output::write_file(path, s.as_bytes())?)
 }
 
-/// A chart of milliseconds per frame against crowd size, one line per backend, log-log.
-pub fn plot(path: &Path, rows: &[BenchRow], title: &str) -> Result<()> {
+/// A line of a chart: its label and its (crowd size, milliseconds) points.
+pub type Series = (&'static str, Vec<(f64, f64)>);
+
+/// A chart of milliseconds against crowd size, one line per series, log-log; `axes` names
+/// the x and y axes.
+pub fn plot(path: &Path, series: &[Series], title: &str, axes: (&str, &str)) -> Result<()> {
     let fail = |e: String| Error::in_file(path, format!("cannot draw the chart: {e}"));
     // The chart's text uses a font compiled in, so that it draws the same on every machine.
     let _ =
         plotters::style::register_font("sans-serif", FontStyle::Normal, dejavu::sans::regular());
     const SIZE: (u32, u32) = (1100, 700);
     let mut rgb = vec![0u8; (SIZE.0 * SIZE.1 * 3) as usize];
-    draw_chart(&mut rgb, SIZE, rows, title).map_err(fail)?;
+    draw_chart(&mut rgb, SIZE, series, title, axes).map_err(fail)?;
     Ok(crowd::asset::output::write_png_rgb(
         path, SIZE.0, SIZE.1, &rgb,
     )?)
@@ -383,13 +417,15 @@ pub fn plot(path: &Path, rows: &[BenchRow], title: &str) -> Result<()> {
 fn draw_chart(
     rgb: &mut [u8],
     size: (u32, u32),
-    rows: &[BenchRow],
+    series: &[Series],
     title: &str,
+    (x_desc, y_desc): (&str, &str),
 ) -> std::result::Result<(), String> {
     let root = BitMapBackend::with_buffer(rgb, size).into_drawing_area();
     root.fill(&WHITE).map_err(|e| e.to_string())?;
-    let humans: Vec<f64> = rows.iter().map(|r| r.humans as f64).collect();
-    let ms: Vec<f64> = rows.iter().map(|r| r.frame_ns / 1e6).collect();
+    let all = || series.iter().flat_map(|(_, points)| points.iter());
+    let humans: Vec<f64> = all().map(|p| p.0).collect();
+    let ms: Vec<f64> = all().map(|p| p.1).collect();
     let (x0, x1) = bounds(&humans);
     let (y0, y1) = bounds(&ms);
     let mut chart = ChartBuilder::on(&root)
@@ -401,8 +437,8 @@ fn draw_chart(
         .map_err(|e| e.to_string())?;
     chart
         .configure_mesh()
-        .x_desc("humans")
-        .y_desc("ms per frame")
+        .x_desc(x_desc)
+        .y_desc(y_desc)
         .x_labels(6)
         .y_labels(8)
         .x_label_formatter(&|x| format!("{}", x.round() as u64))
@@ -410,12 +446,7 @@ fn draw_chart(
         .label_style(("sans-serif", 15))
         .draw()
         .map_err(|e| e.to_string())?;
-    for (i, backend) in BACKENDS.iter().enumerate() {
-        let points: Vec<(f64, f64)> = rows
-            .iter()
-            .filter(|r| r.backend == *backend)
-            .map(|r| (r.humans as f64, r.frame_ns / 1e6))
-            .collect();
+    for (i, (backend, points)) in series.iter().enumerate() {
         if points.is_empty() {
             continue;
         }
@@ -468,19 +499,34 @@ pub fn cpu_name() -> String {
 fn simulation(args: &BenchArgs, name: &str) -> Result<()> {
     use crowd::render::simulation::SimulationPass;
     use crowd::sim::scenario::Simulation;
-    crowd::asset::output::check_output_path(&args.csv)?;
+    check_outputs(args)?;
     let path = crowd::asset::scenario_path(name);
     let file = crowd::asset::scenario::load(&path)?;
     let ctx = GpuContext::new(&args.gpu.options())?;
-    println!("cpu         {} (the CPU backend on one thread)", cpu_name());
-    println!("device      {}", ctx.device_name());
-    println!(
+    // The device's limits before any crowd is placed.
+    for &agents in &args.agents {
+        let scenario = file.scenario.with_agents(agents);
+        let total = scenario.groups.iter().map(|g| g.count).sum();
+        crowd::render::simulation::check_simulation_fits(&ctx, total)?;
+    }
+    crowd::asset::output::stop_on_signals();
+    let mut series: Vec<Series> = vec![("cpu", Vec::new()), ("gpu", Vec::new())];
+    say!("cpu         {} (the CPU backend on one thread)", cpu_name());
+    say!("device      {}", ctx.device_name());
+    say!(
         "scenario    {}: {} unmeasured steps, then the median and mean of {} steps of {} s",
-        file.scenario.name, args.steps, args.steps, file.scenario.dt
+        file.scenario.name,
+        args.steps,
+        args.steps,
+        file.scenario.dt
     );
-    println!(
+    say!(
         "{:>10}  {:>8}  {:>14}  {:>14}  {:>16}",
-        "agents", "backend", "median ms/step", "mean ms/step", "us/agent/step"
+        "agents",
+        "backend",
+        "median ms/step",
+        "mean ms/step",
+        "us/agent/step"
     );
     let mut csv = String::from(
         "scenario,agents,backend,median_ms_per_step,mean_ms_per_step,us_per_agent_step\n",
@@ -502,10 +548,12 @@ fn simulation(args: &BenchArgs, name: &str) -> Result<()> {
                 Ok(())
             };
             for _ in 0..args.steps {
+                stop_if_interrupted()?;
                 step(&mut sim)?;
             }
             let mut times = Vec::with_capacity(args.steps);
             for _ in 0..args.steps {
+                stop_if_interrupted()?;
                 let start = Instant::now();
                 step(&mut sim)?;
                 times.push(start.elapsed().as_secs_f64());
@@ -514,7 +562,9 @@ fn simulation(args: &BenchArgs, name: &str) -> Result<()> {
             times.sort_by(f64::total_cmp);
             let median = times[times.len() / 2];
             let per_agent = median * 1e6 / sim.len() as f64;
-            println!(
+            let line = if backend == "cpu" { 0 } else { 1 };
+            series[line].1.push((sim.len() as f64, median * 1e3));
+            say!(
                 "{:>10}  {:>8}  {:>14.3}  {:>14.3}  {:>16.3}",
                 sim.len(),
                 backend,
@@ -534,6 +584,14 @@ fn simulation(args: &BenchArgs, name: &str) -> Result<()> {
     }
     check_validation(&ctx)?;
     crowd::asset::output::write_file(&args.csv, csv.as_bytes())?;
-    println!("csv         {}", args.csv.display());
+    let title = format!(
+        "crowd: the {} step on {} / {}",
+        file.scenario.name,
+        cpu_name(),
+        ctx.device_name()
+    );
+    plot(&args.plot, &series, &title, ("agents", "ms per step"))?;
+    say!("csv         {}", args.csv.display());
+    say!("chart       {}", args.plot.display());
     Ok(())
 }

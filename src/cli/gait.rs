@@ -3,10 +3,11 @@
 //! the ground moves (it should not: a planted foot that moves slides).
 
 use std::fmt::Write as _;
+use std::io::Write as _;
 use std::path::PathBuf;
 
-use anyhow::{Context, Result};
-use glam::{Mat4, Vec2};
+use anyhow::{bail, Context, Result};
+use glam::{Mat4, Vec2, Vec3};
 use plotters::prelude::*;
 
 use super::args::ImportArgs;
@@ -34,7 +35,7 @@ pub struct GaitArgs {
     #[arg(long, default_value = "0:4:20", value_parser = parse_ramp)]
     pub ramp: (f32, f32, f32),
     /// Frames (steps) per second.
-    #[arg(long, default_value_t = 60.0, allow_negative_numbers = true, value_parser = values::number(10.0, 1000.0, "steps per second"))]
+    #[arg(long, default_value_t = 60.0, allow_hyphen_values = true, value_parser = values::number(10.0, 1000.0, "steps per second"))]
     pub fps: f32,
     /// Per frame: time, speed, weights and every joint's world matrix, as JSON.
     #[arg(long, value_parser = values::path)]
@@ -81,7 +82,11 @@ fn parse_ramp(s: &str) -> Result<(f32, f32, f32), String> {
     }
 }
 
-/// One step of the run.
+/// The most frames a run makes: at 60 steps a second, a ramp of 2.3 hours each way.
+pub const MAX_FRAMES: f64 = 1_000_000.0;
+
+/// One step of the run: what the table, the CSV and the chart need (the joints' matrices go
+/// to the JSON file as they are made, and are not kept).
 struct Frame {
     time: f32,
     desired: f32,
@@ -89,12 +94,35 @@ struct Frame {
     /// Weight per gait clip.
     weights: Vec<f32>,
     cycle: f32,
-    world: Vec<Mat4>,
+    /// The left and right ankles' world positions.
+    feet: [Vec3; 2],
 }
 
+/// The largest move of a joint between two frames beyond the body's travel: (distance,
+/// joint, time).
+#[derive(Default)]
+struct Jump(f32, usize, f32);
+
 pub fn run(args: &GaitArgs) -> Result<()> {
-    for path in [&args.json, &args.csv, &args.plot].into_iter().flatten() {
+    let outputs: Vec<(&str, &std::path::Path)> = [
+        ("--json", &args.json),
+        ("--csv", &args.csv),
+        ("--plot", &args.plot),
+    ]
+    .into_iter()
+    .filter_map(|(option, path)| Some((option, path.as_deref()?)))
+    .collect();
+    asset::output::check_distinct(&outputs)?;
+    for (_, path) in &outputs {
         asset::output::check_output_path(path)?;
+    }
+    let frames_asked = 2.0 * f64::from(args.ramp.2) * f64::from(args.fps) + 1.0;
+    if frames_asked > MAX_FRAMES {
+        bail!(
+            "--ramp over {} s each way at --fps {} makes {frames_asked:.0} frames; crowd gait runs at most {MAX_FRAMES}: shorten the ramp or lower --fps",
+            args.ramp.2,
+            args.fps
+        );
     }
     let set = match &args.clips {
         Some(names) => asset::gait::of_clips(names, &args.import.options()).context("--clips")?,
@@ -108,22 +136,53 @@ pub fn run(args: &GaitArgs) -> Result<()> {
         !(args.no_foot_lock || args.no_phase_sync),
         !args.no_phase_sync,
     );
-    let frames = simulate(&set, args.ramp, args.fps, lock, sync);
-    let feet = set.skeleton.feet().ok_or_else(|| {
-        anyhow::anyhow!(
-            "{}: the skeleton has no feet to measure",
-            args.gait.display()
-        )
-    })?;
+    let feet = set
+        .skeleton
+        .feet()
+        .ok_or_else(|| anyhow::anyhow!("{source}: the skeleton has no feet to measure"))?;
     let names: Vec<&str> = set
         .gait
         .clips()
         .iter()
         .map(|c| set.clips[c.clip].name())
         .collect();
-    let foot_speeds = planted_foot_speeds(&frames, feet, args.fps);
+    asset::output::stop_on_signals();
+    let mut json = args
+        .json
+        .as_deref()
+        .map(|path| JsonFrames::create(path, &set))
+        .transpose()?;
+    let mut jump = Jump::default();
+    let mut last: Option<(Vec<Mat4>, Vec2)> = None;
+    let frames = simulate(
+        &set,
+        args.ramp,
+        args.fps,
+        lock,
+        sync,
+        feet,
+        |frame, world| {
+            if asset::output::interrupted() {
+                bail!("interrupted; no output was written");
+            }
+            if let Some(json) = &mut json {
+                json.add(frame, world, &names)?;
+            }
+            if let Some((before, position)) = &last {
+                jump.add(
+                    before,
+                    world,
+                    (frame.state.position - *position).length(),
+                    frame.time,
+                );
+            }
+            last = Some((world.to_vec(), frame.state.position));
+            Ok(())
+        },
+    )?;
+    let foot_speeds = planted_foot_speeds(&frames, args.fps);
 
-    println!(
+    say!(
         "gait        {} ({}), desired speed {} to {} m/s over {} s and back, {} steps a second, {}",
         source,
         names.join(", "),
@@ -137,12 +196,12 @@ pub fn run(args: &GaitArgs) -> Result<()> {
             (false, false) => "clips blended by weight without phase sync, feet not locked",
         }
     );
-    println!();
-    print!("{}", table(&frames, &foot_speeds, &names));
+    say!();
+    say_raw!("{}", table(&frames, &foot_speeds, &names));
     let all: Vec<f32> = foot_speeds.iter().flatten().copied().collect();
     let (mean, p95) = mean_and_p95(&all);
-    println!();
-    println!("planted foot speed over the run: mean {mean:.3} m/s, 95th percentile {p95:.3} m/s ({} samples)", all.len());
+    say!();
+    say!("planted foot speed over the run: mean {mean:.3} m/s, 95th percentile {p95:.3} m/s ({} samples)", all.len());
     let travel: f32 = frames
         .windows(2)
         .map(|w| (w[1].state.position - w[0].state.position).length())
@@ -152,39 +211,44 @@ pub fn run(args: &GaitArgs) -> Result<()> {
         .skip(1)
         .map(|f| f.state.speed / args.fps)
         .sum();
-    println!("travel      {travel:.3} m (integral of the speed: {integral:.3} m)");
-    let (jump, joint, at) = largest_jump(&frames);
+    say!("travel      {travel:.3} m (integral of the speed: {integral:.3} m)");
+    let Jump(jump, joint, at) = jump;
     let (alone, clip) = largest_jump_alone(&set, args.fps);
-    println!(
+    say!(
         "largest move {:.1} cm of a joint between two frames beyond the travel ({} at {at:.2} s); the clips played alone at their fastest: {:.1} cm ({clip})",
         jump * 100.0,
         set.skeleton.joints()[joint].name,
         alone * 100.0
     );
 
-    if let Some(path) = &args.json {
-        asset::output::write_file(path, json(&set, &frames, &names).as_bytes())?;
-        println!("json        {}", path.display());
+    if let (Some(json), Some(path)) = (json, &args.json) {
+        json.finish()?;
+        say!("json        {}", path.display());
     }
     if let Some(path) = &args.csv {
-        asset::output::write_file(path, csv(&frames, &foot_speeds, &names, feet).as_bytes())?;
-        println!("csv         {}", path.display());
+        let mut file = asset::output::OutputFile::create(path)?;
+        write_csv(&mut file, &frames, &foot_speeds, &names).map_err(|e| file.error("CSV", e))?;
+        file.commit()?;
+        say!("csv         {}", path.display());
     }
     if let Some(path) = &args.plot {
         plot(path, &frames, &names)?;
-        println!("chart       {}", path.display());
+        say!("chart       {}", path.display());
     }
     Ok(())
 }
 
-/// The body from standing, desired speed ramping up then down, one frame a step.
+/// The body from standing, desired speed ramping up then down, one frame a step; `each`
+/// sees every frame with its joints' world matrices as it is made.
 fn simulate(
     set: &GaitSet,
     (from, to, seconds): (f32, f32, f32),
     fps: f32,
     lock: bool,
     sync: bool,
-) -> Vec<Frame> {
+    (left, right): (usize, usize),
+    mut each: impl FnMut(&Frame, &[Mat4]) -> Result<()>,
+) -> Result<Vec<Frame>> {
     let dt = 1.0 / fps;
     let steps = (2.0 * seconds * fps).round() as usize;
     let limits = MotionLimits::default();
@@ -192,6 +256,7 @@ fn simulate(
     scratch.phase_sync = sync;
     let mut state = MotionState::at(Vec2::ZERO, 0.0);
     let mut frames = Vec::with_capacity(steps + 1);
+    let mut world = vec![Mat4::IDENTITY; set.skeleton.len()];
     for i in 0..=steps {
         let time = i as f32 * dt;
         let along = if time <= seconds {
@@ -203,7 +268,6 @@ fn simulate(
         if i > 0 {
             state = state.step(Vec2::new(0.0, desired), &set.gait, &limits, dt);
         }
-        let mut world = vec![Mat4::IDENTITY; set.skeleton.len()];
         let (skeleton, clips, gait) = (&set.skeleton, &set.clips, &set.gait);
         if lock {
             state = state.lock_feet(skeleton, clips, gait, &mut scratch);
@@ -216,35 +280,40 @@ fn simulate(
         for l in blend.layers.iter().flatten() {
             weights[l.gait_clip] += l.weight;
         }
-        frames.push(Frame {
+        let frame = Frame {
             time,
             desired,
             state,
             weights,
             cycle: blend.cycle,
-            world,
-        });
+            feet: [
+                world[left].w_axis.truncate(),
+                world[right].w_axis.truncate(),
+            ],
+        };
+        each(&frame, &world)?;
+        frames.push(frame);
     }
-    frames
+    Ok(frames)
 }
 
 /// Per frame (from the second), the ground speed of each foot that is within
 /// [`GROUND_BAND`] of its lowest height over the run.
-fn planted_foot_speeds(frames: &[Frame], (left, right): (usize, usize), fps: f32) -> Vec<Vec<f32>> {
+fn planted_foot_speeds(frames: &[Frame], fps: f32) -> Vec<Vec<f32>> {
     // The ground: each foot's lowest height, taken as the 2nd percentile of its heights over
     // the run so that a rare dip below the ground does not set it.
-    let lowest = |j: usize| {
-        let mut heights: Vec<f32> = frames.iter().map(|f| f.world[j].w_axis.y).collect();
+    let lowest = |foot: usize| {
+        let mut heights: Vec<f32> = frames.iter().map(|f| f.feet[foot].y).collect();
         heights.sort_by(f32::total_cmp);
         heights[heights.len() / 50]
     };
-    let (low_l, low_r) = (lowest(left), lowest(right));
+    let low = [lowest(0), lowest(1)];
     let mut out = vec![Vec::new()];
     for w in frames.windows(2) {
         let mut speeds = Vec::new();
-        for (j, low) in [(left, low_l), (right, low_r)] {
-            let (a, b) = (w[0].world[j].w_axis, w[1].world[j].w_axis);
-            if b.y <= low + GROUND_BAND {
+        for foot in 0..2 {
+            let (a, b) = (w[0].feet[foot], w[1].feet[foot]);
+            if b.y <= low[foot] + GROUND_BAND {
                 speeds.push(Vec2::new(b.x - a.x, b.z - a.z).length() * fps);
             }
         }
@@ -253,20 +322,17 @@ fn planted_foot_speeds(frames: &[Frame], (left, right): (usize, usize), fps: f32
     out
 }
 
-/// The largest distance a joint moves between two frames beyond the body's travel in that
-/// frame: the jump a blend, a transition or a foot lock would add. (Joint, time.)
-fn largest_jump(frames: &[Frame]) -> (f32, usize, f32) {
-    let mut worst = (0.0, 0, 0.0);
-    for w in frames.windows(2) {
-        let travel = (w[1].state.position - w[0].state.position).length();
-        for (j, (a, b)) in w[0].world.iter().zip(&w[1].world).enumerate() {
+impl Jump {
+    /// Takes the moves of the joints from `before` to `after`, a frame at `time` in which
+    /// the body travelled `travel`: the jump a blend, a transition or a foot lock would add.
+    fn add(&mut self, before: &[Mat4], after: &[Mat4], travel: f32, time: f32) {
+        for (j, (a, b)) in before.iter().zip(after).enumerate() {
             let moved = (b.w_axis - a.w_axis).truncate().length() - travel;
-            if moved > worst.0 {
-                worst = (moved, j, w[1].time);
+            if moved > self.0 {
+                *self = Jump(moved, j, time);
             }
         }
     }
-    worst
 }
 
 /// The same for each clip played alone, in place, over one cycle, at the fastest rate it plays
@@ -358,81 +424,94 @@ fn table(frames: &[Frame], foot_speeds: &[Vec<f32>], names: &[&str]) -> String {
     s + "(cadence in steps a minute; stride per gait cycle, two steps; planted foot: mean / 95th percentile)\n"
 }
 
-fn json(set: &GaitSet, frames: &[Frame], names: &[&str]) -> String {
-    let joints: Vec<String> = set
-        .skeleton
-        .joints()
-        .iter()
-        .map(|j| serde_json::Value::from(j.name.as_str()).to_string())
-        .collect();
-    let parents: Vec<String> = set
-        .skeleton
-        .parent_indices()
-        .iter()
-        .map(i32::to_string)
-        .collect();
-    let mut s = format!(
-        "{{\n  \"joints\": [{}],\n  \"parents\": [{}],\n  \"frames\": [\n",
-        joints.join(", "),
-        parents.join(", ")
-    );
-    for (i, f) in frames.iter().enumerate() {
+/// The JSON file of the frames, written as they are made.
+struct JsonFrames {
+    file: asset::output::OutputFile,
+    first: bool,
+}
+
+impl JsonFrames {
+    fn create(path: &std::path::Path, set: &GaitSet) -> Result<JsonFrames> {
+        let mut file = asset::output::OutputFile::create(path)?;
+        let joints: Vec<String> = set
+            .skeleton
+            .joints()
+            .iter()
+            .map(|j| serde_json::Value::from(j.name.as_str()).to_string())
+            .collect();
+        let parents: Vec<String> = set
+            .skeleton
+            .parent_indices()
+            .iter()
+            .map(i32::to_string)
+            .collect();
+        write!(
+            file,
+            "{{\n  \"joints\": [{}],\n  \"parents\": [{}],\n  \"frames\": [\n",
+            joints.join(", "),
+            parents.join(", ")
+        )
+        .map_err(|e| file.error("JSON", e))?;
+        Ok(JsonFrames { file, first: true })
+    }
+
+    fn add(&mut self, f: &Frame, world: &[Mat4], names: &[&str]) -> Result<()> {
         let weights: Vec<String> = names
             .iter()
             .zip(&f.weights)
             .map(|(n, w)| format!("{}: {w}", serde_json::Value::from(*n)))
             .collect();
-        let world: Vec<String> = f
-            .world
+        let world: Vec<String> = world
             .iter()
             .map(|m| {
                 let v: Vec<String> = m.to_cols_array().iter().map(|x| format!("{x}")).collect();
                 format!("[{}]", v.join(", "))
             })
             .collect();
-        let _ = writeln!(
-            s,
-            "    {{\"time\": {}, \"speed\": {}, \"weights\": {{{}}}, \"world\": [{}]}}{}",
+        let separator = if self.first { "" } else { ",\n" };
+        self.first = false;
+        write!(
+            self.file,
+            "{separator}    {{\"time\": {}, \"speed\": {}, \"weights\": {{{}}}, \"world\": [{}]}}",
             f.time,
             f.state.speed,
             weights.join(", "),
             world.join(", "),
-            if i + 1 < frames.len() { "," } else { "" }
-        );
+        )
+        .map_err(|e| self.file.error("JSON", e))?;
+        Ok(())
     }
-    s + "  ]\n}\n"
+
+    fn finish(mut self) -> Result<()> {
+        writeln!(self.file, "\n  ]\n}}").map_err(|e| self.file.error("JSON", e))?;
+        Ok(self.file.commit()?)
+    }
 }
 
-fn csv(
+fn write_csv(
+    out: &mut impl std::io::Write,
     frames: &[Frame],
     foot_speeds: &[Vec<f32>],
     names: &[&str],
-    (left, right): (usize, usize),
-) -> String {
-    let mut s = String::from("time,desired_speed,speed,phase,cycle");
+) -> std::io::Result<()> {
+    write!(out, "time,desired_speed,speed,phase,cycle")?;
     for n in names {
-        let _ = write!(s, ",weight_{n}");
+        write!(out, ",weight_{n}")?;
     }
-    s += ",left_foot_y,right_foot_y,planted_foot_speeds\n";
+    writeln!(out, ",left_foot_y,right_foot_y,planted_foot_speeds")?;
     for (f, feet) in frames.iter().zip(foot_speeds) {
-        let _ = write!(
-            s,
+        write!(
+            out,
             "{},{},{},{},{}",
             f.time, f.desired, f.state.speed, f.state.phase, f.cycle
-        );
+        )?;
         for w in &f.weights {
-            let _ = write!(s, ",{w}");
+            write!(out, ",{w}")?;
         }
         let speeds: Vec<String> = feet.iter().map(|v| format!("{v:.4}")).collect();
-        let _ = writeln!(
-            s,
-            ",{},{},{}",
-            f.world[left].w_axis.y,
-            f.world[right].w_axis.y,
-            speeds.join(" ")
-        );
+        writeln!(out, ",{},{},{}", f.feet[0].y, f.feet[1].y, speeds.join(" "))?;
     }
-    s
+    Ok(())
 }
 
 fn plot(path: &std::path::Path, frames: &[Frame], names: &[&str]) -> Result<()> {

@@ -31,7 +31,7 @@ use crowd::vk::{GpuContext, GpuError};
 #[derive(clap::Args)]
 pub struct RenderArgs {
     /// Number of humans.
-    #[arg(long, default_value_t = 1000, allow_negative_numbers = true, value_parser = values::humans)]
+    #[arg(long, default_value_t = 1000, allow_hyphen_values = true, value_parser = values::humans)]
     pub humans: usize,
     #[command(flatten)]
     pub clips: ClipArgs,
@@ -40,10 +40,10 @@ pub struct RenderArgs {
     #[command(flatten)]
     pub scenario: ScenarioArgs,
     /// Number of frames.
-    #[arg(long, default_value_t = 90, allow_negative_numbers = true, value_parser = values::whole::<u32>(1, 100_000, "frames"))]
+    #[arg(long, default_value_t = 90, allow_hyphen_values = true, value_parser = values::whole::<u32>(1, 100_000, "frames"))]
     pub frames: u32,
     /// Frames per second of crowd time.
-    #[arg(long, default_value_t = 30.0, allow_negative_numbers = true, value_parser = values::number(0.1, 1000.0, "frames per second"))]
+    #[arg(long, default_value_t = 30.0, allow_hyphen_values = true, value_parser = values::number(0.1, 1000.0, "frames per second"))]
     pub fps: f32,
     /// Image size, WIDTHxHEIGHT.
     #[arg(long, default_value = "1280x720", value_parser = parse_size)]
@@ -59,7 +59,7 @@ pub struct RenderArgs {
     #[arg(long, conflicts_with = "gif")]
     pub no_gif: bool,
     /// Seed for the crowd's random parameters.
-    #[arg(long, default_value_t = 1, allow_negative_numbers = true, value_parser = values::seed)]
+    #[arg(long, default_value_t = 1, allow_hyphen_values = true, value_parser = values::seed)]
     pub seed: u64,
     #[command(flatten)]
     pub camera: CameraArgs,
@@ -179,19 +179,19 @@ pub fn run(job: &RenderArgs) -> Result<()> {
     };
     let ms = |v: Option<f64>| v.map_or("-".into(), |ns| format!("{:.2} ms", ns / 1e6));
     let (mut compute, mut draw_times) = (stats.compute_ns, stats.draw_ns);
-    println!(
+    say!(
         "per frame   compute {}, draw {} (GPU timestamps, median of {} frames)",
         ms(median(&mut compute)),
         ms(median(&mut draw_times)),
         job.frames
     );
     let [near, middle, far] = stats.levels;
-    println!(
+    say!(
         "levels      near {near}, middle {middle}, far {far}, not drawn {} (out of view or under {} px; last frame)",
         humans as u32 - near - middle - far,
         job.lod.settings().far_pixels
     );
-    println!(
+    say!(
         "encoding    PNG {:.1} ms per frame{}",
         stats.png_s * 1e3 / f64::from(job.frames.max(1)),
         if gif.is_some() {
@@ -203,7 +203,7 @@ pub fn run(job: &RenderArgs) -> Result<()> {
             String::new()
         }
     );
-    println!(
+    say!(
         "frames      {}/frame_0000.png ... frame_{:04}.png{}",
         job.out.display(),
         job.frames.saturating_sub(1),
@@ -213,7 +213,7 @@ pub fn run(job: &RenderArgs) -> Result<()> {
         }
     );
     if let Some(gif) = &gif {
-        println!("gif         {}", gif.display());
+        say!("gif         {}", gif.display());
     }
     Ok(())
 }

@@ -1,16 +1,15 @@
 //! `crowd simulate`: a scenario run headless, its metrics printed and written.
 
-use std::fmt::Write as _;
 use std::io::Write as _;
 use std::path::PathBuf;
 use std::time::Instant;
 
-use anyhow::Result;
+use anyhow::{anyhow, bail, Result};
 
 use super::args::{check_validation, GpuArgs, ImportArgs};
 use super::values;
 use crowd::asset;
-use crowd::render::simulation::SimulationPass;
+use crowd::render::simulation::{check_simulation_fits, SimulationPass};
 use crowd::render::MotionPass;
 use crowd::sim::scenario::{Metrics, Simulation};
 use crowd::vk::GpuContext;
@@ -22,16 +21,16 @@ pub struct SimulateArgs {
     /// or a scenario file.
     pub scenario: String,
     /// Agents in all (each group scaled in proportion; a circle grows with its count).
-    #[arg(long, allow_negative_numbers = true, value_parser = values::whole::<usize>(1, asset::scenario::MAX_AGENTS as u64, "agents"))]
+    #[arg(long, allow_hyphen_values = true, value_parser = values::whole::<usize>(1, asset::scenario::MAX_AGENTS as u64, "agents"))]
     pub agents: Option<usize>,
     /// Seconds to run (default: the scenario's), ending early when every agent has arrived.
-    #[arg(long, allow_negative_numbers = true, value_parser = values::number(0.001, 1e6, "seconds"))]
+    #[arg(long, allow_hyphen_values = true, value_parser = values::number(0.001, 1e6, "seconds"))]
     pub seconds: Option<f32>,
     /// Where the step runs.
     #[arg(long, value_enum, default_value = "cpu")]
     pub backend: Backend,
     /// Seed for random placements and goals.
-    #[arg(long, default_value_t = 1, allow_negative_numbers = true, value_parser = values::seed)]
+    #[arg(long, default_value_t = 1, allow_hyphen_values = true, value_parser = values::seed)]
     pub seed: u64,
     /// The metrics as JSON.
     #[arg(long, value_parser = values::path)]
@@ -39,7 +38,7 @@ pub struct SimulateArgs {
     /// Positions and velocities as CSV (step,agent,x,z,vx,vz), every --trace-every steps.
     #[arg(long, value_parser = values::path)]
     pub trace: Option<PathBuf>,
-    #[arg(long, default_value_t = 10, allow_negative_numbers = true, value_parser = values::whole::<usize>(1, 1_000_000, "steps"))]
+    #[arg(long, default_value_t = 10, allow_hyphen_values = true, value_parser = values::whole::<usize>(1, 1_000_000, "steps"))]
     pub trace_every: usize,
     /// Give the agents bodies on a gait (the scenario's, or --gait) that follow ORCA's
     /// velocities, and measure how fast their planted feet slide.
@@ -68,8 +67,17 @@ pub enum Backend {
 }
 
 pub fn run(args: &SimulateArgs) -> Result<()> {
-    for path in [&args.metrics, &args.trace].into_iter().flatten() {
+    let outputs: Vec<(&str, &std::path::Path)> =
+        [("--metrics", &args.metrics), ("--trace", &args.trace)]
+            .into_iter()
+            .filter_map(|(option, path)| Some((option, path.as_deref()?)))
+            .collect();
+    asset::output::check_distinct(&outputs)?;
+    for (_, path) in &outputs {
         asset::output::check_output_path(path)?;
+    }
+    if args.gait.is_some() && !args.bodies {
+        bail!("--gait is the gait of the bodies: add --bodies, or drop --gait");
     }
     let path = asset::scenario_path(&args.scenario);
     let file = asset::scenario::load(&path)?;
@@ -77,6 +85,18 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         Some(n) => file.scenario.with_agents(n),
         None => file.scenario,
     };
+    if let Some(seconds) = args.seconds {
+        asset::scenario::check_steps(seconds, scenario.dt)
+            .map_err(|why| anyhow!("--seconds: {}: {why}", path.display()))?;
+    }
+    let ctx = match args.backend {
+        Backend::Cpu => None,
+        Backend::Gpu => Some(GpuContext::new(&args.gpu.options())?),
+    };
+    if let Some(ctx) = &ctx {
+        // The device's limits before anything is placed.
+        check_simulation_fits(ctx, scenario.groups.iter().map(|g| g.count).sum())?;
+    }
     let mut sim =
         Simulation::new(&scenario, args.seed).map_err(|e| asset::scenario::invalid(&path, e))?;
     if args.bodies {
@@ -87,12 +107,13 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
             .unwrap_or_else(|| PathBuf::from(asset::SHIPPED_GAIT));
         let set = asset::gait::load(&gait, &args.import.options())?;
         sim.with_bodies(set.skeleton, set.clips, set.gait)?;
+        super::args::note_body_steps(&path, scenario.dt, sim.dt());
     }
+    asset::output::stop_on_signals();
     let mut feet = FeetRecord::default();
-    let gpu = match args.backend {
-        Backend::Cpu => None,
-        Backend::Gpu => {
-            let ctx = GpuContext::new(&args.gpu.options())?;
+    let gpu = match ctx {
+        None => None,
+        Some(ctx) => {
             let bodies = sim
                 .bodies()
                 .map(|walkers| MotionPass::new(&ctx, walkers, false))
@@ -102,31 +123,48 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         }
     };
     let seconds = args.seconds.unwrap_or(scenario.seconds);
-    let steps = (seconds / scenario.dt).round().max(1.0) as usize;
-    let mut trace = String::new();
-    if args.trace.is_some() {
-        trace.push_str("step,agent,x,z,vx,vz\n");
-    }
+    let steps = (f64::from(seconds) / f64::from(sim.dt())).round().max(1.0) as usize;
+    // The trace goes to its file as it is made, under a temporary name until complete.
+    let mut trace = match &args.trace {
+        Some(path) => {
+            let mut file = asset::output::OutputFile::create(path)?;
+            writeln!(file, "step,agent,x,z,vx,vz").map_err(|e| file.error("the trace", e))?;
+            Some(file)
+        }
+        None => None,
+    };
     let tracing = |step: usize| args.trace.is_some() && step % args.trace_every == 0;
+    let stop = |step: usize| -> Result<()> {
+        if asset::output::interrupted() {
+            bail!("interrupted at step {step} of {steps}; no metrics or trace were written");
+        }
+        Ok(())
+    };
     let started = Instant::now();
     match &gpu {
         // The whole step on the GPU, read back only for the trace, the check that all have
         // arrived (between runs of steps), the bodies' feet (each step) and the metrics.
         Some((ctx, pass, bodies)) => {
-            let run = match (bodies, &args.trace) {
-                (Some(_), _) => 1,
-                (None, Some(_)) => args.trace_every,
-                (None, None) => ARRIVAL_CHECK_EVERY,
-            };
+            // Runs between checks grow from one step, so that a crowd that arrives early does
+            // not run on for long.
+            let mut run = 1;
             let mut step = 0;
             while step < steps {
+                stop(step)?;
                 if tracing(step) {
                     if bodies.is_none() {
                         pass.download(ctx, &mut sim, None)?;
                     }
-                    record(&sim, step, &mut trace);
+                    record(&sim, step, trace.as_mut())?;
                 }
-                let count = run.min(steps - step);
+                let longest = match (bodies, &args.trace) {
+                    (Some(_), _) => 1,
+                    (None, Some(_)) => args.trace_every,
+                    (None, None) => ARRIVAL_CHECK_EVERY,
+                };
+                // Runs end on the trace's steps.
+                let count = run.min(longest - step % longest).min(steps - step);
+                run *= 2;
                 pass.run(ctx, count, bodies.as_ref())?;
                 step += count;
                 if bodies.is_some() {
@@ -141,8 +179,9 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         }
         None => {
             for step in 0..steps {
+                stop(step)?;
                 if tracing(step) {
-                    record(&sim, step, &mut trace);
+                    record(&sim, step, trace.as_mut())?;
                 }
                 sim.step();
                 feet.record(&sim);
@@ -153,9 +192,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         }
     }
     let elapsed = started.elapsed().as_secs_f64();
-    if args.trace.is_some() {
-        record(&sim, sim.steps, &mut trace);
-    }
+    record(&sim, sim.steps, trace.as_mut())?;
     let metrics = sim.metrics();
     // The feet are posed and measured inside the loop: the time per step is the simulation's
     // with them, so it is reported as measured only without bodies.
@@ -172,7 +209,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         foot_p95,
         args.bodies,
         &device,
-    );
+    )?;
     if let Some((ctx, pass, bodies)) = gpu {
         drop((pass, bodies));
         check_validation(&ctx)?;
@@ -184,20 +221,29 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         };
         let text = json(&metrics, ms_per_step, foot_p95, backend, &device);
         asset::output::write_file(out, text.as_bytes())?;
-        println!("metrics     {}", out.display());
+        say!("metrics     {}", out.display());
     }
-    if let Some(out) = &args.trace {
-        asset::output::write_file(out, trace.as_bytes())?;
-        println!("trace       {}", out.display());
+    if let (Some(file), Some(out)) = (trace, &args.trace) {
+        file.commit()?;
+        say!("trace       {}", out.display());
     }
-    std::io::stdout().flush()?;
     Ok(())
 }
 
-fn record(sim: &Simulation, step: usize, out: &mut String) {
+/// Adds the agents' positions and velocities at `step` to the trace, if there is one.
+fn record(
+    sim: &Simulation,
+    step: usize,
+    out: Option<&mut asset::output::OutputFile>,
+) -> Result<()> {
+    let Some(out) = out else {
+        return Ok(());
+    };
     for (i, (p, v)) in sim.positions.iter().zip(&sim.velocities).enumerate() {
-        let _ = writeln!(out, "{step},{i},{},{},{},{}", p.x, p.y, v.x, v.y);
+        writeln!(out, "{step},{i},{},{},{},{}", p.x, p.y, v.x, v.y)
+            .map_err(|e| out.error("the trace", e))?;
     }
+    Ok(())
 }
 
 fn print_metrics(
@@ -207,8 +253,8 @@ fn print_metrics(
     foot: Option<f32>,
     bodies: bool,
     device: &str,
-) {
-    println!(
+) -> Result<()> {
+    say!(
         "scenario    {name}: {} agents{}, {} steps of {} s ({:.1} s), on {device}",
         m.agents,
         if bodies {
@@ -220,19 +266,30 @@ fn print_metrics(
         m.dt,
         m.steps as f32 * m.dt
     );
-    println!("reached     {:.1}% (stuck: {})", 100.0 * m.reached, m.stuck);
-    println!(
+    say!(
+        "reached     {:.1}% {}(stuck: {})",
+        100.0 * m.reached,
+        if m.wandering {
+            "reached a goal "
+        } else {
+            "at their goals "
+        },
+        m.stuck
+    );
+    say!(
         "collisions  {:.5} per agent per step deeper than 1 cm, deepest {:.3} m (radius {} m); obstacle penetrations {}",
         m.collisions_per_agent_step, m.max_penetration_m, m.radius, m.obstacle_penetrations
     );
-    println!(
-        "detours     time ratio {:.3}, path ratio {:.3}",
-        m.time_ratio, m.path_ratio
+    let ratio = |r: Option<f32>| r.map_or("none".to_string(), |r| format!("{r:.3}"));
+    say!(
+        "detours     time ratio {}, path ratio {} (over legs completed)",
+        ratio(m.time_ratio),
+        ratio(m.path_ratio)
     );
     if let Some(p95) = foot {
-        println!("feet        planted foot speed {p95:.3} m/s at the 95th percentile (first {FOOT_SAMPLE} bodies)");
+        say!("feet        planted foot speed {p95:.3} m/s at the 95th percentile (first {FOOT_SAMPLE} bodies)");
     }
-    println!(
+    say!(
         "speed       {ms_per_step:.3} ms per step, {:.2} us per agent per step{}",
         ms_per_step * 1e3 / m.agents.max(1) as f64,
         if bodies {
@@ -241,6 +298,7 @@ fn print_metrics(
             ""
         }
     );
+    Ok(())
 }
 
 /// The ankles of the first bodies, step by step.
@@ -313,6 +371,7 @@ fn json(
         "dt": m.dt,
         "radius": m.radius,
         "reached": m.reached,
+        "reached_means": if m.wandering { "reached a goal" } else { "at the final goal" },
         "stuck": m.stuck,
         "collisions_per_agent_step": m.collisions_per_agent_step,
         "max_penetration_m": m.max_penetration_m,

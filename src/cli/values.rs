@@ -1,7 +1,8 @@
 //! Value parsers for the command line: every number is checked against its range when it is
 //! parsed, so that a bad value is a usage error (exit 2) naming the option, before anything
-//! runs. Negative numbers reach these parsers (`allow_negative_numbers`) and get the range
-//! message rather than clap's "unexpected argument".
+//! runs. Values that start with a hyphen (`-1`, `-inf`) reach these parsers
+//! (`allow_hyphen_values`) and get the range message rather than clap's "unexpected
+//! argument".
 
 /// The largest crowd asked for on the command line (the device's own limit, usually lower, is
 /// checked before anything is allocated for it).
@@ -51,6 +52,11 @@ pub fn number(
 
 pub fn humans(s: &str) -> Result<usize, String> {
     whole(1, MAX_HUMANS, "humans")(s)
+}
+
+/// Agents of a scenario: at most as many as a scenario file may hold.
+pub fn agents(s: &str) -> Result<usize, String> {
+    whole(1, crowd::asset::scenario::MAX_AGENTS as u64, "agents")(s)
 }
 
 pub fn seed(s: &str) -> Result<u64, String> {

@@ -14,10 +14,10 @@ use crowd::vk::GpuContext;
 #[derive(clap::Args)]
 pub struct VerifyArgs {
     /// Number of humans.
-    #[arg(long, default_value_t = 1000, allow_negative_numbers = true, value_parser = values::humans)]
+    #[arg(long, default_value_t = 1000, allow_hyphen_values = true, value_parser = values::humans)]
     pub humans: usize,
     /// Seed for the crowd's random parameters.
-    #[arg(long, default_value_t = 1, allow_negative_numbers = true, value_parser = values::seed)]
+    #[arg(long, default_value_t = 1, allow_hyphen_values = true, value_parser = values::seed)]
     pub seed: u64,
     /// Crowd times in seconds, comma-separated.
     #[arg(long, value_delimiter = ',', default_value = "0,0.37,1.5,4.2,30", allow_hyphen_values = true, value_parser = values::time)]
@@ -54,7 +54,7 @@ pub fn run(args: &VerifyArgs) -> Result<()> {
     check_crowd_fits(&ctx, humans, skeleton.len())?;
     let config = CrowdConfig::new(humans, seed);
     let crowd = Crowd::generate(skeleton, clips, &config)?;
-    println!(
+    say!(
         "device      {}{}",
         ctx.device_name(),
         if ctx.validation_enabled() {
@@ -63,7 +63,7 @@ pub fn run(args: &VerifyArgs) -> Result<()> {
             ""
         }
     );
-    println!(
+    say!(
         "crowd       {} humans x {} joints, seed {seed}, ground {:.0} m",
         humans,
         crowd.skeleton().len(),
@@ -77,7 +77,7 @@ pub fn run(args: &VerifyArgs) -> Result<()> {
         let dispatch = timing
             .compute_ns
             .map_or("-".into(), |ns| format!("{:.3} ms", ns / 1e6));
-        println!(
+        say!(
             "t = {t:<8} dispatch {dispatch:>11}   rotation {:.2e}   translation {:.2e} ({:.2e} x (1 + |p|))",
             comparison.max_rotation_error, comparison.max_translation_error, comparison.max_translation_ratio
         );
@@ -85,8 +85,8 @@ pub fn run(args: &VerifyArgs) -> Result<()> {
     }
     drop(pass);
     check_validation(&ctx)?;
-    println!("compared    {} matrices", total.matrices);
-    println!(
+    say!("compared    {} matrices", total.matrices);
+    say!(
         "max error   rotation {:.3e} (tolerance {:.0e}), translation {:.3e} x (1 + |p|) (tolerance {:.0e})",
         total.max_rotation_error,
         compare::ROTATION_TOLERANCE,
@@ -105,6 +105,6 @@ pub fn run(args: &VerifyArgs) -> Result<()> {
             crowd.skeleton().joints()[index % joints].name
         );
     }
-    println!("ok          GPU matches the CPU reference");
+    say!("ok          GPU matches the CPU reference");
     Ok(())
 }

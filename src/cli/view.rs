@@ -17,7 +17,7 @@ use crowd::viewer::ViewScene;
 #[command(after_help = format!("Controls:\n{}", crowd::viewer::CONTROLS))]
 pub struct ViewArgs {
     /// Number of humans.
-    #[arg(long, default_value_t = 200, allow_negative_numbers = true, value_parser = values::humans)]
+    #[arg(long, default_value_t = 200, allow_hyphen_values = true, value_parser = values::humans)]
     pub humans: usize,
     #[command(flatten)]
     pub clips: ClipArgs,
@@ -26,7 +26,7 @@ pub struct ViewArgs {
     #[command(flatten)]
     pub scenario: ScenarioArgs,
     /// Seed for the crowd's random parameters.
-    #[arg(long, default_value_t = 1, allow_negative_numbers = true, value_parser = values::seed)]
+    #[arg(long, default_value_t = 1, allow_hyphen_values = true, value_parser = values::seed)]
     pub seed: u64,
     /// Window size, WIDTHxHEIGHT.
     #[arg(long, default_value = "1280x720", value_parser = parse_size)]
@@ -86,12 +86,13 @@ pub fn run(args: &ViewArgs) -> Result<()> {
         show_levels: args.lod.lod_colors,
         mesh,
     })?;
-    println!(
+    say!(
         "presented   {} frames; swapchain built {} times",
-        report.frames, report.swapchain_builds
+        report.frames,
+        report.swapchain_builds
     );
     match &report.walking {
-        None => println!(
+        None => say!(
             "selected    agent {}: heading {:.2} deg (was {:.2}), rate {:.2}, clip {}",
             report.selected,
             report.heading_degrees,
@@ -99,7 +100,7 @@ pub fn run(args: &ViewArgs) -> Result<()> {
             report.rate,
             report.clip
         ),
-        Some(walk) => println!(
+        Some(walk) => say!(
             "selected    agent {}: heading {:.2} deg (was {:.2}), speed {:.2} m/s (desired {}), gait {}",
             report.selected,
             report.heading_degrees,

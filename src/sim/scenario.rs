@@ -117,30 +117,51 @@ pub enum ScenarioError {
 impl Scenario {
     /// The same scenario with `agents` agents in all, each group scaled in proportion (at least
     /// one agent): circles grow with their count so that neighbours keep their spacing, and
-    /// rectangles and regions grow in area, keeping their density.
+    /// rectangles and random regions grow in area, keeping their density (a random region
+    /// never shrinks: fewer agents are placed in it further apart, clear of what it holds).
+    /// The run lasts longer by as much as the farthest start moved out, so that the agents
+    /// still have the time to arrive.
     pub fn with_agents(&self, agents: usize) -> Scenario {
         let total: usize = self.groups.iter().map(|g| g.count).sum();
         let factor = agents as f32 / total.max(1) as f32;
         let mut s = self.clone();
+        let mut stretch = 1.0f32;
         for g in &mut s.groups {
             let count = ((g.count as f32 * factor).round() as usize).max(1);
-            let grow = (count as f32 / g.count as f32).sqrt();
-            let spread = |min: Vec2, max: Vec2| {
+            let ratio = count as f32 / g.count as f32;
+            let grow = ratio.sqrt();
+            let spread = |min: Vec2, max: Vec2, grow: f32| {
                 let c = (min + max) / 2.0;
                 (c + (min - c) * grow, c + (max - c) * grow)
             };
             match &mut g.placement {
-                Placement::Circle { radius, .. } => *radius *= count as f32 / g.count as f32,
-                Placement::Rectangle { min, max } | Placement::Random { min, max } => {
-                    (*min, *max) = spread(*min, *max);
+                Placement::Circle { radius, .. } => {
+                    *radius *= ratio;
+                    stretch = stretch.max(ratio);
                 }
-                Placement::Rings { .. } => {}
+                Placement::Rectangle { min, max } => {
+                    (*min, *max) = spread(*min, *max, grow);
+                    stretch = stretch.max(grow);
+                }
+                Placement::Random { min, max } => {
+                    (*min, *max) = spread(*min, *max, grow.max(1.0));
+                    stretch = stretch.max(grow);
+                }
+                // Rings are added at the same spacing: the disk's radius grows as the root.
+                Placement::Rings { .. } => stretch = stretch.max(grow),
             }
             g.count = count;
         }
+        s.seconds = (s.seconds * stretch).min(MAX_SECONDS);
         s
     }
 }
+
+/// The longest run a scenario may ask for, seconds (11.6 days).
+pub const MAX_SECONDS: f32 = 1e6;
+/// The most steps a run may take: at a microsecond an agent step, a long run of a small
+/// crowd, and a bound that keeps a tiny time step from running for ever.
+pub const MAX_STEPS: usize = 50_000_000;
 
 /// What a run measured.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -152,6 +173,8 @@ pub struct Metrics {
     pub radius: f32,
     /// Fraction of agents at their final goal (wandering agents: that reached a goal).
     pub reached: f32,
+    /// Whether every agent wanders, so that `reached` counts those that reached a goal.
+    pub wandering: bool,
     /// Agents slower than 0.05 m/s for more than 10 s away from their goal.
     pub stuck: usize,
     /// Pairs closer than the sum of their radii by more than 1 cm, per agent per step.
@@ -159,10 +182,12 @@ pub struct Metrics {
     pub max_penetration_m: f32,
     /// Agent steps with an agent overlapping an obstacle by more than 1 cm.
     pub obstacle_penetrations: usize,
-    /// Over completed legs: time taken over the time at preferred speed in a straight line.
-    pub time_ratio: f32,
-    /// Over completed legs: path length over the straight-line length.
-    pub path_ratio: f32,
+    /// Over completed legs: time taken over the time at preferred speed in a straight line;
+    /// `None` until a leg is complete.
+    pub time_ratio: Option<f32>,
+    /// Over completed legs: path length over the straight-line length; `None` until a leg is
+    /// complete.
+    pub path_ratio: Option<f32>,
 }
 
 /// An agent's progress towards its goals, and its share of the metrics (kept per agent, so
@@ -267,6 +292,9 @@ pub const WAYPOINT_REACH: f32 = 1.0;
 pub const CONTACT_PASSES: usize = 2;
 /// The symmetry-breaking perturbation of preferred velocities, m/s (as RVO2's Blocks example).
 const PERTURBATION: f32 = 1e-4;
+
+/// The longest step bodies on a gait are stepped at, seconds: a frame at 30 frames a second.
+pub const MAX_BODY_STEP: f32 = 1.0 / 30.0;
 
 /// A scenario running.
 pub struct Simulation {
@@ -434,6 +462,9 @@ impl Simulation {
         clips: Vec<Clip>,
         gait: Gait,
     ) -> Result<(), WalkersError> {
+        // A step coarser than a body can follow (RVO2's quarter second) is split: the whole
+        // simulation then runs at the finer step.
+        let dt = self.params.dt / (self.params.dt / MAX_BODY_STEP).ceil().max(1.0);
         let fastest = gait.max_speed();
         for m in &mut self.max_speeds {
             *m = m.min(fastest);
@@ -454,7 +485,7 @@ impl Simulation {
             clips,
             gait,
             MotionLimits::default(),
-            self.params.dt,
+            dt,
             states,
             vec![Vec2::ZERO; self.len()],
             vec![Steering::Held; self.len()],
@@ -462,6 +493,7 @@ impl Simulation {
         )?;
         let scratch = GaitScratch::new(walkers.skeleton());
         self.bodies = Some(Bodies { walkers, scratch });
+        self.params.dt = dt;
         Ok(())
     }
 
@@ -822,20 +854,25 @@ impl Simulation {
             })
             .count();
         let sum = |f: fn(&Progress) -> f64| self.progress.iter().map(f).sum::<f64>();
-        let legs = sum(|p| f64::from(p.legs)).max(1.0);
+        let legs = sum(|p| f64::from(p.legs));
+        let over_legs = |total: f64| (legs > 0.0).then(|| (total / legs) as f32);
         Metrics {
             agents: self.len(),
             steps: self.steps,
             dt: self.params.dt,
             radius: self.max_radius(),
             reached: reached as f32 / n as f32,
+            wandering: self
+                .group_of
+                .iter()
+                .all(|&g| matches!(self.goals[g], Goals::Wander { .. })),
             stuck: self.progress.iter().filter(|p| p.stuck_for > 10.0).count(),
             collisions_per_agent_step: sum(|p| f64::from(p.collisions))
                 / (n as f64 * self.steps.max(1) as f64),
             max_penetration_m: self.progress.iter().map(|p| p.deepest).fold(0.0, f32::max),
             obstacle_penetrations: self.progress.iter().map(|p| p.obstacle_hits as usize).sum(),
-            time_ratio: (sum(|p| f64::from(p.time_ratio_sum)) / legs) as f32,
-            path_ratio: (sum(|p| f64::from(p.path_ratio_sum)) / legs) as f32,
+            time_ratio: over_legs(sum(|p| f64::from(p.time_ratio_sum))),
+            path_ratio: over_legs(sum(|p| f64::from(p.path_ratio_sum))),
         }
     }
 
@@ -931,8 +968,13 @@ fn place(
             out
         }
         Placement::Random { min, max } => {
-            let mut out: Vec<Vec2> = Vec::with_capacity(n);
+            // Accepted points in cells one gap wide: a candidate is checked against the 3 x 3
+            // cells about it, not against every point placed.
             let gap = 2.0 * group.radius + 0.05;
+            let mut cells: std::collections::HashMap<(i64, i64), Vec<Vec2>> =
+                std::collections::HashMap::new();
+            let cell_of = |p: Vec2| ((p.x / gap).floor() as i64, (p.y / gap).floor() as i64);
+            let mut out: Vec<Vec2> = Vec::with_capacity(n);
             let mut tries = 0;
             while out.len() < n {
                 tries += 1;
@@ -943,11 +985,18 @@ fn place(
                     });
                 }
                 let p = min + (max - min) * Vec2::new(rng.unit(), rng.unit());
-                if obstacles.blocks(p, group.radius + 0.05)
-                    || out.iter().any(|q| (*q - p).length() < gap)
-                {
+                let (cx, cz) = cell_of(p);
+                let crowded = (-1..=1).any(|dx| {
+                    (-1..=1).any(|dz| {
+                        cells
+                            .get(&(cx + dx, cz + dz))
+                            .is_some_and(|c| c.iter().any(|q| (*q - p).length() < gap))
+                    })
+                });
+                if crowded || obstacles.blocks(p, group.radius + 0.05) {
                     continue;
                 }
+                cells.entry((cx, cz)).or_default().push(p);
                 out.push(p);
             }
             out

@@ -1,6 +1,8 @@
 //! The winit application: it opens the window when the event loop resumes and hands the
 //! window's events to the session.
 
+use std::io::Write as _;
+
 use winit::application::ApplicationHandler;
 use winit::dpi::PhysicalSize;
 use winit::event::{ElementState, MouseButton, MouseScrollDelta, WindowEvent};
@@ -67,7 +69,8 @@ impl ApplicationHandler for App {
         };
         match Session::new(window, options) {
             Ok(session) => {
-                println!("{}", session.describe());
+                // A closed or full standard output does not stop the window.
+                let _ = writeln!(std::io::stdout(), "{}", session.describe());
                 self.session = Some(session);
             }
             Err(e) => self.fail(event_loop, e),

@@ -1,5 +1,6 @@
 //! A viewing session: the crowd, its passes, the presenter and what the user does to them.
 
+use std::io::Write as _;
 use std::time::Instant;
 
 use raw_window_handle::{HasDisplayHandle, HasWindowHandle};
@@ -275,7 +276,10 @@ impl Session {
             KeyCode::Escape => return Ok(true),
             KeyCode::Space => self.paused = !self.paused,
             KeyCode::KeyF => self.camera.follow = !self.camera.follow,
-            KeyCode::KeyH => println!("crowd view controls:\n{CONTROLS}"),
+            KeyCode::KeyH => {
+                // A closed or full standard output does not stop the window.
+                let _ = writeln!(std::io::stdout(), "crowd view controls:\n{CONTROLS}");
+            }
             KeyCode::Tab => {
                 self.highlight(self.selected, false)?;
                 self.selected = (self.selected + 1) % self.animated.len();
