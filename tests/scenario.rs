@@ -36,7 +36,7 @@ fn bad_scenario_files_name_the_file_the_line_and_what_to_fix() {
     let cases: Vec<(String, &[&str])> = vec![
         (
             format!(r#"<scenario dt="0" seconds="10">{GROUP}</scenario>"#),
-            &["bad.scenario.xml:1", "'dt' is 0", "above 0"],
+            &["bad.scenario.xml:1", "'dt' is 0", "from 0.001 to 1"],
         ),
         (
             format!(r#"<scenario dt="-0.1" seconds="10">{GROUP}</scenario>"#),

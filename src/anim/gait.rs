@@ -39,7 +39,7 @@ pub struct GaitClip {
 pub enum GaitError {
     #[error("the gait has no clip")]
     Empty,
-    #[error("clip '{clip}' covers {speed} m/s; a speed is a number from 0 up")]
+    #[error("clip '{clip}' covers {speed} m/s; a clip in place covers 0, a moving one at least 0.05 m/s")]
     BadSpeed { clip: String, speed: f32 },
     #[error("clips '{first}' and '{second}' both cover {speed} m/s; give each clip its own speed")]
     SameSpeed {
@@ -52,12 +52,17 @@ pub enum GaitError {
     #[error("no sync point found in clip '{clip}': {why}; declare them in the clip file with <sync left-foot-down=\"S\" right-foot-down=\"S\"/>")]
     NoSync { clip: String, why: String },
     #[error(
-        "the gait's rates must satisfy 0 < min-rate <= 1 <= max-rate <= 4, not {min} and {max}"
+        "the gait's rates must satisfy 0.05 <= min-rate <= 1 <= max-rate <= 4, not {min} and {max}"
     )]
     Rates { min: f32, max: f32 },
     #[error("the gait needs a moving clip (a speed above 0)")]
     NoMovingClip,
 }
+
+/// The slowest rate a gait may play a moving clip at: slower, its cycle would last minutes.
+pub const MIN_RATE: f32 = 0.05;
+/// The slowest speed a moving clip may cover, m/s: a twentieth of a stroll.
+pub const MIN_MOVING_SPEED: f32 = 0.05;
 
 /// The clips of a gait, slowest first, and the rates a clip may be played at.
 #[derive(Debug, Clone, PartialEq)]
@@ -99,7 +104,7 @@ impl Gait {
         min_rate: f32,
         max_rate: f32,
     ) -> Result<Gait, GaitError> {
-        if !(min_rate > 0.0 && min_rate <= 1.0 && (1.0..=4.0).contains(&max_rate)) {
+        if !((MIN_RATE..=1.0).contains(&min_rate) && (1.0..=4.0).contains(&max_rate)) {
             return Err(GaitError::Rates {
                 min: min_rate,
                 max: max_rate,
@@ -108,7 +113,7 @@ impl Gait {
         let mut gait: Vec<GaitClip> = Vec::with_capacity(members.len());
         for (clip, speed, sync, stance) in members {
             let c = &clips[clip];
-            if !(speed.is_finite() && speed >= 0.0) {
+            if !(speed.is_finite() && (speed == 0.0 || speed >= MIN_MOVING_SPEED)) {
                 return Err(GaitError::BadSpeed {
                     clip: c.name().to_string(),
                     speed,

@@ -64,15 +64,16 @@ pub fn read_prefix(path: &Path, len: u64) -> Result<Vec<u8>> {
 fn open_regular(path: &Path) -> Result<(std::fs::File, u64)> {
     let meta = std::fs::metadata(path).map_err(io_error(path))?;
     if !meta.is_file() {
-        return Err(Error::in_file(
-            path,
-            if meta.is_dir() {
-                "is a folder, not a file".to_string()
-            } else {
-                "is not a regular file (a device, pipe or socket); crowd reads only files"
-                    .to_string()
-            },
-        ));
+        // An I/O error, so that a file that names this one says where it does.
+        let (kind, why) = if meta.is_dir() {
+            (std::io::ErrorKind::IsADirectory, "is a folder, not a file")
+        } else {
+            (
+                std::io::ErrorKind::InvalidInput,
+                "is not a regular file (a device, pipe or socket); crowd reads only files",
+            )
+        };
+        return Err(io_error(path)(std::io::Error::new(kind, why)));
     }
     let file = std::fs::File::open(path).map_err(io_error(path))?;
     Ok((file, meta.len()))

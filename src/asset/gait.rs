@@ -44,7 +44,7 @@ pub fn of_clips<S: AsRef<str>>(names: &[S], options: &ImportOptions) -> Result<G
     let (skeleton, clips) = load_crowd_clips(names, options)?;
     let mut members = Vec::with_capacity(clips.len());
     for (i, clip) in clips.iter().enumerate() {
-        let speed = clip.ground_speed();
+        let speed = travel_speed(clip);
         let sync = if speed > 0.0 && clip.looping() {
             let s = find_sync_points(&skeleton, clip).map_err(|why| {
                 Error::Invalid(format!(
@@ -66,6 +66,17 @@ pub fn of_clips<S: AsRef<str>>(names: &[S], options: &ImportOptions) -> Result<G
         clips,
         gait,
     })
+}
+
+/// The speed a clip covers by default: its ground speed, or 0 (in place) for a clip that
+/// drifts slower than a moving clip may go.
+fn travel_speed(clip: &Clip) -> f32 {
+    let speed = clip.ground_speed();
+    if speed < crate::anim::gait::MIN_MOVING_SPEED {
+        0.0
+    } else {
+        speed
+    }
 }
 
 pub fn load(path: &Path, options: &ImportOptions) -> Result<GaitSet> {
@@ -159,7 +170,7 @@ pub fn parse(text: &str, path: &Path, options: &ImportOptions) -> Result<GaitSet
                 }
                 v
             }
-            None => clip.ground_speed(),
+            None => travel_speed(clip),
         };
         let declared = match (el.attr("left-foot-down"), el.attr("right-foot-down")) {
             (Some(l), Some(r)) => {
@@ -218,7 +229,14 @@ pub fn parse(text: &str, path: &Path, options: &ImportOptions) -> Result<GaitSet
             _ => None,
         };
         let pos = match (&e, named) {
-            (GaitError::Rates { .. }, _) => root.pos,
+            (GaitError::Rates { min, .. }, _) => {
+                let bad = if (crate::anim::gait::MIN_RATE..=1.0).contains(min) {
+                    "max-rate"
+                } else {
+                    "min-rate"
+                };
+                root.attr(bad).map_or(root.pos, |a| a.pos)
+            }
             (_, Some(i)) => elements[i].pos,
             _ => root.pos,
         };

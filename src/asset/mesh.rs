@@ -17,6 +17,11 @@ use crate::error::{Error, Result};
 
 /// How far a vertex's weights may sum from 1 before they are renormalised with a note.
 pub const WEIGHT_SUM_TOLERANCE: f32 = 1e-3;
+/// How far from the origin a vertex may lie, in file units.
+pub const MAX_COORDINATE: f32 = 1e6;
+/// The most bytes a texture may decode to (RGBA8): 8192 x 8192 texels. Larger images are
+/// refused from their headers, before anything is decoded.
+pub const MAX_TEXTURE_BYTES: u64 = 256 << 20;
 
 const POSITIONS: Expect = Expect::floats(Type::Vec3);
 const UVS: Expect = Expect {
@@ -91,9 +96,14 @@ pub struct SkinnedMesh {
 
 /// The skinned mesh of the glTF file at `path`, whose skeleton crowd imported as `skeleton`.
 pub fn load(path: &Path, skeleton: &Skeleton) -> Result<SkinnedMesh> {
-    let bytes = files::read_bytes(path)?;
+    parse(&files::read_bytes(path)?, path, skeleton)
+}
+
+/// The skinned mesh of a glTF file's bytes (`path` names it in errors, and is where its
+/// external buffers and images are looked for).
+pub fn parse(bytes: &[u8], path: &Path, skeleton: &Skeleton) -> Result<SkinnedMesh> {
     let fail = |message: String| Error::in_file(path, message);
-    let gltf = gltf::Gltf::from_slice_without_validation(&bytes)
+    let gltf = gltf::Gltf::from_slice_without_validation(bytes)
         .map_err(|e| fail(format!("not a readable glTF 2.0 file ({e})")))?;
     let root = gltf.document.as_json();
     let data = Data::load(path, root, gltf.blob.as_deref()).map_err(fail)?;
@@ -177,7 +187,15 @@ fn read_mesh(
             ));
         }
         for (k, m) in values.chunks_exact(16).enumerate() {
-            inverse_bind[skin_to_skeleton[k]] = Mat4::from_cols_slice(m);
+            let matrix = Mat4::from_cols_slice(m);
+            if !(matrix.is_finite() && matrix.determinant().is_normal()) {
+                return Err(format!(
+                    "the skin's inverse bind matrix {k} (joint '{}') is {}; give each joint a finite, invertible matrix",
+                    skeleton.joints()[skin_to_skeleton[k]].name,
+                    if matrix.is_finite() { "singular" } else { "not finite" }
+                ));
+            }
+            inverse_bind[skin_to_skeleton[k]] = matrix;
         }
     }
 
@@ -292,27 +310,43 @@ fn read_mesh(
                         j[k] = joint as u16;
                     }
                 }
-                let sum: f32 = w.iter().sum();
-                if !(sum > 0.0 && w.iter().all(|x| x.is_finite() && *x >= 0.0)) {
+                let top = w.iter().copied().fold(0.0f32, f32::max);
+                if !(top > 0.0 && w.iter().all(|x| x.is_finite() && *x >= 0.0)) {
                     return Err(format!(
-                        "{what}: vertex {v} has weights {w:?}; they must be 0 or more and not all 0"
+                        "{what}: vertex {v} has weights {w:?}; they must be finite, 0 or more and not all 0"
                     ));
                 }
+                let sum: f32 = w.iter().sum();
                 if (sum - 1.0).abs() > WEIGHT_SUM_TOLERANCE {
                     renormalised += 1;
                 }
+                // Scaled by the largest first, so that weights near f32's limit do not sum to
+                // infinity.
+                let scaled = w.map(|x| x / top);
+                let total: f32 = scaled.iter().sum();
                 mesh.joints.push(j);
-                mesh.weights.push(w.map(|x| x / sum));
-                mesh.positions.push(Vec3::from_slice(&positions[3 * v..]));
+                mesh.weights.push(scaled.map(|x| x / total));
+                let position = Vec3::from_slice(&positions[3 * v..]);
+                if !(position.is_finite() && position.abs().max_element() <= MAX_COORDINATE) {
+                    return Err(format!(
+                        "{what}: vertex {v} is at {position}; positions are finite and within {MAX_COORDINATE} of the origin"
+                    ));
+                }
+                mesh.positions.push(position);
                 mesh.normals.push(
                     normals
                         .as_ref()
                         .map_or(Vec3::ZERO, |n| Vec3::from_slice(&n[3 * v..])),
                 );
-                mesh.uvs.push(
-                    uvs.as_ref()
-                        .map_or(Vec2::ZERO, |uv| Vec2::from_slice(&uv[2 * v..])),
-                );
+                let uv = uvs
+                    .as_ref()
+                    .map_or(Vec2::ZERO, |uv| Vec2::from_slice(&uv[2 * v..]));
+                if !uv.is_finite() {
+                    return Err(format!(
+                        "{what}: vertex {v} has texture coordinates {uv}; give finite ones"
+                    ));
+                }
+                mesh.uvs.push(uv);
             }
             if normals.is_none() {
                 computed_normals = true;
@@ -386,9 +420,15 @@ fn read_texture(
 /// A PNG or JPEG image (told apart by their signatures) as RGBA8.
 pub fn decode_image(bytes: &[u8]) -> std::result::Result<Texture, String> {
     if bytes.starts_with(b"\x89PNG") {
-        let mut decoder = png::Decoder::new(std::io::Cursor::new(bytes));
+        // The decoder's own limit too, for what it allocates beside the image.
+        let limits = png::Limits {
+            bytes: MAX_TEXTURE_BYTES as usize,
+        };
+        let mut decoder = png::Decoder::new_with_limits(std::io::Cursor::new(bytes), limits);
         decoder.set_transformations(png::Transformations::normalize_to_color8());
         let mut reader = decoder.read_info().map_err(|e| format!("bad PNG: {e}"))?;
+        let header = reader.info();
+        check_texture_size(header.width, header.height)?;
         let mut buf = vec![0; reader.output_buffer_size().ok_or("PNG too large")?];
         let info = reader
             .next_frame(&mut buf)
@@ -403,6 +443,10 @@ pub fn decode_image(bytes: &[u8]) -> std::result::Result<Texture, String> {
     }
     if bytes.starts_with(&[0xFF, 0xD8]) {
         let mut decoder = jpeg_decoder::Decoder::new(bytes);
+        decoder.read_info().map_err(|e| format!("bad JPEG: {e}"))?;
+        let header = decoder.info().ok_or("bad JPEG: no image information")?;
+        check_texture_size(u32::from(header.width), u32::from(header.height))?;
+        decoder.set_max_decoding_buffer_size(MAX_TEXTURE_BYTES as usize);
         let pixels = decoder.decode().map_err(|e| format!("bad JPEG: {e}"))?;
         let info = decoder.info().ok_or("bad JPEG: no image information")?;
         let channels = match info.pixel_format {
@@ -417,6 +461,56 @@ pub fn decode_image(bytes: &[u8]) -> std::result::Result<Texture, String> {
         });
     }
     Err("the image is neither PNG nor JPEG".into())
+}
+
+/// Refuses, from its header, an image that would decode to more than [`MAX_TEXTURE_BYTES`].
+fn check_texture_size(width: u32, height: u32) -> std::result::Result<(), String> {
+    let bytes = 4 * u64::from(width) * u64::from(height);
+    if bytes > MAX_TEXTURE_BYTES {
+        return Err(format!(
+            "the image is {width} x {height} texels ({} MiB as RGBA); crowd decodes textures of at most {} MiB (8192 x 8192): scale the image down",
+            bytes >> 20,
+            MAX_TEXTURE_BYTES >> 20
+        ));
+    }
+    Ok(())
+}
+
+impl Texture {
+    /// The texture box-filtered down by a whole factor so that neither side exceeds
+    /// `max_side` (for a device whose images are smaller), or `None` when it fits.
+    pub fn fitted(&self, max_side: u32) -> Option<Texture> {
+        let factor = self.width.max(self.height).div_ceil(max_side.max(1));
+        if factor <= 1 {
+            return None;
+        }
+        let (width, height) = (
+            self.width.div_ceil(factor).max(1),
+            self.height.div_ceil(factor).max(1),
+        );
+        let mut rgba = Vec::with_capacity((4 * width * height) as usize);
+        for y in 0..height {
+            for x in 0..width {
+                let mut sum = [0u32; 4];
+                let mut count = 0;
+                for sy in y * factor..((y + 1) * factor).min(self.height) {
+                    for sx in x * factor..((x + 1) * factor).min(self.width) {
+                        let at = 4 * (sy * self.width + sx) as usize;
+                        for (c, total) in sum.iter_mut().enumerate() {
+                            *total += u32::from(self.rgba[at + c]);
+                        }
+                        count += 1;
+                    }
+                }
+                rgba.extend(sum.map(|t| (t / count) as u8));
+            }
+        }
+        Some(Texture {
+            width,
+            height,
+            rgba,
+        })
+    }
 }
 
 fn to_rgba(pixels: &[u8], channels: usize) -> std::result::Result<Vec<u8>, String> {

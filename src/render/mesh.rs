@@ -69,7 +69,18 @@ impl MeshData {
             .collect();
         let storage = vk::BufferUsageFlags::STORAGE_BUFFER;
         let texture = match &mesh.texture {
-            Some(t) => Texture::upload(ctx, "mesh texture", t.width, t.height, &t.rgba)?,
+            Some(t) => {
+                let max_side = ctx.properties.limits.max_image_dimension2_d;
+                let fitted = t.fitted(max_side);
+                if let Some(f) = &fitted {
+                    eprintln!(
+                        "note: the mesh's texture is {} x {}, beyond this device's maxImageDimension2D of {max_side}: it is drawn scaled down to {} x {}",
+                        t.width, t.height, f.width, f.height
+                    );
+                }
+                let t = fitted.as_ref().unwrap_or(t);
+                Texture::upload(ctx, "mesh texture", t.width, t.height, &t.rgba)?
+            }
             None => Texture::upload(ctx, "mesh texture (white)", 1, 1, &[255; 4])?,
         };
         Ok(MeshData {

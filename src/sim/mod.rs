@@ -1,9 +1,11 @@
 //! The crowd and how it moves: agents playing clips along straight lines (`crowd`, with
 //! imported motion made to loop in place by `locomotion`); bodies whose gait follows a
 //! desired velocity (`motion`, `walkers`); and scenarios, where agents with goals avoid each
-//! other and the obstacles (`scenario`, with `orca` and the `neighbors` grid).
+//! other and the obstacles (`scenario`, with `orca`, the `neighbors` grid and the obstacles'
+//! `edge_grid`).
 
 pub mod crowd;
+mod edge_grid;
 pub mod locomotion;
 pub mod motion;
 pub mod neighbors;

@@ -7,6 +7,8 @@
 
 use glam::Vec2;
 
+use super::edge_grid::EdgeGrid;
+
 /// The most neighbours and obstacle edges an agent avoids (the compute shader's arrays hold
 /// this many).
 pub const MAX_NEIGHBORS: usize = 32;
@@ -43,14 +45,54 @@ pub struct ObstacleVertex {
 
 /// Static obstacles: polygons (vertices anticlockwise, agents outside) and open polylines of two
 /// points (a wall, both sides blocked).
-#[derive(Debug, Clone, Default, PartialEq)]
+#[derive(Debug, Clone, Default)]
 pub struct Obstacles {
     pub vertices: Vec<ObstacleVertex>,
+    /// The edges in cells, made at the first query after the last [`Obstacles::add`]; `None`
+    /// where there are so few edges that a scan of them all is quicker.
+    grid: std::sync::OnceLock<Option<EdgeGrid>>,
 }
 
+impl PartialEq for Obstacles {
+    fn eq(&self, other: &Obstacles) -> bool {
+        self.vertices == other.vertices
+    }
+}
+
+/// Up to this many edges, queries scan them all.
+const SCAN_EDGES: usize = 64;
+
 impl Obstacles {
+    /// Calls `visit` with the edges (by first vertex) that `query` finds in the grid, or with
+    /// every edge where there is no grid, in order.
+    fn candidates(
+        &self,
+        query: impl FnOnce(&EdgeGrid, &mut Vec<u32>),
+        mut visit: impl FnMut(usize) -> bool,
+    ) -> bool {
+        let grid = self.grid.get_or_init(|| {
+            (self.vertices.len() > SCAN_EDGES).then(|| {
+                let edges: Vec<(Vec2, Vec2)> = self
+                    .vertices
+                    .iter()
+                    .map(|v| (v.point, self.vertices[v.next].point))
+                    .collect();
+                EdgeGrid::build(&edges)
+            })
+        });
+        match grid {
+            None => (0..self.vertices.len()).all(visit),
+            Some(grid) => {
+                let mut found = Vec::new();
+                query(grid, &mut found);
+                found.into_iter().all(|e| visit(e as usize))
+            }
+        }
+    }
+
     /// Adds a polygon of at least two points (two: a wall segment), anticlockwise.
     pub fn add(&mut self, points: &[Vec2]) {
+        self.grid = std::sync::OnceLock::new();
         let first = self.vertices.len();
         let n = points.len();
         for (k, &point) in points.iter().enumerate() {
@@ -73,42 +115,60 @@ impl Obstacles {
     pub fn near(&self, position: Vec2, range: f32, out: &mut Vec<(f32, usize)>) {
         out.clear();
         let range_sq = range * range;
-        for (i, v) in self.vertices.iter().enumerate() {
-            let next = self.vertices[v.next].point;
-            let side = left_of(v.point, next, position);
-            let line_sq = side * side / (next - v.point).length_squared();
-            if line_sq >= range_sq || side >= 0.0 {
-                continue;
-            }
-            let d = dist_sq_point_segment(v.point, next, position);
-            if d < range_sq {
-                let at = out.partition_point(|&(e, _)| e <= d);
-                if at < MAX_EDGES {
-                    out.insert(at, (d, i));
-                    out.truncate(MAX_EDGES);
+        self.candidates(
+            |grid, found| grid.near(position, range, found),
+            |i| {
+                let v = &self.vertices[i];
+                let next = self.vertices[v.next].point;
+                let side = left_of(v.point, next, position);
+                let line_sq = side * side / (next - v.point).length_squared();
+                if line_sq >= range_sq || side >= 0.0 {
+                    return true;
                 }
-            }
-        }
+                let d = dist_sq_point_segment(v.point, next, position);
+                if d < range_sq {
+                    let at = out.partition_point(|&(e, _)| e <= d);
+                    if at < MAX_EDGES {
+                        out.insert(at, (d, i));
+                        out.truncate(MAX_EDGES);
+                    }
+                }
+                true
+            },
+        );
     }
 
     /// Whether `p` lies inside a polygon of three or more vertices, or within `margin` of an
     /// edge.
     pub fn blocks(&self, p: Vec2, margin: f32) -> bool {
-        let mut inside = false;
-        for v in &self.vertices {
-            let next = self.vertices[v.next];
-            if dist_sq_point_segment(v.point, next.point, p) < margin * margin {
-                return true;
-            }
-            // A two-point wall has no inside: its one vertex's next is its previous.
-            if v.next != v.prev {
-                let (a, b) = (v.point, next.point);
-                if (a.y > p.y) != (b.y > p.y) && p.x < a.x + (p.y - a.y) / (b.y - a.y) * (b.x - a.x)
-                {
-                    inside = !inside;
-                }
-            }
+        let clear = self.candidates(
+            |grid, found| grid.near(p, margin, found),
+            |i| {
+                let v = &self.vertices[i];
+                dist_sq_point_segment(v.point, self.vertices[v.next].point, p) >= margin * margin
+            },
+        );
+        if !clear {
+            return true;
         }
+        // Inside a polygon: the ray from `p` to +x crosses its edges an odd number of times.
+        let mut inside = false;
+        self.candidates(
+            |grid, found| grid.ray_right(p, found),
+            |i| {
+                let v = &self.vertices[i];
+                // A two-point wall has no inside: its one vertex's next is its previous.
+                if v.next != v.prev {
+                    let (a, b) = (v.point, self.vertices[v.next].point);
+                    if (a.y > p.y) != (b.y > p.y)
+                        && p.x < a.x + (p.y - a.y) / (b.y - a.y) * (b.x - a.x)
+                    {
+                        inside = !inside;
+                    }
+                }
+                true
+            },
+        );
         inside
     }
 }
@@ -116,27 +176,36 @@ impl Obstacles {
 impl Obstacles {
     /// Whether the segment from `a` to `b` crosses no obstacle edge.
     pub fn sees(&self, a: Vec2, b: Vec2) -> bool {
-        self.vertices.iter().all(|v| {
-            let (c, d) = (v.point, self.vertices[v.next].point);
-            !(left_of(c, d, a) * left_of(c, d, b) < 0.0
-                && left_of(a, b, c) * left_of(a, b, d) < 0.0)
-        })
+        self.candidates(
+            |grid, found| grid.along(a, b, found),
+            |i| {
+                let v = &self.vertices[i];
+                let (c, d) = (v.point, self.vertices[v.next].point);
+                !(left_of(c, d, a) * left_of(c, d, b) < 0.0
+                    && left_of(a, b, c) * left_of(a, b, d) < 0.0)
+            },
+        )
     }
 
     /// How far to move a disc of `radius` at `p` so that it overlaps no edge: the sum over
     /// the edges it overlaps of the push out along each edge's normal (from the nearest point).
     pub fn push_out(&self, p: Vec2, radius: f32) -> Vec2 {
         let mut push = Vec2::ZERO;
-        for v in &self.vertices {
-            let b = self.vertices[v.next].point;
-            let a = v.point;
-            let r = ((p - a).dot(b - a) / (b - a).length_squared()).clamp(0.0, 1.0);
-            let nearest = a + r * (b - a);
-            let d = (p - nearest).length();
-            if d < radius && d > 0.0 {
-                push += (p - nearest) / d * (radius - d);
-            }
-        }
+        self.candidates(
+            |grid, found| grid.near(p, radius, found),
+            |i| {
+                let v = &self.vertices[i];
+                let b = self.vertices[v.next].point;
+                let a = v.point;
+                let r = ((p - a).dot(b - a) / (b - a).length_squared()).clamp(0.0, 1.0);
+                let nearest = a + r * (b - a);
+                let d = (p - nearest).length();
+                if d < radius && d > 0.0 {
+                    push += (p - nearest) / d * (radius - d);
+                }
+                true
+            },
+        );
         push
     }
 }
