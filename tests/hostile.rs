@@ -9,7 +9,7 @@ mod common;
 use std::path::{Path, PathBuf};
 
 use base64::Engine;
-use common::{run_crowd, temp_dir, Outcome};
+use common::{run_crowd, run_crowd_within, temp_dir, Outcome};
 use serde_json::{json, Value};
 
 /// A glTF file taken apart: its JSON and its binary chunk.
@@ -740,4 +740,722 @@ fn a_glb_chunk_named_by_many_buffers_is_read_once() {
     std::fs::write(dir.join("many.glb"), bytes).unwrap();
     let outcome = run_crowd(&dir, &["inspect", "many.glb"]);
     assert_eq!(outcome.code, 0, "{}", outcome.stderr);
+}
+
+// The second round: scenario, gait and mesh files and the commands that run them.
+
+/// The CRC of a PNG chunk (its type and data).
+fn png_crc(bytes: &[u8]) -> u32 {
+    let mut crc = !0u32;
+    for &b in bytes {
+        crc ^= u32::from(b);
+        for _ in 0..8 {
+            crc = if crc & 1 != 0 {
+                (crc >> 1) ^ 0xEDB8_8320
+            } else {
+                crc >> 1
+            };
+        }
+    }
+    !crc
+}
+
+/// An RGBA PNG of `width` x `height`, all one colour.
+fn png_image(width: u32, height: u32) -> Vec<u8> {
+    let mut out = Vec::new();
+    let mut encoder = png::Encoder::new(&mut out, width, height);
+    encoder.set_color(png::ColorType::Rgba);
+    encoder.set_depth(png::BitDepth::Eight);
+    let mut writer = encoder.write_header().unwrap();
+    writer
+        .write_image_data(&[200, 120, 40, 255].repeat((width * height) as usize))
+        .unwrap();
+    writer.finish().unwrap();
+    out
+}
+
+/// `png` with its header declaring `width` x `height` (and a CRC that matches).
+fn png_declaring(png: &[u8], width: u32, height: u32) -> Vec<u8> {
+    let mut out = png.to_vec();
+    // Signature (8), IHDR length (4), "IHDR" (4), then width and height.
+    out[16..20].copy_from_slice(&width.to_be_bytes());
+    out[20..24].copy_from_slice(&height.to_be_bytes());
+    let crc = png_crc(&out[12..29]);
+    out[29..33].copy_from_slice(&crc.to_be_bytes());
+    out
+}
+
+/// The bytes of image 0 of a .glb's binary chunk, as a range.
+fn image_range(glb: &Glb) -> std::ops::Range<usize> {
+    let view =
+        &glb.json["bufferViews"][glb.json["images"][0]["bufferView"].as_u64().unwrap() as usize];
+    let start = view["byteOffset"].as_u64().unwrap_or(0) as usize;
+    start..start + view["byteLength"].as_u64().unwrap() as usize
+}
+
+/// Why `decode_image` refused `bytes` (it must).
+fn refused(bytes: &[u8]) -> String {
+    match crowd::asset::mesh::decode_image(bytes) {
+        Err(why) => why,
+        Ok(t) => panic!("decoded a {} x {} image", t.width, t.height),
+    }
+}
+
+#[test]
+fn image_bombs_are_refused_from_their_headers() {
+    use crowd::asset::mesh::decode_image;
+    // Headers of 65535 x 65535 (16 GiB as RGBA) and of 16384 x 16384 (1 GiB) over a few bytes.
+    let small = png_image(2, 2);
+    for side in [65535, 16384] {
+        let why = refused(&png_declaring(&small, side, side));
+        assert!(
+            why.contains(&format!("{side} x {side}")) && why.contains("256 MiB"),
+            "{why}"
+        );
+    }
+    assert!(decode_image(&png_declaring(&small, 2, 2)).is_ok());
+
+    // CesiumMan's JPEG, its frame header declaring 65535 x 65535; then the whole file.
+    let mut glb = Glb::open("CesiumMan.glb");
+    let range = image_range(&glb);
+    let jpeg = &mut glb.bin[range.clone()];
+    // Walk the marker segments to the frame header (SOFn, not DHT, JPG or DAC).
+    let mut at = 2;
+    while !matches!(jpeg[at + 1], 0xC0..=0xCF if ![0xC4, 0xC8, 0xCC].contains(&jpeg[at + 1])) {
+        at += 2 + usize::from(u16::from_be_bytes([jpeg[at + 2], jpeg[at + 3]]));
+    }
+    // Marker (2), length (2), precision (1), then height and width.
+    jpeg[at + 5..at + 9].copy_from_slice(&[0xFF; 4]);
+    let why = refused(&glb.bin[range]);
+    assert!(why.contains("65535 x 65535"), "{why}");
+    let dir = temp_dir("image-bomb");
+    std::fs::write(
+        dir.join("bomb.glb"),
+        common::glb(&serde_json::to_vec(&glb.json).unwrap(), &glb.bin),
+    )
+    .unwrap();
+    let outcome = run_crowd(
+        &dir,
+        &[
+            "render", "--clip", "bomb.glb", "--look", "mesh", "--frames", "1",
+        ],
+    );
+    assert_error(
+        "jpeg",
+        &outcome,
+        "bomb.glb",
+        &["texture 0", "scale the image down"],
+    );
+}
+
+#[test]
+fn a_texture_beyond_the_device_is_drawn_scaled_down() {
+    // The Fox with a texture one texel wider than lavapipe's largest image (16384).
+    let dir = temp_dir("wide-texture");
+    let mut glb = Glb::open("Fox.glb");
+    glb.json["images"][0] = json!({"uri": "wide.png"});
+    glb.write_gltf(&dir, "fox.gltf");
+    std::fs::write(dir.join("wide.png"), png_image(16385, 1)).unwrap();
+    let outcome = run_crowd_within(
+        &dir,
+        &[
+            "render",
+            "--clip",
+            "fox.gltf",
+            "--look",
+            "mesh",
+            "--humans",
+            "2",
+            "--frames",
+            "1",
+            "--size",
+            "64x64",
+            "--validation",
+        ],
+        std::time::Duration::from_secs(120),
+    );
+    assert_eq!(outcome.code, 0, "{}", outcome.stderr);
+    assert!(
+        outcome
+            .stderr
+            .contains("16385 x 1, beyond this device's maxImageDimension2D of 16384")
+            && outcome.stderr.contains("scaled down to 8193 x 1"),
+        "{}",
+        outcome.stderr
+    );
+}
+
+#[test]
+fn a_mesh_with_non_finite_data_is_refused_and_huge_weights_renormalise() {
+    // RiggedSimple: inverse bind matrices at byte 0 of the binary chunk, positions at
+    // 4688 + 1920 (12 bytes a vertex), weights at 928 (16 bytes a vertex).
+    let glb = Glb::open("RiggedSimple.glb");
+    let path = Path::new("changed.glb");
+    let load = |change: &dyn Fn(&mut Vec<u8>)| {
+        let mut bin = glb.bin.clone();
+        change(&mut bin);
+        let bytes = common::glb(&serde_json::to_vec(&glb.json).unwrap(), &bin);
+        let options = crowd::asset::import::ImportOptions::default();
+        let (skeleton, _) = crowd::asset::gltf::parse(&bytes, path, &options).unwrap();
+        crowd::asset::mesh::parse(&bytes, path, &skeleton)
+    };
+    let put =
+        |bin: &mut Vec<u8>, at: usize, v: f32| bin[at..at + 4].copy_from_slice(&v.to_le_bytes());
+    let cases: Vec<(&str, Box<dyn Fn(&mut Vec<u8>)>, &str)> = vec![
+        (
+            "nan-inverse-bind",
+            Box::new(|b| put(b, 4, f32::NAN)),
+            "inverse bind matrix 0",
+        ),
+        (
+            "singular-inverse-bind",
+            Box::new(|b| (0..16).for_each(|k| put(b, 4 * k, 0.0))),
+            "singular",
+        ),
+        (
+            "infinite-position",
+            Box::new(|b| put(b, 4688 + 1920 + 12 * 7, f32::INFINITY)),
+            "vertex 7",
+        ),
+        (
+            "nan-weight",
+            Box::new(|b| put(b, 928 + 16 * 3, f32::NAN)),
+            "vertex 3 has weights",
+        ),
+    ];
+    for (case, change, needle) in cases {
+        let why = load(&*change).unwrap_err().to_string();
+        assert!(
+            why.contains("changed.glb") && why.contains(needle),
+            "{case}: {why}"
+        );
+    }
+    // Weights of 3e38 each sum to infinity; scaled first, they renormalise to halves.
+    let mesh = load(&|b| {
+        for v in 0..160 {
+            put(b, 928 + 16 * v, 3e38);
+            put(b, 928 + 16 * v + 4, 3e38);
+        }
+    })
+    .unwrap();
+    assert!(
+        mesh.weights.iter().all(|w| w[0] == 0.5 && w[1] == 0.5),
+        "{:?}",
+        &mesh.weights[..2]
+    );
+    assert!(
+        mesh.notes
+            .iter()
+            .any(|n| n.contains("160 vertices' weights")),
+        "{:?}",
+        mesh.notes
+    );
+}
+
+#[test]
+fn a_closed_or_full_standard_output_ends_cleanly() {
+    let dir = temp_dir("stdout");
+    let commands: [&[&str]; 4] = [
+        &["simulate", "circle", "--seconds", "1"],
+        &["gait", "--ramp", "0:2:1"],
+        &["inspect", "walk"],
+        &[
+            "bench",
+            "--scenario",
+            "circle",
+            "--agents",
+            "10",
+            "--steps",
+            "1",
+            "--csv",
+            "b.csv",
+            "--plot",
+            "b.png",
+        ],
+    ];
+    for args in commands {
+        // A full disk: a clear error.
+        let full = std::fs::File::options()
+            .write(true)
+            .open("/dev/full")
+            .unwrap();
+        let output = std::process::Command::new(env!("CARGO_BIN_EXE_crowd"))
+            .args(args)
+            .current_dir(&dir)
+            .stdout(full)
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert_eq!(output.status.code(), Some(1), "{args:?}: {stderr}");
+        assert!(
+            stderr.contains("cannot write to standard output"),
+            "{args:?}: {stderr}"
+        );
+        // A reader that has gone (`| head -1` before the first line): a quiet end.
+        let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_crowd"))
+            .args(args)
+            .current_dir(&dir)
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        drop(child.stdout.take());
+        let output = child.wait_with_output().unwrap();
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert_eq!(output.status.code(), Some(0), "{args:?}: {stderr}");
+        assert!(
+            !stderr.contains("panicked") && !stderr.contains("error"),
+            "{args:?}: {stderr}"
+        );
+    }
+}
+
+#[test]
+fn runs_that_would_not_end_or_fill_memory_are_bounded_first() {
+    let dir = temp_dir("bounded");
+    let scenario = |dt: &str, seconds: &str| {
+        format!(
+            "<scenario dt=\"{dt}\" seconds=\"{seconds}\">\n  <group count=\"4\" speed=\"1.3\" radius=\"0.3\"><circle center=\"0 0\" radius=\"5\"/><antipode center=\"0 0\"/></group>\n</scenario>\n"
+        )
+    };
+    std::fs::write(dir.join("tiny.scenario.xml"), scenario("1e-9", "10")).unwrap();
+    let outcome = run_crowd(&dir, &["simulate", "tiny.scenario.xml"]);
+    assert_error(
+        "tiny dt",
+        &outcome,
+        "tiny.scenario.xml:1:",
+        &["'dt' is", "from 0.001"],
+    );
+    std::fs::write(dir.join("long.scenario.xml"), scenario("0.001", "900000")).unwrap();
+    let outcome = run_crowd(&dir, &["simulate", "long.scenario.xml"]);
+    assert_error(
+        "steps",
+        &outcome,
+        "long.scenario.xml:1:",
+        &["steps; a run takes at most 50000000"],
+    );
+    std::fs::write(dir.join("short.scenario.xml"), scenario("0.001", "1")).unwrap();
+    let outcome = run_crowd(
+        &dir,
+        &["simulate", "short.scenario.xml", "--seconds", "100000"],
+    );
+    assert_error(
+        "--seconds",
+        &outcome,
+        "short.scenario.xml",
+        &["--seconds", "at most 50000000"],
+    );
+    let outcome = run_crowd(&dir, &["gait", "--ramp", "0:100:3600", "--fps", "1000"]);
+    assert_eq!(outcome.code, 1, "{}", outcome.stderr);
+    assert!(
+        outcome.stderr.contains("7200001 frames") && outcome.stderr.contains("at most 1000000"),
+        "{}",
+        outcome.stderr
+    );
+    // The GPU's limits before the crowd is placed: 4,000,000 agents are refused in seconds.
+    let outcome = run_crowd(
+        &dir,
+        &[
+            "bench",
+            "--scenario",
+            "circle",
+            "--agents",
+            "4000000",
+            "--csv",
+            "b.csv",
+            "--plot",
+            "b.png",
+        ],
+    );
+    assert_eq!(outcome.code, 1, "{}", outcome.stderr);
+    assert!(
+        outcome.stderr.contains("maxStorageBufferRange")
+            && outcome.stderr.contains("agents that fit"),
+        "{}",
+        outcome.stderr
+    );
+    let outcome = run_crowd(
+        &dir,
+        &["bench", "--scenario", "circle", "--agents", "4000001"],
+    );
+    assert_eq!(outcome.code, 2, "{}", outcome.stderr);
+}
+
+#[test]
+fn placement_and_obstacles_take_linear_time() {
+    let dir = temp_dir("linear");
+    // A million agents placed at random in the plaza (quadratic, this took hours).
+    let outcome = run_crowd_within(
+        &dir,
+        &[
+            "simulate",
+            "plaza",
+            "--agents",
+            "1000000",
+            "--seconds",
+            "0.001",
+        ],
+        std::time::Duration::from_secs(60),
+    );
+    assert_eq!(outcome.code, 0, "{}", outcome.stderr);
+    assert!(
+        outcome.stdout.contains("1000000 agents"),
+        "{}",
+        outcome.stdout
+    );
+    // 99,990 obstacle points round a disk, 50 agents walking along it for 100 steps.
+    let n = 99_990;
+    let points: Vec<String> = (0..n)
+        .map(|k| {
+            let a = std::f32::consts::TAU * k as f32 / n as f32;
+            format!("{:.5} {:.5}", 20.0 * a.cos(), 20.0 * a.sin())
+        })
+        .collect();
+    let text = format!(
+        "<scenario dt=\"0.0333333\" seconds=\"3.3333\">\n  <group count=\"50\" speed=\"1.3\" radius=\"0.25\"><random min=\"-15 21\" max=\"5 24\"/><shift by=\"10 0\"/></group>\n  <obstacle points=\"{}\"/>\n</scenario>\n",
+        points.join(", ")
+    );
+    std::fs::write(dir.join("disk.scenario.xml"), text).unwrap();
+    let outcome = run_crowd(&dir, &["simulate", "disk.scenario.xml"]);
+    assert_eq!(outcome.code, 0, "{}", outcome.stderr);
+    assert!(
+        outcome.stdout.contains("100 steps") && outcome.stdout.contains("obstacle penetrations 0"),
+        "{}",
+        outcome.stdout
+    );
+}
+
+#[test]
+fn derived_values_are_checked_not_only_read_ones() {
+    let dir = temp_dir("derived");
+    let gait = |attrs: &str, walk: &str| {
+        format!("<gait {attrs}>\n  <clip file=\"idle.clip.xml\"/>\n  <clip file=\"walk.clip.xml\" {walk}/>\n</gait>\n")
+    };
+    for name in ["idle", "walk", "humanoid.skeleton"] {
+        let file = format!(
+            "{name}.{}",
+            if name.ends_with("skeleton") {
+                "xml"
+            } else {
+                "clip.xml"
+            }
+        );
+        std::fs::copy(
+            common::repo_path(&format!("keyframes/{file}")),
+            dir.join(&file),
+        )
+        .unwrap();
+    }
+    std::fs::write(dir.join("slow.gait.xml"), gait("min-rate=\"1e-45\"", "")).unwrap();
+    let outcome = run_crowd(&dir, &["gait", "--gait", "slow.gait.xml"]);
+    assert_error(
+        "min-rate",
+        &outcome,
+        "slow.gait.xml:1:7",
+        &["0.05 <= min-rate"],
+    );
+    assert!(!outcome.stdout.contains("inf"));
+    std::fs::write(dir.join("creep.gait.xml"), gait("", "speed=\"1e-7\"")).unwrap();
+    let outcome = run_crowd(&dir, &["gait", "--gait", "creep.gait.xml"]);
+    assert_error(
+        "speed",
+        &outcome,
+        "creep.gait.xml:3:",
+        &["at least 0.05 m/s"],
+    );
+}
+
+#[test]
+fn errors_name_the_referring_file_and_scenarios_stay_valid_when_scaled() {
+    let dir = temp_dir("refer");
+    for file in ["idle.clip.xml", "humanoid.skeleton.xml"] {
+        std::fs::copy(
+            common::repo_path(&format!("keyframes/{file}")),
+            dir.join(file),
+        )
+        .unwrap();
+    }
+    std::fs::create_dir_all(dir.join("sub")).unwrap();
+    std::fs::write(
+        dir.join("folder.gait.xml"),
+        "<gait>\n  <clip file=\"idle.clip.xml\"/>\n  <clip file=\"sub\"/>\n</gait>\n",
+    )
+    .unwrap();
+    let outcome = run_crowd(&dir, &["gait", "--gait", "folder.gait.xml"]);
+    assert_error(
+        "gait",
+        &outcome,
+        "folder.gait.xml:3:9",
+        &["sub: is a folder", "'file' attribute"],
+    );
+    let clip = std::fs::read_to_string(dir.join("idle.clip.xml"))
+        .unwrap()
+        .replace("humanoid.skeleton.xml", "sub");
+    std::fs::write(dir.join("folder.clip.xml"), clip).unwrap();
+    let outcome = run_crowd(&dir, &["inspect", "folder.clip.xml"]);
+    assert_error(
+        "clip",
+        &outcome,
+        "folder.clip.xml:",
+        &["sub: is a folder", "'skeleton' attribute"],
+    );
+
+    // Scaled down, the plaza keeps its region clear of the fountain.
+    for agents in ["1", "5"] {
+        let outcome = run_crowd(
+            &dir,
+            &["simulate", "plaza", "--agents", agents, "--seconds", "1"],
+        );
+        assert_eq!(outcome.code, 0, "{agents}: {}", outcome.stderr);
+    }
+    // RVO2's steps of 0.25 s are split for bodies, and said so.
+    let outcome = run_crowd(&dir, &["simulate", "blocks", "--bodies", "--seconds", "1"]);
+    assert_eq!(outcome.code, 0, "{}", outcome.stderr);
+    assert!(
+        outcome
+            .stderr
+            .contains("stepped every 0.03125 s (8 steps each)"),
+        "{}",
+        outcome.stderr
+    );
+    assert!(
+        outcome.stdout.contains("32 steps of 0.03125 s"),
+        "{}",
+        outcome.stdout
+    );
+    // Nobody has arrived: the detours are none, not 0.
+    let outcome = run_crowd(
+        &dir,
+        &[
+            "simulate",
+            "circle",
+            "--seconds",
+            "1",
+            "--metrics",
+            "m.json",
+        ],
+    );
+    assert_eq!(outcome.code, 0, "{}", outcome.stderr);
+    assert!(
+        outcome.stdout.contains("time ratio none, path ratio none"),
+        "{}",
+        outcome.stdout
+    );
+    let metrics: Value =
+        serde_json::from_slice(&std::fs::read(dir.join("m.json")).unwrap()).unwrap();
+    assert!(
+        metrics["time_ratio"].is_null() && metrics["path_ratio"].is_null(),
+        "{metrics}"
+    );
+    let outcome = run_crowd(&dir, &["simulate", "plaza", "--seconds", "1"]);
+    assert!(
+        outcome.stdout.contains("reached a goal"),
+        "{}",
+        outcome.stdout
+    );
+}
+
+#[test]
+fn bench_charts_a_scenario_and_refuses_outputs_it_cannot_write() {
+    let dir = temp_dir("bench-chart");
+    let bench = |plot: &str| {
+        run_crowd(
+            &dir,
+            &[
+                "bench",
+                "--scenario",
+                "circle",
+                "--agents",
+                "10,20",
+                "--steps",
+                "2",
+                "--csv",
+                "b.csv",
+                "--plot",
+                plot,
+            ],
+        )
+    };
+    let outcome = bench("chart.png");
+    assert_eq!(outcome.code, 0, "{}", outcome.stderr);
+    let chart = std::fs::read(dir.join("chart.png")).unwrap();
+    assert!(chart.starts_with(b"\x89PNG"));
+    let outcome = bench("/dev/full");
+    assert_error("device", &outcome, "/dev/full", &["not a regular file"]);
+    std::fs::create_dir_all(dir.join("charts")).unwrap();
+    let outcome = bench("charts");
+    assert_error("folder", &outcome, "charts", &["is a folder"]);
+    let outcome = bench("b.csv");
+    assert_error(
+        "same",
+        &outcome,
+        "b.csv",
+        &["--plot and --csv name the same file"],
+    );
+}
+
+/// Starts `crowd` in `dir`, waits until `ready` holds, interrupts it with SIGINT and checks
+/// that it ended with an error and left no temporary file.
+fn interrupt(dir: &Path, args: &[&str], ready: impl Fn() -> bool) {
+    let child = std::process::Command::new(env!("CARGO_BIN_EXE_crowd"))
+        .args(args)
+        .current_dir(dir)
+        .stderr(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let started = std::time::Instant::now();
+    while !ready() {
+        assert!(
+            started.elapsed().as_secs() < 60,
+            "{args:?}: not ready after 60 s"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    let status = std::process::Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let output = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(1), "{args:?}: {stderr}");
+    assert!(stderr.contains("interrupted"), "{args:?}: {stderr}");
+    let left: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert!(left.is_empty(), "{args:?} left {left:?}");
+}
+
+#[test]
+fn interrupted_runs_leave_no_file() {
+    let dir = temp_dir("interrupted");
+    let partial = |name: &str| {
+        let dir = dir.clone();
+        let prefix = format!(".{name}.");
+        move || {
+            std::fs::read_dir(&dir).unwrap().any(|e| {
+                e.unwrap()
+                    .file_name()
+                    .to_string_lossy()
+                    .starts_with(&prefix)
+            })
+        }
+    };
+    interrupt(
+        &dir,
+        &[
+            "simulate",
+            "circle",
+            "--agents",
+            "4000",
+            "--trace",
+            "t.csv",
+            "--trace-every",
+            "1",
+            "--metrics",
+            "m.json",
+        ],
+        partial("t.csv"),
+    );
+    interrupt(
+        &dir,
+        &[
+            "gait", "--ramp", "0:4:3000", "--json", "g.json", "--csv", "g.csv",
+        ],
+        partial("g.json"),
+    );
+    let begun = std::time::Instant::now();
+    interrupt(
+        &dir,
+        &[
+            "bench",
+            "--scenario",
+            "circle",
+            "--agents",
+            "2000",
+            "--steps",
+            "100000",
+            "--csv",
+            "b.csv",
+            "--plot",
+            "b.png",
+        ],
+        move || begun.elapsed().as_secs() >= 3,
+    );
+}
+
+#[test]
+fn options_that_would_be_ignored_or_clash_are_refused() {
+    let dir = temp_dir("options");
+    let outcome = run_crowd(
+        &dir,
+        &[
+            "simulate",
+            "circle",
+            "--trace",
+            "x.csv",
+            "--metrics",
+            "./x.csv",
+        ],
+    );
+    assert_error(
+        "same",
+        &outcome,
+        "x.csv",
+        &["--trace and --metrics name the same file"],
+    );
+    let outcome = run_crowd(&dir, &["gait", "--json", "x.json", "--csv", "x.json"]);
+    assert_error(
+        "same",
+        &outcome,
+        "x.json",
+        &["--csv and --json name the same file"],
+    );
+    let gait = common::repo_path("keyframes/humanoid.gait.xml");
+    let gait = gait.to_str().unwrap();
+    let outcome = run_crowd(&dir, &["simulate", "circle", "--gait", gait]);
+    assert_eq!(outcome.code, 1, "{}", outcome.stderr);
+    assert!(
+        outcome.stderr.contains("add --bodies"),
+        "{}",
+        outcome.stderr
+    );
+    let outcome = run_crowd(&dir, &["render", "--gait", gait, "--frames", "1"]);
+    assert_eq!(outcome.code, 1, "{}", outcome.stderr);
+    assert!(
+        outcome.stderr.contains("--speeds wave"),
+        "{}",
+        outcome.stderr
+    );
+    for (args, needle) in [
+        (
+            &["simulate", "circle", "--seconds", "-inf"][..],
+            "from 0.001",
+        ),
+        (
+            &["simulate", "circle", "--agents", "-5"][..],
+            "from 1 to 4000000",
+        ),
+        (
+            &["bench", "--scenario", "circle", "--agents", "10000000"][..],
+            "from 1 to 4000000",
+        ),
+    ] {
+        let outcome = run_crowd(&dir, args);
+        assert_eq!(outcome.code, 2, "{args:?}: {}", outcome.stderr);
+        assert!(
+            outcome.stderr.contains(needle),
+            "{args:?}: {}",
+            outcome.stderr
+        );
+    }
+    let outcome = run_crowd(&dir, &["inspect", "bottleneck"]);
+    assert_eq!(outcome.code, 0, "{}", outcome.stderr);
+    assert!(
+        outcome.stdout.contains("50 agents") && outcome.stdout.contains("through 2 waypoints"),
+        "{}",
+        outcome.stdout
+    );
 }

@@ -1,4 +1,5 @@
-//! Mutation testing of every parser (skeleton, clip and gait XML, BVH, .glb, .gltf), in process: thousands of inputs made from the shipped and
+//! Mutation testing of every parser (skeleton, clip, gait and scenario XML, BVH, .glb, .gltf,
+//! and the skinned meshes of glTF files), in process: thousands of inputs made from the shipped and
 //! tests/data files by fixed-seed mutations (byte flips, truncation, numbers replaced by huge,
 //! NaN, infinite, empty or non-numeric values, duplicated, deleted and swapped lines, deep
 //! nesting, huge declared counts). Every result must be a value or an error; a panic, a
@@ -320,7 +321,32 @@ fn mutated_inputs_give_values_or_errors() {
         });
     }
 
-    // The first 40 frames of two captures keep each case quick.
+    // Scenarios, placed as a run would place them (a few agents each, to keep cases quick).
+    for (i, name) in (0..400).zip(crowd::asset::SHIPPED_SCENARIOS.iter().cycle()) {
+        let path = crowd::asset::scenario_path(name);
+        let original = crowd::asset::read_text(&path).unwrap();
+        let input = mutate(original.as_bytes(), &mut rng, ("<group>", "</group>"), None);
+        campaign.run(format!("scenario {name} #{i}"), || {
+            let file =
+                crowd::asset::scenario::parse(&text(&input), &path).map_err(|e| e.to_string())?;
+            let scenario = file.scenario.with_agents(file.scenario.groups.len().max(8));
+            match crowd::sim::scenario::Simulation::new(&scenario, 1) {
+                Ok(mut sim) => {
+                    for _ in 0..3 {
+                        sim.step();
+                    }
+                    let moved = sim.positions.iter().find(|p| !p.is_finite());
+                    assert!(
+                        moved.is_none(),
+                        "accepted, then moved an agent to {moved:?}"
+                    );
+                    Ok(None)
+                }
+                Err(e) => Err(e.to_string()),
+            }
+        });
+    }
+
     for name in ["cmu_cgspeed/02_01.bvh", "cmu_iclone/002_03.bvh"] {
         let whole =
             std::fs::read_to_string(common::repo_path(&format!("tests/data/bvh/{name}"))).unwrap();
@@ -387,6 +413,51 @@ fn mutated_inputs_give_values_or_errors() {
         });
     }
 
+    // Skinned meshes: the glTF's JSON mutated as above, then its mesh read on the skeleton it
+    // imports to; and the textures' PNG and JPEG bytes alone.
+    for name in ["RiggedSimple.glb", "CesiumMan.glb"] {
+        let original =
+            std::fs::read(common::repo_path(&format!("tests/data/gltf/{name}"))).unwrap();
+        let (json, bin) = common::glb_chunks(&original);
+        for i in 0..300 {
+            let input = common::glb(
+                &mutate(&json, &mut rng, json_nest, Some("\"count\":")),
+                &bin,
+            );
+            campaign.run(format!("{name} mesh #{i}"), || {
+                let (skeleton, _) = gltf::parse(&input, file, &ImportOptions::default())
+                    .map_err(|e| e.to_string())?;
+                let mesh = crowd::asset::mesh::parse(&input, file, &skeleton)
+                    .map_err(|e| e.to_string())?;
+                assert!(mesh.positions.iter().all(|p| p.is_finite()));
+                assert!(mesh.inverse_bind.iter().all(|m| m.is_finite()));
+                for w in &mesh.weights {
+                    assert!((w.iter().sum::<f32>() - 1.0).abs() < 1e-4, "weights {w:?}");
+                }
+                Ok(None)
+            });
+        }
+    }
+    for name in ["Fox.glb", "CesiumMan.glb"] {
+        let (json, bin) = common::glb_parts(
+            &std::fs::read(common::repo_path(&format!("tests/data/gltf/{name}"))).unwrap(),
+        );
+        let view = &json["bufferViews"][json["images"][0]["bufferView"].as_u64().unwrap() as usize];
+        let start = view["byteOffset"].as_u64().unwrap_or(0) as usize;
+        let image = &bin[start..start + view["byteLength"].as_u64().unwrap() as usize];
+        for i in 0..100 {
+            let input = mutate(image, &mut rng, ("", ""), None);
+            campaign.run(format!("{name} texture #{i}"), || {
+                let texture = crowd::asset::mesh::decode_image(&input)?;
+                assert_eq!(
+                    texture.rgba.len(),
+                    4 * (texture.width * texture.height) as usize
+                );
+                Ok(None)
+            });
+        }
+    }
+
     println!(
         "{} cases, {} accepted, {} refused with an error, slowest {:?}",
         campaign.cases,
@@ -407,5 +478,5 @@ fn mutated_inputs_give_values_or_errors() {
             .collect::<Vec<_>>()
             .join("\n")
     );
-    assert!(campaign.cases >= 8500);
+    assert!(campaign.cases >= 9900);
 }

@@ -135,14 +135,13 @@ fn one_whole_step_from_the_same_state_agrees() {
         assert_eq!(same_goal, n, "{name}");
         let (c, g) = (cpu.metrics(), gpu.metrics());
         assert_eq!((c.reached, c.stuck), (g.reached, g.stuck), "{name}");
-        assert!(
-            (c.time_ratio.unwrap() - g.time_ratio.unwrap()).abs() < 1e-3,
-            "{c:?}\n{g:?}"
-        );
-        assert!(
-            (c.path_ratio.unwrap() - g.path_ratio.unwrap()).abs() < 1e-3,
-            "{c:?}\n{g:?}"
-        );
+        // After one step most scenarios have no completed leg: both say none then.
+        let close = |a: Option<f32>, b: Option<f32>| match (a, b) {
+            (Some(a), Some(b)) => (a - b).abs() < 1e-3,
+            (a, b) => a == b,
+        };
+        assert!(close(c.time_ratio, g.time_ratio), "{c:?}\n{g:?}");
+        assert!(close(c.path_ratio, g.path_ratio), "{c:?}\n{g:?}");
     }
 }
 

@@ -176,6 +176,17 @@ impl SpeedArgs {
         self.gait != std::path::Path::new(asset::SHIPPED_GAIT)
     }
 
+    /// Refuses a `--gait` that nothing would walk on: a crowd playing its clips (`--speeds
+    /// clips`, no scenario) has no gait.
+    pub fn check_gait_used(&self, scenario: bool) -> Result<()> {
+        if self.gait_given() && !scenario && self.speeds == Speeds::Clips {
+            bail!(
+                "--gait is the gait of a walking crowd (--speeds wave) and of a scenario's bodies (--scenario); a crowd on --speeds clips plays its --clips: add one of those, or drop --gait"
+            );
+        }
+        Ok(())
+    }
+
     /// The crowd on the speed wave, from `humans` and `seed`, at 60 steps a second.
     pub fn walkers(&self, humans: usize, seed: u64, import: &ImportArgs) -> Result<Walkers> {
         let set = asset::gait::load(&self.gait, &import.options())?;
@@ -205,13 +216,15 @@ pub struct ScenarioArgs {
 }
 
 /// The scenario `name` (shipped, or a file), scaled to `agents`, its agents with bodies on
-/// its gait (or `--gait`, when given).
+/// its gait (or `--gait`, when given); with `ctx`, checked against that device's limits
+/// before any agent is placed.
 pub fn scenario_with_bodies(
     name: &str,
     agents: Option<usize>,
     seed: u64,
     speeds: &SpeedArgs,
     import: &ImportArgs,
+    ctx: Option<&GpuContext>,
 ) -> Result<Simulation> {
     let path = asset::scenario_path(name);
     let file = asset::scenario::load(&path)?;
@@ -219,6 +232,10 @@ pub fn scenario_with_bodies(
         Some(n) => file.scenario.with_agents(n),
         None => file.scenario,
     };
+    if let Some(ctx) = ctx {
+        let agents = scenario.groups.iter().map(|g| g.count).sum();
+        crowd::render::simulation::check_simulation_fits(ctx, agents)?;
+    }
     let mut sim =
         Simulation::new(&scenario, seed).map_err(|e| asset::scenario::invalid(&path, e))?;
     let gait = match (&file.gait, speeds.gait_given()) {

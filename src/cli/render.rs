@@ -90,6 +90,9 @@ pub fn run(job: &RenderArgs) -> Result<()> {
     if let Some(gif) = &gif {
         crowd::asset::output::check_output_path(gif)?;
     }
+    job.speeds
+        .check_gait_used(job.scenario.scenario.is_some())?;
+    let ctx = GpuContext::new(&job.gpu.options())?;
     let scene = match (&job.scenario.scenario, job.speeds.speeds) {
         (Some(name), _) => Scene::Scenario(Box::new(scenario_with_bodies(
             name,
@@ -97,6 +100,7 @@ pub fn run(job: &RenderArgs) -> Result<()> {
             job.seed,
             &job.speeds,
             &job.clips.import,
+            Some(&ctx),
         )?)),
         (None, speeds) => match speeds {
             Speeds::Clips => {
@@ -117,7 +121,6 @@ pub fn run(job: &RenderArgs) -> Result<()> {
         _ => None,
     };
     let humans = scene.humans(job);
-    let ctx = GpuContext::new(&job.gpu.options())?;
     check_crowd_fits(&ctx, humans, scene.skeleton().len())?;
     crowd::render::draw::check_image_size(&ctx, job.size.0, job.size.1)?;
     crowd::asset::output::create_dir(&job.out)?;

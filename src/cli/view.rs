@@ -55,6 +55,8 @@ pub fn run(args: &ViewArgs) -> Result<()> {
         .transpose()
         .map_err(|e| anyhow::anyhow!("--script: {e}"))?;
     let mut mesh = None;
+    args.speeds
+        .check_gait_used(args.scenario.scenario.is_some())?;
     let scene = match (&args.scenario.scenario, args.speeds.speeds) {
         (Some(name), _) => ViewScene::Scenario(Box::new(scenario_with_bodies(
             name,
@@ -62,6 +64,7 @@ pub fn run(args: &ViewArgs) -> Result<()> {
             args.seed,
             &args.speeds,
             &args.clips.import,
+            None,
         )?)),
         (None, Speeds::Clips) => {
             let (skeleton, clips) = args.clips.load()?;

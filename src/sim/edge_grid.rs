@@ -118,10 +118,7 @@ impl EdgeGrid {
 
     /// The edges that may cross the ray from `p` towards +x, in order.
     pub fn ray_right(&self, p: Vec2, out: &mut Vec<u32>) {
-        self.gather(
-            [self.cells_of(p, Vec2::new(f32::INFINITY, p.y))],
-            out,
-        );
+        self.gather([self.cells_of(p, Vec2::new(f32::INFINITY, p.y))], out);
     }
 
     /// The edges that may cross the segment from `a` to `b`, in order: those of the cells about
