@@ -885,13 +885,21 @@ fn a_texture_beyond_the_device_is_drawn_scaled_down() {
     );
 }
 
+/// Writes `v` at byte `at` of `bin`, little-endian.
+fn put_f32(bin: &mut [u8], at: usize, v: f32) {
+    bin[at..at + 4].copy_from_slice(&v.to_le_bytes());
+}
+
+/// A change made to a glTF file's binary chunk for a test.
+type BinChange = dyn Fn(&mut Vec<u8>);
+
 #[test]
 fn a_mesh_with_non_finite_data_is_refused_and_huge_weights_renormalise() {
     // RiggedSimple: inverse bind matrices at byte 0 of the binary chunk, positions at
     // 4688 + 1920 (12 bytes a vertex), weights at 928 (16 bytes a vertex).
     let glb = Glb::open("RiggedSimple.glb");
     let path = Path::new("changed.glb");
-    let load = |change: &dyn Fn(&mut Vec<u8>)| {
+    let load = |change: &BinChange| {
         let mut bin = glb.bin.clone();
         change(&mut bin);
         let bytes = common::glb(&serde_json::to_vec(&glb.json).unwrap(), &bin);
@@ -899,27 +907,25 @@ fn a_mesh_with_non_finite_data_is_refused_and_huge_weights_renormalise() {
         let (skeleton, _) = crowd::asset::gltf::parse(&bytes, path, &options).unwrap();
         crowd::asset::mesh::parse(&bytes, path, &skeleton)
     };
-    let put =
-        |bin: &mut Vec<u8>, at: usize, v: f32| bin[at..at + 4].copy_from_slice(&v.to_le_bytes());
-    let cases: Vec<(&str, Box<dyn Fn(&mut Vec<u8>)>, &str)> = vec![
+    let cases: Vec<(&str, Box<BinChange>, &str)> = vec![
         (
             "nan-inverse-bind",
-            Box::new(|b| put(b, 4, f32::NAN)),
+            Box::new(|b| put_f32(b, 4, f32::NAN)),
             "inverse bind matrix 0",
         ),
         (
             "singular-inverse-bind",
-            Box::new(|b| (0..16).for_each(|k| put(b, 4 * k, 0.0))),
+            Box::new(|b| (0..16).for_each(|k| put_f32(b, 4 * k, 0.0))),
             "singular",
         ),
         (
             "infinite-position",
-            Box::new(|b| put(b, 4688 + 1920 + 12 * 7, f32::INFINITY)),
+            Box::new(|b| put_f32(b, 4688 + 1920 + 12 * 7, f32::INFINITY)),
             "vertex 7",
         ),
         (
             "nan-weight",
-            Box::new(|b| put(b, 928 + 16 * 3, f32::NAN)),
+            Box::new(|b| put_f32(b, 928 + 16 * 3, f32::NAN)),
             "vertex 3 has weights",
         ),
     ];
@@ -933,8 +939,8 @@ fn a_mesh_with_non_finite_data_is_refused_and_huge_weights_renormalise() {
     // Weights of 3e38 each sum to infinity; scaled first, they renormalise to halves.
     let mesh = load(&|b| {
         for v in 0..160 {
-            put(b, 928 + 16 * v, 3e38);
-            put(b, 928 + 16 * v + 4, 3e38);
+            put_f32(b, 928 + 16 * v, 3e38);
+            put_f32(b, 928 + 16 * v + 4, 3e38);
         }
     })
     .unwrap();

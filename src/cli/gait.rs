@@ -311,9 +311,8 @@ fn planted_foot_speeds(frames: &[Frame], fps: f32) -> Vec<Vec<f32>> {
     let mut out = vec![Vec::new()];
     for w in frames.windows(2) {
         let mut speeds = Vec::new();
-        for foot in 0..2 {
-            let (a, b) = (w[0].feet[foot], w[1].feet[foot]);
-            if b.y <= low[foot] + GROUND_BAND {
+        for ((a, b), low) in w[0].feet.iter().zip(&w[1].feet).zip(low) {
+            if b.y <= low + GROUND_BAND {
                 speeds.push(Vec2::new(b.x - a.x, b.z - a.z).length() * fps);
             }
         }
