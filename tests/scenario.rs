@@ -276,3 +276,30 @@ fn crowd_bench_times_a_scenarios_step_on_both_backends() {
         assert!(ms > 0.0 && ms.is_finite(), "{row}");
     }
 }
+
+#[test]
+fn the_gpu_backend_runs_a_long_scenario_to_its_end() {
+    // 9,600 steps of wanderers, who never all arrive: the checks for arrival come after runs
+    // of 1, 2, 4 ... up to 128 steps, then every 128, 82 checks in all.
+    let dir = common::temp_dir("simulate-gpu-long");
+    let outcome = common::run_crowd_within(
+        &dir,
+        &[
+            "simulate",
+            "plaza",
+            "--agents",
+            "20",
+            "--seconds",
+            "320",
+            "--backend",
+            "gpu",
+        ],
+        std::time::Duration::from_secs(120),
+    );
+    assert_eq!(outcome.code, 0, "{}", outcome.stderr);
+    assert!(
+        outcome.stdout.contains("20 agents, 9600 steps"),
+        "{}",
+        outcome.stdout
+    );
+}

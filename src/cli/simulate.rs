@@ -147,6 +147,11 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         Some((ctx, pass, bodies)) => {
             // Runs between checks grow from one step, so that a crowd that arrives early does
             // not run on for long.
+            let longest = match (bodies, &args.trace) {
+                (Some(_), _) => 1,
+                (None, Some(_)) => args.trace_every,
+                (None, None) => ARRIVAL_CHECK_EVERY,
+            };
             let mut run = 1;
             let mut step = 0;
             while step < steps {
@@ -157,14 +162,9 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
                     }
                     record(&sim, step, trace.as_mut())?;
                 }
-                let longest = match (bodies, &args.trace) {
-                    (Some(_), _) => 1,
-                    (None, Some(_)) => args.trace_every,
-                    (None, None) => ARRIVAL_CHECK_EVERY,
-                };
                 // Runs end on the trace's steps.
                 let count = run.min(longest - step % longest).min(steps - step);
-                run *= 2;
+                run = (2 * run).min(longest);
                 pass.run(ctx, count, bodies.as_ref())?;
                 step += count;
                 if bodies.is_some() {
