@@ -158,11 +158,13 @@ fn find_neighbours(i: u32, p: vec2<f32>) {
     }
 }
 
-// Obstacles::near.
+// Obstacles::near, over the edges in the cells within `range`.
 fn find_edges(p: vec2<f32>, range: f32) {
     edge_count = 0u;
     let range_sq = range * range;
-    for (var i = 0u; i < params.vertex_count; i++) {
+    walk_edges(p - vec2<f32>(range), p + vec2<f32>(range));
+    for (var e = walk_next(); e >= 0; e = walk_next()) {
+        let i = u32(e);
         let v = vertices.data[i];
         let next = vertices.data[v.next].point;
         let side = left_of(v.point, next, p);
@@ -174,8 +176,8 @@ fn find_edges(p: vec2<f32>, range: f32) {
         if d >= range_sq {
             continue;
         }
-        // Vertices come in index order: ties by index keep every edge after those as near
-        // (the CPU's stable order).
+        // Ties by index keep every edge after those as near (the CPU's stable order), in
+        // whatever order the cells give them.
         edge_count = offer_nearest(&edge_d, &edge_v, edge_count, MAX_EDGES, d, i);
     }
 }

@@ -137,10 +137,12 @@ fn place_bodies(@builtin(global_invocation_id) id: vec3<u32>) {
     bodies.data[i].position = agents.data[i].position;
 }
 
-// Obstacles::push_out.
+// Obstacles::push_out, over the edges in the cells within `radius`.
 fn push_out(p: vec2<f32>, radius: f32) -> vec2<f32> {
     var out = vec2<f32>(0.0);
-    for (var k = 0u; k < params.vertex_count; k++) {
+    walk_edges(p - vec2<f32>(radius), p + vec2<f32>(radius));
+    for (var e = walk_next(); e >= 0; e = walk_next()) {
+        let k = u32(e);
         let a = vertices.data[k].point;
         let b = vertices.data[vertices.data[k].next].point;
         let r = clamp(dot(p - a, b - a) / dot(b - a, b - a), 0.0, 1.0);
@@ -227,16 +229,22 @@ fn apply(@builtin(global_invocation_id) id: vec3<u32>) {
     agents.data[i].position += contact.data[i].push;
 }
 
-// Obstacles::blocks.
+// Obstacles::blocks: within `margin` of an edge, or inside a polygon (the ray from `p` to +x
+// crosses its edges an odd number of times).
 fn blocks(p: vec2<f32>, margin: f32) -> bool {
-    var inside = false;
-    for (var k = 0u; k < params.vertex_count; k++) {
-        let v = vertices.data[k];
-        let a = v.point;
-        let b = vertices.data[v.next].point;
-        if dist_sq_point_segment(a, b, p) < margin * margin {
+    walk_edges(p - vec2<f32>(margin), p + vec2<f32>(margin));
+    for (var e = walk_next(); e >= 0; e = walk_next()) {
+        let v = vertices.data[u32(e)];
+        if dist_sq_point_segment(v.point, vertices.data[v.next].point, p) < margin * margin {
             return true;
         }
+    }
+    var inside = false;
+    walk_edges(p, vec2<f32>(FAR, p.y));
+    for (var e = walk_next(); e >= 0; e = walk_next()) {
+        let v = vertices.data[u32(e)];
+        let a = v.point;
+        let b = vertices.data[v.next].point;
         // A two-point wall has no inside: its one vertex's next is its previous.
         if v.next != v.prev {
             if (a.y > p.y) != (b.y > p.y) && p.x < a.x + (p.y - a.y) / (b.y - a.y) * (b.x - a.x) {
@@ -247,13 +255,21 @@ fn blocks(p: vec2<f32>, margin: f32) -> bool {
     return inside;
 }
 
-// Obstacles::sees: whether the segment from a to b crosses no obstacle edge.
+// Obstacles::sees: whether the segment from a to b crosses no obstacle edge, over the cells
+// about points along it at most a cell apart (EdgeGrid::along; an edge seen twice answers
+// the same).
 fn sees(a: vec2<f32>, b: vec2<f32>) -> bool {
-    for (var k = 0u; k < params.vertex_count; k++) {
-        let c = vertices.data[k].point;
-        let d = vertices.data[vertices.data[k].next].point;
-        if left_of(c, d, a) * left_of(c, d, b) < 0.0 && left_of(a, b, c) * left_of(a, b, d) < 0.0 {
-            return false;
+    let samples = u32(min(ceil(length(b - a) / params.grid_cell), 1e6)) + 1u;
+    let half = vec2<f32>(params.grid_cell);
+    for (var k = 0u; k <= samples; k++) {
+        let at = a + (b - a) * (f32(k) / f32(samples));
+        walk_edges(at - half, at + half);
+        for (var e = walk_next(); e >= 0; e = walk_next()) {
+            let c = vertices.data[u32(e)].point;
+            let d = vertices.data[vertices.data[u32(e)].next].point;
+            if left_of(c, d, a) * left_of(c, d, b) < 0.0 && left_of(a, b, c) * left_of(a, b, d) < 0.0 {
+                return false;
+            }
         }
     }
     return true;

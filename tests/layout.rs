@@ -410,7 +410,15 @@ fn simulation_wgsl_matches_the_rust_layout() {
                 step,
                 pad,
                 sidestep_cos,
-                sidestep_sin
+                sidestep_sin,
+                grid_x,
+                grid_z,
+                grid_cell,
+                grid_cols,
+                grid_rows,
+                grid_edges_at,
+                grid_firsts_at,
+                grid_pad
             ]
         );
         assert_layout!(

@@ -1,6 +1,8 @@
 //! ORCA on the CPU (`sim::orca`, `sim::scenario`): head-on agents pass, a lone agent walks the
 //! straight line, obstacles are never entered, and RVO2's Circle arrives without collisions.
 
+mod common;
+
 use crowd::sim::scenario::{Avoidance, Goals, Group, Placement, Scenario, Simulation};
 use glam::Vec2;
 
@@ -218,4 +220,111 @@ fn an_agent_pinned_against_a_wall_steps_aside_away_from_it() {
     let open = crowd::sim::orca::Obstacles::default();
     assert_eq!(sidestep_side(0, at, goal, 0.25, &open), -1.0);
     assert_eq!(sidestep_side(1, at, goal, 0.25, &open), 1.0);
+}
+
+#[test]
+fn obstacle_queries_through_the_grid_match_a_scan_of_every_edge() {
+    use crowd::sim::orca::Obstacles;
+    // 200 small squares and a long diagonal wall: more edges than are scanned, so the queries
+    // go through the grid; each is checked against the same test over every edge.
+    let mut rng = common::Rng(7);
+    let mut obstacles = Obstacles::default();
+    for _ in 0..200 {
+        let c = Vec2::new(rng.unit() * 100.0 - 50.0, rng.unit() * 100.0 - 50.0);
+        let s = 0.2 + rng.unit();
+        obstacles.add(&[
+            c + Vec2::new(-s, -s),
+            c + Vec2::new(s, -s),
+            c + Vec2::new(s, s),
+            c + Vec2::new(-s, s),
+        ]);
+    }
+    obstacles.add(&[Vec2::new(-60.0, -55.0), Vec2::new(55.0, 60.0)]);
+    let edges = obstacles.edges();
+    let dist_sq = |(a, b): (Vec2, Vec2), p: Vec2| {
+        let r = ((p - a).dot(b - a) / (b - a).length_squared()).clamp(0.0, 1.0);
+        (p - (a + r * (b - a))).length_squared()
+    };
+    let crosses = |(c, d): (Vec2, Vec2), a: Vec2, b: Vec2| {
+        let left = |a: Vec2, b: Vec2, c: Vec2| (a - c).perp_dot(b - a);
+        left(c, d, a) * left(c, d, b) < 0.0 && left(a, b, c) * left(a, b, d) < 0.0
+    };
+    let mut near = Vec::new();
+    let (mut blocked, mut hidden) = (0, 0);
+    for _ in 0..3000 {
+        let p = Vec2::new(rng.unit() * 130.0 - 65.0, rng.unit() * 130.0 - 65.0);
+        let q = Vec2::new(rng.unit() * 130.0 - 65.0, rng.unit() * 130.0 - 65.0);
+        let range = rng.unit() * 6.0;
+        // Every edge within range and facing p is found, nearest first, up to the limit.
+        obstacles.near(p, range, &mut near);
+        let facing: Vec<usize> = (0..edges.len())
+            .filter(|&i| {
+                let (a, b) = edges[i];
+                (a - p).perp_dot(b - a) < 0.0 && dist_sq(edges[i], p) < range * range
+            })
+            .collect();
+        let found: Vec<usize> = near.iter().map(|&(_, i)| i).collect();
+        if facing.len() <= crowd::sim::orca::MAX_EDGES {
+            let mut sorted = found.clone();
+            sorted.sort_unstable();
+            assert_eq!(sorted, facing, "near {p} within {range}");
+        }
+        assert!(near.windows(2).all(|w| w[0].0 <= w[1].0));
+        // Blocked within the margin, or inside a square: the same as over every edge.
+        let margin = range / 4.0;
+        let close = edges.iter().any(|&e| dist_sq(e, p) < margin * margin);
+        let inside = (0..200).any(|k| {
+            let square = &edges[4 * k..4 * k + 4];
+            let (lo, hi) = (square[0].0, square[2].0);
+            p.x > lo.x && p.x < hi.x && p.y > lo.y && p.y < hi.y
+        });
+        assert_eq!(obstacles.blocks(p, margin), close || inside, "blocks {p}");
+        blocked += usize::from(close || inside);
+        let clear = !edges.iter().any(|&e| crosses(e, p, q));
+        assert_eq!(obstacles.sees(p, q), clear, "sees {p} to {q}");
+        hidden += usize::from(!clear);
+    }
+    // The cases were not all of one kind.
+    assert!(
+        blocked > 100 && hidden > 1000,
+        "{blocked} blocked, {hidden} hidden"
+    );
+}
+
+#[test]
+fn every_edge_lies_in_the_grid_whatever_its_size() {
+    use crowd::sim::edge_grid::EdgeGrid;
+    // Edges on the bounds' far sides (x = 40, z = 40) included, at 1, 3 and 1024 cells a side:
+    // the cells about a point near an edge list it.
+    let mut rng = common::Rng(11);
+    let mut edges = vec![
+        (Vec2::new(40.0, -40.0), Vec2::new(40.0, 40.0)),
+        (Vec2::new(40.0, 40.0), Vec2::new(-40.0, 40.0)),
+    ];
+    for _ in 0..300 {
+        let a = Vec2::new(rng.unit() * 78.0 - 39.0, rng.unit() * 78.0 - 39.0);
+        edges.push((a, a + Vec2::new(rng.unit() - 0.5, rng.unit() - 0.5)));
+    }
+    for side in [1, 3, 1024] {
+        let grid = EdgeGrid::with_side(&edges, side);
+        assert!(grid.cols <= side && grid.rows <= side);
+        let mut found = Vec::new();
+        for (e, &(a, b)) in edges.iter().enumerate() {
+            for p in [a, b, (a + b) / 2.0] {
+                grid.near(p, 0.01, &mut found);
+                assert!(
+                    found.contains(&(e as u32)),
+                    "{side} a side: edge {e} not near {p}"
+                );
+            }
+            let first = grid.firsts[e];
+            let (c0, r0) = ((first & 0xFFFF) as usize, (first >> 16) as usize);
+            let cell = r0 * grid.cols + c0;
+            let listed = &grid.edges[grid.starts[cell] as usize..grid.starts[cell + 1] as usize];
+            assert!(
+                listed.contains(&(e as u32)),
+                "{side} a side: edge {e} not in its first cell"
+            );
+        }
+    }
 }

@@ -351,3 +351,74 @@ fn a_simulation_too_big_for_the_device_names_the_limit() {
         assert!(check_simulation_fits(ctx, max_agents as usize + 1).is_err());
     });
 }
+
+/// A forest of 100 pillars (400 edges, more than are scanned, so both backends go through
+/// the obstacles' grid) with 300 wanderers among them and walls round it; the file's path.
+fn forest() -> String {
+    let dir = common::temp_dir("forest");
+    let mut pillars = String::new();
+    for k in 0..100 {
+        let (x, z) = (-27.0 + 6.0 * (k % 10) as f32, -27.0 + 6.0 * (k / 10) as f32);
+        pillars += &format!(
+            "  <obstacle points=\"{} {}, {} {}, {} {}, {} {}\"/>\n",
+            x - 0.5,
+            z - 0.5,
+            x + 0.5,
+            z - 0.5,
+            x + 0.5,
+            z + 0.5,
+            x - 0.5,
+            z + 0.5
+        );
+    }
+    let text = format!(
+        r#"<scenario name="forest" dt="0.0333333" seconds="60">
+  <group count="300" speed="1.3" speed-spread="0.2" max-speed="2" radius="0.25">
+    <random min="-29 -29" max="29 29"/>
+    <wander min="-29 -29" max="29 29" stand="0.2" pause="2"/>
+  </group>
+{pillars}  <wall points="-30 -30, 30 -30"/>
+  <wall points="30 -30, 30 30"/>
+  <wall points="30 30, -30 30"/>
+  <wall points="-30 30, -30 -30"/>
+</scenario>
+"#
+    );
+    let path = dir.join("forest.scenario.xml");
+    std::fs::write(&path, text).unwrap();
+    path.to_string_lossy().into_owned()
+}
+
+#[test]
+fn the_obstacles_grid_gives_the_same_step_on_both() {
+    let path = forest();
+    let (n, differ, worst) = compare(&path, None, 300);
+    println!("forest: {n} agents, {differ} differ by more than 1e-4 m/s (largest {worst:.2e} m/s)");
+    assert!(
+        differ * 1000 <= n,
+        "{differ} of {n} differ; largest {worst}"
+    );
+    // A whole step: pushes out of the pillars, new goals clear of them, sight lines.
+    let mut cpu = load(&path, None);
+    for _ in 0..300 {
+        cpu.step();
+    }
+    let mut gpu = load(&path, None);
+    common::gpu_test(|ctx| {
+        let pass = SimulationPass::new(ctx, &cpu, None).unwrap();
+        pass.run(ctx, 1, None).unwrap();
+        pass.download(ctx, &mut gpu, None).unwrap();
+    });
+    cpu.step();
+    let tolerance = |i: usize| 1e-4 * cpu.dt() + 1e-6 * (1.0 + cpu.positions[i].length());
+    let moved = (0..cpu.len())
+        .filter(|&i| (gpu.positions[i] - cpu.positions[i]).length() > tolerance(i))
+        .count();
+    assert!(moved * 100 <= cpu.len(), "{moved} moved apart");
+    for (c, g) in cpu.progress().iter().zip(gpu.progress()) {
+        assert!(
+            (c.goal - g.goal).length() < 1e-4 && c.draws == g.draws,
+            "{c:?}\n{g:?}"
+        );
+    }
+}

@@ -26,6 +26,16 @@ struct SimParams {
     // cos and sin of the sidestep's turn (60 degrees), as the CPU computes them.
     sidestep_cos: f32,
     sidestep_sin: f32,
+    // The obstacles' grid (sim::edge_grid): its corner, cell and size, and where its edges
+    // and their first cells start in `edge_grid`.
+    grid_x: f32,
+    grid_z: f32,
+    grid_cell: f32,
+    grid_cols: u32,
+    grid_rows: u32,
+    grid_edges_at: u32,
+    grid_firsts_at: u32,
+    grid_pad: u32,
 }
 
 struct GpuOrcaAgent {
@@ -157,6 +167,77 @@ var<immediate> params: SimParams;
 @group(0) @binding(11) var<storage, read_write> bodies: Bodies;
 @group(0) @binding(12) var<storage, read_write> body_desired: Vectors;
 @group(0) @binding(13) var<storage, read_write> dispatches: ContactDispatches;
+// The obstacle edges in cells: per cell where its edges start (one more entry than cells),
+// the edges (by first vertex), then each edge's first cell (row << 16 | column).
+@group(0) @binding(14) var<storage, read> edge_grid: Indices;
+
+// Beyond any scenario coordinate (they lie within 1e5 m): the far end of a ray.
+const FAR: f32 = 1e30;
+
+// A walk over the edges in the cells a box overlaps (EdgeGrid::cells_of), each edge once: in
+// the first cell of the box that holds it. Begin with walk_edges, then take walk_next until it
+// gives -1.
+var<private> walk_cells: vec4<i32>;
+var<private> walk_cell: vec2<i32>;
+var<private> walk_at: u32;
+var<private> walk_end: u32;
+
+fn grid_cell_of(v: f32, origin: f32, count: u32) -> f32 {
+    // Clamped in floats first: far-off values do not fit an i32.
+    return clamp(floor((v - origin) / params.grid_cell), -1.0, f32(count));
+}
+
+fn walk_edges(lo: vec2<f32>, hi: vec2<f32>) {
+    walk_cells = vec4<i32>(
+        i32(max(grid_cell_of(lo.x, params.grid_x, params.grid_cols), 0.0)),
+        i32(min(grid_cell_of(hi.x, params.grid_x, params.grid_cols), f32(params.grid_cols) - 1.0)),
+        i32(max(grid_cell_of(lo.y, params.grid_z, params.grid_rows), 0.0)),
+        i32(min(grid_cell_of(hi.y, params.grid_z, params.grid_rows), f32(params.grid_rows) - 1.0)),
+    );
+    walk_cell = vec2<i32>(walk_cells.x, walk_cells.z);
+    walk_at = 0u;
+    walk_end = 0u;
+    if walk_cells.x <= walk_cells.y && walk_cells.z <= walk_cells.w {
+        walk_enter();
+    }
+}
+
+fn walk_enter() {
+    let c = u32(walk_cell.y) * params.grid_cols + u32(walk_cell.x);
+    walk_at = edge_grid.data[c];
+    walk_end = edge_grid.data[c + 1u];
+}
+
+fn walk_next() -> i32 {
+    loop {
+        if walk_cells.x > walk_cells.y || walk_cells.z > walk_cells.w {
+            return -1;
+        }
+        while walk_at < walk_end {
+            let k = edge_grid.data[params.grid_edges_at + walk_at];
+            walk_at += 1u;
+            let first = edge_grid.data[params.grid_firsts_at + k];
+            let visit_in = vec2<i32>(
+                max(i32(first & 0xFFFFu), walk_cells.x),
+                max(i32(first >> 16u), walk_cells.z),
+            );
+            if all(visit_in == walk_cell) {
+                return i32(k);
+            }
+        }
+        // The next cell, row by row; past the last, the walk is over.
+        walk_cell.x += 1;
+        if walk_cell.x > walk_cells.y {
+            walk_cell = vec2<i32>(walk_cells.x, walk_cell.y + 1);
+        }
+        if walk_cell.y > walk_cells.w {
+            walk_cells.z = walk_cells.w + 1;
+            return -1;
+        }
+        walk_enter();
+    }
+    return -1;
+}
 
 fn det(a: vec2<f32>, b: vec2<f32>) -> f32 {
     return a.x * b.y - a.y * b.x;

@@ -89,7 +89,10 @@ pub mod simulation {
     pub const BODIES: Binding = Binding::new(11, "bodies");
     pub const BODY_DESIRED: Binding = Binding::new(12, "body_desired");
     pub const DISPATCHES: Binding = Binding::new(13, "dispatches");
-    pub const BINDINGS: [Binding; 14] = [
+    /// The obstacle edges in cells (`sim::edge_grid`): the cells' starts, their edges, then
+    /// each edge's first cell.
+    pub const EDGE_GRID: Binding = Binding::new(14, "edge_grid");
+    pub const BINDINGS: [Binding; 15] = [
         AGENTS,
         VERTICES,
         STARTS,
@@ -104,6 +107,7 @@ pub mod simulation {
         BODIES,
         BODY_DESIRED,
         DISPATCHES,
+        EDGE_GRID,
     ];
 
     /// `orca.wgsl`: the grid by counting sort, and ORCA's new velocities.
@@ -161,6 +165,16 @@ pub struct SimParams {
     pub pad: u32,
     pub sidestep_cos: f32,
     pub sidestep_sin: f32,
+    /// The obstacles' grid (`sim::edge_grid::EdgeGrid`): its corner, cell and size, and where
+    /// its edges and their first cells start in the `edge_grid` buffer.
+    pub grid_x: f32,
+    pub grid_z: f32,
+    pub grid_cell: f32,
+    pub grid_cols: u32,
+    pub grid_rows: u32,
+    pub grid_edges_at: u32,
+    pub grid_firsts_at: u32,
+    pub grid_pad: u32,
 }
 
 /// An agent's progress (`sim::scenario::Progress`) with its speed, arrival distance and group.

@@ -21,7 +21,9 @@ use super::layout::{
 };
 use super::motion::MotionPass;
 use super::shaders;
+use crate::sim::edge_grid::EdgeGrid;
 use crate::sim::neighbors::table_size;
+use crate::sim::orca;
 use crate::sim::scenario::{Draws, Goals, Progress, Simulation, CONTACT_PASSES, KEEP_RIGHT};
 use crate::vk::barrier::{self, Scope};
 use crate::vk::buffer::{Buffer, Location};
@@ -121,7 +123,7 @@ pub struct SimulationPass {
     progress: Mirrored,
     status: Mirrored,
     new_velocities: Mirrored,
-    _fixed: [Buffer; 3],
+    _fixed: [Buffer; 4],
     _scratch: [Buffer; 4],
     /// The gated contact passes' dispatch arguments.
     dispatches: Buffer,
@@ -187,6 +189,21 @@ impl SimulationPass {
                 pad: 0,
             })
             .collect();
+        // The CPU's grid where it has one; otherwise one cell holding every edge, which walks
+        // them all in order as the CPU's scan does.
+        let edges = sim.obstacles.edges();
+        let edge_grid = if edges.len() > orca::SCAN_EDGES {
+            EdgeGrid::build(&edges)
+        } else {
+            EdgeGrid::with_side(&edges, 1)
+        };
+        let grid_edges_at = edge_grid.starts.len();
+        let grid_firsts_at = grid_edges_at + edge_grid.edges.len();
+        let grid_table: Vec<u32> = [&edge_grid.starts, &edge_grid.edges, &edge_grid.firsts]
+            .into_iter()
+            .flatten()
+            .copied()
+            .collect();
         let (goals, _) = sim.goals();
         let mut waypoints: Vec<[f32; 2]> = Vec::new();
         let groups: Vec<GpuGroup> = goals.iter().map(|g| gpu_group(g, &mut waypoints)).collect();
@@ -195,6 +212,7 @@ impl SimulationPass {
             with_data_or_one(ctx, "obstacle vertices", &vertices)?,
             with_data_or_one(ctx, "scenario groups", &groups)?,
             with_data_or_one(ctx, "scenario waypoints", &waypoints)?,
+            with_data_or_one(ctx, "obstacle edge grid", &grid_table)?,
         ];
         let scratch_buffer = |label: &str, bytes: usize| {
             Buffer::new(ctx, label, bytes as u64, storage, Location::Device)
@@ -232,7 +250,7 @@ impl SimulationPass {
             (None, Some([s, d])) => (s, d),
             (None, None) => unreachable!("placeholders are made where there are no bodies"),
         };
-        let [vertex_buffer, group_buffer, waypoint_buffer] = &fixed;
+        let [vertex_buffer, group_buffer, waypoint_buffer, grid_buffer] = &fixed;
         let [starts, fill, order, contacts] = &scratch;
         let bound = [
             (slots::AGENTS, &agents.device),
@@ -249,6 +267,7 @@ impl SimulationPass {
             (slots::BODIES, states),
             (slots::BODY_DESIRED, desired),
             (slots::DISPATCHES, &dispatches),
+            (slots::EDGE_GRID, grid_buffer),
         ];
         let descriptors =
             StorageSet::new(ctx, "simulation", vk::ShaderStageFlags::COMPUTE, &bound)?;
@@ -317,6 +336,14 @@ impl SimulationPass {
                 pad: 0,
                 sidestep_cos: sidestep.x,
                 sidestep_sin: sidestep.y,
+                grid_x: edge_grid.origin.x,
+                grid_z: edge_grid.origin.y,
+                grid_cell: edge_grid.cell,
+                grid_cols: edge_grid.cols as u32,
+                grid_rows: edge_grid.rows as u32,
+                grid_edges_at: grid_edges_at as u32,
+                grid_firsts_at: grid_firsts_at as u32,
+                grid_pad: 0,
             },
             contact_cell: sim.contact_reach(),
             time: Cell::new(sim.time),

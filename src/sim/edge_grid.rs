@@ -2,7 +2,9 @@
 //! overlaps it, so that the queries of a step (edges near an agent, whether a point is
 //! blocked, whether a line of sight is clear, the push out of a wall) look at the edges about
 //! the agent instead of every edge of the scenario. The candidates come out in edge order,
-//! so that every query gives exactly what a scan of all the edges gives.
+//! so that every query gives exactly what a scan of all the edges gives. The GPU's step walks
+//! the same table (`shaders/include/sim_state.wgsl`), visiting each edge in the first cell of
+//! the range that holds it.
 
 use glam::Vec2;
 
@@ -10,15 +12,18 @@ use glam::Vec2;
 const MAX_CELLS_PER_SIDE: usize = 1024;
 
 /// Edges (by first vertex) in cells, as a compressed table: cell `c` holds
-/// `edges[starts[c]..starts[c + 1]]`.
+/// `edges[starts[c]..starts[c + 1]]`, in edge order.
 #[derive(Debug, Clone, PartialEq)]
 pub struct EdgeGrid {
-    origin: Vec2,
-    cell: f32,
-    cols: usize,
-    rows: usize,
-    starts: Vec<u32>,
-    edges: Vec<u32>,
+    pub origin: Vec2,
+    pub cell: f32,
+    pub cols: usize,
+    pub rows: usize,
+    pub starts: Vec<u32>,
+    pub edges: Vec<u32>,
+    /// Per edge, the first cell that holds it: its row in the high 16 bits, its column in the
+    /// low.
+    pub firsts: Vec<u32>,
 }
 
 /// A range of cells, both ends included; empty when `c0 > c1` or `r0 > r1`.
@@ -33,19 +38,33 @@ struct Cells {
 impl EdgeGrid {
     /// The grid over the edges `(a, b)`, with about one cell per edge over their bounds.
     pub fn build(edges: &[(Vec2, Vec2)]) -> EdgeGrid {
+        EdgeGrid::with_side(edges, MAX_CELLS_PER_SIDE)
+    }
+
+    /// The grid over the edges with at most `max_side` cells a side (1: a single cell, a scan
+    /// of every edge).
+    pub fn with_side(edges: &[(Vec2, Vec2)], max_side: usize) -> EdgeGrid {
         let (min, max) = edges.iter().fold(
             (Vec2::splat(f32::INFINITY), Vec2::splat(f32::NEG_INFINITY)),
             |(lo, hi), (a, b)| (lo.min(a.min(*b)), hi.max(a.max(*b))),
         );
+        let (min, max) = if edges.is_empty() {
+            (Vec2::ZERO, Vec2::ZERO)
+        } else {
+            (min, max)
+        };
+        let max_side = max_side.clamp(1, MAX_CELLS_PER_SIDE);
         let size = (max - min).max(Vec2::splat(1e-3));
-        let side = MAX_CELLS_PER_SIDE as f32;
+        let side = max_side as f32;
+        // Cells of at least size / (side - 0.5), so that the far corner lies inside the last
+        // cell and no edge falls off the grid.
         let cell = (size.x * size.y / edges.len().max(1) as f32)
             .sqrt()
-            .max(size.x / side)
-            .max(size.y / side)
+            .max(size.x / (side - 0.5))
+            .max(size.y / (side - 0.5))
             .max(1e-3);
-        let cols = ((size.x / cell).floor() as usize + 1).min(MAX_CELLS_PER_SIDE);
-        let rows = ((size.y / cell).floor() as usize + 1).min(MAX_CELLS_PER_SIDE);
+        let cols = ((size.x / cell).floor() as usize + 1).min(max_side);
+        let rows = ((size.y / cell).floor() as usize + 1).min(max_side);
         let mut grid = EdgeGrid {
             origin: min,
             cell,
@@ -53,12 +72,15 @@ impl EdgeGrid {
             rows,
             starts: Vec::new(),
             edges: Vec::new(),
+            firsts: Vec::with_capacity(edges.len()),
         };
         // Count, then fill (a counting sort by cell).
         let mut counts = vec![0u32; cols * rows + 1];
         for (a, b) in edges {
-            grid.cells_of(a.min(*b), a.max(*b))
-                .for_each(cols, |c| counts[c] += 1);
+            let cells = grid.cells_of(a.min(*b), a.max(*b));
+            cells.for_each(cols, |c| counts[c] += 1);
+            grid.firsts
+                .push(((cells.r0 as u32) << 16) | cells.c0 as u32);
         }
         let mut total = 0;
         for c in counts.iter_mut() {

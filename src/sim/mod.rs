@@ -5,7 +5,7 @@
 //! `edge_grid`).
 
 pub mod crowd;
-mod edge_grid;
+pub mod edge_grid;
 pub mod locomotion;
 pub mod motion;
 pub mod neighbors;

@@ -60,9 +60,17 @@ impl PartialEq for Obstacles {
 }
 
 /// Up to this many edges, queries scan them all.
-const SCAN_EDGES: usize = 64;
+pub const SCAN_EDGES: usize = 64;
 
 impl Obstacles {
+    /// The edges `(point, next point)`, by first vertex.
+    pub fn edges(&self) -> Vec<(Vec2, Vec2)> {
+        self.vertices
+            .iter()
+            .map(|v| (v.point, self.vertices[v.next].point))
+            .collect()
+    }
+
     /// Calls `visit` with the edges (by first vertex) that `query` finds in the grid, or with
     /// every edge where there is no grid, in order.
     fn candidates(
@@ -71,14 +79,7 @@ impl Obstacles {
         mut visit: impl FnMut(usize) -> bool,
     ) -> bool {
         let grid = self.grid.get_or_init(|| {
-            (self.vertices.len() > SCAN_EDGES).then(|| {
-                let edges: Vec<(Vec2, Vec2)> = self
-                    .vertices
-                    .iter()
-                    .map(|v| (v.point, self.vertices[v.next].point))
-                    .collect();
-                EdgeGrid::build(&edges)
-            })
+            (self.vertices.len() > SCAN_EDGES).then(|| EdgeGrid::build(&self.edges()))
         });
         match grid {
             None => (0..self.vertices.len()).all(visit),
