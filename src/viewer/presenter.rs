@@ -7,7 +7,7 @@ use ash::vk;
 use crate::vk::barrier::{self, ImageUse, Scope};
 use crate::vk::frame::{Frames, Idle};
 use crate::vk::swapchain::Swapchain;
-use crate::vk::{GpuContext, GpuError, Owned, Surface};
+use crate::vk::{GpuContext, GpuError, Owned, Surface, VkContext};
 
 /// What became of a frame.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -52,7 +52,7 @@ impl Presenter {
     /// Makes the swapchain again for a window of `width` x `height`, once no frame is in
     /// flight (the old swapchain and its semaphores go then).
     pub fn rebuild(&mut self, ctx: &GpuContext, width: u32, height: u32) -> Result<(), GpuError> {
-        self.frames.idle(ctx)?;
+        self.settle(ctx)?;
         let swapchain = Swapchain::new(ctx, &self.surface, width, height, self.swapchain.as_ref())?;
         self.rendered = (0..swapchain.images.len())
             .map(|i| {
@@ -96,6 +96,15 @@ impl Presenter {
             true => Presented::Shown(slot),
             false => Presented::Stale(slot),
         })
+    }
+
+    /// Waits until no frame is in flight and presentation has waited on every `rendered`
+    /// semaphore: no fence says when a present has, so the queue must be idle before the
+    /// semaphores (or the swapchain) go.
+    pub fn settle(&mut self, ctx: &GpuContext) -> Result<(), GpuError> {
+        self.frames.idle(ctx)?;
+        // SAFETY: the queue belongs to this device; nothing else submits to it meanwhile.
+        unsafe { ctx.device.queue_wait_idle(ctx.queue) }.context("vkQueueWaitIdle")
     }
 
     /// Waits for the last frame drawn in frame slot `slot`, to read its timestamps.

@@ -554,15 +554,17 @@ impl Session {
         let Session {
             draw,
             animated,
-            presenter,
+            mut presenter,
             ctx,
             mut report,
             window,
             ..
         } = self;
+        let settled = presenter.settle(&ctx);
         drop((draw, animated, presenter));
         report.validation_errors = ctx.close();
         drop(window);
+        settled?;
         shot.map(|_| report)
     }
 }
