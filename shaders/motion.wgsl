@@ -73,8 +73,6 @@ const MAX_CHAIN: u32 = 256u;
 const REACH_MARGIN: f32 = 1e-2;
 // The farthest a held foot stays from the clips' foot (MAX_HOLD in src/sim/motion.rs).
 const MAX_HOLD: f32 = 0.2;
-// The slowest desired speed a body turns to face, m/s (sim::motion::MIN_TURN_SPEED).
-const MIN_TURN_SPEED: f32 = 0.02;
 
 // As f32::rem_euclid for a positive divisor.
 fn rem_euclid(a: f32, b: f32) -> f32 {
@@ -295,8 +293,7 @@ fn step(@builtin(global_invocation_id) id: vec3<u32>) {
     let dv = clamp(wanted - s.speed, -params.acceleration * dt, params.acceleration * dt);
     let speed = max(s.speed + dv, 0.0);
     var heading = s.heading;
-    // MotionState::step: no turning to face a drift slower than MIN_TURN_SPEED.
-    if length(want_velocity) >= MIN_TURN_SPEED {
+    if length(want_velocity) > 1e-6 {
         let aim = atan2(want_velocity.x, want_velocity.y);
         let turn = wrap_angle(aim - heading);
         let max_turn = params.turn_rate * dt;

@@ -593,25 +593,3 @@ fn blending_and_foot_locking_add_no_jump() {
         assert!(cm[0] <= cm[1] + 1.0, "{args:?}: {line}");
     }
 }
-
-#[test]
-fn a_standing_body_does_not_turn_to_face_a_drift() {
-    // A standing agent's velocity is ORCA's answer to a symmetry-breaking perturbation of
-    // 1e-4 m/s in a new direction each step: the body keeps facing where it faced. Asked to
-    // walk, it turns at its turn rate.
-    use crowd::sim::motion::{MotionLimits, MotionState, MIN_TURN_SPEED};
-    let (_, gait) = humanoid_gait();
-    let limits = MotionLimits::default();
-    let dt = 1.0 / 30.0;
-    let mut rng = common::Rng(3);
-    let mut state = MotionState::at(glam::Vec2::ZERO, 0.3);
-    for _ in 0..300 {
-        let angle = rng.unit() * std::f32::consts::TAU;
-        let drift = glam::Vec2::from_angle(angle) * (rng.unit() * MIN_TURN_SPEED * 0.99);
-        state = state.step(drift, &gait, &limits, dt);
-    }
-    assert_eq!(state.heading, 0.3);
-    let turned = state.step(glam::Vec2::new(1.0, 0.0), &gait, &limits, dt);
-    let rate = (turned.heading - 0.3) / dt;
-    assert!((rate - limits.turn_rate).abs() < 1e-3, "{rate} rad/s");
-}

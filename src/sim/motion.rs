@@ -75,9 +75,7 @@ impl MotionState {
         let dv = (wanted - self.speed).clamp(-limits.acceleration * dt, limits.acceleration * dt);
         let speed = (self.speed + dv).max(0.0);
         let mut heading = self.heading;
-        // A body does not turn to face a drift it will not walk at (a standing agent's
-        // symmetry-breaking perturbation would spin it in place at the full turn rate).
-        if desired.length() >= MIN_TURN_SPEED {
+        if desired.length() > 1e-6 {
             let target = desired.x.atan2(desired.y);
             let turn = wrap_angle(target - heading);
             let max_turn = limits.turn_rate * dt;
@@ -181,8 +179,6 @@ fn wrap_angle(a: f32) -> f32 {
 
 /// The farthest a held foot stays from where the clips put it, metres.
 pub const MAX_HOLD: f32 = 0.2;
-/// The slowest desired speed a body turns to face, m/s.
-pub const MIN_TURN_SPEED: f32 = 0.02;
 
 /// Scratch space for [`pose_unlocked`]: one local pose per layer and one blended, and world
 /// matrices for [`MotionState::lock_feet`].
