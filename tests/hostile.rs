@@ -1445,6 +1445,18 @@ fn options_that_would_be_ignored_or_clash_are_refused() {
             "from 1 to 4000000",
         ),
         (
+            &["gait", "--gait", gait, "--clips", "walk"][..],
+            "cannot be used with '--clips",
+        ),
+        (
+            &["render", "--scenario", "plaza", "--clips", "walk"][..],
+            "cannot be used with '--clips",
+        ),
+        (
+            &["render", "--scenario", "plaza", "--speeds", "wave"][..],
+            "cannot be used with '--speeds",
+        ),
+        (
             &["bench", "--scenario", "circle", "--agents", "10000000"][..],
             "from 1 to 4000000",
         ),

@@ -206,9 +206,9 @@ impl SpeedArgs {
 #[derive(clap::Args, Clone)]
 pub struct ScenarioArgs {
     /// A scenario (a shipped name such as plaza, or a file): agents with goals avoiding each
-    /// other and the obstacles (ORCA, stepped on the CPU as it goes), their bodies on the gait
-    /// (--gait, or the scenario's). Takes the place of --speeds and --clips.
-    #[arg(long, value_parser = values::name_or_path)]
+    /// other and the obstacles (ORCA), their bodies on the gait (--gait, or the scenario's).
+    /// Takes the place of --speeds and --clips.
+    #[arg(long, value_parser = values::name_or_path, conflicts_with_all = ["clips", "clip", "speeds"])]
     pub scenario: Option<String>,
     /// Agents in the scenario (its groups scaled in proportion).
     #[arg(long, requires = "scenario", allow_hyphen_values = true, value_parser = values::whole::<usize>(1, asset::scenario::MAX_AGENTS as u64, "agents"))]

@@ -25,7 +25,7 @@ const BAND: f32 = 0.5;
 #[derive(clap::Args)]
 pub struct GaitArgs {
     /// The gait file (default: the shipped humanoid's idle, walk and run).
-    #[arg(long, default_value = asset::SHIPPED_GAIT, value_parser = values::path)]
+    #[arg(long, default_value = asset::SHIPPED_GAIT, value_parser = values::path, conflicts_with = "clips")]
     pub gait: PathBuf,
     /// Or the gait's clips, comma-separated (shipped names or files), each at its ground
     /// speed, e.g. idle,walk,run.
