@@ -59,6 +59,18 @@ fn bad_scenario_files_name_the_file_the_line_and_what_to_fix() {
             &["clockwise", "anticlockwise"],
         ),
         (
+            format!(r#"<scenario dt="0.1" seconds="10">{GROUP}<measure area="0 0, 0 1, 1 0"/></scenario>"#),
+            &["bad.scenario.xml:1:", "the area goes clockwise"],
+        ),
+        (
+            format!(r#"<scenario dt="0.1" seconds="10">{GROUP}<measure line="0 0, 1 0, 2 0"/></scenario>"#),
+            &["a line is 2 different points, not 3"],
+        ),
+        (
+            format!(r#"<scenario dt="0.1" seconds="10">{GROUP}<measure name="m"/></scenario>"#),
+            &["either area=", "or line="],
+        ),
+        (
             format!(r#"<scenario dt="0.1" seconds="10">{GROUP}<obstacle points="4 -1, 6 -1, 6 1, 4 1"/></scenario>"#),
             &["bad.scenario.xml", "group 1", "inside or against an obstacle"],
         ),
@@ -302,4 +314,119 @@ fn the_gpu_backend_runs_a_long_scenario_to_its_end() {
         "{}",
         outcome.stdout
     );
+}
+
+/// A trajectory file of `crowd simulate --trajectories`: its frame rate, and per frame the
+/// agents' (x, y) in order.
+fn read_trajectories(path: &std::path::Path) -> (f64, Vec<Vec<(f32, f32)>>) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let rate = text
+        .lines()
+        .find_map(|l| l.strip_prefix("# framerate: ")?.strip_suffix(" fps"))
+        .expect("a frame rate in the header")
+        .parse()
+        .unwrap();
+    let mut frames: Vec<Vec<(f32, f32)>> = Vec::new();
+    for line in text.lines().filter(|l| !l.starts_with('#')) {
+        let v: Vec<&str> = line.split_whitespace().collect();
+        let (id, frame): (usize, usize) = (v[0].parse().unwrap(), v[1].parse().unwrap());
+        if frames.len() == frame {
+            frames.push(Vec::new());
+        }
+        assert_eq!(
+            (frames.len() - 1, frames[frame].len()),
+            (frame, id),
+            "{line}"
+        );
+        frames[frame].push((v[2].parse().unwrap(), v[3].parse().unwrap()));
+        assert_eq!(v[4], "0");
+    }
+    (rate, frames)
+}
+
+#[test]
+fn measures_agree_with_the_trajectories_on_both_backends() {
+    // The area from x -2 to 2 across the 5 m corridor, the line at x = 0, as the scenario
+    // file has them; density and flow worked out here from the trajectories alone.
+    let dir = common::temp_dir("measures");
+    let scenario = common::repo_path("tests/data/measured-corridor.scenario.xml");
+    for backend in ["cpu", "gpu"] {
+        let outcome = common::run_crowd(
+            &dir,
+            &[
+                "simulate",
+                scenario.to_str().unwrap(),
+                "--backend",
+                backend,
+                "--validation",
+                "--trajectories",
+                "t.txt",
+                "--metrics",
+                "m.json",
+                "--measurements",
+                "m.csv",
+            ],
+        );
+        assert_eq!(outcome.code, 0, "{}", outcome.stderr);
+        let (rate, frames) = read_trajectories(&dir.join("t.txt"));
+        assert!((rate - 30.0).abs() < 1e-3, "{rate}");
+        assert_eq!(frames.len(), 1201, "{backend}: the start and 1200 steps");
+        let inside = frames[1..]
+            .iter()
+            .flatten()
+            .filter(|(x, y)| x.abs() < 2.0 && y.abs() < 2.5)
+            .count();
+        let density = inside as f64 / (1200.0 * 20.0);
+        let crossed = (1..frames.len())
+            .map(|f| {
+                frames[f]
+                    .iter()
+                    .zip(&frames[f - 1])
+                    .filter(|(now, before)| before.0 < 0.0 && now.0 >= 0.0)
+                    .count()
+            })
+            .sum::<usize>();
+        let m: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(dir.join("m.json")).unwrap()).unwrap();
+        let (area, line) = (&m["measures"][0], &m["measures"][1]);
+        assert_eq!(
+            (area["name"].as_str(), line["name"].as_str()),
+            (Some("middle"), Some("gate"))
+        );
+        let ours = area["density"].as_f64().unwrap();
+        assert!(
+            (ours - density).abs() < 1e-9,
+            "{backend}: {ours} against {density}"
+        );
+        assert!(
+            density > 0.1,
+            "{backend}: the block passes through the area: {density}"
+        );
+        assert_eq!(line["left"], crossed, "{backend}");
+        assert_eq!(
+            (crossed, line["right"].as_u64()),
+            (56, Some(0)),
+            "{backend}"
+        );
+        let flow = line["flow"].as_f64().unwrap();
+        assert!(
+            (flow - 56.0 / (1200.0 / rate)).abs() < 1e-3,
+            "{backend}: {flow}"
+        );
+        let speed = area["speed"].as_f64().unwrap();
+        assert!((1.0..1.6).contains(&speed), "{backend}: {speed} m/s");
+        // A row a second, whose crossings add up to the run's.
+        let csv = std::fs::read_to_string(dir.join("m.csv")).unwrap();
+        let rows: Vec<&str> = csv.lines().collect();
+        assert_eq!(
+            rows[0],
+            "time,middle density,middle speed,gate crossings,gate flow"
+        );
+        assert_eq!(rows.len(), 41, "{backend}: a header and 40 seconds");
+        let total: u64 = rows[1..]
+            .iter()
+            .map(|r| r.split(',').nth(3).unwrap().parse::<u64>().unwrap())
+            .sum();
+        assert_eq!(total, 56, "{backend}");
+    }
 }

@@ -23,6 +23,7 @@ use glam::Vec2;
 use super::dom::{Attr, Document, Element};
 use super::files;
 use crate::error::{short, Error, Result};
+use crate::sim::measure::{polygon_area, Measure};
 use crate::sim::scenario::{Avoidance, Goals, Group, Placement, Scenario, MAX_SECONDS, MAX_STEPS};
 
 /// The most agents a scenario file may ask for.
@@ -43,11 +44,13 @@ pub fn check_steps(seconds: f32, dt: f32) -> std::result::Result<(), String> {
     Ok(())
 }
 
-/// A scenario and the gait its bodies walk with, if it names one.
+/// A scenario, the gait its bodies walk with if it names one, and where its runs are
+/// measured.
 #[derive(Debug, Clone)]
 pub struct ScenarioFile {
     pub scenario: Scenario,
     pub gait: Option<PathBuf>,
+    pub measures: Vec<Measure>,
 }
 
 pub fn load(path: &Path) -> Result<ScenarioFile> {
@@ -85,6 +88,7 @@ pub fn parse(text: &str, path: &Path) -> Result<ScenarioFile> {
     };
     let mut groups = Vec::new();
     let mut obstacles = Vec::new();
+    let mut measures = Vec::new();
     let mut agents = 0usize;
     for el in &root.children {
         match el.name.as_str() {
@@ -158,11 +162,20 @@ pub fn parse(text: &str, path: &Path) -> Result<ScenarioFile> {
                 }
                 obstacles.push(points);
             }
+            "measure" => {
+                if measures.len() == MAX_MEASURES {
+                    return Err(doc.error(
+                        el.pos,
+                        format!("a scenario has at most {MAX_MEASURES} <measure>s"),
+                    ));
+                }
+                measures.push(parse_measure(&doc, el, measures.len())?);
+            }
             other => {
                 return Err(doc.error(
                     el.pos,
                     format!(
-                        "unknown element <{}> in <scenario>; expected <avoidance>, <group>, <obstacle> or <wall>",
+                        "unknown element <{}> in <scenario>; expected <avoidance>, <group>, <obstacle>, <wall> or <measure>",
                         short(other)
                     ),
                 ))
@@ -194,7 +207,56 @@ pub fn parse(text: &str, path: &Path) -> Result<ScenarioFile> {
             obstacles,
         },
         gait,
+        measures,
     })
+}
+
+/// The most measures a scenario may have.
+pub const MAX_MEASURES: usize = 64;
+
+/// `<measure area="x z, x z, x z, ..."/>` (a polygon, anticlockwise) or `<measure line="x z,
+/// x z"/>`, with an optional `name`.
+fn parse_measure(doc: &Document, el: &Element, index: usize) -> Result<Measure> {
+    el.check_attrs(doc, &["name", "area", "line"])?;
+    let name = el
+        .attr("name")
+        .map_or_else(|| format!("measure {}", index + 1), |a| a.value.clone());
+    match (el.attr("area"), el.attr("line")) {
+        (Some(a), None) => {
+            let polygon = points(doc, a)?;
+            if polygon.len() < 3 {
+                return Err(doc.error(
+                    a.pos,
+                    format!("an area needs at least 3 points, found {}", polygon.len()),
+                ));
+            }
+            if polygon_area(&polygon) <= 0.0 {
+                return Err(doc.error(
+                    a.pos,
+                    "the area goes clockwise (or has no area): list its points anticlockwise, x to the right and z up",
+                ));
+            }
+            Ok(Measure::Area { name, polygon })
+        }
+        (None, Some(a)) => match points(doc, a)?[..] {
+            [from, to] if from != to => Ok(Measure::Line { name, from, to }),
+            ref other => Err(doc.error(
+                a.pos,
+                format!(
+                    "a line is 2 different points, not {}",
+                    if other.len() == 2 {
+                        "one point twice".to_string()
+                    } else {
+                        other.len().to_string()
+                    }
+                ),
+            )),
+        },
+        _ => Err(doc.error(
+            el.pos,
+            "a <measure> gives either area=\"x z, x z, x z\" or line=\"x z, x z\"",
+        )),
+    }
 }
 
 fn parse_group(doc: &Document, el: &Element) -> Result<Group> {

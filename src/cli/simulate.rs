@@ -11,6 +11,7 @@ use super::values;
 use crowd::asset;
 use crowd::render::simulation::{check_simulation_fits, SimulationPass};
 use crowd::render::MotionPass;
+use crowd::sim::measure::{Measure, MeasureValue, Measurements};
 use crowd::sim::scenario::{Metrics, Simulation};
 use crowd::vk::GpuContext;
 
@@ -40,6 +41,13 @@ pub struct SimulateArgs {
     pub trace: Option<PathBuf>,
     #[arg(long, default_value_t = 10, allow_hyphen_values = true, value_parser = values::whole::<usize>(1, 1_000_000, "steps"))]
     pub trace_every: usize,
+    /// Every step's positions as a trajectory file PedPy reads (`pedpy.load_trajectory_from_txt`:
+    /// `id frame x y z` in metres, the frame rate in its header; crowd's z is PedPy's y).
+    #[arg(long, value_parser = values::path)]
+    pub trajectories: Option<PathBuf>,
+    /// The scenario's <measure> areas and lines second by second, as CSV.
+    #[arg(long, value_parser = values::path)]
+    pub measurements: Option<PathBuf>,
     /// Give the agents bodies on a gait (the scenario's, or --gait) that follow ORCA's
     /// velocities, and measure how fast their planted feet slide.
     #[arg(long)]
@@ -134,9 +142,22 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         None => None,
     };
     let tracing = |step: usize| args.trace.is_some() && step % args.trace_every == 0;
+    if args.measurements.is_some() && file.measures.is_empty() {
+        bail!(
+            "--measurements: {} has no <measure> areas or lines to write",
+            path.display()
+        );
+    }
+    let mut measured = Measurements::new(file.measures.clone(), sim.dt(), &sim.positions);
+    let mut trajectories = match &args.trajectories {
+        Some(path) => Some(Trajectories::create(path, &scenario.name, &sim)?),
+        None => None,
+    };
+    // What is read after every step, which the GPU backend then reads back every step.
+    let every_step = sim.bodies().is_some() || !measured.is_empty() || trajectories.is_some();
     let stop = |step: usize| -> Result<()> {
         if asset::output::interrupted() {
-            bail!("interrupted at step {step} of {steps}; no metrics or trace were written");
+            bail!("interrupted at step {step} of {steps}; no output was written");
         }
         Ok(())
     };
@@ -147,17 +168,17 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         Some((ctx, pass, bodies)) => {
             // Runs between checks grow from one step, so that a crowd that arrives early does
             // not run on for long.
-            let longest = match (bodies, &args.trace) {
-                (Some(_), _) => 1,
-                (None, Some(_)) => args.trace_every,
-                (None, None) => ARRIVAL_CHECK_EVERY,
+            let longest = match (every_step, &args.trace) {
+                (true, _) => 1,
+                (false, Some(_)) => args.trace_every,
+                (false, None) => ARRIVAL_CHECK_EVERY,
             };
             let mut run = 1;
             let mut step = 0;
             while step < steps {
                 stop(step)?;
                 if tracing(step) {
-                    if bodies.is_none() {
+                    if !every_step {
                         pass.download(ctx, &mut sim, None)?;
                     }
                     record(&sim, step, trace.as_mut())?;
@@ -167,9 +188,13 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
                 run = (2 * run).min(longest);
                 pass.run(ctx, count, bodies.as_ref())?;
                 step += count;
-                if bodies.is_some() {
+                if every_step {
                     pass.download(ctx, &mut sim, bodies.as_ref())?;
                     feet.record(&sim);
+                    measured.record(&sim.positions, &sim.velocities);
+                    if let Some(t) = &mut trajectories {
+                        t.add(&sim)?;
+                    }
                 }
                 if pass.finished(ctx)? {
                     break;
@@ -185,6 +210,10 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
                 }
                 sim.step();
                 feet.record(&sim);
+                measured.record(&sim.positions, &sim.velocities);
+                if let Some(t) = &mut trajectories {
+                    t.add(&sim)?;
+                }
                 if sim.finished() {
                     break;
                 }
@@ -210,6 +239,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         args.bodies,
         &device,
     )?;
+    print_measures(&measured)?;
     if let Some((ctx, pass, bodies)) = gpu {
         drop((pass, bodies));
         check_validation(&ctx)?;
@@ -219,7 +249,9 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
             Backend::Cpu => "cpu",
             Backend::Gpu => "gpu",
         };
-        let text = json(&metrics, ms_per_step, foot_p95, backend, &device);
+        let mut value = json(&metrics, ms_per_step, foot_p95, backend, &device);
+        value["measures"] = measures_json(&measured);
+        let text = value.to_string();
         asset::output::write_file(out, text.as_bytes())?;
         say!("metrics     {}", out.display());
     }
@@ -227,7 +259,119 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         file.commit()?;
         say!("trace       {}", out.display());
     }
+    if let (Some(t), Some(out)) = (trajectories, &args.trajectories) {
+        t.file.commit()?;
+        say!("trajectories {} ({} frames)", out.display(), sim.steps + 1);
+    }
+    if let Some(out) = &args.measurements {
+        asset::output::write_file(out, measures_csv(&measured).as_bytes())?;
+        say!("measurements {}", out.display());
+    }
     Ok(())
+}
+
+/// The trajectory file PedPy reads, frame by frame as the run goes.
+struct Trajectories {
+    file: asset::output::OutputFile,
+}
+
+impl Trajectories {
+    /// The header (frame rate, unit, columns) and the first frame, the agents where they start.
+    fn create(path: &std::path::Path, name: &str, sim: &Simulation) -> Result<Trajectories> {
+        let mut file = asset::output::OutputFile::create(path)?;
+        write!(
+            file,
+            "# crowd simulate {name}: every agent at every step\n# framerate: {} fps\n# x/m y/m z/m (crowd's x and z)\n# id frame x y z\n",
+            1.0 / f64::from(sim.dt())
+        )
+        .map_err(|e| file.error("the trajectories", e))?;
+        let mut t = Trajectories { file };
+        t.add(sim)?;
+        Ok(t)
+    }
+
+    /// The agents' positions at the frame of `sim`'s step count.
+    fn add(&mut self, sim: &Simulation) -> Result<()> {
+        for (i, p) in sim.positions.iter().enumerate() {
+            writeln!(self.file, "{i} {} {} {} 0", sim.steps, p.x, p.y)
+                .map_err(|e| self.file.error("the trajectories", e))?;
+        }
+        Ok(())
+    }
+}
+
+/// A line per measure, over the whole run.
+fn print_measures(measured: &Measurements) -> Result<()> {
+    for (m, value) in measured.measures().iter().zip(measured.totals()) {
+        match (m, value) {
+            (_, MeasureValue::Area { density, speed }) => say!(
+                "measure     {}: {density:.3} per m^2, speed {}",
+                m.name(),
+                speed.map_or("none".to_string(), |v| format!("{v:.3} m/s"))
+            ),
+            (Measure::Line { from, to, .. }, MeasureValue::Line { left, right, flow }) => say!(
+                "measure     {}: {} crossings ({left} to the left, {right} to the right), {flow:.3} per s, {:.3} per m and s",
+                m.name(),
+                left + right,
+                flow / f64::from((*to - *from).length())
+            ),
+            _ => unreachable!("a line's value is a line's"),
+        }
+    }
+    Ok(())
+}
+
+fn measures_json(measured: &Measurements) -> serde_json::Value {
+    let values = measured.measures().iter().zip(measured.totals());
+    serde_json::Value::Array(
+        values
+            .map(|(m, value)| match (m, value) {
+                (_, MeasureValue::Area { density, speed }) => serde_json::json!({
+                    "name": m.name(), "kind": "area", "density": density, "speed": speed,
+                }),
+                (Measure::Line { from, to, .. }, MeasureValue::Line { left, right, flow }) => {
+                    serde_json::json!({
+                        "name": m.name(), "kind": "line", "left": left, "right": right,
+                        "flow": flow, "flow_per_metre": flow / f64::from((*to - *from).length()),
+                    })
+                }
+                _ => unreachable!("a line's value is a line's"),
+            })
+            .collect(),
+    )
+}
+
+/// Second by second: an area's density and speed, a line's crossings and flow.
+fn measures_csv(measured: &Measurements) -> String {
+    use std::fmt::Write as _;
+    let mut s = String::from("time");
+    for m in measured.measures() {
+        let name = m.name().replace([',', '"', '\n'], " ");
+        match m {
+            Measure::Area { .. } => {
+                let _ = write!(s, ",{name} density,{name} speed");
+            }
+            Measure::Line { .. } => {
+                let _ = write!(s, ",{name} crossings,{name} flow");
+            }
+        }
+    }
+    s.push('\n');
+    for second in measured.seconds() {
+        let _ = write!(s, "{}", second.time);
+        for value in &second.values {
+            let _ = match value {
+                MeasureValue::Area { density, speed } => write!(
+                    s,
+                    ",{density},{}",
+                    speed.map_or(String::new(), |v| v.to_string())
+                ),
+                MeasureValue::Line { left, right, flow } => write!(s, ",{},{flow}", left + right),
+            };
+        }
+        s.push('\n');
+    }
+    s
 }
 
 /// Adds the agents' positions and velocities at `step` to the trace, if there is one.
@@ -364,7 +508,7 @@ fn json(
     foot_p95: Option<f32>,
     backend: &str,
     device: &str,
-) -> String {
+) -> serde_json::Value {
     serde_json::json!({
         "agents": m.agents,
         "steps": m.steps,
@@ -383,5 +527,4 @@ fn json(
         "backend": backend,
         "device": device,
     })
-    .to_string()
 }

@@ -2,11 +2,12 @@
 //! imported motion made to loop in place by `locomotion`); bodies whose gait follows a
 //! desired velocity (`motion`, `walkers`); and scenarios, where agents with goals avoid each
 //! other and the obstacles (`scenario`, with `orca`, the `neighbors` grid and the obstacles'
-//! `edge_grid`).
+//! `edge_grid`), measured as experiments measure crowds (`measure`).
 
 pub mod crowd;
 pub mod edge_grid;
 pub mod locomotion;
+pub mod measure;
 pub mod motion;
 pub mod neighbors;
 pub mod orca;
