@@ -654,28 +654,13 @@ fn stale_frames_of_a_longer_render_are_removed() {
 #[test]
 fn an_interrupted_render_leaves_no_partial_file() {
     let dir = temp_dir("interrupt");
-    let child = std::process::Command::new(env!("CARGO_BIN_EXE_crowd"))
-        .args([
+    let stderr = interrupted(
+        &dir,
+        &[
             "render", "--humans", "20", "--frames", "2000", "--size", "96x64", "--out", ".",
-        ])
-        .current_dir(&dir)
-        .stderr(std::process::Stdio::piped())
-        .stdout(std::process::Stdio::null())
-        .spawn()
-        .unwrap();
-    let started = std::time::Instant::now();
-    while !dir.join("frame_0003.png").exists() {
-        assert!(started.elapsed().as_secs() < 60, "no frames after 60 s");
-        std::thread::sleep(std::time::Duration::from_millis(10));
-    }
-    let status = std::process::Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(status.success());
-    let output = child.wait_with_output().unwrap();
-    let stderr = String::from_utf8_lossy(&output.stderr);
-    assert_eq!(output.status.code(), Some(1), "{stderr}");
+        ],
+        || dir.join("frame_0003.png").exists(),
+    );
     assert!(stderr.contains("interrupted after"), "{stderr}");
     let frames = complete_frames(&dir);
     assert!(
@@ -685,6 +670,35 @@ fn an_interrupted_render_leaves_no_partial_file() {
     );
     assert_eq!(frames, (0..frames.len() as u32).collect::<Vec<_>>());
     assert_no_gif_or_partial_file(&dir);
+}
+
+/// Starts `crowd` in `dir`, waits until `ready` holds, interrupts it with SIGINT, checks that
+/// it ended with an error (exit 1) and returns what it said.
+fn interrupted(dir: &Path, args: &[&str], ready: impl Fn() -> bool) -> String {
+    let child = std::process::Command::new(env!("CARGO_BIN_EXE_crowd"))
+        .args(args)
+        .current_dir(dir)
+        .stderr(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let started = std::time::Instant::now();
+    while !ready() {
+        assert!(
+            started.elapsed().as_secs() < 60,
+            "{args:?}: not ready after 60 s"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    let status = std::process::Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let output = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr).into_owned();
+    assert_eq!(output.status.code(), Some(1), "{args:?}: {stderr}");
+    stderr
 }
 
 #[test]
@@ -1300,32 +1314,9 @@ fn bench_charts_a_scenario_and_refuses_outputs_it_cannot_write() {
     );
 }
 
-/// Starts `crowd` in `dir`, waits until `ready` holds, interrupts it with SIGINT and checks
-/// that it ended with an error and left no temporary file.
+/// [`interrupted`], then checks that the run left no file, not even a temporary one.
 fn interrupt(dir: &Path, args: &[&str], ready: impl Fn() -> bool) {
-    let child = std::process::Command::new(env!("CARGO_BIN_EXE_crowd"))
-        .args(args)
-        .current_dir(dir)
-        .stderr(std::process::Stdio::piped())
-        .stdout(std::process::Stdio::null())
-        .spawn()
-        .unwrap();
-    let started = std::time::Instant::now();
-    while !ready() {
-        assert!(
-            started.elapsed().as_secs() < 60,
-            "{args:?}: not ready after 60 s"
-        );
-        std::thread::sleep(std::time::Duration::from_millis(10));
-    }
-    let status = std::process::Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(status.success());
-    let output = child.wait_with_output().unwrap();
-    let stderr = String::from_utf8_lossy(&output.stderr);
-    assert_eq!(output.status.code(), Some(1), "{args:?}: {stderr}");
+    let stderr = interrupted(dir, args, ready);
     assert!(stderr.contains("interrupted"), "{args:?}: {stderr}");
     let left: Vec<String> = std::fs::read_dir(dir)
         .unwrap()
