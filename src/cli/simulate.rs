@@ -75,11 +75,15 @@ pub enum Backend {
 }
 
 pub fn run(args: &SimulateArgs) -> Result<()> {
-    let outputs: Vec<(&str, &std::path::Path)> =
-        [("--metrics", &args.metrics), ("--trace", &args.trace)]
-            .into_iter()
-            .filter_map(|(option, path)| Some((option, path.as_deref()?)))
-            .collect();
+    let outputs: Vec<(&str, &std::path::Path)> = [
+        ("--metrics", &args.metrics),
+        ("--trace", &args.trace),
+        ("--trajectories", &args.trajectories),
+        ("--measurements", &args.measurements),
+    ]
+    .into_iter()
+    .filter_map(|(option, path)| Some((option, path.as_deref()?)))
+    .collect();
     asset::output::check_distinct(&outputs)?;
     for (_, path) in &outputs {
         asset::output::check_output_path(path)?;
@@ -89,6 +93,12 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     }
     let path = asset::scenario_path(&args.scenario);
     let file = asset::scenario::load(&path)?;
+    if args.measurements.is_some() && file.measures.is_empty() {
+        bail!(
+            "--measurements: {} has no <measure> areas or lines to write",
+            path.display()
+        );
+    }
     let scenario = match args.agents {
         Some(n) => file.scenario.with_agents(n),
         None => file.scenario,
@@ -142,12 +152,6 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         None => None,
     };
     let tracing = |step: usize| args.trace.is_some() && step % args.trace_every == 0;
-    if args.measurements.is_some() && file.measures.is_empty() {
-        bail!(
-            "--measurements: {} has no <measure> areas or lines to write",
-            path.display()
-        );
-    }
     let mut measured = Measurements::new(file.measures.clone(), sim.dt(), &sim.positions);
     let mut trajectories = match &args.trajectories {
         Some(path) => Some(Trajectories::create(path, &scenario.name, &sim)?),
