@@ -5,7 +5,7 @@ use clap::{Parser, Subcommand};
 
 mod cli;
 
-use cli::{bench, gait, inspect, poses, render, simulate, values, verify, view};
+use cli::{bench, gait, inspect, poses, render, simulate, study, values, verify, view};
 
 /// Keyframe crowd animation: quaternion slerp and forward kinematics for thousands of humans.
 #[derive(Parser)]
@@ -25,6 +25,7 @@ enum Command {
     Render(render::RenderArgs),
     Gait(gait::GaitArgs),
     Simulate(simulate::SimulateArgs),
+    Study(study::StudyArgs),
 }
 
 fn main() -> ExitCode {
@@ -54,6 +55,7 @@ fn run(command: &Command) -> Result<()> {
         Command::Render(args) => render::run(args),
         Command::Gait(args) => gait::run(args),
         Command::Simulate(args) => simulate::run(args),
+        Command::Study(args) => study::run(args),
     }
 }
 

@@ -430,3 +430,46 @@ fn measures_agree_with_the_trajectories_on_both_backends() {
         assert_eq!(total, 56, "{backend}");
     }
 }
+
+#[test]
+fn the_bottleneck_study_measures_the_flow_through_each_door() {
+    // A 2.5 m door, as wide as the experiments' widest: 150 people out within a minute, at a
+    // flow per metre near the experiments' 1.9 (Seyfried 2009, Kretz 2006, Liddle 2011).
+    let dir = common::temp_dir("study-bottleneck");
+    let outcome = common::run_crowd(
+        &dir,
+        &[
+            "study",
+            "bottleneck",
+            "--widths",
+            "2.5",
+            "--seeds",
+            "1",
+            "--seconds",
+            "60",
+            "--csv",
+            "s.csv",
+            "--plot",
+            "s.png",
+        ],
+    );
+    assert_eq!(outcome.code, 0, "{}", outcome.stderr);
+    let csv = std::fs::read_to_string(dir.join("s.csv")).unwrap();
+    let rows: Vec<&str> = csv.lines().collect();
+    assert_eq!(
+        rows[0],
+        "width_m,seed,agents,out,stuck,first_s,last_s,flow_per_s,flow_per_m_s"
+    );
+    assert_eq!(rows.len(), 2, "{csv}");
+    let v: Vec<&str> = rows[1].split(',').collect();
+    assert_eq!(
+        (v[0], v[1], v[2], v[3]),
+        ("2.5", "1", "150", "150"),
+        "{csv}"
+    );
+    let per_metre: f64 = v[8].parse().unwrap();
+    assert!((1.5..=2.3).contains(&per_metre), "{per_metre} per m and s");
+    assert!(std::fs::read(dir.join("s.png"))
+        .unwrap()
+        .starts_with(b"\x89PNG"));
+}

@@ -31,6 +31,7 @@ pub mod inspect;
 pub mod poses;
 pub mod render;
 pub mod simulate;
+pub mod study;
 pub mod values;
 pub mod verify;
 pub mod view;

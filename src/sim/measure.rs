@@ -63,6 +63,8 @@ pub struct Measurements {
     second_steps: u64,
     steps_per_second: u64,
     seconds: Vec<Second>,
+    /// Per measure, the times of its crossings (lines only), seconds from the start.
+    crossings: Vec<Vec<f32>>,
 }
 
 impl Measurements {
@@ -87,6 +89,7 @@ impl Measurements {
             second_steps: 0,
             steps_per_second: (1.0 / f64::from(dt)).round().max(1.0) as u64,
             seconds: Vec::new(),
+            crossings: vec![Vec::new(); n],
         }
     }
 
@@ -100,6 +103,7 @@ impl Measurements {
 
     /// Takes the state after a step: where every agent is and how fast it goes.
     pub fn record(&mut self, positions: &[Vec2], velocities: &[Vec2]) {
+        let time = ((self.steps + 1) as f64 * f64::from(self.dt)) as f32;
         for (k, m) in self.measures.iter().enumerate() {
             let add = match m {
                 Measure::Area { polygon, .. } => {
@@ -115,10 +119,14 @@ impl Measurements {
                 Measure::Line { from, to, .. } => {
                     let mut sums = Sums::default();
                     for (a, b) in self.previous.iter().zip(positions) {
-                        match crossing(*from, *to, *a, *b) {
+                        let crossed = crossing(*from, *to, *a, *b);
+                        match crossed {
                             Some(true) => sums.count += 1,
                             Some(false) => sums.speed_or_back += 1.0,
                             None => {}
+                        }
+                        if crossed.is_some() {
+                            self.crossings[k].push(time);
                         }
                     }
                     sums
@@ -170,6 +178,11 @@ impl Measurements {
     /// Each measure over the whole run so far.
     pub fn totals(&self) -> Vec<MeasureValue> {
         self.values(&self.total, self.steps)
+    }
+
+    /// When the agents crossed measure `k` (a line), seconds from the start, in order.
+    pub fn crossing_times(&self, k: usize) -> &[f32] {
+        &self.crossings[k]
     }
 
     /// Each completed second of the run.
