@@ -61,8 +61,8 @@ pub enum GpuError {
     },
     #[error(
         "a simulation of {agents} agents needs {needed} {what}, over this device's {limit_name} \
-         of {limit}; the most agents that fit are {max_agents}: run fewer (--agents) or on the CPU \
-         (--backend cpu)"
+         of {limit}; the most agents that fit are {max_agents}: run fewer (--agents), or simulate \
+         it on the CPU (crowd simulate --backend cpu)"
     )]
     SimulationTooLarge {
         agents: usize,
