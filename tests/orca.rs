@@ -328,3 +328,31 @@ fn every_edge_lies_in_the_grid_whatever_its_size() {
         }
     }
 }
+
+#[test]
+fn long_walls_across_a_fine_grid_are_listed_within_a_bound() {
+    use crowd::sim::edge_grid::{max_listed, EdgeGrid};
+    // 50,000 walls across the 200 km the coordinates allow, beside short ones: at about one
+    // cell per edge, each wall would be listed in 50,000 cells (10 GB); the grid coarsens.
+    let mut edges = vec![(Vec2::new(-1e5, -1e5), Vec2::new(1e5, 1e5)); 50_000];
+    edges.extend((0..50_000).map(|k| {
+        let a = Vec2::new(k as f32 - 25_000.0, 0.0);
+        (a, a + Vec2::new(0.5, 0.5))
+    }));
+    let started = std::time::Instant::now();
+    let grid = EdgeGrid::build(&edges);
+    assert!(
+        grid.edges.len() as u64 <= max_listed(edges.len()),
+        "{} listed",
+        grid.edges.len()
+    );
+    let mut found = Vec::new();
+    grid.near(Vec2::new(10.0, 10.0), 1.0, &mut found);
+    assert!(found.contains(&0) && found.contains(&49_999), "{found:?}");
+    println!(
+        "built in {:?}: {} x {} cells",
+        started.elapsed(),
+        grid.cols,
+        grid.rows
+    );
+}

@@ -42,8 +42,25 @@ impl EdgeGrid {
     }
 
     /// The grid over the edges with at most `max_side` cells a side (1: a single cell, a scan
-    /// of every edge).
+    /// of every edge), and fewer where the edges would be listed in more than
+    /// [`max_listed`] cells in all (long edges across a fine grid).
     pub fn with_side(edges: &[(Vec2, Vec2)], max_side: usize) -> EdgeGrid {
+        let mut side = max_side.clamp(1, MAX_CELLS_PER_SIDE);
+        loop {
+            let grid = EdgeGrid::empty(edges, side);
+            let listed: u64 = edges
+                .iter()
+                .map(|(a, b)| grid.cells_of(a.min(*b), a.max(*b)).len())
+                .sum();
+            if listed <= max_listed(edges.len()) || side == 1 {
+                return grid.filled(edges);
+            }
+            side /= 2;
+        }
+    }
+
+    /// The grid's cells over the edges' bounds, with no edge listed yet.
+    fn empty(edges: &[(Vec2, Vec2)], max_side: usize) -> EdgeGrid {
         let (min, max) = edges.iter().fold(
             (Vec2::splat(f32::INFINITY), Vec2::splat(f32::NEG_INFINITY)),
             |(lo, hi), (a, b)| (lo.min(a.min(*b)), hi.max(a.max(*b))),
@@ -53,7 +70,6 @@ impl EdgeGrid {
         } else {
             (min, max)
         };
-        let max_side = max_side.clamp(1, MAX_CELLS_PER_SIDE);
         let size = (max - min).max(Vec2::splat(1e-3));
         let side = max_side as f32;
         // Cells of at least size / (side - 0.5), so that the far corner lies inside the last
@@ -63,23 +79,25 @@ impl EdgeGrid {
             .max(size.x / (side - 0.5))
             .max(size.y / (side - 0.5))
             .max(1e-3);
-        let cols = ((size.x / cell).floor() as usize + 1).min(max_side);
-        let rows = ((size.y / cell).floor() as usize + 1).min(max_side);
-        let mut grid = EdgeGrid {
+        EdgeGrid {
             origin: min,
             cell,
-            cols,
-            rows,
+            cols: ((size.x / cell).floor() as usize + 1).min(max_side),
+            rows: ((size.y / cell).floor() as usize + 1).min(max_side),
             starts: Vec::new(),
             edges: Vec::new(),
             firsts: Vec::with_capacity(edges.len()),
-        };
-        // Count, then fill (a counting sort by cell).
-        let mut counts = vec![0u32; cols * rows + 1];
+        }
+    }
+
+    /// The grid with the edges listed in their cells (a counting sort by cell).
+    fn filled(mut self, edges: &[(Vec2, Vec2)]) -> EdgeGrid {
+        let cols = self.cols;
+        let mut counts = vec![0u32; cols * self.rows + 1];
         for (a, b) in edges {
-            let cells = grid.cells_of(a.min(*b), a.max(*b));
+            let cells = self.cells_of(a.min(*b), a.max(*b));
             cells.for_each(cols, |c| counts[c] += 1);
-            grid.firsts
+            self.firsts
                 .push(((cells.r0 as u32) << 16) | cells.c0 as u32);
         }
         let mut total = 0;
@@ -88,16 +106,16 @@ impl EdgeGrid {
             *c = total;
             total += n;
         }
-        grid.edges = vec![0; total as usize];
+        self.edges = vec![0; total as usize];
         let mut next = counts.clone();
         for (e, (a, b)) in edges.iter().enumerate() {
-            grid.cells_of(a.min(*b), a.max(*b)).for_each(cols, |c| {
-                grid.edges[next[c] as usize] = e as u32;
+            self.cells_of(a.min(*b), a.max(*b)).for_each(cols, |c| {
+                self.edges[next[c] as usize] = e as u32;
                 next[c] += 1;
             });
         }
-        grid.starts = counts;
-        grid
+        self.starts = counts;
+        self
     }
 
     fn column(&self, x: f32) -> i64 {
@@ -158,7 +176,18 @@ impl EdgeGrid {
     }
 }
 
+/// The most entries the cells of a grid over `edges` edges may list: a long wall across a
+/// fine grid is listed in every cell it spans, and enough of them would exhaust memory.
+pub fn max_listed(edges: usize) -> u64 {
+    8 * edges as u64 + (1 << 20)
+}
+
 impl Cells {
+    /// How many cells the range holds.
+    fn len(self) -> u64 {
+        ((self.c1 - self.c0 + 1).max(0) * (self.r1 - self.r0 + 1).max(0)) as u64
+    }
+
     fn for_each(self, cols: usize, mut f: impl FnMut(usize)) {
         for r in self.r0..=self.r1 {
             for c in self.c0..=self.c1 {
