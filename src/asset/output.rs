@@ -95,22 +95,30 @@ pub fn check_output_path(path: &Path) -> Result<()> {
     }
 }
 
-/// Refuses two outputs of one command that name the same file, the later of which would
-/// silently replace the earlier: `outputs` are (option, path) pairs.
-pub fn check_distinct(outputs: &[(&str, &Path)]) -> Result<()> {
+/// Checks a command's outputs before it runs, as (option, path) pairs of the outputs asked for:
+/// each a regular file or a new one ([`check_output_path`]), and no two naming the same file
+/// (the later would silently replace the earlier).
+pub fn check_outputs(outputs: &[(&str, Option<&Path>)]) -> Result<()> {
+    let given: Vec<(&str, &Path)> = outputs
+        .iter()
+        .filter_map(|&(option, path)| Some((option, path?)))
+        .collect();
     let key = |p: &Path| {
         std::fs::canonicalize(p)
             .or_else(|_| std::path::absolute(p))
             .map(|a| a.components().collect::<PathBuf>())
             .unwrap_or_else(|_| p.to_path_buf())
     };
-    for (i, (option, path)) in outputs.iter().enumerate() {
-        if let Some((other, _)) = outputs[..i].iter().find(|(_, p)| key(p) == key(path)) {
+    for (i, (option, path)) in given.iter().enumerate() {
+        if let Some((other, _)) = given[..i].iter().find(|(_, p)| key(p) == key(path)) {
             return Err(Error::in_file(
                 path,
                 format!("{option} and {other} name the same file; give each output its own"),
             ));
         }
+    }
+    for (_, path) in &given {
+        check_output_path(path)?;
     }
     Ok(())
 }

@@ -196,11 +196,10 @@ fn stop_if_interrupted() -> Result<()> {
 
 /// The CSV and the chart: regular files (or new ones), and not the same.
 fn check_outputs(args: &BenchArgs) -> Result<()> {
-    crowd::asset::output::check_distinct(&[("--csv", &args.csv), ("--plot", &args.plot)])?;
-    for path in [&args.csv, &args.plot] {
-        crowd::asset::output::check_output_path(path)?;
-    }
-    Ok(())
+    Ok(crowd::asset::output::check_outputs(&[
+        ("--csv", Some(&args.csv)),
+        ("--plot", Some(&args.plot)),
+    ])?)
 }
 
 fn wall(f: impl FnOnce() -> Result<()>) -> Result<f64> {

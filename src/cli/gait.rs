@@ -104,18 +104,11 @@ struct Frame {
 struct Jump(f32, usize, f32);
 
 pub fn run(args: &GaitArgs) -> Result<()> {
-    let outputs: Vec<(&str, &std::path::Path)> = [
-        ("--json", &args.json),
-        ("--csv", &args.csv),
-        ("--plot", &args.plot),
-    ]
-    .into_iter()
-    .filter_map(|(option, path)| Some((option, path.as_deref()?)))
-    .collect();
-    asset::output::check_distinct(&outputs)?;
-    for (_, path) in &outputs {
-        asset::output::check_output_path(path)?;
-    }
+    asset::output::check_outputs(&[
+        ("--json", args.json.as_deref()),
+        ("--csv", args.csv.as_deref()),
+        ("--plot", args.plot.as_deref()),
+    ])?;
     let frames_asked = 2.0 * f64::from(args.ramp.2) * f64::from(args.fps) + 1.0;
     if frames_asked > MAX_FRAMES {
         bail!(

@@ -75,19 +75,12 @@ pub enum Backend {
 }
 
 pub fn run(args: &SimulateArgs) -> Result<()> {
-    let outputs: Vec<(&str, &std::path::Path)> = [
-        ("--metrics", &args.metrics),
-        ("--trace", &args.trace),
-        ("--trajectories", &args.trajectories),
-        ("--measurements", &args.measurements),
-    ]
-    .into_iter()
-    .filter_map(|(option, path)| Some((option, path.as_deref()?)))
-    .collect();
-    asset::output::check_distinct(&outputs)?;
-    for (_, path) in &outputs {
-        asset::output::check_output_path(path)?;
-    }
+    asset::output::check_outputs(&[
+        ("--metrics", args.metrics.as_deref()),
+        ("--trace", args.trace.as_deref()),
+        ("--trajectories", args.trajectories.as_deref()),
+        ("--measurements", args.measurements.as_deref()),
+    ])?;
     if args.gait.is_some() && !args.bodies {
         bail!("--gait is the gait of the bodies: add --bodies, or drop --gait");
     }

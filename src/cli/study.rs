@@ -89,10 +89,7 @@ impl DoorRun {
 }
 
 fn bottleneck(args: &BottleneckArgs) -> Result<()> {
-    asset::output::check_distinct(&[("--csv", &args.csv), ("--plot", &args.plot)])?;
-    for path in [&args.csv, &args.plot] {
-        asset::output::check_output_path(path)?;
-    }
+    asset::output::check_outputs(&[("--csv", Some(&args.csv)), ("--plot", Some(&args.plot))])?;
     if args.widths.is_empty() || args.seeds.is_empty() {
         bail!("give one or more --widths and --seeds");
     }
