@@ -402,9 +402,7 @@ pub type Series = (&'static str, Vec<(f64, f64)>);
 /// the x and y axes.
 pub fn plot(path: &Path, series: &[Series], title: &str, axes: (&str, &str)) -> Result<()> {
     let fail = |e: String| Error::in_file(path, format!("cannot draw the chart: {e}"));
-    // The chart's text uses a font compiled in, so that it draws the same on every machine.
-    let _ =
-        plotters::style::register_font("sans-serif", FontStyle::Normal, dejavu::sans::regular());
+    super::chart::register_font();
     const SIZE: (u32, u32) = (1100, 700);
     let mut rgb = vec![0u8; (SIZE.0 * SIZE.1 * 3) as usize];
     draw_chart(&mut rgb, SIZE, series, title, axes).map_err(fail)?;
@@ -461,14 +459,7 @@ fn draw_chart(
             .draw_series(points.iter().map(|&p| Circle::new(p, 5, color.filled())))
             .map_err(|e| e.to_string())?;
     }
-    chart
-        .configure_series_labels()
-        .label_font(("sans-serif", 15))
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .position(SeriesLabelPosition::UpperLeft)
-        .draw()
-        .map_err(|e| e.to_string())?;
+    super::chart::legend(&mut chart, 15, SeriesLabelPosition::UpperLeft)?;
     root.present().map_err(|e| e.to_string())
 }
 

@@ -520,8 +520,7 @@ fn draw(
     frames: &[Frame],
     names: &[&str],
 ) -> std::result::Result<(), String> {
-    let _ =
-        plotters::style::register_font("sans-serif", FontStyle::Normal, dejavu::sans::regular());
+    super::chart::register_font();
     let root = BitMapBackend::with_buffer(rgb, size).into_drawing_area();
     root.fill(&WHITE).map_err(|e| e.to_string())?;
     let (top, bottom) = root.split_vertically(size.1 / 2);
@@ -593,12 +592,5 @@ fn line_chart(
                 PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
             });
     }
-    chart
-        .configure_series_labels()
-        .label_font(("sans-serif", 14))
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .position(SeriesLabelPosition::UpperRight)
-        .draw()
-        .map_err(|e| e.to_string())
+    super::chart::legend(&mut chart, 14, SeriesLabelPosition::UpperRight)
 }

@@ -26,6 +26,7 @@ macro_rules! say_raw {
 
 pub mod args;
 pub mod bench;
+pub mod chart;
 pub mod gait;
 pub mod inspect;
 pub mod poses;

@@ -243,8 +243,7 @@ fn chart(path: &Path, runs: &[DoorRun]) -> Result<()> {
 }
 
 fn draw(rgb: &mut [u8], size: (u32, u32), runs: &[DoorRun]) -> std::result::Result<(), String> {
-    let _ =
-        plotters::style::register_font("sans-serif", FontStyle::Normal, dejavu::sans::regular());
+    super::chart::register_font();
     let root = BitMapBackend::with_buffer(rgb, size).into_drawing_area();
     root.fill(&WHITE).map_err(|e| e.to_string())?;
     let per_metre: Vec<(f64, f64)> = runs
@@ -303,13 +302,6 @@ fn draw(rgb: &mut [u8], size: (u32, u32), runs: &[DoorRun]) -> std::result::Resu
     chart
         .draw_series(per_metre.iter().map(|&p| Circle::new(p, 5, color.filled())))
         .map_err(|e| e.to_string())?;
-    chart
-        .configure_series_labels()
-        .label_font(("sans-serif", 15))
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .position(SeriesLabelPosition::LowerRight)
-        .draw()
-        .map_err(|e| e.to_string())?;
+    super::chart::legend(&mut chart, 15, SeriesLabelPosition::LowerRight)?;
     root.present().map_err(|e| e.to_string())
 }
