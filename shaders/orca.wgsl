@@ -14,6 +14,19 @@ const MAX_NEIGHBORS: u32 = 32u;
 const MAX_EDGES: u32 = 32u;
 const MAX_LINES: u32 = 64u;
 const SCAN_THREADS: u32 = 256u;
+const PI: f32 = 3.1415927;
+// sim::density.
+const AHEAD_RADIUS: f32 = 1.5;
+const WEIDMANN_GAMMA: f32 = 1.913;
+const JAM_DENSITY: f32 = 5.4;
+const MOVING: f32 = 0.01;
+const MIN_VISIBLE: f32 = 0.25;
+// sim::scenario.
+const PERSONAL_SPACE_GIVE: f32 = 0.03;
+const TOGETHER: f32 = 1.0;
+const ONCOMING: f32 = 0.1;
+const SAMPLE_RINGS: u32 = 3u;
+const SAMPLE_RAYS: u32 = 6u;
 
 @compute @workgroup_size(64)
 fn clear(@builtin(global_invocation_id) id: vec3<u32>) {
@@ -145,7 +158,7 @@ fn find_neighbours(i: u32, p: vec2<f32>) {
             if j == i {
                 continue;
             }
-            let q = agents.data[j].position - p;
+            let q = way(p, agents.data[j].position);
             let d = dot(q, q);
             if d >= range_sq {
                 continue;
@@ -327,13 +340,22 @@ fn obstacle_lines(position: vec2<f32>, velocity: vec2<f32>, radius: f32) {
     }
 }
 
-// agent_line in src/sim/orca.rs; `radius` has the margin, the other's gets it here.
+// sim::scenario::personal_space.
+fn personal_space(a: f32, b: f32, distance: f32, relative: vec2<f32>) -> f32 {
+    let full = a + b + 2.0 * params.margin;
+    if dot(relative, relative) >= TOGETHER * TOGETHER {
+        return full;
+    }
+    return clamp(distance - PERSONAL_SPACE_GIVE, a + b, full);
+}
+
+// agent_line in src/sim/orca.rs; `radius` and the other's hold what they keep between them.
 fn agent_line(position: vec2<f32>, velocity: vec2<f32>, radius: f32, other: GpuOrcaAgent) {
     let inv_horizon = 1.0 / params.time_horizon;
     let relative_position = other.position - position;
     let relative_velocity = velocity - other.velocity;
     let dist_sq = dot(relative_position, relative_position);
-    let combined_radius = radius + other.radius + params.margin;
+    let combined_radius = radius + other.radius;
     let combined_radius_sq = combined_radius * combined_radius;
     var direction: vec2<f32>;
     var u: vec2<f32>;
@@ -495,6 +517,91 @@ fn linear_program3(obstacle_count: u32, begin: u32, radius: f32, start: vec2<f32
     return result;
 }
 
+// sim::density: Weidmann's speed at `density` per square metre, as a fraction of the free
+// speed.
+fn weidmann(density: f32) -> f32 {
+    if density <= 0.0 {
+        return 1.0;
+    }
+    return clamp(1.0 - exp(-WEIDMANN_GAMMA * (1.0 / density - 1.0 / JAM_DENSITY)), 0.0, 1.0);
+}
+
+// density::sample: point k of the half disc ahead of radius 1, as (forward, left).
+fn ahead_sample(k: u32) -> vec2<f32> {
+    let ring = k / SAMPLE_RAYS;
+    let ray = k % SAMPLE_RAYS;
+    let r = sqrt((f32(ring) + 0.5) / f32(SAMPLE_RINGS));
+    let a = PI * ((f32(ray) + 0.5) / f32(SAMPLE_RAYS) - 0.5);
+    return vec2<f32>(r * cos(a), r * sin(a));
+}
+
+// Whether the way from `position` to `q` crosses none of the edges facing the agent.
+fn in_sight(position: vec2<f32>, q: vec2<f32>) -> bool {
+    for (var e = 0u; e < edge_count; e++) {
+        let v = vertices.data[edge_v[e]];
+        let c = v.point;
+        let d = vertices.data[v.next].point;
+        if left_of(c, d, position) * left_of(c, d, q) < 0.0 && left_of(position, q, c) * left_of(position, q, d) < 0.0 {
+            return false;
+        }
+    }
+    return true;
+}
+
+// Simulation::slowed_by_density with density::density_ahead, over this agent's neighbours
+// and facing edges.
+fn slowed_by_density(i: u32, position: vec2<f32>, preferred: vec2<f32>) -> vec2<f32> {
+    let speed = length(preferred);
+    if speed < MOVING {
+        return preferred;
+    }
+    let forward = preferred / speed;
+    var radius = min(AHEAD_RADIUS, params.cell);
+    let k = min(params.max_neighbors, MAX_NEIGHBORS);
+    if near_count == k && near_count > 0u {
+        radius = min(radius, sqrt(near_d[near_count - 1u]));
+    }
+    var density = 0.0;
+    if radius > 0.0 {
+        let left = vec2<f32>(-forward.y, forward.x);
+        var visible = 0u;
+        for (var s = 0u; s < SAMPLE_RINGS * SAMPLE_RAYS; s++) {
+            let at = ahead_sample(s) * radius;
+            visible += u32(in_sight(position, position + forward * at.x + left * at.y));
+        }
+        let share = max(f32(visible) / f32(SAMPLE_RINGS * SAMPLE_RAYS), MIN_VISIBLE);
+        var count = 0u;
+        for (var n = 0u; n < near_count; n++) {
+            let q = position + way(position, agents.data[near_j[n]].position);
+            if near_d[n] < radius * radius && dot(q - position, forward) > 0.0 && in_sight(position, q) {
+                count += 1u;
+            }
+        }
+        density = f32(count) / (share * 0.5 * PI * radius * radius);
+    }
+    return clamp_length_max(preferred, progress.data[i].speed * weidmann(density));
+}
+
+// Simulation::oncoming: whether a neighbour ahead comes against the preferred velocity.
+fn oncoming(position: vec2<f32>, preferred: vec2<f32>) -> bool {
+    for (var n = 0u; n < near_count; n++) {
+        let other = agents.data[near_j[n]];
+        if dot(way(position, other.position), preferred) > 0.0 && dot(other.velocity, preferred) < -ONCOMING * length(preferred) {
+            return true;
+        }
+    }
+    return false;
+}
+
+// Vec2::clamp_length_max.
+fn clamp_length_max(v: vec2<f32>, max: f32) -> vec2<f32> {
+    let length_sq = dot(v, v);
+    if length_sq > max * max {
+        return max * (v / sqrt(length_sq));
+    }
+    return v;
+}
+
 @compute @workgroup_size(64)
 fn velocities(@builtin(global_invocation_id) id: vec3<u32>) {
     let i = id.x;
@@ -504,19 +611,33 @@ fn velocities(@builtin(global_invocation_id) id: vec3<u32>) {
     let me = agents.data[i];
     let radius = me.radius + params.margin;
     find_neighbours(i, me.position);
+    find_edges(me.position, params.time_horizon_obst * me.max_speed + me.radius);
     var preferred = me.preferred;
-    if near_count > 0u {
-        // Among others, keep a little to the right.
+    if params.pedestrian != 0u {
+        preferred = slowed_by_density(i, me.position, preferred);
+    }
+    var meets = near_count > 0u;
+    if params.keep_right_oncoming != 0u {
+        meets = oncoming(me.position, preferred);
+    }
+    if meets {
+        // Meeting others, keep a little to the right.
         let c = params.keep_right_cos;
         let s = params.keep_right_sin;
         preferred = vec2<f32>(c * preferred.x + s * preferred.y, c * preferred.y - s * preferred.x);
     }
-    find_edges(me.position, params.time_horizon_obst * me.max_speed + me.radius);
     line_count = 0u;
     obstacle_lines(me.position, me.velocity, radius);
     let obstacle_count = line_count;
     for (var n = 0u; n < near_count; n++) {
-        agent_line(me.position, me.velocity, radius, agents.data[near_j[n]]);
+        var other = agents.data[near_j[n]];
+        other.position = me.position + way(me.position, other.position);
+        if params.pedestrian != 0u {
+            other.radius = personal_space(me.radius, other.radius, sqrt(near_d[n]), me.velocity - other.velocity) - radius;
+        } else {
+            other.radius += params.margin;
+        }
+        agent_line(me.position, me.velocity, radius, other);
     }
     let o = linear_program2(false, line_count, me.max_speed, preferred, false);
     var result = o.result;

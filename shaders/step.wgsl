@@ -10,13 +10,14 @@
 // include: motion_state.wgsl
 // include: sim_state.wgsl
 
-// sim::scenario: SIDESTEP_AFTER, SIDESTEP_FOR, SIDESTEP_PROBE, SLOW, WAYPOINT_REACH, PERTURBATION.
+// sim::scenario (tests/layout.rs compares them).
 const SIDESTEP_AFTER: f32 = 3.0;
 const SIDESTEP_FOR: f32 = 1.0;
 const SIDESTEP_PROBE: f32 = 1.0;
 const SLOW: f32 = 0.1;
 const WAYPOINT_REACH: f32 = 1.0;
 const PERTURBATION: f32 = 1e-4;
+const HEADING_AHEAD: f32 = 100.0;
 const TAU: f32 = 6.2831855;
 
 // sim::scenario::mix.
@@ -176,14 +177,14 @@ fn contacts(@builtin(global_invocation_id) id: vec3<u32>) {
         let end = atomicLoad(&starts.data[b + 1u]);
         for (var at = atomicLoad(&starts.data[b]); at < end; at++) {
             let j = order.data[at];
-            let q = agents.data[j].position;
-            let d = dot(q - p, q - p);
+            let to = way(p, agents.data[j].position);
+            let d = dot(to, to);
             if d >= range_sq || j == i {
                 continue;
             }
             let overlap = radius + agents.data[j].radius - sqrt(d);
             if overlap > 0.0 && d > 0.0 {
-                let away = (p - q) / sqrt(d);
+                let away = -to / sqrt(d);
                 correction += away * (0.5 * overlap);
                 touching += 1u;
                 if j > i {
@@ -326,7 +327,7 @@ fn goals(@builtin(global_invocation_id) id: vec3<u32>) {
     if i >= params.agent_count || finished() {
         return;
     }
-    let position = agents.data[i].position;
+    var position = agents.data[i].position;
     let radius = agents.data[i].radius;
     var p = progress.data[i];
     // The step's contacts, as the last contact pass that ran measured them.
@@ -336,7 +337,15 @@ fn goals(@builtin(global_invocation_id) id: vec3<u32>) {
     p.obstacle_hits += measured.in_obstacle;
     p.leg_path += length(position - p.last);
     p.leg_time += params.dt;
+    // Out of one end of a periodic corridor, into the other.
+    if params.period_length > 0.0 {
+        position.x = wrap_x(position.x);
+        agents.data[i].position = position;
+    }
     let group = groups.data[p.group];
+    if group.kind == HEADING {
+        p.goal = position + group.min * HEADING_AHEAD;
+    }
     // Pushed back behind a wall after passing a waypoint, it heads for that waypoint again.
     if group.kind == WAYPOINTS && p.waypoint > 0u && !sees(position, p.goal) {
         p.waypoint -= 1u;

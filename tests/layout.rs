@@ -386,6 +386,56 @@ fn shared_constants_match_the_rust() {
     }
 }
 
+/// A named constant of a shader module, as f32 (f32 and u32 literals).
+fn constant(module: &naga::Module, file: &str, name: &str) -> f32 {
+    let (_, c) = module
+        .constants
+        .iter()
+        .find(|(_, c)| c.name.as_deref() == Some(name))
+        .unwrap_or_else(|| panic!("no constant {name} in {file}"));
+    match module.global_expressions[c.init] {
+        naga::Expression::Literal(naga::Literal::F32(v)) => v,
+        naga::Expression::Literal(naga::Literal::U32(v)) => v as f32,
+        ref other => panic!("{name} in {file} is not a literal: {other:?}"),
+    }
+}
+
+#[test]
+fn simulation_constants_match_the_rust() {
+    use crowd::sim::{density, scenario};
+    let orca = shader("orca.wgsl");
+    let step = shader("step.wgsl");
+    let in_orca = [
+        ("AHEAD_RADIUS", density::AHEAD_RADIUS),
+        ("WEIDMANN_GAMMA", density::WEIDMANN_GAMMA),
+        ("JAM_DENSITY", density::JAM_DENSITY),
+        ("MOVING", density::MOVING),
+        ("MIN_VISIBLE", density::MIN_VISIBLE),
+        ("SAMPLE_RINGS", density::SAMPLE_RINGS as f32),
+        ("SAMPLE_RAYS", density::SAMPLE_RAYS as f32),
+        ("PERSONAL_SPACE_GIVE", scenario::PERSONAL_SPACE_GIVE),
+        ("TOGETHER", scenario::TOGETHER),
+        ("ONCOMING", scenario::ONCOMING),
+        ("MAX_NEIGHBORS", crowd::sim::orca::MAX_NEIGHBORS as f32),
+        ("MAX_EDGES", crowd::sim::orca::MAX_EDGES as f32),
+    ];
+    for (name, value) in in_orca {
+        assert_eq!(constant(&orca, "orca.wgsl", name), value, "{name}");
+    }
+    let in_step = [
+        ("SIDESTEP_AFTER", scenario::SIDESTEP_AFTER),
+        ("SIDESTEP_FOR", scenario::SIDESTEP_FOR),
+        ("SIDESTEP_PROBE", scenario::SIDESTEP_PROBE),
+        ("SLOW", scenario::SLOW),
+        ("WAYPOINT_REACH", scenario::WAYPOINT_REACH),
+        ("PERTURBATION", scenario::PERTURBATION),
+        ("HEADING_AHEAD", scenario::HEADING_AHEAD),
+    ];
+    for (name, value) in in_step {
+        assert_eq!(constant(&step, "step.wgsl", name), value, "{name}");
+    }
+}
+
 #[test]
 fn simulation_wgsl_matches_the_rust_layout() {
     let module = shader("orca.wgsl");
@@ -408,7 +458,7 @@ fn simulation_wgsl_matches_the_rust_layout() {
                 keep_right_sin,
                 time,
                 step,
-                pad,
+                pedestrian,
                 sidestep_cos,
                 sidestep_sin,
                 grid_x,
@@ -418,7 +468,9 @@ fn simulation_wgsl_matches_the_rust_layout() {
                 grid_rows,
                 grid_edges_at,
                 grid_firsts_at,
-                grid_pad
+                keep_right_oncoming,
+                period_start,
+                period_length
             ]
         );
         assert_layout!(

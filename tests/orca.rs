@@ -21,6 +21,8 @@ fn rvo2_circle(agents: usize) -> Scenario {
             time_horizon: 10.0,
             time_horizon_obst: 10.0,
             margin: MARGIN,
+            model: crowd::sim::scenario::CrowdModel::Orca,
+            keep_right: crowd::sim::scenario::KeepRight::Always,
         },
         groups: vec![Group {
             count: agents,
@@ -37,6 +39,7 @@ fn rvo2_circle(agents: usize) -> Scenario {
             arrive: 1.5,
         }],
         obstacles: Vec::new(),
+        period: None,
     }
 }
 
@@ -51,6 +54,8 @@ fn human(count: usize, placement: Placement, goals: Goals, obstacles: Vec<Vec<Ve
             time_horizon: 3.0,
             time_horizon_obst: 2.0,
             margin: 0.03,
+            model: crowd::sim::scenario::CrowdModel::Orca,
+            keep_right: crowd::sim::scenario::KeepRight::Always,
         },
         groups: vec![Group {
             count,
@@ -63,6 +68,7 @@ fn human(count: usize, placement: Placement, goals: Goals, obstacles: Vec<Vec<Ve
             arrive: 0.3,
         }],
         obstacles,
+        period: None,
     }
 }
 

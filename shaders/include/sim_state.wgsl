@@ -22,7 +22,8 @@ struct SimParams {
     time: f32,
     // The step's number from the start.
     step: u32,
-    pad: u32,
+    // 1 where the CrowdModel is Pedestrian.
+    pedestrian: u32,
     // cos and sin of the sidestep's turn (60 degrees), as the CPU computes them.
     sidestep_cos: f32,
     sidestep_sin: f32,
@@ -35,7 +36,11 @@ struct SimParams {
     grid_rows: u32,
     grid_edges_at: u32,
     grid_firsts_at: u32,
-    grid_pad: u32,
+    // 1 where agents keep right only when meeting someone (KeepRight::Oncoming).
+    keep_right_oncoming: u32,
+    // A periodic corridor along x (sim::neighbors::Period): its start and length, 0 if none.
+    period_start: f32,
+    period_length: f32,
 }
 
 struct GpuOrcaAgent {
@@ -85,7 +90,8 @@ struct GpuProgress {
 }
 
 // A group's goals (sim::scenario::Goals): FINAL_GOAL, WAYPOINTS (first and count in
-// `waypoints`) or WANDER (in min..max, standing with probability `stand`).
+// `waypoints`), WANDER (in min..max, standing with probability `stand`) or HEADING (along
+// the direction in `min`).
 struct GpuGroup {
     kind: u32,
     first: u32,
@@ -144,6 +150,7 @@ struct ContactDispatches {
 const FINAL_GOAL: u32 = 0u;
 const WAYPOINTS: u32 = 1u;
 const WANDER: u32 = 2u;
+const HEADING: u32 = 3u;
 const DONE: u32 = 1u;
 const REACHED_ANY: u32 = 2u;
 
@@ -259,8 +266,48 @@ fn dist_sq_point_segment(a: vec2<f32>, b: vec2<f32>, c: vec2<f32>) -> f32 {
     return dot(q, q);
 }
 
+// Period::columns: whole cells across a periodic corridor, at least a cell wide.
+fn period_columns() -> i32 {
+    return max(i32(floor(params.period_length / params.cell)), 1);
+}
+
+// Period::wrap.
+fn wrap_x(x: f32) -> f32 {
+    let start_to = x - params.period_start;
+    var along = start_to - params.period_length * floor(start_to / params.period_length);
+    if along >= params.period_length {
+        along = 0.0;
+    }
+    return params.period_start + along;
+}
+
+// sim::neighbors::offset: the way from p to q, across a periodic corridor's ends if nearer.
+fn way(p: vec2<f32>, q: vec2<f32>) -> vec2<f32> {
+    var d = q - p;
+    if params.period_length > 0.0 {
+        d.x = d.x - params.period_length * floor(d.x / params.period_length + 0.5);
+    }
+    return d;
+}
+
+// NeighborGrid::cell_at.
 fn cell_of(p: vec2<f32>) -> vec2<i32> {
+    if params.period_length > 0.0 {
+        let columns = period_columns();
+        let width = params.period_length / f32(columns);
+        let c = i32(floor((p.x - params.period_start) / width));
+        return vec2<i32>(((c % columns) + columns) % columns, i32(floor(p.y / params.cell)));
+    }
     return vec2<i32>(i32(floor(p.x / params.cell)), i32(floor(p.y / params.cell)));
+}
+
+// NeighborGrid::beside.
+fn beside(c: vec2<i32>, dx: i32, dy: i32) -> vec2<i32> {
+    if params.period_length > 0.0 {
+        let columns = period_columns();
+        return vec2<i32>((((c.x + dx) % columns) + columns) % columns, c.y + dy);
+    }
+    return c + vec2<i32>(dx, dy);
 }
 
 // bucket_of in src/sim/neighbors.rs.
@@ -281,7 +328,7 @@ fn around(p: vec2<f32>) -> Around {
     let c = cell_of(p);
     for (var dy = -1; dy <= 1; dy++) {
         for (var dx = -1; dx <= 1; dx++) {
-            let b = bucket_of(c + vec2<i32>(dx, dy));
+            let b = bucket_of(beside(c, dx, dy));
             var seen = false;
             for (var s = 0u; s < out.count; s++) {
                 seen = seen || out.buckets[s] == b;

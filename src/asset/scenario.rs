@@ -24,7 +24,10 @@ use super::dom::{Attr, Document, Element};
 use super::files;
 use crate::error::{short, Error, Result};
 use crate::sim::measure::{polygon_area, Measure};
-use crate::sim::scenario::{Avoidance, Goals, Group, Placement, Scenario, MAX_SECONDS, MAX_STEPS};
+use crate::sim::neighbors::Period;
+use crate::sim::scenario::{
+    Avoidance, CrowdModel, Goals, Group, KeepRight, Placement, Scenario, MAX_SECONDS, MAX_STEPS,
+};
 
 /// The most agents a scenario file may ask for.
 pub const MAX_AGENTS: usize = 4_000_000;
@@ -85,10 +88,13 @@ pub fn parse(text: &str, path: &Path) -> Result<ScenarioFile> {
         time_horizon: 3.0,
         time_horizon_obst: 2.0,
         margin: 0.03,
+        model: CrowdModel::Orca,
+        keep_right: KeepRight::Always,
     };
     let mut groups = Vec::new();
     let mut obstacles = Vec::new();
     let mut measures = Vec::new();
+    let mut period = None;
     let mut agents = 0usize;
     for el in &root.children {
         match el.name.as_str() {
@@ -101,6 +107,8 @@ pub fn parse(text: &str, path: &Path) -> Result<ScenarioFile> {
                         "time-horizon",
                         "time-horizon-obst",
                         "margin",
+                        "model",
+                        "keep-right",
                     ],
                 )?;
                 if let Some(a) = el.attr("neighbor-dist") {
@@ -118,6 +126,36 @@ pub fn parse(text: &str, path: &Path) -> Result<ScenarioFile> {
                 }
                 if let Some(a) = el.attr("margin") {
                     avoidance.margin = within(&doc, a, 0.0, 10.0)?;
+                }
+                if let Some(a) = el.attr("model") {
+                    avoidance.model = match a.value.as_str() {
+                        "orca" => CrowdModel::Orca,
+                        "pedestrian" => CrowdModel::Pedestrian,
+                        other => {
+                            return Err(doc.error(
+                                a.pos,
+                                format!(
+                                    "model '{}': expected 'orca' (RVO2's agents, each at its preferred speed) or 'pedestrian' (slowed by the density ahead)",
+                                    short(other)
+                                ),
+                            ))
+                        }
+                    };
+                }
+                if let Some(a) = el.attr("keep-right") {
+                    avoidance.keep_right = match a.value.as_str() {
+                        "always" => KeepRight::Always,
+                        "oncoming" => KeepRight::Oncoming,
+                        other => {
+                            return Err(doc.error(
+                                a.pos,
+                                format!(
+                                    "keep-right '{}': expected 'always' (among any neighbours) or 'oncoming' (meeting someone)",
+                                    short(other)
+                                ),
+                            ))
+                        }
+                    };
                 }
             }
             "group" => {
@@ -162,6 +200,27 @@ pub fn parse(text: &str, path: &Path) -> Result<ScenarioFile> {
                 }
                 obstacles.push(points);
             }
+            "periodic" => {
+                el.check_attrs(&doc, &["x"])?;
+                if period.is_some() {
+                    return Err(doc.error(el.pos, "a scenario has one <periodic>; this is a second"));
+                }
+                let a = el.required(&doc, "x")?;
+                let ends = point(&doc, a)?;
+                if ends.y <= ends.x || ends.y - ends.x > 1e5 {
+                    return Err(doc.error(
+                        a.pos,
+                        "x=\"start end\": the end must lie beyond the start, at most 100 km on",
+                    ));
+                }
+                period = Some((
+                    Period {
+                        start: ends.x,
+                        length: ends.y - ends.x,
+                    },
+                    a.pos,
+                ));
+            }
             "measure" => {
                 if measures.len() == MAX_MEASURES {
                     return Err(doc.error(
@@ -175,7 +234,7 @@ pub fn parse(text: &str, path: &Path) -> Result<ScenarioFile> {
                 return Err(doc.error(
                     el.pos,
                     format!(
-                        "unknown element <{}> in <scenario>; expected <avoidance>, <group>, <obstacle>, <wall> or <measure>",
+                        "unknown element <{}> in <scenario>; expected <avoidance>, <group>, <obstacle>, <wall>, <periodic> or <measure>",
                         short(other)
                     ),
                 ))
@@ -184,6 +243,24 @@ pub fn parse(text: &str, path: &Path) -> Result<ScenarioFile> {
     }
     if groups.is_empty() {
         return Err(doc.error(root.pos, "the scenario has no <group> of agents"));
+    }
+    if let Some((period, pos)) = period {
+        // Three cells of the neighbour grid fit along it, so that no agent meets another
+        // twice, once each way round.
+        let reach = groups
+            .iter()
+            .map(|g| 2.0 * g.radius)
+            .fold(avoidance.neighbor_dist, f32::max);
+        if period.length < 3.0 * reach {
+            return Err(doc.error(
+                pos,
+                format!(
+                    "the period is {} m long; it must be at least 3 times the neighbour distance ({} m): make it longer or the neighbour distance shorter",
+                    period.length,
+                    3.0 * reach
+                ),
+            ));
+        }
     }
     let name = root.attr("name").map_or_else(
         || {
@@ -205,6 +282,7 @@ pub fn parse(text: &str, path: &Path) -> Result<ScenarioFile> {
             avoidance,
             groups,
             obstacles,
+            period: period.map(|(p, _)| p),
         },
         gait,
         measures,
@@ -321,8 +399,11 @@ fn parse_group(doc: &Document, el: &Element) -> Result<Group> {
             Ok(())
         };
         match child.name.as_str() {
-            "circle" | "rectangle" | "rings" | "random" => {
-                set_once(placement.is_some(), "start (<circle>, <rectangle>, <rings> or <random>)")?;
+            "circle" | "rectangle" | "hexagonal" | "rings" | "random" => {
+                set_once(
+                    placement.is_some(),
+                    "start (<circle>, <rectangle>, <hexagonal>, <rings> or <random>)",
+                )?;
                 placement = Some(match child.name.as_str() {
                     "circle" => {
                         child.check_attrs(doc, &["center", "radius"])?;
@@ -347,18 +428,18 @@ fn parse_group(doc: &Document, el: &Element) -> Result<Group> {
                                 "'max' must lie beyond 'min' in x and in z",
                             ));
                         }
-                        if kind == "rectangle" {
-                            Placement::Rectangle { min, max }
-                        } else {
-                            Placement::Random { min, max }
+                        match kind {
+                            "rectangle" => Placement::Rectangle { min, max },
+                            "hexagonal" => Placement::Hexagonal { min, max },
+                            _ => Placement::Random { min, max },
                         }
                     }
                 });
             }
-            "antipode" | "goal" | "shift" | "waypoints" | "wander" => {
+            "antipode" | "goal" | "shift" | "waypoints" | "wander" | "heading" => {
                 set_once(
                     goals.is_some(),
-                    "goal (<antipode>, <goal>, <shift>, <waypoints> or <wander>)",
+                    "goal (<antipode>, <goal>, <shift>, <waypoints>, <wander> or <heading>)",
                 )?;
                 goals = Some(match child.name.as_str() {
                     "antipode" => {
@@ -372,6 +453,15 @@ fn parse_group(doc: &Document, el: &Element) -> Result<Group> {
                     "shift" => {
                         child.check_attrs(doc, &["by"])?;
                         Goals::Shift(p("by")?)
+                    }
+                    "heading" => {
+                        child.check_attrs(doc, &["direction"])?;
+                        let a = child.required(doc, "direction")?;
+                        let direction = point(doc, a)?;
+                        if direction.length() < 1e-6 {
+                            return Err(doc.error(a.pos, "the direction has no length"));
+                        }
+                        Goals::Heading(direction.normalize())
                     }
                     "waypoints" => {
                         child.check_attrs(doc, &["points"])?;
@@ -408,7 +498,7 @@ fn parse_group(doc: &Document, el: &Element) -> Result<Group> {
                 return Err(doc.error(
                     child.pos,
                     format!(
-                        "unknown element <{}> in <group>; expected a start (<circle>, <rectangle>, <rings>, <random>) and a goal (<antipode>, <goal>, <shift>, <waypoints>, <wander>)",
+                        "unknown element <{}> in <group>; expected a start (<circle>, <rectangle>, <hexagonal>, <rings>, <random>) and a goal (<antipode>, <goal>, <shift>, <waypoints>, <wander>, <heading>)",
                         short(other)
                     ),
                 ))
@@ -418,7 +508,7 @@ fn parse_group(doc: &Document, el: &Element) -> Result<Group> {
     let placement = placement.ok_or_else(|| {
         doc.error(
             el.pos,
-            "the <group> needs a start: <circle>, <rectangle>, <rings> or <random>",
+            "the <group> needs a start: <circle>, <rectangle>, <hexagonal>, <rings> or <random>",
         )
     })?;
     let goals = goals.ok_or_else(|| {

@@ -152,6 +152,10 @@ fn print_scenario(path: &Path, file: &asset::scenario::ScenarioFile) -> Result<(
                 "in rows from ({}, {}) to ({}, {})",
                 min.x, min.y, max.x, max.y
             ),
+            Placement::Hexagonal { min, max } => format!(
+                "packed hexagonally from ({}, {}) to ({}, {})",
+                min.x, min.y, max.x, max.y
+            ),
             Placement::Rings { center, spacing } => format!(
                 "on rings {spacing} m apart about ({}, {})",
                 center.x, center.y
@@ -168,6 +172,7 @@ fn print_scenario(path: &Path, file: &asset::scenario::ScenarioFile) -> Result<(
             Goals::Point(p) => format!("to ({}, {})", p.x, p.y),
             Goals::Shift(by) => format!("each by ({}, {})", by.x, by.y),
             Goals::Waypoints(points) => format!("through {} waypoints", points.len()),
+            Goals::Heading(d) => format!("along ({:.2}, {:.2}) for ever", d.x, d.y),
             Goals::Wander {
                 min, max, stand, ..
             } => format!(
@@ -194,6 +199,21 @@ fn print_scenario(path: &Path, file: &asset::scenario::ScenarioFile) -> Result<(
         s.obstacles.len() - walls,
         s.obstacles.iter().map(Vec::len).sum::<usize>()
     );
+    if let Some(p) = s.period {
+        say!(
+            "periodic    along x from {} to {} m: agents leaving one end enter the other",
+            p.start,
+            p.start + p.length
+        );
+    }
+    if s.avoidance.model == crowd::sim::scenario::CrowdModel::Pedestrian {
+        say!(
+            "model       pedestrians: slowed by the density ahead (Weidmann's fundamental diagram)"
+        );
+    }
+    if s.avoidance.keep_right == crowd::sim::scenario::KeepRight::Oncoming {
+        say!("keep right  only when meeting someone");
+    }
     if let Some(gait) = &file.gait {
         say!("gait        {}", gait.display());
     }

@@ -145,7 +145,8 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         None => None,
     };
     let tracing = |step: usize| args.trace.is_some() && step % args.trace_every == 0;
-    let mut measured = Measurements::new(file.measures.clone(), sim.dt(), &sim.positions);
+    let mut measured = Measurements::new(file.measures.clone(), sim.dt(), &sim.positions)
+        .with_period(sim.period());
     let mut trajectories = match &args.trajectories {
         Some(path) => Some(Trajectories::create(path, &scenario.name, &sim)?),
         None => None,

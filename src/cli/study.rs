@@ -11,7 +11,9 @@ use plotters::prelude::*;
 use super::values;
 use crowd::asset;
 use crowd::sim::measure::{Measure, Measurements};
-use crowd::sim::scenario::{Avoidance, Goals, Group, Placement, Scenario, Simulation};
+use crowd::sim::scenario::{
+    Avoidance, CrowdModel, Goals, Group, KeepRight, Placement, Scenario, Simulation,
+};
 
 /// Run a published pedestrian experiment on crowd and chart it against the measurements.
 #[derive(clap::Args)]
@@ -176,6 +178,8 @@ fn room(args: &BottleneckArgs, width: f32) -> (Scenario, Measure) {
             time_horizon: 3.0,
             time_horizon_obst: 2.0,
             margin: 0.03,
+            model: CrowdModel::Orca,
+            keep_right: KeepRight::Always,
         },
         groups: vec![Group {
             count: args.agents,
@@ -190,6 +194,7 @@ fn room(args: &BottleneckArgs, width: f32) -> (Scenario, Measure) {
             radius: 0.25,
             arrive: 1.0,
         }],
+        period: None,
         obstacles: vec![
             wall((back, -half), (0.0, -half)),
             wall((back, half), (0.0, half)),

@@ -137,6 +137,7 @@ pub mod simulation {
     pub const FINAL_GOAL: u32 = 0;
     pub const WAYPOINTS_GOAL: u32 = 1;
     pub const WANDER_GOAL: u32 = 2;
+    pub const HEADING_GOAL: u32 = 3;
     /// `GpuProgress::flags`.
     pub const DONE: u32 = 1;
     pub const REACHED_ANY: u32 = 2;
@@ -162,7 +163,8 @@ pub struct SimParams {
     /// Seconds simulated: before the step for `prefer`, after it for `goals`.
     pub time: f32,
     pub step: u32,
-    pub pad: u32,
+    /// 1 where the scenario's `CrowdModel` is `Pedestrian`.
+    pub pedestrian: u32,
     pub sidestep_cos: f32,
     pub sidestep_sin: f32,
     /// The obstacles' grid (`sim::edge_grid::EdgeGrid`): its corner, cell and size, and where
@@ -174,7 +176,12 @@ pub struct SimParams {
     pub grid_rows: u32,
     pub grid_edges_at: u32,
     pub grid_firsts_at: u32,
-    pub grid_pad: u32,
+    /// 1 where agents keep right only when meeting someone (`KeepRight::Oncoming`).
+    pub keep_right_oncoming: u32,
+    /// A periodic corridor's start and length along x (`sim::neighbors::Period`); length 0
+    /// where there is none.
+    pub period_start: f32,
+    pub period_length: f32,
 }
 
 /// An agent's progress (`sim::scenario::Progress`) with its speed, arrival distance and group.

@@ -24,7 +24,9 @@ use super::shaders;
 use crate::sim::edge_grid::EdgeGrid;
 use crate::sim::neighbors::table_size;
 use crate::sim::orca;
-use crate::sim::scenario::{Draws, Goals, Progress, Simulation, CONTACT_PASSES, KEEP_RIGHT};
+use crate::sim::scenario::{
+    CrowdModel, Draws, Goals, KeepRight, Progress, Simulation, CONTACT_PASSES, KEEP_RIGHT,
+};
 use crate::vk::barrier::{self, Scope};
 use crate::vk::buffer::{Buffer, Location};
 use crate::vk::descriptors::StorageSet;
@@ -333,7 +335,7 @@ impl SimulationPass {
                 keep_right_sin: -keep_right.y,
                 time: 0.0,
                 step: 0,
-                pad: 0,
+                pedestrian: u32::from(avoidance.model == CrowdModel::Pedestrian),
                 sidestep_cos: sidestep.x,
                 sidestep_sin: sidestep.y,
                 grid_x: edge_grid.origin.x,
@@ -343,7 +345,9 @@ impl SimulationPass {
                 grid_rows: edge_grid.rows as u32,
                 grid_edges_at: grid_edges_at as u32,
                 grid_firsts_at: grid_firsts_at as u32,
-                grid_pad: 0,
+                keep_right_oncoming: u32::from(avoidance.keep_right == KeepRight::Oncoming),
+                period_start: sim.period().map_or(0.0, |p| p.start),
+                period_length: sim.period().map_or(0.0, |p| p.length),
             },
             contact_cell: sim.contact_reach(),
             time: Cell::new(sim.time),
@@ -712,6 +716,10 @@ fn gpu_group(goals: &Goals, waypoints: &mut Vec<[f32; 2]>) -> GpuGroup {
             group.first = waypoints.len() as u32;
             group.count = points.len() as u32;
             waypoints.extend(points.iter().map(|p| p.to_array()));
+        }
+        Goals::Heading(direction) => {
+            group.kind = slots::HEADING_GOAL;
+            group.min = direction.to_array();
         }
         Goals::Wander {
             min,

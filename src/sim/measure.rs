@@ -3,6 +3,8 @@
 
 use glam::Vec2;
 
+use crate::sim::neighbors::{offset, Period};
+
 /// A place where a run is measured.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Measure {
@@ -65,6 +67,9 @@ pub struct Measurements {
     seconds: Vec<Second>,
     /// Per measure, the times of its crossings (lines only), seconds from the start.
     crossings: Vec<Vec<f32>>,
+    /// A periodic corridor's: a move out of one end and in at the other crosses nothing
+    /// between.
+    period: Option<Period>,
 }
 
 impl Measurements {
@@ -90,7 +95,14 @@ impl Measurements {
             steps_per_second: (1.0 / f64::from(dt)).round().max(1.0) as u64,
             seconds: Vec::new(),
             crossings: vec![Vec::new(); n],
+            period: None,
         }
+    }
+
+    /// The same, for agents wrapping along `period`.
+    pub fn with_period(mut self, period: Option<Period>) -> Measurements {
+        self.period = period;
+        self
     }
 
     pub fn measures(&self) -> &[Measure] {
@@ -119,7 +131,8 @@ impl Measurements {
                 Measure::Line { from, to, .. } => {
                     let mut sums = Sums::default();
                     for (a, b) in self.previous.iter().zip(positions) {
-                        let crossed = crossing(*from, *to, *a, *b);
+                        let a = *b + offset(self.period, *b, *a);
+                        let crossed = crossing(*from, *to, a, *b);
                         match crossed {
                             Some(true) => sums.count += 1,
                             Some(false) => sums.speed_or_back += 1.0,

@@ -5,6 +5,7 @@
 //! `edge_grid`), measured as experiments measure crowds (`measure`).
 
 pub mod crowd;
+pub mod density;
 pub mod edge_grid;
 pub mod locomotion;
 pub mod measure;

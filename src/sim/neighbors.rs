@@ -6,10 +6,52 @@
 
 use glam::Vec2;
 
+/// A corridor periodic along x: agents lie in `start..start + length` and what leaves one
+/// end enters the other, so that an agent near one end has neighbours near the other.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Period {
+    pub start: f32,
+    pub length: f32,
+}
+
+impl Period {
+    /// `x` brought into the period (the same arithmetic as the compute shader's).
+    pub fn wrap(&self, x: f32) -> f32 {
+        let from = x - self.start;
+        let mut along = from - self.length * (from / self.length).floor();
+        // Rounding can land a hair below the start on the end itself.
+        if along >= self.length {
+            along = 0.0;
+        }
+        self.start + along
+    }
+
+    /// The shortest way from one agent to another `d` away, across the ends if nearer
+    /// (halves rounded up, as the compute shader rounds them).
+    pub fn delta(&self, d: Vec2) -> Vec2 {
+        Vec2::new(d.x - self.length * (d.x / self.length + 0.5).floor(), d.y)
+    }
+
+    /// The grid's cells across the period: whole cells of at least `cell`.
+    pub fn columns(&self, cell: f32) -> i32 {
+        ((self.length / cell).floor() as i32).max(1)
+    }
+}
+
+/// The way from `p` to `q`, across a period's ends where nearer.
+pub fn offset(period: Option<Period>, p: Vec2, q: Vec2) -> Vec2 {
+    match period {
+        Some(period) => period.delta(q - p),
+        None => q - p,
+    }
+}
+
 /// The hashed grid of one step.
 #[derive(Debug, Default, Clone)]
 pub struct NeighborGrid {
     cell: f32,
+    /// Along a period: the cells across it, and their width (at least `cell`).
+    period: Option<(Period, i32, f32)>,
     mask: u32,
     /// Per bucket, where its agents start in `order` (one more entry than buckets).
     starts: Vec<u32>,
@@ -56,19 +98,54 @@ pub fn table_size(agents: usize) -> usize {
 }
 
 impl NeighborGrid {
+    /// From the next build on, positions lie along `period` (or not).
+    pub fn set_period(&mut self, period: Option<Period>) {
+        self.period = period.map(|p| (p, 0, 0.0));
+    }
+
+    /// The cell a position falls in: along a period, counted from its start and wrapped.
+    fn cell_at(&self, p: Vec2) -> (i32, i32) {
+        match self.period {
+            Some((period, columns, width)) => (
+                (((p.x - period.start) / width).floor() as i32).rem_euclid(columns),
+                (p.y / self.cell).floor() as i32,
+            ),
+            None => cell_of(p, self.cell),
+        }
+    }
+
+    /// A cell's neighbour `dx` columns and `dy` rows away (across a period's ends).
+    fn beside(&self, (cx, cy): (i32, i32), dx: i32, dy: i32) -> (i32, i32) {
+        match self.period {
+            Some((_, columns, _)) => ((cx + dx).rem_euclid(columns), cy + dy),
+            None => (cx + dx, cy + dy),
+        }
+    }
+
+    /// The way from `p` to `q` (across a period's ends where nearer).
+    fn way(&self, p: Vec2, q: Vec2) -> Vec2 {
+        offset(self.period.map(|(period, ..)| period), p, q)
+    }
+
     /// Sorts `positions` into cells of side `cell` (the neighbour distance), in a table of
-    /// [`table_size`] buckets.
+    /// [`table_size`] buckets. Along a period the cells are widened to fit it whole.
     pub fn build(&mut self, positions: &[Vec2], cell: f32) {
         let n = positions.len();
         let size = table_size(n);
         self.cell = cell;
+        if let Some((period, ..)) = self.period {
+            let columns = period.columns(cell);
+            self.period = Some((period, columns, period.length / columns as f32));
+        }
         self.mask = size as u32 - 1;
-        self.buckets.clear();
-        self.buckets.extend(
+        let mut buckets = std::mem::take(&mut self.buckets);
+        buckets.clear();
+        buckets.extend(
             positions
                 .iter()
-                .map(|&p| bucket_of(cell_of(p, cell), self.mask)),
+                .map(|&p| bucket_of(self.cell_at(p), self.mask)),
         );
+        self.buckets = buckets;
         // Count, prefix sum, scatter: the same three passes as the compute shader.
         self.starts.clear();
         self.starts.resize(size + 1, 0);
@@ -95,12 +172,12 @@ impl NeighborGrid {
     /// ranges of `order`: `runs[..count]`. Its own cell's comes first: its agents are the
     /// likeliest nearest, and once K are found the rest are mostly passed over.
     fn around(&self, p: Vec2) -> ([std::ops::Range<usize>; 9], usize) {
-        let (cx, cy) = cell_of(p, self.cell);
+        let c = self.cell_at(p);
         let mut buckets = [0u32; 9];
         let mut runs: [std::ops::Range<usize>; 9] = Default::default();
         let mut count = 0;
         for (dx, dy) in AROUND {
-            let b = bucket_of((cx + dx, cy + dy), self.mask);
+            let b = bucket_of(self.beside(c, dx, dy), self.mask);
             let mut seen = false;
             for &earlier in &buckets[..count] {
                 seen |= earlier == b;
@@ -122,7 +199,7 @@ impl NeighborGrid {
         let (runs, count) = self.around(p);
         for run in runs[..count].iter().cloned() {
             for (&j, &q) in self.order[run.clone()].iter().zip(&self.sorted[run]) {
-                let d = (q - p).length_squared();
+                let d = self.way(p, q).length_squared();
                 if d < range_sq && j as usize != i {
                     visit(j as usize, d);
                 }
@@ -151,10 +228,23 @@ impl NeighborGrid {
         );
         let p = positions[i];
         let mut range_sq = range * range;
-        let (cx, cy) = cell_of(p, self.cell);
+        let (cx, cy) = self.cell_at(p);
         // How far the agent is from its cell's sides: the nearest a neighbouring cell comes.
-        let low = p - Vec2::new(cx as f32, cy as f32) * self.cell;
-        let high = Vec2::splat(self.cell) - low;
+        let (corner, size) = match self.period {
+            Some((period, _, width)) => (
+                Vec2::new(period.start + cx as f32 * width, cy as f32 * self.cell),
+                Vec2::new(width, self.cell),
+            ),
+            None => (
+                Vec2::new(cx as f32, cy as f32) * self.cell,
+                Vec2::splat(self.cell),
+            ),
+        };
+        let low = Vec2::new(
+            self.period.map_or(p.x, |(period, ..)| period.wrap(p.x)),
+            p.y,
+        ) - corner;
+        let high = size - low;
         let gap = |d: i32, low: f32, high: f32| match d {
             -1 => low.max(0.0),
             1 => high.max(0.0),
@@ -166,7 +256,7 @@ impl NeighborGrid {
             if (gx * gx + gy * gy) >= range_sq * PASS_OVER {
                 continue;
             }
-            let b = bucket_of((cx + dx, cy + dy), self.mask);
+            let b = bucket_of(self.beside((cx, cy), dx, dy), self.mask);
             // Two cells may share a bucket: it is read once.
             if visited[..slot].contains(&b) {
                 continue;
@@ -188,7 +278,7 @@ impl NeighborGrid {
         out: &mut Vec<(f32, u32)>,
     ) {
         for (&j, &q) in self.order[run.clone()].iter().zip(&self.sorted[run]) {
-            let d = (q - p).length_squared();
+            let d = self.way(p, q).length_squared();
             if d >= *range_sq || j as usize == i {
                 continue;
             }

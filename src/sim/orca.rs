@@ -71,6 +71,12 @@ impl Obstacles {
             .collect()
     }
 
+    /// The edge from vertex `i` to the next.
+    pub fn edge(&self, i: usize) -> (Vec2, Vec2) {
+        let v = &self.vertices[i];
+        (v.point, self.vertices[v.next].point)
+    }
+
     /// Calls `visit` with the edges (by first vertex) that `query` finds in the grid, or with
     /// every edge where there is no grid, in order.
     fn candidates(

@@ -9,8 +9,9 @@ use crate::anim::clip::Clip;
 use crate::anim::gait::Gait;
 use crate::anim::skeleton::Skeleton;
 use crate::sim::crowd::SplitMix64;
+use crate::sim::density;
 use crate::sim::motion::{GaitScratch, MotionLimits, MotionState};
-use crate::sim::neighbors::NeighborGrid;
+use crate::sim::neighbors::{offset, NeighborGrid, Period};
 use crate::sim::orca::{self, Obstacles, OrcaAgent, OrcaParams, OrcaScratch};
 use crate::sim::walkers::{Steering, Walkers, WalkersError};
 
@@ -21,6 +22,10 @@ pub enum Placement {
     Circle { center: Vec2, radius: f32 },
     /// Rows and columns filling a rectangle.
     Rectangle { min: Vec2, max: Vec2 },
+    /// Rows of a hexagonal packing filling a rectangle at an even density (as close as the
+    /// count allows), each row offset by half a place from the last: a crowd at a given
+    /// density, its neighbours as far apart as that density allows.
+    Hexagonal { min: Vec2, max: Vec2 },
     /// A disk of rings `spacing` apart (and agents `spacing` apart along each ring).
     Rings { center: Vec2, spacing: f32 },
     /// At random in a rectangle, apart from each other and from the obstacles.
@@ -39,6 +44,8 @@ pub enum Goals {
     Shift(Vec2),
     /// These in order.
     Waypoints(Vec<Vec2>),
+    /// Along this direction (a unit vector) for ever: a periodic corridor's agents.
+    Heading(Vec2),
     /// A new random point in a rectangle on each arrival; with probability `stand`, standing
     /// `pause` seconds first.
     Wander {
@@ -74,6 +81,33 @@ pub struct Avoidance {
     /// Metres added to every radius when avoiding (personal space), so that where the linear
     /// program has no room and lets a constraint go, the bodies themselves still do not touch.
     pub margin: f32,
+    /// RVO2's agents, or pedestrians.
+    pub model: CrowdModel,
+    pub keep_right: KeepRight,
+}
+
+/// How agents walk among others.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum CrowdModel {
+    /// RVO2's agents: each at its preferred speed whatever the crowd, keeping its margin.
+    #[default]
+    Orca,
+    /// People: slowed by the density ahead (Weidmann's fundamental diagram, `sim::density`),
+    /// their personal space giving way in a dense crowd that walks together
+    /// ([`personal_space`]).
+    Pedestrian,
+}
+
+/// When agents keep a little to the right ([`KEEP_RIGHT`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum KeepRight {
+    /// Whenever they have neighbours: lanes form early in a counter-flow and a symmetric swap
+    /// turns into a roundabout, but a crowd walking one way drifts to its right.
+    #[default]
+    Always,
+    /// Only when a neighbour ahead comes towards them ([`ONCOMING`]): a crowd walking one way
+    /// keeps to no side.
+    Oncoming,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -85,6 +119,9 @@ pub struct Scenario {
     pub groups: Vec<Group>,
     /// Polygons, anticlockwise; two points make a wall.
     pub obstacles: Vec<Vec<Vec2>>,
+    /// A corridor periodic along x: agents leaving one end enter the other (the obstacles
+    /// are not repeated: walls along it should span it).
+    pub period: Option<Period>,
 }
 
 /// Why a scenario cannot run.
@@ -139,7 +176,7 @@ impl Scenario {
                     *radius *= ratio;
                     stretch = stretch.max(ratio);
                 }
-                Placement::Rectangle { min, max } => {
+                Placement::Rectangle { min, max } | Placement::Hexagonal { min, max } => {
                     (*min, *max) = spread(*min, *max, grow);
                     stretch = stretch.max(grow);
                 }
@@ -277,21 +314,27 @@ struct Bodies {
 
 /// Seconds slow before an agent steps aside (up to twice that, by agent), and for how long
 /// it does.
-const SIDESTEP_AFTER: f32 = 3.0;
-const SIDESTEP_FOR: f32 = 1.0;
+pub const SIDESTEP_AFTER: f32 = 3.0;
+pub const SIDESTEP_FOR: f32 = 1.0;
 /// How far ahead a sidestep's way is looked along for an obstacle, metres.
-const SIDESTEP_PROBE: f32 = 1.0;
+pub const SIDESTEP_PROBE: f32 = 1.0;
 /// Slower than this fraction of its preferred speed counts as slow for the stuck rule.
-const SLOW: f32 = 0.1;
-/// How far to the right of the way to its goal an agent prefers to walk, radians.
+pub const SLOW: f32 = 0.1;
+/// How far to the right of the way to its goal an agent prefers to walk, radians, when it
+/// meets someone.
 pub const KEEP_RIGHT: f32 = 0.05;
+/// A neighbour ahead coming against an agent's way faster than this (m/s) is met.
+pub const ONCOMING: f32 = 0.1;
 /// A waypoint on the way counts as passed within this distance, metres (a doorway is passed,
 /// not touched by everyone in turn).
 pub const WAYPOINT_REACH: f32 = 1.0;
 /// Jacobi passes of contact resolution per step.
 pub const CONTACT_PASSES: usize = 2;
 /// The symmetry-breaking perturbation of preferred velocities, m/s (as RVO2's Blocks example).
-const PERTURBATION: f32 = 1e-4;
+pub const PERTURBATION: f32 = 1e-4;
+
+/// How far ahead of an agent its goal is kept when it walks along a heading, metres.
+pub const HEADING_AHEAD: f32 = 100.0;
 
 /// The longest step bodies on a gait are stepped at, seconds: a frame at 30 frames a second.
 pub const MAX_BODY_STEP: f32 = 1.0 / 30.0;
@@ -313,9 +356,11 @@ pub struct Simulation {
     params: OrcaParams,
     avoidance: Avoidance,
     grid: NeighborGrid,
+    period: Option<Period>,
     scratch: OrcaScratch,
     neighbours: Vec<(f32, u32)>,
     edges: Vec<(f32, usize)>,
+    edge_points: Vec<(Vec2, Vec2)>,
     /// Scratch of a step: positions before it, and the contact passes' pushes and measures.
     before: Vec<Vec2>,
     push: Vec<Vec2>,
@@ -356,9 +401,11 @@ impl Simulation {
             },
             avoidance: scenario.avoidance,
             grid: NeighborGrid::default(),
+            period: scenario.period,
             scratch: OrcaScratch::default(),
             neighbours: Vec::new(),
             edges: Vec::new(),
+            edge_points: Vec::new(),
             before: Vec::new(),
             push: Vec::new(),
             contact: Vec::new(),
@@ -367,10 +414,14 @@ impl Simulation {
             time: 0.0,
             steps: 0,
         };
+        sim.grid.set_period(scenario.period);
         for (gi, group) in scenario.groups.iter().enumerate() {
             let first = sim.positions.len();
             let starts = place(group, gi, &sim.obstacles, &mut rng)?;
-            for (k, p) in starts.into_iter().enumerate() {
+            for (k, mut p) in starts.into_iter().enumerate() {
+                if let Some(period) = scenario.period {
+                    p.x = period.wrap(p.x);
+                }
                 if sim.obstacles.blocks(p, group.radius) {
                     return Err(ScenarioError::StartBlocked {
                         group: gi + 1,
@@ -420,6 +471,11 @@ impl Simulation {
         Ok(sim)
     }
 
+    /// The corridor agents wrap along, if the scenario is periodic.
+    pub fn period(&self) -> Option<Period> {
+        self.period
+    }
+
     fn check_overlaps(&mut self) -> Result<(), ScenarioError> {
         let cell = self.avoidance.neighbor_dist.max(2.0 * self.max_radius());
         self.grid.build(&self.positions, cell);
@@ -462,6 +518,9 @@ impl Simulation {
         clips: Vec<Clip>,
         gait: Gait,
     ) -> Result<(), WalkersError> {
+        if self.period.is_some() {
+            return Err(WalkersError::Periodic);
+        }
         // A step coarser than a body can follow (RVO2's quarter second) is split: the whole
         // simulation then runs at the finer step.
         let dt = self.params.dt / (self.params.dt / MAX_BODY_STEP).ceil().max(1.0);
@@ -619,13 +678,6 @@ impl Simulation {
                 &mut self.neighbours,
             );
             let margin = self.avoidance.margin;
-            // Among others, people keep a little to the right, which sorts counter-flows
-            // into lanes and turns a symmetric jam into a roundabout.
-            let preferred = if self.neighbours.is_empty() {
-                self.preferred[i]
-            } else {
-                Vec2::from_angle(-KEEP_RIGHT).rotate(self.preferred[i])
-            };
             let me = OrcaAgent {
                 position: self.positions[i],
                 velocity: self.velocities[i],
@@ -633,11 +685,40 @@ impl Simulation {
             };
             let range = self.params.time_horizon_obst * self.max_speeds[i] + self.radii[i];
             self.obstacles.near(me.position, range, &mut self.edges);
+            let mut preferred = self.preferred[i];
+            if self.avoidance.model == CrowdModel::Pedestrian {
+                preferred = self.slowed_by_density(i, preferred);
+            }
+            // Among others, people keep a little to the right, which sorts counter-flows
+            // into lanes and turns a symmetric jam into a roundabout (`KeepRight`).
+            let meets = match self.avoidance.keep_right {
+                KeepRight::Always => !self.neighbours.is_empty(),
+                KeepRight::Oncoming => self.oncoming(i, preferred),
+            };
+            if meets {
+                preferred = Vec2::from_angle(-KEEP_RIGHT).rotate(preferred);
+            }
             let (positions, velocities, radii) = (&self.positions, &self.velocities, &self.radii);
-            let neighbours = self.neighbours.iter().map(|&(_, j)| OrcaAgent {
-                position: positions[j as usize],
-                velocity: velocities[j as usize],
-                radius: radii[j as usize] + margin,
+            let period = self.period;
+            let body = radii[i];
+            let pedestrian = self.avoidance.model == CrowdModel::Pedestrian;
+            let neighbours = self.neighbours.iter().map(|&(d, j)| {
+                let j = j as usize;
+                OrcaAgent {
+                    position: me.position + offset(period, me.position, positions[j]),
+                    velocity: velocities[j],
+                    radius: if pedestrian {
+                        personal_space(
+                            body,
+                            radii[j],
+                            margin,
+                            d.sqrt(),
+                            me.velocity - velocities[j],
+                        ) - me.radius
+                    } else {
+                        radii[j] + margin
+                    },
+                }
             });
             out.push(orca::new_velocity(
                 &me,
@@ -651,6 +732,44 @@ impl Simulation {
             ));
         }
         out
+    }
+
+    /// Whether one of agent `i`'s neighbours ahead comes towards it (faster than
+    /// [`ONCOMING`] against its preferred velocity).
+    fn oncoming(&self, i: usize, preferred: Vec2) -> bool {
+        let at = self.positions[i];
+        self.neighbours.iter().any(|&(_, j)| {
+            let j = j as usize;
+            offset(self.period, at, self.positions[j]).dot(preferred) > 0.0
+                && self.velocities[j].dot(preferred) < -ONCOMING * preferred.length()
+        })
+    }
+
+    /// Agent `i`'s preferred velocity slowed to Weidmann's speed at the density ahead of it,
+    /// from the neighbours and facing edges of this step's queries.
+    fn slowed_by_density(&mut self, i: usize, preferred: Vec2) -> Vec2 {
+        let speed = preferred.length();
+        if speed < density::MOVING {
+            return preferred;
+        }
+        self.edge_points.clear();
+        let obstacles = &self.obstacles;
+        self.edge_points
+            .extend(self.edges.iter().map(|&(_, e)| obstacles.edge(e)));
+        let at = self.positions[i];
+        let neighbours = self
+            .neighbours
+            .iter()
+            .map(|&(d, j)| (d, at + offset(self.period, at, self.positions[j as usize])));
+        let rho = density::density_ahead(
+            self.positions[i],
+            preferred / speed,
+            neighbours,
+            self.neighbours.len() == self.avoidance.max_neighbors,
+            self.avoidance.neighbor_dist,
+            &self.edge_points,
+        );
+        preferred.clamp_length_max(self.speeds[i] * density::weidmann(rho))
     }
 
     /// Takes the agents' velocities (at once: point agents) and moves them a step, then
@@ -709,7 +828,7 @@ impl Simulation {
         for pass in 0..=CONTACT_PASSES {
             self.grid.build(&self.positions, reach);
             let mut pushed = false;
-            let (positions, radii) = (&self.positions, &self.radii);
+            let (positions, radii, period) = (&self.positions, &self.radii, self.period);
             for (i, (correction, contact)) in
                 self.push.iter_mut().zip(&mut self.contact).enumerate()
             {
@@ -719,7 +838,7 @@ impl Simulation {
                 self.grid.within(positions[i], i, reach, |j, d| {
                     let overlap = radii[i] + radii[j] - d.sqrt();
                     if overlap > 0.0 && d > 0.0 {
-                        let away = (positions[i] - positions[j]) / d.sqrt();
+                        let away = -offset(period, positions[i], positions[j]) / d.sqrt();
                         *correction += away * (0.5 * overlap);
                         contacts += 1;
                         if j > i {
@@ -752,6 +871,11 @@ impl Simulation {
 
     fn update_goals(&mut self) {
         let dt = self.params.dt;
+        if let Some(period) = self.period {
+            for p in &mut self.positions {
+                p.x = period.wrap(p.x);
+            }
+        }
         for i in 0..self.len() {
             let position = self.positions[i];
             let radius = self.radii[i];
@@ -770,12 +894,15 @@ impl Simulation {
             // Waypoints on the way are passed within WAYPOINT_REACH once the next is in
             // sight (not past the end of the wall beside a door), the final goal within the
             // group's arrival distance.
+            if let Goals::Heading(direction) = self.goals[group] {
+                p.goal = position + direction * HEADING_AHEAD;
+            }
             let (last, next) = match &self.goals[group] {
                 Goals::Waypoints(points) => {
                     let k = p.waypoint as usize;
                     (k + 1 == points.len(), points.get(k + 1).copied())
                 }
-                Goals::Wander { .. } => (false, None),
+                Goals::Wander { .. } | Goals::Heading(_) => (false, None),
                 _ => (true, None),
             };
             let arrive = if last {
@@ -882,6 +1009,26 @@ impl Simulation {
     }
 }
 
+/// The distance two pedestrians of radii `a` and `b`, `distance` apart, keep for ORCA: their
+/// radii and a `margin` each; but where a crowd walking together (`relative` velocity under
+/// [`TOGETHER`]) has pressed them closer than that, [`PERSONAL_SPACE_GIVE`] less than they
+/// are apart, down to their radii. Personal space gives way in a dense crowd (people stand at
+/// 4-5 per square metre), bodies do not; ORCA pushing pressed neighbours back out to the full
+/// margin within a step only makes a dense crowd tremble and spread. Those who meet keep the
+/// whole margin.
+pub fn personal_space(a: f32, b: f32, margin: f32, distance: f32, relative: Vec2) -> f32 {
+    let full = a + b + 2.0 * margin;
+    if relative.length_squared() >= TOGETHER * TOGETHER {
+        return full;
+    }
+    (distance - PERSONAL_SPACE_GIVE).clamp(a + b, full)
+}
+
+/// How much closer than they are ORCA lets two pressed neighbours come, metres.
+pub const PERSONAL_SPACE_GIVE: f32 = 0.03;
+/// Neighbours whose velocities differ by less than this (m/s) walk together.
+pub const TOGETHER: f32 = 1.0;
+
 /// The perturbation of agent `i`'s preferred velocity at step `step`: an angle and a size up
 /// to [`PERTURBATION`], from a hash of both (the same on every backend).
 pub fn perturbation(i: usize, step: usize) -> (f32, f32) {
@@ -952,6 +1099,25 @@ fn place(
                 })
                 .collect()
         }
+        Placement::Hexagonal { min, max } => {
+            let size = max - min;
+            let density = n as f32 / (size.x * size.y);
+            // The hexagonal packing's spacing at this density, and its rows' height.
+            let spacing = (2.0 / (3f32.sqrt() * density)).sqrt();
+            let rows = ((size.y / (spacing * 3f32.sqrt() / 2.0)).round() as usize).clamp(1, n);
+            let cols = n.div_ceil(rows);
+            (0..n)
+                .map(|k| {
+                    let (c, r) = (k % cols, k / cols);
+                    let shift = if r % 2 == 1 { 0.5 } else { 0.0 };
+                    min + size
+                        * Vec2::new(
+                            (c as f32 + 0.25 + shift) / cols as f32,
+                            (r as f32 + 0.5) / rows as f32,
+                        )
+                })
+                .collect()
+        }
         Placement::Rings { center, spacing } => {
             let mut out = vec![center];
             let mut ring = 1;
@@ -1009,6 +1175,7 @@ fn first_goal(group: &Group, start: Vec2, obstacles: &Obstacles, draws: &mut Dra
         Goals::Antipode { center } => 2.0 * *center - start,
         Goals::Point(p) => *p,
         Goals::Shift(by) => start + *by,
+        Goals::Heading(direction) => start + *direction * HEADING_AHEAD,
         Goals::Waypoints(points) => points[0],
         Goals::Wander { min, max, .. } => random_point(*min, *max, group.radius, obstacles, draws),
     }

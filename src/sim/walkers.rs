@@ -67,6 +67,8 @@ pub enum WalkersError {
     TimeStep(f32),
     #[error("the skeleton has {joints} joints; a walking crowd needs at most {max}")]
     TooManyJoints { joints: usize, max: usize },
+    #[error("bodies cannot walk a periodic corridor yet (their held feet would stay at the end they left by); simulate it without bodies")]
+    Periodic,
 }
 
 /// The most joints a walking body may have: the compute shader walks a leg's chain to its root
