@@ -556,13 +556,15 @@ fn slowed_by_density(i: u32, position: vec2<f32>, preferred: vec2<f32>) -> vec2<
         return preferred;
     }
     let forward = preferred / speed;
-    var radius = min(AHEAD_RADIUS, params.cell);
+    let reach = min(AHEAD_RADIUS, params.cell);
+    var radius_sq = reach * reach;
     let k = min(params.max_neighbors, MAX_NEIGHBORS);
     if near_count == k && near_count > 0u {
-        radius = min(radius, sqrt(near_d[near_count - 1u]));
+        radius_sq = min(radius_sq, near_d[near_count - 1u]);
     }
     var density = 0.0;
-    if radius > 0.0 {
+    if radius_sq > 0.0 {
+        let radius = sqrt(radius_sq);
         let left = vec2<f32>(-forward.y, forward.x);
         var visible = 0u;
         for (var s = 0u; s < SAMPLE_RINGS * SAMPLE_RAYS; s++) {
@@ -573,7 +575,7 @@ fn slowed_by_density(i: u32, position: vec2<f32>, preferred: vec2<f32>) -> vec2<
         var count = 0u;
         for (var n = 0u; n < near_count; n++) {
             let q = position + way(position, agents.data[near_j[n]].position);
-            if near_d[n] < radius * radius && dot(q - position, forward) > 0.0 && in_sight(position, q) {
+            if near_d[n] <= radius_sq && dot(q - position, forward) > 0.0 && in_sight(position, q) {
                 count += 1u;
             }
         }

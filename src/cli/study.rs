@@ -8,12 +8,18 @@ use anyhow::{bail, Result};
 use glam::Vec2;
 use plotters::prelude::*;
 
+use super::args::{check_validation, GpuArgs};
+use super::simulate::Backend;
 use super::values;
 use crowd::asset;
-use crowd::sim::measure::{Measure, Measurements};
+use crowd::render::simulation::SimulationPass;
+use crowd::sim::density;
+use crowd::sim::measure::{Measure, MeasureValue, Measurements};
+use crowd::sim::neighbors::Period;
 use crowd::sim::scenario::{
     Avoidance, CrowdModel, Goals, Group, KeepRight, Placement, Scenario, Simulation,
 };
+use crowd::vk::GpuContext;
 
 /// Run a published pedestrian experiment on crowd and chart it against the measurements.
 #[derive(clap::Args)]
@@ -25,6 +31,60 @@ pub struct StudyArgs {
 #[derive(clap::Subcommand)]
 pub enum Study {
     Bottleneck(BottleneckArgs),
+    FundamentalDiagram(FundamentalArgs),
+}
+
+/// Where a study's runs step.
+#[derive(clap::Args)]
+pub struct StudyBackend {
+    /// Where the steps run (the GPU backend reads every step back to measure it).
+    #[arg(long, value_enum, default_value = "cpu")]
+    pub backend: Backend,
+    #[command(flatten)]
+    pub gpu: GpuArgs,
+}
+
+impl StudyBackend {
+    fn context(&self) -> Result<Option<GpuContext>> {
+        Ok(match self.backend {
+            Backend::Cpu => None,
+            Backend::Gpu => Some(GpuContext::new(&self.gpu.options())?),
+        })
+    }
+}
+
+/// People walk one way round a periodic corridor at each density: their speed and the flow
+/// per metre of width against the density, measured as the corridor experiments measure them
+/// (after a warm-up, in an area and across a line), beside Weidmann's fundamental diagram.
+#[derive(clap::Args)]
+pub struct FundamentalArgs {
+    /// Densities, per square metre, comma-separated (bodies of radius r pack hexagonally up
+    /// to 1 / (2 sqrt(3) r^2): 4.6 at 0.25 m).
+    #[arg(long, value_delimiter = ',', default_value = "0.5,1,1.5,2,2.5,3,3.5,4", allow_hyphen_values = true, value_parser = values::number(0.05, 8.0, "per square metre"))]
+    pub densities: Vec<f32>,
+    /// The people's radius, metres.
+    #[arg(long, default_value_t = 0.25, allow_hyphen_values = true, value_parser = values::number(0.1, 0.4, "metres"))]
+    pub radius: f32,
+    /// The corridor's length (its period) and width, metres.
+    #[arg(long, default_value_t = 30.0, allow_hyphen_values = true, value_parser = values::number(20.0, 500.0, "metres"))]
+    pub length: f32,
+    #[arg(long, default_value_t = 4.0, allow_hyphen_values = true, value_parser = values::number(1.0, 20.0, "metres"))]
+    pub width: f32,
+    /// Seconds before measuring, and seconds measured.
+    #[arg(long, default_value_t = 20.0, allow_hyphen_values = true, value_parser = values::number(0.0, 600.0, "seconds"))]
+    pub warmup: f32,
+    #[arg(long, default_value_t = 40.0, allow_hyphen_values = true, value_parser = values::number(1.0, 3600.0, "seconds"))]
+    pub seconds: f32,
+    #[arg(long, default_value_t = 1, allow_hyphen_values = true, value_parser = values::seed)]
+    pub seed: u64,
+    /// Each density's figures as CSV.
+    #[arg(long, default_value = "out/study-fundamental-diagram.csv", value_parser = values::path)]
+    pub csv: PathBuf,
+    /// Speed and flow against density (PNG).
+    #[arg(long, default_value = "out/study-fundamental-diagram.png", value_parser = values::path)]
+    pub plot: PathBuf,
+    #[command(flatten)]
+    pub backend: StudyBackend,
 }
 
 /// A room empties through a door of each width: flow per metre of door against its width,
@@ -53,6 +113,18 @@ pub struct BottleneckArgs {
     /// Flow per metre against width (PNG).
     #[arg(long, default_value = "out/study-bottleneck.png", value_parser = values::path)]
     pub plot: PathBuf,
+    /// RVO2's agents (each at its preferred speed, the default) or pedestrians (slowed by
+    /// the density ahead, personal space giving way in a crowd).
+    #[arg(long, value_enum, default_value = "orca")]
+    pub model: Model,
+    #[command(flatten)]
+    pub backend: StudyBackend,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Model {
+    Orca,
+    Pedestrian,
 }
 
 /// The experiments' flow through a door, persons per metre of width per second.
@@ -63,7 +135,42 @@ const ROOM_WIDTH: f32 = 11.0;
 pub fn run(args: &StudyArgs) -> Result<()> {
     match &args.study {
         Study::Bottleneck(b) => bottleneck(b),
+        Study::FundamentalDiagram(f) => fundamental_diagram(f),
     }
+}
+
+/// Steps `sim` up to `steps` times on the CPU, or on `ctx`'s GPU (its state read back after
+/// every step), handing each step's state to `after`, which says whether to stop.
+fn step_through(
+    sim: &mut Simulation,
+    ctx: Option<&GpuContext>,
+    steps: usize,
+    mut after: impl FnMut(&Simulation) -> bool,
+) -> Result<()> {
+    let pass = ctx
+        .map(|ctx| SimulationPass::new(ctx, sim, None))
+        .transpose()?;
+    for _ in 0..steps {
+        if asset::output::interrupted() {
+            bail!("interrupted; no CSV or chart was written");
+        }
+        match (&pass, ctx) {
+            (Some(pass), Some(ctx)) => {
+                pass.run(ctx, 1, None)?;
+                pass.download(ctx, sim, None)?;
+            }
+            _ => sim.step(),
+        }
+        if after(sim) {
+            break;
+        }
+    }
+    Ok(())
+}
+
+/// The device a study ran on, for its header.
+fn device_name(ctx: Option<&GpuContext>) -> String {
+    ctx.map_or_else(|| "CPU, one thread".to_string(), GpuContext::device_name)
 }
 
 /// One run through one door.
@@ -96,12 +203,18 @@ fn bottleneck(args: &BottleneckArgs) -> Result<()> {
         bail!("give one or more --widths and --seeds");
     }
     asset::output::stop_on_signals();
+    let ctx = args.backend.context()?;
     say!(
-        "study       bottleneck: {} people at {} per m^2 in a room {ROOM_WIDTH} m wide leave by a door, up to {} s, seeds {:?}",
+        "study       bottleneck: {} {} at {} per m^2 in a room {ROOM_WIDTH} m wide leave by a door, up to {} s, seeds {:?}, on {}",
         args.agents,
+        match args.model {
+            Model::Orca => "ORCA agents",
+            Model::Pedestrian => "pedestrians",
+        },
         args.density,
         args.seconds,
-        args.seeds
+        args.seeds,
+        device_name(ctx.as_ref())
     );
     say!(
         "{:>8}  {:>5}  {:>9}  {:>6}  {:>10}  {:>10}  {:>9}  {:>14}",
@@ -117,7 +230,7 @@ fn bottleneck(args: &BottleneckArgs) -> Result<()> {
     let mut runs = Vec::new();
     for &width in &args.widths {
         for &seed in &args.seeds {
-            let run = door_run(args, width, seed)?;
+            let run = door_run(args, width, seed, ctx.as_ref())?;
             say!(
                 "{:>6.2} m  {seed:>5}  {:>4} of {:<3} {:>6}  {:>10}  {:>10}  {:>9}  {:>14}",
                 width,
@@ -156,6 +269,9 @@ fn bottleneck(args: &BottleneckArgs) -> Result<()> {
     chart(&args.plot, &runs)?;
     say!("csv         {}", args.csv.display());
     say!("chart       {}", args.plot.display());
+    if let Some(ctx) = &ctx {
+        check_validation(ctx)?;
+    }
     Ok(())
 }
 
@@ -178,7 +294,10 @@ fn room(args: &BottleneckArgs, width: f32) -> (Scenario, Measure) {
             time_horizon: 3.0,
             time_horizon_obst: 2.0,
             margin: 0.03,
-            model: CrowdModel::Orca,
+            model: match args.model {
+                Model::Orca => CrowdModel::Orca,
+                Model::Pedestrian => CrowdModel::Pedestrian,
+            },
             keep_right: KeepRight::Always,
         },
         groups: vec![Group {
@@ -211,22 +330,21 @@ fn room(args: &BottleneckArgs, width: f32) -> (Scenario, Measure) {
     (scenario, line)
 }
 
-fn door_run(args: &BottleneckArgs, width: f32, seed: u64) -> Result<DoorRun> {
+fn door_run(
+    args: &BottleneckArgs,
+    width: f32,
+    seed: u64,
+    ctx: Option<&GpuContext>,
+) -> Result<DoorRun> {
     let (scenario, line) = room(args, width);
     let mut sim = Simulation::new(&scenario, seed)
         .map_err(|e| anyhow::anyhow!("the bottleneck of {width} m, seed {seed}: {e}"))?;
     let mut measured = Measurements::new(vec![line], sim.dt(), &sim.positions);
     let steps = (f64::from(args.seconds) / f64::from(sim.dt())).round() as usize;
-    for _ in 0..steps {
-        if asset::output::interrupted() {
-            bail!("interrupted; no CSV or chart was written");
-        }
-        sim.step();
+    step_through(&mut sim, ctx, steps, |sim| {
         measured.record(&sim.positions, &sim.velocities);
-        if sim.finished() {
-            break;
-        }
-    }
+        sim.finished()
+    })?;
     let times = measured.crossing_times(0);
     Ok(DoorRun {
         width,
@@ -308,5 +426,290 @@ fn draw(rgb: &mut [u8], size: (u32, u32), runs: &[DoorRun]) -> std::result::Resu
         .draw_series(per_metre.iter().map(|&p| Circle::new(p, 5, color.filled())))
         .map_err(|e| e.to_string())?;
     super::chart::legend(&mut chart, 15, SeriesLabelPosition::LowerRight)?;
+    root.present().map_err(|e| e.to_string())
+}
+
+/// Weidmann's free walking speed, m/s.
+const WEIDMANN_FREE: f64 = 1.34;
+
+/// One density's run round the periodic corridor.
+struct DensityRun {
+    /// The density asked for, and what the area measured.
+    asked: f32,
+    density: f64,
+    speed: Option<f64>,
+    /// Crossings of the line per second per metre of width.
+    flow: f64,
+    collisions: f64,
+    deepest: f32,
+    stuck: usize,
+}
+
+/// Weidmann's walking speed at `rho`, m/s.
+fn weidmann_speed(rho: f64) -> f64 {
+    WEIDMANN_FREE * f64::from(density::weidmann(rho as f32))
+}
+
+/// The periodic corridor at `rho`: pedestrians packed hexagonally along its whole length,
+/// walking along +x, measured in an area 4 m long and across a line in its middle.
+fn corridor(args: &FundamentalArgs, rho: f32) -> (Scenario, Vec<Measure>) {
+    let (half_l, half_w) = (args.length / 2.0, args.width / 2.0);
+    let count = (rho * args.length * args.width).round().max(1.0) as usize;
+    let wall = |z: f32| vec![Vec2::new(-half_l - 5.0, z), Vec2::new(half_l + 5.0, z)];
+    let scenario = Scenario {
+        name: format!("periodic corridor at {rho} /m^2"),
+        dt: 1.0 / 30.0,
+        seconds: args.warmup + args.seconds,
+        avoidance: Avoidance {
+            neighbor_dist: 6.0,
+            max_neighbors: 10,
+            time_horizon: 3.0,
+            time_horizon_obst: 2.0,
+            margin: 0.03,
+            model: CrowdModel::Pedestrian,
+            keep_right: KeepRight::Oncoming,
+        },
+        groups: vec![Group {
+            count,
+            placement: Placement::Hexagonal {
+                min: Vec2::new(-half_l, -half_w + args.radius),
+                max: Vec2::new(half_l, half_w - args.radius),
+            },
+            goals: Goals::Heading(Vec2::X),
+            speed: 1.3,
+            speed_spread: 0.2,
+            max_speed_factor: 2.0 / 1.3,
+            radius: args.radius,
+            arrive: 1.0,
+        }],
+        obstacles: vec![wall(half_w), wall(-half_w)],
+        period: Some(Period {
+            start: -half_l,
+            length: args.length,
+        }),
+    };
+    let measures = vec![
+        Measure::Area {
+            name: "middle".into(),
+            polygon: vec![
+                Vec2::new(-2.0, -half_w),
+                Vec2::new(2.0, -half_w),
+                Vec2::new(2.0, half_w),
+                Vec2::new(-2.0, half_w),
+            ],
+        },
+        Measure::Line {
+            name: "gate".into(),
+            from: Vec2::new(0.0, half_w),
+            to: Vec2::new(0.0, -half_w),
+        },
+    ];
+    (scenario, measures)
+}
+
+fn density_run(args: &FundamentalArgs, rho: f32, ctx: Option<&GpuContext>) -> Result<DensityRun> {
+    let (scenario, measures) = corridor(args, rho);
+    let mut sim = Simulation::new(&scenario, args.seed).map_err(|e| {
+        anyhow::anyhow!(
+            "the corridor at {rho} per m^2 with radius {} m: {e}",
+            args.radius
+        )
+    })?;
+    let warmup = (f64::from(args.warmup) / f64::from(sim.dt())).round() as usize;
+    let steps = (f64::from(args.seconds) / f64::from(sim.dt())).round() as usize;
+    step_through(&mut sim, ctx, warmup, |_| false)?;
+    let mut measured =
+        Measurements::new(measures, sim.dt(), &sim.positions).with_period(sim.period());
+    step_through(&mut sim, ctx, steps, |sim| {
+        measured.record(&sim.positions, &sim.velocities);
+        false
+    })?;
+    let metrics = sim.metrics();
+    let totals = measured.totals();
+    let (density, speed) = match totals[0] {
+        MeasureValue::Area { density, speed } => (density, speed),
+        MeasureValue::Line { .. } => unreachable!("the first measure is the area"),
+    };
+    let flow = match totals[1] {
+        MeasureValue::Line { left, right, .. } => {
+            (left as f64 - right as f64).abs() / f64::from(args.seconds) / f64::from(args.width)
+        }
+        MeasureValue::Area { .. } => unreachable!("the second measure is the line"),
+    };
+    Ok(DensityRun {
+        asked: rho,
+        density,
+        speed,
+        flow,
+        collisions: metrics.collisions_per_agent_step,
+        deepest: metrics.max_penetration_m,
+        stuck: metrics.stuck,
+    })
+}
+
+fn fundamental_diagram(args: &FundamentalArgs) -> Result<()> {
+    asset::output::check_outputs(&[("--csv", Some(&args.csv)), ("--plot", Some(&args.plot))])?;
+    if args.densities.is_empty() {
+        bail!("give one or more --densities");
+    }
+    asset::output::stop_on_signals();
+    let ctx = args.backend.context()?;
+    say!(
+        "study       fundamental diagram: pedestrians of radius {} m round a periodic corridor {} m long and {} m wide, {} s warm-up then {} s measured, on {}",
+        args.radius,
+        args.length,
+        args.width,
+        args.warmup,
+        args.seconds,
+        device_name(ctx.as_ref())
+    );
+    say!(
+        "{:>9}  {:>9}  {:>11}  {:>9}  {:>13}  {:>11}  {:>10}  {:>8}  {:>5}",
+        "asked",
+        "measured",
+        "speed (m/s)",
+        "Weidmann",
+        "flow /(m s)",
+        "rho v",
+        "collisions",
+        "deepest",
+        "stuck"
+    );
+    let mut runs = Vec::new();
+    for &rho in &args.densities {
+        let run = density_run(args, rho, ctx.as_ref())?;
+        say!(
+            "{:>9.2}  {:>9.3}  {:>11}  {:>9.3}  {:>13.3}  {:>11}  {:>10.5}  {:>6.3} m  {:>5}",
+            run.asked,
+            run.density,
+            run.speed.map_or("-".into(), |v| format!("{v:.3}")),
+            weidmann_speed(run.density),
+            run.flow,
+            run.speed
+                .map_or("-".into(), |v| format!("{:.3}", v * run.density)),
+            run.collisions,
+            run.deepest,
+            run.stuck
+        );
+        runs.push(run);
+    }
+    say!("(measured: agents per m^2 in a 4 m area across the corridor and their mean speed; flow: net crossings of a line across it per second and metre; Weidmann: 1.34 (1 - exp(-1.913 (1/rho - 1/5.4))) at the measured density)");
+    let mut csv = String::from(
+        "asked_per_m2,density_per_m2,speed_m_s,weidmann_m_s,flow_per_m_s,collisions_per_agent_step,deepest_m,stuck\n",
+    );
+    for r in &runs {
+        let _ = writeln!(
+            csv,
+            "{},{},{},{},{},{},{},{}",
+            r.asked,
+            r.density,
+            r.speed.map_or(String::new(), |v| v.to_string()),
+            weidmann_speed(r.density),
+            r.flow,
+            r.collisions,
+            r.deepest,
+            r.stuck
+        );
+    }
+    asset::output::write_file(&args.csv, csv.as_bytes())?;
+    fundamental_chart(&args.plot, &runs)?;
+    say!("csv         {}", args.csv.display());
+    say!("chart       {}", args.plot.display());
+    if let Some(ctx) = &ctx {
+        check_validation(ctx)?;
+    }
+    Ok(())
+}
+
+/// Speed and flow per metre against density, crowd's points over Weidmann's curves.
+fn fundamental_chart(path: &Path, runs: &[DensityRun]) -> Result<()> {
+    const SIZE: (u32, u32) = (1300, 600);
+    let mut rgb = vec![0u8; (SIZE.0 * SIZE.1 * 3) as usize];
+    draw_fundamental(&mut rgb, SIZE, runs)
+        .map_err(|e| anyhow::anyhow!("{}: cannot draw the chart: {e}", path.display()))?;
+    Ok(asset::output::write_png_rgb(path, SIZE.0, SIZE.1, &rgb)?)
+}
+
+fn draw_fundamental(
+    rgb: &mut [u8],
+    size: (u32, u32),
+    runs: &[DensityRun],
+) -> std::result::Result<(), String> {
+    super::chart::register_font();
+    let root = BitMapBackend::with_buffer(rgb, size).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let root = root
+        .titled(
+            "crowd study fundamental-diagram: a periodic corridor at each density",
+            ("sans-serif", 22),
+        )
+        .map_err(|e| e.to_string())?;
+    let panels = root.split_evenly((1, 2));
+    let densest = runs.iter().map(|r| r.density).fold(4.0, f64::max) + 0.5;
+    let curve = |f: fn(f64) -> f64| -> Vec<(f64, f64)> {
+        (1..=200)
+            .map(|k| densest * k as f64 / 200.0)
+            .map(|rho| (rho, f(rho)))
+            .collect()
+    };
+    let reference = RGBColor(120, 120, 120);
+    let color = Palette99::pick(0).to_rgba();
+    type Panel = (
+        &'static str,
+        f64,
+        fn(f64) -> f64,
+        fn(&DensityRun) -> Option<(f64, f64)>,
+    );
+    let panels_of: [Panel; 2] = [
+        (
+            "speed (m/s)",
+            1.6,
+            |rho| weidmann_speed(rho),
+            |r| r.speed.map(|v| (r.density, v)),
+        ),
+        (
+            "flow per metre of width (1/(m s))",
+            2.2,
+            |rho| rho * weidmann_speed(rho),
+            |r| Some((r.density, r.flow)),
+        ),
+    ];
+    for (area, (label, top, reference_curve, point)) in panels.iter().zip(panels_of) {
+        let mut chart = ChartBuilder::on(area)
+            .margin(20)
+            .x_label_area_size(45)
+            .y_label_area_size(60)
+            .build_cartesian_2d(0.0..densest, 0.0..top)
+            .map_err(|e| e.to_string())?;
+        chart
+            .configure_mesh()
+            .x_desc("density (1/m^2)")
+            .y_desc(label)
+            .label_style(("sans-serif", 15))
+            .draw()
+            .map_err(|e| e.to_string())?;
+        chart
+            .draw_series(LineSeries::new(
+                curve(reference_curve),
+                reference.stroke_width(2),
+            ))
+            .map_err(|e| e.to_string())?
+            .label("Weidmann (1993)")
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], reference.stroke_width(2))
+            });
+        let points: Vec<(f64, f64)> = runs.iter().filter_map(point).collect();
+        chart
+            .draw_series(LineSeries::new(points.clone(), color.stroke_width(2)))
+            .map_err(|e| e.to_string())?
+            .label("crowd, pedestrian model")
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(3))
+            });
+        chart
+            .draw_series(points.iter().map(|&p| Circle::new(p, 5, color.filled())))
+            .map_err(|e| e.to_string())?;
+        super::chart::legend(&mut chart, 15, SeriesLabelPosition::UpperRight)?;
+    }
     root.present().map_err(|e| e.to_string())
 }

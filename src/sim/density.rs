@@ -48,8 +48,9 @@ fn crosses(a: Vec2, b: Vec2, c: Vec2, d: Vec2) -> bool {
 
 /// Agents per square metre in the half disc ahead of an agent at `position` walking along
 /// `forward` (a unit vector): its `neighbours` (squared distance and position, nearest
-/// first; `full` when they are the K nearest and farther ones were left out) that lie ahead
-/// and in sight, over the area of the half disc in sight past the `edges` it faces.
+/// first; `full` when they are the K nearest and farther ones were left out, so that the half
+/// disc ends at the farthest) that lie ahead and in sight, over the area of the half disc in
+/// sight past the `edges` it faces.
 pub fn density_ahead(
     position: Vec2,
     forward: Vec2,
@@ -58,15 +59,17 @@ pub fn density_ahead(
     range: f32,
     edges: &[(Vec2, Vec2)],
 ) -> f32 {
-    let mut radius = AHEAD_RADIUS.min(range);
+    let reach = AHEAD_RADIUS.min(range);
+    let mut radius_sq = reach * reach;
     if full {
         if let Some((d, _)) = neighbours.clone().last() {
-            radius = radius.min(d.sqrt());
+            radius_sq = radius_sq.min(d);
         }
     }
-    if radius <= 0.0 {
+    if radius_sq <= 0.0 {
         return 0.0;
     }
+    let radius = radius_sq.sqrt();
     let seen = |q: Vec2| edges.iter().all(|&(c, d)| !crosses(position, q, c, d));
     let left = forward.perp();
     let mut visible = 0;
@@ -77,7 +80,9 @@ pub fn density_ahead(
     let share = (visible as f32 / (SAMPLE_RINGS * SAMPLE_RAYS) as f32).max(MIN_VISIBLE);
     let mut count = 0;
     for (d, q) in neighbours {
-        if d < radius * radius && (q - position).dot(forward) > 0.0 && seen(q) {
+        // The farthest of a full list on the rim counts: in a packed crowd the next ring of
+        // neighbours lies at the same distance, and leaving it out would halve the density.
+        if d <= radius_sq && (q - position).dot(forward) > 0.0 && seen(q) {
             count += 1;
         }
     }
@@ -160,8 +165,8 @@ mod tests {
             .collect();
         let open = density_ahead(Vec2::ZERO, forward, near.iter().copied(), false, 6.0, &[]);
         let full = density_ahead(Vec2::ZERO, forward, near.iter().copied(), true, 6.0, &[]);
-        // Full, the radius is the farthest's 0.6 m and it lies on the edge: three counted.
-        let expected = 3.0 / (0.5 * std::f32::consts::PI * 0.36);
+        // Full, the radius is the farthest's 0.6 m, and it counts: four.
+        let expected = 4.0 / (0.5 * std::f32::consts::PI * 0.36);
         assert!((full - expected).abs() < 1e-3 * expected, "{full}");
         assert!(full > open);
     }
