@@ -61,6 +61,8 @@ fn one_step_gives_the_same_new_velocities_on_gpu_and_cpu() {
         ("blocks", None, 200),
         ("bottleneck", None, 300),
         ("plaza", None, 300),
+        // Pedestrians slowed by the density ahead, round a periodic corridor's ends.
+        ("periodic", None, 300),
     ];
     for (name, agents, steps) in cases {
         let (n, differ, worst) = compare(name, agents, steps);
@@ -92,6 +94,7 @@ fn one_whole_step_from_the_same_state_agrees() {
         ("circle-rvo2", Some(1000), 3000),
         ("bottleneck", None, 300),
         ("plaza", Some(300), 600),
+        ("periodic", None, 300),
     ];
     for (name, agents, steps) in cases {
         let mut cpu = load(name, agents);
@@ -419,6 +422,40 @@ fn the_obstacles_grid_gives_the_same_step_on_both() {
         assert!(
             (c.goal - g.goal).length() < 1e-4 && c.draws == g.draws,
             "{c:?}\n{g:?}"
+        );
+    }
+}
+
+#[test]
+fn a_crowd_walking_one_way_keeps_to_the_middle_on_both_backends() {
+    // Keeping right only when meeting someone, a block of 120 at 2 per square metre ends as
+    // many on each side of the corridor's axis as it began (when it kept right among any
+    // neighbours, 96% ended in the right half).
+    let steps = 900;
+    let mut cpu = load("one-way", None);
+    for _ in 0..steps {
+        cpu.step();
+    }
+    let mut gpu = load("one-way", None);
+    common::gpu_test(|ctx| {
+        let pass = SimulationPass::new(ctx, &gpu, None).unwrap();
+        pass.run(ctx, steps, None).unwrap();
+        pass.download(ctx, &mut gpu, None).unwrap();
+    });
+    for (backend, sim) in [("cpu", &cpu), ("gpu", &gpu)] {
+        let left = sim.positions.iter().filter(|p| p.y > 0.0).count();
+        let share = left as f32 / sim.len() as f32;
+        println!("{backend}: {left} of {} on the left", sim.len());
+        assert!(
+            (0.45..=0.55).contains(&share),
+            "{backend}: {left} of {} on the left",
+            sim.len()
+        );
+        let m = sim.metrics();
+        assert_eq!(
+            (m.collisions_per_agent_step, m.obstacle_penetrations),
+            (0.0, 0),
+            "{backend}: {m:?}"
         );
     }
 }

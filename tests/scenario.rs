@@ -102,6 +102,34 @@ fn bad_scenario_files_name_the_file_the_line_and_what_to_fix() {
             r#"<scenario dt="0.1" seconds="10"><group count="4" speed="1" radius="0.3">"#.into(),
             &["bad.scenario.xml:1:"],
         ),
+        (
+            format!(r#"<scenario dt="0.1" seconds="10"><avoidance model="social"/>{GROUP}</scenario>"#),
+            &["bad.scenario.xml:1:", "model 'social'", "'pedestrian'"],
+        ),
+        (
+            format!(r#"<scenario dt="0.1" seconds="10"><avoidance keep-right="left"/>{GROUP}</scenario>"#),
+            &["keep-right 'left'", "'oncoming'"],
+        ),
+        (
+            format!(r#"<scenario dt="0.1" seconds="10"><periodic x="-5 5"/>{GROUP}</scenario>"#),
+            &["bad.scenario.xml:1:", "period is 10 m long", "at least 3 times the neighbour distance (15 m)"],
+        ),
+        (
+            format!(r#"<scenario dt="0.1" seconds="10"><periodic x="5 -5"/>{GROUP}</scenario>"#),
+            &["the end must lie beyond the start"],
+        ),
+        (
+            format!(r#"<scenario dt="0.1" seconds="10"><periodic x="-50 50"/><periodic x="-50 50"/>{GROUP}</scenario>"#),
+            &["one <periodic>"],
+        ),
+        (
+            r#"<scenario dt="0.1" seconds="10"><group count="4" speed="1" radius="0.3"><hexagonal min="0 0" max="4 4"/><heading direction="0 0"/></group></scenario>"#.into(),
+            &["bad.scenario.xml:1:", "the direction has no length"],
+        ),
+        (
+            r#"<scenario dt="0.1" seconds="10"><group count="100" speed="1" radius="0.3"><hexagonal min="0 0" max="3 3"/><heading direction="1 0"/></group></scenario>"#.into(),
+            &["overlap", "more room"],
+        ),
     ];
     for (text, wanted) in cases {
         let message = error_of(&text);
@@ -472,4 +500,73 @@ fn the_bottleneck_study_measures_the_flow_through_each_door() {
     assert!(std::fs::read(dir.join("s.png"))
         .unwrap()
         .starts_with(b"\x89PNG"));
+}
+
+#[test]
+fn bodies_refuse_a_periodic_corridor() {
+    let dir = common::temp_dir("periodic-bodies");
+    let outcome = common::run_crowd(
+        &dir,
+        &[
+            "simulate",
+            &common::repo_path("scenarios/periodic.scenario.xml").to_string_lossy(),
+            "--bodies",
+            "--seconds",
+            "1",
+        ],
+    );
+    assert_ne!(outcome.code, 0);
+    assert!(
+        outcome.stderr.contains("periodic corridor") && outcome.stderr.contains("without bodies"),
+        "{}",
+        outcome.stderr
+    );
+}
+
+#[test]
+fn the_fundamental_diagram_study_slows_with_density_on_both_backends() {
+    // The periodic corridor at 2 per square metre: below 0.8 m/s, within 20% of Weidmann's
+    // 0.61, the flow per metre between 1 and 1.9, and nobody in contact.
+    for backend in ["cpu", "gpu"] {
+        let dir = common::temp_dir(&format!("study-fd-{backend}"));
+        let outcome = common::run_crowd(
+            &dir,
+            &[
+                "study",
+                "fundamental-diagram",
+                "--densities",
+                "2",
+                "--warmup",
+                "10",
+                "--seconds",
+                "10",
+                "--backend",
+                backend,
+                "--validation",
+                "--csv",
+                "fd.csv",
+                "--plot",
+                "fd.png",
+            ],
+        );
+        assert_eq!(outcome.code, 0, "{}", outcome.stderr);
+        let csv = std::fs::read_to_string(dir.join("fd.csv")).unwrap();
+        let row: Vec<f64> = csv
+            .lines()
+            .nth(1)
+            .unwrap()
+            .split(',')
+            .map(|v| v.parse().unwrap())
+            .collect();
+        let (density, speed, weidmann, flow, collisions) = (row[1], row[2], row[3], row[4], row[5]);
+        println!("{backend}: {csv}");
+        assert!((1.8..2.2).contains(&density), "{backend}: {csv}");
+        assert!(speed < 0.8, "{backend}: {csv}");
+        assert!((speed / weidmann - 1.0).abs() < 0.2, "{backend}: {csv}");
+        assert!((1.0..1.9).contains(&flow), "{backend}: {csv}");
+        assert_eq!(collisions, 0.0, "{backend}: {csv}");
+        assert!(std::fs::read(dir.join("fd.png"))
+            .unwrap()
+            .starts_with(b"\x89PNG"));
+    }
 }

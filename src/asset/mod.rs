@@ -103,6 +103,8 @@ pub const SHIPPED_SCENARIOS: &[&str] = &[
     "corridor",
     "bottleneck",
     "plaza",
+    "one-way",
+    "periodic",
 ];
 
 /// The file of a shipped scenario's name, or the path as given.
