@@ -73,6 +73,7 @@ const MAX_CHAIN: u32 = 256u;
 const REACH_MARGIN: f32 = 1e-2;
 // The farthest a held foot stays from the clips' foot (MAX_HOLD in src/sim/motion.rs).
 const MAX_HOLD: f32 = 0.2;
+const TURN_FULL_SPEED: f32 = 0.05;
 
 // As f32::rem_euclid for a positive divisor.
 fn rem_euclid(a: f32, b: f32) -> f32 {
@@ -296,7 +297,9 @@ fn step(@builtin(global_invocation_id) id: vec3<u32>) {
     if length(want_velocity) > 1e-6 {
         let aim = atan2(want_velocity.x, want_velocity.y);
         let turn = wrap_angle(aim - heading);
-        let max_turn = params.turn_rate * dt;
+        // sim::motion: slower than TURN_FULL_SPEED, in proportion.
+        let rate = params.turn_rate * min(length(want_velocity) / TURN_FULL_SPEED, 1.0);
+        let max_turn = rate * dt;
         heading = wrap_angle(heading + clamp(turn, -max_turn, max_turn));
     }
     let direction = vec2<f32>(sin(heading), cos(heading));

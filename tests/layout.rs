@@ -373,6 +373,10 @@ fn shared_constants_match_the_rust() {
     };
     assert_eq!(f32_constant("REACH_MARGIN"), crowd::anim::ik::REACH_MARGIN);
     assert_eq!(f32_constant("MAX_HOLD"), crowd::sim::motion::MAX_HOLD);
+    assert_eq!(
+        f32_constant("TURN_FULL_SPEED"),
+        crowd::sim::motion::TURN_FULL_SPEED
+    );
     let chain = module
         .constants
         .iter()

@@ -305,10 +305,11 @@ fn bodies_step_on_the_gpu_as_on_the_cpu() {
         "{} bodies: largest position difference {worst:.2e} m",
         cpu.len()
     );
-    // A whole run: both arrive, without collisions, with detours within 10%.
+    // A whole run: both arrive, without collisions, with detours within 10%. The last
+    // arrives after 62 s on the CPU (creeping the last metre, a body turns slowly).
     let mut cpu = with_bodies("crossing", Some(60));
     let mut gpu = with_bodies("crossing", Some(60));
-    let steps = (60.0 / cpu.dt()) as usize;
+    let steps = (70.0 / cpu.dt()) as usize;
     for _ in 0..steps {
         cpu.step();
     }

@@ -18,6 +18,15 @@ use crowd::sim::motion::{pose, pose_unlocked, GaitScratch, MotionLimits, MotionS
 
 /// A foot counts as on the ground within this height of its lowest, metres.
 pub const GROUND_BAND: f32 = 0.015;
+
+/// Whether a foot is planted on a frame where its height is `this` (its lowest over the run
+/// `low`): on the ground then and on the frames before and after it (where there is one
+/// after). A swing foot skims the ground for a frame or two just before its heel strikes,
+/// moving at two or three times the body's speed: that is a step landing, not a slide.
+pub fn planted(before: f32, this: f32, after: Option<f32>, low: f32) -> bool {
+    let down = |y: f32| y <= low + GROUND_BAND;
+    down(before) && down(this) && after.is_none_or(down)
+}
 /// Width of the speed bands of the table, m/s.
 const BAND: f32 = 0.5;
 
@@ -290,8 +299,7 @@ fn simulate(
     Ok(frames)
 }
 
-/// Per frame (from the second), the ground speed of each foot that is within
-/// [`GROUND_BAND`] of its lowest height over the run.
+/// Per frame (from the second), the ground speed of each foot [`planted`] on it.
 fn planted_foot_speeds(frames: &[Frame], fps: f32) -> Vec<Vec<f32>> {
     // The ground: each foot's lowest height, taken as the 2nd percentile of its heights over
     // the run so that a rare dip below the ground does not set it.
@@ -302,10 +310,12 @@ fn planted_foot_speeds(frames: &[Frame], fps: f32) -> Vec<Vec<f32>> {
     };
     let low = [lowest(0), lowest(1)];
     let mut out = vec![Vec::new()];
-    for w in frames.windows(2) {
+    for k in 1..frames.len() {
         let mut speeds = Vec::new();
-        for ((a, b), low) in w[0].feet.iter().zip(&w[1].feet).zip(low) {
-            if b.y <= low + GROUND_BAND {
+        for foot in 0..2 {
+            let (a, b) = (frames[k - 1].feet[foot], frames[k].feet[foot]);
+            let after = frames.get(k + 1).map(|f| f.feet[foot].y);
+            if planted(a.y, b.y, after, low[foot]) {
                 speeds.push(Vec2::new(b.x - a.x, b.z - a.z).length() * fps);
             }
         }

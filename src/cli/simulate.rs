@@ -475,8 +475,9 @@ impl FeetRecord {
         }
     }
 
-    /// The 95th percentile of the ground speed of ankles within 1.5 cm of their lowest (the
-    /// 2nd percentile of their heights), as `crowd gait` measures it.
+    /// The 95th percentile of the ground speed of planted ankles (on the ground, within 1.5 cm
+    /// of their lowest, the 2nd percentile of their heights, on the frames either side too),
+    /// as `crowd gait` measures it.
     fn planted_p95(&self, dt: f32) -> Option<f32> {
         let mut speeds = Vec::new();
         for track in &self.tracks {
@@ -486,9 +487,10 @@ impl FeetRecord {
             let mut heights: Vec<f32> = track.iter().map(|p| p.y).collect();
             heights.sort_by(f32::total_cmp);
             let low = heights[heights.len() / 50];
-            for w in track.windows(2) {
-                if w[1].y <= low + super::gait::GROUND_BAND {
-                    speeds.push(glam::Vec2::new(w[1].x - w[0].x, w[1].z - w[0].z).length() / dt);
+            for k in 1..track.len() {
+                let (a, b) = (track[k - 1], track[k]);
+                if super::gait::planted(a.y, b.y, track.get(k + 1).map(|p| p.y), low) {
+                    speeds.push(glam::Vec2::new(b.x - a.x, b.z - a.z).length() / dt);
                 }
             }
         }

@@ -33,6 +33,12 @@ impl Default for MotionLimits {
     }
 }
 
+/// A body turns towards a desired velocity at its full rate from this speed up (m/s), and in
+/// proportion below it: a standing body is not spun round by the perturbation that breaks
+/// ORCA's symmetries or by a jam's creeping (its planted feet slid at up to 1 m/s as it
+/// turned 9 degrees a step, back and forth).
+pub const TURN_FULL_SPEED: f32 = 0.05;
+
 /// An agent's motion at one step.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MotionState {
@@ -78,7 +84,9 @@ impl MotionState {
         if desired.length() > 1e-6 {
             let target = desired.x.atan2(desired.y);
             let turn = wrap_angle(target - heading);
-            let max_turn = limits.turn_rate * dt;
+            // Slower than TURN_FULL_SPEED, in proportion.
+            let rate = limits.turn_rate * (desired.length() / TURN_FULL_SPEED).min(1.0);
+            let max_turn = rate * dt;
             heading = wrap_angle(heading + turn.clamp(-max_turn, max_turn));
         }
         let direction = Vec2::new(heading.sin(), heading.cos());
