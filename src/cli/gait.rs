@@ -312,10 +312,10 @@ fn planted_foot_speeds(frames: &[Frame], fps: f32) -> Vec<Vec<f32>> {
     let mut out = vec![Vec::new()];
     for k in 1..frames.len() {
         let mut speeds = Vec::new();
-        for foot in 0..2 {
+        for (foot, low) in low.iter().enumerate() {
             let (a, b) = (frames[k - 1].feet[foot], frames[k].feet[foot]);
             let after = frames.get(k + 1).map(|f| f.feet[foot].y);
-            if planted(a.y, b.y, after, low[foot]) {
+            if planted(a.y, b.y, after, *low) {
                 speeds.push(Vec2::new(b.x - a.x, b.z - a.z).length() * fps);
             }
         }
