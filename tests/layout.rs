@@ -360,17 +360,7 @@ fn motion_wgsl_matches_the_rust_layout() {
 #[test]
 fn shared_constants_match_the_rust() {
     let module = shader("motion.wgsl");
-    let f32_constant = |name: &str| {
-        let (_, c) = module
-            .constants
-            .iter()
-            .find(|(_, c)| c.name.as_deref() == Some(name))
-            .unwrap_or_else(|| panic!("no constant {name} in motion.wgsl"));
-        match module.global_expressions[c.init] {
-            naga::Expression::Literal(naga::Literal::F32(v)) => v,
-            ref other => panic!("{name} is not an f32 literal: {other:?}"),
-        }
-    };
+    let f32_constant = |name: &str| constant(&module, "motion.wgsl", name);
     assert_eq!(f32_constant("REACH_MARGIN"), crowd::anim::ik::REACH_MARGIN);
     assert_eq!(f32_constant("MAX_HOLD"), crowd::sim::motion::MAX_HOLD);
     assert_eq!(

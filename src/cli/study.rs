@@ -168,6 +168,25 @@ fn step_through(
     Ok(())
 }
 
+/// Writes a study's CSV and chart, says where, and fails if the GPU's validation reported
+/// errors.
+fn finish(
+    csv_path: &Path,
+    csv: &str,
+    plot: &Path,
+    chart: impl FnOnce(&Path) -> Result<()>,
+    ctx: Option<&GpuContext>,
+) -> Result<()> {
+    asset::output::write_file(csv_path, csv.as_bytes())?;
+    chart(plot)?;
+    say!("csv         {}", csv_path.display());
+    say!("chart       {}", plot.display());
+    if let Some(ctx) = ctx {
+        check_validation(ctx)?;
+    }
+    Ok(())
+}
+
 /// The device a study ran on, for its header.
 fn device_name(ctx: Option<&GpuContext>) -> String {
     ctx.map_or_else(|| "CPU, one thread".to_string(), GpuContext::device_name)
@@ -265,14 +284,13 @@ fn bottleneck(args: &BottleneckArgs) -> Result<()> {
             cell(r.flow().map(|f| f / f64::from(r.width)))
         );
     }
-    asset::output::write_file(&args.csv, csv.as_bytes())?;
-    chart(&args.plot, &runs)?;
-    say!("csv         {}", args.csv.display());
-    say!("chart       {}", args.plot.display());
-    if let Some(ctx) = &ctx {
-        check_validation(ctx)?;
-    }
-    Ok(())
+    finish(
+        &args.csv,
+        &csv,
+        &args.plot,
+        |p| chart(p, &runs),
+        ctx.as_ref(),
+    )
 }
 
 /// The room: `agents` at random in front of a door of `width` in its east wall at x = 0,
@@ -611,14 +629,13 @@ fn fundamental_diagram(args: &FundamentalArgs) -> Result<()> {
             r.stuck
         );
     }
-    asset::output::write_file(&args.csv, csv.as_bytes())?;
-    fundamental_chart(&args.plot, &runs)?;
-    say!("csv         {}", args.csv.display());
-    say!("chart       {}", args.plot.display());
-    if let Some(ctx) = &ctx {
-        check_validation(ctx)?;
-    }
-    Ok(())
+    finish(
+        &args.csv,
+        &csv,
+        &args.plot,
+        |p| fundamental_chart(p, &runs),
+        ctx.as_ref(),
+    )
 }
 
 /// Speed and flow per metre against density, crowd's points over Weidmann's curves.

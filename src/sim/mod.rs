@@ -2,7 +2,8 @@
 //! imported motion made to loop in place by `locomotion`); bodies whose gait follows a
 //! desired velocity (`motion`, `walkers`); and scenarios, where agents with goals avoid each
 //! other and the obstacles (`scenario`, with `orca`, the `neighbors` grid and the obstacles'
-//! `edge_grid`), measured as experiments measure crowds (`measure`).
+//! `edge_grid`; pedestrians slow for the `density` ahead), measured as experiments measure
+//! crowds (`measure`).
 
 pub mod crowd;
 pub mod density;
