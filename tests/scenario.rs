@@ -570,3 +570,42 @@ fn the_fundamental_diagram_study_slows_with_density_on_both_backends() {
             .starts_with(b"\x89PNG"));
     }
 }
+
+/// `crowd simulate ARGS --metrics m.json` on `backend`, its metrics.
+fn simulate_metrics(name: &str, args: &[&str], backend: &str) -> serde_json::Value {
+    let dir = common::temp_dir(&format!("{name}-{backend}"));
+    let mut all = vec!["simulate"];
+    all.extend_from_slice(args);
+    all.extend_from_slice(&["--backend", backend, "--validation", "--metrics", "m.json"]);
+    let outcome = common::run_crowd(&dir, &all);
+    assert_eq!(outcome.code, 0, "{}", outcome.stderr);
+    serde_json::from_str(&std::fs::read_to_string(dir.join("m.json")).unwrap()).unwrap()
+}
+
+#[test]
+fn a_one_metre_door_empties_fifty_without_anyone_stuck_on_both_backends() {
+    for backend in ["cpu", "gpu"] {
+        let m = simulate_metrics("door", &["bottleneck"], backend);
+        assert_eq!(m["reached"], 1.0, "{backend}: {m}");
+        assert_eq!(m["stuck"], 0, "{backend}: {m}");
+        assert_eq!(m["obstacle_penetrations"], 0, "{backend}: {m}");
+    }
+}
+
+#[test]
+fn a_dense_block_keeps_its_planted_feet_on_both_backends() {
+    // 10 s of a block at 3 per square metre with bodies (the measure once read 3.18 m/s
+    // at 5 s and 3.39 at 15 s).
+    let file = common::repo_path("tests/data/dense-block.scenario.xml");
+    let path = file.to_string_lossy();
+    for backend in ["cpu", "gpu"] {
+        let m = simulate_metrics(
+            "dense-block",
+            &[&path, "--bodies", "--seconds", "10"],
+            backend,
+        );
+        let p95 = m["planted_foot_speed_p95"].as_f64().unwrap();
+        assert!(p95 < 0.10, "{backend}: planted feet at {p95} m/s: {m}");
+        assert_eq!(m["collisions_per_agent_step"], 0.0, "{backend}: {m}");
+    }
+}
