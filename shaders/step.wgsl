@@ -320,6 +320,20 @@ fn sidestep_side(i: u32, position: vec2<f32>, goal: vec2<f32>, radius: f32) -> f
     return side;
 }
 
+// Waypoint::aim of waypoint `k` (its middle and the way to one end, two entries of
+// `waypoints`): the portal's point nearest `position`, `radius` inside its ends.
+fn aim(k: u32, position: vec2<f32>, radius: f32) -> vec2<f32> {
+    let at = waypoints.data[2u * k];
+    let across = waypoints.data[2u * k + 1u];
+    let half = length(across);
+    if half <= radius {
+        return at;
+    }
+    let along = across / half;
+    let reach = half - radius;
+    return at + along * clamp(dot(position - at, along), -reach, reach);
+}
+
 // Simulation::update_goals, after the step's time has been added.
 @compute @workgroup_size(64)
 fn goals(@builtin(global_invocation_id) id: vec3<u32>) {
@@ -346,10 +360,13 @@ fn goals(@builtin(global_invocation_id) id: vec3<u32>) {
     if group.kind == HEADING {
         p.goal = position + group.min * HEADING_AHEAD;
     }
-    // Pushed back behind a wall after passing a waypoint, it heads for that waypoint again.
-    if group.kind == WAYPOINTS && p.waypoint > 0u && !sees(position, p.goal) {
-        p.waypoint -= 1u;
-        p.goal = waypoints.data[group.first + p.waypoint];
+    // Pushed back behind a wall after passing a waypoint, it heads for that waypoint again;
+    // a portal's nearest point moves as the agent does.
+    if group.kind == WAYPOINTS {
+        if p.waypoint > 0u && !sees(position, p.goal) {
+            p.waypoint -= 1u;
+        }
+        p.goal = aim(group.first + p.waypoint, position, radius);
     }
     let last = group.kind == FINAL_GOAL || (group.kind == WAYPOINTS && p.waypoint + 1u == group.count);
     var arrive = max(WAYPOINT_REACH, radius);
@@ -360,7 +377,7 @@ fn goals(@builtin(global_invocation_id) id: vec3<u32>) {
     // reach).
     var near = length(p.goal - position) <= arrive;
     if near && group.kind == WAYPOINTS && !last {
-        near = sees(position, waypoints.data[group.first + p.waypoint + 1u]);
+        near = sees(position, aim(group.first + p.waypoint + 1u, position, radius));
     }
     if near && (p.flags & DONE) == 0u && params.time >= p.standing_until {
         // A leg is complete; the straight line ends where the goal is reached, short of it.
@@ -373,7 +390,7 @@ fn goals(@builtin(global_invocation_id) id: vec3<u32>) {
         p.flags |= REACHED_ANY;
         if group.kind == WAYPOINTS && p.waypoint + 1u < group.count {
             p.waypoint += 1u;
-            p.goal = waypoints.data[group.first + p.waypoint];
+            p.goal = aim(group.first + p.waypoint, position, radius);
         } else if group.kind == WANDER {
             if draw(&p) < group.stand {
                 p.standing_until = params.time + group.pause * (0.5 + draw(&p));

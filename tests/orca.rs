@@ -3,7 +3,7 @@
 
 mod common;
 
-use crowd::sim::scenario::{Avoidance, Goals, Group, Placement, Scenario, Simulation};
+use crowd::sim::scenario::{Avoidance, Goals, Group, Placement, Scenario, Simulation, Waypoint};
 use glam::Vec2;
 
 /// RVO2's Circle example: agents 1.5 m in radius on a circle swap to the antipode at 1 m/s
@@ -180,7 +180,10 @@ fn door(start: Vec2) -> Scenario {
             min: start - 0.01,
             max: start + 0.01,
         },
-        Goals::Waypoints(vec![Vec2::new(0.5, 0.0), Vec2::new(8.0, 0.0)]),
+        Goals::Waypoints(vec![
+            Waypoint::point(Vec2::new(0.5, 0.0)),
+            Waypoint::point(Vec2::new(8.0, 0.0)),
+        ]),
         vec![wall((0.0, -5.0), (0.0, -0.5)), wall((0.0, 0.5), (0.0, 5.0))],
     )
 }

@@ -63,6 +63,8 @@ fn one_step_gives_the_same_new_velocities_on_gpu_and_cpu() {
         ("plaza", None, 300),
         // Pedestrians slowed by the density ahead, round a periodic corridor's ends.
         ("periodic", None, 300),
+        // Agents aiming through a portal at its point nearest them.
+        ("tests/data/portal-room.scenario.xml", None, 200),
     ];
     for (name, agents, steps) in cases {
         let (n, differ, worst) = compare(name, agents, steps);
@@ -95,6 +97,7 @@ fn one_whole_step_from_the_same_state_agrees() {
         ("bottleneck", None, 300),
         ("plaza", Some(300), 600),
         ("periodic", None, 300),
+        ("tests/data/portal-room.scenario.xml", None, 300),
     ];
     for (name, agents, steps) in cases {
         let mut cpu = load(name, agents);

@@ -103,6 +103,14 @@ fn bad_scenario_files_name_the_file_the_line_and_what_to_fix() {
             &["bad.scenario.xml:1:"],
         ),
         (
+            r#"<scenario dt="0.1" seconds="10"><group count="4" speed="1" radius="0.3"><circle center="0 0" radius="5"/><waypoints points="1 0 | 1 0, 5 5"/></group></scenario>"#.into(),
+            &["bad.scenario.xml:1:", "waypoint 1 is \"1 0 | 1 0\"", "'x z | x z', two different ends"],
+        ),
+        (
+            r#"<scenario dt="0.1" seconds="10"><group count="4" speed="1" radius="0.3"><circle center="0 0" radius="5"/><waypoints points="1 0 | 2 0 | 3 0"/></group></scenario>"#.into(),
+            &["waypoint 1 is"],
+        ),
+        (
             format!(r#"<scenario dt="0.1" seconds="10"><avoidance model="social"/>{GROUP}</scenario>"#),
             &["bad.scenario.xml:1:", "model 'social'", "'pedestrian'"],
         ),

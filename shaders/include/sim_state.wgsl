@@ -89,7 +89,7 @@ struct GpuProgress {
     sidestep_side: f32,
 }
 
-// A group's goals (sim::scenario::Goals): FINAL_GOAL, WAYPOINTS (first and count in
+// A group's goals (sim::scenario::Goals): FINAL_GOAL, WAYPOINTS (first and count, in twos of
 // `waypoints`), WANDER (in min..max, standing with probability `stand`) or HEADING (along
 // the direction in `min`).
 struct GpuGroup {

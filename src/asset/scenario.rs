@@ -26,7 +26,8 @@ use crate::error::{short, Error, Result};
 use crate::sim::measure::{polygon_area, Measure};
 use crate::sim::neighbors::Period;
 use crate::sim::scenario::{
-    Avoidance, CrowdModel, Goals, Group, KeepRight, Placement, Scenario, MAX_SECONDS, MAX_STEPS,
+    Avoidance, CrowdModel, Goals, Group, KeepRight, Placement, Scenario, Waypoint, MAX_SECONDS,
+    MAX_STEPS,
 };
 
 /// The most agents a scenario file may ask for.
@@ -466,7 +467,7 @@ fn parse_group(doc: &Document, el: &Element) -> Result<Group> {
                     "waypoints" => {
                         child.check_attrs(doc, &["points"])?;
                         let a = child.required(doc, "points")?;
-                        Goals::Waypoints(points(doc, a)?)
+                        Goals::Waypoints(waypoints(doc, a)?)
                     }
                     _ => {
                         child.check_attrs(doc, &["min", "max", "stand", "pause"])?;
@@ -593,6 +594,49 @@ fn check_reach(doc: &Document, a: &Attr, x: f32, z: f32) -> Result<()> {
 }
 
 /// `x z, x z, ...`.
+/// `x z` points and `x z | x z` portals, separated by commas.
+fn waypoints(doc: &Document, a: &Attr) -> Result<Vec<Waypoint>> {
+    let mut out = Vec::new();
+    for (k, item) in a.value.split(',').enumerate() {
+        let ends: Option<Vec<Vec2>> = item
+            .split('|')
+            .map(|end| {
+                let nums: Option<Vec<f32>> = end
+                    .split_whitespace()
+                    .map(|n| n.parse::<f32>().ok().filter(|v| v.is_finite()))
+                    .collect();
+                match nums.as_deref() {
+                    Some([x, z]) => Some(Vec2::new(*x, *z)),
+                    _ => None,
+                }
+            })
+            .collect();
+        let waypoint = match ends.as_deref() {
+            Some([p]) => Waypoint::point(*p),
+            Some([from, to]) if from != to => Waypoint::portal(*from, *to),
+            _ => {
+                return Err(doc.error(
+                    a.pos,
+                    format!(
+                        "'{}': waypoint {} is {}; give a point as 'x z' or a portal (a door's opening) as 'x z | x z', two different ends, waypoints separated by commas",
+                        a.name,
+                        k + 1,
+                        crate::error::quoted(item.trim())
+                    ),
+                ))
+            }
+        };
+        for end in [waypoint.at - waypoint.across, waypoint.at + waypoint.across] {
+            check_reach(doc, a, end.x, end.y)?;
+        }
+        out.push(waypoint);
+        if out.len() > MAX_POINTS {
+            return Err(doc.error(a.pos, format!("more than {MAX_POINTS} waypoints")));
+        }
+    }
+    Ok(out)
+}
+
 fn points(doc: &Document, a: &Attr) -> Result<Vec<Vec2>> {
     let mut out = Vec::new();
     for (k, pair) in a.value.split(',').enumerate() {

@@ -17,7 +17,7 @@ use crowd::sim::density;
 use crowd::sim::measure::{Measure, MeasureValue, Measurements};
 use crowd::sim::neighbors::Period;
 use crowd::sim::scenario::{
-    Avoidance, CrowdModel, Goals, Group, KeepRight, Placement, Scenario, Simulation,
+    Avoidance, CrowdModel, Goals, Group, KeepRight, Placement, Scenario, Simulation, Waypoint,
 };
 use crowd::vk::GpuContext;
 
@@ -324,7 +324,12 @@ fn room(args: &BottleneckArgs, width: f32) -> (Scenario, Measure) {
                 min: Vec2::new(-0.5 - depth, -half + 0.5),
                 max: Vec2::new(-0.5, half - 0.5),
             },
-            goals: Goals::Waypoints(vec![Vec2::new(0.5, 0.0), Vec2::new(30.0, 0.0)]),
+            // Through the door's middle: aiming through it as a portal, at its point nearest
+            // each, crowds its posts (1.43-1.67 per m and s from 1.6 to 2.5 m, seed 1).
+            goals: Goals::Waypoints(vec![
+                Waypoint::point(Vec2::new(0.5, 0.0)),
+                Waypoint::point(Vec2::new(30.0, 0.0)),
+            ]),
             speed: 1.3,
             speed_spread: 0.2,
             max_speed_factor: 2.0 / 1.3,

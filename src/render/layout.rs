@@ -218,7 +218,8 @@ pub struct GpuProgress {
 #[derive(Debug, Clone, Copy, Pod, Zeroable)]
 pub struct GpuGroup {
     pub kind: u32,
-    /// Waypoints: the first in the waypoint buffer, and how many.
+    /// Waypoints: the first in the waypoint buffer (two entries each: its middle, and the way
+    /// to one end of a portal), and how many.
     pub first: u32,
     pub count: u32,
     pub pad: u32,

@@ -713,9 +713,12 @@ fn gpu_group(goals: &Goals, waypoints: &mut Vec<[f32; 2]>) -> GpuGroup {
         }
         Goals::Waypoints(points) => {
             group.kind = slots::WAYPOINTS_GOAL;
-            group.first = waypoints.len() as u32;
+            group.first = (waypoints.len() / 2) as u32;
             group.count = points.len() as u32;
-            waypoints.extend(points.iter().map(|p| p.to_array()));
+            // Each as its middle and the way from there to one end.
+            for w in points {
+                waypoints.extend([w.at.to_array(), w.across.to_array()]);
+            }
         }
         Goals::Heading(direction) => {
             group.kind = slots::HEADING_GOAL;

@@ -43,7 +43,7 @@ pub enum Goals {
     /// Its start moved by this much.
     Shift(Vec2),
     /// These in order.
-    Waypoints(Vec<Vec2>),
+    Waypoints(Vec<Waypoint>),
     /// Along this direction (a unit vector) for ever: a periodic corridor's agents.
     Heading(Vec2),
     /// A new random point in a rectangle on each arrival; with probability `stand`, standing
@@ -54,6 +54,45 @@ pub enum Goals {
         stand: f32,
         pause: f32,
     },
+}
+
+/// A place on the way: a point, or a portal (a door's opening) that each agent aims through
+/// at its point nearest the agent, not at its middle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Waypoint {
+    /// The middle.
+    pub at: Vec2,
+    /// From the middle to one end; zero for a point.
+    pub across: Vec2,
+}
+
+impl Waypoint {
+    pub fn point(at: Vec2) -> Waypoint {
+        Waypoint {
+            at,
+            across: Vec2::ZERO,
+        }
+    }
+
+    /// The portal from `a` to `b`.
+    pub fn portal(a: Vec2, b: Vec2) -> Waypoint {
+        Waypoint {
+            at: (a + b) / 2.0,
+            across: (b - a) / 2.0,
+        }
+    }
+
+    /// Where an agent of `radius` at `position` aims: the portal's point nearest it, `radius`
+    /// inside its ends (its middle, where the portal is narrower than the agent).
+    pub fn aim(&self, position: Vec2, radius: f32) -> Vec2 {
+        let half = self.across.length();
+        if half <= radius {
+            return self.at;
+        }
+        let along = self.across / half;
+        let reach = half - radius;
+        self.at + along * (position - self.at).dot(along).clamp(-reach, reach)
+    }
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -888,8 +927,9 @@ impl Simulation {
             if let Goals::Waypoints(points) = &self.goals[group] {
                 if p.waypoint > 0 && !self.obstacles.sees(position, p.goal) {
                     p.waypoint -= 1;
-                    p.goal = points[p.waypoint as usize];
                 }
+                // A portal's nearest point moves as the agent does.
+                p.goal = points[p.waypoint as usize].aim(position, radius);
             }
             // Waypoints on the way are passed within WAYPOINT_REACH once the next is in
             // sight (not past the end of the wall beside a door), the final goal within the
@@ -900,7 +940,10 @@ impl Simulation {
             let (last, next) = match &self.goals[group] {
                 Goals::Waypoints(points) => {
                     let k = p.waypoint as usize;
-                    (k + 1 == points.len(), points.get(k + 1).copied())
+                    (
+                        k + 1 == points.len(),
+                        points.get(k + 1).map(|w| w.aim(position, radius)),
+                    )
                 }
                 Goals::Wander { .. } | Goals::Heading(_) => (false, None),
                 _ => (true, None),
@@ -925,7 +968,7 @@ impl Simulation {
                 match &self.goals[group] {
                     Goals::Waypoints(points) if p.waypoint as usize + 1 < points.len() => {
                         p.waypoint += 1;
-                        p.goal = points[p.waypoint as usize];
+                        p.goal = points[p.waypoint as usize].aim(position, radius);
                     }
                     Goals::Wander {
                         min,
@@ -1176,7 +1219,7 @@ fn first_goal(group: &Group, start: Vec2, obstacles: &Obstacles, draws: &mut Dra
         Goals::Point(p) => *p,
         Goals::Shift(by) => start + *by,
         Goals::Heading(direction) => start + *direction * HEADING_AHEAD,
-        Goals::Waypoints(points) => points[0],
+        Goals::Waypoints(points) => points[0].aim(start, group.radius),
         Goals::Wander { min, max, .. } => random_point(*min, *max, group.radius, obstacles, draws),
     }
 }
@@ -1185,7 +1228,7 @@ fn first_goal(group: &Group, start: Vec2, obstacles: &Obstacles, draws: &mut Dra
 fn goal_points(goals: &Goals) -> Vec<Vec2> {
     match goals {
         Goals::Point(p) => vec![*p],
-        Goals::Waypoints(points) => points.clone(),
+        Goals::Waypoints(points) => points.iter().map(|w| w.at).collect(),
         _ => Vec::new(),
     }
 }
@@ -1204,4 +1247,24 @@ fn random_point(
         }
     }
     (min + max) / 2.0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_portal_is_aimed_at_its_point_nearest_the_agent_inside_its_ends() {
+        let door = Waypoint::portal(Vec2::new(0.0, -1.0), Vec2::new(0.0, 1.0));
+        // In front of the door: straight across.
+        assert_eq!(door.aim(Vec2::new(-3.0, 0.4), 0.25), Vec2::new(0.0, 0.4));
+        // Off to a side: the end, a radius in.
+        assert_eq!(door.aim(Vec2::new(-3.0, -4.0), 0.25), Vec2::new(0.0, -0.75));
+        // Narrower than the agent: its middle.
+        let slit = Waypoint::portal(Vec2::new(0.0, -0.2), Vec2::new(0.0, 0.2));
+        assert_eq!(slit.aim(Vec2::new(-3.0, 2.0), 0.25), Vec2::ZERO);
+        // A point is a point.
+        let point = Waypoint::point(Vec2::new(5.0, 5.0));
+        assert_eq!(point.aim(Vec2::new(-3.0, 2.0), 0.25), Vec2::new(5.0, 5.0));
+    }
 }
