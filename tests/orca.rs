@@ -365,3 +365,30 @@ fn long_walls_across_a_fine_grid_are_listed_within_a_bound() {
         grid.rows
     );
 }
+
+#[test]
+fn the_step_is_the_same_on_any_number_of_threads() {
+    // Obstacles, waypoints and wanderers (the plaza), and pedestrians round a periodic
+    // corridor: every position and metric alike, bit for bit, on one thread and on three.
+    for (name, agents) in [("plaza", Some(300)), ("periodic", None)] {
+        let file = crowd::asset::scenario::load(&common::repo_path(&format!(
+            "scenarios/{name}.scenario.xml"
+        )))
+        .unwrap();
+        let scenario = match agents {
+            Some(n) => file.scenario.with_agents(n),
+            None => file.scenario,
+        };
+        let mut one = Simulation::new(&scenario, 1).unwrap();
+        let mut three = Simulation::new(&scenario, 1).unwrap();
+        three.set_threads(3).unwrap();
+        assert_eq!(three.threads(), 3);
+        for _ in 0..300 {
+            one.step();
+            three.step();
+        }
+        assert_eq!(one.positions, three.positions, "{name}");
+        assert_eq!(one.velocities, three.velocities, "{name}");
+        assert_eq!(one.metrics(), three.metrics(), "{name}");
+    }
+}

@@ -617,3 +617,28 @@ fn a_dense_block_keeps_its_planted_feet_on_both_backends() {
         assert_eq!(m["collisions_per_agent_step"], 0.0, "{backend}: {m}");
     }
 }
+
+#[test]
+fn threads_are_for_the_cpu_backend() {
+    let dir = common::temp_dir("threads-gpu");
+    let outcome = common::run_crowd(
+        &dir,
+        &["simulate", "circle", "--backend", "gpu", "--threads", "2"],
+    );
+    assert_ne!(outcome.code, 0);
+    assert!(
+        outcome.stderr.contains("--threads is for the CPU backend"),
+        "{}",
+        outcome.stderr
+    );
+    let outcome = common::run_crowd(
+        &dir,
+        &["simulate", "circle", "--seconds", "2", "--threads", "2"],
+    );
+    assert_eq!(outcome.code, 0, "{}", outcome.stderr);
+    assert!(
+        outcome.stdout.contains("on CPU, 2 threads"),
+        "{}",
+        outcome.stdout
+    );
+}

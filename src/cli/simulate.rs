@@ -30,6 +30,10 @@ pub struct SimulateArgs {
     /// Where the step runs.
     #[arg(long, value_enum, default_value = "cpu")]
     pub backend: Backend,
+    /// CPU threads the step's agents are spread over (0: every core); the results are the
+    /// same on any number.
+    #[arg(long, default_value_t = 1, allow_hyphen_values = true, value_parser = values::whole::<usize>(0, 1024, "threads"))]
+    pub threads: usize,
     /// Seed for random placements and goals.
     #[arg(long, default_value_t = 1, allow_hyphen_values = true, value_parser = values::seed)]
     pub seed: u64,
@@ -110,6 +114,17 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     }
     let mut sim =
         Simulation::new(&scenario, args.seed).map_err(|e| asset::scenario::invalid(&path, e))?;
+    if args.threads != 1 {
+        if args.backend == Backend::Gpu {
+            bail!("--threads is for the CPU backend; the GPU backend steps on the GPU");
+        }
+        let threads = match args.threads {
+            0 => std::thread::available_parallelism().map_or(1, |n| n.get()),
+            n => n,
+        };
+        sim.set_threads(threads)
+            .map_err(|e| anyhow!("--threads {threads}: cannot start the threads: {e}"))?;
+    }
     if args.bodies {
         let gait = args
             .gait
@@ -226,7 +241,8 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     let ms_per_step = elapsed * 1e3 / metrics.steps.max(1) as f64;
     let foot_p95 = feet.planted_p95(sim.dt());
     let device = match &gpu {
-        None => "CPU, one thread".to_string(),
+        None if sim.threads() == 1 => "CPU, one thread".to_string(),
+        None => format!("CPU, {} threads", sim.threads()),
         Some((ctx, _, _)) => ctx.device_name(),
     };
     print_metrics(

@@ -4,6 +4,7 @@
 //! velocities), goals, and the metrics.
 
 use glam::Vec2;
+use rayon::prelude::*;
 
 use crate::anim::clip::Clip;
 use crate::anim::gait::Gait;
@@ -337,6 +338,19 @@ fn unit_of(h: u32) -> f32 {
     (h >> 8) as f32 / (1u32 << 24) as f32
 }
 
+/// One agent's scratch space in the avoidance step: its neighbours, its facing obstacle edges
+/// (by index and as points), and ORCA's lines.
+#[derive(Default)]
+struct AgentScratch {
+    neighbours: Vec<(f32, u32)>,
+    edges: Vec<(f32, usize)>,
+    edge_points: Vec<(Vec2, Vec2)>,
+    orca: OrcaScratch,
+}
+
+/// Fewest agents a thread takes at once: fewer are not worth the hand-over.
+const PARALLEL_AGENTS: usize = 64;
+
 /// What a contact pass measured of one agent.
 #[derive(Debug, Clone, Copy, Default)]
 struct Contact {
@@ -396,10 +410,10 @@ pub struct Simulation {
     avoidance: Avoidance,
     grid: NeighborGrid,
     period: Option<Period>,
-    scratch: OrcaScratch,
+    scratch: AgentScratch,
+    /// The threads a step's agents are spread over, if more than this one.
+    pool: Option<std::sync::Arc<rayon::ThreadPool>>,
     neighbours: Vec<(f32, u32)>,
-    edges: Vec<(f32, usize)>,
-    edge_points: Vec<(Vec2, Vec2)>,
     /// Scratch of a step: positions before it, and the contact passes' pushes and measures.
     before: Vec<Vec2>,
     push: Vec<Vec2>,
@@ -441,10 +455,9 @@ impl Simulation {
             avoidance: scenario.avoidance,
             grid: NeighborGrid::default(),
             period: scenario.period,
-            scratch: OrcaScratch::default(),
+            scratch: AgentScratch::default(),
+            pool: None,
             neighbours: Vec::new(),
-            edges: Vec::new(),
-            edge_points: Vec::new(),
             before: Vec::new(),
             push: Vec::new(),
             contact: Vec::new(),
@@ -702,82 +715,99 @@ impl Simulation {
         self.advance(&new);
     }
 
-    /// ORCA's new velocity for every agent from the current positions and velocities.
+    /// ORCA's new velocity for every agent from the current positions and velocities, on
+    /// [`Simulation::set_threads`] threads (the same velocities on any number).
     pub fn new_velocities(&mut self) -> Vec<Vec2> {
-        let n = self.len();
         self.grid
             .build(&self.positions, self.avoidance.neighbor_dist);
-        let mut out = Vec::with_capacity(n);
-        for i in 0..n {
-            self.grid.nearest(
-                &self.positions,
-                i,
-                self.avoidance.max_neighbors,
-                self.avoidance.neighbor_dist,
-                &mut self.neighbours,
-            );
-            let margin = self.avoidance.margin;
-            let me = OrcaAgent {
-                position: self.positions[i],
-                velocity: self.velocities[i],
-                radius: self.radii[i] + margin,
-            };
-            let range = self.params.time_horizon_obst * self.max_speeds[i] + self.radii[i];
-            self.obstacles.near(me.position, range, &mut self.edges);
-            let mut preferred = self.preferred[i];
-            if self.avoidance.model == CrowdModel::Pedestrian {
-                preferred = self.slowed_by_density(i, preferred);
-            }
-            // Among others, people keep a little to the right, which sorts counter-flows
-            // into lanes and turns a symmetric jam into a roundabout (`KeepRight`).
-            let meets = match self.avoidance.keep_right {
-                KeepRight::Always => !self.neighbours.is_empty(),
-                KeepRight::Oncoming => self.oncoming(i, preferred),
-            };
-            if meets {
-                preferred = Vec2::from_angle(-KEEP_RIGHT).rotate(preferred);
-            }
-            let (positions, velocities, radii) = (&self.positions, &self.velocities, &self.radii);
-            let period = self.period;
-            let body = radii[i];
-            let pedestrian = self.avoidance.model == CrowdModel::Pedestrian;
-            let neighbours = self.neighbours.iter().map(|&(d, j)| {
-                let j = j as usize;
-                OrcaAgent {
-                    position: me.position + offset(period, me.position, positions[j]),
-                    velocity: velocities[j],
-                    radius: if pedestrian {
-                        personal_space(
-                            body,
-                            radii[j],
-                            margin,
-                            d.sqrt(),
-                            me.velocity - velocities[j],
-                        ) - me.radius
-                    } else {
-                        radii[j] + margin
-                    },
-                }
-            });
-            out.push(orca::new_velocity(
-                &me,
-                preferred,
-                self.max_speeds[i],
-                neighbours,
-                &self.obstacles,
-                &self.edges,
-                &self.params,
-                &mut self.scratch,
-            ));
-        }
-        out
+        let n = self.len();
+        let Some(pool) = self.pool.clone() else {
+            let mut scratch = std::mem::take(&mut self.scratch);
+            let out = (0..n).map(|i| self.new_velocity(i, &mut scratch)).collect();
+            self.scratch = scratch;
+            return out;
+        };
+        let this = &*self;
+        pool.install(|| {
+            (0..n)
+                .into_par_iter()
+                .with_min_len(PARALLEL_AGENTS)
+                .map_init(AgentScratch::default, |scratch, i| {
+                    this.new_velocity(i, scratch)
+                })
+                .collect()
+        })
     }
 
-    /// Whether one of agent `i`'s neighbours ahead comes towards it (faster than
+    /// Agent `i`'s new velocity, with this step's grid.
+    fn new_velocity(&self, i: usize, scratch: &mut AgentScratch) -> Vec2 {
+        self.grid.nearest(
+            &self.positions,
+            i,
+            self.avoidance.max_neighbors,
+            self.avoidance.neighbor_dist,
+            &mut scratch.neighbours,
+        );
+        let margin = self.avoidance.margin;
+        let me = OrcaAgent {
+            position: self.positions[i],
+            velocity: self.velocities[i],
+            radius: self.radii[i] + margin,
+        };
+        let range = self.params.time_horizon_obst * self.max_speeds[i] + self.radii[i];
+        self.obstacles.near(me.position, range, &mut scratch.edges);
+        let mut preferred = self.preferred[i];
+        let pedestrian = self.avoidance.model == CrowdModel::Pedestrian;
+        if pedestrian {
+            preferred = self.slowed_by_density(i, preferred, scratch);
+        }
+        // Among others, people keep a little to the right, which sorts counter-flows into
+        // lanes and turns a symmetric jam into a roundabout (`KeepRight`).
+        let meets = match self.avoidance.keep_right {
+            KeepRight::Always => !scratch.neighbours.is_empty(),
+            KeepRight::Oncoming => self.oncoming(i, preferred, &scratch.neighbours),
+        };
+        if meets {
+            preferred = Vec2::from_angle(-KEEP_RIGHT).rotate(preferred);
+        }
+        let (positions, velocities, radii) = (&self.positions, &self.velocities, &self.radii);
+        let period = self.period;
+        let body = radii[i];
+        let neighbours = scratch.neighbours.iter().map(|&(d, j)| {
+            let j = j as usize;
+            OrcaAgent {
+                position: me.position + offset(period, me.position, positions[j]),
+                velocity: velocities[j],
+                radius: if pedestrian {
+                    personal_space(
+                        body,
+                        radii[j],
+                        margin,
+                        d.sqrt(),
+                        me.velocity - velocities[j],
+                    ) - me.radius
+                } else {
+                    radii[j] + margin
+                },
+            }
+        });
+        orca::new_velocity(
+            &me,
+            preferred,
+            self.max_speeds[i],
+            neighbours,
+            &self.obstacles,
+            &scratch.edges,
+            &self.params,
+            &mut scratch.orca,
+        )
+    }
+
+    /// Whether one of agent `i`'s `neighbours` ahead comes towards it (faster than
     /// [`ONCOMING`] against its preferred velocity).
-    fn oncoming(&self, i: usize, preferred: Vec2) -> bool {
+    fn oncoming(&self, i: usize, preferred: Vec2, neighbours: &[(f32, u32)]) -> bool {
         let at = self.positions[i];
-        self.neighbours.iter().any(|&(_, j)| {
+        neighbours.iter().any(|&(_, j)| {
             let j = j as usize;
             offset(self.period, at, self.positions[j]).dot(preferred) > 0.0
                 && self.velocities[j].dot(preferred) < -ONCOMING * preferred.length()
@@ -786,17 +816,18 @@ impl Simulation {
 
     /// Agent `i`'s preferred velocity slowed to Weidmann's speed at the density ahead of it,
     /// from the neighbours and facing edges of this step's queries.
-    fn slowed_by_density(&mut self, i: usize, preferred: Vec2) -> Vec2 {
+    fn slowed_by_density(&self, i: usize, preferred: Vec2, scratch: &mut AgentScratch) -> Vec2 {
         let speed = preferred.length();
         if speed < density::MOVING {
             return preferred;
         }
-        self.edge_points.clear();
+        scratch.edge_points.clear();
         let obstacles = &self.obstacles;
-        self.edge_points
-            .extend(self.edges.iter().map(|&(_, e)| obstacles.edge(e)));
+        scratch
+            .edge_points
+            .extend(scratch.edges.iter().map(|&(_, e)| obstacles.edge(e)));
         let at = self.positions[i];
-        let neighbours = self
+        let neighbours = scratch
             .neighbours
             .iter()
             .map(|&(d, j)| (d, at + offset(self.period, at, self.positions[j as usize])));
@@ -804,11 +835,31 @@ impl Simulation {
             self.positions[i],
             preferred / speed,
             neighbours,
-            self.neighbours.len() == self.avoidance.max_neighbors,
+            scratch.neighbours.len() == self.avoidance.max_neighbors,
             self.avoidance.neighbor_dist,
-            &self.edge_points,
+            &scratch.edge_points,
         );
         preferred.clamp_length_max(self.speeds[i] * density::weidmann(rho))
+    }
+
+    /// Steps on `threads` threads from now on (1: this one, the reference; the results are
+    /// the same on any number).
+    pub fn set_threads(&mut self, threads: usize) -> Result<(), rayon::ThreadPoolBuildError> {
+        self.pool = if threads > 1 {
+            Some(std::sync::Arc::new(
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .build()?,
+            ))
+        } else {
+            None
+        };
+        Ok(())
+    }
+
+    /// Threads a step runs on.
+    pub fn threads(&self) -> usize {
+        self.pool.as_ref().map_or(1, |p| p.current_num_threads())
     }
 
     /// Takes the agents' velocities (at once: point agents) and moves them a step, then
@@ -866,34 +917,30 @@ impl Simulation {
         self.contact.resize(n, Contact::default());
         for pass in 0..=CONTACT_PASSES {
             self.grid.build(&self.positions, reach);
-            let mut pushed = false;
-            let (positions, radii, period) = (&self.positions, &self.radii, self.period);
-            for (i, (correction, contact)) in
-                self.push.iter_mut().zip(&mut self.contact).enumerate()
-            {
-                *correction = Vec2::ZERO;
-                *contact = Contact::default();
-                let mut contacts = 0;
-                self.grid.within(positions[i], i, reach, |j, d| {
-                    let overlap = radii[i] + radii[j] - d.sqrt();
-                    if overlap > 0.0 && d > 0.0 {
-                        let away = -offset(period, positions[i], positions[j]) / d.sqrt();
-                        *correction += away * (0.5 * overlap);
-                        contacts += 1;
-                        if j > i {
-                            contact.collisions += u32::from(overlap > 0.01);
-                            contact.deepest = contact.deepest.max(overlap);
-                        }
-                    }
-                });
-                if contacts > 1 {
-                    *correction /= contacts as f32;
-                }
-                let out = self.obstacles.push_out(positions[i], radii[i]);
-                contact.in_obstacle = out.length() > 0.01;
-                *correction += out;
-                pushed |= *correction != Vec2::ZERO;
+            let (mut push, mut contact) = (
+                std::mem::take(&mut self.push),
+                std::mem::take(&mut self.contact),
+            );
+            let this = &*self;
+            let measure = |(i, (correction, contact)): (usize, (&mut Vec2, &mut Contact))| {
+                (*correction, *contact) = this.contact_of(i, reach);
+            };
+            match &self.pool {
+                Some(pool) => pool.install(|| {
+                    push.par_iter_mut()
+                        .zip(contact.par_iter_mut())
+                        .enumerate()
+                        .with_min_len(PARALLEL_AGENTS)
+                        .for_each(measure)
+                }),
+                None => push
+                    .iter_mut()
+                    .zip(contact.iter_mut())
+                    .enumerate()
+                    .for_each(measure),
             }
+            (self.push, self.contact) = (push, contact);
+            let pushed = self.push.iter().any(|c| *c != Vec2::ZERO);
             if !pushed || pass == CONTACT_PASSES {
                 for (p, c) in self.progress.iter_mut().zip(&self.contact) {
                     p.collisions += c.collisions;
@@ -906,6 +953,33 @@ impl Simulation {
                 *p += *c;
             }
         }
+    }
+
+    /// Agent `i`'s push in a contact pass on this pass's grid (of cells `reach`), and what
+    /// it measured.
+    fn contact_of(&self, i: usize, reach: f32) -> (Vec2, Contact) {
+        let (positions, radii, period) = (&self.positions, &self.radii, self.period);
+        let mut correction = Vec2::ZERO;
+        let mut contact = Contact::default();
+        let mut contacts = 0;
+        self.grid.within(positions[i], i, reach, |j, d| {
+            let overlap = radii[i] + radii[j] - d.sqrt();
+            if overlap > 0.0 && d > 0.0 {
+                let away = -offset(period, positions[i], positions[j]) / d.sqrt();
+                correction += away * (0.5 * overlap);
+                contacts += 1;
+                if j > i {
+                    contact.collisions += u32::from(overlap > 0.01);
+                    contact.deepest = contact.deepest.max(overlap);
+                }
+            }
+        });
+        if contacts > 1 {
+            correction /= contacts as f32;
+        }
+        let out = self.obstacles.push_out(positions[i], radii[i]);
+        contact.in_obstacle = out.length() > 0.01;
+        (correction + out, contact)
     }
 
     fn update_goals(&mut self) {
