@@ -187,6 +187,19 @@ fn finish(
     Ok(())
 }
 
+/// How the studies' people look ahead: the shipped human-scale scenarios' parameters.
+fn human_avoidance(model: CrowdModel, keep_right: KeepRight) -> Avoidance {
+    Avoidance {
+        neighbor_dist: 6.0,
+        max_neighbors: 10,
+        time_horizon: 3.0,
+        time_horizon_obst: 2.0,
+        margin: 0.03,
+        model,
+        keep_right,
+    }
+}
+
 /// The device a study ran on, for its header.
 fn device_name(ctx: Option<&GpuContext>) -> String {
     ctx.map_or_else(|| "CPU, one thread".to_string(), GpuContext::device_name)
@@ -306,18 +319,13 @@ fn room(args: &BottleneckArgs, width: f32) -> (Scenario, Measure) {
         name: format!("bottleneck {width} m"),
         dt: 1.0 / 30.0,
         seconds: args.seconds,
-        avoidance: Avoidance {
-            neighbor_dist: 6.0,
-            max_neighbors: 10,
-            time_horizon: 3.0,
-            time_horizon_obst: 2.0,
-            margin: 0.03,
-            model: match args.model {
+        avoidance: human_avoidance(
+            match args.model {
                 Model::Orca => CrowdModel::Orca,
                 Model::Pedestrian => CrowdModel::Pedestrian,
             },
-            keep_right: KeepRight::Always,
-        },
+            KeepRight::Always,
+        ),
         groups: vec![Group {
             count: args.agents,
             placement: Placement::Random {
@@ -483,15 +491,7 @@ fn corridor(args: &FundamentalArgs, rho: f32) -> (Scenario, Vec<Measure>) {
         name: format!("periodic corridor at {rho} /m^2"),
         dt: 1.0 / 30.0,
         seconds: args.warmup + args.seconds,
-        avoidance: Avoidance {
-            neighbor_dist: 6.0,
-            max_neighbors: 10,
-            time_horizon: 3.0,
-            time_horizon_obst: 2.0,
-            margin: 0.03,
-            model: CrowdModel::Pedestrian,
-            keep_right: KeepRight::Oncoming,
-        },
+        avoidance: human_avoidance(CrowdModel::Pedestrian, KeepRight::Oncoming),
         groups: vec![Group {
             count,
             placement: Placement::Hexagonal {

@@ -413,7 +413,6 @@ pub struct Simulation {
     scratch: AgentScratch,
     /// The threads a step's agents are spread over, if more than this one.
     pool: Option<std::sync::Arc<rayon::ThreadPool>>,
-    neighbours: Vec<(f32, u32)>,
     /// Scratch of a step: positions before it, and the contact passes' pushes and measures.
     before: Vec<Vec2>,
     push: Vec<Vec2>,
@@ -457,7 +456,6 @@ impl Simulation {
             period: scenario.period,
             scratch: AgentScratch::default(),
             pool: None,
-            neighbours: Vec::new(),
             before: Vec::new(),
             push: Vec::new(),
             contact: Vec::new(),
@@ -532,9 +530,9 @@ impl Simulation {
         let cell = self.avoidance.neighbor_dist.max(2.0 * self.max_radius());
         self.grid.build(&self.positions, cell);
         for i in 0..self.positions.len() {
-            self.grid
-                .nearest(&self.positions, i, 1, cell, &mut self.neighbours);
-            if let Some(&(d, j)) = self.neighbours.first() {
+            let nearest = &mut self.scratch.neighbours;
+            self.grid.nearest(&self.positions, i, 1, cell, nearest);
+            if let Some(&(d, j)) = nearest.first() {
                 let limit = self.radii[i] + self.radii[j as usize];
                 if d.sqrt() < limit - 0.01 {
                     let (a, b) = (i.min(j as usize), i.max(j as usize));
