@@ -41,6 +41,10 @@ pub fn sample(k: usize) -> Vec2 {
     Vec2::new(r * a.cos(), r * a.sin())
 }
 
+/// Every [`sample`], made once.
+static SAMPLES: std::sync::LazyLock<[Vec2; SAMPLE_RINGS * SAMPLE_RAYS]> =
+    std::sync::LazyLock::new(|| std::array::from_fn(sample));
+
 /// Whether the segment from `a` to `b` crosses the edge from `c` to `d` (Obstacles::sees).
 fn crosses(a: Vec2, b: Vec2, c: Vec2, d: Vec2) -> bool {
     left_of(c, d, a) * left_of(c, d, b) < 0.0 && left_of(a, b, c) * left_of(a, b, d) < 0.0
@@ -72,12 +76,16 @@ pub fn density_ahead(
     let radius = radius_sq.sqrt();
     let seen = |q: Vec2| edges.iter().all(|&(c, d)| !crosses(position, q, c, d));
     let left = forward.perp();
-    let mut visible = 0;
-    for k in 0..SAMPLE_RINGS * SAMPLE_RAYS {
-        let s = sample(k) * radius;
-        visible += usize::from(seen(position + forward * s.x + left * s.y));
-    }
-    let share = (visible as f32 / (SAMPLE_RINGS * SAMPLE_RAYS) as f32).max(MIN_VISIBLE);
+    // With no edge in range every sample is in sight.
+    let visible = if edges.is_empty() {
+        SAMPLES.len()
+    } else {
+        SAMPLES
+            .iter()
+            .filter(|s| seen(position + forward * (s.x * radius) + left * (s.y * radius)))
+            .count()
+    };
+    let share = (visible as f32 / SAMPLES.len() as f32).max(MIN_VISIBLE);
     let mut count = 0;
     for (d, q) in neighbours {
         // The farthest of a full list on the rim counts: in a packed crowd the next ring of
