@@ -25,6 +25,7 @@ const MIN_VISIBLE: f32 = 0.25;
 const PERSONAL_SPACE_GIVE: f32 = 0.03;
 const TOGETHER: f32 = 1.0;
 const ONCOMING: f32 = 0.1;
+const QUEUE_TIE: f32 = 0.03;
 const SAMPLE_RINGS: u32 = 3u;
 const SAMPLE_RAYS: u32 = 6u;
 
@@ -595,6 +596,48 @@ fn oncoming(position: vec2<f32>, preferred: vec2<f32>) -> bool {
     return false;
 }
 
+const NOT_QUEUEING: u32 = 0u;
+const MY_TURN: u32 = 1u;
+const THEIR_TURN: u32 = 2u;
+
+// Simulation::turn and goes_first: of two pedestrians following the same waypoints the same
+// way, whose turn it is.
+fn queue_turn(i: u32, j: u32, to: vec2<f32>, mine: vec2<f32>, theirs: vec2<f32>) -> u32 {
+    let pi = progress.data[i];
+    let pj = progress.data[j];
+    if params.pedestrian == 0u || groups.data[pi.group].kind != WAYPOINTS || pj.group != pi.group || dot(mine, theirs) <= 0.0 {
+        return NOT_QUEUEING;
+    }
+    let ahead = dot(to, mine + theirs) * 0.5;
+    var first: bool;
+    if pi.waypoint != pj.waypoint {
+        first = pi.waypoint > pj.waypoint;
+    } else if abs(ahead) > QUEUE_TIE {
+        first = ahead < 0.0;
+    } else {
+        first = mix(i) > mix(j);
+    }
+    return select(THEIR_TURN, MY_TURN, first);
+}
+
+// held_to_its_way in sim::scenario.
+fn held_to_its_way(velocity: vec2<f32>, to: vec2<f32>, heading: vec2<f32>) -> vec2<f32> {
+    if dot(to, heading) <= 0.0 {
+        return velocity;
+    }
+    return velocity - to * min(dot(velocity, to) / dot(to, to), 0.0);
+}
+
+// Vec2::normalize_or_zero: times the reciprocal of the length, as glam does.
+fn normalize_or_zero(v: vec2<f32>) -> vec2<f32> {
+    let length = sqrt(dot(v, v));
+    let reciprocal = 1.0 / length;
+    if length > 0.0 && reciprocal > 0.0 {
+        return v * reciprocal;
+    }
+    return vec2<f32>(0.0);
+}
+
 // Vec2::clamp_length_max.
 fn clamp_length_max(v: vec2<f32>, max: f32) -> vec2<f32> {
     let length_sq = dot(v, v);
@@ -631,9 +674,20 @@ fn velocities(@builtin(global_invocation_id) id: vec3<u32>) {
     line_count = 0u;
     obstacle_lines(me.position, me.velocity, radius);
     let obstacle_count = line_count;
+    let heading = normalize_or_zero(me.preferred);
     for (var n = 0u; n < near_count; n++) {
-        var other = agents.data[near_j[n]];
-        other.position = me.position + way(me.position, other.position);
+        let j = near_j[n];
+        var other = agents.data[j];
+        let to = way(me.position, other.position);
+        let turn = queue_turn(i, j, to, heading, normalize_or_zero(other.preferred));
+        if turn == MY_TURN {
+            // Those behind make way for it.
+            continue;
+        }
+        if turn == THEIR_TURN {
+            other.velocity = held_to_its_way(other.velocity, to, heading);
+        }
+        other.position = me.position + to;
         if params.pedestrian != 0u {
             other.radius = personal_space(me.radius, other.radius, sqrt(near_d[n]), me.velocity - other.velocity) - radius;
         } else {

@@ -18,17 +18,9 @@ const SLOW: f32 = 0.1;
 const WAYPOINT_REACH: f32 = 1.0;
 const PERTURBATION: f32 = 1e-4;
 const HEADING_AHEAD: f32 = 100.0;
+// sim::orca.
+const CLEARANCE_SLACK: f32 = 1e-3;
 const TAU: f32 = 6.2831855;
-
-// sim::scenario::mix.
-fn mix(x: u32) -> u32 {
-    var h = x;
-    h ^= h >> 16u;
-    h *= 0x7FEB352Du;
-    h ^= h >> 15u;
-    h *= 0x846CA68Bu;
-    return h ^ (h >> 16u);
-}
 
 fn unit_of(h: u32) -> f32 {
     return f32(h >> 8u) / 16777216.0;
@@ -256,12 +248,18 @@ fn blocks(p: vec2<f32>, margin: f32) -> bool {
     return inside;
 }
 
-// Obstacles::sees: whether the segment from a to b crosses no obstacle edge, over the cells
-// about points along it at most a cell apart (EdgeGrid::along; an edge seen twice answers
-// the same).
+// Obstacles::sees: whether the segment from a to b crosses no obstacle edge.
 fn sees(a: vec2<f32>, b: vec2<f32>) -> bool {
+    return clear_way(a, b, 0.0);
+}
+
+// Obstacles::clear_way: whether a disc of `radius` can go straight from a to b (the segment
+// crosses no edge, and comes no nearer than `radius` to one it is nearer to between its ends
+// than at both), over the cells within `radius` of points along it at most a cell apart
+// (EdgeGrid::along; an edge seen twice answers the same).
+fn clear_way(a: vec2<f32>, b: vec2<f32>, radius: f32) -> bool {
     let samples = u32(min(ceil(length(b - a) / params.grid_cell), 1e6)) + 1u;
-    let half = vec2<f32>(params.grid_cell);
+    let half = vec2<f32>(params.grid_cell + max(radius, 0.0));
     for (var k = 0u; k <= samples; k++) {
         let at = a + (b - a) * (f32(k) / f32(samples));
         walk_edges(at - half, at + half);
@@ -269,6 +267,11 @@ fn sees(a: vec2<f32>, b: vec2<f32>) -> bool {
             let c = vertices.data[u32(e)].point;
             let d = vertices.data[vertices.data[u32(e)].next].point;
             if left_of(c, d, a) * left_of(c, d, b) < 0.0 && left_of(a, b, c) * left_of(a, b, d) < 0.0 {
+                return false;
+            }
+            let ends = min(dist_sq_point_segment(c, d, a), dist_sq_point_segment(c, d, b));
+            let between = min(dist_sq_point_segment(a, b, c), dist_sq_point_segment(a, b, d));
+            if between < radius * radius && sqrt(between) < sqrt(ends) - CLEARANCE_SLACK {
                 return false;
             }
         }
@@ -377,7 +380,7 @@ fn goals(@builtin(global_invocation_id) id: vec3<u32>) {
     // reach).
     var near = length(p.goal - position) <= arrive;
     if near && group.kind == WAYPOINTS && !last {
-        near = sees(position, aim(group.first + p.waypoint + 1u, position, radius));
+        near = clear_way(position, aim(group.first + p.waypoint + 1u, position, radius), radius);
     }
     if near && (p.flags & DONE) == 0u && params.time >= p.standing_until {
         // A leg is complete; the straight line ends where the goal is reached, short of it.

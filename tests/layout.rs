@@ -410,6 +410,7 @@ fn simulation_constants_match_the_rust() {
         ("PERSONAL_SPACE_GIVE", scenario::PERSONAL_SPACE_GIVE),
         ("TOGETHER", scenario::TOGETHER),
         ("ONCOMING", scenario::ONCOMING),
+        ("QUEUE_TIE", scenario::QUEUE_TIE),
         ("MAX_NEIGHBORS", crowd::sim::orca::MAX_NEIGHBORS as f32),
         ("MAX_EDGES", crowd::sim::orca::MAX_EDGES as f32),
     ];
@@ -424,6 +425,7 @@ fn simulation_constants_match_the_rust() {
         ("WAYPOINT_REACH", scenario::WAYPOINT_REACH),
         ("PERTURBATION", scenario::PERTURBATION),
         ("HEADING_AHEAD", scenario::HEADING_AHEAD),
+        ("CLEARANCE_SLACK", crowd::sim::orca::CLEARANCE_SLACK),
     ];
     for (name, value) in in_step {
         assert_eq!(constant(&step, "step.wgsl", name), value, "{name}");

@@ -212,6 +212,61 @@ fn a_door_is_passed_only_once_the_way_beyond_is_in_sight() {
 }
 
 #[test]
+fn a_disc_at_a_doors_post_has_no_clear_way_past_it() {
+    let mut obstacles = crowd::sim::orca::Obstacles::default();
+    obstacles.add(&[Vec2::new(0.0, -5.0), Vec2::new(0.0, -0.4)]);
+    obstacles.add(&[Vec2::new(0.0, 0.4), Vec2::new(0.0, 5.0)]);
+    // Pressed to the wall at the post of a 0.8 m door, its centre sees the far goal through
+    // the opening, but its body would cut the post.
+    let (post, far) = (Vec2::new(-0.25, -0.39), Vec2::new(30.0, 0.0));
+    assert!(obstacles.sees(post, far));
+    assert!(!obstacles.clear_way(post, far, 0.25));
+    // From the door's middle, and along the wall it is pressed to, the way is clear.
+    assert!(obstacles.clear_way(Vec2::new(-0.25, 0.0), far, 0.25));
+    assert!(obstacles.clear_way(post, Vec2::new(-0.25, -4.0), 0.25));
+}
+
+#[test]
+fn people_queueing_for_a_door_take_turns() {
+    use crowd::sim::scenario::{goes_first, held_to_its_way, Turn};
+    let way = Vec2::X;
+    // Further along the route goes first, wherever it stands.
+    assert_eq!(goes_first(0, 1, (1, 0), Vec2::X, way, way), Turn::Mine);
+    assert_eq!(goes_first(0, 1, (0, 1), -Vec2::X, way, way), Turn::Theirs);
+    // At the same waypoint, the one ahead along the way they share.
+    let towards = Vec2::new(0.6, 0.8);
+    assert_eq!(
+        goes_first(0, 1, (0, 0), Vec2::new(0.5, 0.3), way, towards),
+        Turn::Theirs
+    );
+    assert_eq!(
+        goes_first(1, 0, (0, 0), Vec2::new(-0.5, -0.3), towards, way),
+        Turn::Mine
+    );
+    // Side by side, exactly: always one of the two, whichever asks.
+    for (i, j) in [(0, 1), (2, 7), (40, 3)] {
+        let side = Vec2::new(0.0, 0.5);
+        let a = goes_first(i, j, (0, 0), side, way, way);
+        let b = goes_first(j, i, (0, 0), -side, way, way);
+        assert_ne!(a, b, "{i} and {j}");
+    }
+    // One ahead stepping back counts as standing; stepping aside or on, as it moves.
+    let ahead = Vec2::new(0.5, 0.0);
+    assert_eq!(
+        held_to_its_way(Vec2::new(-0.4, 0.3), ahead, way),
+        Vec2::new(0.0, 0.3)
+    );
+    assert_eq!(
+        held_to_its_way(Vec2::new(0.4, 0.3), ahead, way),
+        Vec2::new(0.4, 0.3)
+    );
+    assert_eq!(
+        held_to_its_way(Vec2::new(0.4, 0.3), -ahead, way),
+        Vec2::new(0.4, 0.3)
+    );
+}
+
+#[test]
 fn an_agent_pinned_against_a_wall_steps_aside_away_from_it() {
     use crowd::sim::scenario::sidestep_side;
     let mut obstacles = crowd::sim::orca::Obstacles::default();
@@ -259,7 +314,7 @@ fn obstacle_queries_through_the_grid_match_a_scan_of_every_edge() {
         left(c, d, a) * left(c, d, b) < 0.0 && left(a, b, c) * left(a, b, d) < 0.0
     };
     let mut near = Vec::new();
-    let (mut blocked, mut hidden) = (0, 0);
+    let (mut blocked, mut hidden, mut narrow) = (0, 0, 0);
     for _ in 0..3000 {
         let p = Vec2::new(rng.unit() * 130.0 - 65.0, rng.unit() * 130.0 - 65.0);
         let q = Vec2::new(rng.unit() * 130.0 - 65.0, rng.unit() * 130.0 - 65.0);
@@ -292,11 +347,25 @@ fn obstacle_queries_through_the_grid_match_a_scan_of_every_edge() {
         let clear = !edges.iter().any(|&e| crosses(e, p, q));
         assert_eq!(obstacles.sees(p, q), clear, "sees {p} to {q}");
         hidden += usize::from(!clear);
+        // A disc's way: no crossing, and no edge nearer between the ends than at both.
+        let radius = rng.unit() * 0.5;
+        let segment_dist = |c: Vec2, d: Vec2| dist_sq((p, q), c).min(dist_sq((p, q), d));
+        let cut = edges.iter().any(|&(c, d)| {
+            let between = segment_dist(c, d);
+            let ends = dist_sq((c, d), p).min(dist_sq((c, d), q));
+            between < radius * radius && between.sqrt() < ends.sqrt() - 1e-3
+        });
+        assert_eq!(
+            obstacles.clear_way(p, q, radius),
+            clear && !cut,
+            "clear way {p} to {q}, radius {radius}"
+        );
+        narrow += usize::from(clear && cut);
     }
     // The cases were not all of one kind.
     assert!(
-        blocked > 100 && hidden > 1000,
-        "{blocked} blocked, {hidden} hidden"
+        blocked > 100 && hidden > 1000 && narrow > 10,
+        "{blocked} blocked, {hidden} hidden, {narrow} seen but too narrow"
     );
 }
 

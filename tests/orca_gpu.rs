@@ -65,6 +65,8 @@ fn one_step_gives_the_same_new_velocities_on_gpu_and_cpu() {
         ("periodic", None, 300),
         // Agents aiming through a portal at its point nearest them.
         ("tests/data/portal-room.scenario.xml", None, 200),
+        // Pedestrians taking turns at a narrow door.
+        ("tests/data/narrow-door.scenario.xml", None, 400),
     ];
     for (name, agents, steps) in cases {
         let (n, differ, worst) = compare(name, agents, steps);
@@ -98,6 +100,7 @@ fn one_whole_step_from_the_same_state_agrees() {
         ("plaza", Some(300), 600),
         ("periodic", None, 300),
         ("tests/data/portal-room.scenario.xml", None, 300),
+        ("tests/data/narrow-door.scenario.xml", None, 400),
     ];
     for (name, agents, steps) in cases {
         let mut cpu = load(name, agents);

@@ -469,14 +469,16 @@ fn measures_agree_with_the_trajectories_on_both_backends() {
 
 #[test]
 fn the_bottleneck_study_measures_the_flow_through_each_door() {
-    // A 2.5 m door, as wide as the experiments' widest: 150 people out within a minute, at a
-    // flow per metre near the experiments' 1.9 (Seyfried 2009, Kretz 2006, Liddle 2011).
+    // A 2.5 m door, as wide as the experiments' widest: 150 ORCA agents out within a minute,
+    // at a flow per metre near the experiments' 1.9 (Seyfried 2009, Kretz 2006, Liddle 2011).
     let dir = common::temp_dir("study-bottleneck");
     let outcome = common::run_crowd(
         &dir,
         &[
             "study",
             "bottleneck",
+            "--model",
+            "orca",
             "--widths",
             "2.5",
             "--seeds",
@@ -508,6 +510,45 @@ fn the_bottleneck_study_measures_the_flow_through_each_door() {
     assert!(std::fs::read(dir.join("s.png"))
         .unwrap()
         .starts_with(b"\x89PNG"));
+}
+
+#[test]
+fn pedestrians_take_turns_through_a_narrow_door_on_both_backends() {
+    // 50 people at 2 per square metre and a door of 0.8 m, one body wide: without turns the
+    // two at its posts wait for each other and the room flows at 0.13-0.5 per m and s.
+    for backend in ["cpu", "gpu"] {
+        let dir = common::temp_dir(&format!("study-narrow-door-{backend}"));
+        let outcome = common::run_crowd(
+            &dir,
+            &[
+                "study",
+                "bottleneck",
+                "--model",
+                "pedestrian",
+                "--widths",
+                "0.8",
+                "--agents",
+                "50",
+                "--seeds",
+                "1",
+                "--seconds",
+                "90",
+                "--csv",
+                "s.csv",
+                "--plot",
+                "s.png",
+                "--backend",
+                backend,
+                "--validation",
+            ],
+        );
+        assert_eq!(outcome.code, 0, "{backend}: {}", outcome.stderr);
+        let csv = std::fs::read_to_string(dir.join("s.csv")).unwrap();
+        let v: Vec<&str> = csv.lines().nth(1).unwrap().split(',').collect();
+        assert_eq!((v[3], v[4]), ("50", "0"), "{backend}: out, stuck: {csv}");
+        let per_metre: f64 = v[8].parse().unwrap();
+        assert!(per_metre >= 0.9, "{backend}: {per_metre} per m and s");
+    }
 }
 
 #[test]

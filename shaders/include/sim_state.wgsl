@@ -341,3 +341,13 @@ fn around(p: vec2<f32>) -> Around {
     }
     return out;
 }
+
+// sim::scenario::mix.
+fn mix(x: u32) -> u32 {
+    var h = x;
+    h ^= h >> 16u;
+    h *= 0x7FEB352Du;
+    h ^= h >> 15u;
+    h *= 0x846CA68Bu;
+    return h ^ (h >> 16u);
+}

@@ -113,9 +113,9 @@ pub struct BottleneckArgs {
     /// Flow per metre against width (PNG).
     #[arg(long, default_value = "out/study-bottleneck.png", value_parser = values::path)]
     pub plot: PathBuf,
-    /// RVO2's agents (each at its preferred speed, the default) or pedestrians (slowed by
-    /// the density ahead, personal space giving way in a crowd).
-    #[arg(long, value_enum, default_value = "orca")]
+    /// Pedestrians (the default: slowed by the density ahead, personal space giving way in
+    /// a crowd, taking turns at the door) or RVO2's agents (each at its preferred speed).
+    #[arg(long, value_enum, default_value = "pedestrian")]
     pub model: Model,
     #[command(flatten)]
     pub backend: StudyBackend,
@@ -125,6 +125,15 @@ pub struct BottleneckArgs {
 pub enum Model {
     Orca,
     Pedestrian,
+}
+
+impl Model {
+    fn people(self) -> &'static str {
+        match self {
+            Model::Orca => "ORCA agents",
+            Model::Pedestrian => "pedestrians",
+        }
+    }
 }
 
 /// The experiments' flow through a door, persons per metre of width per second.
@@ -209,7 +218,7 @@ fn device_name(ctx: Option<&GpuContext>) -> String {
 struct DoorRun {
     width: f32,
     seed: u64,
-    /// Agents through the door, and those the stuck rule counts at the end.
+    /// Agents through the door, and those the stuck rule counts in the room at the end.
     out: usize,
     stuck: usize,
     first: Option<f32>,
@@ -239,10 +248,7 @@ fn bottleneck(args: &BottleneckArgs) -> Result<()> {
     say!(
         "study       bottleneck: {} {} at {} per m^2 in a room {ROOM_WIDTH} m wide leave by a door, up to {} s, seeds {:?}, on {}",
         args.agents,
-        match args.model {
-            Model::Orca => "ORCA agents",
-            Model::Pedestrian => "pedestrians",
-        },
+        args.model.people(),
         args.density,
         args.seconds,
         args.seeds,
@@ -301,7 +307,7 @@ fn bottleneck(args: &BottleneckArgs) -> Result<()> {
         &args.csv,
         &csv,
         &args.plot,
-        |p| chart(p, &runs),
+        |p| chart(p, &runs, args.model),
         ctx.as_ref(),
     )
 }
@@ -377,26 +383,38 @@ fn door_run(
         sim.finished()
     })?;
     let times = measured.crossing_times(0);
+    // Stuck in the room (x < 0), not among those beyond the door crowding at their goal.
+    let stuck = sim
+        .progress()
+        .iter()
+        .zip(&sim.positions)
+        .filter(|(p, at)| p.is_stuck() && at.x < 0.0)
+        .count();
     Ok(DoorRun {
         width,
         seed,
         out: times.len(),
-        stuck: sim.metrics().stuck,
+        stuck,
         first: times.first().copied(),
         last: times.last().copied(),
     })
 }
 
 /// Flow per metre against door width: each run, the mean per width, and the experiments.
-fn chart(path: &Path, runs: &[DoorRun]) -> Result<()> {
+fn chart(path: &Path, runs: &[DoorRun], model: Model) -> Result<()> {
     const SIZE: (u32, u32) = (1000, 650);
     let mut rgb = vec![0u8; (SIZE.0 * SIZE.1 * 3) as usize];
-    draw(&mut rgb, SIZE, runs)
+    draw(&mut rgb, SIZE, runs, model)
         .map_err(|e| anyhow::anyhow!("{}: cannot draw the chart: {e}", path.display()))?;
     Ok(asset::output::write_png_rgb(path, SIZE.0, SIZE.1, &rgb)?)
 }
 
-fn draw(rgb: &mut [u8], size: (u32, u32), runs: &[DoorRun]) -> std::result::Result<(), String> {
+fn draw(
+    rgb: &mut [u8],
+    size: (u32, u32),
+    runs: &[DoorRun],
+    model: Model,
+) -> std::result::Result<(), String> {
     super::chart::register_font();
     let root = BitMapBackend::with_buffer(rgb, size).into_drawing_area();
     root.fill(&WHITE).map_err(|e| e.to_string())?;
@@ -451,7 +469,7 @@ fn draw(rgb: &mut [u8], size: (u32, u32), runs: &[DoorRun]) -> std::result::Resu
     chart
         .draw_series(LineSeries::new(means, color.stroke_width(3)))
         .map_err(|e| e.to_string())?
-        .label("crowd: mean over the seeds")
+        .label(format!("crowd, {}: mean over the seeds", model.people()))
         .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(3)));
     chart
         .draw_series(per_metre.iter().map(|&p| Circle::new(p, 5, color.filled())))

@@ -161,11 +161,11 @@ impl EdgeGrid {
         self.gather([self.cells_of(p, Vec2::new(f32::INFINITY, p.y))], out);
     }
 
-    /// The edges that may cross the segment from `a` to `b`, in order: those of the cells about
-    /// points along it at most a cell apart.
-    pub fn along(&self, a: Vec2, b: Vec2, out: &mut Vec<u32>) {
+    /// The edges that may cross the segment from `a` to `b` or come within `reach` of it, in
+    /// order: those of the cells within `reach` of points along it at most a cell apart.
+    pub fn along(&self, a: Vec2, b: Vec2, reach: f32, out: &mut Vec<u32>) {
         let samples = ((b - a).length() / self.cell).ceil().min(1e6) as usize + 1;
-        let half = Vec2::splat(self.cell);
+        let half = Vec2::splat(self.cell + reach.max(0.0));
         self.gather(
             (0..=samples).map(|k| {
                 let at = a.lerp(b, k as f32 / samples as f32);

@@ -183,13 +183,27 @@ impl Obstacles {
 impl Obstacles {
     /// Whether the segment from `a` to `b` crosses no obstacle edge.
     pub fn sees(&self, a: Vec2, b: Vec2) -> bool {
+        self.clear_way(a, b, 0.0)
+    }
+
+    /// Whether a disc of `radius` can go straight from `a` to `b`: the segment crosses no
+    /// edge and comes no nearer than `radius` to one it is nearer to between its ends than at
+    /// both (a disc pressed to a wall may walk along it; one at a door's post may not cut
+    /// past it).
+    pub fn clear_way(&self, a: Vec2, b: Vec2, radius: f32) -> bool {
         self.candidates(
-            |grid, found| grid.along(a, b, found),
+            |grid, found| grid.along(a, b, radius, found),
             |i| {
                 let v = &self.vertices[i];
                 let (c, d) = (v.point, self.vertices[v.next].point);
-                !(left_of(c, d, a) * left_of(c, d, b) < 0.0
-                    && left_of(a, b, c) * left_of(a, b, d) < 0.0)
+                if left_of(c, d, a) * left_of(c, d, b) < 0.0
+                    && left_of(a, b, c) * left_of(a, b, d) < 0.0
+                {
+                    return false;
+                }
+                let ends = dist_sq_point_segment(c, d, a).min(dist_sq_point_segment(c, d, b));
+                let between = dist_sq_point_segment(a, b, c).min(dist_sq_point_segment(a, b, d));
+                !(between < radius * radius && between.sqrt() < ends.sqrt() - CLEARANCE_SLACK)
             },
         )
     }
@@ -216,6 +230,10 @@ impl Obstacles {
         push
     }
 }
+
+/// How much nearer than at its ends [`Obstacles::clear_way`] lets a path come to an edge,
+/// metres: rounding, not geometry.
+pub const CLEARANCE_SLACK: f32 = 1e-3;
 
 /// `det(a - c, b - a)`: positive when `c` is on the left of the line from `a` to `b`.
 pub fn left_of(a: Vec2, b: Vec2, c: Vec2) -> f32 {

@@ -282,6 +282,7 @@ pub struct Progress {
     pub leg_path: f32,
     /// Seconds spent slow away from the goal (the stuck rule and metric).
     pub slow_for: f32,
+    /// Seconds spent nearly still away from the goal; over [`STUCK_AFTER`], stuck.
     pub stuck_for: f32,
     pub sidestep_until: f32,
     /// Which way the agent steps aside: -1 right, +1 left (`sidestep_side`).
@@ -297,6 +298,13 @@ pub struct Progress {
     pub deepest: f32,
     /// Steps ending more than 1 cm into an obstacle.
     pub obstacle_hits: u32,
+}
+
+impl Progress {
+    /// Nearly still away from its goal for over [`STUCK_AFTER`].
+    pub fn is_stuck(&self) -> bool {
+        self.stuck_for > STUCK_AFTER
+    }
 }
 
 /// One agent's random numbers (wander goals, standing): the n-th is a hash of the agent's key
@@ -373,6 +381,9 @@ pub const SIDESTEP_FOR: f32 = 1.0;
 pub const SIDESTEP_PROBE: f32 = 1.0;
 /// Slower than this fraction of its preferred speed counts as slow for the stuck rule.
 pub const SLOW: f32 = 0.1;
+/// Seconds nearly still (under 0.05 m/s) away from the goal after which an agent counts as
+/// stuck.
+pub const STUCK_AFTER: f32 = 10.0;
 /// How far to the right of the way to its goal an agent prefers to walk, radians, when it
 /// meets someone.
 pub const KEEP_RIGHT: f32 = 0.05;
@@ -771,11 +782,19 @@ impl Simulation {
         let (positions, velocities, radii) = (&self.positions, &self.velocities, &self.radii);
         let period = self.period;
         let body = radii[i];
-        let neighbours = scratch.neighbours.iter().map(|&(d, j)| {
+        let way = self.preferred[i].normalize_or_zero();
+        let neighbours = scratch.neighbours.iter().filter_map(move |&(d, j)| {
             let j = j as usize;
-            OrcaAgent {
-                position: me.position + offset(period, me.position, positions[j]),
-                velocity: velocities[j],
+            let to = offset(period, me.position, positions[j]);
+            let velocity = match self.turn(i, j, to, way) {
+                None => velocities[j],
+                // Those behind make way for it.
+                Some(Turn::Mine) => return None,
+                Some(Turn::Theirs) => held_to_its_way(velocities[j], to, way),
+            };
+            Some(OrcaAgent {
+                position: me.position + to,
+                velocity,
                 radius: if pedestrian {
                     personal_space(
                         body,
@@ -787,7 +806,7 @@ impl Simulation {
                 } else {
                     radii[j] + margin
                 },
-            }
+            })
         });
         orca::new_velocity(
             &me,
@@ -838,6 +857,22 @@ impl Simulation {
             &scratch.edge_points,
         );
         preferred.clamp_length_max(self.speeds[i] * density::weidmann(rho))
+    }
+
+    /// Among pedestrians following the same waypoints the same way (`way`: agent `i`'s unit
+    /// preferred direction), whose turn it is of `i` and its neighbour `j` (`to` from `i`),
+    /// by [`goes_first`]; `None` where they do not queue.
+    fn turn(&self, i: usize, j: usize, to: Vec2, way: Vec2) -> Option<Turn> {
+        let group = self.group_of[i];
+        let theirs = self.preferred[j].normalize_or_zero();
+        let queue = self.avoidance.model == CrowdModel::Pedestrian
+            && matches!(self.goals[group], Goals::Waypoints(_))
+            && self.group_of[j] == group
+            && way.dot(theirs) > 0.0;
+        queue.then(|| {
+            let stages = (self.progress[i].waypoint, self.progress[j].waypoint);
+            goes_first(i, j, stages, to, way, theirs)
+        })
     }
 
     /// Steps on `threads` threads from now on (1: this one, the reference; the results are
@@ -1026,7 +1061,7 @@ impl Simulation {
                 WAYPOINT_REACH.max(radius)
             };
             let near = (p.goal - position).length() <= arrive
-                && next.is_none_or(|q| self.obstacles.sees(position, q));
+                && next.is_none_or(|q| self.obstacles.clear_way(position, q, radius));
             if near && !p.done && self.time >= p.standing_until {
                 // A leg is complete.
                 // The straight line ends where the goal is reached, short of it.
@@ -1108,7 +1143,7 @@ impl Simulation {
                 .group_of
                 .iter()
                 .all(|&g| matches!(self.goals[g], Goals::Wander { .. })),
-            stuck: self.progress.iter().filter(|p| p.stuck_for > 10.0).count(),
+            stuck: self.progress.iter().filter(|p| p.is_stuck()).count(),
             collisions_per_agent_step: sum(|p| f64::from(p.collisions))
                 / (n as f64 * self.steps.max(1) as f64),
             max_penetration_m: self.progress.iter().map(|p| p.deepest).fold(0.0, f32::max),
@@ -1138,6 +1173,57 @@ pub fn personal_space(a: f32, b: f32, margin: f32, distance: f32, relative: Vec2
     }
     (distance - PERSONAL_SPACE_GIVE).clamp(a + b, full)
 }
+
+/// Of two pedestrians in a queue, whose turn it is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Turn {
+    Mine,
+    Theirs,
+}
+
+/// Of agents `i` and `j` on the same route, at waypoints `stages` of it (`to`: from `i` to
+/// `j`; `mine` and `theirs`: their unit preferred directions), who goes first: the one
+/// further along the route, or at the same waypoint the one ahead along the way they share
+/// (the mean of their directions), or where neither is ahead by more than [`QUEUE_TIE`], the
+/// one whose index hashes higher. Reciprocal avoidance between people pressing for a door
+/// leaves each waiting for the other (an arch that lasts as long as they press); people take
+/// turns, those behind making way.
+pub fn goes_first(
+    i: usize,
+    j: usize,
+    stages: (u32, u32),
+    to: Vec2,
+    mine: Vec2,
+    theirs: Vec2,
+) -> Turn {
+    let ahead = to.dot(mine + theirs) * 0.5;
+    let first = if stages.0 != stages.1 {
+        stages.0 > stages.1
+    } else if ahead.abs() > QUEUE_TIE {
+        ahead < 0.0
+    } else {
+        mix(i as u32) > mix(j as u32)
+    };
+    if first {
+        Turn::Mine
+    } else {
+        Turn::Theirs
+    }
+}
+
+/// The velocity of neighbour `velocity` (`to`: the way to it) that an agent walking along
+/// `way` avoids when it is the neighbour's turn: the neighbour ahead stepping back towards it
+/// counts as standing, so that a step back does not ripple down the queue (the contacts push
+/// instead).
+pub fn held_to_its_way(velocity: Vec2, to: Vec2, way: Vec2) -> Vec2 {
+    if to.dot(way) <= 0.0 {
+        return velocity;
+    }
+    velocity - to * (velocity.dot(to) / to.length_squared()).min(0.0)
+}
+
+/// Metres one of two in a queue must be ahead of the other to go first.
+pub const QUEUE_TIE: f32 = 0.03;
 
 /// How much closer than they are ORCA lets two pressed neighbours come, metres.
 pub const PERSONAL_SPACE_GIVE: f32 = 0.03;
