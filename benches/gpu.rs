@@ -1,10 +1,10 @@
-//! GPU compute: one dispatch animating the whole crowd (submit and wait, no readback), in both
-//! dispatch shapes, for the shipped humanoid's walk and CesiumMan, on the default Vulkan device
+//! GPU compute: one dispatch animating the whole crowd (submit and wait, no readback), in every
+//! dispatch shape (the agent shapes with the hierarchy unrolled and looped), for the shipped humanoid's walk and CesiumMan, on the default Vulkan device
 //! (CROWD_DEVICE picks another). Throughput is agents x joints per second.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use crowd::asset;
-use crowd::render::animate::DispatchShape;
+use crowd::render::animate::{DispatchShape, Hierarchy};
 use crowd::render::AnimatePass;
 use crowd::sim::crowd::{Crowd, CrowdConfig};
 use crowd::vk::{GpuContext, GpuOptions};
@@ -25,12 +25,30 @@ fn gpu_compute(c: &mut Criterion) {
             group.throughput(Throughput::Elements(
                 (humans * crowd.skeleton().len()) as u64,
             ));
-            for (name, shape) in [
-                ("agent", DispatchShape::AgentPerThread),
-                ("agent_coalesced", DispatchShape::AgentPerThreadCoalesced),
-                ("joint", DispatchShape::JointPerThread),
+            for (name, shape, hierarchy) in [
+                (
+                    "agent_unrolled",
+                    DispatchShape::AgentPerThread,
+                    Hierarchy::Unrolled,
+                ),
+                (
+                    "agent_looped",
+                    DispatchShape::AgentPerThread,
+                    Hierarchy::Looped,
+                ),
+                (
+                    "agent_coalesced_unrolled",
+                    DispatchShape::AgentPerThreadCoalesced,
+                    Hierarchy::Unrolled,
+                ),
+                (
+                    "agent_coalesced_looped",
+                    DispatchShape::AgentPerThreadCoalesced,
+                    Hierarchy::Looped,
+                ),
+                ("joint", DispatchShape::JointPerThread, Hierarchy::Auto),
             ] {
-                let pass = AnimatePass::with_shape(&ctx, &crowd, false, shape).unwrap();
+                let pass = AnimatePass::build(&ctx, &crowd, false, shape, hierarchy).unwrap();
                 pass.dispatch(&ctx, 0.0, false).unwrap(); // compiles the pipeline on first use
                 let mut t = 0.0f32;
                 group.bench_with_input(BenchmarkId::new(name, humans), &humans, |b, _| {

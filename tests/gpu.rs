@@ -11,13 +11,16 @@ use crowd::anim::poses::model_poses;
 use crowd::anim::skeleton::{JointDesc, Skeleton};
 use crowd::anim::transform::Transform;
 use crowd::asset::{self, SHIPPED_CLIPS};
-use crowd::render::animate::{check_crowd_fits, DispatchShape};
+use crowd::render::animate::{check_crowd_fits, DispatchShape, Hierarchy};
 
-/// Every dispatch shape of the animate pass.
-const SHAPES: [DispatchShape; 3] = [
-    DispatchShape::AgentPerThread,
-    DispatchShape::AgentPerThreadCoalesced,
-    DispatchShape::JointPerThread,
+/// Every form of the animate pass: each dispatch shape, the agent shapes with the hierarchy
+/// unrolled and looped.
+const SHAPES: [(DispatchShape, Hierarchy); 5] = [
+    (DispatchShape::AgentPerThread, Hierarchy::Unrolled),
+    (DispatchShape::AgentPerThread, Hierarchy::Looped),
+    (DispatchShape::AgentPerThreadCoalesced, Hierarchy::Unrolled),
+    (DispatchShape::AgentPerThreadCoalesced, Hierarchy::Looped),
+    (DispatchShape::JointPerThread, Hierarchy::Auto),
 ];
 use crowd::render::poses::gpu_model_poses;
 use crowd::render::AnimatePass;
@@ -72,7 +75,7 @@ fn gpu_matches_cpu_for_a_crowd_of_10000_with_random_parameters_in_every_dispatch
         let times = [0.0f32, 0.5, 1.23, 7.77, 123.4];
         let references: Vec<Vec<Mat4>> = times.iter().map(|&t| crowd.animate(t)).collect();
         for shape in SHAPES {
-            let pass = AnimatePass::with_shape(ctx, &crowd, true, shape).unwrap();
+            let pass = AnimatePass::build(ctx, &crowd, true, shape.0, shape.1).unwrap();
             for (&t, reference) in times.iter().zip(&references) {
                 pass.dispatch(ctx, t, true).unwrap();
                 let c = compare(reference, &pass.world_matrices());
@@ -209,7 +212,7 @@ fn gpu_matches_cpu_while_agents_crossfade_between_clips() {
             .count()
             > 50));
         for shape in SHAPES {
-            let pass = AnimatePass::with_shape(ctx, &crowd, true, shape).unwrap();
+            let pass = AnimatePass::build(ctx, &crowd, true, shape.0, shape.1).unwrap();
             for (&t, reference) in times.iter().zip(&references) {
                 pass.dispatch(ctx, t, true).unwrap();
                 let c = compare(reference, &pass.world_matrices());

@@ -81,20 +81,24 @@ fn bindings_match_the_wgsl_by_name_and_number() {
 
 #[test]
 fn entry_points_exist_with_the_workgroup_size() {
-    // The agent shape's entry point is made for each skeleton: here the shipped humanoid's.
+    // The agent shape's entry point is made for each skeleton, unrolled or looped: here the
+    // shipped humanoid's.
     let dir = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/shaders"));
     let (source, _) = compose_shader(dir, "animate.wgsl").unwrap();
     let (skeleton, _) = crowd::asset::load_clip(&crowd::asset::clip_path("walk"), None).unwrap();
-    let entry = crowd::render::animate::agent_entry_point(&skeleton.parent_indices(), None);
-    let module = naga::front::wgsl::parse_str(&format!("{source}\n{entry}")).unwrap();
-    for entry in [animate::AGENT_ENTRY, animate::JOINT_ENTRY] {
-        let name = entry.to_str().unwrap();
-        let e = module
-            .entry_points
-            .iter()
-            .find(|e| e.name == name)
-            .unwrap_or_else(|| panic!("no entry point {name} in {:?}", entry_points(&module)));
-        assert_eq!(e.workgroup_size, [animate::WORKGROUP_SIZE, 1, 1], "{name}");
+    for unrolled in [true, false] {
+        let entry =
+            crowd::render::animate::agent_entry_point(&skeleton.parent_indices(), None, unrolled);
+        let module = naga::front::wgsl::parse_str(&format!("{source}\n{entry}")).unwrap();
+        for entry in [animate::AGENT_ENTRY, animate::JOINT_ENTRY] {
+            let name = entry.to_str().unwrap();
+            let e = module
+                .entry_points
+                .iter()
+                .find(|e| e.name == name)
+                .unwrap_or_else(|| panic!("no entry point {name} in {:?}", entry_points(&module)));
+            assert_eq!(e.workgroup_size, [animate::WORKGROUP_SIZE, 1, 1], "{name}");
+        }
     }
     let module = shader("draw.wgsl");
     for entry in draw::ENTRY_POINTS {

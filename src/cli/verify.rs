@@ -5,7 +5,7 @@ use anyhow::{bail, Result};
 use super::args::{check_crowd_fits, check_validation, ClipArgs, GpuArgs};
 use super::values;
 use crowd::anim::compare::{self, Comparison};
-use crowd::render::animate::DispatchShape;
+use crowd::render::animate::{DispatchShape, Hierarchy};
 use crowd::render::AnimatePass;
 use crowd::sim::crowd::{Crowd, CrowdConfig};
 use crowd::vk::GpuContext;
@@ -28,8 +28,19 @@ pub struct VerifyArgs {
     /// memory and coalesced, or a thread per joint of each agent.
     #[arg(long, value_enum, default_value = "agent")]
     pub shape: Shape,
+    /// How the agent shapes walk the skeleton: unrolled up to 8 joints and looped above
+    /// (auto), or always one way.
+    #[arg(long, value_enum, default_value = "auto")]
+    pub hierarchy: HierarchyArg,
     #[command(flatten)]
     pub gpu: GpuArgs,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum HierarchyArg {
+    Auto,
+    Unrolled,
+    Looped,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -45,6 +56,11 @@ pub fn run(args: &VerifyArgs) -> Result<()> {
         Shape::Agent => DispatchShape::AgentPerThread,
         Shape::AgentCoalesced => DispatchShape::AgentPerThreadCoalesced,
         Shape::Joint => DispatchShape::JointPerThread,
+    };
+    let hierarchy = match args.hierarchy {
+        HierarchyArg::Auto => Hierarchy::Auto,
+        HierarchyArg::Unrolled => Hierarchy::Unrolled,
+        HierarchyArg::Looped => Hierarchy::Looped,
     };
     if times.is_empty() {
         bail!("--times: give at least one time");
@@ -69,7 +85,17 @@ pub fn run(args: &VerifyArgs) -> Result<()> {
         crowd.skeleton().len(),
         crowd.ground_size()
     );
-    let pass = AnimatePass::with_shape(&ctx, &crowd, true, shape)?;
+    let built = std::time::Instant::now();
+    let pass = AnimatePass::build(&ctx, &crowd, true, shape, hierarchy)?;
+    let form = match shape {
+        DispatchShape::JointPerThread => "a thread per joint",
+        _ if hierarchy.unrolls(crowd.skeleton().len()) => "hierarchy unrolled",
+        _ => "hierarchy looped",
+    };
+    say!(
+        "pipeline    {form}, made in {:.2} s",
+        built.elapsed().as_secs_f64()
+    );
     let mut total = Comparison::default();
     for &t in times {
         let timing = pass.dispatch(&ctx, t, true)?;

@@ -100,14 +100,41 @@ pub fn upload_clips(ctx: &GpuContext, data: &ClipData) -> Result<[Buffer; 5], Gp
     ])
 }
 
-/// The compute work a frame is drawn from: it writes every agent's world matrices to its
-/// output, which the draw pass reads.
-/// The agent shape's entry point for a skeleton of these parents (parents first, -1 for a
-/// root): its hierarchy unrolled, so that each joint's parent is a register rather than a
-/// read of the output buffer or of an array indexed at run time (1.4x faster on lavapipe).
-/// With `staged` agents a workgroup, the matrices go to workgroup memory first and the
-/// workgroup writes its agents' block out together, thread `i` the `i`-th row of each pass.
-pub fn agent_entry_point(parents: &[i32], staged: Option<u32>) -> String {
+/// How the agent shapes walk a skeleton's hierarchy.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Hierarchy {
+    /// Unrolled up to [`UNROLL_JOINTS`] joints, looped above: the default.
+    #[default]
+    Auto,
+    /// Each joint's code written out, its parent's matrix a register: the fastest dispatch,
+    /// but lavapipe's LLVM compiles it in time that grows faster than the joint count.
+    Unrolled,
+    /// One loop over the joints, a joint's parent the joint before it (a register) or read
+    /// back from where it was written: compiled in the same time for any skeleton.
+    Looped,
+}
+
+/// The most joints [`Hierarchy::Auto`] unrolls (see the README's figures).
+pub const UNROLL_JOINTS: usize = 8;
+
+impl Hierarchy {
+    /// Whether a skeleton of `joints` joints is unrolled.
+    pub fn unrolls(self, joints: usize) -> bool {
+        match self {
+            Hierarchy::Auto => joints <= UNROLL_JOINTS,
+            Hierarchy::Unrolled => true,
+            Hierarchy::Looped => false,
+        }
+    }
+}
+
+/// The agent shape's entry point `animate` for a skeleton of these parents (parents first,
+/// -1 for a root). Unrolled, each joint's parent is a register rather than a read of the
+/// output buffer or of an array indexed at run time (1.4x faster on lavapipe); looped, the
+/// code is the same size for any skeleton. With `staged` agents a workgroup, the matrices go
+/// to workgroup memory first and the workgroup writes its agents' block out together, thread
+/// `i` the `i`-th row of each pass.
+pub fn agent_entry_point(parents: &[i32], staged: Option<u32>, unrolled: bool) -> String {
     let joints = parents.len();
     let mut s = String::new();
     let indent = match staged {
@@ -129,6 +156,9 @@ pub fn agent_entry_point(parents: &[i32], staged: Option<u32>) -> String {
                  staged[3u * index] = t[0];\n    \
                  staged[3u * index + 1u] = t[1];\n    \
                  staged[3u * index + 2u] = t[2];\n}}\n\n\
+                 fn unstage(index: u32) -> mat4x4<f32> {{\n    \
+                 return transpose(mat4x4<f32>(staged[3u * index], staged[3u * index + 1u], \
+                 staged[3u * index + 2u], vec4<f32>(0.0, 0.0, 0.0, 1.0)));\n}}\n\n\
                  @compute @workgroup_size({agents})\n\
                  fn animate(\n    \
                  @builtin(global_invocation_id) id: vec3<u32>,\n    \
@@ -141,18 +171,36 @@ pub fn agent_entry_point(parents: &[i32], staged: Option<u32>) -> String {
             "        "
         }
     };
-    for (j, &parent) in parents.iter().enumerate() {
-        let from = match parent {
-            -1 => "f.placement".to_string(),
-            p => format!("w{p}"),
-        };
-        let put = match staged {
-            None => format!("store(f.base + {j}u, w{j});"),
-            Some(_) => format!("stage(s + {j}u, w{j});"),
-        };
+    let (put, get) = match staged {
+        None => ("store(f.base + ", "load(f.base + "),
+        Some(_) => ("stage(s + ", "unstage(s + "),
+    };
+    if unrolled {
+        for (j, &parent) in parents.iter().enumerate() {
+            let from = match parent {
+                -1 => "f.placement".to_string(),
+                p => format!("w{p}"),
+            };
+            s += &format!(
+                "{indent}let w{j} = {from} * agent_local(f.interval, f.previous, f.weight, {j}u);\n\
+                 {indent}{put}{j}u, w{j});\n"
+            );
+        }
+    } else {
+        // A joint's parent is most often the joint before it, kept; the others were written.
         s += &format!(
-            "{indent}let w{j} = {from} * agent_local(f.interval, f.previous, f.weight, {j}u);\n\
-             {indent}{put}\n"
+            "{indent}var last = f.placement;\n\
+             {indent}for (var j = 0u; j < {joints}u; j++) {{\n\
+             {indent}    let parent = parents.data[j];\n\
+             {indent}    var above = f.placement;\n\
+             {indent}    if parent >= 0 && u32(parent) + 1u == j {{\n\
+             {indent}        above = last;\n\
+             {indent}    }} else if parent >= 0 {{\n\
+             {indent}        above = {get}u32(parent));\n\
+             {indent}    }}\n\
+             {indent}    last = above * agent_local(f.interval, f.previous, f.weight, j);\n\
+             {indent}    {put}j, last);\n\
+             {indent}}}\n"
         );
     }
     if let Some(agents) = staged {
@@ -170,6 +218,8 @@ pub fn agent_entry_point(parents: &[i32], staged: Option<u32>) -> String {
     s + "}\n"
 }
 
+/// The compute work a frame is drawn from: it writes every agent's world matrices to its
+/// output, which the draw pass reads.
 pub trait Animation {
     fn output(&self) -> &Buffer;
     /// Records the frame's compute work for time `t` into `cmd`, timed in frame slot `slot`.
@@ -243,6 +293,18 @@ impl AnimatePass {
         readback: bool,
         shape: DispatchShape,
     ) -> Result<AnimatePass, GpuError> {
+        AnimatePass::build(ctx, crowd, readback, shape, Hierarchy::default())
+    }
+
+    /// The pass in this dispatch shape, the agent shapes walking the hierarchy as `hierarchy`
+    /// says.
+    pub fn build(
+        ctx: &GpuContext,
+        crowd: &Crowd,
+        readback: bool,
+        shape: DispatchShape,
+        hierarchy: Hierarchy,
+    ) -> Result<AnimatePass, GpuError> {
         let joints = crowd.skeleton().len();
         let (limit, name) = match shape {
             DispatchShape::AgentPerThread => (usize::MAX, "agent"),
@@ -307,15 +369,14 @@ impl AnimatePass {
         let module = match shape {
             DispatchShape::AgentPerThread | DispatchShape::AgentPerThreadCoalesced => {
                 let parents = crowd.skeleton().parent_indices();
-                let entry = match shape {
-                    DispatchShape::AgentPerThreadCoalesced => {
-                        agent_entry_point(&parents, Some(staged_agents(joints)))
-                    }
-                    _ => agent_entry_point(&parents, None),
-                };
+                let staged = (shape == DispatchShape::AgentPerThreadCoalesced)
+                    .then(|| staged_agents(joints));
+                let unrolled = hierarchy.unrolls(joints);
+                let entry = agent_entry_point(&parents, staged, unrolled);
                 let source = format!("{}\n{entry}", shaders::ANIMATE_WGSL);
-                let spv = shaders::compile("animate.wgsl (unrolled)", &source)?;
-                shader::create_module(ctx, "animate.wgsl, unrolled for the skeleton", &spv)?
+                let form = if unrolled { "unrolled" } else { "looped" };
+                let spv = shaders::compile(&format!("animate.wgsl ({form})"), &source)?;
+                shader::create_module(ctx, &format!("animate.wgsl, {form} for the skeleton"), &spv)?
             }
             DispatchShape::JointPerThread => {
                 shader::create_module(ctx, "animate.wgsl", shaders::ANIMATE_SPV)?
@@ -469,15 +530,42 @@ mod tests {
         assert_eq!(staged_agents(17), 16);
         assert_eq!(staged_agents(100), 2);
         assert_eq!(staged_agents(MAX_STAGED_JOINTS), 1);
-        let source = agent_entry_point(&[-1, 0], Some(16));
+        let source = agent_entry_point(&[-1, 0], Some(16), true);
         assert!(source.contains("var<workgroup> staged: array<vec4<f32>, 96>;"));
         assert!(source.contains("stage(s + 1u, w1);"));
         assert!(source.contains("for (var i = lane; i < rows; i += 16u)"));
     }
 
     #[test]
+    fn the_looped_entry_point_keeps_the_joint_before_and_reads_back_other_parents() {
+        for (staged, get, put) in [
+            (
+                None,
+                "above = load(f.base + u32(parent));",
+                "store(f.base + j, last);",
+            ),
+            (
+                Some(16),
+                "above = unstage(s + u32(parent));",
+                "stage(s + j, last);",
+            ),
+        ] {
+            let source = agent_entry_point(&[-1, 0, 1, 0], staged, false);
+            for line in [
+                "for (var j = 0u; j < 4u; j++) {",
+                "if parent >= 0 && u32(parent) + 1u == j {",
+                get,
+                put,
+            ] {
+                assert!(source.contains(line), "{line} not in\n{source}");
+            }
+            assert!(!source.contains("w3"), "{source}");
+        }
+    }
+
+    #[test]
     fn the_unrolled_entry_point_takes_each_joint_from_its_parent() {
-        let source = agent_entry_point(&[-1, 0, 1, 0], None);
+        let source = agent_entry_point(&[-1, 0, 1, 0], None, true);
         for line in [
             "let w0 = f.placement * agent_local(f.interval, f.previous, f.weight, 0u);",
             "let w1 = w0 * agent_local(f.interval, f.previous, f.weight, 1u);",
