@@ -297,3 +297,44 @@ fn the_test_runner_fails_a_test_that_breaks_a_validation_rule() {
 fn the_test_runner_reports_the_bodys_panic() {
     common::gpu_test(|_| panic!("the body's own failure"));
 }
+
+#[test]
+fn the_pipeline_cache_is_kept_per_device_and_a_foreign_or_corrupt_file_is_replaced() {
+    use crowd::vk::pipeline_cache::{file_name, fits};
+    use crowd::vk::{GpuContext, GpuOptions};
+    let folder = common::temp_dir("pipeline-cache");
+    let options = GpuOptions {
+        validation: true,
+        device: std::env::var("CROWD_DEVICE").ok(),
+        pipeline_cache: Some(folder.clone()),
+    };
+    let animate = |ctx: &GpuContext| {
+        let (skeleton, clips) = shipped_clips();
+        let crowd = Crowd::generate(skeleton, clips, &CrowdConfig::new(64, 3)).unwrap();
+        let pass = AnimatePass::new(ctx, &crowd, true).unwrap();
+        pass.dispatch(ctx, 1.0, true).unwrap();
+        assert!(compare(&crowd.animate(1.0), &pass.world_matrices()).within_tolerance());
+    };
+    let run = || {
+        let ctx = GpuContext::new(&options).unwrap();
+        animate(&ctx);
+        let properties = ctx.properties;
+        assert_eq!(ctx.close(), 0, "validation errors or leaks");
+        let path = folder.join(file_name(&properties));
+        (std::fs::read(&path).unwrap(), properties, path)
+    };
+    // Written when the context closes, and read back by the next.
+    let (data, properties, path) = run();
+    assert!(fits(&data, &properties), "{} bytes", data.len());
+    assert!(fits(&run().0, &properties));
+    // Another device's cache, a truncated file and noise are not given to the driver; the run
+    // works and writes its own.
+    let mut foreign = data.clone();
+    foreign[8] ^= 0xff;
+    assert!(!fits(&foreign, &properties));
+    for bad in [foreign, data[..20].to_vec(), vec![0xA5; 4096]] {
+        std::fs::write(&path, &bad).unwrap();
+        let (written, ..) = run();
+        assert!(fits(&written, &properties));
+    }
+}

@@ -35,6 +35,7 @@ impl GpuArgs {
         GpuOptions {
             validation: self.validation || env.validation,
             device: self.device.clone().or(env.device),
+            pipeline_cache: env.pipeline_cache,
         }
     }
 }

@@ -960,7 +960,7 @@ pub(super) fn create_pipeline(
     // SAFETY: the create info and everything it points to live until the call returns.
     unsafe {
         ctx.device
-            .create_graphics_pipelines(vk::PipelineCache::null(), &info, None)
+            .create_graphics_pipelines(ctx.pipeline_cache.raw(), &info, None)
     }
     .map(|p| Owned::new(&ctx.device, p[0]))
     .map_err(|(_, result)| GpuError::Vulkan {

@@ -1,6 +1,7 @@
 //! The GPU context: instance, device, queue and command pool, chosen and made together, and a
 //! window surface when the context is made for a window.
 
+use std::path::PathBuf;
 use std::sync::atomic::{AtomicU32, Ordering};
 use std::sync::Arc;
 
@@ -10,6 +11,7 @@ use raw_window_handle::{RawDisplayHandle, RawWindowHandle};
 use super::device::{pick_device, Device};
 use super::instance::Instance;
 use super::owned::{Owned, PooledCommandBuffer};
+use super::pipeline_cache::{self, PipelineCache};
 use super::{GpuError, VkContext};
 
 /// How to set up the GPU.
@@ -19,14 +21,18 @@ pub struct GpuOptions {
     pub validation: bool,
     /// Pick the first device whose name contains this (case-insensitive).
     pub device: Option<String>,
+    /// The folder the pipeline cache is kept in between runs; `None`: in memory only.
+    pub pipeline_cache: Option<PathBuf>,
 }
 
 impl GpuOptions {
-    /// Options from the environment: `CROWD_VALIDATION=1` and `CROWD_DEVICE=name`.
+    /// Options from the environment: `CROWD_VALIDATION=1`, `CROWD_DEVICE=name`, and the
+    /// pipeline cache in [`pipeline_cache::default_folder`].
     pub fn from_env() -> GpuOptions {
         GpuOptions {
             validation: std::env::var("CROWD_VALIDATION").is_ok_and(|v| v != "0" && !v.is_empty()),
             device: std::env::var("CROWD_DEVICE").ok().filter(|v| !v.is_empty()),
+            pipeline_cache: pipeline_cache::default_folder(),
         }
     }
 }
@@ -43,6 +49,8 @@ pub struct GpuContext {
     /// Vulkan 1.3 dynamic rendering, which the draw pass needs.
     pub dynamic_rendering: bool,
     pub command_pool: Owned<vk::CommandPool>,
+    /// Every pipeline is made through it.
+    pub pipeline_cache: PipelineCache,
     validation_errors: Arc<AtomicU32>,
 }
 
@@ -189,8 +197,11 @@ impl GpuContext {
         // SAFETY: valid device and create info.
         let command_pool = unsafe { device.create_command_pool(&pool_info, None) }
             .context("vkCreateCommandPool")?;
+        let pipeline_cache =
+            PipelineCache::open(&device, &properties, options.pipeline_cache.as_deref())?;
         let ctx = GpuContext {
             command_pool: Owned::new(&device, command_pool),
+            pipeline_cache,
             device,
             physical_device,
             queue,
@@ -312,10 +323,12 @@ impl GpuContext {
         let GpuContext {
             device,
             command_pool,
+            pipeline_cache,
             validation_errors,
             ..
         } = self;
         drop(command_pool);
+        drop(pipeline_cache);
         let leaked = match Arc::try_unwrap(device) {
             Ok(device) => {
                 drop(device);

@@ -1,6 +1,6 @@
 //! The Vulkan backend: it owns Vulkan objects and knows nothing of crowds. One module per
 //! concern: the context (instance, device, validation), buffers, images, descriptor sets,
-//! shader modules, timestamps and the swapchain.
+//! shader modules, the pipeline cache, timestamps and the swapchain.
 
 pub mod barrier;
 pub mod buffer;
@@ -11,6 +11,7 @@ pub mod frame;
 pub mod image;
 pub mod instance;
 pub mod owned;
+pub mod pipeline_cache;
 pub mod shader;
 pub mod swapchain;
 pub mod texture;

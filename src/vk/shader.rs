@@ -39,7 +39,7 @@ pub fn compute_pipeline(
     // SAFETY: the create info and what it points to live until the call returns.
     let pipeline = unsafe {
         ctx.device
-            .create_compute_pipelines(vk::PipelineCache::null(), &info, None)
+            .create_compute_pipelines(ctx.pipeline_cache.raw(), &info, None)
     }
     .map_err(|(_, result)| GpuError::Vulkan {
         what: "vkCreateComputePipelines",

@@ -107,6 +107,7 @@ pub fn gpu_test(body: impl FnOnce(&crowd::vk::GpuContext)) {
     let options = crowd::vk::GpuOptions {
         validation: true,
         device: std::env::var("CROWD_DEVICE").ok(),
+        pipeline_cache: crowd::vk::pipeline_cache::default_folder(),
     };
     let ctx = crowd::vk::GpuContext::new(&options)
         .unwrap_or_else(|e| panic!("GPU tests need a Vulkan device: {e}"));
