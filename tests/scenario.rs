@@ -309,11 +309,19 @@ fn crowd_bench_times_a_scenarios_step_on_both_backends() {
     assert_eq!(out.code, 0, "{}", out.stderr);
     let csv = std::fs::read_to_string(dir.join("b.csv")).unwrap();
     let rows: Vec<&str> = csv.lines().skip(1).collect();
-    assert_eq!(rows.len(), 4, "{csv}");
-    for (row, (agents, backend)) in
-        rows.iter()
-            .zip([(50, "cpu"), (50, "gpu"), (100, "cpu"), (100, "gpu")])
-    {
+    // The CPU on one thread and, where there are more cores, on all of them; then the GPU.
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let backends: &[&str] = if cores > 1 {
+        &["cpu", "cpu_threads", "gpu"]
+    } else {
+        &["cpu", "gpu"]
+    };
+    let expected: Vec<(usize, &str)> = [50, 100]
+        .iter()
+        .flat_map(|&a| backends.iter().map(move |&b| (a, b)))
+        .collect();
+    assert_eq!(rows.len(), expected.len(), "{csv}");
+    for (row, (agents, backend)) in rows.iter().zip(expected) {
         let fields: Vec<&str> = row.split(',').collect();
         assert_eq!(
             (fields[1], fields[2]),
@@ -682,4 +690,15 @@ fn threads_are_for_the_cpu_backend() {
         "{}",
         outcome.stdout
     );
+    // By default on every core, writing the same trace bytes as one thread.
+    let trace = |threads: Option<&str>, file: &str| {
+        let mut args = vec!["simulate", "plaza", "--seconds", "5", "--trace", file];
+        if let Some(n) = threads {
+            args.extend(["--threads", n]);
+        }
+        let outcome = common::run_crowd(&dir, &args);
+        assert_eq!(outcome.code, 0, "{}", outcome.stderr);
+        std::fs::read(dir.join(file)).unwrap()
+    };
+    assert_eq!(trace(Some("1"), "one.csv"), trace(None, "all.csv"));
 }

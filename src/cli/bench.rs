@@ -483,9 +483,9 @@ pub fn cpu_name() -> String {
 }
 
 /// `crowd bench --scenario`: the simulation step of a scenario at several sizes, on the CPU
-/// reference (one thread) and on the GPU (the whole step as compute passes, each step its own
-/// submission and wait, nothing read back): median and mean time per step over `--steps`
-/// steps after as many unmeasured ones.
+/// (one thread, the reference, and every core) and on the GPU (the whole step as compute
+/// passes, each step its own submission and wait, nothing read back): median and mean time
+/// per step over `--steps` steps after as many unmeasured ones.
 fn simulation(args: &BenchArgs, name: &str) -> Result<()> {
     use crowd::render::simulation::SimulationPass;
     use crowd::sim::scenario::Simulation;
@@ -500,8 +500,18 @@ fn simulation(args: &BenchArgs, name: &str) -> Result<()> {
         crowd::render::simulation::check_simulation_fits(&ctx, total)?;
     }
     crowd::asset::output::stop_on_signals();
-    let mut series: Vec<Series> = vec![("cpu", Vec::new()), ("gpu", Vec::new())];
-    say!("cpu         {} (the CPU backend on one thread)", cpu_name());
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    // The CPU backend on one thread and on every core, then the GPU.
+    let mut backends = vec![("cpu", 1)];
+    if cores > 1 {
+        backends.push(("cpu_threads", cores));
+    }
+    backends.push(("gpu", 0));
+    let mut series: Vec<Series> = backends.iter().map(|b| (b.0, Vec::new())).collect();
+    say!(
+        "cpu         {} (the CPU backend on one thread, cpu_threads on {cores})",
+        cpu_name()
+    );
     say!("device      {}", ctx.device_name());
     say!(
         "scenario    {}: {} unmeasured steps, then the median and mean of {} steps of {} s",
@@ -523,9 +533,11 @@ fn simulation(args: &BenchArgs, name: &str) -> Result<()> {
     );
     for &agents in &args.agents {
         let scenario = file.scenario.with_agents(agents);
-        for backend in ["cpu", "gpu"] {
+        for (line, &(backend, threads)) in backends.iter().enumerate() {
             let mut sim = Simulation::new(&scenario, 1)
                 .map_err(|e| crowd::asset::scenario::invalid(&path, e))?;
+            sim.set_threads(threads.max(1))
+                .map_err(|e| anyhow::anyhow!("cannot start {threads} threads: {e}"))?;
             let mut pass = match backend {
                 "gpu" => Some(SimulationPass::new(&ctx, &sim, None)?),
                 _ => None,
@@ -552,7 +564,6 @@ fn simulation(args: &BenchArgs, name: &str) -> Result<()> {
             times.sort_by(f64::total_cmp);
             let median = times[times.len() / 2];
             let per_agent = median * 1e6 / sim.len() as f64;
-            let line = if backend == "cpu" { 0 } else { 1 };
             series[line].1.push((sim.len() as f64, median * 1e3));
             say!(
                 "{:>10}  {:>8}  {:>14.3}  {:>14.3}  {:>16.3}",

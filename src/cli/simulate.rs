@@ -30,10 +30,10 @@ pub struct SimulateArgs {
     /// Where the step runs.
     #[arg(long, value_enum, default_value = "cpu")]
     pub backend: Backend,
-    /// CPU threads the step's agents are spread over (0: every core); the results are the
-    /// same on any number.
-    #[arg(long, default_value_t = 1, allow_hyphen_values = true, value_parser = values::whole::<usize>(0, 1024, "threads"))]
-    pub threads: usize,
+    /// CPU threads the step's agents are spread over (default and 0: every core); the
+    /// results are the same bit for bit on any number.
+    #[arg(long, allow_hyphen_values = true, value_parser = values::whole::<usize>(0, 1024, "threads"))]
+    pub threads: Option<usize>,
     /// Seed for random placements and goals.
     #[arg(long, default_value_t = 1, allow_hyphen_values = true, value_parser = values::seed)]
     pub seed: u64,
@@ -114,13 +114,13 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     }
     let mut sim =
         Simulation::new(&scenario, args.seed).map_err(|e| asset::scenario::invalid(&path, e))?;
-    if args.threads != 1 {
-        if args.backend == Backend::Gpu {
-            bail!("--threads is for the CPU backend; the GPU backend steps on the GPU");
-        }
+    if args.backend == Backend::Gpu && args.threads.is_some() {
+        bail!("--threads is for the CPU backend; the GPU backend steps on the GPU");
+    }
+    if args.backend == Backend::Cpu {
         let threads = match args.threads {
-            0 => std::thread::available_parallelism().map_or(1, |n| n.get()),
-            n => n,
+            None | Some(0) => std::thread::available_parallelism().map_or(1, |n| n.get()),
+            Some(n) => n,
         };
         sim.set_threads(threads)
             .map_err(|e| anyhow!("--threads {threads}: cannot start the threads: {e}"))?;

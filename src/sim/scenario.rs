@@ -359,6 +359,28 @@ struct AgentScratch {
 /// Fewest agents a thread takes at once: fewer are not worth the hand-over.
 const PARALLEL_AGENTS: usize = 64;
 
+/// Calls `f` with each agent's index and its entry of `items`, on `pool`'s threads or, with
+/// none, on this one in order.
+fn each_agent<T: Send>(
+    pool: Option<&rayon::ThreadPool>,
+    items: &mut [T],
+    f: impl Fn(usize, &mut T) + Sync + Send,
+) {
+    match pool {
+        Some(pool) => pool.install(|| {
+            items
+                .par_iter_mut()
+                .enumerate()
+                .with_min_len(PARALLEL_AGENTS)
+                .for_each(|(i, item)| f(i, item))
+        }),
+        None => items
+            .iter_mut()
+            .enumerate()
+            .for_each(|(i, item)| f(i, item)),
+    }
+}
+
 /// What a contact pass measured of one agent.
 #[derive(Debug, Clone, Copy, Default)]
 struct Contact {
@@ -696,25 +718,28 @@ impl Simulation {
     /// while it steps aside; and a tiny deterministic perturbation that breaks symmetric
     /// deadlocks.
     pub fn prefer(&mut self) {
-        for i in 0..self.len() {
-            let p = &self.progress[i];
-            let to_goal = p.goal - self.positions[i];
-            let mut v = if self.time < p.standing_until || p.done {
+        let mut preferred = std::mem::take(&mut self.preferred);
+        let this = &*self;
+        each_agent(self.pool.as_deref(), &mut preferred, |i, out| {
+            let p = &this.progress[i];
+            let to_goal = p.goal - this.positions[i];
+            let mut v = if this.time < p.standing_until || p.done {
                 Vec2::ZERO
             } else {
-                to_goal.clamp_length_max(self.speeds[i])
+                to_goal.clamp_length_max(this.speeds[i])
             };
-            if let Some(steered) = self.steered[i] {
+            if let Some(steered) = this.steered[i] {
                 v = steered;
-            } else if self.time < p.sidestep_until {
+            } else if this.time < p.sidestep_until {
                 // Stepping aside, 60 degrees off the way to the goal, to the side chosen
                 // when it began.
                 let turn = Simulation::sidestep_turn();
                 v = Vec2::new(turn.x, p.sidestep_side * turn.y).rotate(v);
             }
-            let (angle, size) = perturbation(i, self.steps);
-            self.preferred[i] = v + Vec2::from_angle(angle) * size;
-        }
+            let (angle, size) = perturbation(i, this.steps);
+            *out = v + Vec2::from_angle(angle) * size;
+        });
+        self.preferred = preferred;
     }
 
     /// One step: preferred velocities, neighbours, ORCA's new velocities, positions, goals.
@@ -1016,105 +1041,113 @@ impl Simulation {
     }
 
     fn update_goals(&mut self) {
-        let dt = self.params.dt;
         if let Some(period) = self.period {
             for p in &mut self.positions {
                 p.x = period.wrap(p.x);
             }
         }
-        for i in 0..self.len() {
-            let position = self.positions[i];
-            let radius = self.radii[i];
-            let speed = self.speeds[i];
-            let group = self.group_of[i];
-            let p = &mut self.progress[i];
-            p.leg_time += dt;
-            // Pushed back behind a wall after passing a waypoint, an agent heads for that
-            // waypoint again.
-            if let Goals::Waypoints(points) = &self.goals[group] {
-                if p.waypoint > 0 && !self.obstacles.sees(position, p.goal) {
-                    p.waypoint -= 1;
-                }
-                // A portal's nearest point moves as the agent does.
-                p.goal = points[p.waypoint as usize].aim(position, radius);
+        let mut progress = std::mem::take(&mut self.progress);
+        let this = &*self;
+        each_agent(self.pool.as_deref(), &mut progress, |i, p| {
+            this.update_goal(i, p)
+        });
+        self.progress = progress;
+    }
+
+    /// Agent `i`'s goal, legs and stuck rule after this step's moves (its `progress`, taken
+    /// out of the simulation while the agents are updated).
+    fn update_goal(&self, i: usize, p: &mut Progress) {
+        let dt = self.params.dt;
+        let position = self.positions[i];
+        let radius = self.radii[i];
+        let speed = self.speeds[i];
+        let group = self.group_of[i];
+        p.leg_time += dt;
+        // Pushed back behind a wall after passing a waypoint, an agent heads for that
+        // waypoint again.
+        if let Goals::Waypoints(points) = &self.goals[group] {
+            if p.waypoint > 0 && !self.obstacles.sees(position, p.goal) {
+                p.waypoint -= 1;
             }
-            // Waypoints on the way are passed within WAYPOINT_REACH once the next is in
-            // sight (not past the end of the wall beside a door), the final goal within the
-            // group's arrival distance.
-            if let Goals::Heading(direction) = self.goals[group] {
-                p.goal = position + direction * HEADING_AHEAD;
+            // A portal's nearest point moves as the agent does.
+            p.goal = points[p.waypoint as usize].aim(position, radius);
+        }
+        // Waypoints on the way are passed within WAYPOINT_REACH once the next is in
+        // sight (not past the end of the wall beside a door), the final goal within the
+        // group's arrival distance.
+        if let Goals::Heading(direction) = self.goals[group] {
+            p.goal = position + direction * HEADING_AHEAD;
+        }
+        let (last, next) = match &self.goals[group] {
+            Goals::Waypoints(points) => {
+                let k = p.waypoint as usize;
+                (
+                    k + 1 == points.len(),
+                    points.get(k + 1).map(|w| w.aim(position, radius)),
+                )
             }
-            let (last, next) = match &self.goals[group] {
-                Goals::Waypoints(points) => {
-                    let k = p.waypoint as usize;
-                    (
-                        k + 1 == points.len(),
-                        points.get(k + 1).map(|w| w.aim(position, radius)),
-                    )
+            Goals::Wander { .. } | Goals::Heading(_) => (false, None),
+            _ => (true, None),
+        };
+        let arrive = if last {
+            self.arrive[i].max(radius)
+        } else {
+            WAYPOINT_REACH.max(radius)
+        };
+        let near = (p.goal - position).length() <= arrive
+            && next.is_none_or(|q| self.obstacles.clear_way(position, q, radius));
+        if near && !p.done && self.time >= p.standing_until {
+            // A leg is complete.
+            // The straight line ends where the goal is reached, short of it.
+            let straight = (p.goal - p.leg_start).length() - arrive;
+            if straight > 2.0 * radius {
+                p.legs += 1;
+                p.time_ratio_sum += p.leg_time / (straight / speed);
+                p.path_ratio_sum += p.leg_path / straight;
+            }
+            p.reached_any = true;
+            match &self.goals[group] {
+                Goals::Waypoints(points) if p.waypoint as usize + 1 < points.len() => {
+                    p.waypoint += 1;
+                    p.goal = points[p.waypoint as usize].aim(position, radius);
                 }
-                Goals::Wander { .. } | Goals::Heading(_) => (false, None),
-                _ => (true, None),
-            };
-            let arrive = if last {
-                self.arrive[i].max(radius)
-            } else {
-                WAYPOINT_REACH.max(radius)
-            };
-            let near = (p.goal - position).length() <= arrive
-                && next.is_none_or(|q| self.obstacles.clear_way(position, q, radius));
-            if near && !p.done && self.time >= p.standing_until {
-                // A leg is complete.
-                // The straight line ends where the goal is reached, short of it.
-                let straight = (p.goal - p.leg_start).length() - arrive;
-                if straight > 2.0 * radius {
-                    p.legs += 1;
-                    p.time_ratio_sum += p.leg_time / (straight / speed);
-                    p.path_ratio_sum += p.leg_path / straight;
-                }
-                p.reached_any = true;
-                match &self.goals[group] {
-                    Goals::Waypoints(points) if p.waypoint as usize + 1 < points.len() => {
-                        p.waypoint += 1;
-                        p.goal = points[p.waypoint as usize].aim(position, radius);
+                Goals::Wander {
+                    min,
+                    max,
+                    stand,
+                    pause,
+                } => {
+                    if p.draws.unit() < *stand {
+                        p.standing_until = self.time + pause * (0.5 + p.draws.unit());
                     }
-                    Goals::Wander {
-                        min,
-                        max,
-                        stand,
-                        pause,
-                    } => {
-                        if p.draws.unit() < *stand {
-                            p.standing_until = self.time + pause * (0.5 + p.draws.unit());
-                        }
-                        p.goal = random_point(*min, *max, radius, &self.obstacles, &mut p.draws);
-                    }
-                    _ => p.done = true,
+                    p.goal = random_point(*min, *max, radius, &self.obstacles, &mut p.draws);
                 }
-                p.leg_start = position;
-                p.leg_time = 0.0;
-                p.leg_path = 0.0;
+                _ => p.done = true,
             }
-            // The stuck rule: slow for a while far from the goal, it steps aside.
-            let far = (p.goal - position).length() > 2.0 * arrive;
-            let waiting = self.time < p.standing_until || p.done;
-            let speed_now = self.velocities[i].length();
-            if far && !waiting && speed_now < SLOW * speed {
-                p.slow_for += dt;
-                // Each after its own while, so that a stuck crowd does not step aside as one.
-                let after = SIDESTEP_AFTER * (1.0 + perturbation(i, 0).0 / std::f32::consts::TAU);
-                if p.slow_for > after {
-                    p.sidestep_side = sidestep_side(i, position, p.goal, radius, &self.obstacles);
-                    p.sidestep_until = self.time + SIDESTEP_FOR;
-                    p.slow_for = 0.0;
-                }
-            } else {
+            p.leg_start = position;
+            p.leg_time = 0.0;
+            p.leg_path = 0.0;
+        }
+        // The stuck rule: slow for a while far from the goal, it steps aside.
+        let far = (p.goal - position).length() > 2.0 * arrive;
+        let waiting = self.time < p.standing_until || p.done;
+        let speed_now = self.velocities[i].length();
+        if far && !waiting && speed_now < SLOW * speed {
+            p.slow_for += dt;
+            // Each after its own while, so that a stuck crowd does not step aside as one.
+            let after = SIDESTEP_AFTER * (1.0 + perturbation(i, 0).0 / std::f32::consts::TAU);
+            if p.slow_for > after {
+                p.sidestep_side = sidestep_side(i, position, p.goal, radius, &self.obstacles);
+                p.sidestep_until = self.time + SIDESTEP_FOR;
                 p.slow_for = 0.0;
             }
-            if far && !waiting && speed_now < 0.05 {
-                p.stuck_for += dt;
-            } else {
-                p.stuck_for = 0.0;
-            }
+        } else {
+            p.slow_for = 0.0;
+        }
+        if far && !waiting && speed_now < 0.05 {
+            p.stuck_for += dt;
+        } else {
+            p.stuck_for = 0.0;
         }
     }
 
