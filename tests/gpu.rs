@@ -13,13 +13,11 @@ use crowd::anim::transform::Transform;
 use crowd::asset::{self, SHIPPED_CLIPS};
 use crowd::render::animate::{check_crowd_fits, DispatchShape, Hierarchy};
 
-/// Every form of the animate pass: each dispatch shape, the agent shapes with the hierarchy
-/// unrolled and looped.
-const SHAPES: [(DispatchShape, Hierarchy); 5] = [
-    (DispatchShape::AgentPerThread, Hierarchy::Unrolled),
-    (DispatchShape::AgentPerThread, Hierarchy::Looped),
-    (DispatchShape::AgentPerThreadCoalesced, Hierarchy::Unrolled),
-    (DispatchShape::AgentPerThreadCoalesced, Hierarchy::Looped),
+/// Every dispatch shape of the animate pass, the agent shapes walking the hierarchy as they do
+/// by default (the humanoid's 17 joints looped).
+const SHAPES: [(DispatchShape, Hierarchy); 3] = [
+    (DispatchShape::AgentPerThread, Hierarchy::Auto),
+    (DispatchShape::AgentPerThreadCoalesced, Hierarchy::Auto),
     (DispatchShape::JointPerThread, Hierarchy::Auto),
 ];
 use crowd::render::poses::gpu_model_poses;
@@ -83,6 +81,72 @@ fn gpu_matches_cpu_for_a_crowd_of_10000_with_random_parameters_in_every_dispatch
                 assert!(c.within_tolerance(), "{shape:?}, t = {t}: {c:?}");
             }
         }
+    });
+}
+
+/// Five joints in two chains from the root (a spine and a leg), which the agent shapes unroll
+/// by default, and a looping clip of four keys turning each joint its own way.
+fn branching_clip() -> (Skeleton, Clip) {
+    let names = ["hips", "spine", "head", "thigh", "knee"];
+    let parents = [None, Some(0), Some(1), Some(0), Some(3)];
+    let joints = names
+        .iter()
+        .zip(parents)
+        .map(|(name, parent)| JointDesc {
+            name: (*name).into(),
+            parent: parent.map(|p: usize| names[p].into()),
+            rest: Transform::from_translation_rotation(Vec3::new(0.0, 0.3, 0.05), Quat::IDENTITY),
+            bone: None,
+        })
+        .collect();
+    let skeleton = Skeleton::new("branching", joints).unwrap();
+    let keys = (0..4)
+        .map(|k| {
+            let pose = (0..names.len())
+                .map(|j| {
+                    let axis = Vec3::new(1.0 + j as f32, 0.3 * k as f32, 2.0 - j as f32);
+                    Transform {
+                        translation: Vec3::new(0.02 * k as f32, 0.3, 0.05 * j as f32),
+                        rotation: Quat::from_axis_angle(axis.normalize(), 0.4 * (k + j) as f32),
+                        scale: Vec3::ONE,
+                    }
+                })
+                .collect();
+            (0.3 * k as f32, pose)
+        })
+        .collect();
+    let modes = vec![Interpolation::Slerp; names.len()];
+    let clip = Clip::new("branching", "branching", true, 0.0, modes, keys).unwrap();
+    (skeleton, clip)
+}
+
+#[test]
+fn the_unrolled_and_looped_hierarchies_match_the_cpu() {
+    common::gpu_test(|ctx| {
+        let (skeleton, clip) = branching_clip();
+        let config = CrowdConfig::new(1000, 9).with_ground_size(40.0);
+        let crowd = Crowd::generate(skeleton, vec![clip], &config).unwrap();
+        let times = [0.0f32, 0.13, 0.45, 0.9, 7.31];
+        let references: Vec<Vec<Mat4>> = times.iter().map(|&t| crowd.animate(t)).collect();
+        // The coalesced shape looped is the humanoid's (the tests above); unrolled, it is
+        // this one's. (Lavapipe compiles it for 14-23 s at this size, 64 agents a workgroup.)
+        for (shape, hierarchy) in [
+            (DispatchShape::AgentPerThread, Hierarchy::Unrolled),
+            (DispatchShape::AgentPerThread, Hierarchy::Looped),
+            (DispatchShape::AgentPerThreadCoalesced, Hierarchy::Unrolled),
+        ] {
+            let pass = AnimatePass::build(ctx, &crowd, true, shape, hierarchy).unwrap();
+            for (&t, reference) in times.iter().zip(&references) {
+                pass.dispatch(ctx, t, true).unwrap();
+                let c = compare(reference, &pass.world_matrices());
+                assert_eq!(c.matrices, 1000 * 5);
+                assert!(
+                    c.within_tolerance(),
+                    "{shape:?}, {hierarchy:?}, t = {t}: {c:?}"
+                );
+            }
+        }
+        assert!(Hierarchy::Auto.unrolls(8) && !Hierarchy::Auto.unrolls(9));
     });
 }
 
