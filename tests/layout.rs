@@ -48,6 +48,17 @@ fn entry_points(module: &naga::Module) -> Vec<String> {
     module.entry_points.iter().map(|e| e.name.clone()).collect()
 }
 
+/// Asserts that `module` has the compute entry point `entry` with workgroups of `size`.
+fn assert_workgroup(module: &naga::Module, entry: &std::ffi::CStr, size: u32) {
+    let name = entry.to_str().unwrap();
+    let e = module
+        .entry_points
+        .iter()
+        .find(|e| e.name == name)
+        .unwrap_or_else(|| panic!("no entry point {name} in {:?}", entry_points(module)));
+    assert_eq!(e.workgroup_size, [size, 1, 1], "{name}");
+}
+
 #[test]
 fn bindings_match_the_wgsl_by_name_and_number() {
     assert_eq!(
@@ -91,13 +102,7 @@ fn entry_points_exist_with_the_workgroup_size() {
             crowd::render::animate::agent_entry_point(&skeleton.parent_indices(), None, unrolled);
         let module = naga::front::wgsl::parse_str(&format!("{source}\n{entry}")).unwrap();
         for entry in [animate::AGENT_ENTRY, animate::JOINT_ENTRY] {
-            let name = entry.to_str().unwrap();
-            let e = module
-                .entry_points
-                .iter()
-                .find(|e| e.name == name)
-                .unwrap_or_else(|| panic!("no entry point {name} in {:?}", entry_points(&module)));
-            assert_eq!(e.workgroup_size, [animate::WORKGROUP_SIZE, 1, 1], "{name}");
+            assert_workgroup(&module, entry, animate::WORKGROUP_SIZE);
         }
     }
     let module = shader("draw.wgsl");
@@ -351,13 +356,7 @@ fn motion_wgsl_matches_the_rust_layout() {
     assert_layout!(&module, GpuClip, [first_key, key_count, looping, duration]);
     assert_layout!(&module, GpuPose, [rotation, translation, scale]);
     for entry in motion::ENTRY_POINTS {
-        let name = entry.to_str().unwrap();
-        let e = module
-            .entry_points
-            .iter()
-            .find(|e| e.name == name)
-            .unwrap_or_else(|| panic!("no entry point {name} in {:?}", entry_points(&module)));
-        assert_eq!(e.workgroup_size, [motion::WORKGROUP_SIZE, 1, 1], "{name}");
+        assert_workgroup(&module, entry, motion::WORKGROUP_SIZE);
     }
 }
 
@@ -562,13 +561,7 @@ fn simulation_wgsl_matches_the_rust_layout() {
         ),
     ];
     for (m, entry, size) in entries {
-        let name = entry.to_str().unwrap();
-        let e = m
-            .entry_points
-            .iter()
-            .find(|e| e.name == name)
-            .unwrap_or_else(|| panic!("no entry point {name} in {:?}", entry_points(m)));
-        assert_eq!(e.workgroup_size, [size, 1, 1], "{name}");
+        assert_workgroup(m, entry, size);
     }
     let u32_constant = |name: &str| {
         let (_, c) = module
