@@ -86,14 +86,24 @@ fn agent_frame(agent_index: u32) -> AgentFrame {
 }
 
 // The agent shape's entry point `animate` is made for each skeleton (render::animate,
-// agent_entry_point): its hierarchy unrolled, each joint's world matrix kept in a register for
-// its children, as
+// agent_entry_point). Unrolled (up to 8 joints by default), each joint's world matrix is kept
+// in a register for its children:
 //
 //   let f = agent_frame(agent_index);
 //   let w0 = f.placement * agent_local(f.interval, f.previous, f.weight, 0u);
 //   store(f.base + 0u, w0);
 //   let w1 = w0 * agent_local(f.interval, f.previous, f.weight, 1u);
 //   ...
+//
+// Looped (above 8), one loop over the joints takes each parent from the joint before it (a
+// register) or reads it back from the output:
+//
+//   var last = f.placement;
+//   for (var j = 0u; j < JOINTS; j++) {
+//       ... above = last, or load(f.base + parent) ...
+//       last = above * agent_local(f.interval, f.previous, f.weight, j);
+//       store(f.base + j, last);
+//   }
 
 // The other dispatch shape: one thread per (agent, joint). A workgroup holds
 // floor(64 / joints) agents; each thread samples its joint into workgroup memory, then forward
