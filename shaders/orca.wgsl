@@ -600,18 +600,22 @@ const NOT_QUEUEING: u32 = 0u;
 const MY_TURN: u32 = 1u;
 const THEIR_TURN: u32 = 2u;
 
-// Simulation::turn and goes_first: of two pedestrians following the same waypoints the same
-// way, whose turn it is.
-fn queue_turn(i: u32, j: u32, to: vec2<f32>, mine: vec2<f32>, theirs: vec2<f32>) -> u32 {
-    let pi = progress.data[i];
+// Simulation::queue: whether agent i, in `group`, is a pedestrian following waypoints.
+fn queues(group: u32) -> bool {
+    return params.pedestrian != 0u && groups.data[group].kind == WAYPOINTS;
+}
+
+// Simulation::turn and goes_first: of agent i (queueing in `group`, at `waypoint`) and its
+// neighbour j, whose turn it is where j is in the same queue and walks the same way.
+fn queue_turn(i: u32, group: u32, waypoint: u32, j: u32, to: vec2<f32>, mine: vec2<f32>, theirs: vec2<f32>) -> u32 {
     let pj = progress.data[j];
-    if params.pedestrian == 0u || groups.data[pi.group].kind != WAYPOINTS || pj.group != pi.group || dot(mine, theirs) <= 0.0 {
+    if pj.group != group || dot(mine, theirs) <= 0.0 {
         return NOT_QUEUEING;
     }
     let ahead = dot(to, mine + theirs) * 0.5;
     var first: bool;
-    if pi.waypoint != pj.waypoint {
-        first = pi.waypoint > pj.waypoint;
+    if waypoint != pj.waypoint {
+        first = waypoint > pj.waypoint;
     } else if abs(ahead) > QUEUE_TIE {
         first = ahead < 0.0;
     } else {
@@ -675,11 +679,17 @@ fn velocities(@builtin(global_invocation_id) id: vec3<u32>) {
     obstacle_lines(me.position, me.velocity, radius);
     let obstacle_count = line_count;
     let heading = normalize_or_zero(me.preferred);
+    let group = progress.data[i].group;
+    let waypoint = progress.data[i].waypoint;
+    let queueing = queues(group);
     for (var n = 0u; n < near_count; n++) {
         let j = near_j[n];
         var other = agents.data[j];
         let to = way(me.position, other.position);
-        let turn = queue_turn(i, j, to, heading, normalize_or_zero(other.preferred));
+        var turn = NOT_QUEUEING;
+        if queueing {
+            turn = queue_turn(i, group, waypoint, j, to, heading, normalize_or_zero(other.preferred));
+        }
         if turn == MY_TURN {
             // Those behind make way for it.
             continue;

@@ -808,10 +808,12 @@ impl Simulation {
         let period = self.period;
         let body = radii[i];
         let way = self.preferred[i].normalize_or_zero();
+        let queue = self.queue(i);
         let neighbours = scratch.neighbours.iter().filter_map(move |&(d, j)| {
             let j = j as usize;
             let to = offset(period, me.position, positions[j]);
-            let velocity = match self.turn(i, j, to, way) {
+            let turn = queue.and_then(|group| self.turn(i, j, group, to, way));
+            let velocity = match turn {
                 None => velocities[j],
                 // Those behind make way for it.
                 Some(Turn::Mine) => return None,
@@ -884,17 +886,21 @@ impl Simulation {
         preferred.clamp_length_max(self.speeds[i] * density::weidmann(rho))
     }
 
-    /// Among pedestrians following the same waypoints the same way (`way`: agent `i`'s unit
-    /// preferred direction), whose turn it is of `i` and its neighbour `j` (`to` from `i`),
-    /// by [`goes_first`]; `None` where they do not queue.
-    fn turn(&self, i: usize, j: usize, to: Vec2, way: Vec2) -> Option<Turn> {
+    /// The group agent `i` queues in: its own, where it is a pedestrian following waypoints.
+    fn queue(&self, i: usize) -> Option<usize> {
         let group = self.group_of[i];
+        let queues = self.avoidance.model == CrowdModel::Pedestrian
+            && matches!(self.goals[group], Goals::Waypoints(_));
+        queues.then_some(group)
+    }
+
+    /// Of agent `i`, queueing in `group`, and its neighbour `j` (`to` from `i`), whose turn it
+    /// is by [`goes_first`] where `j` is in the same queue and walks the same way (`way`: `i`'s
+    /// unit preferred direction); `None` where it is not.
+    fn turn(&self, i: usize, j: usize, group: usize, to: Vec2, way: Vec2) -> Option<Turn> {
         let theirs = self.preferred[j].normalize_or_zero();
-        let queue = self.avoidance.model == CrowdModel::Pedestrian
-            && matches!(self.goals[group], Goals::Waypoints(_))
-            && self.group_of[j] == group
-            && way.dot(theirs) > 0.0;
-        queue.then(|| {
+        let same = self.group_of[j] == group && way.dot(theirs) > 0.0;
+        same.then(|| {
             let stages = (self.progress[i].waypoint, self.progress[j].waypoint);
             goes_first(i, j, stages, to, way, theirs)
         })
@@ -1072,8 +1078,8 @@ impl Simulation {
             // A portal's nearest point moves as the agent does.
             p.goal = points[p.waypoint as usize].aim(position, radius);
         }
-        // Waypoints on the way are passed within WAYPOINT_REACH once the next is in
-        // sight (not past the end of the wall beside a door), the final goal within the
+        // Waypoints on the way are passed within WAYPOINT_REACH once the way to the next is
+        // clear for the agent's body (not past a door's post), the final goal within the
         // group's arrival distance.
         if let Goals::Heading(direction) = self.goals[group] {
             p.goal = position + direction * HEADING_AHEAD;
