@@ -216,6 +216,82 @@ impl GifWriter {
     }
 }
 
+/// Seconds spent encoding a render's frames, on the writer's thread.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct EncodeTimes {
+    pub png_s: f64,
+    pub gif_s: f64,
+}
+
+type WriterResult = Result<(EncodeTimes, Option<GifWriter>)>;
+
+/// Writes a render's frames on a thread of its own, in order: `frame_NNNN.png` in a folder
+/// and, if asked, an animated GIF. Encoding a frame (a GIF frame's palette takes longer than
+/// drawing it on lavapipe) then overlaps drawing the next, and the files are the same bytes as
+/// when written in turn. At most two frames wait, so memory stays a few frames.
+pub struct FrameWriter {
+    frames: std::sync::mpsc::SyncSender<Vec<u8>>,
+    worker: std::thread::JoinHandle<WriterResult>,
+}
+
+impl FrameWriter {
+    /// Frames of `width` x `height` RGBA8 pixels into `dir`, and into the GIF `gif` at `fps`
+    /// frames a second if one is given.
+    pub fn start(dir: &Path, width: u32, height: u32, gif: Option<(&Path, f32)>) -> Result<Self> {
+        let mut gif = gif
+            .map(|(path, fps)| GifWriter::create(path, width, height, fps))
+            .transpose()?;
+        let folder = dir.to_path_buf();
+        let (frames, received) = std::sync::mpsc::sync_channel::<Vec<u8>>(2);
+        let worker = std::thread::Builder::new()
+            .name("frame writer".into())
+            .spawn(move || {
+                let mut times = EncodeTimes::default();
+                for (index, rgba) in (0u32..).zip(received) {
+                    let started = std::time::Instant::now();
+                    write_png(&folder.join(frame_name(index)), width, height, &rgba)?;
+                    times.png_s += started.elapsed().as_secs_f64();
+                    if let Some(gif) = &mut gif {
+                        let started = std::time::Instant::now();
+                        gif.add_frame(&rgba)?;
+                        times.gif_s += started.elapsed().as_secs_f64();
+                    }
+                }
+                Ok((times, gif))
+            })
+            .map_err(|e| Error::in_file(dir, format!("cannot start a thread to write: {e}")))?;
+        Ok(FrameWriter { frames, worker })
+    }
+
+    /// Queues the next frame, waiting while two are queued. A write that failed ends the
+    /// writer, and its error comes back here.
+    pub fn push(self, rgba: Vec<u8>) -> std::result::Result<Self, Error> {
+        match self.frames.send(rgba) {
+            Ok(()) => Ok(self),
+            Err(_) => Err(self.join().err().unwrap_or_else(|| {
+                Error::Invalid("the frame writer stopped without an error".into())
+            })),
+        }
+    }
+
+    /// Waits for the queued frames; the GIF is given its name only when `complete` (dropped
+    /// unfinished, it leaves nothing behind).
+    pub fn finish(self, complete: bool) -> Result<EncodeTimes> {
+        let (times, gif) = self.join()?;
+        if let Some(gif) = gif.filter(|_| complete) {
+            gif.finish()?;
+        }
+        Ok(times)
+    }
+
+    fn join(self) -> WriterResult {
+        drop(self.frames);
+        self.worker
+            .join()
+            .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
+    }
+}
+
 /// Makes the output folder if needed.
 pub fn create_dir(dir: &Path) -> Result<()> {
     if dir.exists() && !dir.is_dir() {

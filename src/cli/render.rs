@@ -1,7 +1,6 @@
 //! `crowd render`: the crowd animated and drawn on the GPU into PNG frames and a GIF.
 
 use std::path::PathBuf;
-use std::time::Instant;
 
 use anyhow::{bail, Result};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -12,7 +11,7 @@ use super::args::{
 };
 use super::values;
 use crowd::anim::skeleton::Skeleton;
-use crowd::asset::output::GifWriter;
+use crowd::asset::output::{EncodeTimes, FrameWriter};
 use crowd::render::lod::BodyBoxes;
 use crowd::render::scene::{Camera, CameraRig, Followed};
 use crowd::render::simulation::SimulatedCrowd;
@@ -196,11 +195,11 @@ pub fn run(job: &RenderArgs) -> Result<()> {
     );
     say!(
         "encoding    PNG {:.1} ms per frame{}",
-        stats.png_s * 1e3 / f64::from(job.frames.max(1)),
+        stats.encoding.png_s * 1e3 / f64::from(job.frames.max(1)),
         if gif.is_some() {
             format!(
                 ", GIF {:.1} ms per frame",
-                stats.gif_s * 1e3 / f64::from(job.frames.max(1))
+                stats.encoding.gif_s * 1e3 / f64::from(job.frames.max(1))
             )
         } else {
             String::new()
@@ -227,8 +226,7 @@ struct RenderStats {
     frames: u32,
     compute_ns: Vec<f64>,
     draw_ns: Vec<f64>,
-    png_s: f64,
-    gif_s: f64,
+    encoding: EncodeTimes,
     /// Bodies drawn near, middle and far in the last frame.
     levels: [u32; 3],
 }
@@ -365,9 +363,12 @@ fn render_frames(
     passes: &mut Passes,
     draw: &DrawPass,
 ) -> Result<RenderStats> {
-    let mut gif = gif
-        .map(|path| GifWriter::create(path, draw.width(), draw.height(), job.fps))
-        .transpose()?;
+    let mut writer = FrameWriter::start(
+        &job.out,
+        draw.width(),
+        draw.height(),
+        gif.map(|path| (path, job.fps)),
+    )?;
     let progress = ProgressBar::new(u64::from(job.frames)).with_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} frames, {eta} left")
             .expect("a valid template"),
@@ -384,22 +385,11 @@ fn render_frames(
         stats.compute_ns.extend(timing.compute_ns);
         stats.draw_ns.extend(timing.draw_ns);
         stats.levels = draw.level_counts();
-        let started = Instant::now();
-        let path = job.out.join(crowd::asset::output::frame_name(frame));
-        crowd::asset::output::write_png(&path, draw.width(), draw.height(), draw.pixels())?;
-        stats.png_s += started.elapsed().as_secs_f64();
-        if let Some(gif) = &mut gif {
-            let started = Instant::now();
-            gif.add_frame(draw.pixels())?;
-            stats.gif_s += started.elapsed().as_secs_f64();
-        }
+        writer = writer.push(draw.pixels().to_vec())?;
         stats.frames += 1;
         progress.inc(1);
     }
     progress.finish_and_clear();
-    // Dropped unfinished, the GIF leaves nothing behind.
-    if let Some(gif) = gif.filter(|_| stats.frames == job.frames) {
-        gif.finish()?;
-    }
+    stats.encoding = writer.finish(stats.frames == job.frames)?;
     Ok(stats)
 }
