@@ -5,10 +5,10 @@
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use crowd::anim::crowd::{Crowd, CrowdConfig};
 use crowd::anim::fast::FastCrowd;
 use crowd::anim::matrix::JointMatrix;
 use crowd::asset;
-use crowd::sim::crowd::{Crowd, CrowdConfig};
 use glam::Mat4;
 
 const SIZES: [usize; 3] = [1_000, 10_000, 100_000];
@@ -52,7 +52,7 @@ fn cpu(c: &mut Criterion) {
         group.sample_size(if humans >= 100_000 { 10 } else { 20 });
 
         let mut out = vec![Mat4::IDENTITY; humans * joints];
-        let mut scratch = crowd::sim::crowd::AgentScratch::new(joints);
+        let mut scratch = crowd::anim::crowd::AgentScratch::new(joints);
         let (mut t, mut frame) = (0.0f32, 0u32);
         group.bench_with_input(BenchmarkId::new("reference", humans), &humans, |b, _| {
             b.iter(|| {

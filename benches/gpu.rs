@@ -3,10 +3,10 @@
 //! (CROWD_DEVICE picks another). Throughput is agents x joints per second.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use crowd::anim::crowd::{Crowd, CrowdConfig};
 use crowd::asset;
 use crowd::render::animate::{DispatchShape, Hierarchy};
 use crowd::render::AnimatePass;
-use crowd::sim::crowd::{Crowd, CrowdConfig};
 use crowd::vk::{GpuContext, GpuOptions};
 
 fn gpu_compute(c: &mut Criterion) {

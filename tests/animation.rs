@@ -4,6 +4,7 @@ mod common;
 
 use common::orthonormal_error;
 use crowd::anim::clip::Clip;
+use crowd::anim::crowd::{wrap_square, Crowd, CrowdConfig};
 use crowd::anim::interp::Interpolation;
 use crowd::anim::poses::model_poses;
 use crowd::anim::sampling::{
@@ -12,7 +13,6 @@ use crowd::anim::sampling::{
 use crowd::anim::skeleton::{JointDesc, Skeleton};
 use crowd::anim::transform::Transform;
 use crowd::asset::{self, SHIPPED_CLIPS};
-use crowd::sim::crowd::{wrap_square, Crowd, CrowdConfig};
 use glam::{Mat4, Quat, Vec2, Vec3};
 
 fn shipped(name: &str) -> (Skeleton, Clip) {
@@ -511,7 +511,7 @@ fn a_clip_switch_crossfades_from_the_old_pose_to_the_new() {
         assert_mat_near(m, was, 2e-4);
         let _ = j;
     }
-    let end = t + crowd::sim::crowd::CROSSFADE_SECONDS;
+    let end = t + crowd::anim::crowd::CROSSFADE_SECONDS;
     let mut agents = crowd.agents().to_vec();
     agents[2].player.blend = None;
     let unblended = Crowd::new(
@@ -527,7 +527,7 @@ fn a_clip_switch_crossfades_from_the_old_pose_to_the_new() {
     {
         assert_mat_near(m, &want, 0.0);
     }
-    let mid = t + crowd::sim::crowd::CROSSFADE_SECONDS / 2.0;
+    let mid = t + crowd::anim::crowd::CROSSFADE_SECONDS / 2.0;
     let (blended, plain) = (at(&crowd, mid), at(&unblended, mid));
     let differs = blended
         .iter()

@@ -7,11 +7,11 @@
 mod common;
 
 use crowd::anim::clip::Clip;
+use crowd::anim::crowd::{Agent, Crowd, Player};
 use crowd::asset;
 use crowd::render::lod::{self, BodyBoxes, Level, LodSettings};
 use crowd::render::scene::Camera;
 use crowd::render::{AnimatePass, DrawPass};
-use crowd::sim::crowd::{Agent, Crowd, Player};
 use crowd::vk::GpuContext;
 use glam::{Vec2, Vec3};
 
@@ -334,7 +334,7 @@ fn a_meshs_far_boxes_stand_up_around_its_vertices() {
     let far = bodies.level(Level::Far);
     assert_eq!(far.len(), 2, "trunk and legs");
     let pose = &crowd::anim::poses::model_poses(&skeleton, &clip, &[0.0])[0];
-    let (positions, _) = crowd::anim::skinning::skin(&mesh, pose);
+    let (positions, _) = crowd::anim::skinning::skin(&mesh, pose).unwrap();
     for p in positions {
         let inside = far.iter().any(|b| {
             let local =

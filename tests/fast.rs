@@ -4,10 +4,10 @@
 mod common;
 
 use crowd::anim::compare::compare;
+use crowd::anim::crowd::{Crowd, CrowdConfig};
 use crowd::anim::fast::FastCrowd;
 use crowd::anim::matrix::JointMatrix;
 use crowd::asset::{self, SHIPPED_CLIPS};
-use crowd::sim::crowd::{Crowd, CrowdConfig};
 
 fn check(crowd: &Crowd, times: &[f32], what: &str) {
     let fast = FastCrowd::new(crowd).unwrap();

@@ -20,9 +20,9 @@ const SHAPES: [(DispatchShape, Hierarchy); 3] = [
     (DispatchShape::AgentPerThreadCoalesced, Hierarchy::Auto),
     (DispatchShape::JointPerThread, Hierarchy::Auto),
 ];
+use crowd::anim::crowd::{Crowd, CrowdConfig};
 use crowd::render::poses::gpu_model_poses;
 use crowd::render::AnimatePass;
-use crowd::sim::crowd::{Crowd, CrowdConfig};
 use crowd::vk::GpuError;
 use glam::{Mat4, Quat, Vec3};
 

@@ -6,13 +6,13 @@
 mod common;
 
 use crowd::anim::clip::Clip;
-use crowd::anim::skinning::skin;
+use crowd::anim::crowd::{Agent, Crowd, Player};
+use crowd::anim::skinning::{skin, SkinnedMesh, Texture};
 use crowd::asset;
-use crowd::asset::mesh::{self, SkinnedMesh};
+use crowd::asset::mesh;
 use crowd::render::lod::BodyBoxes;
 use crowd::render::scene::{self, Camera};
 use crowd::render::{AnimatePass, DrawPass};
-use crowd::sim::crowd::{Agent, Crowd, Player};
 use crowd::vk::GpuContext;
 use glam::{Mat4, Vec2, Vec3, Vec4};
 
@@ -160,7 +160,7 @@ fn close_up(ctx: &GpuContext, file: &str, t: f32) {
     assert_eq!(levels, [0, 0, 0], "out of view, nothing is drawn");
 
     let view_proj = camera.view_proj(SIZE.0 as f32 / SIZE.1 as f32);
-    let (positions, normals) = skin(&mesh, &world[..joints]);
+    let (positions, normals) = skin(&mesh, &world[..joints]).unwrap();
     let corners: Vec<(Vec2, f32)> = positions.iter().map(|&p| project(view_proj, p)).collect();
     let cover = rasterise(&corners, &mesh.indices);
     let gpu: Vec<bool> = (0..cover.len())
@@ -184,7 +184,7 @@ fn close_up(ctx: &GpuContext, file: &str, t: f32) {
 
     // Well inside triangles: the texture's colour at the interpolated coordinates,
     // sampled bilinearly, times the tint and the light interpolated from the vertices.
-    let white = mesh::Texture {
+    let white = Texture {
         width: 1,
         height: 1,
         rgba: vec![255; 4],
@@ -288,7 +288,8 @@ fn gpu_skinned_positions_match_the_cpu_reference() {
                 let world = crowd.animate(t);
                 for agent in [0usize, 2] {
                     let gpu = draw.skinned_positions(ctx, agent as u32).unwrap().unwrap();
-                    let (cpu, _) = skin(&mesh, &world[agent * joints..(agent + 1) * joints]);
+                    let (cpu, _) =
+                        skin(&mesh, &world[agent * joints..(agent + 1) * joints]).unwrap();
                     assert_eq!(gpu.len(), cpu.len());
                     for (v, (g, c)) in gpu.iter().zip(&cpu).enumerate() {
                         let error = (*g - *c).length() / (1.0 + c.length());

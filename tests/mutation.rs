@@ -200,7 +200,7 @@ fn check_result(skeleton: &Skeleton, clip: &Clip) -> Result<(), String> {
         }
     }
     let mut in_place = clip.clone();
-    if crowd::sim::locomotion::make_in_place(&mut in_place, skeleton).is_ok()
+    if crowd::anim::locomotion::make_in_place(&mut in_place, skeleton).is_ok()
         && !in_place.ground_speed().is_finite()
     {
         return Err("ground speed is not finite".into());

@@ -5,12 +5,12 @@
 mod common;
 
 use crowd::anim::clip::Clip;
+use crowd::anim::crowd::{Agent, Crowd, CrowdConfig, Player};
 use crowd::asset;
 use crowd::render::draw::checker_size;
 use crowd::render::lod::{BodyBoxes, LodSettings};
 use crowd::render::scene::{self, Camera};
 use crowd::render::{AnimatePass, DrawPass};
-use crowd::sim::crowd::{Agent, Crowd, CrowdConfig, Player};
 use crowd::vk::GpuContext;
 use glam::{Mat4, Vec2, Vec3, Vec4};
 

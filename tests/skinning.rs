@@ -7,7 +7,7 @@ mod common;
 use std::path::PathBuf;
 
 use crowd::anim::poses::model_poses;
-use crowd::anim::skinning::skin;
+use crowd::anim::skinning::{skin, SkinningJob};
 use crowd::asset::import::ImportOptions;
 use crowd::asset::load_clip_with;
 use crowd::asset::mesh::{self, decode_image};
@@ -107,7 +107,7 @@ fn cpu_skinning_matches_the_gltf_scene_at_its_keys() {
                 .map(|(&node, ib)| common::world_matrix(&doc, &local, node) * *ib)
                 .collect();
             let pose = &model_poses(&skeleton, &clip, &[keys[k]])[0];
-            let (positions, _) = skin(&ours, pose);
+            let (positions, _) = skin(&ours, pose).unwrap();
             for (v, (p, j, w)) in vertices.iter().enumerate() {
                 let sum: f32 = w.iter().sum();
                 let m = (0..4).fold(Mat4::ZERO, |m, i| {
@@ -248,4 +248,39 @@ fn meshes_crowd_cannot_draw_give_clear_errors_and_odd_weights_a_note() {
             assert!((a[k] - b[k]).abs() < 1e-6);
         }
     }
+}
+
+#[test]
+fn the_skinning_job_refuses_slices_that_do_not_fit() {
+    let positions = [Vec3::X, Vec3::Y];
+    let normals = [Vec3::Z, Vec3::Z];
+    let weights = [[1.0, 0.0, 0.0, 0.0]; 2];
+    let skinning = [Mat4::from_translation(Vec3::new(0.0, 2.0, 0.0))];
+    let (mut out_positions, mut out_normals) = ([Vec3::ZERO; 2], [Vec3::ZERO; 2]);
+    let mut job = |joints: &[[u16; 4]], vertices: usize| {
+        SkinningJob {
+            positions: &positions[..vertices],
+            normals: &normals,
+            joints,
+            weights: &weights,
+            skinning: &skinning,
+            out_positions: &mut out_positions,
+            out_normals: &mut out_normals,
+        }
+        .run()
+        .map_err(|e| e.to_string())
+    };
+    let too_few = job(&[[0; 4]; 2], 1).unwrap_err();
+    assert!(too_few.contains("2 normals for 1 vertices"), "{too_few}");
+    let past_the_end = job(&[[0; 4], [0, 1, 0, 0]], 2).unwrap_err();
+    assert!(
+        past_the_end.contains("vertex 1 follows joint 1, but there are 1 skinning matrices"),
+        "{past_the_end}"
+    );
+    job(&[[0; 4]; 2], 2).unwrap();
+    assert_eq!(
+        out_positions,
+        [Vec3::new(1.0, 2.0, 0.0), Vec3::new(0.0, 3.0, 0.0)]
+    );
+    assert_eq!(out_normals, [Vec3::Z; 2]);
 }

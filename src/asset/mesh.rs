@@ -1,7 +1,7 @@
 //! A glTF file's skinned mesh: the triangle primitives of the meshes that its first skin
 //! deforms, with their joints mapped onto crowd's skeleton, the inverse bind matrices, and the
-//! first primitive's base colour and texture (PNG or JPEG, embedded or beside the file). The
-//! CPU reference skins it (`anim::skinning`).
+//! first primitive's base colour and texture (PNG or JPEG, embedded or beside the file), read
+//! into the model's [`SkinnedMesh`] (`anim::skinning`, which skins it on the CPU).
 
 use std::path::Path;
 
@@ -13,6 +13,7 @@ use gltf::json::Root;
 use super::files;
 use super::gltf_data::{Data, Expect};
 use crate::anim::skeleton::Skeleton;
+use crate::anim::skinning::{SkinnedMesh, Texture};
 use crate::error::{Error, Result};
 
 /// How far a vertex's weights may sum from 1 before they are renormalised with a note.
@@ -45,54 +46,6 @@ const INDICES: Expect = Expect {
     plain_ints: &[ComponentType::U8, ComponentType::U16, ComponentType::U32],
 };
 const MATRICES: Expect = Expect::floats(Type::Mat4);
-
-/// An RGBA8 image, rows top to bottom.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Texture {
-    pub width: u32,
-    pub height: u32,
-    pub rgba: Vec<u8>,
-}
-
-impl Texture {
-    /// The texel at texture coordinates `uv` (glTF: u right, v down from the top), nearest.
-    pub fn texel(&self, uv: Vec2) -> [u8; 4] {
-        let wrap = |v: f32| v - v.floor();
-        let x = ((wrap(uv.x) * self.width as f32) as u32).min(self.width - 1);
-        let y = ((wrap(uv.y) * self.height as f32) as u32).min(self.height - 1);
-        let at = 4 * (y * self.width + x) as usize;
-        [
-            self.rgba[at],
-            self.rgba[at + 1],
-            self.rgba[at + 2],
-            self.rgba[at + 3],
-        ]
-    }
-}
-
-/// A skinned triangle mesh, in the glTF's bind space.
-#[derive(Debug, Clone)]
-pub struct SkinnedMesh {
-    pub positions: Vec<Vec3>,
-    /// From the file, or smooth normals from the triangles when it has none.
-    pub normals: Vec<Vec3>,
-    /// Texture coordinates (zero when the file has none).
-    pub uvs: Vec<Vec2>,
-    /// Up to four skeleton joints (crowd's joint order) a vertex follows, and their weights,
-    /// which sum to 1.
-    pub joints: Vec<[u16; 4]>,
-    pub weights: Vec<[f32; 4]>,
-    /// Three a triangle, counter-clockwise seen from outside.
-    pub indices: Vec<u32>,
-    /// For each skeleton joint, from the mesh's bind space to the joint's space: its inverse
-    /// bind matrix, in crowd's units (identity for joints the skin does not list).
-    pub inverse_bind: Vec<Mat4>,
-    /// The material's base colour factor (linear RGBA).
-    pub base_color: [f32; 4],
-    pub texture: Option<Texture>,
-    /// What was repaired on the way in, for the user.
-    pub notes: Vec<String>,
-}
 
 /// The skinned mesh of the glTF file at `path`, whose skeleton crowd imported as `skeleton`.
 pub fn load(path: &Path, skeleton: &Skeleton) -> Result<SkinnedMesh> {
@@ -474,43 +427,6 @@ fn check_texture_size(width: u32, height: u32) -> std::result::Result<(), String
         ));
     }
     Ok(())
-}
-
-impl Texture {
-    /// The texture box-filtered down by a whole factor so that neither side exceeds
-    /// `max_side` (for a device whose images are smaller), or `None` when it fits.
-    pub fn fitted(&self, max_side: u32) -> Option<Texture> {
-        let factor = self.width.max(self.height).div_ceil(max_side.max(1));
-        if factor <= 1 {
-            return None;
-        }
-        let (width, height) = (
-            self.width.div_ceil(factor).max(1),
-            self.height.div_ceil(factor).max(1),
-        );
-        let mut rgba = Vec::with_capacity((4 * width * height) as usize);
-        for y in 0..height {
-            for x in 0..width {
-                let mut sum = [0u32; 4];
-                let mut count = 0;
-                for sy in y * factor..((y + 1) * factor).min(self.height) {
-                    for sx in x * factor..((x + 1) * factor).min(self.width) {
-                        let at = 4 * (sy * self.width + sx) as usize;
-                        for (c, total) in sum.iter_mut().enumerate() {
-                            *total += u32::from(self.rgba[at + c]);
-                        }
-                        count += 1;
-                    }
-                }
-                rgba.extend(sum.map(|t| (t / count) as u8));
-            }
-        }
-        Some(Texture {
-            width,
-            height,
-            rgba,
-        })
-    }
 }
 
 fn to_rgba(pixels: &[u8], channels: usize) -> std::result::Result<Vec<u8>, String> {

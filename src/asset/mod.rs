@@ -227,7 +227,7 @@ pub fn load_clips<S: AsRef<str>>(names: &[S]) -> Result<(Skeleton, Vec<Clip>)> {
 
 /// Loads the clips a crowd plays; they share the first clip's skeleton. Imported motion (glTF,
 /// BVH) is made to loop in place: its root's travel becomes the clip's ground speed, pointing
-/// along +Z (see [`crate::sim::locomotion::make_in_place`]).
+/// along +Z (see [`crate::anim::locomotion::make_in_place`]).
 pub fn load_crowd_clips<S: AsRef<str>>(
     names: &[S],
     options: &ImportOptions,
@@ -258,7 +258,7 @@ pub fn load_crowd_clips<S: AsRef<str>>(
                 };
                 (own, clip) = load_clip_with(&path, None, &centimetres)?;
             }
-            crate::sim::locomotion::make_in_place(&mut clip, &own)
+            crate::anim::locomotion::make_in_place(&mut clip, &own)
                 .map_err(|why| Error::in_file(&path, why))?;
         }
         match &skeleton {

@@ -9,6 +9,7 @@ use plotters::prelude::*;
 use super::args::{check_crowd_fits, check_validation, parse_size, ClipArgs, GpuArgs};
 use super::values;
 use anyhow::{bail, Result};
+use crowd::anim::crowd::{Crowd, CrowdConfig};
 use crowd::anim::fast::FastCrowd;
 use crowd::anim::matrix::JointMatrix;
 use crowd::anim::skeleton::Skeleton;
@@ -16,7 +17,6 @@ use crowd::error::Error;
 use crowd::render::lod::{BodyBoxes, LodSettings};
 use crowd::render::scene::CameraRig;
 use crowd::render::{AnimatePass, DrawPass};
-use crowd::sim::crowd::{Crowd, CrowdConfig};
 use crowd::vk::GpuContext;
 use std::path::PathBuf;
 
@@ -240,7 +240,7 @@ pub fn run(
     for crowd in &crowds {
         let (humans, joints) = (crowd.agents().len(), crowd.skeleton().len());
         let mut world = vec![glam::Mat4::IDENTITY; humans * joints];
-        let mut scratch = crowd::sim::crowd::AgentScratch::new(joints);
+        let mut scratch = crowd::anim::crowd::AgentScratch::new(joints);
         let reference_frames = config.frames.min((20_000_000 / humans).max(3));
         let ns = measure(reference_frames, |t| {
             wall(|| {

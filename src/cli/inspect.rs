@@ -55,7 +55,7 @@ pub fn run(args: &InspectArgs) -> Result<()> {
             say!("ground      {:.2} m/s", clip.ground_speed());
             if asset::ClipFormat::of(path) != asset::ClipFormat::Keyframes {
                 let mut in_place = clip.clone();
-                crowd::sim::locomotion::make_in_place(&mut in_place, &skeleton)
+                crowd::anim::locomotion::make_in_place(&mut in_place, &skeleton)
                     .map_err(|why| anyhow::anyhow!("{}: {why}", path.display()))?;
                 say!(
                     "in a crowd  loops in place at {:.2} m/s",

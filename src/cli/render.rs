@@ -10,13 +10,13 @@ use super::args::{
     CameraArgs, ClipArgs, GpuArgs, LodArgs, LookArgs, ScenarioArgs, SpeedArgs, Speeds,
 };
 use super::values;
+use crowd::anim::crowd::{Crowd, CrowdConfig};
 use crowd::anim::skeleton::Skeleton;
 use crowd::asset::output::{EncodeTimes, FrameWriter};
 use crowd::render::lod::BodyBoxes;
 use crowd::render::scene::{Camera, CameraRig, Followed};
 use crowd::render::simulation::SimulatedCrowd;
 use crowd::render::{AnimatePass, Animation, DrawPass, MotionPass};
-use crowd::sim::crowd::{Crowd, CrowdConfig};
 use crowd::sim::scenario::Simulation;
 use crowd::sim::walkers::Walkers;
 use crowd::vk::{GpuContext, GpuError};

@@ -5,9 +5,9 @@ use anyhow::{bail, Result};
 use super::args::{check_crowd_fits, check_validation, ClipArgs, GpuArgs};
 use super::values;
 use crowd::anim::compare::{self, Comparison};
+use crowd::anim::crowd::{Crowd, CrowdConfig};
 use crowd::render::animate::{DispatchShape, Hierarchy};
 use crowd::render::AnimatePass;
-use crowd::sim::crowd::{Crowd, CrowdConfig};
 use crowd::vk::GpuContext;
 
 /// Animate a crowd on the CPU and on the GPU and compare every joint matrix.

@@ -9,7 +9,7 @@ use super::args::{
     ScenarioArgs, SpeedArgs, Speeds,
 };
 use super::values;
-use crowd::sim::crowd::{Crowd, CrowdConfig};
+use crowd::anim::crowd::{Crowd, CrowdConfig};
 use crowd::viewer::ViewScene;
 
 /// Watch the crowd live in a window and steer the selected agent.

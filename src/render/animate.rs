@@ -8,7 +8,7 @@ use glam::Mat4;
 use super::layout::animate::{self as slots, WORKGROUP_SIZE};
 use super::layout::{ClipData, CrowdData, GpuInterval, JointMatrix, Params};
 use super::shaders;
-use crate::sim::crowd::Crowd;
+use crate::anim::crowd::Crowd;
 use crate::vk::barrier::{self, Scope};
 use crate::vk::buffer::{Buffer, Location};
 use crate::vk::descriptors::StorageSet;

@@ -7,10 +7,10 @@ use bytemuck::{Pod, Zeroable};
 use glam::Vec4;
 
 use crate::anim::clip::Clip;
+use crate::anim::crowd::Crowd;
 use crate::anim::interp::{acos_unit, Interpolation, SLERP_NLERP_DOT};
 use crate::anim::skeleton::Skeleton;
 use crate::anim::transform::Transform;
-use crate::sim::crowd::Crowd;
 
 pub use crate::anim::matrix::JointMatrix;
 use crate::vk::descriptors::Binding;

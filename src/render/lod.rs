@@ -6,10 +6,10 @@
 use glam::{Mat4, Quat, Vec3, Vec4};
 
 use crate::anim::clip::Clip;
+use crate::anim::crowd::Crowd;
 use crate::anim::skeleton::Skeleton;
-use crate::asset::mesh::SkinnedMesh;
+use crate::anim::skinning::SkinnedMesh;
 use crate::render::scene::BodyPart;
-use crate::sim::crowd::Crowd;
 use crate::sim::walkers::Walkers;
 
 /// How much of a body is drawn. The codes are the cull pass's (a test checks them).

@@ -10,7 +10,7 @@ use super::draw::create_pipeline;
 use super::layout::draw as slots;
 use super::layout::{DrawParams, GpuMeshVertex, JointMatrix};
 use super::shaders;
-use crate::asset::mesh::SkinnedMesh;
+use crate::anim::skinning::SkinnedMesh;
 use crate::vk::buffer::{Buffer, Location};
 use crate::vk::descriptors::StorageSet;
 use crate::vk::texture::Texture;

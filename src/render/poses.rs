@@ -4,8 +4,8 @@ use glam::{Mat4, Vec2};
 
 use super::AnimatePass;
 use crate::anim::clip::Clip;
+use crate::anim::crowd::{Agent, Crowd, Player};
 use crate::anim::skeleton::Skeleton;
-use crate::sim::crowd::{Agent, Crowd, Player};
 use crate::vk::{GpuContext, GpuError};
 
 /// The same matrices as [`model_poses`], computed by the GPU compute pass: one agent at the

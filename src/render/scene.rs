@@ -3,8 +3,8 @@
 
 use glam::{Mat4, Vec3, Vec4};
 
+use crate::anim::crowd::Crowd;
 use crate::anim::skeleton::Skeleton;
-use crate::sim::crowd::Crowd;
 
 /// Colours are written to an 8-bit UNORM target as they are (no sRGB conversion).
 pub const SKY: [f32; 4] = [0.62, 0.76, 0.92, 1.0];

@@ -1,14 +1,10 @@
-//! The crowd and how it moves: agents playing clips along straight lines (`crowd`, with
-//! imported motion made to loop in place by `locomotion`); bodies whose gait follows a
-//! desired velocity (`motion`, `walkers`); and scenarios, where agents with goals avoid each
-//! other and the obstacles (`scenario`, with `orca`, the `neighbors` grid and the obstacles'
-//! `edge_grid`; pedestrians slow for the `density` ahead), measured as experiments measure
-//! crowds (`measure`).
+//! How the crowd moves: bodies whose gait follows a desired velocity (`motion`, `walkers`),
+//! and scenarios, where agents with goals avoid each other and the obstacles (`scenario`, with
+//! `orca`, the `neighbors` grid and the obstacles' `edge_grid`; pedestrians slow for the
+//! `density` ahead), measured as experiments measure crowds (`measure`).
 
-pub mod crowd;
 pub mod density;
 pub mod edge_grid;
-pub mod locomotion;
 pub mod measure;
 pub mod motion;
 pub mod neighbors;

@@ -7,9 +7,9 @@ use glam::Vec2;
 use rayon::prelude::*;
 
 use crate::anim::clip::Clip;
+use crate::anim::crowd::SplitMix64;
 use crate::anim::gait::Gait;
 use crate::anim::skeleton::Skeleton;
-use crate::sim::crowd::SplitMix64;
 use crate::sim::density;
 use crate::sim::motion::{GaitScratch, MotionLimits, MotionState};
 use crate::sim::neighbors::{offset, NeighborGrid, Period};

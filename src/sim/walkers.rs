@@ -7,9 +7,9 @@
 use glam::{Mat4, Vec2};
 
 use crate::anim::clip::Clip;
+use crate::anim::crowd::{default_ground_size, SplitMix64};
 use crate::anim::gait::Gait;
 use crate::anim::skeleton::Skeleton;
-use crate::sim::crowd::{default_ground_size, SplitMix64};
 use crate::sim::motion::{pose, GaitScratch, MotionLimits, MotionState};
 
 /// Seconds from one crest of the speed wave to the next.

@@ -19,7 +19,7 @@ use winit::event_loop::{ControlFlow, EventLoop};
 
 pub use input::{parse_script, ScriptStep, CONTROLS, MAX_SCRIPT_SECONDS, MAX_WINDOW_SIDE};
 
-use crate::sim::crowd::Crowd;
+use crate::anim::crowd::Crowd;
 use crate::sim::walkers::Walkers;
 use crate::vk::{GpuError, GpuOptions};
 use app::App;
@@ -59,7 +59,7 @@ pub struct ViewOptions {
     pub lod: crate::render::lod::LodSettings,
     pub show_levels: bool,
     /// A clip crowd's skinned mesh, drawn instead of its bone boxes.
-    pub mesh: Option<crate::asset::mesh::SkinnedMesh>,
+    pub mesh: Option<crate::anim::skinning::SkinnedMesh>,
 }
 
 /// What a viewing session did, printed when it ends (tests read it).

@@ -6,7 +6,7 @@ use std::collections::HashSet;
 
 use winit::keyboard::KeyCode;
 
-use crate::sim::crowd::Agent;
+use crate::anim::crowd::Agent;
 
 /// Radians a second while Left or Right is held.
 pub const TURN_RATE: f32 = std::f32::consts::FRAC_PI_2;

@@ -16,10 +16,10 @@
 
 use rayon::prelude::*;
 
+use crate::anim::crowd::Crowd;
 use crate::anim::interp::{acos_unit, Interpolation, SLERP_NLERP_DOT};
 use crate::anim::matrix::JointMatrix;
 use crate::error::Error;
-use crate::sim::crowd::Crowd;
 
 mod simd;
 
