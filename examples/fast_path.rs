@@ -2,10 +2,10 @@
 //! `cargo build --release --example fast_path && perf record ./target/release/examples/fast_path`.
 //! Arguments: clip (default CesiumMan), humans (default 1000), `threads` to use every core.
 
+use crowd::anim::crowd::{Crowd, CrowdConfig};
 use crowd::anim::fast::FastCrowd;
 use crowd::anim::matrix::JointMatrix;
 use crowd::asset;
-use crowd::sim::crowd::{Crowd, CrowdConfig};
 
 fn main() -> Result<(), crowd::Error> {
     let mut args = std::env::args().skip(1);
