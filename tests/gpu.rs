@@ -23,7 +23,7 @@ const SHAPES: [(DispatchShape, Hierarchy); 3] = [
 use crowd::anim::crowd::{Crowd, CrowdConfig};
 use crowd::render::poses::gpu_model_poses;
 use crowd::render::AnimatePass;
-use crowd::vk::GpuError;
+use crowd::render::RenderError;
 use glam::{Mat4, Quat, Vec3};
 
 fn shipped_clips() -> (Skeleton, Vec<Clip>) {
@@ -317,7 +317,7 @@ fn a_crowd_too_large_for_the_device_names_the_limit() {
     common::gpu_test(|ctx| {
         let joints = 17;
         let err = check_crowd_fits(ctx, 100_000_000, joints).unwrap_err();
-        let GpuError::CrowdTooLarge {
+        let RenderError::CrowdTooLarge {
             max_humans,
             limit_name,
             ..

@@ -341,7 +341,7 @@ fn bodies_step_on_the_gpu_as_on_the_cpu() {
 #[test]
 fn a_simulation_too_big_for_the_device_names_the_limit() {
     use crowd::render::simulation::check_simulation_fits;
-    use crowd::vk::GpuError;
+    use crowd::render::RenderError;
     common::gpu_test(|ctx| {
         check_simulation_fits(ctx, 100_000).unwrap();
         let Err(e) = check_simulation_fits(ctx, 50_000_000) else {
@@ -349,7 +349,7 @@ fn a_simulation_too_big_for_the_device_names_the_limit() {
         };
         let message = e.to_string();
         println!("{message}");
-        let GpuError::SimulationTooLarge { max_agents, .. } = e else {
+        let RenderError::SimulationTooLarge { max_agents, .. } = e else {
             panic!("{message}");
         };
         assert!(

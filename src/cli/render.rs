@@ -16,10 +16,11 @@ use crowd::asset::output::{EncodeTimes, FrameWriter};
 use crowd::render::lod::BodyBoxes;
 use crowd::render::scene::{Camera, CameraRig, Followed};
 use crowd::render::simulation::SimulatedCrowd;
+use crowd::render::RenderError;
 use crowd::render::{AnimatePass, Animation, DrawPass, MotionPass};
 use crowd::sim::scenario::Simulation;
 use crowd::sim::walkers::Walkers;
-use crowd::vk::{GpuContext, GpuError};
+use crowd::vk::GpuContext;
 
 /// Animate and draw a crowd on the GPU into PNG frames and an animated GIF.
 ///
@@ -299,7 +300,7 @@ enum Passes {
 }
 
 impl Passes {
-    fn new(ctx: &GpuContext, scene: Scene) -> Result<Passes, GpuError> {
+    fn new(ctx: &GpuContext, scene: Scene) -> Result<Passes, RenderError> {
         Ok(match scene {
             Scene::Clips(crowd) => {
                 let pass = Box::new(AnimatePass::new(ctx, &crowd, false)?);

@@ -8,13 +8,14 @@ use glam::Mat4;
 use super::layout::animate::{self as slots, WORKGROUP_SIZE};
 use super::layout::{ClipData, CrowdData, GpuInterval, JointMatrix, Params};
 use super::shaders;
+use super::RenderError;
 use crate::anim::crowd::Crowd;
 use crate::vk::barrier::{self, Scope};
 use crate::vk::buffer::{Buffer, Location};
 use crate::vk::descriptors::StorageSet;
 use crate::vk::frame::{Idle, FRAMES_IN_FLIGHT};
 use crate::vk::timer::Timer;
-use crate::vk::{shader, GpuContext, GpuError, Owned};
+use crate::vk::{shader, GpuContext, Owned};
 
 /// How the work is spread over GPU threads.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -89,7 +90,7 @@ pub struct AnimatePass {
 }
 
 /// The buffers of a skeleton's clips, in the order of `slots::BINDINGS` (0-4).
-pub fn upload_clips(ctx: &GpuContext, data: &ClipData) -> Result<[Buffer; 5], GpuError> {
+pub fn upload_clips(ctx: &GpuContext, data: &ClipData) -> Result<[Buffer; 5], RenderError> {
     let storage = vk::BufferUsageFlags::STORAGE_BUFFER;
     Ok([
         Buffer::with_data(ctx, "parents", storage, &data.parents)?,
@@ -225,7 +226,7 @@ pub trait Animation {
     /// Records the frame's compute work for time `t` into `cmd`, timed in frame slot `slot`.
     fn record(&self, ctx: &GpuContext, cmd: vk::CommandBuffer, t: f32, slot: usize);
     /// GPU time of the work last recorded in `slot`, once its submission has finished.
-    fn compute_ns(&self, ctx: &GpuContext, slot: usize) -> Result<Option<f64>, GpuError>;
+    fn compute_ns(&self, ctx: &GpuContext, slot: usize) -> Result<Option<f64>, RenderError>;
 }
 
 impl Animation for AnimatePass {
@@ -237,7 +238,7 @@ impl Animation for AnimatePass {
         AnimatePass::record(self, ctx, cmd, t, slot)
     }
 
-    fn compute_ns(&self, ctx: &GpuContext, slot: usize) -> Result<Option<f64>, GpuError> {
+    fn compute_ns(&self, ctx: &GpuContext, slot: usize) -> Result<Option<f64>, RenderError> {
         self.read_timestamps(ctx, slot)
     }
 }
@@ -250,13 +251,17 @@ pub struct DispatchTiming {
 
 /// Bytes of world matrices for a crowd, and the largest crowd whose output fits the device's
 /// storage-buffer range.
-pub fn check_crowd_fits(ctx: &GpuContext, humans: usize, joints: usize) -> Result<u64, GpuError> {
+pub fn check_crowd_fits(
+    ctx: &GpuContext,
+    humans: usize,
+    joints: usize,
+) -> Result<u64, RenderError> {
     let per_agent = (joints * std::mem::size_of::<JointMatrix>()) as u64;
     let bytes = humans as u64 * per_agent;
     let limits = &ctx.properties.limits;
     let range = u64::from(limits.max_storage_buffer_range);
     if bytes > range {
-        return Err(GpuError::CrowdTooLarge {
+        return Err(RenderError::CrowdTooLarge {
             humans,
             joints,
             bytes,
@@ -268,7 +273,7 @@ pub fn check_crowd_fits(ctx: &GpuContext, humans: usize, joints: usize) -> Resul
     let groups = u64::from(limits.max_compute_work_group_count[0]);
     let max_by_groups = groups * u64::from(WORKGROUP_SIZE);
     if humans as u64 > max_by_groups {
-        return Err(GpuError::CrowdTooLarge {
+        return Err(RenderError::CrowdTooLarge {
             humans,
             joints,
             bytes,
@@ -283,7 +288,11 @@ pub fn check_crowd_fits(ctx: &GpuContext, humans: usize, joints: usize) -> Resul
 impl AnimatePass {
     /// Uploads the crowd's clips and agents once and builds the pipeline. With `readback`, a
     /// host buffer is kept for copying the output back after a dispatch.
-    pub fn new(ctx: &GpuContext, crowd: &Crowd, readback: bool) -> Result<AnimatePass, GpuError> {
+    pub fn new(
+        ctx: &GpuContext,
+        crowd: &Crowd,
+        readback: bool,
+    ) -> Result<AnimatePass, RenderError> {
         AnimatePass::with_shape(ctx, crowd, readback, DispatchShape::default())
     }
 
@@ -292,7 +301,7 @@ impl AnimatePass {
         crowd: &Crowd,
         readback: bool,
         shape: DispatchShape,
-    ) -> Result<AnimatePass, GpuError> {
+    ) -> Result<AnimatePass, RenderError> {
         AnimatePass::build(ctx, crowd, readback, shape, Hierarchy::default())
     }
 
@@ -304,7 +313,7 @@ impl AnimatePass {
         readback: bool,
         shape: DispatchShape,
         hierarchy: Hierarchy,
-    ) -> Result<AnimatePass, GpuError> {
+    ) -> Result<AnimatePass, RenderError> {
         let joints = crowd.skeleton().len();
         let (limit, name) = match shape {
             DispatchShape::AgentPerThread => (usize::MAX, "agent"),
@@ -312,7 +321,7 @@ impl AnimatePass {
             DispatchShape::AgentPerThreadCoalesced => (MAX_STAGED_JOINTS, "agent-coalesced"),
         };
         if joints > limit {
-            return Err(GpuError::TooManyJoints {
+            return Err(RenderError::TooManyJoints {
                 shape: name,
                 joints,
                 limit,
@@ -450,7 +459,7 @@ impl AnimatePass {
         ctx: &GpuContext,
         t: f32,
         read_back: bool,
-    ) -> Result<DispatchTiming, GpuError> {
+    ) -> Result<DispatchTiming, RenderError> {
         let readback = if read_back {
             Some(
                 self.readback
@@ -476,8 +485,8 @@ impl AnimatePass {
         &self,
         ctx: &GpuContext,
         slot: usize,
-    ) -> Result<Option<f64>, GpuError> {
-        self.timer.read_ns(ctx, slot)
+    ) -> Result<Option<f64>, RenderError> {
+        Ok(self.timer.read_ns(ctx, slot)?)
     }
 
     /// Uploads agent `i` of `crowd` again, after its parameters changed (steering), while no

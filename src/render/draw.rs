@@ -14,6 +14,7 @@ use super::layout::{
 use super::lod::{self, BodyBoxes, Level, LodSettings};
 use super::mesh::{MeshData, MeshLook};
 use super::shaders;
+use super::RenderError;
 use crate::render::scene::{self, Camera};
 use crate::vk::barrier::{self, ImageUse, Scope};
 use crate::vk::buffer::{Buffer, Location};
@@ -148,10 +149,10 @@ pub struct FrameTiming {
 }
 
 /// Whether the device can draw an image of this size.
-pub fn check_image_size(ctx: &GpuContext, width: u32, height: u32) -> Result<(), GpuError> {
+pub fn check_image_size(ctx: &GpuContext, width: u32, height: u32) -> Result<(), RenderError> {
     let max = ctx.properties.limits.max_image_dimension2_d;
     if width == 0 || height == 0 || width > max || height > max {
-        return Err(GpuError::ImageSize { width, height, max });
+        return Err(GpuError::ImageSize { width, height, max }.into());
     }
     Ok(())
 }
@@ -169,9 +170,9 @@ impl DrawPass {
         animation: &dyn Animation,
         width: u32,
         height: u32,
-    ) -> Result<DrawPass, GpuError> {
+    ) -> Result<DrawPass, RenderError> {
         if !ctx.dynamic_rendering {
-            return Err(GpuError::NeedsVulkan13(ctx.device_name()));
+            return Err(RenderError::NeedsVulkan13(ctx.device_name()));
         }
         check_image_size(ctx, width, height)?;
         let storage = vk::BufferUsageFlags::STORAGE_BUFFER;
@@ -353,7 +354,7 @@ impl DrawPass {
         let pipeline = |vertex, fragment, cull, label| {
             let pipeline = create_pipeline(ctx, *module, *pipeline_layout, vertex, fragment, cull)?;
             ctx.label(*pipeline, label);
-            Ok::<_, GpuError>(pipeline)
+            Ok::<_, RenderError>(pipeline)
         };
         let mesh = mesh
             .map(|data| MeshLook::new(ctx, data, *module, &descriptors, *cull_layout))
@@ -435,7 +436,7 @@ impl DrawPass {
 
     /// The agents the last frame drew at each drawn level, in ascending order, and each
     /// agent's level code (render::lod::Level, or lod::NO_LEVEL before any frame), read back.
-    pub fn read_drawn(&self, ctx: &GpuContext) -> Result<([Vec<u32>; 3], Vec<u32>), GpuError> {
+    pub fn read_drawn(&self, ctx: &GpuContext) -> Result<([Vec<u32>; 3], Vec<u32>), RenderError> {
         let host = |label, from: &Buffer| {
             Buffer::new(
                 ctx,
@@ -474,7 +475,7 @@ impl DrawPass {
         &self,
         ctx: &GpuContext,
         agent: u32,
-    ) -> Result<Option<Vec<glam::Vec3>>, GpuError> {
+    ) -> Result<Option<Vec<glam::Vec3>>, RenderError> {
         let Some(mesh) = &self.mesh else {
             return Ok(None);
         };
@@ -534,7 +535,7 @@ impl DrawPass {
         animation: &dyn Animation,
         t: f32,
         camera: &Camera,
-    ) -> Result<FrameTiming, GpuError> {
+    ) -> Result<FrameTiming, RenderError> {
         ctx.submit_and_wait(|cmd| self.record_frame(ctx, cmd, 0, animation, t, camera, true))?;
         self.timing(ctx, 0, animation)
     }
@@ -583,7 +584,7 @@ impl DrawPass {
         ctx: &GpuContext,
         slot: usize,
         animation: &dyn Animation,
-    ) -> Result<FrameTiming, GpuError> {
+    ) -> Result<FrameTiming, RenderError> {
         Ok(FrameTiming {
             compute_ns: animation.compute_ns(ctx, slot)?,
             draw_ns: self.timer.read_ns(ctx, slot)?,

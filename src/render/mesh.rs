@@ -10,11 +10,12 @@ use super::draw::create_pipeline;
 use super::layout::draw as slots;
 use super::layout::{DrawParams, GpuMeshVertex, JointMatrix};
 use super::shaders;
+use super::RenderError;
 use crate::anim::skinning::SkinnedMesh;
 use crate::vk::buffer::{Buffer, Location};
 use crate::vk::descriptors::StorageSet;
 use crate::vk::texture::Texture;
-use crate::vk::{shader, GpuContext, GpuError, Owned, VkContext};
+use crate::vk::{shader, GpuContext, Owned, VkContext};
 
 /// The mesh's buffers, made before the draw pass's descriptor set, which binds them.
 pub struct MeshData {
@@ -37,13 +38,13 @@ impl MeshData {
         mesh: &SkinnedMesh,
         agents: usize,
         joints: usize,
-    ) -> Result<MeshData, GpuError> {
+    ) -> Result<MeshData, RenderError> {
         let max_groups = u64::from(ctx.properties.limits.max_compute_work_group_count[0]);
         let matrices = (agents * joints) as u64;
         let matrix_bytes = std::mem::size_of::<JointMatrix>() as u64;
         if matrices > max_groups * u64::from(slots::CULL_WORKGROUP_SIZE) {
             let limit = max_groups * u64::from(slots::CULL_WORKGROUP_SIZE);
-            return Err(GpuError::CrowdTooLarge {
+            return Err(RenderError::CrowdTooLarge {
                 humans: agents,
                 joints,
                 bytes: matrices * matrix_bytes,
@@ -147,7 +148,7 @@ impl MeshLook {
         draw_module: vk::ShaderModule,
         storage: &StorageSet,
         cull_layout: vk::PipelineLayout,
-    ) -> Result<MeshLook, GpuError> {
+    ) -> Result<MeshLook, RenderError> {
         let push = [vk::PushConstantRange::default()
             .stage_flags(vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT)
             .size(std::mem::size_of::<DrawParams>() as u32)];

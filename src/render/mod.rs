@@ -5,6 +5,7 @@
 
 pub mod animate;
 pub mod draw;
+pub mod error;
 pub mod layout;
 pub mod lod;
 pub mod mesh;
@@ -16,4 +17,5 @@ pub mod simulation;
 
 pub use animate::{AnimatePass, Animation};
 pub use draw::DrawPass;
+pub use error::RenderError;
 pub use motion::MotionPass;

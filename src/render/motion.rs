@@ -11,6 +11,7 @@ use super::animate::{upload_clips, Animation};
 use super::layout::motion::{self as slots, WORKGROUP_SIZE};
 use super::layout::{ClipData, GpuGaitClip, GpuMotionState, GpuWave, JointMatrix, MotionParams};
 use super::shaders;
+use super::RenderError;
 use crate::anim::gait::RELEASE;
 use crate::sim::motion::MotionState;
 use crate::sim::walkers::{Steering, Walkers, WAVE_PERIOD};
@@ -19,7 +20,7 @@ use crate::vk::buffer::{Buffer, Location};
 use crate::vk::descriptors::StorageSet;
 use crate::vk::frame::{Idle, FRAMES_IN_FLIGHT};
 use crate::vk::timer::Timer;
-use crate::vk::{shader, GpuContext, GpuError, Owned};
+use crate::vk::{shader, GpuContext, Owned};
 
 pub struct MotionPass {
     steer: Owned<vk::Pipeline>,
@@ -111,7 +112,7 @@ impl MotionPass {
         ctx: &GpuContext,
         walkers: &Walkers,
         readback: bool,
-    ) -> Result<MotionPass, GpuError> {
+    ) -> Result<MotionPass, RenderError> {
         let skeleton = walkers.skeleton();
         let joints = skeleton.len();
         let output_bytes = super::animate::check_crowd_fits(ctx, walkers.len(), joints)?;
@@ -267,7 +268,7 @@ impl MotionPass {
 
     /// A pass whose frames only pose the states the host uploads
     /// ([`MotionPass::upload_states`]): a simulation stepped elsewhere, drawn.
-    pub fn posing(ctx: &GpuContext, walkers: &Walkers) -> Result<MotionPass, GpuError> {
+    pub fn posing(ctx: &GpuContext, walkers: &Walkers) -> Result<MotionPass, RenderError> {
         Ok(MotionPass {
             stepping: false,
             ..MotionPass::new(ctx, walkers, false)?
@@ -276,11 +277,15 @@ impl MotionPass {
 
     /// Replaces every member's state, and waits. No frame that reads the states may be in
     /// flight (a caller that waits for each frame, as `crowd render` does).
-    pub fn upload_states(&self, ctx: &GpuContext, states: &[MotionState]) -> Result<(), GpuError> {
+    pub fn upload_states(
+        &self,
+        ctx: &GpuContext,
+        states: &[MotionState],
+    ) -> Result<(), RenderError> {
         let gpu: Vec<GpuMotionState> = states.iter().map(GpuMotionState::of).collect();
         let bytes: &[u8] = bytemuck::cast_slice(&gpu);
         self.upload.write(0, bytes);
-        ctx.submit_and_wait(|cmd| {
+        Ok(ctx.submit_and_wait(|cmd| {
             barrier::memory(
                 ctx,
                 cmd,
@@ -289,7 +294,7 @@ impl MotionPass {
             );
             let region = vk::BufferCopy::default().size(bytes.len() as u64);
             self.upload.record_copy(ctx, cmd, &self.states, region);
-        })
+        })?)
     }
 
     pub fn agent_count(&self) -> u32 {
@@ -364,25 +369,25 @@ impl MotionPass {
     }
 
     /// Runs `steps` steps in one submission and waits for them.
-    pub fn step(&self, ctx: &GpuContext, steps: usize) -> Result<(), GpuError> {
-        ctx.submit_and_wait(|cmd| {
+    pub fn step(&self, ctx: &GpuContext, steps: usize) -> Result<(), RenderError> {
+        Ok(ctx.submit_and_wait(|cmd| {
             for _ in 0..steps {
                 self.record_step(ctx, cmd);
             }
-        })
+        })?)
     }
 
     /// Poses the states, copies the world matrices back (see [`MotionPass::world_matrices`])
     /// and waits.
-    pub fn pose_and_read(&self, ctx: &GpuContext) -> Result<(), GpuError> {
+    pub fn pose_and_read(&self, ctx: &GpuContext) -> Result<(), RenderError> {
         let readback = self
             .output_readback
             .as_ref()
             .expect("the pass was made with readback");
-        ctx.submit_and_wait(|cmd| {
+        Ok(ctx.submit_and_wait(|cmd| {
             self.record_pose(ctx, cmd);
             self.output.record_read_back(ctx, cmd, readback);
-        })
+        })?)
     }
 
     /// The world matrices of the last [`MotionPass::pose_and_read`], member-major.
@@ -398,7 +403,7 @@ impl MotionPass {
     }
 
     /// Copies the states back and returns them.
-    pub fn read_states(&self, ctx: &GpuContext) -> Result<Vec<GpuMotionState>, GpuError> {
+    pub fn read_states(&self, ctx: &GpuContext) -> Result<Vec<GpuMotionState>, RenderError> {
         ctx.submit_and_wait(|cmd| {
             self.states
                 .record_read_back(ctx, cmd, &self.states_readback)
@@ -455,7 +460,7 @@ impl Animation for MotionPass {
         self.steps.set(self.steps.get() + due);
     }
 
-    fn compute_ns(&self, ctx: &GpuContext, slot: usize) -> Result<Option<f64>, GpuError> {
-        self.timer.read_ns(ctx, slot)
+    fn compute_ns(&self, ctx: &GpuContext, slot: usize) -> Result<Option<f64>, RenderError> {
+        Ok(self.timer.read_ns(ctx, slot)?)
     }
 }

@@ -3,10 +3,11 @@
 use glam::{Mat4, Vec2};
 
 use super::AnimatePass;
+use super::RenderError;
 use crate::anim::clip::Clip;
 use crate::anim::crowd::{Agent, Crowd, Player};
 use crate::anim::skeleton::Skeleton;
-use crate::vk::{GpuContext, GpuError};
+use crate::vk::GpuContext;
 
 /// The same matrices as [`model_poses`], computed by the GPU compute pass: one agent at the
 /// origin with no locomotion, playing the clip from its start at rate 1.
@@ -15,7 +16,7 @@ pub fn gpu_model_poses(
     skeleton: &Skeleton,
     clip: &Clip,
     times: &[f32],
-) -> Result<Vec<Vec<Mat4>>, GpuError> {
+) -> Result<Vec<Vec<Mat4>>, RenderError> {
     let mut in_place = clip.clone();
     in_place
         .set_ground_speed(0.0)

@@ -1,7 +1,7 @@
 //! SPIR-V compiled from `shaders/*.wgsl` by build.rs, embedded in the binary, and the one
 //! shader finished at run time.
 
-use crate::vk::GpuError;
+use super::RenderError;
 
 /// `shaders/animate.wgsl`, entry point `animate_joints`.
 pub const ANIMATE_SPV: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/animate.spv"));
@@ -10,8 +10,8 @@ pub const ANIMATE_SPV: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/animate
 pub const ANIMATE_WGSL: &str = include_str!(concat!(env!("OUT_DIR"), "/animate.composed.wgsl"));
 
 /// SPIR-V of WGSL made at run time, compiled as build.rs compiles the shipped shaders.
-pub fn compile(label: &str, source: &str) -> Result<Vec<u8>, GpuError> {
-    let fail = |message: String| GpuError::ShaderCompile {
+pub fn compile(label: &str, source: &str) -> Result<Vec<u8>, RenderError> {
+    let fail = |message: String| RenderError::ShaderCompile {
         label: label.to_string(),
         message,
     };

@@ -21,6 +21,7 @@ use super::layout::{
 };
 use super::motion::MotionPass;
 use super::shaders;
+use super::RenderError;
 use crate::sim::edge_grid::EdgeGrid;
 use crate::sim::neighbors::table_size;
 use crate::sim::orca;
@@ -30,7 +31,7 @@ use crate::sim::scenario::{
 use crate::vk::barrier::{self, Scope};
 use crate::vk::buffer::{Buffer, Location};
 use crate::vk::descriptors::StorageSet;
-use crate::vk::{shader, GpuContext, GpuError, Owned};
+use crate::vk::{shader, GpuContext, Owned};
 
 /// Steps recorded into one submission by [`SimulationPass::run`].
 const STEPS_PER_SUBMIT: usize = 64;
@@ -38,7 +39,7 @@ const STEPS_PER_SUBMIT: usize = 64;
 /// Whether a simulation of `agents` agents fits this device: its largest buffer (the
 /// agents' progress) within `maxStorageBufferRange`, and the dispatch over the grid's table
 /// (the largest) within `maxComputeWorkGroupCount[0]`.
-pub fn check_simulation_fits(ctx: &GpuContext, agents: usize) -> Result<(), GpuError> {
+pub fn check_simulation_fits(ctx: &GpuContext, agents: usize) -> Result<(), RenderError> {
     let limits = &ctx.properties.limits;
     let range = u64::from(limits.max_storage_buffer_range);
     let per_agent = std::mem::size_of::<GpuProgress>() as u64;
@@ -52,7 +53,7 @@ pub fn check_simulation_fits(ctx: &GpuContext, agents: usize) -> Result<(), GpuE
     let max_agents = (range / per_agent).min(table / 2);
     let bytes = agents as u64 * per_agent;
     if bytes > range {
-        return Err(GpuError::SimulationTooLarge {
+        return Err(RenderError::SimulationTooLarge {
             agents,
             what: "bytes of agent progress",
             needed: bytes,
@@ -63,7 +64,7 @@ pub fn check_simulation_fits(ctx: &GpuContext, agents: usize) -> Result<(), GpuE
     }
     let needed = table_groups(table_size(agents) as u64);
     if needed > groups {
-        return Err(GpuError::SimulationTooLarge {
+        return Err(RenderError::SimulationTooLarge {
             agents,
             what: "workgroups over the grid's buckets (twice the agents, to a power of two)",
             needed,
@@ -82,7 +83,7 @@ struct Mirrored {
 }
 
 impl Mirrored {
-    fn new(ctx: &GpuContext, label: &str, bytes: usize) -> Result<Mirrored, GpuError> {
+    fn new(ctx: &GpuContext, label: &str, bytes: usize) -> Result<Mirrored, RenderError> {
         let usage = vk::BufferUsageFlags::TRANSFER_SRC | vk::BufferUsageFlags::TRANSFER_DST;
         Ok(Mirrored {
             device: Buffer::new(
@@ -173,7 +174,7 @@ impl SimulationPass {
         ctx: &GpuContext,
         sim: &Simulation,
         bodies: Option<&MotionPass>,
-    ) -> Result<SimulationPass, GpuError> {
+    ) -> Result<SimulationPass, RenderError> {
         let n = sim.len();
         check_simulation_fits(ctx, n)?;
         let table = table_size(n);
@@ -359,7 +360,7 @@ impl SimulationPass {
     }
 
     /// Replaces the GPU's state with `sim`'s: agents, progress, time and steps.
-    fn upload(&self, ctx: &GpuContext, sim: &Simulation) -> Result<(), GpuError> {
+    fn upload(&self, ctx: &GpuContext, sim: &Simulation) -> Result<(), RenderError> {
         self.time.set(sim.time);
         self.steps.set(sim.steps);
         self.uploaded.set((sim.time, sim.steps));
@@ -389,11 +390,11 @@ impl SimulationPass {
             pad: 0,
         };
         self.status.host.write(0, bytemuck::bytes_of(&status));
-        ctx.submit_and_wait(|cmd| {
+        Ok(ctx.submit_and_wait(|cmd| {
             self.agents.record_upload(ctx, cmd);
             self.progress.record_upload(ctx, cmd);
             self.status.record_upload(ctx, cmd);
-        })
+        })?)
     }
 
     /// Records a dispatch of `pipeline` over `size`, the number of workgroups given now or,
@@ -542,7 +543,7 @@ impl SimulationPass {
         ctx: &GpuContext,
         steps: usize,
         bodies: Option<&MotionPass>,
-    ) -> Result<(), GpuError> {
+    ) -> Result<(), RenderError> {
         let mut left = steps;
         while left > 0 {
             let count = left.min(STEPS_PER_SUBMIT);
@@ -560,7 +561,7 @@ impl SimulationPass {
 
     /// Whether every agent is at its final goal (a read of eight bytes); the steps counted
     /// then end where they arrived.
-    pub fn finished(&self, ctx: &GpuContext) -> Result<bool, GpuError> {
+    pub fn finished(&self, ctx: &GpuContext) -> Result<bool, RenderError> {
         let status: GpuStatus = ctx
             .submit_and_wait(|cmd| {
                 self.status
@@ -589,7 +590,7 @@ impl SimulationPass {
         ctx: &GpuContext,
         sim: &mut Simulation,
         bodies: Option<&MotionPass>,
-    ) -> Result<(), GpuError> {
+    ) -> Result<(), RenderError> {
         ctx.submit_and_wait(|cmd| {
             self.agents
                 .device
@@ -625,7 +626,7 @@ impl SimulationPass {
         &self,
         ctx: &GpuContext,
         sim: &Simulation,
-    ) -> Result<Vec<Vec2>, GpuError> {
+    ) -> Result<Vec<Vec2>, RenderError> {
         let agents = orca_agents(sim);
         self.agents.host.write(0, bytemuck::cast_slice(&agents));
         ctx.submit_and_wait(|cmd| {
@@ -648,7 +649,7 @@ pub struct SimulatedCrowd {
 }
 
 impl SimulatedCrowd {
-    pub fn new(ctx: &GpuContext, sim: &Simulation) -> Result<SimulatedCrowd, GpuError> {
+    pub fn new(ctx: &GpuContext, sim: &Simulation) -> Result<SimulatedCrowd, RenderError> {
         let walkers = sim
             .bodies()
             .expect("a simulated crowd is given bodies (Simulation::with_bodies) first");
@@ -674,7 +675,7 @@ impl Animation for SimulatedCrowd {
         });
     }
 
-    fn compute_ns(&self, ctx: &GpuContext, slot: usize) -> Result<Option<f64>, GpuError> {
+    fn compute_ns(&self, ctx: &GpuContext, slot: usize) -> Result<Option<f64>, RenderError> {
         self.bodies.compute_ns(ctx, slot)
     }
 }
@@ -695,14 +696,19 @@ fn with_data_or_one<T: bytemuck::Pod>(
     ctx: &GpuContext,
     label: &str,
     data: &[T],
-) -> Result<Buffer, GpuError> {
+) -> Result<Buffer, RenderError> {
     let placeholder = [T::zeroed()];
     let data = if data.is_empty() {
         &placeholder[..]
     } else {
         data
     };
-    Buffer::with_data(ctx, label, vk::BufferUsageFlags::STORAGE_BUFFER, data)
+    Ok(Buffer::with_data(
+        ctx,
+        label,
+        vk::BufferUsageFlags::STORAGE_BUFFER,
+        data,
+    )?)
 }
 
 fn gpu_group(goals: &Goals, waypoints: &mut Vec<[f32; 2]>) -> GpuGroup {

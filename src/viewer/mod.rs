@@ -30,6 +30,8 @@ pub enum ViewerError {
     #[error(transparent)]
     Gpu(#[from] GpuError),
     #[error(transparent)]
+    Render(#[from] crate::render::RenderError),
+    #[error(transparent)]
     File(#[from] crate::Error),
     /// The window system (no display, a failed event loop).
     #[error("{0}")]
