@@ -1,11 +1,12 @@
 //! Compiles every `shaders/*.wgsl` to SPIR-V with naga, as shaders/compose.rs puts it
 //! together (the shared functions, the files it includes, the pass's own file); parse,
-//! validate, write. A shader error fails the build with naga's message at file:line:column of
+//! validate, write (shaders/spirv.rs, which the run time's compiler shares). A shader error fails the build with naga's message at file:line:column of
 //! the combined source.
 
 use std::path::Path;
 
 include!("shaders/compose.rs");
+include!("shaders/spirv.rs");
 
 fn main() {
     let out_dir = std::env::var("OUT_DIR").expect("cargo sets OUT_DIR");
@@ -24,7 +25,8 @@ fn main() {
         for f in &files {
             println!("cargo:rerun-if-changed={}", f.display());
         }
-        let words = compile(&path, &source).unwrap_or_else(|message| {
+        let shown = format!("shaders/shared + includes + {}", path.display());
+        let words = wgsl_to_spirv(&source, &shown).unwrap_or_else(|message| {
             eprintln!("{message}");
             panic!("shader {} does not compile (message above)", path.display());
         });
@@ -38,25 +40,4 @@ fn main() {
         std::fs::write(Path::new(&out_dir).join(format!("{name}.spv")), bytes)
             .expect("write SPIR-V to OUT_DIR");
     }
-}
-
-fn compile(path: &Path, source: &str) -> Result<Vec<u32>, String> {
-    let shown = format!("shaders/shared + includes + {}", path.display());
-    let module = naga::front::wgsl::parse_str(source)
-        .map_err(|e| e.emit_to_string_with_path(source, &shown))?;
-    let info = naga::valid::Validator::new(
-        naga::valid::ValidationFlags::all(),
-        naga::valid::Capabilities::IMMEDIATES,
-    )
-    .validate(&module)
-    .map_err(|e| e.emit_to_string_with_path(source, &shown))?;
-    // Flags set explicitly: naga's default adds debug info in debug builds only, and debug and
-    // release builds must run the same SPIR-V.
-    let options = naga::back::spv::Options {
-        lang_version: (1, 3),
-        flags: naga::back::spv::WriterFlags::empty(),
-        ..Default::default()
-    };
-    naga::back::spv::write_vec(&module, &info, &options, None)
-        .map_err(|e| format!("{}: SPIR-V output failed: {e}", path.display()))
 }

@@ -9,7 +9,8 @@
 // include: sim_state.wgsl
 
 const EPSILON: f32 = 1e-5;
-// Array sizes (MAX_NEIGHBORS, MAX_EDGES and MAX_LINES in src/sim/orca.rs).
+// Array sizes (MAX_NEIGHBORS and MAX_EDGES in src/sim/orca.rs; a line for each neighbour and
+// edge).
 const MAX_NEIGHBORS: u32 = 32u;
 const MAX_EDGES: u32 = 32u;
 const MAX_LINES: u32 = 64u;

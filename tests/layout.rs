@@ -597,3 +597,46 @@ fn simulation_wgsl_matches_the_rust_layout() {
         assert_eq!(u32_constant(name) as u32, value, "{name}");
     }
 }
+
+/// Each `*_SPV` constant's doc in src/render/shaders.rs as (shader file, entry points named).
+fn documented_entry_points() -> Vec<(String, Vec<String>)> {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/src/render/shaders.rs"
+    ))
+    .unwrap();
+    let mut found = Vec::new();
+    let mut doc = String::new();
+    for line in text.lines() {
+        if let Some(d) = line.strip_prefix("///") {
+            doc.push_str(d);
+            continue;
+        }
+        if line.starts_with("pub const") && line.contains("_SPV") {
+            let file = doc
+                .split('`')
+                .nth(1)
+                .unwrap()
+                .trim_start_matches("shaders/");
+            let named = doc.split_once("entry point").unwrap().1;
+            let names = named.split('`').skip(1).step_by(2).map(String::from);
+            found.push((file.to_string(), names.collect()));
+        }
+        doc.clear();
+    }
+    found
+}
+
+#[test]
+fn every_spirv_constant_names_its_shaders_entry_points() {
+    let documented = documented_entry_points();
+    assert_eq!(documented.len(), 7, "{documented:?}");
+    for (file, mut named) in documented {
+        let module = shader(&file);
+        let mut entry_points: Vec<String> =
+            module.entry_points.iter().map(|e| e.name.clone()).collect();
+        entry_points.sort();
+        named.sort();
+        assert_eq!(named, entry_points, "src/render/shaders.rs on {file}");
+    }
+}
