@@ -21,6 +21,7 @@ const SHAPES: [(DispatchShape, Hierarchy); 3] = [
     (DispatchShape::JointPerThread, Hierarchy::Auto),
 ];
 use crowd::anim::crowd::{Crowd, CrowdConfig};
+use crowd::render::layout::JointMatrix;
 use crowd::render::poses::gpu_model_poses;
 use crowd::render::AnimatePass;
 use crowd::render::RenderError;
@@ -297,16 +298,20 @@ fn a_perturbed_gpu_result_is_caught() {
         pass.dispatch(ctx, 2.0, true).unwrap();
         assert!(compare(&reference, &pass.world_matrices()).within_tolerance());
 
+        // The read-back output with one element of one matrix changed by `delta`, read as
+        // every comparison reads it.
+        let corrupted = |index: usize, row: usize, col: usize, delta: f32| {
+            let mut output = pass.joint_matrices().to_vec();
+            output[index].rows[row][col] += delta;
+            output.iter().map(JointMatrix::to_mat4).collect::<Vec<_>>()
+        };
         // Just over the rotation tolerance in one element of one matrix.
-        pass.corrupt_readback(300, 1, 2, 5e-6);
-        let c = compare(&reference, &pass.world_matrices());
+        let c = compare(&reference, &corrupted(300, 1, 2, 5e-6));
         assert!(!c.within_tolerance() && c.worst == 300, "{c:?}");
 
         // A translation error relative to the position, in another matrix.
-        pass.dispatch(ctx, 2.0, true).unwrap();
         let p = reference[700].w_axis.truncate().length();
-        pass.corrupt_readback(700, 0, 3, 3e-6 * (1.0 + p));
-        let c = compare(&reference, &pass.world_matrices());
+        let c = compare(&reference, &corrupted(700, 0, 3, 3e-6 * (1.0 + p)));
         assert!(!c.within_tolerance() && c.worst == 700, "{c:?}");
         drop(pass);
     });

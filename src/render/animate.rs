@@ -513,20 +513,6 @@ impl AnimatePass {
             .map(JointMatrix::to_mat4)
             .collect()
     }
-
-    /// Overwrites the read-back copy: lets a test show that a corrupted GPU result is caught.
-    pub fn corrupt_readback(&self, index: usize, row: usize, col: usize, delta: f32) {
-        let mut m = self.joint_matrices()[index];
-        m.rows[row][col] += delta;
-        let readback = self
-            .readback
-            .as_ref()
-            .expect("the pass was made with readback");
-        readback.write(
-            index * std::mem::size_of::<JointMatrix>(),
-            bytemuck::bytes_of(&m),
-        );
-    }
 }
 
 #[cfg(test)]
