@@ -4,9 +4,8 @@
 # Images and GIFs are hashed as bytes; metrics without their wall-clock field (ms_per_step).
 # Each shipped scenario runs its first 20 s (disk-rvo2's 3000 s would take hours) on both
 # backends, so a change anywhere in the step shows within the first steps.
-# Known: the speed wave's frames can differ by 1-10 pixels from one run to the next. Its bodies
-# pass through each other, and where two agents' boxes meet at one depth the one drawn first
-# wins; the cull pass appends agents to its lists with atomics, in no fixed order.
+# Every frame is the same bytes run to run: the cull pass lists the drawn agents in agent order,
+# so where two bodies meet at one depth the same one wins.
 set -euo pipefail
 
 crowd=$(realpath "${1:-target/release/crowd}")

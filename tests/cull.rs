@@ -80,6 +80,12 @@ impl<'a> Frame<'a> {
             .render(self.ctx, &self.animate, t, camera)
             .unwrap();
         let (drawn, levels) = self.draw.read_drawn(self.ctx).unwrap();
+        for list in &drawn {
+            assert!(
+                list.windows(2).all(|w| w[0] < w[1]),
+                "each level lists its agents in agent order, once"
+            );
+        }
         let counts = drawn.each_ref().map(|list| list.len() as u32);
         assert_eq!(
             self.draw.level_counts(),

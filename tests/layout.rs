@@ -286,12 +286,17 @@ fn cull_wgsl_matches_the_rust_layout() {
             first_instance
         ]
     );
-    let e = module
-        .entry_points
-        .iter()
-        .find(|e| e.name == draw::CULL_ENTRY.to_str().unwrap())
-        .expect("cull.wgsl has the cull entry point");
-    assert_eq!(e.workgroup_size, [draw::CULL_WORKGROUP_SIZE, 1, 1]);
+    assert_workgroup(&module, draw::CULL_ENTRY, draw::CULL_WORKGROUP_SIZE);
+    assert_workgroup(&module, draw::COMPACT_ENTRY, draw::COMPACT_WORKGROUP_SIZE);
+    assert_workgroup(&module, draw::SCATTER_ENTRY, draw::CULL_WORKGROUP_SIZE);
+    assert_eq!(
+        constant(&module, "cull.wgsl", "BLOCK_AGENTS") as u32,
+        draw::LIST_BLOCK_AGENTS
+    );
+    assert_eq!(
+        constant(&module, "cull.wgsl", "COMPACT_THREADS") as u32,
+        draw::COMPACT_WORKGROUP_SIZE
+    );
     for (name, level) in draw::LEVEL_CONSTANTS {
         let (_, constant) = module
             .constants

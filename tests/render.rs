@@ -530,3 +530,42 @@ fn crowd_render_draws_a_scenario_with_its_obstacles() {
         .count();
     assert!(walls > 20, "{walls} wall pixels");
 }
+
+/// The speed wave's bodies pass through each other, so their boxes meet at one depth: the
+/// frames are the same bytes only if every run draws the agents in the same order.
+#[test]
+fn a_render_is_the_same_bytes_every_run() {
+    let render = |name: &str| {
+        let dir = common::temp_dir(name);
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_crowd"))
+            .args([
+                "render",
+                "--speeds",
+                "wave",
+                "--humans",
+                "400",
+                "--frames",
+                "3",
+                "--size",
+                "320x180",
+                "--no-gif",
+                "--validation",
+            ])
+            .arg("--out")
+            .arg(&dir)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        (0..3)
+            .map(|f| std::fs::read(dir.join(format!("frame_{f:04}.png"))).unwrap())
+            .collect::<Vec<_>>()
+    };
+    let first = render("same-bytes-a");
+    for run in ["same-bytes-b", "same-bytes-c"] {
+        assert!(render(run) == first, "{run} differs from the first run");
+    }
+}

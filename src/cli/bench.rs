@@ -69,7 +69,7 @@ pub fn command(args: &BenchArgs) -> Result<()> {
     // Every limit before anything runs: the largest crowd, and the frame size.
     let largest = humans.iter().copied().max().unwrap_or(1);
     check_crowd_fits(&ctx, largest, skeleton.len())?;
-    crowd::render::draw::check_image_size(&ctx, size.0, size.1)?;
+    crowd::render::targets::check_image_size(&ctx, size.0, size.1)?;
     let cpu = cpu_name();
     let threads = rayon::current_num_threads();
     say!("cpu         {cpu} ({threads} threads)");

@@ -122,7 +122,7 @@ pub fn run(job: &RenderArgs) -> Result<()> {
     };
     let humans = scene.humans(job);
     check_crowd_fits(&ctx, humans, scene.skeleton().len())?;
-    crowd::render::draw::check_image_size(&ctx, job.size.0, job.size.1)?;
+    crowd::render::targets::check_image_size(&ctx, job.size.0, job.size.1)?;
     crowd::asset::output::create_dir(&job.out)?;
     crowd::asset::output::stop_on_signals();
     eprintln!(

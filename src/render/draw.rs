@@ -14,19 +14,17 @@ use super::layout::{
 use super::lod::{self, BodyBoxes, Level, LodSettings};
 use super::mesh::{MeshData, MeshLook};
 use super::shaders;
+use super::targets::{Targets, COLOR_FORMAT, DEPTH_FORMAT};
 use super::RenderError;
 use crate::render::scene::{self, Camera};
 use crate::vk::barrier::{self, ImageUse, Scope};
 use crate::vk::buffer::{Buffer, Location};
 use crate::vk::descriptors::StorageSet;
 use crate::vk::frame::{Idle, FRAMES_IN_FLIGHT};
-use crate::vk::image::Image;
 use crate::vk::timer::Timer;
-use crate::vk::{shader, GpuContext, GpuError, Owned};
+use crate::vk::{shader, GpuContext, Owned};
 use bytemuck::Zeroable;
 
-pub const COLOR_FORMAT: vk::Format = vk::Format::R8G8B8A8_UNORM;
-const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
 /// A box's 12 triangles as indices of its 8 corners (bit 0 of a corner is x, bit 1 y, bit 2
 /// z), counter-clockwise seen from outside. Both triangles of a face start at that face's
 /// provoking corner, which starts no other face's, so with flat shading the vertex shader
@@ -101,6 +99,8 @@ const fn box_indices() -> [u16; 36] {
 
 pub struct DrawPass {
     cull_pipeline: Owned<vk::Pipeline>,
+    compact_pipeline: Owned<vk::Pipeline>,
+    scatter_pipeline: Owned<vk::Pipeline>,
     cull_layout: Owned<vk::PipelineLayout>,
     bone_pipeline: Owned<vk::Pipeline>,
     impostor_pipeline: Owned<vk::Pipeline>,
@@ -127,15 +127,15 @@ pub struct DrawPass {
     show_levels: bool,
     visible: Buffer,
     levels: Buffer,
+    _drawn: Buffer,
+    _blocks: Buffer,
     draw_args: Buffer,
     /// The last frame's draw arguments, copied with its pixels.
     args_readback: Buffer,
     /// Per-agent colour multipliers; the viewer highlights the selected agent.
     tints: Buffer,
     _palette: Buffer,
-    color: Image,
-    depth: Image,
-    readback: Buffer,
+    targets: Targets,
     agent_count: u32,
     joint_count: u32,
     ground_size: f32,
@@ -146,15 +146,6 @@ pub struct DrawPass {
 pub struct FrameTiming {
     pub compute_ns: Option<f64>,
     pub draw_ns: Option<f64>,
-}
-
-/// Whether the device can draw an image of this size.
-pub fn check_image_size(ctx: &GpuContext, width: u32, height: u32) -> Result<(), RenderError> {
-    let max = ctx.properties.limits.max_image_dimension2_d;
-    if width == 0 || height == 0 || width > max || height > max {
-        return Err(GpuError::ImageSize { width, height, max }.into());
-    }
-    Ok(())
 }
 
 impl DrawPass {
@@ -174,7 +165,7 @@ impl DrawPass {
         if !ctx.dynamic_rendering {
             return Err(RenderError::NeedsVulkan13(ctx.device_name()));
         }
-        check_image_size(ctx, width, height)?;
+        let targets = Targets::new(ctx, width, height)?;
         let storage = vk::BufferUsageFlags::STORAGE_BUFFER;
         let mesh_placeholder = (
             Buffer::with_data(ctx, "no mesh vertices", storage, &[GpuMeshVertex::zeroed()])?,
@@ -278,6 +269,21 @@ impl DrawPass {
         )?;
         let levels =
             Buffer::with_data(ctx, "agent levels", readable, &vec![lod::NO_LEVEL; agents])?;
+        // One u32 an agent; a storage buffer holds something, even for no agents.
+        let drawn = Buffer::new(
+            ctx,
+            "agents drawn this frame",
+            4 * agents.max(1) as u64,
+            storage,
+            Location::Device,
+        )?;
+        let blocks = Buffer::new(
+            ctx,
+            "list block starts",
+            16 * agents.div_ceil(slots::LIST_BLOCK_AGENTS as usize).max(1) as u64,
+            storage,
+            Location::Device,
+        )?;
         let draw_args = Buffer::new(
             ctx,
             "level draw arguments",
@@ -295,31 +301,6 @@ impl DrawPass {
             vk::BufferUsageFlags::TRANSFER_DST,
             Location::Host,
         )?;
-        let extent = vk::Extent2D { width, height };
-        let color = Image::new(
-            ctx,
-            "colour target",
-            extent,
-            COLOR_FORMAT,
-            vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC,
-            vk::ImageAspectFlags::COLOR,
-        )?;
-        let depth = Image::new(
-            ctx,
-            "depth target",
-            extent,
-            DEPTH_FORMAT,
-            vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
-            vk::ImageAspectFlags::DEPTH,
-        )?;
-        let readback = Buffer::new(
-            ctx,
-            "frame readback",
-            u64::from(width) * u64::from(height) * 4,
-            vk::BufferUsageFlags::TRANSFER_DST,
-            Location::Host,
-        )?;
-
         let stages = vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT;
         let bound = [
             (slots::MATRICES, animation.output()),
@@ -330,6 +311,8 @@ impl DrawPass {
             (slots::VISIBLE, &visible),
             (slots::DRAW_ARGS, &draw_args),
             (slots::LEVELS, &levels),
+            (slots::DRAWN, &drawn),
+            (slots::BLOCKS, &blocks),
         ];
         let bound: Vec<_> = bound.into_iter().chain(mesh_bindings).collect();
         let descriptors =
@@ -350,11 +333,32 @@ impl DrawPass {
             slots::CULL_ENTRY,
             "cull pipeline",
         )?;
+        let compact_pipeline = shader::compute_pipeline(
+            ctx,
+            *cull_module,
+            *cull_layout,
+            slots::COMPACT_ENTRY,
+            "compact pipeline",
+        )?;
+        let scatter_pipeline = shader::compute_pipeline(
+            ctx,
+            *cull_module,
+            *cull_layout,
+            slots::SCATTER_ENTRY,
+            "scatter pipeline",
+        )?;
         let module = shader::create_module(ctx, "draw.wgsl", shaders::DRAW_SPV)?;
         let pipeline = |vertex, fragment, cull, label| {
-            let pipeline = create_pipeline(ctx, *module, *pipeline_layout, vertex, fragment, cull)?;
-            ctx.label(*pipeline, label);
-            Ok::<_, RenderError>(pipeline)
+            shader::graphics_pipeline(
+                ctx,
+                *module,
+                *pipeline_layout,
+                vertex,
+                fragment,
+                cull,
+                (COLOR_FORMAT, DEPTH_FORMAT),
+                label,
+            )
         };
         let mesh = mesh
             .map(|data| MeshLook::new(ctx, data, *module, &descriptors, *cull_layout))
@@ -385,6 +389,8 @@ impl DrawPass {
         )?;
         Ok(DrawPass {
             cull_pipeline,
+            compact_pipeline,
+            scatter_pipeline,
             cull_layout,
             bone_pipeline,
             impostor_pipeline,
@@ -403,6 +409,8 @@ impl DrawPass {
             show_levels: false,
             visible,
             levels,
+            _drawn: drawn,
+            _blocks: blocks,
             draw_args,
             args_readback,
             pipeline_layout,
@@ -411,9 +419,7 @@ impl DrawPass {
             _bones: bone_buffer,
             tints,
             _palette: palette,
-            color,
-            depth,
-            readback,
+            targets,
             agent_count: agents as u32,
             joint_count: bodies.joint_count() as u32,
             ground_size,
@@ -518,12 +524,23 @@ impl DrawPass {
         ))
     }
 
+    /// Draws at `width` x `height` from the next frame on: only the targets are made again.
+    pub fn resize(
+        &mut self,
+        ctx: &GpuContext,
+        idle: &Idle,
+        width: u32,
+        height: u32,
+    ) -> Result<(), RenderError> {
+        self.targets.resize(ctx, idle, width, height)
+    }
+
     pub fn width(&self) -> u32 {
-        self.color.extent.width
+        self.targets.color.extent.width
     }
 
     pub fn height(&self) -> u32 {
-        self.color.extent.height
+        self.targets.color.extent.height
     }
 
     /// Animates the crowd at time `t` and draws it from `camera`, in one submission: compute,
@@ -554,7 +571,7 @@ impl DrawPass {
         camera: &Camera,
         to_host: bool,
     ) {
-        let extent = self.color.extent;
+        let extent = self.targets.color.extent;
         let view_proj = camera
             .view_proj(extent.width as f32 / extent.height as f32)
             .to_cols_array_2d();
@@ -602,11 +619,11 @@ impl DrawPass {
 
     /// The colour target, in `TRANSFER_SRC_OPTIMAL` after a recorded frame.
     pub fn color_image(&self) -> vk::Image {
-        *self.color.image
+        *self.targets.color.image
     }
 
-    /// Records the cull pass: the draw arguments reset, then each agent's level and, in view,
-    /// its place in its level's list.
+    /// Records the cull pass: the draw arguments reset, each agent's level, then the agents in
+    /// view listed by level in agent order, with the lists' lengths in the draw arguments.
     fn record_cull(
         &self,
         ctx: &GpuContext,
@@ -614,7 +631,7 @@ impl DrawPass {
         camera: &Camera,
         view_proj: [[f32; 4]; 4],
     ) {
-        let extent = self.color.extent;
+        let extent = self.targets.color.extent;
         let cull = CullParams {
             view_proj,
             agent_count: self.agent_count,
@@ -685,6 +702,22 @@ impl DrawPass {
             cmd,
             self.agent_count.div_ceil(slots::CULL_WORKGROUP_SIZE),
         );
+        let dispatch = |pipeline: &Owned<vk::Pipeline>, groups| {
+            barrier::memory(ctx, cmd, Scope::COMPUTE_WRITE, Scope::COMPUTE_READ_WRITE);
+            shader::Dispatch {
+                pipeline: **pipeline,
+                layout: *self.cull_layout,
+                set: self.descriptors.set,
+                push: bytemuck::bytes_of(&cull),
+            }
+            .record(ctx, cmd, groups);
+        };
+        dispatch(&self.compact_pipeline, 1);
+        let blocks = self.agent_count.div_ceil(slots::LIST_BLOCK_AGENTS);
+        dispatch(
+            &self.scatter_pipeline,
+            blocks.div_ceil(slots::CULL_WORKGROUP_SIZE),
+        );
     }
 
     /// Records the draw into `cmd`, which is recording outside rendering; the objects it uses
@@ -698,7 +731,7 @@ impl DrawPass {
         to_host: bool,
     ) {
         let d = &ctx.device;
-        let extent = self.color.extent;
+        let extent = self.targets.color.extent;
         // The compute passes' matrices, lists and arguments are read by the draws and the
         // copy; the previous frame's copy and depth writes finish before this frame
         // overwrites the targets.
@@ -713,7 +746,7 @@ impl DrawPass {
         barrier::image(
             ctx,
             cmd,
-            *self.color.image,
+            *self.targets.color.image,
             vk::ImageAspectFlags::COLOR,
             ImageUse::new(
                 vk::ImageLayout::UNDEFINED,
@@ -727,7 +760,7 @@ impl DrawPass {
         barrier::image(
             ctx,
             cmd,
-            *self.depth.image,
+            *self.targets.depth.image,
             vk::ImageAspectFlags::DEPTH,
             ImageUse::new(vk::ImageLayout::UNDEFINED, Scope::DEPTH_READ_WRITE),
             ImageUse::new(
@@ -739,7 +772,7 @@ impl DrawPass {
         // just set, and every bound object belongs to this pass.
         unsafe {
             let color_attachment = [vk::RenderingAttachmentInfo::default()
-                .image_view(*self.color.view)
+                .image_view(*self.targets.color.view)
                 .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
                 .load_op(vk::AttachmentLoadOp::CLEAR)
                 .store_op(vk::AttachmentStoreOp::STORE)
@@ -749,7 +782,7 @@ impl DrawPass {
                     },
                 })];
             let depth_attachment = vk::RenderingAttachmentInfo::default()
-                .image_view(*self.depth.view)
+                .image_view(*self.targets.depth.view)
                 .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
                 .load_op(vk::AttachmentLoadOp::CLEAR)
                 .store_op(vk::AttachmentStoreOp::DONT_CARE)
@@ -847,7 +880,7 @@ impl DrawPass {
         barrier::image(
             ctx,
             cmd,
-            *self.color.image,
+            *self.targets.color.image,
             vk::ImageAspectFlags::COLOR,
             ImageUse::new(
                 vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
@@ -874,9 +907,9 @@ impl DrawPass {
         unsafe {
             d.cmd_copy_image_to_buffer(
                 cmd,
-                *self.color.image,
+                *self.targets.color.image,
                 vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-                *self.readback.buffer,
+                *self.targets.readback.buffer,
                 &region,
             )
         };
@@ -891,83 +924,13 @@ impl DrawPass {
 
     /// The last rendered frame: RGBA8, rows top to bottom.
     pub fn pixels(&self) -> &[u8] {
-        self.readback.read()
+        self.targets.readback.read()
     }
 }
 
 /// Checker cells of about 1/15 of the ground, rounded to whole metres.
 pub fn checker_size(ground_size: f32) -> f32 {
     (ground_size / 15.0).round().max(1.0)
-}
-
-pub(super) fn create_pipeline(
-    ctx: &GpuContext,
-    module: vk::ShaderModule,
-    layout: vk::PipelineLayout,
-    vertex: &std::ffi::CStr,
-    fragment: &std::ffi::CStr,
-    cull: vk::CullModeFlags,
-) -> Result<Owned<vk::Pipeline>, GpuError> {
-    let stages = [
-        vk::PipelineShaderStageCreateInfo::default()
-            .stage(vk::ShaderStageFlags::VERTEX)
-            .module(module)
-            .name(vertex),
-        vk::PipelineShaderStageCreateInfo::default()
-            .stage(vk::ShaderStageFlags::FRAGMENT)
-            .module(module)
-            .name(fragment),
-    ];
-    let vertex_input = vk::PipelineVertexInputStateCreateInfo::default();
-    let input_assembly = vk::PipelineInputAssemblyStateCreateInfo::default()
-        .topology(vk::PrimitiveTopology::TRIANGLE_LIST);
-    let viewport = vk::PipelineViewportStateCreateInfo::default()
-        .viewport_count(1)
-        .scissor_count(1);
-    // Box faces are counter-clockwise seen from outside. Vulkan's framebuffer y points down and
-    // the projection flips y to match, which leaves that winding counter-clockwise on screen.
-    let raster = vk::PipelineRasterizationStateCreateInfo::default()
-        .polygon_mode(vk::PolygonMode::FILL)
-        .cull_mode(cull)
-        .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
-        .line_width(1.0);
-    let multisample = vk::PipelineMultisampleStateCreateInfo::default()
-        .rasterization_samples(vk::SampleCountFlags::TYPE_1);
-    let depth = vk::PipelineDepthStencilStateCreateInfo::default()
-        .depth_test_enable(true)
-        .depth_write_enable(true)
-        .depth_compare_op(vk::CompareOp::LESS);
-    let blend_attachment = [vk::PipelineColorBlendAttachmentState::default()
-        .color_write_mask(vk::ColorComponentFlags::RGBA)];
-    let blend = vk::PipelineColorBlendStateCreateInfo::default().attachments(&blend_attachment);
-    let dynamic_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
-    let dynamic = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dynamic_states);
-    let color_formats = [COLOR_FORMAT];
-    let mut rendering = vk::PipelineRenderingCreateInfo::default()
-        .color_attachment_formats(&color_formats)
-        .depth_attachment_format(DEPTH_FORMAT);
-    let info = [vk::GraphicsPipelineCreateInfo::default()
-        .stages(&stages)
-        .vertex_input_state(&vertex_input)
-        .input_assembly_state(&input_assembly)
-        .viewport_state(&viewport)
-        .rasterization_state(&raster)
-        .multisample_state(&multisample)
-        .depth_stencil_state(&depth)
-        .color_blend_state(&blend)
-        .dynamic_state(&dynamic)
-        .layout(layout)
-        .push_next(&mut rendering)];
-    // SAFETY: the create info and everything it points to live until the call returns.
-    unsafe {
-        ctx.device
-            .create_graphics_pipelines(ctx.pipeline_cache.raw(), &info, None)
-    }
-    .map(|p| Owned::new(&ctx.device, p[0]))
-    .map_err(|(_, result)| GpuError::Vulkan {
-        what: "vkCreateGraphicsPipelines",
-        result,
-    })
 }
 
 #[cfg(test)]

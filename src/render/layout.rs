@@ -377,6 +377,11 @@ pub mod draw {
     /// Test mode: one agent's skinned vertex positions (DrawPass::skinned_positions).
     pub const SKINNED_POSITIONS: Binding = Binding::new(11, "skinned_positions");
     pub const SKINNED_ENTRY: &std::ffi::CStr = c"skin_vertices";
+    /// Each agent's level this frame, or hidden where it is not drawn (by the cull pass, for
+    /// the compaction that lists the drawn agents in order).
+    pub const DRAWN: Binding = Binding::new(12, "drawn");
+    /// Per block of LIST_BLOCK_AGENTS agents: where its drawn agents start in each level's list.
+    pub const BLOCKS: Binding = Binding::new(13, "blocks");
     /// What draw.wgsl declares.
     pub const BINDINGS: [Binding; 9] = [
         MATRICES,
@@ -393,7 +398,7 @@ pub mod draw {
     pub const SKIN_BINDINGS: [Binding; 3] = [MATRICES, INVERSE_BINDS, SKIN_MATRICES];
     pub const SKIN_ENTRY: &std::ffi::CStr = c"skin";
     /// What cull.wgsl declares.
-    pub const CULL_BINDINGS: [Binding; 4] = [MATRICES, VISIBLE, DRAW_ARGS, LEVELS];
+    pub const CULL_BINDINGS: [Binding; 6] = [MATRICES, VISIBLE, DRAW_ARGS, LEVELS, DRAWN, BLOCKS];
 
     pub const BONE_VERTEX: &std::ffi::CStr = c"bone_vertex";
     pub const BONE_FRAGMENT: &std::ffi::CStr = c"bone_fragment";
@@ -415,6 +420,12 @@ pub mod draw {
     ];
     pub const CULL_ENTRY: &std::ffi::CStr = c"cull";
     pub const CULL_WORKGROUP_SIZE: u32 = 64;
+    /// One workgroup of this many threads finds where each block of agents starts in the
+    /// lists; `scatter`, one thread a block (CULL_WORKGROUP_SIZE a group), lists them there.
+    pub const COMPACT_ENTRY: &std::ffi::CStr = c"compact";
+    pub const COMPACT_WORKGROUP_SIZE: u32 = 256;
+    pub const SCATTER_ENTRY: &std::ffi::CStr = c"scatter";
+    pub const LIST_BLOCK_AGENTS: u32 = 64;
     /// The level codes as cull.wgsl names them (render::lod::Level).
     pub const LEVEL_CONSTANTS: [(&str, crate::render::lod::Level); 4] = [
         ("LEVEL_NEAR", crate::render::lod::Level::Near),

@@ -6,10 +6,10 @@
 
 use ash::vk;
 
-use super::draw::create_pipeline;
 use super::layout::draw as slots;
 use super::layout::{DrawParams, GpuMeshVertex, JointMatrix};
 use super::shaders;
+use super::targets::{COLOR_FORMAT, DEPTH_FORMAT};
 use super::RenderError;
 use crate::anim::skinning::SkinnedMesh;
 use crate::vk::buffer::{Buffer, Location};
@@ -163,15 +163,16 @@ impl MeshLook {
                 .context("vkCreatePipelineLayout")?,
         );
         ctx.label(*layout, "mesh pipeline layout");
-        let pipeline = create_pipeline(
+        let pipeline = shader::graphics_pipeline(
             ctx,
             draw_module,
             *layout,
             slots::MESH_VERTEX,
             slots::MESH_FRAGMENT,
             vk::CullModeFlags::BACK,
+            (COLOR_FORMAT, DEPTH_FORMAT),
+            "mesh pipeline",
         )?;
-        ctx.label(*pipeline, "mesh pipeline");
         let skin_module = shader::create_module(ctx, "skin.wgsl", shaders::SKIN_SPV)?;
         let skin_pipeline = shader::compute_pipeline(
             ctx,

@@ -14,6 +14,7 @@ pub mod poses;
 pub mod scene;
 pub mod shaders;
 pub mod simulation;
+pub mod targets;
 
 pub use animate::{AnimatePass, Animation};
 pub use draw::DrawPass;

@@ -23,7 +23,7 @@ pub fn compile(label: &str, source: &str) -> Result<Vec<u8>, RenderError> {
     Ok(words.iter().flat_map(|w| w.to_le_bytes()).collect())
 }
 
-/// `shaders/cull.wgsl`, entry point `cull`.
+/// `shaders/cull.wgsl`, entry points `cull`, `compact`, `scatter`.
 pub const CULL_SPV: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/cull.spv"));
 
 /// `shaders/draw.wgsl`, entry points `bone_vertex`, `impostor_vertex`, `wall_vertex`,

@@ -217,8 +217,24 @@ impl Session {
         }
         self.presenter.rebuild(&self.ctx, size.width, size.height)?;
         let extent = self.presenter.extent().expect("just made");
-        // The old pass goes first; `rebuild` left no frame in flight.
-        self.draw = None;
+        // `rebuild` left no frame in flight.
+        if let Some(draw) = &mut self.draw {
+            // A new size needs new targets only.
+            let idle = self.presenter.idle(&self.ctx)?;
+            draw.resize(&self.ctx, &idle, extent.width, extent.height)?;
+        } else {
+            self.draw = Some(self.new_draw_pass(extent)?);
+        }
+        self.highlight(self.selected, true)?;
+        // The new pass has timed no frame yet.
+        self.last_slot = None;
+        self.report.swapchain_builds += 1;
+        self.stale = false;
+        Ok(())
+    }
+
+    /// The draw pass for the crowd, its levels of detail set.
+    fn new_draw_pass(&self, extent: ash::vk::Extent2D) -> Result<DrawPass> {
         let (bodies, ground_size) = match &self.animated {
             Animated::Clips(crowd, _) => {
                 let bodies = BodyBoxes::of_crowd(crowd);
@@ -240,7 +256,7 @@ impl Session {
             },
             Animated::Clips(..) => Vec::new(),
         };
-        self.draw = Some(DrawPass::new(
+        let mut draw = DrawPass::new(
             &self.ctx,
             &bodies,
             self.animated.len(),
@@ -249,16 +265,9 @@ impl Session {
             self.animated.animation(),
             extent.width,
             extent.height,
-        )?);
-        if let Some(draw) = &mut self.draw {
-            draw.set_lod(self.lod, self.show_levels);
-        }
-        self.highlight(self.selected, true)?;
-        // The new pass has timed no frame yet.
-        self.last_slot = None;
-        self.report.swapchain_builds += 1;
-        self.stale = false;
-        Ok(())
+        )?;
+        draw.set_lod(self.lod, self.show_levels);
+        Ok(draw)
     }
 
     fn highlight(&mut self, agent: usize, on: bool) -> Result<()> {

@@ -1,4 +1,4 @@
-//! Shader modules from SPIR-V words.
+//! Shader modules from SPIR-V words, and the compute and graphics pipelines made of them.
 
 use ash::vk;
 
@@ -43,6 +43,85 @@ pub fn compute_pipeline(
     }
     .map_err(|(_, result)| GpuError::Vulkan {
         what: "vkCreateComputePipelines",
+        result,
+    })?[0];
+    let pipeline = Owned::new(&ctx.device, pipeline);
+    ctx.label(*pipeline, label);
+    Ok(pipeline)
+}
+
+/// A graphics pipeline of `vertex` and `fragment` in `module`, labelled: triangle lists,
+/// counter-clockwise front faces, `cull`ed, depth-tested (less) and written, drawn with dynamic
+/// rendering into one `color` target and a `depth` target, with a dynamic viewport and scissor
+/// so that a new target size needs no new pipeline.
+#[allow(clippy::too_many_arguments)]
+pub fn graphics_pipeline(
+    ctx: &GpuContext,
+    module: vk::ShaderModule,
+    layout: vk::PipelineLayout,
+    vertex: &std::ffi::CStr,
+    fragment: &std::ffi::CStr,
+    cull: vk::CullModeFlags,
+    (color_format, depth_format): (vk::Format, vk::Format),
+    label: &str,
+) -> Result<Owned<vk::Pipeline>, GpuError> {
+    let stages = [
+        vk::PipelineShaderStageCreateInfo::default()
+            .stage(vk::ShaderStageFlags::VERTEX)
+            .module(module)
+            .name(vertex),
+        vk::PipelineShaderStageCreateInfo::default()
+            .stage(vk::ShaderStageFlags::FRAGMENT)
+            .module(module)
+            .name(fragment),
+    ];
+    let vertex_input = vk::PipelineVertexInputStateCreateInfo::default();
+    let input_assembly = vk::PipelineInputAssemblyStateCreateInfo::default()
+        .topology(vk::PrimitiveTopology::TRIANGLE_LIST);
+    let viewport = vk::PipelineViewportStateCreateInfo::default()
+        .viewport_count(1)
+        .scissor_count(1);
+    // Box faces are counter-clockwise seen from outside. Vulkan's framebuffer y points down and
+    // the projection flips y to match, which leaves that winding counter-clockwise on screen.
+    let raster = vk::PipelineRasterizationStateCreateInfo::default()
+        .polygon_mode(vk::PolygonMode::FILL)
+        .cull_mode(cull)
+        .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
+        .line_width(1.0);
+    let multisample = vk::PipelineMultisampleStateCreateInfo::default()
+        .rasterization_samples(vk::SampleCountFlags::TYPE_1);
+    let depth = vk::PipelineDepthStencilStateCreateInfo::default()
+        .depth_test_enable(true)
+        .depth_write_enable(true)
+        .depth_compare_op(vk::CompareOp::LESS);
+    let blend_attachment = [vk::PipelineColorBlendAttachmentState::default()
+        .color_write_mask(vk::ColorComponentFlags::RGBA)];
+    let blend = vk::PipelineColorBlendStateCreateInfo::default().attachments(&blend_attachment);
+    let dynamic_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
+    let dynamic = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dynamic_states);
+    let color_formats = [color_format];
+    let mut rendering = vk::PipelineRenderingCreateInfo::default()
+        .color_attachment_formats(&color_formats)
+        .depth_attachment_format(depth_format);
+    let info = [vk::GraphicsPipelineCreateInfo::default()
+        .stages(&stages)
+        .vertex_input_state(&vertex_input)
+        .input_assembly_state(&input_assembly)
+        .viewport_state(&viewport)
+        .rasterization_state(&raster)
+        .multisample_state(&multisample)
+        .depth_stencil_state(&depth)
+        .color_blend_state(&blend)
+        .dynamic_state(&dynamic)
+        .layout(layout)
+        .push_next(&mut rendering)];
+    // SAFETY: the create info and everything it points to live until the call returns.
+    let pipeline = unsafe {
+        ctx.device
+            .create_graphics_pipelines(ctx.pipeline_cache.raw(), &info, None)
+    }
+    .map_err(|(_, result)| GpuError::Vulkan {
+        what: "vkCreateGraphicsPipelines",
         result,
     })?[0];
     let pipeline = Owned::new(&ctx.device, pipeline);
