@@ -440,8 +440,8 @@ impl DrawPass {
         )
     }
 
-    /// The agents the last frame drew at each drawn level, in ascending order, and each
-    /// agent's level code (render::lod::Level, or lod::NO_LEVEL before any frame), read back.
+    /// The agents the last frame drew at each drawn level, as the cull pass listed them (in
+    /// agent order), and each agent's level code (render::lod::Level, or lod::NO_LEVEL before any frame), read back.
     pub fn read_drawn(&self, ctx: &GpuContext) -> Result<([Vec<u32>; 3], Vec<u32>), RenderError> {
         let host = |label, from: &Buffer| {
             Buffer::new(
@@ -468,9 +468,7 @@ impl DrawPass {
         let counts = bodies_drawn(drawn_args, self.level_indices[2].1);
         let drawn = [0, 1, 2].map(|level| {
             let count = counts[level] as usize;
-            let mut agents = lists[level * slots..level * slots + count].to_vec();
-            agents.sort_unstable();
-            agents
+            lists[level * slots..level * slots + count].to_vec()
         });
         Ok((drawn, bytemuck::cast_slice(levels.read()).to_vec()))
     }
