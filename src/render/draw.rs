@@ -7,11 +7,12 @@
 use ash::vk;
 
 use super::animate::Animation;
+use super::cull::{CullLists, CullPass};
 use super::layout::draw as slots;
 use super::layout::{
     CullParams, DrawParams, GpuBone, GpuDrawArgs, GpuMeshVertex, JointMatrix, Palette,
 };
-use super::lod::{self, BodyBoxes, Level, LodSettings};
+use super::lod::{BodyBoxes, Level, LodSettings};
 use super::mesh::{MeshData, MeshLook};
 use super::shaders;
 use super::targets::{Targets, COLOR_FORMAT, DEPTH_FORMAT};
@@ -58,18 +59,6 @@ pub fn far_indices(agents: usize, boxes: usize) -> Vec<u32> {
         .collect()
 }
 
-/// Bodies drawn at each drawn level by these draw arguments.
-fn bodies_drawn(args: &[GpuDrawArgs], far_indices_per_body: u32) -> [u32; 3] {
-    [
-        args[0].instance_count,
-        args[1].instance_count,
-        args[2]
-            .index_count
-            .checked_div(far_indices_per_body)
-            .unwrap_or(0),
-    ]
-}
-
 /// Each face's corners counter-clockwise from outside, its provoking corner first:
 /// +x, -x, +y, -y, +z, -z.
 const BOX_FACES: [[u16; 4]; 6] = [
@@ -98,10 +87,7 @@ const fn box_indices() -> [u16; 36] {
 }
 
 pub struct DrawPass {
-    cull_pipeline: Owned<vk::Pipeline>,
-    compact_pipeline: Owned<vk::Pipeline>,
-    scatter_pipeline: Owned<vk::Pipeline>,
-    cull_layout: Owned<vk::PipelineLayout>,
+    cull: CullPass,
     bone_pipeline: Owned<vk::Pipeline>,
     impostor_pipeline: Owned<vk::Pipeline>,
     ground_pipeline: Owned<vk::Pipeline>,
@@ -125,13 +111,6 @@ pub struct DrawPass {
     radius: f32,
     lod: LodSettings,
     show_levels: bool,
-    visible: Buffer,
-    levels: Buffer,
-    _drawn: Buffer,
-    _blocks: Buffer,
-    draw_args: Buffer,
-    /// The last frame's draw arguments, copied with its pixels.
-    args_readback: Buffer,
     /// Per-agent colour multipliers; the viewer highlights the selected agent.
     tints: Buffer,
     _palette: Buffer,
@@ -257,50 +236,7 @@ impl DrawPass {
             vk::BufferUsageFlags::INDEX_BUFFER,
             &indices,
         )?;
-        let agent_slots = 4 * agents as u64 * Level::DRAWN.len() as u64;
-        // Both are read back by tests (DrawPass::read_drawn).
-        let readable = storage | vk::BufferUsageFlags::TRANSFER_SRC;
-        let visible = Buffer::new(
-            ctx,
-            "visible agents",
-            agent_slots,
-            readable,
-            Location::Device,
-        )?;
-        let levels =
-            Buffer::with_data(ctx, "agent levels", readable, &vec![lod::NO_LEVEL; agents])?;
-        // One u32 an agent; a storage buffer holds something, even for no agents.
-        let drawn = Buffer::new(
-            ctx,
-            "agents drawn this frame",
-            4 * agents.max(1) as u64,
-            storage,
-            Location::Device,
-        )?;
-        let blocks = Buffer::new(
-            ctx,
-            "list block starts",
-            16 * agents.div_ceil(slots::LIST_BLOCK_AGENTS as usize).max(1) as u64,
-            storage,
-            Location::Device,
-        )?;
-        let draw_args = Buffer::new(
-            ctx,
-            "level draw arguments",
-            std::mem::size_of::<[GpuDrawArgs; 3]>() as u64,
-            storage
-                | vk::BufferUsageFlags::INDIRECT_BUFFER
-                | vk::BufferUsageFlags::TRANSFER_DST
-                | vk::BufferUsageFlags::TRANSFER_SRC,
-            Location::Device,
-        )?;
-        let args_readback = Buffer::new(
-            ctx,
-            "level draw arguments readback",
-            draw_args.size,
-            vk::BufferUsageFlags::TRANSFER_DST,
-            Location::Host,
-        )?;
+        let lists = CullLists::new(ctx, agents, level_indices[Level::Far as usize].1)?;
         let stages = vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT;
         let bound = [
             (slots::MATRICES, animation.output()),
@@ -308,45 +244,17 @@ impl DrawPass {
             (slots::TINTS, &tints),
             (slots::PALETTE, &palette),
             (slots::WALLS, &wall_buffer),
-            (slots::VISIBLE, &visible),
-            (slots::DRAW_ARGS, &draw_args),
-            (slots::LEVELS, &levels),
-            (slots::DRAWN, &drawn),
-            (slots::BLOCKS, &blocks),
         ];
-        let bound: Vec<_> = bound.into_iter().chain(mesh_bindings).collect();
+        let bound: Vec<_> = bound
+            .into_iter()
+            .chain(lists.bindings())
+            .chain(mesh_bindings)
+            .collect();
         let descriptors =
             StorageSet::new(ctx, "draw", stages | vk::ShaderStageFlags::COMPUTE, &bound)?;
         let pipeline_layout =
             descriptors.pipeline_layout(ctx, "draw", stages, std::mem::size_of::<DrawParams>())?;
-        let cull_layout = descriptors.pipeline_layout(
-            ctx,
-            "cull",
-            vk::ShaderStageFlags::COMPUTE,
-            std::mem::size_of::<CullParams>(),
-        )?;
-        let cull_module = shader::create_module(ctx, "cull.wgsl", shaders::CULL_SPV)?;
-        let cull_pipeline = shader::compute_pipeline(
-            ctx,
-            *cull_module,
-            *cull_layout,
-            slots::CULL_ENTRY,
-            "cull pipeline",
-        )?;
-        let compact_pipeline = shader::compute_pipeline(
-            ctx,
-            *cull_module,
-            *cull_layout,
-            slots::COMPACT_ENTRY,
-            "compact pipeline",
-        )?;
-        let scatter_pipeline = shader::compute_pipeline(
-            ctx,
-            *cull_module,
-            *cull_layout,
-            slots::SCATTER_ENTRY,
-            "scatter pipeline",
-        )?;
+        let cull = CullPass::new(ctx, lists, &descriptors)?;
         let module = shader::create_module(ctx, "draw.wgsl", shaders::DRAW_SPV)?;
         let pipeline = |vertex, fragment, cull, label| {
             shader::graphics_pipeline(
@@ -361,7 +269,7 @@ impl DrawPass {
             )
         };
         let mesh = mesh
-            .map(|data| MeshLook::new(ctx, data, *module, &descriptors, *cull_layout))
+            .map(|data| MeshLook::new(ctx, data, *module, &descriptors, *cull.layout))
             .transpose()?;
         let bone_pipeline = pipeline(
             slots::BONE_VERTEX,
@@ -388,10 +296,7 @@ impl DrawPass {
             "wall pipeline",
         )?;
         Ok(DrawPass {
-            cull_pipeline,
-            compact_pipeline,
-            scatter_pipeline,
-            cull_layout,
+            cull,
             bone_pipeline,
             impostor_pipeline,
             ground_pipeline,
@@ -407,12 +312,6 @@ impl DrawPass {
             radius: bodies.radius(),
             lod: LodSettings::default(),
             show_levels: false,
-            visible,
-            levels,
-            _drawn: drawn,
-            _blocks: blocks,
-            draw_args,
-            args_readback,
             pipeline_layout,
             descriptors,
             timer: Timer::new(ctx, "draw timestamps", FRAMES_IN_FLIGHT)?,
@@ -434,43 +333,12 @@ impl DrawPass {
 
     /// Bodies drawn at the near, middle and far levels in the last frame copied to the host.
     pub fn level_counts(&self) -> [u32; 3] {
-        bodies_drawn(
-            bytemuck::cast_slice(self.args_readback.read()),
-            self.level_indices[2].1,
-        )
+        self.cull.lists.level_counts()
     }
 
-    /// The agents the last frame drew at each drawn level, as the cull pass listed them (in
-    /// agent order), and each agent's level code (render::lod::Level, or lod::NO_LEVEL before any frame), read back.
+    /// What the cull pass listed in the last frame ([`CullLists::read_drawn`]).
     pub fn read_drawn(&self, ctx: &GpuContext) -> Result<([Vec<u32>; 3], Vec<u32>), RenderError> {
-        let host = |label, from: &Buffer| {
-            Buffer::new(
-                ctx,
-                label,
-                from.size,
-                vk::BufferUsageFlags::TRANSFER_DST,
-                Location::Host,
-            )
-        };
-        let (visible, levels, args) = (
-            host("visible agents readback", &self.visible)?,
-            host("agent levels readback", &self.levels)?,
-            host("level draw arguments readback", &self.draw_args)?,
-        );
-        ctx.submit_and_wait(|cmd| {
-            self.visible.record_read_back(ctx, cmd, &visible);
-            self.levels.record_read_back(ctx, cmd, &levels);
-            self.draw_args.record_read_back(ctx, cmd, &args);
-        })?;
-        let lists: &[u32] = bytemuck::cast_slice(visible.read());
-        let drawn_args: &[GpuDrawArgs] = bytemuck::cast_slice(args.read());
-        let slots = self.agent_count as usize;
-        let counts = bodies_drawn(drawn_args, self.level_indices[2].1);
-        let drawn = [0, 1, 2].map(|level| {
-            let count = counts[level] as usize;
-            lists[level * slots..level * slots + count].to_vec()
-        });
-        Ok((drawn, bytemuck::cast_slice(levels.read()).to_vec()))
+        self.cull.lists.read_drawn(ctx)
     }
 
     /// Test mode: the skinned positions of agent `agent`'s mesh vertices, as the vertex shader
@@ -657,65 +525,21 @@ impl DrawPass {
                 first_instance: 0,
             }
         });
-        // The last frame's draws, its copy of the arguments and its cull are done with the
-        // lists and arguments, and the animation's matrices are written, before the reset.
-        barrier::memory(
-            ctx,
-            cmd,
-            Scope::INDIRECT_READ
-                .and(Scope::VERTEX_READ)
-                .and(Scope::TRANSFER_READ)
-                .and(Scope::COMPUTE_WRITE),
-            Scope::TRANSFER_WRITE.and(Scope::COMPUTE_READ_WRITE),
-        );
-        // SAFETY: `cmd` is recording outside rendering; the buffer has TRANSFER_DST usage and
-        // holds the three commands.
-        unsafe {
-            ctx.device.cmd_update_buffer(
-                cmd,
-                *self.draw_args.buffer,
-                0,
-                bytemuck::cast_slice(&args),
-            )
-        };
-        barrier::memory(ctx, cmd, Scope::TRANSFER_WRITE, Scope::COMPUTE_READ_WRITE);
+        // The animation's matrices are written before the reset's barrier, which waits for
+        // compute writes too.
+        self.cull.record_reset(ctx, cmd, &args);
         if let Some(mesh) = &self.mesh {
             let matrices = self.agent_count * self.joint_count;
             shader::Dispatch {
                 pipeline: *mesh.skin_pipeline,
-                layout: *self.cull_layout,
+                layout: *self.cull.layout,
                 set: self.descriptors.set,
                 push: bytemuck::bytes_of(&cull),
             }
             .record(ctx, cmd, matrices.div_ceil(slots::CULL_WORKGROUP_SIZE));
         }
-        shader::Dispatch {
-            pipeline: *self.cull_pipeline,
-            layout: *self.cull_layout,
-            set: self.descriptors.set,
-            push: bytemuck::bytes_of(&cull),
-        }
-        .record(
-            ctx,
-            cmd,
-            self.agent_count.div_ceil(slots::CULL_WORKGROUP_SIZE),
-        );
-        let dispatch = |pipeline: &Owned<vk::Pipeline>, groups| {
-            barrier::memory(ctx, cmd, Scope::COMPUTE_WRITE, Scope::COMPUTE_READ_WRITE);
-            shader::Dispatch {
-                pipeline: **pipeline,
-                layout: *self.cull_layout,
-                set: self.descriptors.set,
-                push: bytemuck::bytes_of(&cull),
-            }
-            .record(ctx, cmd, groups);
-        };
-        dispatch(&self.compact_pipeline, 1);
-        let blocks = self.agent_count.div_ceil(slots::LIST_BLOCK_AGENTS);
-        dispatch(
-            &self.scatter_pipeline,
-            blocks.div_ceil(slots::CULL_WORKGROUP_SIZE),
-        );
+        self.cull
+            .record_lists(ctx, cmd, self.descriptors.set, &cull);
     }
 
     /// Records the draw into `cmd`, which is recording outside rendering; the objects it uses
@@ -860,7 +684,7 @@ impl DrawPass {
                 });
                 d.cmd_draw_indexed_indirect(
                     cmd,
-                    *self.draw_args.buffer,
+                    *self.cull.lists.draw_args.buffer,
                     u64::from(level.code() * stride),
                     1,
                     stride,
@@ -911,12 +735,7 @@ impl DrawPass {
                 &region,
             )
         };
-        self.draw_args.record_copy(
-            ctx,
-            cmd,
-            &self.args_readback,
-            vk::BufferCopy::default().size(self.draw_args.size),
-        );
+        self.cull.lists.record_read_back_args(ctx, cmd);
         barrier::memory(ctx, cmd, Scope::TRANSFER_WRITE, Scope::HOST_READ);
     }
 
