@@ -121,7 +121,10 @@ fn a_walker_follows_up_down_through_its_gait_and_turns_at_its_own_rate() {
         "hold Down 5; hold Up 1.0; wait 1.5; hold Left 1.0; wait 0.5; press Escape",
     );
     assert!(ok, "viewer failed:\n{stdout}\n{stderr}");
-    assert!(stdout.contains("walking on the speed wave"), "{stdout}");
+    assert!(
+        stdout.contains("(on the speed wave, gait idle, walk, run)"),
+        "{stdout}"
+    );
     let speed = number_after(&stdout, "), speed ");
     assert!((speed - 1.0).abs() < 0.02, "speed {speed}:\n{stdout}");
     assert!(stdout.contains("gait walk 1.00"), "{stdout}");
@@ -150,7 +153,10 @@ fn a_scenario_runs_live_and_its_selected_agent_is_steered_among_the_others() {
         "wait 0.5; hold Left 1.0; hold Up 1.0; wait 1.0; press Escape",
     );
     assert!(ok, "viewer failed:\n{stdout}\n{stderr}");
-    assert!(stdout.contains("200 humans in the scenario"), "{stdout}");
+    assert!(
+        stdout.contains("200 humans (scenario crossing, simulated on the CPU)"),
+        "{stdout}"
+    );
     // Its desired speed is what the keys set: its own preferred speed, plus a second of Up.
     let desired = number_after(&stdout, "(desired ");
     assert!(desired > 1.5, "{stdout}");

@@ -6,10 +6,12 @@ use anyhow::{bail, Context, Result};
 
 use super::values;
 use crowd::anim::clip::Clip;
+use crowd::anim::crowd::{Crowd, CrowdConfig};
 use crowd::anim::skeleton::Skeleton;
 use crowd::anim::skinning::SkinnedMesh;
 use crowd::asset;
 use crowd::asset::import::{ImportOptions, UpAxis};
+use crowd::render::crowd_scene::CrowdScene;
 use crowd::render::lod::LodSettings;
 use crowd::render::scene::CameraRig;
 use crowd::sim::scenario::Simulation;
@@ -394,5 +396,76 @@ pub fn check_validation(ctx: &GpuContext) -> Result<()> {
     match ctx.validation_errors() {
         0 => Ok(()),
         n => bail!("{n} Vulkan validation errors (printed above)"),
+    }
+}
+
+/// The options that choose what `crowd render` and `crowd view` draw.
+pub struct SceneChoice<'a> {
+    pub scenario: &'a ScenarioArgs,
+    pub speeds: &'a SpeedArgs,
+    pub clips: &'a ClipArgs,
+    pub look: &'a LookArgs,
+    pub humans: usize,
+    pub seed: u64,
+}
+
+impl SceneChoice<'_> {
+    /// The scene, chosen here once for every command that draws: a scenario with bodies
+    /// (`--scenario`), the speed wave (`--speeds wave`) or agents playing clips, with the clip
+    /// crowd's skinned mesh if it has one to draw. `ctx` sizes a scenario's bodies to the
+    /// device, for a command that steps them there.
+    pub fn scene(&self, ctx: Option<&GpuContext>) -> Result<(CrowdScene, Option<SkinnedMesh>)> {
+        self.speeds
+            .check_gait_used(self.scenario.scenario.is_some())?;
+        Ok(match (&self.scenario.scenario, self.speeds.speeds) {
+            (Some(name), _) => {
+                let sim = scenario_with_bodies(
+                    name,
+                    self.scenario.agents,
+                    self.seed,
+                    self.speeds,
+                    &self.clips.import,
+                    ctx,
+                )?;
+                (CrowdScene::Scenario(Box::new(sim)), None)
+            }
+            (None, Speeds::Clips) => {
+                let (skeleton, clips) = self.clips.load()?;
+                check_drawable(&skeleton)?;
+                let mesh = self.look.mesh(self.clips, &skeleton)?;
+                let config = CrowdConfig::new(self.humans, self.seed);
+                (
+                    CrowdScene::Clips(Crowd::generate(skeleton, clips, &config)?),
+                    mesh,
+                )
+            }
+            (None, Speeds::Wave) => {
+                let walkers = self
+                    .speeds
+                    .walkers(self.humans, self.seed, &self.clips.import)?;
+                (CrowdScene::Walking(walkers), None)
+            }
+        })
+    }
+
+    /// What the scene is, for the line that starts a command; a scenario's says where it is
+    /// `stepped_on`.
+    pub fn describe(&self, scene: &CrowdScene, stepped_on: &str) -> String {
+        match scene {
+            CrowdScene::Clips(_) => self.clips.names().join(", "),
+            CrowdScene::Walking(walkers) => {
+                let names: Vec<&str> = walkers
+                    .gait()
+                    .clips()
+                    .iter()
+                    .map(|c| walkers.clips()[c.clip].name())
+                    .collect();
+                format!("on the speed wave, gait {}", names.join(", "))
+            }
+            CrowdScene::Scenario(_) => format!(
+                "scenario {}, simulated on {stepped_on}",
+                self.scenario.scenario.as_deref().unwrap_or_default()
+            ),
+        }
     }
 }

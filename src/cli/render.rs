@@ -6,14 +6,13 @@ use anyhow::{bail, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use super::args::{
-    check_crowd_fits, check_drawable, check_validation, parse_size, scenario_with_bodies,
-    CameraArgs, ClipArgs, GpuArgs, LodArgs, LookArgs, ScenarioArgs, SpeedArgs, Speeds,
+    check_crowd_fits, check_validation, parse_size, CameraArgs, ClipArgs, GpuArgs, LodArgs,
+    LookArgs, ScenarioArgs, SceneChoice, SpeedArgs,
 };
 use super::values;
-use crowd::anim::crowd::{Crowd, CrowdConfig};
-use crowd::anim::skeleton::Skeleton;
+use crowd::anim::crowd::Crowd;
 use crowd::asset::output::{EncodeTimes, FrameWriter};
-use crowd::render::lod::BodyBoxes;
+use crowd::render::crowd_scene::CrowdScene;
 use crowd::render::scene::{Camera, CameraRig, Followed};
 use crowd::render::simulation::SimulatedCrowd;
 use crowd::render::RenderError;
@@ -90,37 +89,17 @@ pub fn run(job: &RenderArgs) -> Result<()> {
     if let Some(gif) = &gif {
         crowd::asset::output::check_output_path(gif)?;
     }
-    job.speeds
-        .check_gait_used(job.scenario.scenario.is_some())?;
     let ctx = GpuContext::new(&job.gpu.options())?;
-    let scene = match (&job.scenario.scenario, job.speeds.speeds) {
-        (Some(name), _) => Scene::Scenario(Box::new(scenario_with_bodies(
-            name,
-            job.scenario.agents,
-            job.seed,
-            &job.speeds,
-            &job.clips.import,
-            Some(&ctx),
-        )?)),
-        (None, speeds) => match speeds {
-            Speeds::Clips => {
-                let (skeleton, clips) = job.clips.load()?;
-                check_drawable(&skeleton)?;
-                let config = CrowdConfig::new(job.humans, job.seed);
-                Scene::Clips(Crowd::generate(skeleton, clips, &config)?)
-            }
-            Speeds::Wave => Scene::Walking(job.speeds.walkers(
-                job.humans,
-                job.seed,
-                &job.clips.import,
-            )?),
-        },
+    let choice = SceneChoice {
+        scenario: &job.scenario,
+        speeds: &job.speeds,
+        clips: &job.clips,
+        look: &job.look,
+        humans: job.humans,
+        seed: job.seed,
     };
-    let mesh = match &scene {
-        Scene::Clips(crowd) => job.look.mesh(&job.clips, crowd.skeleton())?,
-        _ => None,
-    };
-    let humans = scene.humans(job);
+    let (scene, mesh) = choice.scene(Some(&ctx))?;
+    let humans = scene.agents();
     check_crowd_fits(&ctx, humans, scene.skeleton().len())?;
     crowd::render::targets::check_image_size(&ctx, job.size.0, job.size.1)?;
     crowd::asset::output::create_dir(&job.out)?;
@@ -128,7 +107,7 @@ pub fn run(job: &RenderArgs) -> Result<()> {
     eprintln!(
         "rendering {} humans ({}) on {}: {} frames at {} fps, {}x{}",
         humans,
-        scene.describe(job),
+        choice.describe(&scene, "the GPU"),
         ctx.device_name(),
         job.frames,
         job.fps,
@@ -140,10 +119,7 @@ pub fn run(job: &RenderArgs) -> Result<()> {
         None => scene.bodies(),
     };
     let ground_size = scene.ground_size();
-    let walls = match &scene {
-        Scene::Scenario(sim) => crowd::render::scene::wall_boxes(sim.obstacle_polygons()),
-        _ => Vec::new(),
-    };
+    let walls = scene.walls();
     let mut passes = Passes::new(&ctx, scene)?;
     let mut draw = DrawPass::new(
         &ctx,
@@ -232,65 +208,6 @@ struct RenderStats {
     levels: [u32; 3],
 }
 
-/// What is drawn: agents playing clips, or a walking crowd.
-enum Scene {
-    Clips(Crowd),
-    Walking(Walkers),
-    Scenario(Box<Simulation>),
-}
-
-impl Scene {
-    fn skeleton(&self) -> &Skeleton {
-        match self {
-            Scene::Clips(crowd) => crowd.skeleton(),
-            Scene::Walking(walkers) => walkers.skeleton(),
-            Scene::Scenario(sim) => sim.bodies().expect("with bodies").skeleton(),
-        }
-    }
-
-    fn bodies(&self) -> BodyBoxes {
-        match self {
-            Scene::Clips(crowd) => BodyBoxes::of_crowd(crowd),
-            Scene::Walking(walkers) => BodyBoxes::of_walkers(walkers),
-            Scene::Scenario(sim) => BodyBoxes::of_walkers(sim.bodies().expect("with bodies")),
-        }
-    }
-
-    fn ground_size(&self) -> f32 {
-        match self {
-            Scene::Clips(crowd) => crowd.ground_size(),
-            Scene::Walking(walkers) => walkers.ground_size(),
-            Scene::Scenario(sim) => sim.bodies().expect("with bodies").ground_size(),
-        }
-    }
-
-    fn humans(&self, job: &RenderArgs) -> usize {
-        match self {
-            Scene::Scenario(sim) => sim.len(),
-            _ => job.humans,
-        }
-    }
-
-    fn describe(&self, job: &RenderArgs) -> String {
-        match self {
-            Scene::Clips(_) => job.clips.names().join(", "),
-            Scene::Walking(walkers) => {
-                let names: Vec<&str> = walkers
-                    .gait()
-                    .clips()
-                    .iter()
-                    .map(|c| walkers.clips()[c.clip].name())
-                    .collect();
-                format!("on the speed wave, gait {}", names.join(", "))
-            }
-            Scene::Scenario(_) => format!(
-                "scenario {}, simulated on the GPU",
-                job.scenario.scenario.as_deref().unwrap_or_default()
-            ),
-        }
-    }
-}
-
 /// The scene with the compute pass that animates it.
 enum Passes {
     Clips(Crowd, Box<AnimatePass>),
@@ -300,17 +217,17 @@ enum Passes {
 }
 
 impl Passes {
-    fn new(ctx: &GpuContext, scene: Scene) -> Result<Passes, RenderError> {
+    fn new(ctx: &GpuContext, scene: CrowdScene) -> Result<Passes, RenderError> {
         Ok(match scene {
-            Scene::Clips(crowd) => {
+            CrowdScene::Clips(crowd) => {
                 let pass = Box::new(AnimatePass::new(ctx, &crowd, false)?);
                 Passes::Clips(crowd, pass)
             }
-            Scene::Walking(walkers) => {
+            CrowdScene::Walking(walkers) => {
                 let pass = Box::new(MotionPass::new(ctx, &walkers, false)?);
                 Passes::Walking(walkers, pass)
             }
-            Scene::Scenario(sim) => {
+            CrowdScene::Scenario(sim) => {
                 let pass = Box::new(SimulatedCrowd::new(ctx, &sim)?);
                 Passes::Scenario(sim, pass)
             }

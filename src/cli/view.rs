@@ -5,12 +5,9 @@ use std::path::PathBuf;
 use anyhow::{bail, Result};
 
 use super::args::{
-    check_drawable, parse_size, scenario_with_bodies, ClipArgs, GpuArgs, LodArgs, LookArgs,
-    ScenarioArgs, SpeedArgs, Speeds,
+    parse_size, ClipArgs, GpuArgs, LodArgs, LookArgs, ScenarioArgs, SceneChoice, SpeedArgs,
 };
 use super::values;
-use crowd::anim::crowd::{Crowd, CrowdConfig};
-use crowd::viewer::ViewScene;
 
 /// Watch the crowd live in a window and steer the selected agent.
 #[derive(clap::Args)]
@@ -54,33 +51,20 @@ pub fn run(args: &ViewArgs) -> Result<()> {
         .map(crowd::viewer::parse_script)
         .transpose()
         .map_err(|e| anyhow::anyhow!("--script: {e}"))?;
-    let mut mesh = None;
-    args.speeds
-        .check_gait_used(args.scenario.scenario.is_some())?;
-    let scene = match (&args.scenario.scenario, args.speeds.speeds) {
-        (Some(name), _) => ViewScene::Scenario(Box::new(scenario_with_bodies(
-            name,
-            args.scenario.agents,
-            args.seed,
-            &args.speeds,
-            &args.clips.import,
-            None,
-        )?)),
-        (None, Speeds::Clips) => {
-            let (skeleton, clips) = args.clips.load()?;
-            check_drawable(&skeleton)?;
-            mesh = args.look.mesh(&args.clips, &skeleton)?;
-            let config = CrowdConfig::new(args.humans, args.seed);
-            ViewScene::Clips(Crowd::generate(skeleton, clips, &config)?)
-        }
-        (None, Speeds::Wave) => ViewScene::Walking(args.speeds.walkers(
-            args.humans,
-            args.seed,
-            &args.clips.import,
-        )?),
+    let choice = SceneChoice {
+        scenario: &args.scenario,
+        speeds: &args.speeds,
+        clips: &args.clips,
+        look: &args.look,
+        humans: args.humans,
+        seed: args.seed,
     };
+    let (scene, mesh) = choice.scene(None)?;
+    // The viewer steps a scenario on the CPU and uploads its bodies each frame.
+    let about = choice.describe(&scene, "the CPU");
     let report = crowd::viewer::run(crowd::viewer::ViewOptions {
         scene,
+        about,
         gpu: args.gpu.options(),
         size: args.size,
         script,

@@ -4,6 +4,7 @@
 //! the scene they draw.
 
 pub mod animate;
+pub mod crowd_scene;
 pub mod cull;
 pub mod draw;
 pub mod error;

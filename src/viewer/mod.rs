@@ -19,8 +19,6 @@ use winit::event_loop::{ControlFlow, EventLoop};
 
 pub use input::{parse_script, ScriptStep, CONTROLS, MAX_SCRIPT_SECONDS, MAX_WINDOW_SIDE};
 
-use crate::anim::crowd::Crowd;
-use crate::sim::walkers::Walkers;
 use crate::vk::{GpuError, GpuOptions};
 use app::App;
 
@@ -40,18 +38,12 @@ pub enum ViewerError {
 
 type Result<T, E = ViewerError> = std::result::Result<T, E>;
 
-/// What the viewer shows.
-pub enum ViewScene {
-    /// Agents playing clips, as in the paper.
-    Clips(Crowd),
-    /// A walking crowd on a gait.
-    Walking(Walkers),
-    /// A scenario whose agents have bodies (`Simulation::with_bodies`).
-    Scenario(Box<crate::sim::scenario::Simulation>),
-}
-
 pub struct ViewOptions {
-    pub scene: ViewScene,
+    /// What is shown: a scenario's agents are stepped on the CPU here, each frame's bodies
+    /// uploaded.
+    pub scene: crate::render::crowd_scene::CrowdScene,
+    /// What the scene is, for the line the viewer starts with.
+    pub about: String,
     pub gpu: GpuOptions,
     pub size: (u32, u32),
     pub script: Option<Vec<ScriptStep>>,

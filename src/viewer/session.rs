@@ -12,9 +12,9 @@ use super::camera::OrbitCamera;
 use super::input::{Script, ScriptAction, CONTROLS, SCRIPT_STEP};
 use super::presenter::{Presented, Presenter};
 use super::steering::{clip_key, HeldKeys};
-use super::{Result, ViewOptions, ViewReport, ViewScene, ViewerError, WalkReport};
+use super::{Result, ViewOptions, ViewReport, ViewerError, WalkReport};
 use crate::anim::crowd::Crowd;
-use crate::anim::skinning::SkinnedMesh;
+use crate::render::crowd_scene::CrowdScene;
 use crate::render::layout::GpuMotionState;
 use crate::render::lod::{BodyBoxes, LodSettings};
 use crate::render::scene::{agent_tint, Camera, CameraRig, Followed};
@@ -92,7 +92,10 @@ pub struct Session {
     draw: Option<DrawPass>,
     lod: LodSettings,
     show_levels: bool,
-    mesh: Option<SkinnedMesh>,
+    bodies: BodyBoxes,
+    about: String,
+    ground_size: f32,
+    walls: Vec<crate::render::scene::WallBox>,
     animated: Animated,
     presenter: Presenter,
     ctx: GpuContext,
@@ -124,19 +127,25 @@ impl Session {
             .map_err(|e| ViewerError::Window(format!("no window handle: {e}")))?
             .as_raw();
         let (ctx, surface) = GpuContext::with_window(&options.gpu, display, handle)?;
+        // What is drawn does not change while the crowd moves: the bodies, ground and walls.
+        let bodies = match options.mesh {
+            Some(mesh) => options.scene.bodies().with_mesh(mesh),
+            None => options.scene.bodies(),
+        };
+        let (ground_size, walls) = (options.scene.ground_size(), options.scene.walls());
         let animated = match options.scene {
-            ViewScene::Clips(crowd) => {
+            CrowdScene::Clips(crowd) => {
                 let pass = Box::new(AnimatePass::new(&ctx, &crowd, false)?);
                 Animated::Clips(crowd, pass)
             }
-            ViewScene::Walking(walkers) => {
+            CrowdScene::Walking(walkers) => {
                 let pass = MotionPass::new(&ctx, &walkers, false)?;
                 Animated::Walking(Box::new(Walking::new(
                     MovedBy::Wave(Box::new(walkers)),
                     pass,
                 )))
             }
-            ViewScene::Scenario(sim) => {
+            CrowdScene::Scenario(sim) => {
                 let pass = MotionPass::posing(&ctx, sim.bodies().expect("a scenario with bodies"))?;
                 Animated::Walking(Box::new(Walking::new(MovedBy::Scenario(sim), pass)))
             }
@@ -152,7 +161,10 @@ impl Session {
             draw: None,
             lod: options.lod,
             show_levels: options.show_levels,
-            mesh: options.mesh,
+            bodies,
+            ground_size,
+            walls,
+            about: options.about,
             animated,
             presenter,
             ctx,
@@ -179,15 +191,9 @@ impl Session {
 
     pub fn describe(&self) -> String {
         format!(
-            "crowd view: {} humans{} on {}; press H for the controls",
+            "crowd view: {} humans ({}) on {}; press H for the controls",
             self.animated.len(),
-            match &self.animated {
-                Animated::Clips(..) => "",
-                Animated::Walking(w) if matches!(w.moved_by, MovedBy::Scenario(_)) => {
-                    " in the scenario"
-                }
-                Animated::Walking(_) => " walking on the speed wave",
-            },
+            self.about,
             self.ctx.device_name()
         )
     }
@@ -235,33 +241,12 @@ impl Session {
 
     /// The draw pass for the crowd, its levels of detail set.
     fn new_draw_pass(&self, extent: ash::vk::Extent2D) -> Result<DrawPass> {
-        let (bodies, ground_size) = match &self.animated {
-            Animated::Clips(crowd, _) => {
-                let bodies = BodyBoxes::of_crowd(crowd);
-                let bodies = match &self.mesh {
-                    Some(mesh) => bodies.with_mesh(mesh.clone()),
-                    None => bodies,
-                };
-                (bodies, crowd.ground_size())
-            }
-            Animated::Walking(w) => (
-                BodyBoxes::of_walkers(w.walkers()),
-                w.walkers().ground_size(),
-            ),
-        };
-        let walls = match &self.animated {
-            Animated::Walking(w) => match &w.moved_by {
-                MovedBy::Scenario(sim) => crate::render::scene::wall_boxes(sim.obstacle_polygons()),
-                MovedBy::Wave(_) => Vec::new(),
-            },
-            Animated::Clips(..) => Vec::new(),
-        };
         let mut draw = DrawPass::new(
             &self.ctx,
-            &bodies,
+            &self.bodies,
             self.animated.len(),
-            ground_size,
-            &walls,
+            self.ground_size,
+            &self.walls,
             self.animated.animation(),
             extent.width,
             extent.height,
