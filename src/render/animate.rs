@@ -285,6 +285,36 @@ pub fn check_crowd_fits(
     Ok(bytes)
 }
 
+/// The world-matrix output of a crowd of `agents` (of `joints` each) that fits the device,
+/// which the draw pass reads, and with `readback` a host buffer to copy it to.
+pub fn world_matrix_buffers(
+    ctx: &GpuContext,
+    agents: usize,
+    joints: usize,
+    readback: bool,
+) -> Result<(Buffer, Option<Buffer>), RenderError> {
+    let bytes = check_crowd_fits(ctx, agents, joints)?;
+    let output = Buffer::new(
+        ctx,
+        "world matrices",
+        bytes,
+        vk::BufferUsageFlags::STORAGE_BUFFER | vk::BufferUsageFlags::TRANSFER_SRC,
+        Location::Device,
+    )?;
+    let readback = readback
+        .then(|| {
+            Buffer::new(
+                ctx,
+                "world matrices readback",
+                bytes,
+                vk::BufferUsageFlags::TRANSFER_DST,
+                Location::Host,
+            )
+        })
+        .transpose()?;
+    Ok((output, readback))
+}
+
 impl AnimatePass {
     /// Uploads the crowd's clips and agents once and builds the pipeline. With `readback`, a
     /// host buffer is kept for copying the output back after a dispatch.
@@ -327,7 +357,7 @@ impl AnimatePass {
                 limit,
             });
         }
-        let output_bytes = check_crowd_fits(ctx, crowd.agents().len(), joints)?;
+        let (output, readback) = world_matrix_buffers(ctx, crowd.agents().len(), joints, readback)?;
         let data = CrowdData::pack(crowd);
         let storage = vk::BufferUsageFlags::STORAGE_BUFFER;
         let clip_data = upload_clips(ctx, &data.clips)?;
@@ -338,24 +368,6 @@ impl AnimatePass {
             storage,
             &GpuInterval::pack(crowd.clips()),
         )?;
-        let output = Buffer::new(
-            ctx,
-            "world matrices",
-            output_bytes,
-            storage | vk::BufferUsageFlags::TRANSFER_SRC,
-            Location::Device,
-        )?;
-        let readback = readback
-            .then(|| {
-                Buffer::new(
-                    ctx,
-                    "world matrices readback",
-                    output_bytes,
-                    vk::BufferUsageFlags::TRANSFER_DST,
-                    Location::Host,
-                )
-            })
-            .transpose()?;
 
         let [parents, clips, key_times, poses, modes] = &clip_data;
         let bound = [

@@ -115,7 +115,8 @@ impl MotionPass {
     ) -> Result<MotionPass, RenderError> {
         let skeleton = walkers.skeleton();
         let joints = skeleton.len();
-        let output_bytes = super::animate::check_crowd_fits(ctx, walkers.len(), joints)?;
+        let (output, output_readback) =
+            super::animate::world_matrix_buffers(ctx, walkers.len(), joints, readback)?;
         let gait = walkers.gait();
         let gait_clips: Vec<GpuGaitClip> = gait
             .clips()
@@ -162,24 +163,6 @@ impl MotionPass {
             vk::BufferUsageFlags::TRANSFER_DST,
             Location::Host,
         )?;
-        let output = Buffer::new(
-            ctx,
-            "world matrices",
-            output_bytes,
-            storage | vk::BufferUsageFlags::TRANSFER_SRC,
-            Location::Device,
-        )?;
-        let output_readback = readback
-            .then(|| {
-                Buffer::new(
-                    ctx,
-                    "world matrices readback",
-                    output_bytes,
-                    vk::BufferUsageFlags::TRANSFER_DST,
-                    Location::Host,
-                )
-            })
-            .transpose()?;
         let clip_data = upload_clips(ctx, &ClipData::pack(skeleton, walkers.clips()))?;
         let desired = Buffer::with_data(ctx, "desired velocities", storage, &desired)?;
         let gait_buffer = Buffer::with_data(ctx, "gait clips", storage, &gait_clips)?;
