@@ -399,11 +399,21 @@ pub fn check_validation(ctx: &GpuContext) -> Result<()> {
     }
 }
 
+/// What `crowd render` and `crowd view` draw: agents playing clips, the speed wave or a
+/// scenario.
+#[derive(clap::Args)]
+pub struct SceneArgs {
+    #[command(flatten)]
+    pub clips: ClipArgs,
+    #[command(flatten)]
+    pub speeds: SpeedArgs,
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
+}
+
 /// The options that choose what `crowd render` and `crowd view` draw.
 pub struct SceneChoice<'a> {
-    pub scenario: &'a ScenarioArgs,
-    pub speeds: &'a SpeedArgs,
-    pub clips: &'a ClipArgs,
+    pub scene: &'a SceneArgs,
     pub look: &'a LookArgs,
     pub humans: usize,
     pub seed: u64,
@@ -415,44 +425,49 @@ impl SceneChoice<'_> {
     /// crowd's skinned mesh if it has one to draw. `ctx` sizes a scenario's bodies to the
     /// device, for a command that steps them there.
     pub fn scene(&self, ctx: Option<&GpuContext>) -> Result<(CrowdScene, Option<SkinnedMesh>)> {
-        self.speeds
-            .check_gait_used(self.scenario.scenario.is_some())?;
-        Ok(match (&self.scenario.scenario, self.speeds.speeds) {
-            (Some(name), _) => {
-                let sim = scenario_with_bodies(
-                    name,
-                    self.scenario.agents,
-                    self.seed,
-                    self.speeds,
-                    &self.clips.import,
-                    ctx,
-                )?;
-                (CrowdScene::Scenario(Box::new(sim)), None)
-            }
-            (None, Speeds::Clips) => {
-                let (skeleton, clips) = self.clips.load()?;
-                check_drawable(&skeleton)?;
-                let mesh = self.look.mesh(self.clips, &skeleton)?;
-                let config = CrowdConfig::new(self.humans, self.seed);
-                (
-                    CrowdScene::Clips(Crowd::generate(skeleton, clips, &config)?),
-                    mesh,
-                )
-            }
-            (None, Speeds::Wave) => {
-                let walkers = self
-                    .speeds
-                    .walkers(self.humans, self.seed, &self.clips.import)?;
-                (CrowdScene::Walking(walkers), None)
-            }
-        })
+        self.scene
+            .speeds
+            .check_gait_used(self.scene.scenario.scenario.is_some())?;
+        Ok(
+            match (&self.scene.scenario.scenario, self.scene.speeds.speeds) {
+                (Some(name), _) => {
+                    let sim = scenario_with_bodies(
+                        name,
+                        self.scene.scenario.agents,
+                        self.seed,
+                        &self.scene.speeds,
+                        &self.scene.clips.import,
+                        ctx,
+                    )?;
+                    (CrowdScene::Scenario(Box::new(sim)), None)
+                }
+                (None, Speeds::Clips) => {
+                    let (skeleton, clips) = self.scene.clips.load()?;
+                    check_drawable(&skeleton)?;
+                    let mesh = self.look.mesh(&self.scene.clips, &skeleton)?;
+                    let config = CrowdConfig::new(self.humans, self.seed);
+                    (
+                        CrowdScene::Clips(Crowd::generate(skeleton, clips, &config)?),
+                        mesh,
+                    )
+                }
+                (None, Speeds::Wave) => {
+                    let walkers = self.scene.speeds.walkers(
+                        self.humans,
+                        self.seed,
+                        &self.scene.clips.import,
+                    )?;
+                    (CrowdScene::Walking(walkers), None)
+                }
+            },
+        )
     }
 
     /// What the scene is, for the line that starts a command; a scenario's says where it is
     /// `stepped_on`.
     pub fn describe(&self, scene: &CrowdScene, stepped_on: &str) -> String {
         match scene {
-            CrowdScene::Clips(_) => self.clips.names().join(", "),
+            CrowdScene::Clips(_) => self.scene.clips.names().join(", "),
             CrowdScene::Walking(walkers) => {
                 let names: Vec<&str> = walkers
                     .gait()
@@ -464,7 +479,7 @@ impl SceneChoice<'_> {
             }
             CrowdScene::Scenario(_) => format!(
                 "scenario {}, simulated on {stepped_on}",
-                self.scenario.scenario.as_deref().unwrap_or_default()
+                self.scene.scenario.scenario.as_deref().unwrap_or_default()
             ),
         }
     }

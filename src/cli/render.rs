@@ -6,8 +6,8 @@ use anyhow::{bail, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use super::args::{
-    check_crowd_fits, check_validation, parse_size, CameraArgs, ClipArgs, GpuArgs, LodArgs,
-    LookArgs, ScenarioArgs, SceneChoice, SpeedArgs,
+    check_crowd_fits, check_validation, parse_size, CameraArgs, GpuArgs, LodArgs, LookArgs,
+    SceneArgs, SceneChoice,
 };
 use super::values;
 use crowd::anim::crowd::Crowd;
@@ -33,11 +33,7 @@ pub struct RenderArgs {
     #[arg(long, default_value_t = 1000, allow_hyphen_values = true, value_parser = values::humans)]
     pub humans: usize,
     #[command(flatten)]
-    pub clips: ClipArgs,
-    #[command(flatten)]
-    pub speeds: SpeedArgs,
-    #[command(flatten)]
-    pub scenario: ScenarioArgs,
+    pub scene: SceneArgs,
     /// Number of frames.
     #[arg(long, default_value_t = 90, allow_hyphen_values = true, value_parser = values::whole::<u32>(1, 100_000, "frames"))]
     pub frames: u32,
@@ -91,9 +87,7 @@ pub fn run(job: &RenderArgs) -> Result<()> {
     }
     let ctx = GpuContext::new(&job.gpu.options())?;
     let choice = SceneChoice {
-        scenario: &job.scenario,
-        speeds: &job.speeds,
-        clips: &job.clips,
+        scene: &job.scene,
         look: &job.look,
         humans: job.humans,
         seed: job.seed,

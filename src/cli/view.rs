@@ -4,9 +4,7 @@ use std::path::PathBuf;
 
 use anyhow::{bail, Result};
 
-use super::args::{
-    parse_size, ClipArgs, GpuArgs, LodArgs, LookArgs, ScenarioArgs, SceneChoice, SpeedArgs,
-};
+use super::args::{parse_size, GpuArgs, LodArgs, LookArgs, SceneArgs, SceneChoice};
 use super::values;
 
 /// Watch the crowd live in a window and steer the selected agent.
@@ -17,11 +15,7 @@ pub struct ViewArgs {
     #[arg(long, default_value_t = 200, allow_hyphen_values = true, value_parser = values::humans)]
     pub humans: usize,
     #[command(flatten)]
-    pub clips: ClipArgs,
-    #[command(flatten)]
-    pub speeds: SpeedArgs,
-    #[command(flatten)]
-    pub scenario: ScenarioArgs,
+    pub scene: SceneArgs,
     /// Seed for the crowd's random parameters.
     #[arg(long, default_value_t = 1, allow_hyphen_values = true, value_parser = values::seed)]
     pub seed: u64,
@@ -52,9 +46,7 @@ pub fn run(args: &ViewArgs) -> Result<()> {
         .transpose()
         .map_err(|e| anyhow::anyhow!("--script: {e}"))?;
     let choice = SceneChoice {
-        scenario: &args.scenario,
-        speeds: &args.speeds,
-        clips: &args.clips,
+        scene: &args.scene,
         look: &args.look,
         humans: args.humans,
         seed: args.seed,
