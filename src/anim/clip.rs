@@ -29,7 +29,7 @@ pub struct Clip {
 
 /// The most joint poses (keys times joints) a clip may hold: 16M poses are 640 MB, far beyond
 /// any real clip, and a bound on what a small file can make crowd allocate.
-pub const MAX_POSES: usize = 1 << 24;
+const MAX_POSES: usize = 1 << 24;
 /// Key times beyond this many seconds (11 days) are refused: f32 time loses its milliseconds
 /// there.
 pub const MAX_TIME: f32 = 1e6;

@@ -12,9 +12,9 @@ use crate::anim::transform::Transform;
 /// f32 arithmetic overflows or loses the millimetres.
 pub const MAX_REACH: f32 = 1e5;
 /// The longest joint name, in characters.
-pub const MAX_NAME: usize = 256;
+const MAX_NAME: usize = 256;
 /// The largest scale a joint may accumulate from the root down.
-pub const MAX_SCALE: f32 = 1e4;
+const MAX_SCALE: f32 = 1e4;
 
 /// The cuboid drawn for a joint, in the joint's own space: a box of `size` turned by
 /// `rotation` and centred on `center`.

@@ -13,7 +13,7 @@ use crate::error::{quoted, short, Error, Result, TextIndex, TextPos};
 pub const MAX_DEPTH: usize = 64;
 /// More elements than this are refused: a clip of 100,000 keys holds about 2 million, and the
 /// tree of this many stays under a gigabyte.
-pub const MAX_ELEMENTS: usize = 4_000_000;
+const MAX_ELEMENTS: usize = 4_000_000;
 
 #[derive(Debug)]
 pub struct Attr {

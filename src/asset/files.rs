@@ -32,7 +32,7 @@ pub fn read_text(path: &Path) -> Result<String> {
 }
 
 /// Up to `limit` bytes of a regular file; a longer file is an error, not a truncated read.
-pub fn read_at_most(path: &Path, limit: u64) -> Result<Vec<u8>> {
+fn read_at_most(path: &Path, limit: u64) -> Result<Vec<u8>> {
     let (file, len) = open_regular(path)?;
     if len > limit {
         return Err(too_big(path, len, limit));

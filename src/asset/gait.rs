@@ -25,11 +25,11 @@ use crate::error::{short, Error, Result};
 
 /// Default rates: a walk slows to 30% before it blends into standing (slower, a foot that
 /// swings with part of its weight scrapes the ground), a run speeds up by 30%.
-pub const DEFAULT_MIN_RATE: f32 = 0.3;
-pub const DEFAULT_MAX_RATE: f32 = 1.3;
+const DEFAULT_MIN_RATE: f32 = 0.3;
+const DEFAULT_MAX_RATE: f32 = 1.3;
 
 /// The most clips a gait may have: a handful cover every speed, and each costs a load.
-pub const MAX_CLIPS: usize = 16;
+const MAX_CLIPS: usize = 16;
 
 /// A gait and the clips it plays, of one skeleton.
 pub struct GaitSet {

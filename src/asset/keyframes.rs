@@ -15,10 +15,10 @@ use crate::error::{quoted, short, Error, Result};
 /// An Euler order: the axes in the order their rotations are composed, `q = q1 * q2 * q3`
 /// (intrinsic rotations: about the first axis, then the turned second, then the turned third).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct EulerOrder([usize; 3]);
+struct EulerOrder([usize; 3]);
 
 impl EulerOrder {
-    pub const XYZ: EulerOrder = EulerOrder([0, 1, 2]);
+    const XYZ: EulerOrder = EulerOrder([0, 1, 2]);
 
     pub fn parse(s: &str) -> Option<EulerOrder> {
         let axes: Vec<usize> = s

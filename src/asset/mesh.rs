@@ -17,12 +17,12 @@ use crate::anim::skinning::{SkinnedMesh, Texture};
 use crate::error::{Error, Result};
 
 /// How far a vertex's weights may sum from 1 before they are renormalised with a note.
-pub const WEIGHT_SUM_TOLERANCE: f32 = 1e-3;
+const WEIGHT_SUM_TOLERANCE: f32 = 1e-3;
 /// How far from the origin a vertex may lie, in file units.
 pub const MAX_COORDINATE: f32 = 1e6;
 /// The most bytes a texture may decode to (RGBA8): 8192 x 8192 texels. Larger images are
 /// refused from their headers, before anything is decoded.
-pub const MAX_TEXTURE_BYTES: u64 = 256 << 20;
+const MAX_TEXTURE_BYTES: u64 = 256 << 20;
 
 const POSITIONS: Expect = Expect::floats(Type::Vec3);
 const UVS: Expect = Expect {

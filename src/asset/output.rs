@@ -163,7 +163,7 @@ pub fn write_png_rgb(path: &Path, width: u32, height: u32, rgb: &[u8]) -> Result
 
 /// An animated GIF that loops forever, one frame at a time; it appears under its name when
 /// [`GifWriter::finish`] writes its trailer.
-pub struct GifWriter {
+struct GifWriter {
     encoder: gif::Encoder<OutputFile>,
     width: u16,
     height: u16,
@@ -191,7 +191,7 @@ impl GifWriter {
     }
 
     /// Adds a frame of RGBA8 pixels, quantised to a 256-colour palette of its own.
-    pub fn add_frame(&mut self, rgba: &[u8]) -> Result<()> {
+    fn add_frame(&mut self, rgba: &[u8]) -> Result<()> {
         let mut pixels = rgba.to_vec();
         let mut frame = gif::Frame::from_rgba_speed(self.width, self.height, &mut pixels, 20);
         frame.delay = self.delay;
@@ -305,7 +305,7 @@ pub fn create_dir(dir: &Path) -> Result<()> {
 }
 
 /// The name of frame `index` of a render: `frame_0000.png`, `frame_0001.png`, ...
-pub fn frame_name(index: u32) -> String {
+fn frame_name(index: u32) -> String {
     format!("frame_{index:04}.png")
 }
 

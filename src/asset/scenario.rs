@@ -33,9 +33,9 @@ use crate::sim::scenario::{
 /// The most agents a scenario file may ask for.
 pub const MAX_AGENTS: usize = 4_000_000;
 /// The most obstacle points.
-pub const MAX_POINTS: usize = 100_000;
+const MAX_POINTS: usize = 100_000;
 /// The shortest time step, seconds: a tenth of the finest step a crowd is simulated at.
-pub const MIN_DT: f32 = 1e-3;
+const MIN_DT: f32 = 1e-3;
 
 /// Refuses a run of `seconds` at steps of `dt` that would take more than [`MAX_STEPS`] steps.
 pub fn check_steps(seconds: f32, dt: f32) -> std::result::Result<(), String> {
@@ -291,7 +291,7 @@ pub fn parse(text: &str, path: &Path) -> Result<ScenarioFile> {
 }
 
 /// The most measures a scenario may have.
-pub const MAX_MEASURES: usize = 64;
+const MAX_MEASURES: usize = 64;
 
 /// `<measure area="x z, x z, x z, ..."/>` (a polygon, anticlockwise) or `<measure line="x z,
 /// x z"/>`, with an optional `name`.

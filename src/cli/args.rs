@@ -175,13 +175,13 @@ pub struct SpeedArgs {
 
 impl SpeedArgs {
     /// Whether `--gait` names another gait than the shipped one.
-    pub fn gait_given(&self) -> bool {
+    fn gait_given(&self) -> bool {
         self.gait != std::path::Path::new(asset::SHIPPED_GAIT)
     }
 
     /// Refuses a `--gait` that nothing would walk on: a crowd playing its clips (`--speeds
     /// clips`, no scenario) has no gait.
-    pub fn check_gait_used(&self, scenario: bool) -> Result<()> {
+    fn check_gait_used(&self, scenario: bool) -> Result<()> {
         if self.gait_given() && !scenario && self.speeds == Speeds::Clips {
             bail!(
                 "--gait is the gait of a walking crowd (--speeds wave) and of a scenario's bodies (--scenario); a crowd on --speeds clips plays its --clips: add one of those, or drop --gait"
@@ -221,7 +221,7 @@ pub struct ScenarioArgs {
 /// The scenario `name` (shipped, or a file), scaled to `agents`, its agents with bodies on
 /// its gait (or `--gait`, when given); with `ctx`, checked against that device's limits
 /// before any agent is placed.
-pub fn scenario_with_bodies(
+fn scenario_with_bodies(
     name: &str,
     agents: Option<usize>,
     seed: u64,
@@ -264,7 +264,7 @@ pub fn note_body_steps(path: &std::path::Path, scenario_dt: f32, body_dt: f32) {
 }
 
 /// The time step of a walking crowd, seconds.
-pub const WALK_STEP: f32 = 1.0 / 60.0;
+const WALK_STEP: f32 = 1.0 / 60.0;
 
 pub const MAX_IMAGE_SIDE: u32 = 16384;
 
@@ -381,7 +381,7 @@ pub fn check_crowd_fits(ctx: &GpuContext, humans: usize, joints: usize) -> Resul
 }
 
 /// A crowd drawn as bone boxes needs a skeleton that has some.
-pub fn check_drawable(skeleton: &Skeleton) -> Result<()> {
+fn check_drawable(skeleton: &Skeleton) -> Result<()> {
     if skeleton.joints().iter().all(|j| j.bone.is_none()) {
         bail!(
             "skeleton '{}' has no bone boxes, so there is nothing to draw: give its joints <bone> elements (or, for imported files, a joint with a child or an end site)",

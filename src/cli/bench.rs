@@ -148,7 +148,7 @@ pub struct BenchRow {
 }
 
 impl BenchRow {
-    pub fn ns_per_agent(&self) -> f64 {
+    fn ns_per_agent(&self) -> f64 {
         self.frame_ns / self.humans as f64
     }
 
@@ -335,7 +335,7 @@ pub fn run(
 }
 
 /// Speed-up of a row over the CPU reference at the same crowd size.
-pub fn speedup(rows: &[BenchRow], row: &BenchRow) -> f64 {
+fn speedup(rows: &[BenchRow], row: &BenchRow) -> f64 {
     rows.iter()
         .find(|r| r.backend == "cpu_reference" && r.humans == row.humans)
         .map_or(f64::NAN, |r| r.frame_ns / row.frame_ns)
@@ -471,7 +471,7 @@ fn bounds(v: &[f64]) -> (f64, f64) {
 }
 
 /// The CPU's model name, where the system says it.
-pub fn cpu_name() -> String {
+fn cpu_name() -> String {
     std::fs::read_to_string("/proc/cpuinfo")
         .ok()
         .and_then(|s| {

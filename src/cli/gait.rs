@@ -17,7 +17,7 @@ use crowd::asset::gait::GaitSet;
 use crowd::sim::motion::{pose, pose_unlocked, GaitScratch, MotionLimits, MotionState};
 
 /// A foot counts as on the ground within this height of its lowest, metres.
-pub const GROUND_BAND: f32 = 0.015;
+const GROUND_BAND: f32 = 0.015;
 
 /// Whether a foot is planted on a frame where its height is `this` (its lowest over the run
 /// `low`): on the ground then and on the frames before and after it (where there is one
@@ -92,7 +92,7 @@ fn parse_ramp(s: &str) -> Result<(f32, f32, f32), String> {
 }
 
 /// The most frames a run makes: at 60 steps a second, a ramp of 2.3 hours each way.
-pub const MAX_FRAMES: f64 = 1_000_000.0;
+const MAX_FRAMES: f64 = 1_000_000.0;
 
 /// One step of the run: what the table, the CSV and the chart need (the joints' matrices go
 /// to the JSON file as they are made, and are not kept).

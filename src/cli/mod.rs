@@ -39,7 +39,7 @@ pub mod view;
 
 /// Writes to standard output, flushing at once so that a full disk is reported where it
 /// happens, not lost at exit.
-pub fn write_out(args: std::fmt::Arguments) -> anyhow::Result<()> {
+fn write_out(args: std::fmt::Arguments) -> anyhow::Result<()> {
     let mut out = std::io::stdout().lock();
     out.write_fmt(args)
         .and_then(|()| out.flush())

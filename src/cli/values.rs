@@ -6,10 +6,10 @@
 
 /// The largest crowd asked for on the command line (the device's own limit, usually lower, is
 /// checked before anything is allocated for it).
-pub const MAX_HUMANS: u64 = 10_000_000;
+const MAX_HUMANS: u64 = 10_000_000;
 /// A command-line argument longer than this (bytes) is refused before parsing, so that no
 /// message echoes it.
-pub const MAX_ARGUMENT: usize = 4096;
+const MAX_ARGUMENT: usize = 4096;
 /// Times further from 0 than this many seconds (11 days) lose their milliseconds in f32.
 pub const MAX_TIME: f32 = crowd::anim::clip::MAX_TIME;
 

@@ -38,11 +38,11 @@ pub enum DispatchShape {
 const STAGING_BYTES: usize = 16384;
 
 /// The largest skeleton the coalesced shape stages (one agent a workgroup).
-pub const MAX_STAGED_JOINTS: usize = STAGING_BYTES / std::mem::size_of::<JointMatrix>();
+const MAX_STAGED_JOINTS: usize = STAGING_BYTES / std::mem::size_of::<JointMatrix>();
 
 /// Agents a workgroup of the coalesced shape: the largest power of two up to the workgroup
 /// size whose matrices fit the staging memory (16 for the humanoid's 17 joints).
-pub fn staged_agents(joints: usize) -> u32 {
+fn staged_agents(joints: usize) -> u32 {
     let fit = STAGING_BYTES / (joints.max(1) * std::mem::size_of::<JointMatrix>());
     let mut agents = WORKGROUP_SIZE;
     while agents as usize > fit && agents > 1 {
@@ -116,7 +116,7 @@ pub enum Hierarchy {
 }
 
 /// The most joints [`Hierarchy::Auto`] unrolls (see the README's figures).
-pub const UNROLL_JOINTS: usize = 8;
+const UNROLL_JOINTS: usize = 8;
 
 impl Hierarchy {
     /// Whether a skeleton of `joints` joints is unrolled.

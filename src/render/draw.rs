@@ -30,16 +30,16 @@ use bytemuck::Zeroable;
 /// z), counter-clockwise seen from outside. Both triangles of a face start at that face's
 /// provoking corner, which starts no other face's, so with flat shading the vertex shader
 /// runs 8 times a box and each face keeps its own normal (`CORNER_NORMALS` in draw.wgsl).
-pub const BOX_INDICES: [u16; 36] = box_indices();
+const BOX_INDICES: [u16; 36] = box_indices();
 
 /// An impostor quad's two triangles of its 4 corners (`impostor_vertex` in draw.wgsl).
-pub const QUAD_INDICES: [u16; 6] = [0, 1, 2, 0, 2, 3];
+const QUAD_INDICES: [u16; 6] = [0, 1, 2, 0, 2, 3];
 
 /// The indices of one body at `level` of `boxes` boxes: each box's (at the far level each
 /// quad's) triangles, its vertices numbered after the previous box's. A near or middle body is
 /// one instance of them; far bodies, of only 8 vertices, are one instance together
 /// ([`far_indices`]), as tiny instances waste a GPU's vertex batches.
-pub fn body_indices(level: Level, boxes: usize) -> Vec<u32> {
+fn body_indices(level: Level, boxes: usize) -> Vec<u32> {
     let (shape, corners) = match level {
         Level::Far => (&QUAD_INDICES[..], 4),
         _ => (&BOX_INDICES[..], 8),

@@ -17,8 +17,8 @@ pub const AMBIENT: f32 = 0.4;
 
 /// Obstacle walls: their colour, height and thickness (metres).
 pub const WALL: [f32; 4] = [0.50, 0.55, 0.60, 1.0];
-pub const WALL_HEIGHT: f32 = 1.2;
-pub const WALL_THICKNESS: f32 = 0.2;
+const WALL_HEIGHT: f32 = 1.2;
+const WALL_THICKNESS: f32 = 0.2;
 
 /// A box of an obstacle's wall, in world space.
 #[derive(Debug, Clone, Copy, PartialEq)]

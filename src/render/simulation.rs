@@ -520,7 +520,7 @@ impl SimulationPass {
 
     /// Records `count` steps from where the last recorded left off (with the walking crowd
     /// of `bodies`, as given to [`SimulationPass::new`]).
-    pub fn record_steps(
+    fn record_steps(
         &self,
         ctx: &GpuContext,
         cmd: vk::CommandBuffer,

@@ -219,7 +219,7 @@ impl GaitScratch {
 /// [`pose_model`] makes them). IK runs in model space, where positions are small, so that its
 /// rounding does not grow with the distance from the origin. Feet that are not held are left
 /// as the clips put them.
-pub fn hold_feet(skeleton: &Skeleton, gait: &Gait, state: &MotionState, model: &mut [Mat4]) {
+fn hold_feet(skeleton: &Skeleton, gait: &Gait, state: &MotionState, model: &mut [Mat4]) {
     if state.locks == [None, None] {
         return;
     }

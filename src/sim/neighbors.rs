@@ -87,7 +87,7 @@ pub fn cell_of(p: Vec2, cell: f32) -> (i32, i32) {
 }
 
 /// The bucket of a cell in a table of `mask + 1` buckets.
-pub fn bucket_of(cell: (i32, i32), mask: u32) -> u32 {
+fn bucket_of(cell: (i32, i32), mask: u32) -> u32 {
     ((cell.0 as u32).wrapping_mul(73_856_093) ^ (cell.1 as u32).wrapping_mul(19_349_663)) & mask
 }
 

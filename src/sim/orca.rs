@@ -26,7 +26,7 @@ pub struct Line {
 }
 
 /// `a.x b.y - a.y b.x`: positive when `b` is anticlockwise of `a`.
-pub fn det(a: Vec2, b: Vec2) -> f32 {
+fn det(a: Vec2, b: Vec2) -> f32 {
     a.x * b.y - a.y * b.x
 }
 
@@ -315,7 +315,7 @@ pub fn new_velocity(
 
 /// The half-plane of velocities that avoid `other` for the time horizon, taking half the
 /// avoidance (reciprocity); overlapping agents separate within one step.
-pub fn agent_line(me: &OrcaAgent, other: &OrcaAgent, inv_horizon: f32, dt: f32) -> Line {
+fn agent_line(me: &OrcaAgent, other: &OrcaAgent, inv_horizon: f32, dt: f32) -> Line {
     let relative_position = other.position - me.position;
     let relative_velocity = me.velocity - other.velocity;
     let dist_sq = relative_position.length_squared();

@@ -9,11 +9,11 @@ use winit::keyboard::KeyCode;
 use crate::anim::crowd::Agent;
 
 /// Radians a second while Left or Right is held.
-pub const TURN_RATE: f32 = std::f32::consts::FRAC_PI_2;
+const TURN_RATE: f32 = std::f32::consts::FRAC_PI_2;
 /// Playback rate change a second while Up or Down is held.
-pub const RATE_CHANGE: f32 = 0.5;
+const RATE_CHANGE: f32 = 0.5;
 /// The playback rates steering keeps to.
-pub const RATES: std::ops::RangeInclusive<f32> = 0.25..=2.5;
+const RATES: std::ops::RangeInclusive<f32> = 0.25..=2.5;
 
 /// The keys held down now.
 #[derive(Default)]
@@ -48,7 +48,7 @@ impl HeldKeys {
 }
 
 /// Desired speed change a second while Up or Down is held, walking, m/s.
-pub const SPEED_CHANGE: f32 = 1.0;
+const SPEED_CHANGE: f32 = 1.0;
 
 impl HeldKeys {
     /// A walker's desired (speed, direction) after `dt` seconds of the held keys, from
