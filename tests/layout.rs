@@ -433,7 +433,7 @@ fn simulation_constants_match_the_rust() {
         ("WAYPOINT_REACH", scenario::WAYPOINT_REACH),
         ("PERTURBATION", scenario::PERTURBATION),
         ("HEADING_AHEAD", scenario::HEADING_AHEAD),
-        ("CLEARANCE_SLACK", crowd::sim::orca::CLEARANCE_SLACK),
+        ("CLEARANCE_SLACK", crowd::sim::obstacles::CLEARANCE_SLACK),
     ];
     for (name, value) in in_step {
         assert_eq!(constant(&step, "step.wgsl", name), value, "{name}");

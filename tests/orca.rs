@@ -213,7 +213,7 @@ fn a_door_is_passed_only_once_the_way_beyond_is_in_sight() {
 
 #[test]
 fn a_disc_at_a_doors_post_has_no_clear_way_past_it() {
-    let mut obstacles = crowd::sim::orca::Obstacles::default();
+    let mut obstacles = crowd::sim::obstacles::Obstacles::default();
     obstacles.add(&[Vec2::new(0.0, -5.0), Vec2::new(0.0, -0.4)]);
     obstacles.add(&[Vec2::new(0.0, 0.4), Vec2::new(0.0, 5.0)]);
     // Pressed to the wall at the post of a 0.8 m door, its centre sees the far goal through
@@ -269,7 +269,7 @@ fn people_queueing_for_a_door_take_turns() {
 #[test]
 fn an_agent_pinned_against_a_wall_steps_aside_away_from_it() {
     use crowd::sim::scenario::sidestep_side;
-    let mut obstacles = crowd::sim::orca::Obstacles::default();
+    let mut obstacles = crowd::sim::obstacles::Obstacles::default();
     obstacles.add(&[Vec2::new(0.0, -5.0), Vec2::new(0.0, 5.0)]);
     // At x = -0.3 beside the wall at x = 0, going up and to the right through it: the right
     // (an even agent's side) runs into the wall, the left is open; and the mirror image for
@@ -281,14 +281,14 @@ fn an_agent_pinned_against_a_wall_steps_aside_away_from_it() {
     assert_eq!(sidestep_side(1, at, down, 0.25, &obstacles), -1.0);
     let goal = up;
     // In the open, even agents go right and odd ones left.
-    let open = crowd::sim::orca::Obstacles::default();
+    let open = crowd::sim::obstacles::Obstacles::default();
     assert_eq!(sidestep_side(0, at, goal, 0.25, &open), -1.0);
     assert_eq!(sidestep_side(1, at, goal, 0.25, &open), 1.0);
 }
 
 #[test]
 fn obstacle_queries_through_the_grid_match_a_scan_of_every_edge() {
-    use crowd::sim::orca::Obstacles;
+    use crowd::sim::obstacles::Obstacles;
     // 200 small squares and a long diagonal wall: more edges than are scanned, so the queries
     // go through the grid; each is checked against the same test over every edge.
     let mut rng = common::Rng(7);

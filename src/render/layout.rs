@@ -274,7 +274,7 @@ pub struct GpuOrcaAgent {
     pub max_speed: f32,
 }
 
-/// A vertex of an obstacle (`sim::orca::ObstacleVertex`).
+/// A vertex of an obstacle (`sim::obstacles::ObstacleVertex`).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Pod, Zeroable)]
 pub struct GpuObstacleVertex {

@@ -24,7 +24,7 @@ use super::shaders;
 use super::RenderError;
 use crate::sim::edge_grid::EdgeGrid;
 use crate::sim::neighbors::table_size;
-use crate::sim::orca;
+use crate::sim::obstacles;
 use crate::sim::scenario::{
     CrowdModel, Draws, Goals, KeepRight, Progress, Simulation, CONTACT_PASSES, KEEP_RIGHT,
 };
@@ -195,7 +195,7 @@ impl SimulationPass {
         // The CPU's grid where it has one; otherwise one cell holding every edge, which walks
         // them all in order as the CPU's scan does.
         let edges = sim.obstacles.edges();
-        let edge_grid = if edges.len() > orca::SCAN_EDGES {
+        let edge_grid = if edges.len() > obstacles::SCAN_EDGES {
             EdgeGrid::build(&edges)
         } else {
             EdgeGrid::with_side(&edges, 1)

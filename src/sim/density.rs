@@ -6,7 +6,7 @@
 
 use glam::Vec2;
 
-use crate::sim::orca::left_of;
+use crate::sim::obstacles::left_of;
 
 /// The radius of the half disc ahead that the density is counted in, metres; smaller where
 /// the K nearest neighbours are all nearer (a dense crowd).

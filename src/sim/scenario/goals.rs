@@ -3,7 +3,7 @@
 
 use glam::Vec2;
 
-use crate::sim::orca::Obstacles;
+use crate::sim::obstacles::Obstacles;
 
 use super::draws::perturbation;
 use super::metrics::{Progress, SLOW};

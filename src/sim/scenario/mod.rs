@@ -47,7 +47,8 @@ use crate::anim::gait::Gait;
 use crate::anim::skeleton::Skeleton;
 use crate::sim::motion::{GaitScratch, MotionLimits, MotionState};
 use crate::sim::neighbors::{NeighborGrid, Period};
-use crate::sim::orca::{Obstacles, OrcaParams};
+use crate::sim::obstacles::Obstacles;
+use crate::sim::orca::OrcaParams;
 use crate::sim::walkers::{Steering, Walkers, WalkersError};
 
 /// Where a group starts.

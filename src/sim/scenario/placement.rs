@@ -4,7 +4,7 @@
 use glam::Vec2;
 
 use crate::anim::crowd::SplitMix64;
-use crate::sim::orca::Obstacles;
+use crate::sim::obstacles::Obstacles;
 
 use super::draws::Draws;
 use super::goals::HEADING_AHEAD;
