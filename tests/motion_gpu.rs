@@ -6,8 +6,8 @@ mod common;
 
 use std::path::Path;
 
-use common::Rng;
 use crowd::anim::compare::compare;
+use crowd::anim::crowd::SplitMix64;
 use crowd::asset;
 use crowd::asset::import::ImportOptions;
 use crowd::render::layout::GpuMotionState;
@@ -67,7 +67,7 @@ fn compare_states(cpu: &[MotionState], gpu: &[GpuMotionState]) -> [f32; 5] {
 #[test]
 fn gpu_states_and_poses_match_the_cpu_after_600_steps_of_10000_members() {
     let set = shipped_gait();
-    let mut rng = Rng(2026);
+    let mut rng = SplitMix64(2026);
     let n = 10_000;
     let states: Vec<MotionState> = (0..n)
         .map(|_| {

@@ -11,8 +11,8 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::Path;
 use std::time::{Duration, Instant};
 
-use common::Rng;
 use crowd::anim::clip::Clip;
+use crowd::anim::crowd::SplitMix64;
 use crowd::anim::poses::model_poses;
 use crowd::anim::skeleton::Skeleton;
 use crowd::asset::import::ImportOptions;
@@ -83,7 +83,7 @@ fn line_starts(text: &[u8]) -> Vec<usize> {
 
 /// One mutation of `input`, chosen by `rng`; `nest` is what opens one more level of nesting
 /// in this format, `count` a place where a count is declared.
-fn mutate(input: &[u8], rng: &mut Rng, nest: (&str, &str), count: Option<&str>) -> Vec<u8> {
+fn mutate(input: &[u8], rng: &mut SplitMix64, nest: (&str, &str), count: Option<&str>) -> Vec<u8> {
     let mut out = input.to_vec();
     if out.is_empty() {
         return out;
@@ -112,7 +112,7 @@ fn mutate(input: &[u8], rng: &mut Rng, nest: (&str, &str), count: Option<&str>) 
         4 | 5 => {
             // Duplicate, delete or swap lines.
             let starts = line_starts(&out);
-            let line = |rng: &mut Rng| {
+            let line = |rng: &mut SplitMix64| {
                 let k = rng.below(starts.len());
                 let end = starts.get(k + 1).copied().unwrap_or(out.len());
                 (starts[k], end)
@@ -273,7 +273,7 @@ fn text(bytes: &[u8]) -> String {
 #[test]
 fn mutated_inputs_give_values_or_errors() {
     let mut campaign = Campaign::new();
-    let mut rng = Rng(0x5EED);
+    let mut rng = SplitMix64(0x5EED);
     let file = Path::new("mutated");
     let xml_nest = ("<key>", "</key>");
     let json_nest = ("[", "]");

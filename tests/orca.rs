@@ -291,7 +291,7 @@ fn obstacle_queries_through_the_grid_match_a_scan_of_every_edge() {
     use crowd::sim::obstacles::Obstacles;
     // 200 small squares and a long diagonal wall: more edges than are scanned, so the queries
     // go through the grid; each is checked against the same test over every edge.
-    let mut rng = common::Rng(7);
+    let mut rng = crowd::anim::crowd::SplitMix64(7);
     let mut obstacles = Obstacles::default();
     for _ in 0..200 {
         let c = Vec2::new(rng.unit() * 100.0 - 50.0, rng.unit() * 100.0 - 50.0);
@@ -374,7 +374,7 @@ fn every_edge_lies_in_the_grid_whatever_its_size() {
     use crowd::sim::edge_grid::EdgeGrid;
     // Edges on the bounds' far sides (x = 40, z = 40) included, at 1, 3 and 1024 cells a side:
     // the cells about a point near an edge list it.
-    let mut rng = common::Rng(11);
+    let mut rng = crowd::anim::crowd::SplitMix64(11);
     let mut edges = vec![
         (Vec2::new(40.0, -40.0), Vec2::new(40.0, 40.0)),
         (Vec2::new(40.0, 40.0), Vec2::new(-40.0, 40.0)),
