@@ -7,6 +7,7 @@ use crowd::anim::crowd::{Crowd, CrowdConfig};
 use crowd::asset;
 use crowd::render::animate::{DispatchShape, Hierarchy};
 use crowd::render::AnimatePass;
+use crowd::vk::recorder::Recorder;
 use crowd::vk::{GpuContext, GpuOptions};
 
 fn gpu_compute(c: &mut Criterion) {
@@ -96,8 +97,9 @@ fn gpu_motion_step(c: &mut Criterion) {
             |b, _| {
                 b.iter(|| {
                     ctx.submit_and_wait(|cmd| {
-                        pass.record_step(&ctx, cmd);
-                        pass.record_pose(&ctx, cmd);
+                        let mut rec = Recorder::new(&ctx, cmd);
+                        pass.record_step(&mut rec);
+                        pass.record_pose(&mut rec);
                     })
                     .unwrap()
                 })

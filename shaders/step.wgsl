@@ -71,7 +71,9 @@ fn prefer(@builtin(global_invocation_id) id: vec3<u32>) {
     if !(params.time < p.standing_until || (p.flags & DONE) != 0u) {
         v = clamp_length_max(p.goal - agents.data[i].position, p.speed);
     }
-    if params.time < p.sidestep_until {
+    if p.is_steered != 0u {
+        v = p.steered;
+    } else if params.time < p.sidestep_until {
         // To the side chosen when it began (sidestep_side).
         v = rotate_2d(v, params.sidestep_cos, p.sidestep_side * params.sidestep_sin);
     }

@@ -11,7 +11,7 @@ use crowd::render::layout::{
     GpuMotionState, GpuObstacleVertex, GpuOrcaAgent, GpuPose, GpuProgress, GpuStatus, GpuWave,
     JointMatrix, MotionParams, Palette, Params, SimParams,
 };
-use crowd::vk::descriptors::Binding;
+use crowd::vk::descriptors::{Binding, EntryUses};
 
 include!(concat!(env!("CARGO_MANIFEST_DIR"), "/shaders/compose.rs"));
 
@@ -513,7 +513,10 @@ fn simulation_wgsl_matches_the_rust_layout() {
                 collisions,
                 deepest,
                 obstacle_hits,
-                sidestep_side
+                sidestep_side,
+                steered,
+                is_steered,
+                pad
             ]
         );
         assert_layout!(
@@ -644,4 +647,151 @@ fn every_spirv_constant_names_its_shaders_entry_points() {
         named.sort();
         assert_eq!(named, entry_points, "src/render/shaders.rs on {file}");
     }
+}
+
+/// What `entry` of `module` reads (only) and writes of its storage buffers, by naga's
+/// analysis, sorted by name.
+fn analysed_uses(module: &naga::Module, entry: &str) -> (Vec<String>, Vec<String>) {
+    let info = naga::valid::Validator::new(
+        naga::valid::ValidationFlags::all(),
+        naga::valid::Capabilities::all(),
+    )
+    .validate(module)
+    .unwrap();
+    let index = module
+        .entry_points
+        .iter()
+        .position(|e| e.name == entry)
+        .unwrap_or_else(|| panic!("no entry point {entry}"));
+    let function = info.get_entry_point(index);
+    let (mut reads, mut writes) = (Vec::new(), Vec::new());
+    for (handle, var) in module.global_variables.iter() {
+        if !matches!(var.space, naga::AddressSpace::Storage { .. }) {
+            continue;
+        }
+        let used = function[handle];
+        let name = var.name.clone().unwrap_or_default();
+        if used.contains(naga::valid::GlobalUse::WRITE) {
+            writes.push(name);
+        } else if !used.is_empty() {
+            reads.push(name);
+        }
+    }
+    reads.sort();
+    writes.sort();
+    (reads, writes)
+}
+
+fn declared(list: &[Binding]) -> Vec<String> {
+    let mut names: Vec<String> = list.iter().map(|b| b.name.to_string()).collect();
+    names.sort();
+    names
+}
+
+fn assert_uses(module: &naga::Module, file: &str, uses: &EntryUses) {
+    let entry = uses.entry.to_str().unwrap();
+    let (reads, writes) = analysed_uses(module, entry);
+    assert_eq!(
+        (declared(uses.reads), declared(uses.writes)),
+        (reads, writes),
+        "{file} {entry}: the layout's (reads, writes) against the WGSL's"
+    );
+}
+
+#[test]
+fn every_compute_entry_point_declares_what_its_wgsl_reads_and_writes() {
+    let passes: [(&str, &[EntryUses]); 6] = [
+        ("animate.wgsl", &[animate::USES]),
+        (
+            "motion.wgsl",
+            &[motion::STEER_USES, motion::STEP_USES, motion::POSE_USES],
+        ),
+        (
+            "orca.wgsl",
+            &[
+                simulation::CLEAR_USES,
+                simulation::COUNT_USES,
+                simulation::SCAN_USES,
+                simulation::SCATTER_USES,
+                simulation::VELOCITIES_USES,
+            ],
+        ),
+        (
+            "step.wgsl",
+            &[
+                simulation::PREFER_USES,
+                simulation::ADVANCE_USES,
+                simulation::CONTACTS_USES,
+                simulation::APPLY_USES,
+                simulation::GATE_USES,
+                simulation::GOALS_USES,
+                simulation::LEAD_BODIES_USES,
+                simulation::FOLLOW_BODIES_USES,
+                simulation::PLACE_BODIES_USES,
+            ],
+        ),
+        (
+            "cull.wgsl",
+            &[draw::CULL_USES, draw::COMPACT_USES, draw::CULL_SCATTER_USES],
+        ),
+        ("skin.wgsl", &[draw::SKIN_USES]),
+    ];
+    for (file, uses) in passes {
+        let module = shader(file);
+        let mut entries = entry_points(&module);
+        let mut covered: Vec<String> = uses
+            .iter()
+            .map(|u| u.entry.to_str().unwrap().to_string())
+            .collect();
+        entries.sort();
+        covered.sort();
+        assert_eq!(
+            covered, entries,
+            "{file}: entry points without declared uses"
+        );
+        for u in uses {
+            assert_uses(&module, file, u);
+        }
+    }
+    // The agent entry point, as made for a skeleton in each of its forms, uses what the
+    // joint entry point does.
+    let dir = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/shaders"));
+    let (source, _) = compose_shader(dir, "animate.wgsl").unwrap();
+    let (skeleton, _) = crowd::asset::load_clip(&crowd::asset::clip_path("walk"), None).unwrap();
+    for (staged, unrolled) in [
+        (None, true),
+        (None, false),
+        (Some(16), true),
+        (Some(16), false),
+    ] {
+        let entry =
+            crowd::render::animate::agent_entry_point(&skeleton.parent_indices(), staged, unrolled);
+        let module = naga::front::wgsl::parse_str(&format!("{source}\n{entry}")).unwrap();
+        // Unrolled, the parents are written into the code: the pass declares a read of them
+        // that this form does not make.
+        let reads: Vec<Binding> = animate::USES
+            .reads
+            .iter()
+            .copied()
+            .filter(|b| !unrolled || *b != animate::PARENTS)
+            .collect();
+        let agent = EntryUses {
+            entry: animate::AGENT_ENTRY,
+            reads: reads.leak(),
+            ..animate::USES
+        };
+        assert_uses(&module, "animate.wgsl (agent entry point)", &agent);
+    }
+    // The draw pipelines only read, the test mode's skinning writes one buffer.
+    let module = shader("draw.wgsl");
+    assert_uses(&module, "draw.wgsl", &draw::SKINNED_USES);
+    let mut read = Vec::new();
+    for entry in draw::ENTRY_POINTS {
+        let (reads, writes) = analysed_uses(&module, entry.to_str().unwrap());
+        assert!(writes.is_empty(), "{entry:?} writes {writes:?}");
+        read.extend(reads);
+    }
+    read.sort();
+    read.dedup();
+    assert_eq!(declared(&draw::DRAW_READS), read, "draw.wgsl");
 }

@@ -147,21 +147,31 @@ fn a_walker_follows_up_down_through_its_gait_and_turns_at_its_own_rate() {
 
 #[test]
 fn a_scenario_runs_live_and_its_selected_agent_is_steered_among_the_others() {
-    // The crossing's first agent, steered north by the keys, through the other flow.
-    let (ok, stdout, stderr) = view_with(
-        &["--scenario", "crossing"],
-        "wait 0.5; hold Left 1.0; hold Up 1.0; wait 1.0; press Escape",
-    );
-    assert!(ok, "viewer failed:\n{stdout}\n{stderr}");
-    assert!(
-        stdout.contains("200 humans (scenario crossing, simulated on the CPU)"),
-        "{stdout}"
-    );
-    // Its desired speed is what the keys set: its own preferred speed, plus a second of Up.
-    let desired = number_after(&stdout, "(desired ");
-    assert!(desired > 1.5, "{stdout}");
-    let speed = number_after(&stdout, "), speed ");
-    assert!(speed > 0.5, "the steered agent does not move:\n{stdout}");
+    // The crossing's first agent, steered north by the keys, through the other flow: stepped on
+    // the GPU (the default) and by the CPU reference.
+    for (backend, said) in [(None, "GPU"), (Some("cpu"), "CPU")] {
+        let mut args = vec!["--scenario", "crossing"];
+        args.extend(backend.map(|b| ["--backend", b]).iter().flatten());
+        let (ok, stdout, stderr) = view_with(
+            &args,
+            "wait 0.5; hold Left 1.0; hold Up 1.0; wait 1.0; press Escape",
+        );
+        assert!(ok, "viewer failed:\n{stdout}\n{stderr}");
+        assert!(
+            stdout.contains(&format!(
+                "200 humans (scenario crossing, simulated on the {said})"
+            )),
+            "{stdout}"
+        );
+        // Its desired speed is what the keys set: its own preferred speed, plus a second of Up.
+        let desired = number_after(&stdout, "(desired ");
+        assert!(desired > 1.5, "{said}: {stdout}");
+        let speed = number_after(&stdout, "), speed ");
+        assert!(
+            speed > 0.5,
+            "{said}: the steered agent does not move:\n{stdout}"
+        );
+    }
 }
 
 #[test]

@@ -87,6 +87,10 @@ struct GpuProgress {
     deepest: f32,
     obstacle_hits: u32,
     sidestep_side: f32,
+    // The velocity it is steered at by hand (the viewer's keys), where `is_steered` is 1.
+    steered: vec2<f32>,
+    is_steered: u32,
+    pad: u32,
 }
 
 // A group's goals (sim::scenario::Goals): FINAL_GOAL, WAYPOINTS (first and count, in twos of

@@ -11,7 +11,7 @@ use crowd::anim::skeleton::Skeleton;
 use crowd::anim::skinning::SkinnedMesh;
 use crowd::asset;
 use crowd::asset::import::{ImportOptions, UpAxis};
-use crowd::render::crowd_scene::CrowdScene;
+use crowd::render::crowd_scene::{CrowdScene, StepsOn};
 use crowd::render::lod::LodSettings;
 use crowd::render::scene::CameraRig;
 use crowd::sim::scenario::Simulation;
@@ -216,6 +216,16 @@ pub struct ScenarioArgs {
     /// Agents in the scenario (its groups scaled in proportion).
     #[arg(long, requires = "scenario", allow_hyphen_values = true, value_parser = values::whole::<usize>(1, asset::scenario::MAX_AGENTS as u64, "agents"))]
     pub agents: Option<usize>,
+    /// Where the scenario is stepped: on the GPU, its state kept there, or by the CPU
+    /// reference, its bodies' states uploaded each frame. Its bodies are posed on the GPU.
+    #[arg(long, value_enum, default_value_t = StepBackend::Gpu, requires = "scenario")]
+    pub backend: StepBackend,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum StepBackend {
+    Gpu,
+    Cpu,
 }
 
 /// The scenario `name` (shipped, or a file), scaled to `agents`, its agents with bodies on
@@ -463,9 +473,17 @@ impl SceneChoice<'_> {
         )
     }
 
+    /// Where a scenario is stepped (`--backend`).
+    pub fn steps_on(&self) -> StepsOn {
+        match self.scene.scenario.backend {
+            StepBackend::Gpu => StepsOn::Gpu,
+            StepBackend::Cpu => StepsOn::Cpu,
+        }
+    }
+
     /// What the scene is, for the line that starts a command; a scenario's says where it is
-    /// `stepped_on`.
-    pub fn describe(&self, scene: &CrowdScene, stepped_on: &str) -> String {
+    /// stepped.
+    pub fn describe(&self, scene: &CrowdScene) -> String {
         match scene {
             CrowdScene::Clips(_) => self.scene.clips.names().join(", "),
             CrowdScene::Walking(walkers) => {
@@ -478,8 +496,9 @@ impl SceneChoice<'_> {
                 format!("on the speed wave, gait {}", names.join(", "))
             }
             CrowdScene::Scenario(_) => format!(
-                "scenario {}, simulated on {stepped_on}",
-                self.scene.scenario.scenario.as_deref().unwrap_or_default()
+                "scenario {}, simulated on {}",
+                self.scene.scenario.scenario.as_deref().unwrap_or_default(),
+                self.steps_on().describe()
             ),
         }
     }

@@ -10,15 +10,11 @@ use super::args::{
     SceneArgs, SceneChoice,
 };
 use super::values;
-use crowd::anim::crowd::Crowd;
 use crowd::asset::output::{EncodeTimes, FrameWriter};
-use crowd::render::crowd_scene::CrowdScene;
-use crowd::render::scene::{Camera, CameraRig, Followed};
-use crowd::render::simulation::SimulatedCrowd;
-use crowd::render::RenderError;
-use crowd::render::{AnimatePass, Animation, DrawPass, MotionPass};
-use crowd::sim::scenario::Simulation;
-use crowd::sim::walkers::Walkers;
+use crowd::render::crowd_scene::AnimatedScene;
+use crowd::render::layout::GpuMotionState;
+use crowd::render::scene::CameraRig;
+use crowd::render::DrawPass;
 use crowd::vk::GpuContext;
 
 /// Animate and draw a crowd on the GPU into PNG frames and an animated GIF.
@@ -101,7 +97,7 @@ pub fn run(job: &RenderArgs) -> Result<()> {
     eprintln!(
         "rendering {} humans ({}) on {}: {} frames at {} fps, {}x{}",
         humans,
-        choice.describe(&scene, "the GPU"),
+        choice.describe(&scene),
         ctx.device_name(),
         job.frames,
         job.fps,
@@ -114,20 +110,20 @@ pub fn run(job: &RenderArgs) -> Result<()> {
     };
     let ground_size = scene.ground_size();
     let walls = scene.walls();
-    let mut passes = Passes::new(&ctx, scene)?;
+    let mut scene = AnimatedScene::new(&ctx, scene, choice.steps_on())?;
     let mut draw = DrawPass::new(
         &ctx,
         &bodies,
         humans,
         ground_size,
         &walls,
-        passes.animation(),
+        scene.animation(),
         job.size.0,
         job.size.1,
     )?;
     draw.set_lod(job.lod.settings(), job.lod.lod_colors);
-    let result = render_frames(job, gif.as_deref(), &ctx, &mut passes, &draw);
-    drop((draw, passes));
+    let result = render_frames(job, gif.as_deref(), &ctx, &mut scene, &draw);
+    drop((draw, scene));
     let stats = match (result, &gif) {
         (Err(e), Some(gif)) => {
             return Err(e.context(format!("render stopped; {} was not written", gif.display())))
@@ -202,69 +198,19 @@ struct RenderStats {
     levels: [u32; 3],
 }
 
-/// The scene with the compute pass that animates it.
-enum Passes {
-    Clips(Crowd, Box<AnimatePass>),
-    Walking(Walkers, Box<MotionPass>),
-    /// Stepped and posed on the GPU (the CPU's copy keeps the start, for the ground).
-    Scenario(Box<Simulation>, Box<SimulatedCrowd>),
-}
-
-impl Passes {
-    fn new(ctx: &GpuContext, scene: CrowdScene) -> Result<Passes, RenderError> {
-        Ok(match scene {
-            CrowdScene::Clips(crowd) => {
-                let pass = Box::new(AnimatePass::new(ctx, &crowd, false)?);
-                Passes::Clips(crowd, pass)
-            }
-            CrowdScene::Walking(walkers) => {
-                let pass = Box::new(MotionPass::new(ctx, &walkers, false)?);
-                Passes::Walking(walkers, pass)
-            }
-            CrowdScene::Scenario(sim) => {
-                let pass = Box::new(SimulatedCrowd::new(ctx, &sim)?);
-                Passes::Scenario(sim, pass)
-            }
-        })
-    }
-
-    fn animation(&self) -> &dyn Animation {
-        match self {
-            Passes::Clips(_, pass) => pass.as_ref(),
-            Passes::Walking(_, pass) => pass.as_ref(),
-            Passes::Scenario(_, pass) => pass.as_ref(),
-        }
-    }
-
-    /// The camera for the frame at `t`. A followed walker is where the last frame left it
-    /// (its state is read back from the GPU), a frame behind.
-    fn camera(&self, ctx: &GpuContext, rig: &CameraRig, t: f32) -> Result<Camera> {
-        Ok(match self {
-            Passes::Clips(crowd, _) => rig.camera(crowd, t),
-            Passes::Walking(walkers, pass) => {
-                rig.frame(walkers.ground_size(), followed(ctx, rig, pass)?)
-            }
-            Passes::Scenario(sim, crowd) => {
-                let walkers = sim.bodies().expect("with bodies");
-                rig.frame(walkers.ground_size(), followed(ctx, rig, &crowd.bodies)?)
-            }
-        })
-    }
-}
-
-/// The followed member of a walking crowd, where the last frame left it.
-fn followed(ctx: &GpuContext, rig: &CameraRig, pass: &MotionPass) -> Result<Option<Followed>> {
-    Ok(match rig.follow {
-        Some(i) => {
+/// The followed member's state, where the last frame left it (read back from the GPU, a frame
+/// behind), for the camera; `None` without one to follow.
+fn followed_state(
+    ctx: &GpuContext,
+    rig: &CameraRig,
+    scene: &AnimatedScene,
+) -> Result<Option<GpuMotionState>> {
+    Ok(match (rig.follow, scene.motion()) {
+        (Some(i), Some(pass)) => {
             let states = pass.read_states(ctx)?;
-            let s = states[i.min(states.len() - 1)];
-            Some(Followed {
-                root: glam::Vec3::new(s.position[0], 0.0, s.position[1]),
-                heading: s.heading,
-                scale: 1.0,
-            })
+            Some(states[i.min(states.len() - 1)])
         }
-        None => None,
+        _ => None,
     })
 }
 
@@ -272,7 +218,7 @@ fn render_frames(
     job: &RenderArgs,
     gif: Option<&std::path::Path>,
     ctx: &GpuContext,
-    passes: &mut Passes,
+    scene: &mut AnimatedScene,
     draw: &DrawPass,
 ) -> Result<RenderStats> {
     let mut writer = FrameWriter::start(
@@ -292,8 +238,9 @@ fn render_frames(
             break;
         }
         let t = frame as f32 / job.fps;
-        let camera = passes.camera(ctx, &rig, t)?;
-        let timing = draw.render(ctx, passes.animation(), t, &camera)?;
+        scene.step_on_cpu_to(ctx, t)?;
+        let camera = scene.camera(&rig, t, followed_state(ctx, &rig, scene)?);
+        let timing = draw.render(ctx, scene.animation(), t, &camera)?;
         stats.compute_ns.extend(timing.compute_ns);
         stats.draw_ns.extend(timing.draw_ns);
         stats.levels = draw.level_counts();

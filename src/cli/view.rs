@@ -52,10 +52,10 @@ pub fn run(args: &ViewArgs) -> Result<()> {
         seed: args.seed,
     };
     let (scene, mesh) = choice.scene(None)?;
-    // The viewer steps a scenario on the CPU and uploads its bodies each frame.
-    let about = choice.describe(&scene, "the CPU");
+    let about = choice.describe(&scene);
     let report = crowd::viewer::run(crowd::viewer::ViewOptions {
         scene,
+        steps_on: choice.steps_on(),
         about,
         gpu: args.gpu.options(),
         size: args.size,

@@ -10,10 +10,10 @@ use super::layout::{ClipData, CrowdData, GpuInterval, JointMatrix, Params};
 use super::shaders;
 use super::RenderError;
 use crate::anim::crowd::Crowd;
-use crate::vk::barrier::{self, Scope};
 use crate::vk::buffer::{Buffer, Location};
 use crate::vk::descriptors::StorageSet;
 use crate::vk::frame::{Idle, FRAMES_IN_FLIGHT};
+use crate::vk::recorder::{Recorder, Use};
 use crate::vk::timer::Timer;
 use crate::vk::{shader, GpuContext, Owned};
 
@@ -74,6 +74,8 @@ pub struct AnimatePass {
     pipeline: Owned<vk::Pipeline>,
     pipeline_layout: Owned<vk::PipelineLayout>,
     descriptors: StorageSet,
+    /// What the dispatch reads and writes.
+    uses: Vec<Use>,
     timer: Timer,
     /// The crowd's clips and agents, bound as `slots::BINDINGS` name them; the agents change
     /// when the viewer steers one.
@@ -223,8 +225,8 @@ pub fn agent_entry_point(parents: &[i32], staged: Option<u32>, unrolled: bool) -
 /// output, which the draw pass reads.
 pub trait Animation {
     fn output(&self) -> &Buffer;
-    /// Records the frame's compute work for time `t` into `cmd`, timed in frame slot `slot`.
-    fn record(&self, ctx: &GpuContext, cmd: vk::CommandBuffer, t: f32, slot: usize);
+    /// Records the frame's compute work for time `t`, timed in frame slot `slot`.
+    fn record(&self, rec: &mut Recorder, t: f32, slot: usize);
     /// GPU time of the work last recorded in `slot`, once its submission has finished.
     fn compute_ns(&self, ctx: &GpuContext, slot: usize) -> Result<Option<f64>, RenderError>;
 }
@@ -234,8 +236,8 @@ impl Animation for AnimatePass {
         &self.output
     }
 
-    fn record(&self, ctx: &GpuContext, cmd: vk::CommandBuffer, t: f32, slot: usize) {
-        AnimatePass::record(self, ctx, cmd, t, slot)
+    fn record(&self, rec: &mut Recorder, t: f32, slot: usize) {
+        AnimatePass::record(self, rec, t, slot)
     }
 
     fn compute_ns(&self, ctx: &GpuContext, slot: usize) -> Result<Option<f64>, RenderError> {
@@ -413,6 +415,7 @@ impl AnimatePass {
         Ok(AnimatePass {
             pipeline,
             pipeline_layout,
+            uses: descriptors.uses(&slots::USES, vk::PipelineStageFlags::COMPUTE_SHADER),
             descriptors,
             timer: Timer::new(ctx, "animate timestamps", FRAMES_IN_FLIGHT)?,
             _clip_data: clip_data,
@@ -427,41 +430,30 @@ impl AnimatePass {
         })
     }
 
-    /// Records the dispatch for time `t` into `cmd`, timed in frame slot `slot`, with the
-    /// barriers around it: earlier reads and writes of the output (a previous frame's copy or
-    /// draw) finish before the shader writes it again.
-    pub fn record(&self, ctx: &GpuContext, cmd: vk::CommandBuffer, t: f32, slot: usize) {
+    /// Records the dispatch for time `t`, timed in frame slot `slot`, after the work before
+    /// that uses its buffers (a previous frame's copy or draw of the output).
+    pub fn record(&self, rec: &mut Recorder, t: f32, slot: usize) {
         let params = Params {
             time: t,
             agent_count: self.agent_count,
             joint_count: self.joint_count,
             ground_size: self.ground_size,
         };
-        barrier::memory(
-            ctx,
-            cmd,
-            Scope::COMPUTE_WRITE
-                .and(Scope::TRANSFER_READ)
-                .and(Scope::new(
-                    vk::PipelineStageFlags::VERTEX_SHADER,
-                    vk::AccessFlags::empty(),
-                )),
-            Scope::COMPUTE_READ_WRITE,
-        );
-        self.timer.start(ctx, cmd, slot);
+        rec.wait_for(&self.uses);
+        self.timer.start(rec.ctx(), rec.cmd(), slot);
         let groups = self
             .agent_count
             .div_ceil(self.shape.agents_per_group(self.joint_count));
         // Every bound object belongs to this pass and outlives the submission (the caller
         // waits for it).
-        shader::Dispatch {
+        let dispatch = shader::Dispatch {
             pipeline: *self.pipeline,
             layout: *self.pipeline_layout,
             set: self.descriptors.set,
             push: bytemuck::bytes_of(&params),
-        }
-        .record(ctx, cmd, groups);
-        self.timer.stop(ctx, cmd, slot);
+        };
+        dispatch.record(rec.ctx(), rec.cmd(), groups);
+        self.timer.stop(rec.ctx(), rec.cmd(), slot);
     }
 
     /// Animates the crowd at time `t` and waits for the GPU. With `read_back`, the output is
@@ -482,9 +474,10 @@ impl AnimatePass {
             None
         };
         ctx.submit_and_wait(|cmd| {
-            self.record(ctx, cmd, t, 0);
+            let mut rec = Recorder::new(ctx, cmd);
+            self.record(&mut rec, t, 0);
             if let Some(readback) = readback {
-                self.output.record_read_back(ctx, cmd, readback);
+                rec.read_back(&self.output, readback);
             }
         })?;
         Ok(DispatchTiming {

@@ -1,14 +1,24 @@
 //! What a command draws, chosen once from its options: agents playing clips (the paper's
 //! crowd), a walking crowd on the speed wave, or a scenario whose agents have bodies. `crowd
-//! render` and `crowd view` take one and ask it for the skeleton, the bodies, the ground and
-//! the walls; each then makes the compute pass that animates it.
+//! render` and `crowd view` take a [`CrowdScene`] and ask it for the skeleton, the bodies, the
+//! ground and the walls, then make it an [`AnimatedScene`]: the scene with the compute pass
+//! that animates it, which the draw pass reads. A new scene kind is a variant of both, here.
 
+use glam::Vec2;
+
+use super::animate::{AnimatePass, Animation};
+use super::layout::GpuMotionState;
 use super::lod::BodyBoxes;
-use super::scene::{wall_boxes, WallBox};
+use super::motion::MotionPass;
+use super::scene::{wall_boxes, Camera, CameraRig, Followed, WallBox};
+use super::simulation::SimulatedCrowd;
+use super::RenderError;
 use crate::anim::crowd::Crowd;
 use crate::anim::skeleton::Skeleton;
 use crate::sim::scenario::Simulation;
 use crate::sim::walkers::Walkers;
+use crate::vk::frame::Idle;
+use crate::vk::GpuContext;
 
 pub enum CrowdScene {
     /// Agents playing clips, as in the paper.
@@ -74,4 +84,187 @@ impl CrowdScene {
             _ => Vec::new(),
         }
     }
+}
+
+/// Where a scenario is stepped. Either way its bodies are posed on the GPU.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StepsOn {
+    /// All its steps as compute passes; its state stays on the GPU.
+    Gpu,
+    /// The CPU reference steps it; each frame uploads its bodies' states.
+    Cpu,
+}
+
+impl StepsOn {
+    pub fn describe(self) -> &'static str {
+        match self {
+            StepsOn::Gpu => "the GPU",
+            StepsOn::Cpu => "the CPU",
+        }
+    }
+}
+
+/// A scene with the compute pass that animates it, frame by frame.
+pub enum AnimatedScene {
+    /// Agents playing clips: the animate pass.
+    Clips(Crowd, Box<AnimatePass>),
+    /// A walking crowd on the speed wave: the motion pass steps and poses it.
+    Walking(Box<Walkers>, Box<MotionPass>),
+    /// A scenario stepped and posed on the GPU (the CPU's copy keeps its start).
+    ScenarioOnGpu(Box<Simulation>, Box<SimulatedCrowd>),
+    /// A scenario stepped on the CPU; the motion pass poses the bodies' uploaded states.
+    ScenarioOnCpu(Box<Simulation>, Box<MotionPass>),
+}
+
+impl AnimatedScene {
+    /// Makes the pass that animates `scene`; a scenario is stepped where `steps_on` says.
+    pub fn new(
+        ctx: &GpuContext,
+        scene: CrowdScene,
+        steps_on: StepsOn,
+    ) -> Result<AnimatedScene, RenderError> {
+        Ok(match (scene, steps_on) {
+            (CrowdScene::Clips(crowd), _) => {
+                let pass = Box::new(AnimatePass::new(ctx, &crowd, false)?);
+                AnimatedScene::Clips(crowd, pass)
+            }
+            (CrowdScene::Walking(walkers), _) => {
+                let pass = Box::new(MotionPass::new(ctx, &walkers, false)?);
+                AnimatedScene::Walking(Box::new(walkers), pass)
+            }
+            (CrowdScene::Scenario(sim), StepsOn::Gpu) => {
+                let pass = Box::new(SimulatedCrowd::new(ctx, &sim)?);
+                AnimatedScene::ScenarioOnGpu(sim, pass)
+            }
+            (CrowdScene::Scenario(sim), StepsOn::Cpu) => {
+                let walkers = sim.bodies().expect("a scene's scenario has bodies");
+                let pass = Box::new(MotionPass::posing(ctx, walkers)?);
+                AnimatedScene::ScenarioOnCpu(sim, pass)
+            }
+        })
+    }
+
+    /// The pass whose output (world matrices, agent-major) the draw pass reads.
+    pub fn animation(&self) -> &dyn Animation {
+        match self {
+            AnimatedScene::Clips(_, pass) => pass.as_ref(),
+            AnimatedScene::Walking(_, pass) | AnimatedScene::ScenarioOnCpu(_, pass) => {
+                pass.as_ref()
+            }
+            AnimatedScene::ScenarioOnGpu(_, pass) => pass.as_ref(),
+        }
+    }
+
+    pub fn len(&self) -> usize {
+        match self {
+            AnimatedScene::Clips(crowd, _) => crowd.agents().len(),
+            _ => self.walkers().map_or(0, Walkers::len),
+        }
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Where a scenario is stepped; `None` for other scenes.
+    pub fn steps_on(&self) -> Option<StepsOn> {
+        match self {
+            AnimatedScene::ScenarioOnGpu(..) => Some(StepsOn::Gpu),
+            AnimatedScene::ScenarioOnCpu(..) => Some(StepsOn::Cpu),
+            _ => None,
+        }
+    }
+
+    /// The walking members (a scenario's bodies), as they started; `None` for clips.
+    pub fn walkers(&self) -> Option<&Walkers> {
+        match self {
+            AnimatedScene::Clips(..) => None,
+            AnimatedScene::Walking(walkers, _) => Some(walkers),
+            AnimatedScene::ScenarioOnGpu(sim, _) | AnimatedScene::ScenarioOnCpu(sim, _) => {
+                sim.bodies()
+            }
+        }
+    }
+
+    /// The pass that poses the walking members, whose states it holds; `None` for clips.
+    pub fn motion(&self) -> Option<&MotionPass> {
+        match self {
+            AnimatedScene::Clips(..) => None,
+            AnimatedScene::Walking(_, pass) | AnimatedScene::ScenarioOnCpu(_, pass) => Some(pass),
+            AnimatedScene::ScenarioOnGpu(_, crowd) => Some(&crowd.bodies),
+        }
+    }
+
+    /// Whether a scenario stepped on the CPU has steps to take to reach time `t`.
+    pub fn cpu_steps_due(&self, t: f32) -> bool {
+        match self {
+            AnimatedScene::ScenarioOnCpu(sim, _) => sim.steps < steps_to(sim, t),
+            _ => false,
+        }
+    }
+
+    /// Brings a scenario stepped on the CPU up to time `t` and uploads its bodies' states,
+    /// and waits; no frame that reads the states may be in flight (as for
+    /// [`MotionPass::upload_states`]). The other scenes step in their frames' compute work.
+    pub fn step_on_cpu_to(&mut self, ctx: &GpuContext, t: f32) -> Result<(), RenderError> {
+        let AnimatedScene::ScenarioOnCpu(sim, pass) = self else {
+            return Ok(());
+        };
+        let target = steps_to(sim, t);
+        if sim.steps >= target {
+            return Ok(());
+        }
+        while sim.steps < target {
+            sim.step();
+        }
+        pass.upload_states(ctx, sim.bodies().expect("a scenario with bodies").states())
+    }
+
+    /// Walking member `i` wants `velocity` from now on (a scenario's agent prefers it over its
+    /// goals), once no frame is in flight. Clips are steered through [`Crowd::steer`].
+    pub fn steer_walker(
+        &mut self,
+        ctx: &GpuContext,
+        idle: &Idle,
+        i: usize,
+        velocity: Vec2,
+    ) -> Result<(), RenderError> {
+        match self {
+            AnimatedScene::Clips(..) => Ok(()),
+            AnimatedScene::Walking(_, pass) => {
+                pass.set_desired(idle, i, velocity);
+                Ok(())
+            }
+            AnimatedScene::ScenarioOnCpu(sim, _) => {
+                sim.steer(i, Some(velocity));
+                Ok(())
+            }
+            AnimatedScene::ScenarioOnGpu(sim, crowd) => {
+                sim.steer(i, Some(velocity));
+                crowd.simulation.steer(ctx, idle, i, Some(velocity))
+            }
+        }
+    }
+
+    /// The camera for the frame at `t`. A followed walker is where `state` (the last frame's
+    /// state of it) puts it.
+    pub fn camera(&self, rig: &CameraRig, t: f32, state: Option<GpuMotionState>) -> Camera {
+        match self {
+            AnimatedScene::Clips(crowd, _) => rig.camera(crowd, t),
+            _ => {
+                let followed = rig.follow.and(state).map(|s| Followed {
+                    root: glam::Vec3::new(s.position[0], 0.0, s.position[1]),
+                    heading: s.heading,
+                    scale: 1.0,
+                });
+                let ground = self.walkers().map_or(0.0, Walkers::ground_size);
+                rig.frame(ground, followed)
+            }
+        }
+    }
+}
+
+/// The steps of `sim` that reach time `t`.
+fn steps_to(sim: &Simulation, t: f32) -> usize {
+    (t.max(0.0) / sim.dt()).round() as usize
 }

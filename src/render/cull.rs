@@ -11,10 +11,12 @@ use super::layout::{CullParams, GpuDrawArgs};
 use super::lod;
 use super::shaders;
 use super::RenderError;
-use crate::vk::barrier::{self, Scope};
+use crate::vk::barrier::Scope;
 use crate::vk::buffer::{Buffer, Location};
 use crate::vk::descriptors::{Binding, StorageSet};
-use crate::vk::{shader, GpuContext, Owned};
+use crate::vk::recorder::{Recorder, Use};
+use crate::vk::shader::{self, ComputeEntry};
+use crate::vk::{GpuContext, Owned};
 
 /// What the cull pass writes: the lists, each agent's level, and the draw arguments.
 pub struct CullLists {
@@ -111,13 +113,8 @@ impl CullLists {
     }
 
     /// Records the copy of the draw arguments to the host, after the draws that read them.
-    pub fn record_read_back_args(&self, ctx: &GpuContext, cmd: vk::CommandBuffer) {
-        self.draw_args.record_copy(
-            ctx,
-            cmd,
-            &self.args_readback,
-            vk::BufferCopy::default().size(self.draw_args.size),
-        );
+    pub fn record_read_back_args(&self, rec: &mut Recorder) {
+        rec.read_back(&self.draw_args, &self.args_readback);
     }
 
     /// Bodies drawn at the near, middle and far levels in the last frame copied to the host.
@@ -147,9 +144,10 @@ impl CullLists {
             host("level draw arguments readback", &self.draw_args)?,
         );
         ctx.submit_and_wait(|cmd| {
-            self.visible.record_read_back(ctx, cmd, &visible);
-            self.levels.record_read_back(ctx, cmd, &levels);
-            self.draw_args.record_read_back(ctx, cmd, &args);
+            let mut rec = Recorder::new(ctx, cmd);
+            rec.read_back(&self.visible, &visible);
+            rec.read_back(&self.levels, &levels);
+            rec.read_back(&self.draw_args, &args);
         })?;
         let lists: &[u32] = bytemuck::cast_slice(visible.read());
         let counts = bodies_drawn(bytemuck::cast_slice(args.read()), self.far_indices);
@@ -167,9 +165,9 @@ pub struct CullPass {
     pub lists: CullLists,
     /// The draw pass's set with the cull parameters; the skin pass shares it.
     pub layout: Owned<vk::PipelineLayout>,
-    cull: Owned<vk::Pipeline>,
-    compact: Owned<vk::Pipeline>,
-    scatter: Owned<vk::Pipeline>,
+    cull: ComputeEntry,
+    compact: ComputeEntry,
+    scatter: ComputeEntry,
 }
 
 impl CullPass {
@@ -185,11 +183,11 @@ impl CullPass {
             std::mem::size_of::<CullParams>(),
         )?;
         let module = shader::create_module(ctx, "cull.wgsl", shaders::CULL_SPV)?;
-        let pipeline = |entry, label| shader::compute_pipeline(ctx, *module, *layout, entry, label);
+        let pipeline = |uses, label| ComputeEntry::new(ctx, *module, *layout, storage, uses, label);
         Ok(CullPass {
-            cull: pipeline(slots::CULL_ENTRY, "cull pipeline")?,
-            compact: pipeline(slots::COMPACT_ENTRY, "compact pipeline")?,
-            scatter: pipeline(slots::SCATTER_ENTRY, "scatter pipeline")?,
+            cull: pipeline(&slots::CULL_USES, "cull pipeline")?,
+            compact: pipeline(&slots::COMPACT_USES, "compact pipeline")?,
+            scatter: pipeline(&slots::CULL_SCATTER_USES, "scatter pipeline")?,
             lists,
             layout,
         })
@@ -197,52 +195,30 @@ impl CullPass {
 
     /// Records the reset of the draw arguments to `reset` (the counts zero), once the last
     /// frame's draws, its copy of the arguments and its cull are done with them.
-    pub fn record_reset(&self, ctx: &GpuContext, cmd: vk::CommandBuffer, reset: &[GpuDrawArgs; 3]) {
-        barrier::memory(
-            ctx,
-            cmd,
-            Scope::INDIRECT_READ
-                .and(Scope::VERTEX_READ)
-                .and(Scope::TRANSFER_READ)
-                .and(Scope::COMPUTE_WRITE),
-            Scope::TRANSFER_WRITE.and(Scope::COMPUTE_READ_WRITE),
-        );
-        // SAFETY: `cmd` is recording outside rendering; the buffer has TRANSFER_DST usage and
-        // holds the three commands.
-        unsafe {
-            ctx.device.cmd_update_buffer(
-                cmd,
-                *self.lists.draw_args.buffer,
-                0,
-                bytemuck::cast_slice(reset),
-            )
-        };
-        barrier::memory(ctx, cmd, Scope::TRANSFER_WRITE, Scope::COMPUTE_READ_WRITE);
+    pub fn record_reset(&self, rec: &mut Recorder, reset: &[GpuDrawArgs; 3]) {
+        let (args, device) = (*self.lists.draw_args.buffer, &rec.ctx().device);
+        rec.pass(&[Use::write(args, Scope::TRANSFER_WRITE)], |cmd| {
+            // SAFETY: `cmd` is recording outside rendering; the buffer has TRANSFER_DST usage
+            // and holds the three commands.
+            unsafe { device.cmd_update_buffer(cmd, args, 0, bytemuck::cast_slice(reset)) };
+        });
     }
 
     /// Records the passes that fill the lists: each agent's level, where each block starts in
     /// each list, then the lists. `set` is the draw pass's.
-    pub fn record_lists(
-        &self,
-        ctx: &GpuContext,
-        cmd: vk::CommandBuffer,
-        set: vk::DescriptorSet,
-        params: &CullParams,
-    ) {
-        let dispatch = |pipeline: &Owned<vk::Pipeline>, groups| {
-            shader::Dispatch {
-                pipeline: **pipeline,
+    pub fn record_lists(&self, rec: &mut Recorder, set: vk::DescriptorSet, params: &CullParams) {
+        let mut dispatch = |entry: &ComputeEntry, groups| {
+            let dispatch = shader::Dispatch {
+                pipeline: *entry.pipeline,
                 layout: *self.layout,
                 set,
                 push: bytemuck::bytes_of(params),
-            }
-            .record(ctx, cmd, groups);
+            };
+            rec.dispatch(&entry.uses, &dispatch, groups);
         };
         let agents = params.agent_count;
         dispatch(&self.cull, agents.div_ceil(slots::CULL_WORKGROUP_SIZE));
-        barrier::memory(ctx, cmd, Scope::COMPUTE_WRITE, Scope::COMPUTE_READ_WRITE);
         dispatch(&self.compact, 1);
-        barrier::memory(ctx, cmd, Scope::COMPUTE_WRITE, Scope::COMPUTE_READ_WRITE);
         let blocks = agents.div_ceil(slots::LIST_BLOCK_AGENTS);
         dispatch(&self.scatter, blocks.div_ceil(slots::CULL_WORKGROUP_SIZE));
     }

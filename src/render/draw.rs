@@ -18,10 +18,12 @@ use super::shaders;
 use super::targets::{Targets, COLOR_FORMAT, DEPTH_FORMAT};
 use super::RenderError;
 use crate::render::scene::{self, Camera};
-use crate::vk::barrier::{self, ImageUse, Scope};
+use crate::vk::barrier::Scope;
 use crate::vk::buffer::{Buffer, Location};
-use crate::vk::descriptors::StorageSet;
+use crate::vk::descriptors::{EntryUses, StorageSet};
 use crate::vk::frame::{Idle, FRAMES_IN_FLIGHT};
+use crate::vk::image::Image;
+use crate::vk::recorder::{Access, Recorder, Use};
 use crate::vk::timer::Timer;
 use crate::vk::{shader, GpuContext, Owned};
 use bytemuck::Zeroable;
@@ -34,6 +36,13 @@ const BOX_INDICES: [u16; 36] = box_indices();
 
 /// An impostor quad's two triangles of its 4 corners (`impostor_vertex` in draw.wgsl).
 const QUAD_INDICES: [u16; 6] = [0, 1, 2, 0, 2, 3];
+
+/// What the draw pipelines' stages read of the set.
+const DRAW_USES: EntryUses = EntryUses {
+    entry: c"draw stages",
+    reads: &slots::DRAW_READS,
+    writes: &[],
+};
 
 /// The indices of one body at `level` of `boxes` boxes: each box's (at the far level each
 /// quad's) triangles, its vertices numbered after the previous box's. A near or middle body is
@@ -94,6 +103,8 @@ pub struct DrawPass {
     wall_pipeline: Owned<vk::Pipeline>,
     pipeline_layout: Owned<vk::PipelineLayout>,
     descriptors: StorageSet,
+    /// [`DRAW_USES`] of the set, at the vertex and fragment stages.
+    draw_uses: Vec<Use>,
     timer: Timer,
     _bones: Buffer,
     _walls: Buffer,
@@ -313,6 +324,10 @@ impl DrawPass {
             lod: LodSettings::default(),
             show_levels: false,
             pipeline_layout,
+            draw_uses: descriptors.uses(
+                &DRAW_USES,
+                vk::PipelineStageFlags::VERTEX_SHADER | vk::PipelineStageFlags::FRAGMENT_SHADER,
+            ),
             descriptors,
             timer: Timer::new(ctx, "draw timestamps", FRAMES_IN_FLIGHT)?,
             _bones: bone_buffer,
@@ -366,20 +381,15 @@ impl DrawPass {
         };
         let vertices = (buffer.size / 16) as u32;
         ctx.submit_and_wait(|cmd| {
-            barrier::memory(
-                ctx,
-                cmd,
-                Scope::COMPUTE_WRITE.and(Scope::TRANSFER_READ),
-                Scope::COMPUTE_READ_WRITE,
-            );
-            shader::Dispatch {
-                pipeline: *mesh.skinned_pipeline,
+            let mut rec = Recorder::new(ctx, cmd);
+            let dispatch = shader::Dispatch {
+                pipeline: *mesh.skinned.pipeline,
                 layout: *mesh.skinned_layout,
                 set: self.descriptors.set,
                 push: bytemuck::bytes_of(&params),
-            }
-            .record(ctx, cmd, vertices.div_ceil(64));
-            buffer.record_read_back(ctx, cmd, &host);
+            };
+            rec.dispatch(&mesh.skinned.uses, &dispatch, vertices.div_ceil(64));
+            rec.read_back(buffer, &host);
         })?;
         let values: &[[f32; 4]] = bytemuck::cast_slice(host.read());
         Ok(Some(
@@ -419,7 +429,9 @@ impl DrawPass {
         t: f32,
         camera: &Camera,
     ) -> Result<FrameTiming, RenderError> {
-        ctx.submit_and_wait(|cmd| self.record_frame(ctx, cmd, 0, animation, t, camera, true))?;
+        ctx.submit_and_wait(|cmd| {
+            self.record_frame(&mut Recorder::new(ctx, cmd), 0, animation, t, camera, true)
+        })?;
         self.timing(ctx, 0, animation)
     }
 
@@ -429,8 +441,7 @@ impl DrawPass {
     #[allow(clippy::too_many_arguments)]
     pub fn record_frame(
         &self,
-        ctx: &GpuContext,
-        cmd: vk::CommandBuffer,
+        rec: &mut Recorder,
         slot: usize,
         animation: &dyn Animation,
         t: f32,
@@ -454,11 +465,11 @@ impl DrawPass {
             far_vertices: 4 * self.level_boxes[2].1,
             eye: camera.eye.extend(1.0).to_array(),
         };
-        animation.record(ctx, cmd, t, slot);
+        animation.record(rec, t, slot);
         // Drawing is timed from the cull pass on.
-        self.timer.start(ctx, cmd, slot);
-        self.record_cull(ctx, cmd, camera, view_proj);
-        self.record_draw(ctx, cmd, slot, &params, to_host);
+        self.timer.start(rec.ctx(), rec.cmd(), slot);
+        self.record_cull(rec, camera, view_proj);
+        self.record_draw(rec, slot, &params, to_host);
     }
 
     /// GPU times of the last frame in slot `slot`, once its submission has finished.
@@ -490,13 +501,7 @@ impl DrawPass {
 
     /// Records the cull pass: the draw arguments reset, each agent's level, then the agents in
     /// view listed by level in agent order, with the lists' lengths in the draw arguments.
-    fn record_cull(
-        &self,
-        ctx: &GpuContext,
-        cmd: vk::CommandBuffer,
-        camera: &Camera,
-        view_proj: [[f32; 4]; 4],
-    ) {
+    fn record_cull(&self, rec: &mut Recorder, camera: &Camera, view_proj: [[f32; 4]; 4]) {
         let extent = self.targets.color.extent;
         let cull = CullParams {
             view_proj,
@@ -525,71 +530,52 @@ impl DrawPass {
                 first_instance: 0,
             }
         });
-        // The animation's matrices are written before the reset's barrier, which waits for
-        // compute writes too.
-        self.cull.record_reset(ctx, cmd, &args);
+        self.cull.record_reset(rec, &args);
         if let Some(mesh) = &self.mesh {
             let matrices = self.agent_count * self.joint_count;
-            shader::Dispatch {
-                pipeline: *mesh.skin_pipeline,
+            let dispatch = shader::Dispatch {
+                pipeline: *mesh.skin.pipeline,
                 layout: *self.cull.layout,
                 set: self.descriptors.set,
                 push: bytemuck::bytes_of(&cull),
-            }
-            .record(ctx, cmd, matrices.div_ceil(slots::CULL_WORKGROUP_SIZE));
+            };
+            let groups = matrices.div_ceil(slots::CULL_WORKGROUP_SIZE);
+            rec.dispatch(&mesh.skin.uses, &dispatch, groups);
         }
-        self.cull
-            .record_lists(ctx, cmd, self.descriptors.set, &cull);
+        self.cull.record_lists(rec, self.descriptors.set, &cull);
     }
 
     /// Records the draw into `cmd`, which is recording outside rendering; the objects it uses
     /// belong to this pass, which outlives the submission.
-    fn record_draw(
-        &self,
-        ctx: &GpuContext,
-        cmd: vk::CommandBuffer,
-        slot: usize,
-        params: &DrawParams,
-        to_host: bool,
-    ) {
+    fn record_draw(&self, rec: &mut Recorder, slot: usize, params: &DrawParams, to_host: bool) {
+        let (ctx, cmd) = (rec.ctx(), rec.cmd());
         let d = &ctx.device;
         let extent = self.targets.color.extent;
-        // The compute passes' matrices, lists and arguments are read by the draws and the
-        // copy; the previous frame's copy and depth writes finish before this frame
-        // overwrites the targets.
-        barrier::memory(
-            ctx,
-            cmd,
-            Scope::COMPUTE_WRITE,
-            Scope::VERTEX_READ
-                .and(Scope::INDIRECT_READ)
-                .and(Scope::TRANSFER_READ),
-        );
-        barrier::image(
-            ctx,
-            cmd,
-            *self.targets.color.image,
-            vk::ImageAspectFlags::COLOR,
-            ImageUse::new(
-                vk::ImageLayout::UNDEFINED,
-                Scope::new(vk::PipelineStageFlags::TRANSFER, vk::AccessFlags::empty()),
-            ),
-            ImageUse::new(
+        let target = |image: &Image, aspect, layout, scope| Use::Image {
+            image: *image.image,
+            aspect,
+            layout,
+            access: Access::Write,
+            scope,
+            discard: true,
+        };
+        let mut uses = self.draw_uses.clone();
+        uses.extend([
+            Use::read(*self.cull.lists.draw_args.buffer, Scope::INDIRECT_READ),
+            target(
+                &self.targets.color,
+                vk::ImageAspectFlags::COLOR,
                 vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
                 Scope::COLOR_WRITE,
             ),
-        );
-        barrier::image(
-            ctx,
-            cmd,
-            *self.targets.depth.image,
-            vk::ImageAspectFlags::DEPTH,
-            ImageUse::new(vk::ImageLayout::UNDEFINED, Scope::DEPTH_READ_WRITE),
-            ImageUse::new(
+            target(
+                &self.targets.depth,
+                vk::ImageAspectFlags::DEPTH,
                 vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL,
                 Scope::DEPTH_READ_WRITE,
             ),
-        );
+        ]);
+        rec.wait_for(&uses);
         // SAFETY: `cmd` is recording (see above); the targets are in the layouts the barriers
         // just set, and every bound object belongs to this pass.
         unsafe {
@@ -699,17 +685,15 @@ impl DrawPass {
             d.cmd_end_rendering(cmd);
         }
         self.timer.stop(ctx, cmd, slot);
-        barrier::image(
-            ctx,
-            cmd,
-            *self.targets.color.image,
-            vk::ImageAspectFlags::COLOR,
-            ImageUse::new(
-                vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
-                Scope::COLOR_WRITE,
-            ),
-            ImageUse::new(vk::ImageLayout::TRANSFER_SRC_OPTIMAL, Scope::TRANSFER_READ),
-        );
+        let color = *self.targets.color.image;
+        rec.wait_for(&[Use::Image {
+            image: color,
+            aspect: vk::ImageAspectFlags::COLOR,
+            layout: vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+            access: Access::Read,
+            scope: Scope::TRANSFER_READ,
+            discard: false,
+        }]);
         if !to_host {
             return;
         }
@@ -724,19 +708,25 @@ impl DrawPass {
                 height: extent.height,
                 depth: 1,
             })];
-        // SAFETY: `cmd` is recording outside rendering; the image is in TRANSFER_SRC_OPTIMAL and
-        // the buffer holds the whole image.
-        unsafe {
-            d.cmd_copy_image_to_buffer(
-                cmd,
-                *self.targets.color.image,
-                vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-                *self.targets.readback.buffer,
-                &region,
-            )
-        };
-        self.cull.lists.record_read_back_args(ctx, cmd);
-        barrier::memory(ctx, cmd, Scope::TRANSFER_WRITE, Scope::HOST_READ);
+        let readback = &self.targets.readback;
+        rec.pass(
+            &[Use::write(*readback.buffer, Scope::TRANSFER_WRITE)],
+            |cmd| {
+                // SAFETY: `cmd` is recording outside rendering; the image is in
+                // TRANSFER_SRC_OPTIMAL and the buffer holds the whole image.
+                unsafe {
+                    d.cmd_copy_image_to_buffer(
+                        cmd,
+                        color,
+                        vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                        *readback.buffer,
+                        &region,
+                    )
+                };
+            },
+        );
+        rec.to_host(readback);
+        self.cull.lists.record_read_back_args(rec);
     }
 
     /// The last rendered frame: RGBA8, rows top to bottom.

@@ -13,11 +13,11 @@ use crate::anim::skeleton::Skeleton;
 use crate::anim::transform::Transform;
 
 pub use crate::anim::matrix::JointMatrix;
-use crate::vk::descriptors::Binding;
+use crate::vk::descriptors::{Binding, EntryUses};
 
 /// `shaders/animate.wgsl`.
 pub mod animate {
-    use super::Binding;
+    use super::{Binding, EntryUses};
 
     pub const PARENTS: Binding = Binding::new(0, "parents");
     pub const CLIPS: Binding = Binding::new(1, "clips");
@@ -38,6 +38,12 @@ pub mod animate {
     pub const JOINT_ENTRY: &std::ffi::CStr = c"animate_joints";
     /// Threads per workgroup of both entry points.
     pub const WORKGROUP_SIZE: u32 = 64;
+    /// Both entry points (the agent one as made for each skeleton).
+    pub const USES: EntryUses = EntryUses {
+        entry: JOINT_ENTRY,
+        reads: &[PARENTS, CLIPS, KEY_TIMES, AGENTS, INTERVALS],
+        writes: &[OUTPUT],
+    };
     /// The WGSL constants that name [`crate::anim::interp::Interpolation`] codes.
     pub const MODE_CONSTANTS: [(&str, crate::anim::interp::Interpolation); 3] = [
         ("MODE_SLERP", crate::anim::interp::Interpolation::Slerp),
@@ -50,7 +56,7 @@ pub mod animate {
 /// matrices at the same binding as `animate`'s, then the walking crowd's own.
 pub mod motion {
     use super::animate::{CLIPS, KEY_TIMES, MODES, OUTPUT, PARENTS, POSES};
-    use super::Binding;
+    use super::{Binding, EntryUses};
 
     pub const STATES: Binding = Binding::new(5, "states");
     pub const DESIRED: Binding = Binding::new(7, "desired");
@@ -68,12 +74,27 @@ pub mod motion {
     pub const POSE_ENTRY: &std::ffi::CStr = c"pose";
     pub const ENTRY_POINTS: [&std::ffi::CStr; 3] = [STEER_ENTRY, STEP_ENTRY, POSE_ENTRY];
     pub const WORKGROUP_SIZE: u32 = 64;
+    pub const STEER_USES: EntryUses = EntryUses {
+        entry: STEER_ENTRY,
+        reads: &[STATES, WAVES],
+        writes: &[DESIRED],
+    };
+    pub const STEP_USES: EntryUses = EntryUses {
+        entry: STEP_ENTRY,
+        reads: &[PARENTS, CLIPS, KEY_TIMES, POSES, MODES, DESIRED, GAIT],
+        writes: &[STATES],
+    };
+    pub const POSE_USES: EntryUses = EntryUses {
+        entry: POSE_ENTRY,
+        reads: &[PARENTS, CLIPS, KEY_TIMES, POSES, MODES, STATES, GAIT],
+        writes: &[OUTPUT],
+    };
 }
 
 /// `shaders/orca.wgsl` and `shaders/step.wgsl`: one set of bindings
 /// (`shaders/include/sim_state.wgsl`) and one pipeline layout for the whole simulation step.
 pub mod simulation {
-    use super::Binding;
+    use super::{Binding, EntryUses};
 
     pub const AGENTS: Binding = Binding::new(0, "agents");
     pub const VERTICES: Binding = Binding::new(1, "vertices");
@@ -132,6 +153,76 @@ pub mod simulation {
     pub const WORKGROUP_SIZE: u32 = 64;
     /// The one workgroup of `scan`.
     pub const SCAN_THREADS: u32 = 256;
+    pub const CLEAR_USES: EntryUses = EntryUses {
+        entry: CLEAR_ENTRY,
+        reads: &[],
+        writes: &[STARTS, FILL],
+    };
+    pub const COUNT_USES: EntryUses = EntryUses {
+        entry: COUNT_ENTRY,
+        reads: &[AGENTS],
+        writes: &[STARTS],
+    };
+    pub const SCAN_USES: EntryUses = EntryUses {
+        entry: SCAN_ENTRY,
+        reads: &[],
+        writes: &[STARTS],
+    };
+    pub const SCATTER_USES: EntryUses = EntryUses {
+        entry: SCATTER_ENTRY,
+        reads: &[AGENTS, STARTS],
+        writes: &[FILL, ORDER],
+    };
+    pub const VELOCITIES_USES: EntryUses = EntryUses {
+        entry: VELOCITIES_ENTRY,
+        reads: &[AGENTS, VERTICES, STARTS, ORDER, PROGRESS, GROUPS, EDGE_GRID],
+        writes: &[NEW_VELOCITIES],
+    };
+    pub const PREFER_USES: EntryUses = EntryUses {
+        entry: PREFER_ENTRY,
+        reads: &[PROGRESS, STATUS],
+        writes: &[AGENTS],
+    };
+    pub const ADVANCE_USES: EntryUses = EntryUses {
+        entry: ADVANCE_ENTRY,
+        reads: &[NEW_VELOCITIES, STATUS],
+        writes: &[AGENTS, PROGRESS],
+    };
+    pub const CONTACTS_USES: EntryUses = EntryUses {
+        entry: CONTACTS_ENTRY,
+        reads: &[AGENTS, VERTICES, STARTS, ORDER, EDGE_GRID],
+        writes: &[CONTACT, STATUS],
+    };
+    pub const APPLY_USES: EntryUses = EntryUses {
+        entry: APPLY_ENTRY,
+        reads: &[CONTACT, STATUS],
+        writes: &[AGENTS],
+    };
+    pub const GATE_USES: EntryUses = EntryUses {
+        entry: GATE_ENTRY,
+        reads: &[],
+        writes: &[STATUS, DISPATCHES],
+    };
+    pub const GOALS_USES: EntryUses = EntryUses {
+        entry: GOALS_ENTRY,
+        reads: &[VERTICES, GROUPS, WAYPOINTS, CONTACT, EDGE_GRID],
+        writes: &[AGENTS, PROGRESS, STATUS],
+    };
+    pub const LEAD_BODIES_USES: EntryUses = EntryUses {
+        entry: LEAD_BODIES_ENTRY,
+        reads: &[AGENTS, NEW_VELOCITIES, STATUS],
+        writes: &[PROGRESS, BODY_DESIRED],
+    };
+    pub const FOLLOW_BODIES_USES: EntryUses = EntryUses {
+        entry: FOLLOW_BODIES_ENTRY,
+        reads: &[STATUS, BODIES],
+        writes: &[AGENTS],
+    };
+    pub const PLACE_BODIES_USES: EntryUses = EntryUses {
+        entry: PLACE_BODIES_ENTRY,
+        reads: &[AGENTS, STATUS],
+        writes: &[BODIES],
+    };
 
     /// `GpuGroup::kind`.
     pub const FINAL_GOAL: u32 = 0;
@@ -211,6 +302,10 @@ pub struct GpuProgress {
     pub deepest: f32,
     pub obstacle_hits: u32,
     pub sidestep_side: f32,
+    /// `Simulation::steer`'s velocity, where `is_steered` is 1.
+    pub steered: [f32; 2],
+    pub is_steered: u32,
+    pub pad: u32,
 }
 
 /// A group's goals (`sim::scenario::Goals`).
@@ -356,7 +451,7 @@ pub struct GpuWave {
 
 /// `shaders/draw.wgsl`.
 pub mod draw {
-    use super::Binding;
+    use super::{Binding, EntryUses};
 
     pub const MATRICES: Binding = Binding::new(0, "matrices");
     pub const BONES: Binding = Binding::new(1, "bones");
@@ -432,6 +527,42 @@ pub mod draw {
         ("LEVEL_MIDDLE", crate::render::lod::Level::Middle),
         ("LEVEL_FAR", crate::render::lod::Level::Far),
         ("LEVEL_HIDDEN", crate::render::lod::Level::Hidden),
+    ];
+    pub const CULL_USES: EntryUses = EntryUses {
+        entry: CULL_ENTRY,
+        reads: &[MATRICES],
+        writes: &[LEVELS, DRAWN],
+    };
+    pub const COMPACT_USES: EntryUses = EntryUses {
+        entry: COMPACT_ENTRY,
+        reads: &[DRAWN],
+        writes: &[DRAW_ARGS, BLOCKS],
+    };
+    pub const CULL_SCATTER_USES: EntryUses = EntryUses {
+        entry: SCATTER_ENTRY,
+        reads: &[DRAWN, BLOCKS],
+        writes: &[VISIBLE],
+    };
+    pub const SKIN_USES: EntryUses = EntryUses {
+        entry: SKIN_ENTRY,
+        reads: &[MATRICES, INVERSE_BINDS],
+        writes: &[SKIN_MATRICES],
+    };
+    pub const SKINNED_USES: EntryUses = EntryUses {
+        entry: SKINNED_ENTRY,
+        reads: &[MESH_VERTICES, SKIN_MATRICES],
+        writes: &[SKINNED_POSITIONS],
+    };
+    /// Every draw pipeline's stages (draw.wgsl but `skin_vertices`), which read only.
+    pub const DRAW_READS: [Binding; 8] = [
+        MATRICES,
+        BONES,
+        TINTS,
+        PALETTE,
+        WALLS,
+        VISIBLE,
+        MESH_VERTICES,
+        SKIN_MATRICES,
     ];
 }
 

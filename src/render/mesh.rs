@@ -14,6 +14,7 @@ use super::RenderError;
 use crate::anim::skinning::SkinnedMesh;
 use crate::vk::buffer::{Buffer, Location};
 use crate::vk::descriptors::StorageSet;
+use crate::vk::shader::ComputeEntry;
 use crate::vk::texture::Texture;
 use crate::vk::{shader, GpuContext, Owned, VkContext};
 
@@ -133,8 +134,8 @@ impl MeshData {
 pub struct MeshLook {
     pub pipeline: Owned<vk::Pipeline>,
     pub layout: Owned<vk::PipelineLayout>,
-    pub skin_pipeline: Owned<vk::Pipeline>,
-    pub skinned_pipeline: Owned<vk::Pipeline>,
+    pub skin: ComputeEntry,
+    pub skinned: ComputeEntry,
     pub skinned_layout: Owned<vk::PipelineLayout>,
     pub data: MeshData,
 }
@@ -174,11 +175,12 @@ impl MeshLook {
             "mesh pipeline",
         )?;
         let skin_module = shader::create_module(ctx, "skin.wgsl", shaders::SKIN_SPV)?;
-        let skin_pipeline = shader::compute_pipeline(
+        let skin = ComputeEntry::new(
             ctx,
             *skin_module,
             cull_layout,
-            slots::SKIN_ENTRY,
+            storage,
+            &slots::SKIN_USES,
             "skin pipeline",
         )?;
         let skinned_layout = storage.pipeline_layout(
@@ -187,18 +189,19 @@ impl MeshLook {
             vk::ShaderStageFlags::COMPUTE,
             std::mem::size_of::<DrawParams>(),
         )?;
-        let skinned_pipeline = shader::compute_pipeline(
+        let skinned = ComputeEntry::new(
             ctx,
             draw_module,
             *skinned_layout,
-            slots::SKINNED_ENTRY,
+            storage,
+            &slots::SKINNED_USES,
             "skinned positions pipeline",
         )?;
         Ok(MeshLook {
             pipeline,
             layout,
-            skin_pipeline,
-            skinned_pipeline,
+            skin,
+            skinned,
             skinned_layout,
             data,
         })

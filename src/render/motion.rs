@@ -15,10 +15,10 @@ use super::RenderError;
 use crate::anim::gait::RELEASE;
 use crate::sim::motion::MotionState;
 use crate::sim::walkers::{Steering, Walkers, WAVE_PERIOD};
-use crate::vk::barrier::{self, Scope};
 use crate::vk::buffer::{Buffer, Location};
 use crate::vk::descriptors::StorageSet;
 use crate::vk::frame::{Idle, FRAMES_IN_FLIGHT};
+use crate::vk::recorder::{Recorder, Use};
 use crate::vk::timer::Timer;
 use crate::vk::{shader, GpuContext, Owned};
 
@@ -28,6 +28,8 @@ pub struct MotionPass {
     pose: Owned<vk::Pipeline>,
     pipeline_layout: Owned<vk::PipelineLayout>,
     descriptors: StorageSet,
+    /// What steer, step and pose read and write.
+    uses: [Vec<Use>; 3],
     timer: Timer,
     _clip_data: [Buffer; 5],
     _gait: Buffer,
@@ -213,6 +215,8 @@ impl MotionPass {
             step,
             pose,
             pipeline_layout,
+            uses: [slots::STEER_USES, slots::STEP_USES, slots::POSE_USES]
+                .map(|u| descriptors.uses(&u, vk::PipelineStageFlags::COMPUTE_SHADER)),
             descriptors,
             timer: Timer::new(ctx, "motion timestamps", FRAMES_IN_FLIGHT)?,
             _clip_data: clip_data,
@@ -269,14 +273,8 @@ impl MotionPass {
         let bytes: &[u8] = bytemuck::cast_slice(&gpu);
         self.upload.write(0, bytes);
         Ok(ctx.submit_and_wait(|cmd| {
-            barrier::memory(
-                ctx,
-                cmd,
-                Scope::COMPUTE_READ_WRITE.and(Scope::TRANSFER_READ),
-                Scope::TRANSFER_WRITE,
-            );
             let region = vk::BufferCopy::default().size(bytes.len() as u64);
-            self.upload.record_copy(ctx, cmd, &self.states, region);
+            Recorder::new(ctx, cmd).copy(&self.upload, &self.states, region);
         })?)
     }
 
@@ -288,61 +286,45 @@ impl MotionPass {
         self.params.joint_count
     }
 
-    fn dispatch(&self, ctx: &GpuContext, cmd: vk::CommandBuffer, pipeline: vk::Pipeline) {
-        shader::Dispatch {
+    fn dispatch(&self, rec: &mut Recorder, pipeline: vk::Pipeline, uses: &[Use]) {
+        let dispatch = shader::Dispatch {
             pipeline,
             layout: *self.pipeline_layout,
             set: self.descriptors.set,
             push: bytemuck::bytes_of(&self.params),
-        }
-        .record(ctx, cmd, self.params.agent_count.div_ceil(WORKGROUP_SIZE));
+        };
+        let groups = self.params.agent_count.div_ceil(WORKGROUP_SIZE);
+        rec.dispatch(uses, &dispatch, groups);
     }
 
-    /// Records one step into `cmd`, after what came before: the desired velocities from the
-    /// steering, then the motion states and their feet's locks.
-    pub fn record_step(&self, ctx: &GpuContext, cmd: vk::CommandBuffer) {
-        let earlier =
-            Scope::COMPUTE_READ_WRITE.and(Scope::TRANSFER_READ.and(Scope::TRANSFER_WRITE));
-        barrier::memory(ctx, cmd, earlier, Scope::COMPUTE_READ_WRITE);
-        self.dispatch(ctx, cmd, *self.steer);
-        barrier::memory(ctx, cmd, Scope::COMPUTE_WRITE, Scope::COMPUTE_READ_WRITE);
-        self.dispatch(ctx, cmd, *self.step);
+    /// Records one step, after what came before: the desired velocities from the steering,
+    /// then the motion states and their feet's locks.
+    pub fn record_step(&self, rec: &mut Recorder) {
+        let [steer, step, _] = &self.uses;
+        self.dispatch(rec, *self.steer, steer);
+        self.dispatch(rec, *self.step, step);
     }
 
-    /// Records the poses of the states into `cmd`: the world matrices, once the steps before
-    /// and earlier reads of the matrices (a previous frame's copy or draw) are done.
-    pub fn record_pose(&self, ctx: &GpuContext, cmd: vk::CommandBuffer) {
-        let earlier = Scope::COMPUTE_READ_WRITE
-            .and(Scope::TRANSFER_READ)
-            .and(Scope::new(
-                vk::PipelineStageFlags::VERTEX_SHADER,
-                vk::AccessFlags::empty(),
-            ));
-        barrier::memory(ctx, cmd, earlier, Scope::COMPUTE_READ_WRITE);
-        self.dispatch(ctx, cmd, *self.pose);
+    /// Records the poses of the states: the world matrices, once the steps before and earlier
+    /// reads of the matrices (a previous frame's copy or draw) are done.
+    pub fn record_pose(&self, rec: &mut Recorder) {
+        self.dispatch(rec, *self.pose, &self.uses[2]);
     }
 
-    /// Records a frame into `cmd`: `steps` (what moves the members), then the poses, timed in
-    /// frame slot `slot`, and a copy of the watched member's state for the host.
-    pub fn record_frame(
-        &self,
-        ctx: &GpuContext,
-        cmd: vk::CommandBuffer,
-        slot: usize,
-        steps: impl FnOnce(vk::CommandBuffer),
-    ) {
-        self.timer.start(ctx, cmd, slot);
-        steps(cmd);
-        self.record_pose(ctx, cmd);
-        self.timer.stop(ctx, cmd, slot);
+    /// Records a frame: `steps` (what moves the members), then the poses, timed in frame slot
+    /// `slot`, and a copy of the watched member's state for the host.
+    pub fn record_frame(&self, rec: &mut Recorder, slot: usize, steps: impl FnOnce(&mut Recorder)) {
+        self.timer.start(rec.ctx(), rec.cmd(), slot);
+        steps(rec);
+        self.record_pose(rec);
+        self.timer.stop(rec.ctx(), rec.cmd(), slot);
         let size = std::mem::size_of::<GpuMotionState>() as u64;
-        barrier::memory(ctx, cmd, Scope::COMPUTE_WRITE, Scope::TRANSFER_READ);
         let region = vk::BufferCopy::default()
             .src_offset(u64::from(self.watched.get()) * size)
             .dst_offset(slot as u64 * size)
             .size(size);
-        self.states.record_copy(ctx, cmd, &self.watch, region);
-        barrier::memory(ctx, cmd, Scope::TRANSFER_WRITE, Scope::HOST_READ);
+        rec.copy(&self.states, &self.watch, region);
+        rec.to_host(&self.watch);
     }
 
     /// The members' states and desired velocities, for a pass that steers them (the
@@ -354,8 +336,9 @@ impl MotionPass {
     /// Runs `steps` steps in one submission and waits for them.
     pub fn step(&self, ctx: &GpuContext, steps: usize) -> Result<(), RenderError> {
         Ok(ctx.submit_and_wait(|cmd| {
+            let mut rec = Recorder::new(ctx, cmd);
             for _ in 0..steps {
-                self.record_step(ctx, cmd);
+                self.record_step(&mut rec);
             }
         })?)
     }
@@ -368,8 +351,9 @@ impl MotionPass {
             .as_ref()
             .expect("the pass was made with readback");
         Ok(ctx.submit_and_wait(|cmd| {
-            self.record_pose(ctx, cmd);
-            self.output.record_read_back(ctx, cmd, readback);
+            let mut rec = Recorder::new(ctx, cmd);
+            self.record_pose(&mut rec);
+            rec.read_back(&self.output, readback);
         })?)
     }
 
@@ -388,8 +372,7 @@ impl MotionPass {
     /// Copies the states back and returns them.
     pub fn read_states(&self, ctx: &GpuContext) -> Result<Vec<GpuMotionState>, RenderError> {
         ctx.submit_and_wait(|cmd| {
-            self.states
-                .record_read_back(ctx, cmd, &self.states_readback)
+            Recorder::new(ctx, cmd).read_back(&self.states, &self.states_readback)
         })?;
         Ok(bytemuck::cast_slice(self.states_readback.read()).to_vec())
     }
@@ -428,16 +411,16 @@ impl Animation for MotionPass {
 
     /// The steps of fixed dt that bring the walking crowd up to time `t` (none when `t` has
     /// not moved on a step: paused), then its poses.
-    fn record(&self, ctx: &GpuContext, cmd: vk::CommandBuffer, t: f32, slot: usize) {
+    fn record(&self, rec: &mut Recorder, t: f32, slot: usize) {
         let target = (f64::from(t.max(0.0)) / f64::from(self.params.dt)).round() as u64;
         let due = if self.stepping {
             target.saturating_sub(self.steps.get())
         } else {
             0
         };
-        self.record_frame(ctx, cmd, slot, |cmd| {
+        self.record_frame(rec, slot, |rec| {
             for _ in 0..due {
-                self.record_step(ctx, cmd);
+                self.record_step(rec);
             }
         });
         self.steps.set(self.steps.get() + due);

@@ -28,9 +28,12 @@ use crate::sim::obstacles;
 use crate::sim::scenario::{
     CrowdModel, Draws, Goals, KeepRight, Progress, Simulation, CONTACT_PASSES, KEEP_RIGHT,
 };
-use crate::vk::barrier::{self, Scope};
+use crate::vk::barrier::Scope;
 use crate::vk::buffer::{Buffer, Location};
-use crate::vk::descriptors::StorageSet;
+use crate::vk::descriptors::{EntryUses, StorageSet};
+use crate::vk::frame::Idle;
+use crate::vk::recorder::{Recorder, Use};
+use crate::vk::shader::ComputeEntry;
 use crate::vk::{shader, GpuContext, Owned};
 
 /// Steps recorded into one submission by [`SimulationPass::run`].
@@ -76,6 +79,14 @@ pub fn check_simulation_fits(ctx: &GpuContext, agents: usize) -> Result<(), Rend
     Ok(())
 }
 
+/// The part of [`GpuProgress`] that steering by hand writes.
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct SteeredProgress {
+    steered: [f32; 2],
+    is_steered: u32,
+}
+
 /// A buffer on the GPU and the host buffer that fills it and reads it back.
 struct Mirrored {
     device: Buffer,
@@ -103,23 +114,27 @@ impl Mirrored {
         })
     }
 
-    /// Records the copy of the host buffer (already written) to the GPU's, after any use of
-    /// it by compute passes recorded before.
-    fn record_upload(&self, ctx: &GpuContext, cmd: vk::CommandBuffer) {
-        barrier::memory(ctx, cmd, Scope::COMPUTE_READ_WRITE, Scope::TRANSFER_WRITE);
+    /// Records the copy of the host buffer (already written) to the GPU's, after the uses of
+    /// it recorded before.
+    fn record_upload(&self, rec: &mut Recorder) {
         let region = vk::BufferCopy::default().size(self.device.size);
-        self.host.record_copy(ctx, cmd, &self.device, region);
-        barrier::memory(ctx, cmd, Scope::TRANSFER_WRITE, Scope::COMPUTE_READ_WRITE);
+        rec.copy(&self.host, &self.device, region);
+    }
+
+    /// Records the copy of the GPU's buffer to the host's, readable once the submission is
+    /// done.
+    fn record_read_back(&self, rec: &mut Recorder) {
+        rec.read_back(&self.device, &self.host);
     }
 }
 
 pub struct SimulationPass {
     /// clear, count, scan, scatter (orca.wgsl).
-    grid: [Owned<vk::Pipeline>; 4],
-    velocities: Owned<vk::Pipeline>,
+    grid: [ComputeEntry; 4],
+    velocities: ComputeEntry,
     /// prefer, advance, contacts, apply, goals, lead_bodies, follow_bodies, place_bodies,
     /// gate (step.wgsl).
-    step: [Owned<vk::Pipeline>; 9],
+    step: [ComputeEntry; 9],
     pipeline_layout: Owned<vk::PipelineLayout>,
     descriptors: StorageSet,
     agents: Mirrored,
@@ -282,27 +297,27 @@ impl SimulationPass {
         )?;
         let orca = shader::create_module(ctx, "orca.wgsl", shaders::ORCA_SPV)?;
         let step = shader::create_module(ctx, "step.wgsl", shaders::STEP_SPV)?;
-        let pipeline = |module: vk::ShaderModule, entry: &std::ffi::CStr| {
-            let label = format!("simulation {} pipeline", entry.to_string_lossy());
-            shader::compute_pipeline(ctx, module, *pipeline_layout, entry, &label)
+        let pipeline = |module: vk::ShaderModule, uses: &EntryUses| {
+            let label = format!("simulation {} pipeline", uses.entry.to_string_lossy());
+            ComputeEntry::new(ctx, module, *pipeline_layout, &descriptors, uses, &label)
         };
         let grid = [
-            pipeline(*orca, slots::CLEAR_ENTRY)?,
-            pipeline(*orca, slots::COUNT_ENTRY)?,
-            pipeline(*orca, slots::SCAN_ENTRY)?,
-            pipeline(*orca, slots::SCATTER_ENTRY)?,
+            pipeline(*orca, &slots::CLEAR_USES)?,
+            pipeline(*orca, &slots::COUNT_USES)?,
+            pipeline(*orca, &slots::SCAN_USES)?,
+            pipeline(*orca, &slots::SCATTER_USES)?,
         ];
-        let velocities = pipeline(*orca, slots::VELOCITIES_ENTRY)?;
+        let velocities = pipeline(*orca, &slots::VELOCITIES_USES)?;
         let step = [
-            pipeline(*step, slots::PREFER_ENTRY)?,
-            pipeline(*step, slots::ADVANCE_ENTRY)?,
-            pipeline(*step, slots::CONTACTS_ENTRY)?,
-            pipeline(*step, slots::APPLY_ENTRY)?,
-            pipeline(*step, slots::GOALS_ENTRY)?,
-            pipeline(*step, slots::LEAD_BODIES_ENTRY)?,
-            pipeline(*step, slots::FOLLOW_BODIES_ENTRY)?,
-            pipeline(*step, slots::PLACE_BODIES_ENTRY)?,
-            pipeline(*step, slots::GATE_ENTRY)?,
+            pipeline(*step, &slots::PREFER_USES)?,
+            pipeline(*step, &slots::ADVANCE_USES)?,
+            pipeline(*step, &slots::CONTACTS_USES)?,
+            pipeline(*step, &slots::APPLY_USES)?,
+            pipeline(*step, &slots::GOALS_USES)?,
+            pipeline(*step, &slots::LEAD_BODIES_USES)?,
+            pipeline(*step, &slots::FOLLOW_BODIES_USES)?,
+            pipeline(*step, &slots::PLACE_BODIES_USES)?,
+            pipeline(*step, &slots::GATE_USES)?,
         ];
         let avoidance = sim.avoidance();
         // The turns as the CPU applies them: Vec2::from_angle(-KEEP_RIGHT) and the sidestep's.
@@ -374,6 +389,7 @@ impl SimulationPass {
                     sim.speeds[i],
                     sim.arrive()[i],
                     group_of[i],
+                    sim.steered(i),
                 )
             })
             .collect();
@@ -391,26 +407,25 @@ impl SimulationPass {
         };
         self.status.host.write(0, bytemuck::bytes_of(&status));
         Ok(ctx.submit_and_wait(|cmd| {
-            self.agents.record_upload(ctx, cmd);
-            self.progress.record_upload(ctx, cmd);
-            self.status.record_upload(ctx, cmd);
+            let mut rec = Recorder::new(ctx, cmd);
+            self.agents.record_upload(&mut rec);
+            self.progress.record_upload(&mut rec);
+            self.status.record_upload(&mut rec);
         })?)
     }
 
-    /// Records a dispatch of `pipeline` over `size`, the number of workgroups given now or,
-    /// `gated`, by the last `gate` (none when the contact pass before pushed nobody); then
-    /// the barrier before the next.
+    /// Records a dispatch of `entry` over `size`, the number of workgroups given now or,
+    /// `gated`, by the last `gate` (none when the contact pass before pushed nobody).
     fn dispatch(
         &self,
-        ctx: &GpuContext,
-        cmd: vk::CommandBuffer,
-        pipeline: &Owned<vk::Pipeline>,
+        rec: &mut Recorder,
+        entry: &ComputeEntry,
         params: &SimParams,
         size: Size,
         gated: bool,
     ) {
         let dispatch = shader::Dispatch {
-            pipeline: **pipeline,
+            pipeline: *entry.pipeline,
             layout: *self.pipeline_layout,
             set: self.descriptors.set,
             push: bytemuck::bytes_of(params),
@@ -421,77 +436,55 @@ impl SimulationPass {
                 Size::Table => std::mem::offset_of!(ContactDispatches, table),
                 Size::One => std::mem::offset_of!(ContactDispatches, one),
             };
-            dispatch.record_indirect(ctx, cmd, *self.dispatches.buffer, offset as u64);
+            let args = *self.dispatches.buffer;
+            rec.dispatch_indirect(&entry.uses, &dispatch, args, offset as u64);
         } else {
             let groups = match size {
                 Size::Agents => params.agent_count.div_ceil(WORKGROUP_SIZE),
                 Size::Table => (params.table_mask + 2).div_ceil(WORKGROUP_SIZE),
                 Size::One => 1,
             };
-            dispatch.record(ctx, cmd, groups);
+            rec.dispatch(&entry.uses, &dispatch, groups);
         }
-        // Each pass reads what the one before wrote; `gate` writes what later dispatches
-        // read as their arguments, and must wait for those that read its last ones.
-        let both = Scope::COMPUTE_READ_WRITE.and(Scope::INDIRECT_READ);
-        barrier::memory(ctx, cmd, both, both);
     }
 
     /// Records the grid over the agents' current positions with cells of `params.cell`.
-    fn record_grid(
-        &self,
-        ctx: &GpuContext,
-        cmd: vk::CommandBuffer,
-        params: &SimParams,
-        gated: bool,
-    ) {
+    fn record_grid(&self, rec: &mut Recorder, params: &SimParams, gated: bool) {
         let [clear, count, scan, scatter] = &self.grid;
-        self.dispatch(ctx, cmd, clear, params, Size::Table, gated);
-        self.dispatch(ctx, cmd, count, params, Size::Agents, gated);
-        self.dispatch(ctx, cmd, scan, params, Size::One, gated);
-        self.dispatch(ctx, cmd, scatter, params, Size::Agents, gated);
+        self.dispatch(rec, clear, params, Size::Table, gated);
+        self.dispatch(rec, count, params, Size::Agents, gated);
+        self.dispatch(rec, scan, params, Size::One, gated);
+        self.dispatch(rec, scatter, params, Size::Agents, gated);
     }
 
-    fn record_orca(&self, ctx: &GpuContext, cmd: vk::CommandBuffer, params: &SimParams) {
-        self.record_grid(ctx, cmd, params, false);
-        self.dispatch(ctx, cmd, &self.velocities, params, Size::Agents, false);
+    fn record_orca(&self, rec: &mut Recorder, params: &SimParams) {
+        self.record_grid(rec, params, false);
+        self.dispatch(rec, &self.velocities, params, Size::Agents, false);
     }
 
     /// Records one whole step from `time` (seconds) at step number `step`.
-    fn record_step(
-        &self,
-        ctx: &GpuContext,
-        cmd: vk::CommandBuffer,
-        step: usize,
-        time: f32,
-        bodies: Option<&MotionPass>,
-    ) {
+    fn record_step(&self, rec: &mut Recorder, step: usize, time: f32, bodies: Option<&MotionPass>) {
         let params = SimParams {
             time,
             step: step as u32,
             ..self.params
         };
-        let pass = |which: Step, params: &SimParams, gated: bool| {
+        let pass = |rec: &mut Recorder, which: Step, params: &SimParams, gated: bool| {
             let size = match which {
                 Step::Gate => Size::One,
                 _ => Size::Agents,
             };
-            self.dispatch(ctx, cmd, &self.step[which as usize], params, size, gated);
+            self.dispatch(rec, &self.step[which as usize], params, size, gated);
         };
-        pass(Step::Prefer, &params, false);
-        self.record_orca(ctx, cmd, &params);
+        pass(rec, Step::Prefer, &params, false);
+        self.record_orca(rec, &params);
         match bodies {
             Some(walking) => {
-                pass(Step::LeadBodies, &params, false);
-                walking.record_step(ctx, cmd);
-                barrier::memory(
-                    ctx,
-                    cmd,
-                    Scope::COMPUTE_READ_WRITE,
-                    Scope::COMPUTE_READ_WRITE,
-                );
-                pass(Step::FollowBodies, &params, false);
+                pass(rec, Step::LeadBodies, &params, false);
+                walking.record_step(rec);
+                pass(rec, Step::FollowBodies, &params, false);
             }
-            None => pass(Step::Advance, &params, false),
+            None => pass(rec, Step::Advance, &params, false),
         }
         // Contact passes as the CPU's: the first always; each further one, after the push of
         // the one before, only if that one pushed someone (`gate`), so that the last to run
@@ -500,36 +493,30 @@ impl SimulationPass {
             cell: self.contact_cell,
             ..params
         };
-        self.record_grid(ctx, cmd, &contact, false);
-        pass(Step::Contacts, &contact, false);
+        self.record_grid(rec, &contact, false);
+        pass(rec, Step::Contacts, &contact, false);
         for _ in 0..CONTACT_PASSES {
-            pass(Step::Gate, &contact, false);
-            pass(Step::Apply, &contact, true);
-            self.record_grid(ctx, cmd, &contact, true);
-            pass(Step::Contacts, &contact, true);
+            pass(rec, Step::Gate, &contact, false);
+            pass(rec, Step::Apply, &contact, true);
+            self.record_grid(rec, &contact, true);
+            pass(rec, Step::Contacts, &contact, true);
         }
         if bodies.is_some() {
-            pass(Step::PlaceBodies, &params, false);
+            pass(rec, Step::PlaceBodies, &params, false);
         }
         let after = SimParams {
             time: time + self.params.dt,
             ..params
         };
-        pass(Step::Goals, &after, false);
+        pass(rec, Step::Goals, &after, false);
     }
 
     /// Records `count` steps from where the last recorded left off (with the walking crowd
     /// of `bodies`, as given to [`SimulationPass::new`]).
-    fn record_steps(
-        &self,
-        ctx: &GpuContext,
-        cmd: vk::CommandBuffer,
-        count: usize,
-        bodies: Option<&MotionPass>,
-    ) {
+    fn record_steps(&self, rec: &mut Recorder, count: usize, bodies: Option<&MotionPass>) {
         let (start, mut time) = (self.steps.get(), self.time.get());
         for k in 0..count {
-            self.record_step(ctx, cmd, start + k, time, bodies);
+            self.record_step(rec, start + k, time, bodies);
             time += self.params.dt;
         }
         self.steps.set(start + count);
@@ -547,7 +534,9 @@ impl SimulationPass {
         let mut left = steps;
         while left > 0 {
             let count = left.min(STEPS_PER_SUBMIT);
-            ctx.submit_and_wait(|cmd| self.record_steps(ctx, cmd, count, bodies))?;
+            ctx.submit_and_wait(|cmd| {
+                self.record_steps(&mut Recorder::new(ctx, cmd), count, bodies)
+            })?;
             left -= count;
         }
         Ok(())
@@ -559,15 +548,44 @@ impl SimulationPass {
         self.steps.get()
     }
 
+    /// Agent `i` prefers `velocity` from the next step on, whatever its goals (`None`: its
+    /// goals again), as `Simulation::steer` on the CPU; waits. No step may be in flight.
+    pub fn steer(
+        &self,
+        ctx: &GpuContext,
+        _idle: &Idle,
+        i: usize,
+        velocity: Option<Vec2>,
+    ) -> Result<(), RenderError> {
+        let steering = SteeredProgress {
+            steered: velocity.unwrap_or_default().to_array(),
+            is_steered: u32::from(velocity.is_some()),
+        };
+        let offset =
+            i * std::mem::size_of::<GpuProgress>() + std::mem::offset_of!(GpuProgress, steered);
+        let progress = *self.progress.device.buffer;
+        Ok(ctx.submit_and_wait(|cmd| {
+            let mut rec = Recorder::new(ctx, cmd);
+            rec.pass(&[Use::write(progress, Scope::TRANSFER_WRITE)], |cmd| {
+                // SAFETY: `cmd` is recording outside rendering; the buffer has TRANSFER_DST
+                // usage and the 12 bytes lie inside agent `i`'s progress, at a multiple of 4.
+                unsafe {
+                    ctx.device.cmd_update_buffer(
+                        cmd,
+                        progress,
+                        offset as u64,
+                        bytemuck::bytes_of(&steering),
+                    )
+                };
+            });
+        })?)
+    }
+
     /// Whether every agent is at its final goal (a read of eight bytes); the steps counted
     /// then end where they arrived.
     pub fn finished(&self, ctx: &GpuContext) -> Result<bool, RenderError> {
         let status: GpuStatus = ctx
-            .submit_and_wait(|cmd| {
-                self.status
-                    .device
-                    .record_read_back(ctx, cmd, &self.status.host)
-            })
+            .submit_and_wait(|cmd| self.status.record_read_back(&mut Recorder::new(ctx, cmd)))
             .map(|()| bytemuck::pod_read_unaligned(self.status.host.read()))?;
         if status.finished_step == 0 {
             return Ok(false);
@@ -592,12 +610,9 @@ impl SimulationPass {
         bodies: Option<&MotionPass>,
     ) -> Result<(), RenderError> {
         ctx.submit_and_wait(|cmd| {
-            self.agents
-                .device
-                .record_read_back(ctx, cmd, &self.agents.host);
-            self.progress
-                .device
-                .record_read_back(ctx, cmd, &self.progress.host);
+            let mut rec = Recorder::new(ctx, cmd);
+            self.agents.record_read_back(&mut rec);
+            self.progress.record_read_back(&mut rec);
         })?;
         let agents: &[GpuOrcaAgent] = bytemuck::cast_slice(self.agents.host.read());
         for (i, a) in agents.iter().enumerate() {
@@ -630,11 +645,10 @@ impl SimulationPass {
         let agents = orca_agents(sim);
         self.agents.host.write(0, bytemuck::cast_slice(&agents));
         ctx.submit_and_wait(|cmd| {
-            self.agents.record_upload(ctx, cmd);
-            self.record_orca(ctx, cmd, &self.params);
-            self.new_velocities
-                .device
-                .record_read_back(ctx, cmd, &self.new_velocities.host);
+            let mut rec = Recorder::new(ctx, cmd);
+            self.agents.record_upload(&mut rec);
+            self.record_orca(&mut rec, &self.params);
+            self.new_velocities.record_read_back(&mut rec);
         })?;
         let raw: &[[f32; 2]] = bytemuck::cast_slice(self.new_velocities.host.read());
         Ok(raw.iter().map(|v| Vec2::from(*v)).collect())
@@ -665,13 +679,12 @@ impl Animation for SimulatedCrowd {
     }
 
     /// The steps that bring the scenario up to time `t` (none when paused), then the poses.
-    fn record(&self, ctx: &GpuContext, cmd: vk::CommandBuffer, t: f32, slot: usize) {
+    fn record(&self, rec: &mut Recorder, t: f32, slot: usize) {
         let dt = self.simulation.params.dt;
         let target = (f64::from(t.max(0.0)) / f64::from(dt)).round() as usize;
         let due = target.saturating_sub(self.simulation.steps());
-        self.bodies.record_frame(ctx, cmd, slot, |cmd| {
-            self.simulation
-                .record_steps(ctx, cmd, due, Some(&self.bodies))
+        self.bodies.record_frame(rec, slot, |rec| {
+            self.simulation.record_steps(rec, due, Some(&self.bodies))
         });
     }
 
@@ -746,7 +759,13 @@ fn gpu_group(goals: &Goals, waypoints: &mut Vec<[f32; 2]>) -> GpuGroup {
     group
 }
 
-fn gpu_progress(p: &Progress, speed: f32, arrive: f32, group: usize) -> GpuProgress {
+fn gpu_progress(
+    p: &Progress,
+    speed: f32,
+    arrive: f32,
+    group: usize,
+    steered: Option<Vec2>,
+) -> GpuProgress {
     GpuProgress {
         goal: p.goal.to_array(),
         leg_start: p.leg_start.to_array(),
@@ -771,6 +790,9 @@ fn gpu_progress(p: &Progress, speed: f32, arrive: f32, group: usize) -> GpuProgr
         deepest: p.deepest,
         obstacle_hits: p.obstacle_hits,
         sidestep_side: p.sidestep_side,
+        steered: steered.unwrap_or_default().to_array(),
+        is_steered: u32::from(steered.is_some()),
+        pad: 0,
     }
 }
 

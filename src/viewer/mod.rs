@@ -39,9 +39,10 @@ pub enum ViewerError {
 type Result<T, E = ViewerError> = std::result::Result<T, E>;
 
 pub struct ViewOptions {
-    /// What is shown: a scenario's agents are stepped on the CPU here, each frame's bodies
-    /// uploaded.
+    /// What is shown.
     pub scene: crate::render::crowd_scene::CrowdScene,
+    /// Where a scenario is stepped.
+    pub steps_on: crate::render::crowd_scene::StepsOn,
     /// What the scene is, for the line the viewer starts with.
     pub about: String,
     pub gpu: GpuOptions,

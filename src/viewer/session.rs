@@ -13,77 +13,27 @@ use super::input::{Script, ScriptAction, CONTROLS, SCRIPT_STEP};
 use super::presenter::{Presented, Presenter};
 use super::steering::{clip_key, HeldKeys};
 use super::{Result, ViewOptions, ViewReport, ViewerError, WalkReport};
-use crate::anim::crowd::Crowd;
-use crate::render::crowd_scene::CrowdScene;
+use crate::render::crowd_scene::{AnimatedScene, CrowdScene, StepsOn};
 use crate::render::layout::GpuMotionState;
 use crate::render::lod::{BodyBoxes, LodSettings};
-use crate::render::scene::{agent_tint, Camera, CameraRig, Followed};
-use crate::render::{AnimatePass, Animation, DrawPass, MotionPass};
-use crate::sim::scenario::Simulation;
+use crate::render::scene::{agent_tint, Camera, CameraRig};
+use crate::render::simulation::check_simulation_fits;
+use crate::render::DrawPass;
 use crate::sim::walkers::Walkers;
+use crate::vk::recorder::Recorder;
 use crate::vk::GpuContext;
+use bytemuck::Zeroable as _;
 
 /// The selected agent's colour multiplier.
 const HIGHLIGHT: [f32; 4] = [1.6, 1.6, 0.5, 1.0];
 
-/// What is viewed, with the compute pass that animates it.
-enum Animated {
-    /// Agents playing clips: keys turn the selected one, change its rate and switch its clip.
-    Clips(Crowd, Box<AnimatePass>),
-    /// A walking crowd: keys change the selected member's desired speed and direction.
-    Walking(Box<Walking>),
-}
-
-struct Walking {
-    moved_by: MovedBy,
-    pass: MotionPass,
+/// What the keys have done to the selected walking member, and its state.
+struct Walker {
     /// The selected member's state, as the last finished frame left it.
     state: GpuMotionState,
-    /// The selected member's desired speed (m/s) and direction (radians, as a heading), once
-    /// keys have steered it.
+    /// Its desired speed (m/s) and direction (radians, as a heading), once keys have steered
+    /// it.
     desired: Option<(f32, f32)>,
-}
-
-/// What moves a walking crowd.
-enum MovedBy {
-    /// The speed wave, stepped on the GPU.
-    Wave(Box<Walkers>),
-    /// A scenario stepped on the CPU (ORCA), whose bodies' states each frame uploads.
-    Scenario(Box<Simulation>),
-}
-
-impl MovedBy {
-    /// The members: their skeleton, gait, clips and ground (with a scenario, its bodies).
-    fn walkers(&self) -> &Walkers {
-        match self {
-            MovedBy::Wave(walkers) => walkers,
-            MovedBy::Scenario(sim) => sim.bodies().expect("a scenario with bodies"),
-        }
-    }
-}
-
-impl Animated {
-    fn animation(&self) -> &dyn Animation {
-        match self {
-            Animated::Clips(_, pass) => pass.as_ref(),
-            Animated::Walking(w) => &w.pass,
-        }
-    }
-
-    fn len(&self) -> usize {
-        match self {
-            Animated::Clips(crowd, _) => crowd.agents().len(),
-            Animated::Walking(w) => w.walkers().len(),
-        }
-    }
-
-    /// The selected agent's heading, degrees.
-    fn heading_degrees(&self, selected: usize) -> f32 {
-        match self {
-            Animated::Clips(crowd, _) => crowd.agents()[selected].heading.to_degrees(),
-            Animated::Walking(w) => w.state.heading.to_degrees(),
-        }
-    }
 }
 
 /// Field order is drop order: the passes and the presenter (whose command buffers come from
@@ -96,7 +46,8 @@ pub struct Session {
     about: String,
     ground_size: f32,
     walls: Vec<crate::render::scene::WallBox>,
-    animated: Animated,
+    animated: AnimatedScene,
+    walker: Walker,
     presenter: Presenter,
     ctx: GpuContext,
     /// The swapchain no longer fits the window.
@@ -133,25 +84,21 @@ impl Session {
             None => options.scene.bodies(),
         };
         let (ground_size, walls) = (options.scene.ground_size(), options.scene.walls());
-        let animated = match options.scene {
-            CrowdScene::Clips(crowd) => {
-                let pass = Box::new(AnimatePass::new(&ctx, &crowd, false)?);
-                Animated::Clips(crowd, pass)
+        if let CrowdScene::Scenario(sim) = &options.scene {
+            if options.steps_on == StepsOn::Gpu {
+                check_simulation_fits(&ctx, sim.len())?;
             }
-            CrowdScene::Walking(walkers) => {
-                let pass = MotionPass::new(&ctx, &walkers, false)?;
-                Animated::Walking(Box::new(Walking::new(
-                    MovedBy::Wave(Box::new(walkers)),
-                    pass,
-                )))
-            }
-            CrowdScene::Scenario(sim) => {
-                let pass = MotionPass::posing(&ctx, sim.bodies().expect("a scenario with bodies"))?;
-                Animated::Walking(Box::new(Walking::new(MovedBy::Scenario(sim), pass)))
-            }
+        }
+        let animated = AnimatedScene::new(&ctx, options.scene, options.steps_on)?;
+        let walker = Walker {
+            state: animated
+                .walkers()
+                .map(|w| GpuMotionState::of(&w.states()[0]))
+                .unwrap_or_else(GpuMotionState::zeroed),
+            desired: None,
         };
         let presenter = Presenter::new(&ctx, surface)?;
-        let heading = animated.heading_degrees(0);
+        let heading = heading_degrees(&animated, &walker, 0);
         let mut session = Session {
             report: ViewReport {
                 start_heading_degrees: heading,
@@ -166,6 +113,7 @@ impl Session {
             walls,
             about: options.about,
             animated,
+            walker,
             presenter,
             ctx,
             stale: true,
@@ -278,27 +226,28 @@ impl Session {
                 self.highlight(self.selected, false)?;
                 self.selected = (self.selected + 1) % self.animated.len();
                 self.highlight(self.selected, true)?;
-                if let Animated::Walking(w) = &mut self.animated {
-                    w.pass.watch(self.selected);
-                    w.state = w.pass.read_states(&self.ctx)?[self.selected];
-                    w.desired = None;
+                if let Some(pass) = self.animated.motion() {
+                    pass.watch(self.selected);
+                    self.walker.state = pass.read_states(&self.ctx)?[self.selected];
+                    self.walker.desired = None;
                 }
-                self.report.start_heading_degrees = self.animated.heading_degrees(self.selected);
+                self.report.start_heading_degrees =
+                    heading_degrees(&self.animated, &self.walker, self.selected);
             }
             KeyCode::KeyC => {
-                if let Animated::Clips(crowd, _) = &self.animated {
+                if let AnimatedScene::Clips(crowd, _) = &self.animated {
                     let clip_count = crowd.clips().len();
                     let next = (crowd.agents()[self.selected].player.clip + 1) % clip_count;
                     self.switch_clip(next)?;
                 }
             }
             code => match (clip_key(code), &self.animated) {
-                (Some(n), Animated::Clips(crowd, _)) => {
+                (Some(n), AnimatedScene::Clips(crowd, _)) => {
                     if n < crowd.clips().len() {
                         self.switch_clip(n)?
                     }
                 }
-                (Some(_), Animated::Walking(_)) => {}
+                (Some(_), _) => {}
                 (None, _) => self.held.press(code),
             },
         }
@@ -306,7 +255,7 @@ impl Session {
     }
 
     fn switch_clip(&mut self, clip: usize) -> Result<()> {
-        if let Animated::Clips(crowd, _) = &self.animated {
+        if let AnimatedScene::Clips(crowd, _) = &self.animated {
             let a = crowd.agents()[self.selected];
             self.steer_clips(a.heading, a.player.rate, clip)?;
         }
@@ -315,7 +264,7 @@ impl Session {
 
     fn steer_clips(&mut self, heading: f32, rate: f32, clip: usize) -> Result<()> {
         let idle = self.presenter.idle(&self.ctx)?;
-        if let Animated::Clips(crowd, pass) = &mut self.animated {
+        if let AnimatedScene::Clips(crowd, pass) = &mut self.animated {
             crowd.steer(self.selected, self.time, heading, rate, clip);
             pass.update_agent(&idle, crowd, self.selected);
         }
@@ -324,68 +273,45 @@ impl Session {
 
     /// The held keys' steering of the selected agent over `dt` seconds.
     fn steer(&mut self, dt: f32) -> Result<()> {
-        match &mut self.animated {
-            Animated::Clips(crowd, _) => {
-                let agent = crowd.agents()[self.selected];
-                if let Some((heading, rate)) = self.held.steer(&agent, dt) {
-                    self.steer_clips(heading, rate, agent.player.clip)?;
-                }
+        if let AnimatedScene::Clips(crowd, _) = &self.animated {
+            let agent = crowd.agents()[self.selected];
+            if let Some((heading, rate)) = self.held.steer(&agent, dt) {
+                self.steer_clips(heading, rate, agent.player.clip)?;
             }
-            Animated::Walking(w) => {
-                let start = w.desired.unwrap_or((w.state.speed, w.state.heading));
-                let max = w.walkers().gait().max_speed();
-                if let Some(desired) = self.held.steer_walker(start, max, dt) {
-                    w.desired = Some(desired);
-                    let velocity = glam::Vec2::new(desired.1.sin(), desired.1.cos()) * desired.0;
-                    match &mut w.moved_by {
-                        MovedBy::Scenario(sim) => sim.steer(self.selected, Some(velocity)),
-                        MovedBy::Wave(_) => {
-                            let idle = self.presenter.idle(&self.ctx)?;
-                            w.pass.set_desired(&idle, self.selected, velocity);
-                        }
-                    }
-                }
-            }
+            return Ok(());
+        }
+        let Some(walkers) = self.animated.walkers() else {
+            return Ok(());
+        };
+        let w = &mut self.walker;
+        let start = w.desired.unwrap_or((w.state.speed, w.state.heading));
+        let max = walkers.gait().max_speed();
+        if let Some(desired) = self.held.steer_walker(start, max, dt) {
+            w.desired = Some(desired);
+            let velocity = glam::Vec2::new(desired.1.sin(), desired.1.cos()) * desired.0;
+            let idle = self.presenter.idle(&self.ctx)?;
+            self.animated
+                .steer_walker(&self.ctx, &idle, self.selected, velocity)?;
         }
         Ok(())
     }
 
-    /// A scenario steps on the CPU up to the session's time and hands its bodies' states to
-    /// the GPU, once no frame is in flight.
+    /// A scenario stepped on the CPU steps up to the session's time and hands its bodies'
+    /// states to the GPU, once no frame is in flight.
     fn simulate(&mut self) -> Result<()> {
-        let Animated::Walking(w) = &mut self.animated else {
-            return Ok(());
-        };
-        let MovedBy::Scenario(sim) = &mut w.moved_by else {
-            return Ok(());
-        };
-        let target = (self.time / sim.dt()).round() as usize;
-        if sim.steps >= target {
-            return Ok(());
+        if self.animated.cpu_steps_due(self.time) {
+            let _idle = self.presenter.idle(&self.ctx)?;
+            self.animated.step_on_cpu_to(&self.ctx, self.time)?;
         }
-        while sim.steps < target {
-            sim.step();
-        }
-        let _idle = self.presenter.idle(&self.ctx)?;
-        let states = sim.bodies().expect("a scenario with bodies").states();
-        w.pass.upload_states(&self.ctx, states)?;
         Ok(())
     }
 
     /// The camera for this frame.
     fn frame_camera(&self) -> Camera {
-        self.camera
-            .camera(self.selected, |rig: &CameraRig| match &self.animated {
-                Animated::Clips(crowd, _) => rig.camera(crowd, self.time),
-                Animated::Walking(w) => {
-                    let followed = rig.follow.map(|_| Followed {
-                        root: glam::Vec3::new(w.state.position[0], 0.0, w.state.position[1]),
-                        heading: w.state.heading,
-                        scale: 1.0,
-                    });
-                    rig.frame(w.walkers().ground_size(), followed)
-                }
-            })
+        self.camera.camera(self.selected, |rig: &CameraRig| {
+            self.animated
+                .camera(rig, self.time, Some(self.walker.state))
+        })
     }
 
     /// Plays the script up to this frame's hold; `false` when it has ended or pressed Esc.
@@ -446,7 +372,8 @@ impl Session {
         let presented = self
             .presenter
             .present(ctx, draw.color_image(), |cmd, slot| {
-                draw.record_frame(ctx, cmd, slot, animation, time, &camera, false)
+                let mut rec = Recorder::new(ctx, cmd);
+                draw.record_frame(&mut rec, slot, animation, time, &camera, false)
             })?;
         let slot = match presented {
             Presented::Shown(slot) => slot,
@@ -467,8 +394,8 @@ impl Session {
         if let Some(previous) = self.last_slot.replace(slot) {
             self.presenter.wait(&self.ctx, previous)?;
             let timing = draw.timing(&self.ctx, previous, self.animated.animation())?;
-            if let Animated::Walking(w) = &mut self.animated {
-                w.state = w.pass.watched_state(previous);
+            if let Some(pass) = self.animated.motion() {
+                self.walker.state = pass.watched_state(previous);
             }
             self.show_status(timing);
         }
@@ -477,8 +404,9 @@ impl Session {
 
     fn show_status(&self, timing: crate::render::draw::FrameTiming) {
         let ms = |ns: Option<f64>| ns.map_or("-".into(), |n| format!("{:.1} ms", n / 1e6));
-        let agent = match &self.animated {
-            Animated::Clips(crowd, _) => {
+        let state = &self.walker.state;
+        let agent = match (&self.animated, self.animated.walkers()) {
+            (AnimatedScene::Clips(crowd, _), _) => {
                 let a = crowd.agents()[self.selected];
                 format!(
                     "{}, {:.0} deg",
@@ -486,11 +414,11 @@ impl Session {
                     a.heading.to_degrees()
                 )
             }
-            Animated::Walking(w) => format!(
+            (_, walkers) => format!(
                 "{:.2} m/s, {}, {:.0} deg",
-                w.state.speed,
-                w.weights(),
-                w.state.heading.to_degrees()
+                state.speed,
+                walkers.map_or(String::new(), |w| weights_at(w, state.speed)),
+                state.heading.to_degrees()
             ),
         };
         self.window.set_title(&format!(
@@ -527,23 +455,28 @@ impl Session {
             (Ok(()), _, _) => Ok(()),
         };
         self.report.selected = self.selected;
-        self.report.heading_degrees = self.animated.heading_degrees(self.selected);
-        match &self.animated {
-            Animated::Clips(crowd, _) => {
+        self.report.heading_degrees = heading_degrees(&self.animated, &self.walker, self.selected);
+        match (
+            &self.animated,
+            self.animated.motion(),
+            self.animated.walkers(),
+        ) {
+            (AnimatedScene::Clips(crowd, _), _, _) => {
                 let a = crowd.agents()[self.selected];
                 self.report.rate = a.player.rate;
                 self.report.clip = crowd.clips()[a.player.clip].name().to_string();
             }
-            Animated::Walking(w) => {
+            (_, Some(pass), Some(walkers)) => {
                 // The state after the last frame (the screenshot's included).
-                let state = w.pass.read_states(&self.ctx)?[self.selected];
+                let state = pass.read_states(&self.ctx)?[self.selected];
                 self.report.heading_degrees = state.heading.to_degrees();
                 self.report.walking = Some(WalkReport {
                     speed: state.speed,
-                    desired_speed: w.desired.map(|d| d.0),
-                    gait: weights_at(w.walkers(), state.speed),
+                    desired_speed: self.walker.desired.map(|d| d.0),
+                    gait: weights_at(walkers, state.speed),
                 });
             }
+            _ => {}
         }
         let Session {
             draw,
@@ -563,23 +496,11 @@ impl Session {
     }
 }
 
-impl Walking {
-    fn new(moved_by: MovedBy, pass: MotionPass) -> Walking {
-        Walking {
-            state: GpuMotionState::of(&moved_by.walkers().states()[0]),
-            moved_by,
-            pass,
-            desired: None,
-        }
-    }
-
-    fn walkers(&self) -> &Walkers {
-        self.moved_by.walkers()
-    }
-
-    /// The gait's clips and weights at the selected member's speed, e.g. "walk 0.40, run 0.60".
-    fn weights(&self) -> String {
-        weights_at(self.walkers(), self.state.speed)
+/// The selected agent's heading, degrees.
+fn heading_degrees(animated: &AnimatedScene, walker: &Walker, selected: usize) -> f32 {
+    match animated {
+        AnimatedScene::Clips(crowd, _) => crowd.agents()[selected].heading.to_degrees(),
+        _ => walker.state.heading.to_degrees(),
     }
 }
 

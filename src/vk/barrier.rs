@@ -17,23 +17,6 @@ impl Scope {
         Scope { stages, access }
     }
 
-    /// Compute shaders writing storage buffers.
-    pub const COMPUTE_WRITE: Scope = Scope::new(
-        vk::PipelineStageFlags::COMPUTE_SHADER,
-        vk::AccessFlags::SHADER_WRITE,
-    );
-    /// Compute shaders reading and writing storage buffers.
-    pub const COMPUTE_READ_WRITE: Scope = Scope::new(
-        vk::PipelineStageFlags::COMPUTE_SHADER,
-        vk::AccessFlags::from_raw(
-            vk::AccessFlags::SHADER_READ.as_raw() | vk::AccessFlags::SHADER_WRITE.as_raw(),
-        ),
-    );
-    /// Vertex shaders reading storage buffers.
-    pub const VERTEX_READ: Scope = Scope::new(
-        vk::PipelineStageFlags::VERTEX_SHADER,
-        vk::AccessFlags::SHADER_READ,
-    );
     /// Indirect dispatches and draws reading their arguments.
     pub const INDIRECT_READ: Scope = Scope::new(
         vk::PipelineStageFlags::DRAW_INDIRECT,
@@ -91,26 +74,6 @@ impl ImageUse {
     pub const fn new(layout: vk::ImageLayout, scope: Scope) -> ImageUse {
         ImageUse { layout, scope }
     }
-}
-
-/// Makes the memory accesses of `before` finish and become visible to `after`.
-pub fn memory(ctx: &GpuContext, cmd: vk::CommandBuffer, before: Scope, after: Scope) {
-    let barrier = [vk::MemoryBarrier::default()
-        .src_access_mask(before.access)
-        .dst_access_mask(after.access)];
-    // SAFETY: `cmd` is recording outside a render pass (the callers' contract); the barrier
-    // lives until the call returns.
-    unsafe {
-        ctx.device.cmd_pipeline_barrier(
-            cmd,
-            before.stages,
-            after.stages,
-            vk::DependencyFlags::empty(),
-            &barrier,
-            &[],
-            &[],
-        )
-    };
 }
 
 /// Moves a whole single-level image from one use (and layout) to the next.

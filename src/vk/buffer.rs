@@ -2,7 +2,6 @@
 
 use ash::vk;
 
-use super::barrier::{self, Scope};
 use super::{GpuContext, GpuError, Owned, VkContext};
 
 pub struct Buffer {
@@ -111,14 +110,6 @@ impl Buffer {
             ctx.device
                 .cmd_copy_buffer(cmd, *self.buffer, *to.buffer, &[region])
         };
-    }
-
-    /// Records the copy of this whole buffer, once the compute writes recorded before it are
-    /// done, into the host buffer `to`, readable by the host when the submission finishes.
-    pub fn record_read_back(&self, ctx: &GpuContext, cmd: vk::CommandBuffer, to: &Buffer) {
-        barrier::memory(ctx, cmd, Scope::COMPUTE_WRITE, Scope::TRANSFER_READ);
-        self.record_copy(ctx, cmd, to, vk::BufferCopy::default().size(self.size));
-        barrier::memory(ctx, cmd, Scope::TRANSFER_WRITE, Scope::HOST_READ);
     }
 
     /// The contents of a host buffer. The caller makes sure the GPU is done writing it.

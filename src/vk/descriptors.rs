@@ -3,7 +3,9 @@
 
 use ash::vk;
 
+use super::barrier::Scope;
 use super::buffer::Buffer;
+use super::recorder::Use;
 use super::{GpuContext, GpuError, Owned, VkContext};
 
 /// A storage-buffer binding as a shader declares it: `@binding(index) var<storage> name`.
@@ -20,8 +22,20 @@ impl Binding {
     }
 }
 
+/// What one entry point reads and writes of its set's bindings (`writes` may also be read).
+/// The layout declares one per entry point and a test checks it against naga's analysis of
+/// the WGSL; [`StorageSet::uses`] hands them to the recorder, which places the barriers.
+#[derive(Debug, Clone, Copy)]
+pub struct EntryUses {
+    pub entry: &'static std::ffi::CStr,
+    pub reads: &'static [Binding],
+    pub writes: &'static [Binding],
+}
+
 pub struct StorageSet {
     pub set: vk::DescriptorSet,
+    /// The buffer at each binding, for the uses of an entry point.
+    buffers: Vec<(Binding, vk::Buffer)>,
     // The set goes back with its pool.
     _pool: Owned<vk::DescriptorPool>,
     pub layout: Owned<vk::DescriptorSetLayout>,
@@ -103,9 +117,30 @@ impl StorageSet {
         unsafe { device.update_descriptor_sets(&writes, &[]) };
         Ok(StorageSet {
             set,
+            buffers: buffers
+                .iter()
+                .map(|(b, buffer)| (*b, *buffer.buffer))
+                .collect(),
             _pool: pool,
             layout,
         })
+    }
+
+    /// `entry`'s uses of this set's buffers by shaders at `stages`.
+    pub fn uses(&self, entry: &EntryUses, stages: vk::PipelineStageFlags) -> Vec<Use> {
+        let buffer = |b: &Binding| {
+            self.buffers
+                .iter()
+                .find(|(bound, _)| bound == b)
+                .map(|(_, buffer)| *buffer)
+                .unwrap_or_else(|| panic!("{:?} uses {} outside its set", entry.entry, b.name))
+        };
+        let read = Scope::new(stages, vk::AccessFlags::SHADER_READ);
+        let write = read.and(Scope::new(stages, vk::AccessFlags::SHADER_WRITE));
+        let reads = entry.reads.iter().map(|b| Use::read(buffer(b), read));
+        reads
+            .chain(entry.writes.iter().map(|b| Use::write(buffer(b), write)))
+            .collect()
     }
 
     /// A pipeline layout of this set and `push_bytes` of push constants for `stages`.

@@ -12,6 +12,7 @@ pub mod image;
 pub mod instance;
 pub mod owned;
 pub mod pipeline_cache;
+pub mod recorder;
 pub mod shader;
 pub mod swapchain;
 pub mod texture;

@@ -2,6 +2,8 @@
 
 use ash::vk;
 
+use super::descriptors::{EntryUses, StorageSet};
+use super::recorder::Use;
 use super::{GpuContext, GpuError, Owned, VkContext};
 
 pub fn create_module(
@@ -127,6 +129,30 @@ pub fn graphics_pipeline(
     let pipeline = Owned::new(&ctx.device, pipeline);
     ctx.label(*pipeline, label);
     Ok(pipeline)
+}
+
+/// A compute pipeline of one entry point over a set, with what the entry point reads and
+/// writes of it (for the recorder's barriers).
+pub struct ComputeEntry {
+    pub pipeline: Owned<vk::Pipeline>,
+    pub uses: Vec<Use>,
+}
+
+impl ComputeEntry {
+    /// The pipeline of `uses.entry` in `module` on `layout` (a layout of `set`).
+    pub fn new(
+        ctx: &GpuContext,
+        module: vk::ShaderModule,
+        layout: vk::PipelineLayout,
+        set: &StorageSet,
+        uses: &EntryUses,
+        label: &str,
+    ) -> Result<ComputeEntry, GpuError> {
+        Ok(ComputeEntry {
+            pipeline: compute_pipeline(ctx, module, layout, uses.entry, label)?,
+            uses: set.uses(uses, vk::PipelineStageFlags::COMPUTE_SHADER),
+        })
+    }
 }
 
 /// What one compute dispatch binds: the pipeline, its layout, the descriptor set and the push

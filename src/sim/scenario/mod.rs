@@ -470,6 +470,11 @@ impl Simulation {
         self.steered[i] = velocity;
     }
 
+    /// The velocity agent `i` is steered at, if [`Simulation::steer`] set one.
+    pub fn steered(&self, i: usize) -> Option<Vec2> {
+        self.steered[i]
+    }
+
     /// Seconds a step lasts.
     pub fn dt(&self) -> f32 {
         self.params.dt
