@@ -381,7 +381,7 @@ mod motion {
 
     #[test]
     fn turning_at_the_limit_adds_no_pop() {
-        use crowd::sim::motion::{pose, GaitScratch};
+        use crowd::sim::motion::{pose, Feet, GaitScratch};
         let set =
             asset::gait::load(Path::new(asset::SHIPPED_GAIT), &ImportOptions::default()).unwrap();
         let (skeleton, clips, gait) = (&set.skeleton, &set.clips, &set.gait);
@@ -403,7 +403,15 @@ mod motion {
                 let desired = Vec2::new(angle.sin(), angle.cos()) * speed;
                 state = state.step(desired, gait, &limits, dt);
                 state = state.lock_feet(skeleton, clips, gait, &mut scratch);
-                pose(skeleton, clips, gait, &state, &mut scratch, &mut world);
+                pose(
+                    skeleton,
+                    clips,
+                    gait,
+                    &state,
+                    Feet::Held,
+                    &mut scratch,
+                    &mut world,
+                );
                 if let Some((was, previous)) = &before {
                     // As `crowd gait` measures it: how far a joint moves beyond the body's
                     // travel in the frame.

@@ -12,7 +12,7 @@ use crowd::asset;
 use crowd::asset::import::ImportOptions;
 use crowd::render::layout::GpuMotionState;
 use crowd::render::MotionPass;
-use crowd::sim::motion::{GaitScratch, MotionLimits, MotionState};
+use crowd::sim::motion::{GaitScratch, MotionState};
 use crowd::sim::walkers::{Steering, Walkers};
 use glam::Vec2;
 
@@ -93,14 +93,15 @@ fn gpu_states_and_poses_match_the_cpu_after_600_steps_of_10000_members() {
         set.skeleton,
         set.clips,
         set.gait,
-        MotionLimits::default(),
         1.0 / 60.0,
         states,
-        desired,
         vec![Steering::Held; n],
         200.0,
     )
     .unwrap();
+    for (i, &velocity) in desired.iter().enumerate() {
+        walkers.set_desired(i, velocity);
+    }
     common::gpu_test(|ctx| {
         let pass = MotionPass::new(ctx, &walkers, true).unwrap();
         pass.step(ctx, 600).unwrap();

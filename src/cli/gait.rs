@@ -14,7 +14,7 @@ use super::args::ImportArgs;
 use super::values;
 use crowd::asset;
 use crowd::asset::gait::GaitSet;
-use crowd::sim::motion::{pose, pose_unlocked, GaitScratch, MotionLimits, MotionState};
+use crowd::sim::motion::{pose, Feet, GaitScratch, MotionLimits, MotionState};
 
 /// A foot counts as on the ground within this height of its lowest, metres.
 const GROUND_BAND: f32 = 0.015;
@@ -271,12 +271,21 @@ fn simulate(
             state = state.step(Vec2::new(0.0, desired), &set.gait, &limits, dt);
         }
         let (skeleton, clips, gait) = (&set.skeleton, &set.clips, &set.gait);
-        if lock {
+        let feet = if lock {
             state = state.lock_feet(skeleton, clips, gait, &mut scratch);
-            pose(skeleton, clips, gait, &state, &mut scratch, &mut world);
+            Feet::Held
         } else {
-            pose_unlocked(skeleton, clips, gait, &state, &mut scratch, &mut world);
-        }
+            Feet::Free
+        };
+        pose(
+            skeleton,
+            clips,
+            gait,
+            &state,
+            feet,
+            &mut scratch,
+            &mut world,
+        );
         let blend = state.blend(&set.gait);
         let mut weights = vec![0.0; set.gait.clips().len()];
         for l in blend.layers.iter().flatten() {

@@ -22,7 +22,7 @@ use crate::vk::barrier::Scope;
 use crate::vk::buffer::{Buffer, Location};
 use crate::vk::descriptors::{EntryUses, StorageSet};
 use crate::vk::frame::{Idle, FRAMES_IN_FLIGHT};
-use crate::vk::image::Image;
+use crate::vk::image::{whole_color_copy, Image};
 use crate::vk::recorder::{Access, Recorder, Use};
 use crate::vk::timer::Timer;
 use crate::vk::{shader, GpuContext, Owned};
@@ -697,17 +697,7 @@ impl DrawPass {
         if !to_host {
             return;
         }
-        let region = [vk::BufferImageCopy::default()
-            .image_subresource(
-                vk::ImageSubresourceLayers::default()
-                    .aspect_mask(vk::ImageAspectFlags::COLOR)
-                    .layer_count(1),
-            )
-            .image_extent(vk::Extent3D {
-                width: extent.width,
-                height: extent.height,
-                depth: 1,
-            })];
+        let region = [whole_color_copy(extent.width, extent.height)];
         let readback = &self.targets.readback;
         rec.pass(
             &[Use::write(*readback.buffer, Scope::TRANSFER_WRITE)],

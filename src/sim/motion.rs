@@ -120,7 +120,7 @@ impl MotionState {
         let mut posed = false;
         let state = self.lock_feet_with(skeleton, gait, |ankle| {
             if !posed {
-                pose_unlocked(skeleton, clips, gait, self, scratch, &mut world);
+                pose(skeleton, clips, gait, self, Feet::Free, scratch, &mut world);
                 posed = true;
             }
             world[ankle].w_axis.truncate()
@@ -188,7 +188,7 @@ fn wrap_angle(a: f32) -> f32 {
 /// The farthest a held foot stays from where the clips put it, metres.
 pub const MAX_HOLD: f32 = 0.2;
 
-/// Scratch space for [`pose_unlocked`]: one local pose per layer and one blended, and world
+/// Scratch space for [`pose`]: one local pose per layer and one blended, and world
 /// matrices for [`MotionState::lock_feet`].
 pub struct GaitScratch {
     layers: [Vec<Transform>; 2],
@@ -325,31 +325,28 @@ pub fn place(state: &MotionState, matrices: &mut [Mat4]) {
     }
 }
 
-/// World matrices of a body in `state`, the feet not held: [`pose_model`], placed. Then
-/// [`MotionState::lock_feet`] finds the feet to hold; [`pose`] holds them.
-pub fn pose_unlocked(
-    skeleton: &Skeleton,
-    clips: &[Clip],
-    gait: &Gait,
-    state: &MotionState,
-    scratch: &mut GaitScratch,
-    out: &mut [Mat4],
-) {
-    pose_model(skeleton, clips, gait, state, scratch, out);
-    place(state, out);
+/// Whether a pose reaches the feet a state holds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Feet {
+    /// Its held feet reached by [`hold_feet`].
+    Held,
+    /// As the clips put them; [`MotionState::lock_feet`] finds the feet to hold from this.
+    Free,
 }
 
-/// World matrices of a body in `state`, its held feet reached: [`pose_model`], then
-/// [`hold_feet`], placed.
+/// World matrices of a body in `state`: [`pose_model`], with `feet` held or free, placed.
 pub fn pose(
     skeleton: &Skeleton,
     clips: &[Clip],
     gait: &Gait,
     state: &MotionState,
+    feet: Feet,
     scratch: &mut GaitScratch,
     out: &mut [Mat4],
 ) {
     pose_model(skeleton, clips, gait, state, scratch, out);
-    hold_feet(skeleton, gait, state, out);
+    if feet == Feet::Held {
+        hold_feet(skeleton, gait, state, out);
+    }
     place(state, out);
 }

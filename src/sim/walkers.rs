@@ -10,7 +10,7 @@ use crate::anim::clip::Clip;
 use crate::anim::crowd::{default_ground_size, SplitMix64};
 use crate::anim::gait::Gait;
 use crate::anim::skeleton::Skeleton;
-use crate::sim::motion::{pose, GaitScratch, MotionLimits, MotionState};
+use crate::sim::motion::{pose, Feet, GaitScratch, MotionLimits, MotionState};
 
 /// Seconds from one crest of the speed wave to the next.
 pub const WAVE_PERIOD: f32 = 16.0;
@@ -57,12 +57,8 @@ impl Wave {
 /// Why members cannot walk together.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum WalkersError {
-    #[error("{states} states, {desired} desired velocities and {steering} steerings: give one of each per member")]
-    Lengths {
-        states: usize,
-        desired: usize,
-        steering: usize,
-    },
+    #[error("{states} states and {steering} steerings: give one of each per member")]
+    Lengths { states: usize, steering: usize },
     #[error("the time step is {0} s; give one above 0 and at most 0.1 s")]
     TimeStep(f32),
     #[error("the skeleton has {joints} joints; a walking crowd needs at most {max}")]
@@ -90,22 +86,20 @@ pub struct Walkers {
 }
 
 impl Walkers {
-    #[allow(clippy::too_many_arguments)]
+    /// Members in `states`, each steered by its `steering`, standing still until the first
+    /// step gives them a desired velocity, within the default motion limits.
     pub fn new(
         skeleton: Skeleton,
         clips: Vec<Clip>,
         gait: Gait,
-        limits: MotionLimits,
         dt: f32,
         states: Vec<MotionState>,
-        desired: Vec<Vec2>,
         steering: Vec<Steering>,
         ground_size: f32,
     ) -> Result<Walkers, WalkersError> {
-        if states.len() != desired.len() || states.len() != steering.len() {
+        if states.len() != steering.len() {
             return Err(WalkersError::Lengths {
                 states: states.len(),
-                desired: desired.len(),
                 steering: steering.len(),
             });
         }
@@ -122,10 +116,10 @@ impl Walkers {
             skeleton,
             clips,
             gait,
-            limits,
+            limits: MotionLimits::default(),
             dt,
+            desired: vec![Vec2::ZERO; states.len()],
             states,
-            desired,
             steering,
             ground_size,
         })
@@ -180,18 +174,7 @@ impl Walkers {
             states.push(state);
             steering.push(Steering::Wave(wave));
         }
-        let desired = vec![Vec2::ZERO; humans];
-        Walkers::new(
-            skeleton,
-            clips,
-            gait,
-            MotionLimits::default(),
-            dt,
-            states,
-            desired,
-            steering,
-            ground_size,
-        )
+        Walkers::new(skeleton, clips, gait, dt, states, steering, ground_size)
     }
 
     /// One step of every member: its desired velocity from its steering, then the motion
@@ -236,6 +219,7 @@ impl Walkers {
             &self.clips,
             &self.gait,
             &self.states[i],
+            Feet::Held,
             scratch,
             out,
         );

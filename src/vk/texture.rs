@@ -4,9 +4,10 @@
 
 use ash::vk;
 
-use super::barrier::{self, ImageUse, Scope};
+use super::barrier::Scope;
 use super::buffer::{Buffer, Location};
-use super::image::Image;
+use super::image::{whole_color_copy, Image};
+use super::recorder::{Access, Recorder, Use};
 use super::{GpuContext, GpuError, Owned, VkContext};
 
 pub struct Texture {
@@ -45,56 +46,43 @@ impl Texture {
         )?;
         staging.write(0, rgba);
         ctx.submit_and_wait(|cmd| {
-            barrier::image(
-                ctx,
-                cmd,
-                *image.image,
-                vk::ImageAspectFlags::COLOR,
-                ImageUse::new(
-                    vk::ImageLayout::UNDEFINED,
-                    Scope::new(
-                        vk::PipelineStageFlags::TOP_OF_PIPE,
-                        vk::AccessFlags::empty(),
-                    ),
-                ),
-                ImageUse::new(vk::ImageLayout::TRANSFER_DST_OPTIMAL, Scope::TRANSFER_WRITE),
-            );
-            let region = [vk::BufferImageCopy::default()
-                .image_subresource(
-                    vk::ImageSubresourceLayers::default()
-                        .aspect_mask(vk::ImageAspectFlags::COLOR)
-                        .layer_count(1),
-                )
-                .image_extent(vk::Extent3D {
-                    width,
-                    height,
-                    depth: 1,
-                })];
-            // SAFETY: `cmd` is recording; the image is in TRANSFER_DST_OPTIMAL and the buffer
-            // holds the whole image.
-            unsafe {
-                ctx.device.cmd_copy_buffer_to_image(
-                    cmd,
-                    *staging.buffer,
-                    *image.image,
-                    vk::ImageLayout::TRANSFER_DST_OPTIMAL,
-                    &region,
-                )
+            let mut rec = Recorder::new(ctx, cmd);
+            let texture = |layout, access, scope, discard| Use::Image {
+                image: *image.image,
+                aspect: vk::ImageAspectFlags::COLOR,
+                layout,
+                access,
+                scope,
+                discard,
             };
-            barrier::image(
-                ctx,
-                cmd,
-                *image.image,
-                vk::ImageAspectFlags::COLOR,
-                ImageUse::new(vk::ImageLayout::TRANSFER_DST_OPTIMAL, Scope::TRANSFER_WRITE),
-                ImageUse::new(
-                    vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
-                    Scope::new(
-                        vk::PipelineStageFlags::FRAGMENT_SHADER,
-                        vk::AccessFlags::SHADER_READ,
-                    ),
-                ),
+            let to_copy = texture(
+                vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+                Access::Write,
+                Scope::TRANSFER_WRITE,
+                true,
             );
+            rec.pass(&[to_copy], |cmd| {
+                // SAFETY: `cmd` is recording; the image is in TRANSFER_DST_OPTIMAL and the
+                // buffer holds the whole image.
+                unsafe {
+                    ctx.device.cmd_copy_buffer_to_image(
+                        cmd,
+                        *staging.buffer,
+                        *image.image,
+                        vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+                        &[whole_color_copy(width, height)],
+                    )
+                };
+            });
+            rec.wait_for(&[texture(
+                vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
+                Access::Read,
+                Scope::new(
+                    vk::PipelineStageFlags::FRAGMENT_SHADER,
+                    vk::AccessFlags::SHADER_READ,
+                ),
+                false,
+            )]);
         })?;
         let device = &ctx.device;
         let sampler_info = vk::SamplerCreateInfo::default()

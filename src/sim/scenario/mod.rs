@@ -45,7 +45,7 @@ use crate::anim::clip::Clip;
 use crate::anim::crowd::SplitMix64;
 use crate::anim::gait::Gait;
 use crate::anim::skeleton::Skeleton;
-use crate::sim::motion::{GaitScratch, MotionLimits, MotionState};
+use crate::sim::motion::{GaitScratch, MotionState};
 use crate::sim::neighbors::{NeighborGrid, Period};
 use crate::sim::obstacles::Obstacles;
 use crate::sim::orca::OrcaParams;
@@ -447,17 +447,9 @@ impl Simulation {
             .iter()
             .map(|p| p.abs().max_element())
             .fold(10.0f32, f32::max);
-        let walkers = Walkers::new(
-            skeleton,
-            clips,
-            gait,
-            MotionLimits::default(),
-            dt,
-            states,
-            vec![Vec2::ZERO; self.len()],
-            vec![Steering::Held; self.len()],
-            2.0 * extent + 4.0,
-        )?;
+        let steering = vec![Steering::Held; self.len()];
+        let ground_size = 2.0 * extent + 4.0;
+        let walkers = Walkers::new(skeleton, clips, gait, dt, states, steering, ground_size)?;
         let scratch = GaitScratch::new(walkers.skeleton());
         self.bodies = Some(Bodies { walkers, scratch });
         self.params.dt = dt;
