@@ -6,7 +6,7 @@
 // This mirrors the CPU reference step for step (src/anim/interp.rs, src/anim/sampling.rs, src/sim/crowd.rs,
 // src/anim/transform.rs): the same shortest-path flip, small-angle threshold, polynomial acos and
 // formulas, so the two agree to f32 rounding. The struct layouts are defined once in Rust
-// (src/render/layout.rs); a test checks that these match them.
+// (src/render/layout); a test checks that these match them.
 
 // include: clip_data.wgsl
 // include: joint_output.wgsl

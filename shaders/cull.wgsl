@@ -7,7 +7,7 @@
 // block) lists the block's drawn agents there. The CPU never sees the crowd.
 // Each list is in agent order, not in the order threads finish, so that where two bodies meet
 // at one depth the same one wins every run and frames are the same bytes. This mirrors
-// src/render/lod.rs step for step; layouts are defined once in Rust (src/render/layout.rs) and
+// src/render/lod.rs step for step; layouts are defined once in Rust (src/render/layout) and
 // a test checks these against them.
 
 // include: cull_params.wgsl

@@ -2,7 +2,7 @@
 // instance a body of the agents the cull pass listed for it, 8 vertices a box), lit and placed
 // by the animation pass's world matrices, the obstacles' walls as boxes, and the ground as a two-colour checker
 // on the crowd's square, set in darker surroundings. Colours come from src/render/scene.rs.
-// Layouts are defined once in Rust (src/render/layout.rs); a test checks these against them.
+// Layouts are defined once in Rust (src/render/layout); a test checks these against them.
 
 struct DrawParams {
     view_proj: mat4x4<f32>,

@@ -6,7 +6,7 @@
 //
 // This mirrors the CPU reference step for step: MotionState::step, lock_feet and pose
 // (src/sim/motion.rs), Gait::blend_at, contact and clip_time (src/anim/gait.rs), TwoBoneIkJob
-// (src/anim/ik.rs) and Wave::velocity. Layouts are defined once in Rust (src/render/layout.rs);
+// (src/anim/ik.rs) and Wave::velocity. Layouts are defined once in Rust (src/render/layout);
 // a test checks these against them.
 
 // include: clip_data.wgsl

@@ -1,5 +1,5 @@
 //! The WGSL in shaders/animate.wgsl and shaders/draw.wgsl agrees with the layout defined once
-//! in src/render/layout.rs, read from the shaders with naga's module reflection: struct sizes
+//! in src/render/layout, read from the shaders with naga's module reflection: struct sizes
 //! and member offsets, storage bindings by name and number, entry point names, and the
 //! interpolation mode codes.
 

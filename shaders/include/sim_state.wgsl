@@ -1,7 +1,7 @@
 // The simulation's state on the GPU, shared by the ORCA passes (orca.wgsl) and the rest of the
 // step (step.wgsl): one pipeline layout binds the same buffers for both. Needs
 // motion_state.wgsl included before it. Layouts are defined
-// once in Rust (src/render/layout.rs); a test checks these against them.
+// once in Rust (src/render/layout); a test checks these against them.
 
 struct SimParams {
     agent_count: u32,

@@ -3,10 +3,16 @@
 //! draw of its boxes, placed in the vertex shader straight from the animation pass's output
 //! buffer (nothing of the crowd goes through the CPU), over a two-colour ground, into an
 //! offscreen RGBA8 target with a depth buffer, copied back to the host for writing images.
+//!
+//! One file of about 650 lines: `DrawPass::new` binds one descriptor set for the cull, skin and
+//! draw pipelines, and `record_draw` is one rendering scope; the boxes (render::boxes), the
+//! cull pass (render::cull), the targets (render::targets) and the mesh (render::mesh) are
+//! their own files.
 
 use ash::vk;
 
 use super::animate::Animation;
+use super::boxes::{wall_bones, LevelGeometry, BOX_INDICES};
 use super::cull::{CullLists, CullPass};
 use super::layout::draw as slots;
 use super::layout::{
@@ -28,72 +34,12 @@ use crate::vk::timer::Timer;
 use crate::vk::{shader, GpuContext, Owned};
 use bytemuck::Zeroable;
 
-/// A box's 12 triangles as indices of its 8 corners (bit 0 of a corner is x, bit 1 y, bit 2
-/// z), counter-clockwise seen from outside. Both triangles of a face start at that face's
-/// provoking corner, which starts no other face's, so with flat shading the vertex shader
-/// runs 8 times a box and each face keeps its own normal (`CORNER_NORMALS` in draw.wgsl).
-const BOX_INDICES: [u16; 36] = box_indices();
-
-/// An impostor quad's two triangles of its 4 corners (`impostor_vertex` in draw.wgsl).
-const QUAD_INDICES: [u16; 6] = [0, 1, 2, 0, 2, 3];
-
 /// What the draw pipelines' stages read of the set.
 const DRAW_USES: EntryUses = EntryUses {
     entry: c"draw stages",
     reads: &slots::DRAW_READS,
     writes: &[],
 };
-
-/// The indices of one body at `level` of `boxes` boxes: each box's (at the far level each
-/// quad's) triangles, its vertices numbered after the previous box's. A near or middle body is
-/// one instance of them; far bodies, of only 8 vertices, are one instance together
-/// ([`far_indices`]), as tiny instances waste a GPU's vertex batches.
-fn body_indices(level: Level, boxes: usize) -> Vec<u32> {
-    let (shape, corners) = match level {
-        Level::Far => (&QUAD_INDICES[..], 4),
-        _ => (&BOX_INDICES[..], 8),
-    };
-    (0..boxes as u32)
-        .flat_map(|b| shape.iter().map(move |&i| b * corners + u32::from(i)))
-        .collect()
-}
-
-/// The far level's indices for `agents` bodies of `boxes` quads: body `k`'s vertices follow
-/// body `k - 1`'s.
-pub fn far_indices(agents: usize, boxes: usize) -> Vec<u32> {
-    let body = body_indices(Level::Far, boxes);
-    let vertices = 4 * boxes as u32;
-    (0..agents as u32)
-        .flat_map(|k| body.iter().map(move |&i| k * vertices + i))
-        .collect()
-}
-
-/// Each face's corners counter-clockwise from outside, its provoking corner first:
-/// +x, -x, +y, -y, +z, -z.
-const BOX_FACES: [[u16; 4]; 6] = [
-    [1, 3, 7, 5],
-    [0, 4, 6, 2],
-    [3, 2, 6, 7],
-    [5, 4, 0, 1],
-    [6, 4, 5, 7],
-    [2, 3, 1, 0],
-];
-
-const fn box_indices() -> [u16; 36] {
-    let mut out = [0u16; 36];
-    let mut face = 0;
-    while face < 6 {
-        let [a, b, c, d] = BOX_FACES[face];
-        let triangles = [a, b, c, a, c, d];
-        let mut k = 0;
-        while k < 6 {
-            out[6 * face + k] = triangles[k];
-            k += 1;
-        }
-        face += 1;
-    }
-    out
-}
 
 pub struct DrawPass {
     cull: CullPass,
@@ -166,28 +112,12 @@ impl DrawPass {
                 &[JointMatrix::from_mat4(&glam::Mat4::IDENTITY)],
             )?,
         );
-        let mut bones: Vec<GpuBone> = Vec::new();
-        let mut indices: Vec<u32> = Vec::new();
-        let mut level_boxes = [(0, 0); 3];
-        let mut level_indices = [(0, 0); 3];
-        for level in Level::DRAWN {
-            let boxes = bodies.level(level);
-            level_boxes[level as usize] = (bones.len() as u32, boxes.len() as u32);
-            let body = body_indices(level, boxes.len());
-            level_indices[level as usize] = (indices.len() as u32, body.len() as u32);
-            match level {
-                Level::Far => indices.extend(far_indices(agents, boxes.len())),
-                _ => indices.extend(body),
-            }
-            bones.extend(boxes.iter().map(|b| GpuBone {
-                center: b.center.to_array(),
-                joint: b.joint as u32,
-                size: b.size.to_array(),
-                pad: 0,
-                rotation: b.rotation.to_array(),
-                color: b.color,
-            }));
-        }
+        let LevelGeometry {
+            bones,
+            indices,
+            level_boxes,
+            mut level_indices,
+        } = LevelGeometry::new(bodies, agents);
         let tints: Vec<[f32; 4]> = (0..agents).map(scene::agent_tint).collect();
         let palette = Palette {
             ground_light: scene::GROUND_LIGHT,
@@ -216,17 +146,7 @@ impl DrawPass {
         let bone_buffer = Buffer::with_data(ctx, "bones", storage, &bones)?;
         let tints = Buffer::with_data(ctx, "agent tints", storage, &tints)?;
         let palette = Buffer::with_data(ctx, "palette", storage, &[palette])?;
-        let wall_boxes: Vec<GpuBone> = walls
-            .iter()
-            .map(|w| GpuBone {
-                center: w.center.to_array(),
-                joint: 0,
-                size: w.size.to_array(),
-                pad: 0,
-                rotation: glam::Quat::from_rotation_y(w.yaw).to_array(),
-                color: scene::WALL,
-            })
-            .collect();
+        let wall_boxes = wall_bones(walls);
         // A storage buffer holds something: one unused box when there are no walls.
         let placeholder = [GpuBone::zeroed()];
         let wall_data = if wall_boxes.is_empty() {
@@ -728,66 +648,4 @@ impl DrawPass {
 /// Checker cells of about 1/15 of the ground, rounded to whole metres.
 pub fn checker_size(ground_size: f32) -> f32 {
     (ground_size / 15.0).round().max(1.0)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use glam::Vec3;
-
-    fn corner(c: u16) -> Vec3 {
-        Vec3::new(
-            f32::from(c & 1),
-            f32::from((c >> 1) & 1),
-            f32::from((c >> 2) & 1),
-        ) - Vec3::splat(0.5)
-    }
-
-    /// CORNER_NORMALS as draw.wgsl defines it.
-    fn shader_corner_normals() -> Vec<Vec3> {
-        let wgsl = include_str!("../../shaders/draw.wgsl");
-        let table = wgsl
-            .split("const CORNER_NORMALS")
-            .nth(1)
-            .and_then(|rest| rest.split(");").next())
-            .expect("draw.wgsl defines CORNER_NORMALS");
-        table
-            .split("vec3<f32>(")
-            .skip(1)
-            .map(|v| {
-                let n: Vec<f32> = v
-                    .split(')')
-                    .next()
-                    .unwrap()
-                    .split(',')
-                    .map(|x| x.trim().parse().unwrap())
-                    .collect();
-                Vec3::new(n[0], n[1], n[2])
-            })
-            .collect()
-    }
-
-    #[test]
-    fn every_triangle_faces_out_and_starts_at_a_corner_with_its_normal() {
-        let normals = shader_corner_normals();
-        assert_eq!(normals.len(), 8);
-        let mut provoking = Vec::new();
-        for triangle in BOX_INDICES.chunks(3) {
-            let [a, b, c] = [0, 1, 2].map(|k| corner(triangle[k]));
-            let normal = (b - a).cross(c - a).normalize();
-            // Outward: the normal points the way of the triangle's centre from the box's.
-            assert!(normal.dot(a + b + c) > 0.0, "{triangle:?} faces in");
-            assert_eq!(normals[triangle[0] as usize], normal, "{triangle:?}");
-            provoking.push(triangle[0]);
-        }
-        provoking.dedup();
-        let mut distinct = provoking.clone();
-        distinct.sort();
-        distinct.dedup();
-        assert_eq!(
-            distinct.len(),
-            6,
-            "one provoking corner per face: {provoking:?}"
-        );
-    }
 }

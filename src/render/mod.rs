@@ -4,6 +4,7 @@
 //! the scene they draw.
 
 pub mod animate;
+pub mod boxes;
 pub mod crowd_scene;
 pub mod cull;
 pub mod draw;

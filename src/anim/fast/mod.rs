@@ -13,6 +13,10 @@
 //! random time costs what time moving forward does. It differs from the reference by rounding:
 //! a polynomial sine (error <= 6e-8 on [0, pi/2]), fused multiply-adds and the order of
 //! operations, well inside the GPU tolerance (a test holds it to that).
+//!
+//! One file of about 640 lines: the lane math stays beside the loop it is inlined into, so
+//! that what the compiler vectorises can be read in one place; the AVX2 intrinsics are in
+//! `simd.rs`.
 
 use rayon::prelude::*;
 

@@ -20,20 +20,21 @@ use std::path::{Path, PathBuf};
 
 use glam::Vec2;
 
-use super::dom::{Attr, Document, Element};
+mod values;
+
+use values::{point, points, positive, signed_area, waypoints, whole, within, MAX_POINTS};
+
+use super::dom::{Document, Element};
 use super::files;
 use crate::error::{short, Error, Result};
 use crate::sim::measure::{polygon_area, Measure};
 use crate::sim::neighbors::Period;
 use crate::sim::scenario::{
-    Avoidance, CrowdModel, Goals, Group, KeepRight, Placement, Scenario, Waypoint, MAX_SECONDS,
-    MAX_STEPS,
+    Avoidance, CrowdModel, Goals, Group, KeepRight, Placement, Scenario, MAX_SECONDS, MAX_STEPS,
 };
 
 /// The most agents a scenario file may ask for.
 pub const MAX_AGENTS: usize = 4_000_000;
-/// The most obstacle points.
-const MAX_POINTS: usize = 100_000;
 /// The shortest time step, seconds: a tenth of the finest step a crowd is simulated at.
 const MIN_DT: f32 = 1e-3;
 
@@ -528,156 +529,6 @@ fn parse_group(doc: &Document, el: &Element) -> Result<Group> {
         radius,
         arrive,
     })
-}
-
-/// A number above 0 and at most `max`.
-fn positive(doc: &Document, a: &Attr, max: f32) -> Result<f32> {
-    let v = a.f32(doc)?;
-    if !(v > 0.0 && v <= max) {
-        return Err(doc.error(
-            a.pos,
-            format!("'{}' is {v}; it must be above 0 and at most {max}", a.name),
-        ));
-    }
-    Ok(v)
-}
-
-fn within(doc: &Document, a: &Attr, lo: f32, hi: f32) -> Result<f32> {
-    let v = a.f32(doc)?;
-    if !(lo..=hi).contains(&v) {
-        return Err(doc.error(
-            a.pos,
-            format!("'{}' is {v}; it must be from {lo} to {hi}", a.name),
-        ));
-    }
-    Ok(v)
-}
-
-fn whole(doc: &Document, a: &Attr, lo: usize, hi: usize) -> Result<usize> {
-    a.value
-        .trim()
-        .parse::<usize>()
-        .ok()
-        .filter(|v| (lo..=hi).contains(v))
-        .ok_or_else(|| {
-            doc.error(
-                a.pos,
-                format!(
-                    "'{}' is {}; it must be a whole number from {lo} to {hi}",
-                    a.name,
-                    crate::error::quoted(&a.value)
-                ),
-            )
-        })
-}
-
-/// A reach bound on scenario coordinates, metres.
-const MAX_COORDINATE: f32 = 1e5;
-
-fn point(doc: &Document, a: &Attr) -> Result<Vec2> {
-    let [x, z] = a.floats::<2>(doc)?;
-    check_reach(doc, a, x, z)?;
-    Ok(Vec2::new(x, z))
-}
-
-fn check_reach(doc: &Document, a: &Attr, x: f32, z: f32) -> Result<()> {
-    if x.abs() > MAX_COORDINATE || z.abs() > MAX_COORDINATE {
-        return Err(doc.error(
-            a.pos,
-            format!(
-                "'{}': ({x}, {z}) lies beyond {MAX_COORDINATE} m of the origin",
-                a.name
-            ),
-        ));
-    }
-    Ok(())
-}
-
-/// `x z, x z, ...`.
-/// `x z` points and `x z | x z` portals, separated by commas.
-fn waypoints(doc: &Document, a: &Attr) -> Result<Vec<Waypoint>> {
-    let mut out = Vec::new();
-    for (k, item) in a.value.split(',').enumerate() {
-        let ends: Option<Vec<Vec2>> = item
-            .split('|')
-            .map(|end| {
-                let nums: Option<Vec<f32>> = end
-                    .split_whitespace()
-                    .map(|n| n.parse::<f32>().ok().filter(|v| v.is_finite()))
-                    .collect();
-                match nums.as_deref() {
-                    Some([x, z]) => Some(Vec2::new(*x, *z)),
-                    _ => None,
-                }
-            })
-            .collect();
-        let waypoint = match ends.as_deref() {
-            Some([p]) => Waypoint::point(*p),
-            Some([from, to]) if from != to => Waypoint::portal(*from, *to),
-            _ => {
-                return Err(doc.error(
-                    a.pos,
-                    format!(
-                        "'{}': waypoint {} is {}; give a point as 'x z' or a portal (a door's opening) as 'x z | x z', two different ends, waypoints separated by commas",
-                        a.name,
-                        k + 1,
-                        crate::error::quoted(item.trim())
-                    ),
-                ))
-            }
-        };
-        for end in [waypoint.at - waypoint.across, waypoint.at + waypoint.across] {
-            check_reach(doc, a, end.x, end.y)?;
-        }
-        out.push(waypoint);
-        if out.len() > MAX_POINTS {
-            return Err(doc.error(a.pos, format!("more than {MAX_POINTS} waypoints")));
-        }
-    }
-    Ok(out)
-}
-
-fn points(doc: &Document, a: &Attr) -> Result<Vec<Vec2>> {
-    let mut out = Vec::new();
-    for (k, pair) in a.value.split(',').enumerate() {
-        let nums: Vec<&str> = pair.split_whitespace().collect();
-        let parsed: Option<Vec<f32>> = nums
-            .iter()
-            .map(|n| n.parse::<f32>().ok().filter(|v| v.is_finite()))
-            .collect();
-        match parsed.as_deref() {
-            Some([x, z]) => {
-                check_reach(doc, a, *x, *z)?;
-                out.push(Vec2::new(*x, *z));
-            }
-            _ => {
-                return Err(doc.error(
-                    a.pos,
-                    format!(
-                        "'{}': point {} is {}; give each point as two numbers 'x z', points separated by commas",
-                        a.name,
-                        k + 1,
-                        crate::error::quoted(pair.trim())
-                    ),
-                ))
-            }
-        }
-        if out.len() > MAX_POINTS {
-            return Err(doc.error(a.pos, format!("more than {MAX_POINTS} points")));
-        }
-    }
-    Ok(out)
-}
-
-/// Twice the polygon's signed area in the (x, z) plane: positive anticlockwise.
-fn signed_area(points: &[Vec2]) -> f32 {
-    let n = points.len();
-    (0..n)
-        .map(|i| {
-            let (a, b) = (points[i], points[(i + 1) % n]);
-            a.x * b.y - b.x * a.y
-        })
-        .sum()
 }
 
 /// An [`Error`] for a scenario that parsed but cannot run (agents in obstacles...), naming
