@@ -1,7 +1,7 @@
 # Quick start: `make demo` runs the main job on the default crowd; `make test` runs every test.
 CARGO ?= cargo
 
-.PHONY: demo test deps pedpy-check
+.PHONY: demo test deps pedpy-check export-check
 
 deps:
 	@bash scripts/vulkan-deps.sh
@@ -29,3 +29,19 @@ pedpy-check: deps
 		--trajectories $(PEDPY_RUN)/t.txt --metrics $(PEDPY_RUN)/m.json
 	.venv-pedpy/bin/python scripts/pedpy_check.py tests/data/measured-corridor.scenario.xml \
 		$(PEDPY_RUN)/t.txt $(PEDPY_RUN)/m.json
+
+# crowd's glTF exports against the readers people use: the Khronos glTF validator and three.js
+# (GLTFLoader and AnimationMixer), installed from npm into scripts/gltf-check/node_modules. The
+# plaza (scenario, walls, ground) and a clip crowd are exported, and the listed agents' joint
+# world matrices in three.js must match crowd's on every frame and halfway between frames.
+EXPORT_RUN := out/export-check
+export-check:
+	$(CARGO) build --release
+	@command -v npm >/dev/null || { echo "npm is missing: apt-get install nodejs npm"; exit 1; }
+	@test -d scripts/gltf-check/node_modules/three || (cd scripts/gltf-check && npm ci --no-audit --no-fund)
+	./target/release/crowd export --scenario plaza --frames 0..90 --out $(EXPORT_RUN)/plaza.glb \
+		--world-json $(EXPORT_RUN)/plaza-world.json --world-agents 0,17,500,999
+	node scripts/gltf-check/check.mjs $(EXPORT_RUN)/plaza.glb $(EXPORT_RUN)/plaza-world.json
+	./target/release/crowd export --humans 200 --frames 0..60 --out $(EXPORT_RUN)/clips.glb \
+		--world-json $(EXPORT_RUN)/clips-world.json --world-agents 0,1,199
+	node scripts/gltf-check/check.mjs $(EXPORT_RUN)/clips.glb $(EXPORT_RUN)/clips-world.json

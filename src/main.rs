@@ -5,7 +5,7 @@ use clap::{Parser, Subcommand};
 
 mod cli;
 
-use cli::{bench, gait, inspect, poses, render, simulate, study, values, verify, view};
+use cli::{bench, export, gait, inspect, poses, render, simulate, study, values, verify, view};
 
 /// Keyframe crowd animation: quaternion slerp and forward kinematics for thousands of humans.
 #[derive(Parser)]
@@ -23,6 +23,7 @@ enum Command {
     Bench(bench::BenchArgs),
     View(view::ViewArgs),
     Render(render::RenderArgs),
+    Export(export::ExportArgs),
     Gait(gait::GaitArgs),
     Simulate(simulate::SimulateArgs),
     Study(study::StudyArgs),
@@ -53,6 +54,7 @@ fn run(command: &Command) -> Result<()> {
         Command::Bench(args) => bench::command(args),
         Command::View(args) => view::run(args),
         Command::Render(args) => render::run(args),
+        Command::Export(args) => export::run(args),
         Command::Gait(args) => gait::run(args),
         Command::Simulate(args) => simulate::run(args),
         Command::Study(args) => study::run(args),

@@ -10,6 +10,7 @@ pub mod files;
 pub mod gait;
 pub mod gltf;
 mod gltf_data;
+pub mod gltf_export;
 pub mod import;
 pub mod keyframes;
 pub mod mesh;

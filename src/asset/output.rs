@@ -3,7 +3,7 @@
 //! or failed run never leaves a partial file under a final name.
 
 use std::fs::File;
-use std::io::{BufWriter, Write};
+use std::io::{BufWriter, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -71,6 +71,14 @@ impl Write for OutputFile {
 
     fn flush(&mut self) -> std::io::Result<()> {
         self.writer.as_mut().expect("not yet committed").flush()
+    }
+}
+
+/// Seeking flushes what is buffered; a file written out of order (the glTF export's
+/// channels) seeks to each run.
+impl Seek for OutputFile {
+    fn seek(&mut self, to: SeekFrom) -> std::io::Result<u64> {
+        self.writer.as_mut().expect("not yet committed").seek(to)
     }
 }
 

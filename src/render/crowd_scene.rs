@@ -4,7 +4,7 @@
 //! ground and the walls, then make it an [`AnimatedScene`]: the scene with the compute pass
 //! that animates it, which the draw pass reads. A new scene kind is a variant of both, here.
 
-use glam::Vec2;
+use glam::{Mat4, Vec2};
 
 use super::animate::{AnimatePass, Animation};
 use super::layout::GpuMotionState;
@@ -15,6 +15,7 @@ use super::simulation::SimulatedCrowd;
 use super::RenderError;
 use crate::anim::crowd::Crowd;
 use crate::anim::skeleton::Skeleton;
+use crate::sim::motion::GaitScratch;
 use crate::sim::scenario::Simulation;
 use crate::sim::walkers::Walkers;
 use crate::vk::frame::Idle;
@@ -100,6 +101,58 @@ impl StepsOn {
         match self {
             StepsOn::Gpu => "the GPU",
             StepsOn::Cpu => "the CPU",
+        }
+    }
+}
+
+/// A scene animated by the CPU reference, forward in time: the world matrices the GPU passes
+/// write, with no device (`crowd export`, and tests against the GPU).
+pub struct CpuScene {
+    scene: CrowdScene,
+    /// Steps taken by a walking crowd (a scenario counts its own).
+    steps: usize,
+    scratch: Option<GaitScratch>,
+}
+
+impl CpuScene {
+    pub fn new(scene: CrowdScene) -> CpuScene {
+        let scratch = match scene.drawn() {
+            Drawn::Clips(_) => None,
+            Drawn::OnGait(walkers) => Some(GaitScratch::new(walkers.skeleton())),
+        };
+        CpuScene {
+            scene,
+            steps: 0,
+            scratch,
+        }
+    }
+
+    pub fn scene(&self) -> &CrowdScene {
+        &self.scene
+    }
+
+    /// Every agent's joint world matrices at time `t`, agent-major. A walking crowd or a
+    /// scenario first steps on to the step nearest `t`, as the GPU passes do; it never steps
+    /// back, so a `t` before the last one's gives the last one's frame.
+    pub fn frame(&mut self, t: f32) -> Vec<Mat4> {
+        match &mut self.scene {
+            CrowdScene::Clips(crowd) => crowd.animate(t),
+            CrowdScene::Walking(walkers) => {
+                let target = (f64::from(t.max(0.0)) / f64::from(walkers.dt())).round() as usize;
+                let scratch = self.scratch.as_mut().expect("a walking crowd has scratch");
+                while self.steps < target {
+                    walkers.step(scratch);
+                    self.steps += 1;
+                }
+                walkers.poses()
+            }
+            CrowdScene::Scenario(sim) => {
+                let target = steps_to(sim, t);
+                while sim.steps < target {
+                    sim.step();
+                }
+                sim.bodies().expect("a scene's scenario has bodies").poses()
+            }
         }
     }
 }

@@ -1,0 +1,838 @@
+//! glTF 2.0 export of an animated crowd: `.glb`, or `.gltf` beside its `.bin`.
+//!
+//! Every agent is a tree of joint nodes named `agent K JOINT`, with its own translation and
+//! rotation channels sampled at the export's rate (LINEAR: lerp and slerp between samples, as
+//! crowd interpolates); its bone boxes are cube meshes under the joints they follow, shared by
+//! colour; the ground (two-colour checker) and the obstacles' walls are static meshes. The
+//! JSON is built with `gltf-json`; the binary chunk is streamed: the layout is known from the
+//! frame count, so frames are buffered a chunk at a time and each channel's run written at its
+//! place, and memory stays bounded by one chunk whatever the run's length.
+
+use std::io::{Seek, SeekFrom, Write};
+use std::path::Path;
+
+use glam::{Mat4, Quat, Vec3};
+use gltf::json;
+use json::validation::{Checked, USize64};
+
+use super::output::OutputFile;
+use crate::anim::skeleton::Skeleton;
+use crate::error::{Error, Result};
+
+/// A box fixed to one joint of every agent: `rotation * (size * corner) + center` in the
+/// joint's frame, for corners of the unit cube about the origin.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointBox {
+    pub joint: usize,
+    pub center: Vec3,
+    pub size: Vec3,
+    pub rotation: Quat,
+    pub color: [f32; 4],
+}
+
+/// A box standing in the world (an obstacle's wall): turned `yaw` radians about +Y.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WorldBox {
+    pub center: Vec3,
+    pub size: Vec3,
+    pub yaw: f32,
+    pub color: [f32; 4],
+}
+
+/// The two-colour ground: a square of side `size` about the origin in cells of `cell`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Ground {
+    pub size: f32,
+    pub cell: f32,
+    pub light: [f32; 4],
+    pub dark: [f32; 4],
+}
+
+/// What an export holds: agents of one skeleton drawn as boxes, over `frames` frames at `fps`.
+pub struct ExportCrowd<'a> {
+    pub name: &'a str,
+    pub skeleton: &'a Skeleton,
+    pub agents: usize,
+    pub boxes: &'a [JointBox],
+    pub walls: &'a [WorldBox],
+    pub ground: Option<Ground>,
+    pub frames: usize,
+    pub fps: f32,
+}
+
+/// The largest `.glb`: its lengths are 32-bit.
+const GLB_MAX: u64 = u32::MAX as u64;
+/// Bytes of frames buffered before they are written, at the least one frame.
+const CHUNK_BYTES: usize = 16 << 20;
+/// Bytes per sample of one joint: translation (3 floats) and rotation (4).
+const SAMPLE_BYTES: u64 = 28;
+/// How far a joint's scale may drift from its first frame's (the export keeps it fixed).
+const SCALE_TOLERANCE: f32 = 1e-3;
+
+/// Where the bytes go.
+enum Files {
+    Glb(OutputFile),
+    Gltf { json: OutputFile, bin: OutputFile },
+}
+
+/// An export being written: [`GltfExport::push_frame`] each frame in order, then
+/// [`GltfExport::finish`]. Dropped before that, it leaves no file.
+pub struct GltfExport {
+    files: Files,
+    /// Where the binary data starts in the file written frame by frame.
+    bin_start: u64,
+    /// Where the animation's outputs start in the binary data.
+    samples_at: u64,
+    bin_length: u64,
+    /// Bytes of the JSON file of a `.gltf`, none for a `.glb` (whose header holds it).
+    json_bytes: u64,
+    frames: usize,
+    agents: usize,
+    joints: usize,
+    parents: Vec<Option<usize>>,
+    /// Each joint's scale in the first frame, agent-major: the nodes' fixed scale.
+    scales: Vec<Vec3>,
+    /// The last rotation written of each joint, to keep consecutive samples on one
+    /// hemisphere (slerp between them then takes the short way, in every reader).
+    last_rotation: Vec<Quat>,
+    /// Buffered frames' local translations and rotations, frame-major.
+    chunk: Vec<(Vec3, Quat)>,
+    chunk_first: usize,
+    chunk_frames: usize,
+    pushed: usize,
+}
+
+/// The size of a finished export.
+#[derive(Debug, Clone, Copy)]
+pub struct ExportSize {
+    pub bytes: u64,
+    pub channels: usize,
+}
+
+impl GltfExport {
+    /// Starts writing `crowd` to `path`: `.glb` is one binary file, `.gltf` a JSON file and a
+    /// `.bin` beside it of the same stem. The first frame's matrices (`first`, agent-major)
+    /// fix each joint's scale.
+    pub fn create(path: &Path, crowd: &ExportCrowd, first: &[Mat4]) -> Result<GltfExport> {
+        let joints = crowd.skeleton.len();
+        let parents: Vec<Option<usize>> =
+            crowd.skeleton.joints().iter().map(|j| j.parent).collect();
+        check_frame(path, first, crowd.agents, joints)?;
+        let scales = first_scales(first, &parents, crowd.agents);
+        let glb = match path.extension().and_then(|e| e.to_str()) {
+            Some("glb") => true,
+            Some("gltf") => false,
+            _ => {
+                return Err(Error::in_file(
+                    path,
+                    "is neither .glb nor .gltf; give a file name ending in one of them",
+                ))
+            }
+        };
+        let bin_path = path.with_extension("bin");
+        let uri = (!glb).then(|| {
+            bin_path
+                .file_name()
+                .map(|n| n.to_string_lossy().into_owned())
+                .unwrap_or_default()
+        });
+        let (root, samples_at, bin_length) = layout(crowd, &scales, uri)?;
+        let mut text = root
+            .to_vec()
+            .map_err(|e| Error::in_file(path, format!("cannot write the glTF JSON: {e}")))?;
+        let mut files = if glb {
+            // JSON chunk padded with spaces, binary chunk with zeros (glTF 2.0, GLB).
+            while text.len() % 4 != 0 {
+                text.push(b' ');
+            }
+            let total = 12 + 8 + text.len() as u64 + 8 + bin_length;
+            if total > GLB_MAX {
+                return Err(Error::in_file(
+                    path,
+                    format!(
+                        "would be {:.1} GiB; a .glb holds at most 4 GiB: export fewer agents or frames, or to .gltf",
+                        total as f64 / f64::from(1u32 << 30)
+                    ),
+                ));
+            }
+            let mut file = OutputFile::create(path)?;
+            let mut header = Vec::with_capacity(28);
+            header.extend_from_slice(b"glTF");
+            header.extend_from_slice(&2u32.to_le_bytes());
+            header.extend_from_slice(&(total as u32).to_le_bytes());
+            header.extend_from_slice(&(text.len() as u32).to_le_bytes());
+            header.extend_from_slice(b"JSON");
+            write(&mut file, &header)?;
+            write(&mut file, &text)?;
+            let mut bin_header = Vec::with_capacity(8);
+            bin_header.extend_from_slice(&(bin_length as u32).to_le_bytes());
+            bin_header.extend_from_slice(b"BIN\0");
+            write(&mut file, &bin_header)?;
+            Files::Glb(file)
+        } else {
+            let mut json = OutputFile::create(path)?;
+            write(&mut json, &text)?;
+            Files::Gltf {
+                json,
+                bin: OutputFile::create(&bin_path)?,
+            }
+        };
+        let json_bytes = if glb { 0 } else { text.len() as u64 };
+        let bin_start = match &mut files {
+            Files::Glb(file) => file_position(file)?,
+            Files::Gltf { .. } => 0,
+        };
+        let statics = static_data(crowd);
+        let bin = files.bin();
+        write(bin, &statics)?;
+        write(bin, bytemuck::cast_slice::<f32, u8>(&frame_times(crowd)))?;
+        let per_frame = crowd.agents * joints;
+        let chunk_frames = (CHUNK_BYTES / (per_frame * 32).max(1)).clamp(1, crowd.frames.max(1));
+        let mut export = GltfExport {
+            files,
+            bin_start,
+            samples_at,
+            bin_length,
+            json_bytes,
+            frames: crowd.frames,
+            agents: crowd.agents,
+            joints,
+            parents,
+            scales,
+            last_rotation: vec![Quat::IDENTITY; per_frame],
+            chunk: Vec::with_capacity(chunk_frames * per_frame),
+            chunk_first: 0,
+            chunk_frames,
+            pushed: 0,
+        };
+        export.push_frame(first)?;
+        Ok(export)
+    }
+
+    /// Adds the next frame: every agent's joint world matrices, agent-major.
+    pub fn push_frame(&mut self, world: &[Mat4]) -> Result<()> {
+        let path = self.files.path().to_path_buf();
+        check_frame(&path, world, self.agents, self.joints)?;
+        if self.pushed == self.frames {
+            return Err(Error::in_file(
+                &path,
+                format!("has room for {} frames", self.frames),
+            ));
+        }
+        for agent in 0..self.agents {
+            let body = &world[agent * self.joints..(agent + 1) * self.joints];
+            for (j, parent) in self.parents.iter().enumerate() {
+                let local = match parent {
+                    Some(p) => body[*p].inverse() * body[j],
+                    None => body[j],
+                };
+                let (scale, rotation, translation) = local.to_scale_rotation_translation();
+                let k = agent * self.joints + j;
+                if (scale - self.scales[k]).abs().max_element()
+                    > SCALE_TOLERANCE * self.scales[k].abs().max_element().max(1.0)
+                {
+                    return Err(Error::in_file(
+                        &path,
+                        format!(
+                            "agent {agent}, joint {j}: its scale changes from {} to {} at frame {}; the export keeps each joint's scale fixed",
+                            self.scales[k], scale, self.pushed
+                        ),
+                    ));
+                }
+                let mut rotation = rotation.normalize();
+                if rotation.dot(self.last_rotation[k]) < 0.0 {
+                    rotation = -rotation;
+                }
+                self.last_rotation[k] = rotation;
+                self.chunk.push((translation, rotation));
+            }
+        }
+        self.pushed += 1;
+        if self.pushed - self.chunk_first == self.chunk_frames {
+            self.write_chunk()?;
+        }
+        Ok(())
+    }
+
+    /// Writes the buffered frames: each channel's run of samples at its place.
+    fn write_chunk(&mut self) -> Result<()> {
+        let frames = self.pushed - self.chunk_first;
+        if frames == 0 {
+            return Ok(());
+        }
+        let per_frame = self.agents * self.joints;
+        let mut translations = Vec::with_capacity(frames * 12);
+        let mut rotations = Vec::with_capacity(frames * 16);
+        for k in 0..per_frame {
+            translations.clear();
+            rotations.clear();
+            for f in 0..frames {
+                let (t, r) = self.chunk[f * per_frame + k];
+                translations.extend_from_slice(bytemuck::cast_slice(&t.to_array()));
+                rotations.extend_from_slice(bytemuck::cast_slice(&r.to_array()));
+            }
+            let channel =
+                self.bin_start + self.samples_at + k as u64 * self.frames as u64 * SAMPLE_BYTES;
+            let first = self.chunk_first as u64;
+            let bin = self.files.bin();
+            seek(bin, channel + first * 12)?;
+            write(bin, &translations)?;
+            seek(bin, channel + self.frames as u64 * 12 + first * 16)?;
+            write(bin, &rotations)?;
+        }
+        self.chunk.clear();
+        self.chunk_first = self.pushed;
+        Ok(())
+    }
+
+    /// Writes what is buffered and gives the files their names.
+    pub fn finish(mut self) -> Result<ExportSize> {
+        let path = self.files.path().to_path_buf();
+        if self.pushed != self.frames {
+            return Err(Error::in_file(
+                &path,
+                format!(
+                    "got {} of its {} frames; nothing was written",
+                    self.pushed, self.frames
+                ),
+            ));
+        }
+        self.write_chunk()?;
+        let bytes = self.json_bytes + self.bin_start + self.bin_length;
+        match self.files {
+            Files::Glb(file) => file.commit()?,
+            Files::Gltf { json, bin } => {
+                bin.commit()?;
+                json.commit()?;
+            }
+        }
+        Ok(ExportSize {
+            bytes,
+            channels: 2 * self.agents * self.joints,
+        })
+    }
+}
+
+impl Files {
+    /// The file the binary data goes to.
+    fn bin(&mut self) -> &mut OutputFile {
+        match self {
+            Files::Glb(file) => file,
+            Files::Gltf { bin, .. } => bin,
+        }
+    }
+
+    /// The file the user named.
+    fn path(&self) -> &Path {
+        match self {
+            Files::Glb(file) => file.path(),
+            Files::Gltf { json, .. } => json.path(),
+        }
+    }
+}
+
+fn write(file: &mut OutputFile, bytes: &[u8]) -> Result<()> {
+    file.write_all(bytes)
+        .map_err(|e| file.error("the glTF data", e))
+}
+
+fn seek(file: &mut OutputFile, at: u64) -> Result<()> {
+    file.seek(SeekFrom::Start(at))
+        .map(|_| ())
+        .map_err(|e| file.error("the glTF data", e))
+}
+
+fn file_position(file: &mut OutputFile) -> Result<u64> {
+    file.stream_position()
+        .map_err(|e| file.error("the glTF data", e))
+}
+
+fn check_frame(path: &Path, world: &[Mat4], agents: usize, joints: usize) -> Result<()> {
+    if world.len() != agents * joints {
+        return Err(Error::in_file(
+            path,
+            format!(
+                "a frame of {} matrices for {agents} agents of {joints} joints",
+                world.len()
+            ),
+        ));
+    }
+    if let Some(k) = world.iter().position(|m| !m.is_finite()) {
+        return Err(Error::in_file(
+            path,
+            format!(
+                "agent {}, joint {}: its matrix is not finite",
+                k / joints,
+                k % joints
+            ),
+        ));
+    }
+    Ok(())
+}
+
+fn first_scales(first: &[Mat4], parents: &[Option<usize>], agents: usize) -> Vec<Vec3> {
+    let joints = parents.len();
+    (0..agents * joints)
+        .map(|k| {
+            let (agent, j) = (k / joints, k % joints);
+            let body = &first[agent * joints..(agent + 1) * joints];
+            let local = match parents[j] {
+                Some(p) => body[p].inverse() * body[j],
+                None => body[j],
+            };
+            let scale = local.to_scale_rotation_translation().0;
+            // A joint that does not scale reads 1 within rounding: keep it 1 exactly.
+            Vec3::select(
+                (scale - Vec3::ONE).abs().cmplt(Vec3::splat(1e-5)),
+                Vec3::ONE,
+                scale,
+            )
+        })
+        .collect()
+}
+
+fn frame_times(crowd: &ExportCrowd) -> Vec<f32> {
+    (0..crowd.frames).map(|f| f as f32 / crowd.fps).collect()
+}
+
+/// The unit cube's 24 vertices (4 a face, each face its own normal) and 36 indices.
+fn cube() -> (Vec<[f32; 3]>, Vec<[f32; 3]>, Vec<u16>) {
+    let mut positions = Vec::new();
+    let mut normals = Vec::new();
+    let mut indices = Vec::new();
+    for axis in 0..3 {
+        for sign in [1.0f32, -1.0] {
+            let mut n = [0.0; 3];
+            n[axis] = sign;
+            let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
+            let base = positions.len() as u16;
+            // Counter-clockwise seen from outside: u then v for +, v then u for -.
+            let corners = [(-0.5, -0.5), (0.5, -0.5), (0.5, 0.5), (-0.5, 0.5)];
+            for (a, b) in corners {
+                let mut p = [0.0; 3];
+                p[axis] = 0.5 * sign;
+                if sign > 0.0 {
+                    p[u] = a;
+                    p[v] = b;
+                } else {
+                    p[u] = b;
+                    p[v] = a;
+                }
+                positions.push(p);
+                normals.push(n);
+            }
+            indices.extend([base, base + 1, base + 2, base, base + 2, base + 3]);
+        }
+    }
+    (positions, normals, indices)
+}
+
+/// The ground's cells by colour: light cells' quads, then dark ones', as positions
+/// (normals all +Y) and indices.
+fn ground_cells(ground: &Ground) -> [(Vec<[f32; 3]>, Vec<u32>); 2] {
+    let cells = (ground.size / ground.cell).ceil().max(1.0) as i32;
+    let half = ground.size / 2.0;
+    let mut out = [(Vec::new(), Vec::new()), (Vec::new(), Vec::new())];
+    for i in 0..cells {
+        for k in 0..cells {
+            let x0 = -half + i as f32 * ground.cell;
+            let z0 = -half + k as f32 * ground.cell;
+            let (x1, z1) = ((x0 + ground.cell).min(half), (z0 + ground.cell).min(half));
+            let (positions, indices) = &mut out[((i + k) % 2) as usize];
+            let base = positions.len() as u32;
+            // Seen from above (+Y), counter-clockwise.
+            positions.extend([[x0, 0.0, z0], [x0, 0.0, z1], [x1, 0.0, z1], [x1, 0.0, z0]]);
+            indices.extend([base, base + 1, base + 2, base, base + 2, base + 3]);
+        }
+    }
+    out
+}
+
+/// The static meshes' bytes, in the order [`layout`] places their views.
+fn static_data(crowd: &ExportCrowd) -> Vec<u8> {
+    let mut out = Vec::new();
+    let (positions, normals, indices) = cube();
+    out.extend_from_slice(bytemuck::cast_slice(&positions));
+    out.extend_from_slice(bytemuck::cast_slice(&normals));
+    out.extend_from_slice(bytemuck::cast_slice(&indices));
+    pad4(&mut out);
+    if let Some(ground) = &crowd.ground {
+        for (positions, indices) in ground_cells(ground) {
+            out.extend_from_slice(bytemuck::cast_slice(&positions));
+            let up = vec![[0.0f32, 1.0, 0.0]; positions.len()];
+            out.extend_from_slice(bytemuck::cast_slice(&up));
+            out.extend_from_slice(bytemuck::cast_slice(&indices));
+        }
+    }
+    out
+}
+
+fn pad4(bytes: &mut Vec<u8>) {
+    while bytes.len() % 4 != 0 {
+        bytes.push(0);
+    }
+}
+
+/// Builds the JSON; returns it with where the samples start in the binary data and its
+/// whole length.
+fn layout(
+    crowd: &ExportCrowd,
+    scales: &[Vec3],
+    uri: Option<String>,
+) -> Result<(json::Root, u64, u64)> {
+    let mut b = Builder::default();
+    let (positions, normals, indices) = cube();
+    let cube_positions = b.view_and_accessor(
+        "box positions",
+        positions.len(),
+        json::accessor::Type::Vec3,
+        json::accessor::ComponentType::F32,
+        Some((&[-0.5; 3], &[0.5; 3])),
+        Some(json::buffer::Target::ArrayBuffer),
+    );
+    let cube_normals = b.view_and_accessor(
+        "box normals",
+        normals.len(),
+        json::accessor::Type::Vec3,
+        json::accessor::ComponentType::F32,
+        None,
+        Some(json::buffer::Target::ArrayBuffer),
+    );
+    let cube_indices = b.view_and_accessor(
+        "box indices",
+        indices.len(),
+        json::accessor::Type::Scalar,
+        json::accessor::ComponentType::U16,
+        None,
+        Some(json::buffer::Target::ElementArrayBuffer),
+    );
+    b.offset = b.offset.next_multiple_of(4);
+    // One cube mesh per colour, shared by every box of that colour.
+    let mut colors: Vec<[f32; 4]> = Vec::new();
+    let mut cube_meshes = Vec::new();
+    let mut cube_mesh = |b: &mut Builder, color: [f32; 4]| -> json::Index<json::Mesh> {
+        if let Some(at) = colors.iter().position(|c| *c == color) {
+            return cube_meshes[at];
+        }
+        let material = b.material(color);
+        let mesh = b.mesh(
+            &format!("box {}", colors.len()),
+            vec![primitive(
+                cube_positions,
+                cube_normals,
+                cube_indices,
+                material,
+            )],
+        );
+        colors.push(color);
+        cube_meshes.push(mesh);
+        mesh
+    };
+    let mut scene_nodes = Vec::new();
+    if let Some(ground) = &crowd.ground {
+        let mut primitives = Vec::new();
+        for (cells, color) in ground_cells(ground).iter().zip([ground.light, ground.dark]) {
+            let (positions, indices) = cells;
+            if positions.is_empty() {
+                continue;
+            }
+            let half = ground.size / 2.0;
+            let p = b.view_and_accessor(
+                "ground positions",
+                positions.len(),
+                json::accessor::Type::Vec3,
+                json::accessor::ComponentType::F32,
+                Some((&[-half, 0.0, -half], &[half, 0.0, half])),
+                Some(json::buffer::Target::ArrayBuffer),
+            );
+            let n = b.view_and_accessor(
+                "ground normals",
+                positions.len(),
+                json::accessor::Type::Vec3,
+                json::accessor::ComponentType::F32,
+                None,
+                Some(json::buffer::Target::ArrayBuffer),
+            );
+            let i = b.view_and_accessor(
+                "ground indices",
+                indices.len(),
+                json::accessor::Type::Scalar,
+                json::accessor::ComponentType::U32,
+                None,
+                Some(json::buffer::Target::ElementArrayBuffer),
+            );
+            let material = b.material(color);
+            primitives.push(primitive(p, n, i, material));
+        }
+        let mesh = b.mesh("ground", primitives);
+        scene_nodes.push(b.node(json::Node {
+            name: Some("ground".into()),
+            mesh: Some(mesh),
+            ..Default::default()
+        }));
+    }
+    let walls: Vec<_> = crowd
+        .walls
+        .iter()
+        .enumerate()
+        .map(|(i, w)| {
+            let mesh = cube_mesh(&mut b, w.color);
+            b.node(json::Node {
+                name: Some(format!("wall {i}")),
+                mesh: Some(mesh),
+                translation: Some(w.center.to_array()),
+                rotation: Some(json::scene::UnitQuaternion(
+                    Quat::from_rotation_y(w.yaw).to_array(),
+                )),
+                scale: Some(w.size.to_array()),
+                ..Default::default()
+            })
+        })
+        .collect();
+    if !walls.is_empty() {
+        scene_nodes.push(b.node(json::Node {
+            name: Some("walls".into()),
+            children: Some(walls),
+            ..Default::default()
+        }));
+    }
+    let frames = crowd.frames;
+    let duration = frames.saturating_sub(1) as f32 / crowd.fps;
+    let times = b.view_and_accessor(
+        "frame times",
+        frames,
+        json::accessor::Type::Scalar,
+        json::accessor::ComponentType::F32,
+        Some((&[0.0], &[duration])),
+        None,
+    );
+    let samples_at = b.offset;
+    let skeleton = crowd.skeleton;
+    let joints = skeleton.joints();
+    let mut animation = json::Animation {
+        extensions: None,
+        extras: Default::default(),
+        channels: Vec::new(),
+        name: Some(format!("{} crowd", crowd.name)),
+        samplers: Vec::new(),
+    };
+    let mut agents = Vec::with_capacity(crowd.agents);
+    for agent in 0..crowd.agents {
+        // Joint nodes first (their indices known before their parents list them), then
+        // each joint's boxes.
+        let first = b.root.nodes.len() as u32;
+        for (j, joint) in joints.iter().enumerate() {
+            let scale = scales[agent * joints.len() + j];
+            b.node(json::Node {
+                name: Some(format!("agent {agent} {}", joint.name)),
+                scale: (scale != Vec3::ONE).then(|| scale.to_array()),
+                ..Default::default()
+            });
+        }
+        for (j, joint) in joints.iter().enumerate() {
+            let node = json::Index::new(first + j as u32);
+            let mut children: Vec<json::Index<json::Node>> = joints
+                .iter()
+                .enumerate()
+                .filter(|(_, c)| c.parent == Some(j))
+                .map(|(c, _)| json::Index::new(first + c as u32))
+                .collect();
+            for (k, part) in crowd.boxes.iter().enumerate().filter(|(_, p)| p.joint == j) {
+                let mesh = cube_mesh(&mut b, part.color);
+                children.push(b.node(json::Node {
+                    name: Some(format!("agent {agent} {} box {k}", joint.name)),
+                    mesh: Some(mesh),
+                    translation: Some(part.center.to_array()),
+                    rotation: Some(json::scene::UnitQuaternion(part.rotation.to_array())),
+                    scale: Some(part.size.to_array()),
+                    ..Default::default()
+                }));
+            }
+            if !children.is_empty() {
+                b.root.nodes[node.value()].children = Some(children);
+            }
+            let label = format!("agent {agent} {}", joint.name);
+            let translation = b.view_and_accessor(
+                &format!("{label} translation"),
+                frames,
+                json::accessor::Type::Vec3,
+                json::accessor::ComponentType::F32,
+                None,
+                None,
+            );
+            let rotation = b.view_and_accessor(
+                &format!("{label} rotation"),
+                frames,
+                json::accessor::Type::Vec4,
+                json::accessor::ComponentType::F32,
+                None,
+                None,
+            );
+            for (output, path) in [
+                (translation, json::animation::Property::Translation),
+                (rotation, json::animation::Property::Rotation),
+            ] {
+                let sampler = json::Index::new(animation.samplers.len() as u32);
+                animation.samplers.push(json::animation::Sampler {
+                    extensions: None,
+                    extras: Default::default(),
+                    input: times,
+                    interpolation: Checked::Valid(json::animation::Interpolation::Linear),
+                    output,
+                });
+                animation.channels.push(json::animation::Channel {
+                    sampler,
+                    target: json::animation::Target {
+                        extensions: None,
+                        extras: Default::default(),
+                        node,
+                        path: Checked::Valid(path),
+                    },
+                    extensions: None,
+                    extras: Default::default(),
+                });
+            }
+        }
+        let roots: Vec<_> = joints
+            .iter()
+            .enumerate()
+            .filter(|(_, j)| j.parent.is_none())
+            .map(|(j, _)| json::Index::new(first + j as u32))
+            .collect();
+        agents.push(b.node(json::Node {
+            name: Some(format!("agent {agent}")),
+            children: Some(roots),
+            ..Default::default()
+        }));
+    }
+    scene_nodes.push(b.node(json::Node {
+        name: Some("agents".into()),
+        children: Some(agents),
+        ..Default::default()
+    }));
+    let bin_length = b.offset;
+    let mut root = b.root;
+    root.animations.push(animation);
+    root.buffers.push(json::Buffer {
+        byte_length: USize64(bin_length),
+        name: Some("crowd data".into()),
+        uri,
+        extensions: None,
+        extras: Default::default(),
+    });
+    root.scenes.push(json::Scene {
+        extensions: None,
+        extras: Default::default(),
+        name: Some(crowd.name.to_string()),
+        nodes: scene_nodes,
+    });
+    root.scene = Some(json::Index::new(0));
+    root.asset = json::Asset {
+        generator: Some(format!("crowd {}", env!("CARGO_PKG_VERSION"))),
+        ..Default::default()
+    };
+    Ok((root, samples_at, bin_length))
+}
+
+fn primitive(
+    positions: json::Index<json::Accessor>,
+    normals: json::Index<json::Accessor>,
+    indices: json::Index<json::Accessor>,
+    material: json::Index<json::Material>,
+) -> json::mesh::Primitive {
+    let mut attributes = std::collections::BTreeMap::new();
+    attributes.insert(Checked::Valid(json::mesh::Semantic::Positions), positions);
+    attributes.insert(Checked::Valid(json::mesh::Semantic::Normals), normals);
+    json::mesh::Primitive {
+        attributes,
+        extensions: None,
+        extras: Default::default(),
+        indices: Some(indices),
+        material: Some(material),
+        mode: Checked::Valid(json::mesh::Mode::Triangles),
+        targets: None,
+    }
+}
+
+/// The JSON as it grows, and the binary data's length so far.
+#[derive(Default)]
+struct Builder {
+    root: json::Root,
+    offset: u64,
+}
+
+impl Builder {
+    /// A view of the next `bytes` of the binary data and an accessor of all of it.
+    fn view_and_accessor(
+        &mut self,
+        name: &str,
+        count: usize,
+        type_: json::accessor::Type,
+        component: json::accessor::ComponentType,
+        bounds: Option<(&[f32], &[f32])>,
+        target: Option<json::buffer::Target>,
+    ) -> json::Index<json::Accessor> {
+        let bytes = (count * type_.multiplicity() * component.size()) as u64;
+        let view = self.root.push(json::buffer::View {
+            buffer: json::Index::new(0),
+            byte_length: USize64(bytes),
+            byte_offset: Some(USize64(self.offset)),
+            byte_stride: None,
+            name: None,
+            target: target.map(Checked::Valid),
+            extensions: None,
+            extras: Default::default(),
+        });
+        self.offset += bytes;
+        let (min, max) = match bounds {
+            Some((lo, hi)) => (Some(json::Value::from(lo)), Some(json::Value::from(hi))),
+            None => (None, None),
+        };
+        self.root.push(json::Accessor {
+            buffer_view: Some(view),
+            byte_offset: None,
+            count: USize64(count as u64),
+            component_type: Checked::Valid(json::accessor::GenericComponentType(component)),
+            extensions: None,
+            extras: Default::default(),
+            type_: Checked::Valid(type_),
+            min,
+            max,
+            name: Some(name.to_string()),
+            normalized: false,
+            sparse: None,
+        })
+    }
+
+    fn material(&mut self, color: [f32; 4]) -> json::Index<json::Material> {
+        let name = format!("colour {}", self.root.materials.len());
+        self.root.push(json::Material {
+            name: Some(name),
+            pbr_metallic_roughness: json::material::PbrMetallicRoughness {
+                base_color_factor: json::material::PbrBaseColorFactor(color),
+                metallic_factor: json::material::StrengthFactor(0.0),
+                roughness_factor: json::material::StrengthFactor(0.9),
+                ..Default::default()
+            },
+            ..Default::default()
+        })
+    }
+
+    fn mesh(
+        &mut self,
+        name: &str,
+        primitives: Vec<json::mesh::Primitive>,
+    ) -> json::Index<json::Mesh> {
+        self.root.push(json::Mesh {
+            extensions: None,
+            extras: Default::default(),
+            name: Some(name.to_string()),
+            primitives,
+            weights: None,
+        })
+    }
+
+    fn node(&mut self, node: json::Node) -> json::Index<json::Node> {
+        self.root.push(node)
+    }
+}

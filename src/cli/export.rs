@@ -1,0 +1,236 @@
+//! `crowd export`: a scene's agents with their skeletal motion, for engines and DCC tools.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::{bail, Context, Result};
+use indicatif::{ProgressBar, ProgressStyle};
+
+use super::args::{LookArgs, SceneArgs, SceneChoice};
+use super::values;
+use crowd::asset;
+use crowd::asset::gltf_export::{ExportCrowd, GltfExport, Ground, JointBox, WorldBox};
+use crowd::render::crowd_scene::{CpuScene, CrowdScene};
+use crowd::render::draw::checker_size;
+use crowd::render::lod::Level;
+use crowd::render::scene;
+
+/// Export a crowd with its skeletal motion: glTF 2.0 (`.glb`, or `.gltf` with a `.bin`).
+///
+/// Every agent is a tree of joint nodes (`agent K JOINT`) with its own translation and
+/// rotation channels, sampled at --fps over --frames and interpolated linearly (slerp for
+/// rotations) by readers; its bone boxes are meshes under the joints, the ground and the
+/// obstacles' walls static meshes. The motion is computed by the CPU reference (no GPU
+/// needed) and written as it is computed: memory stays bounded whatever the run's length. The
+/// file appears under its name only once complete.
+#[derive(clap::Args)]
+pub struct ExportArgs {
+    /// Number of humans.
+    #[arg(long, default_value_t = 1000, allow_hyphen_values = true, value_parser = values::humans)]
+    pub humans: usize,
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    /// Frames to export, FIRST..END (END not included), at --fps: frame F is at F / fps
+    /// seconds of the crowd's time, and the export's time starts at 0 with FIRST.
+    #[arg(long, default_value = "0..90", value_parser = parse_frames)]
+    pub frames: (u32, u32),
+    /// Frames per second.
+    #[arg(long, default_value_t = 30.0, allow_hyphen_values = true, value_parser = values::number(0.1, 1000.0, "frames per second"))]
+    pub fps: f32,
+    /// The file to write: .glb, or .gltf (with FILE.bin beside it).
+    #[arg(long, value_parser = values::path)]
+    pub out: PathBuf,
+    /// Seed for the crowd's random parameters.
+    #[arg(long, default_value_t = 1, allow_hyphen_values = true, value_parser = values::seed)]
+    pub seed: u64,
+    #[command(flatten)]
+    pub look: LookArgs,
+    /// Also write, as JSON, the world matrices crowd computes for --world-agents at every
+    /// exported frame: what a reader of the export should find (scripts/gltf-check).
+    #[arg(long, value_parser = values::path, requires = "world_agents")]
+    pub world_json: Option<PathBuf>,
+    /// The agents --world-json holds, comma-separated.
+    #[arg(long, value_delimiter = ',', requires = "world_json", allow_hyphen_values = true, value_parser = values::whole::<usize>(0, asset::scenario::MAX_AGENTS as u64, "agent"))]
+    pub world_agents: Vec<usize>,
+}
+
+/// `A..B`: frames A to B - 1.
+fn parse_frames(text: &str) -> Result<(u32, u32), String> {
+    let (a, b) = text
+        .split_once("..")
+        .ok_or_else(|| format!("'{text}' is not FIRST..END (e.g. 0..90)"))?;
+    let number = |s: &str| {
+        s.trim()
+            .parse::<u32>()
+            .map_err(|_| format!("'{s}' in '{text}' is not a whole number of frames"))
+    };
+    let (a, b) = (number(a)?, number(b)?);
+    if b <= a {
+        return Err(format!("'{text}' holds no frame: END must be above FIRST"));
+    }
+    if b - a > 1_000_000 {
+        return Err(format!(
+            "'{text}' is {} frames; export at most 1000000",
+            b - a
+        ));
+    }
+    Ok((a, b))
+}
+
+pub fn run(job: &ExportArgs) -> Result<()> {
+    if job.look.look == Some(super::args::Look::Mesh) {
+        bail!("--look mesh: exports draw bone boxes for now; give --look boxes or leave it out");
+    }
+    asset::output::check_output_path(&job.out)?;
+    let choice = SceneChoice {
+        scene: &job.scene,
+        look: &job.look,
+        humans: job.humans,
+        seed: job.seed,
+    };
+    let (scene, _mesh) = choice.scene(None)?;
+    let (first, end) = job.frames;
+    let frames = (end - first) as usize;
+    let bodies = scene.bodies();
+    let boxes: Vec<JointBox> = bodies
+        .level(Level::Near)
+        .iter()
+        .map(|b| JointBox {
+            joint: b.joint,
+            center: b.center,
+            size: b.size,
+            rotation: b.rotation,
+            color: b.color,
+        })
+        .collect();
+    let walls: Vec<WorldBox> = scene
+        .walls()
+        .iter()
+        .map(|w| WorldBox {
+            center: w.center,
+            size: w.size,
+            yaw: w.yaw,
+            color: scene::WALL,
+        })
+        .collect();
+    let ground_size = scene.ground_size();
+    let ground = Ground {
+        size: ground_size,
+        cell: checker_size(ground_size),
+        light: scene::GROUND_LIGHT,
+        dark: scene::GROUND_DARK,
+    };
+    let agents = scene.agents();
+    if let Some(&agent) = job.world_agents.iter().find(|&&a| a >= agents) {
+        bail!(
+            "--world-agents {agent}: the crowd has agents 0 to {}",
+            agents - 1
+        );
+    }
+    if let Some(path) = &job.world_json {
+        asset::output::check_output_path(path)?;
+    }
+    let name = match &scene {
+        CrowdScene::Scenario(_) => format!(
+            "scenario {}",
+            job.scene.scenario.scenario.as_deref().unwrap_or_default()
+        ),
+        _ => choice.describe(&scene),
+    };
+    eprintln!(
+        "exporting {agents} humans ({name}) to {}: frames {first}..{end} at {} fps, stepped and posed on the CPU",
+        job.out.display(),
+        job.fps
+    );
+    let skeleton = scene.skeleton().clone();
+    let mut cpu = CpuScene::new(scene);
+    asset::output::stop_on_signals();
+    let started = Instant::now();
+    let time = |frame: u32| frame as f32 / job.fps;
+    // Frames before the first are stepped through, not written.
+    let first_frame = cpu.frame(time(first));
+    // The world matrices crowd computed for --world-agents at each exported frame
+    // (column-major), for the reader checks.
+    let mut world: Option<Vec<serde_json::Value>> = job.world_json.as_ref().map(|_| Vec::new());
+    let joints = skeleton.len();
+    let mut keep = |frame: u32, matrices: &[glam::Mat4]| {
+        if let Some(world) = &mut world {
+            let agents: Vec<Vec<[f32; 16]>> = job
+                .world_agents
+                .iter()
+                .map(|&a| {
+                    matrices[a * joints..(a + 1) * joints]
+                        .iter()
+                        .map(|m| m.to_cols_array())
+                        .collect()
+                })
+                .collect();
+            world.push(serde_json::json!({
+                "time": (frame - first) as f32 / job.fps,
+                "agents": agents,
+            }));
+        }
+    };
+    keep(first, &first_frame);
+    let export = ExportCrowd {
+        name: &name,
+        skeleton: &skeleton,
+        agents,
+        boxes: &boxes,
+        walls: &walls,
+        ground: Some(ground),
+        frames,
+        fps: job.fps,
+    };
+    let mut file = GltfExport::create(&job.out, &export, &first_frame)?;
+    let progress = ProgressBar::new(frames as u64).with_style(
+        ProgressStyle::with_template("{bar:40} {pos}/{len} frames, {eta} left")
+            .expect("a valid template"),
+    );
+    progress.inc(1);
+    for frame in first + 1..end {
+        if asset::output::interrupted() {
+            progress.abandon();
+            bail!(
+                "interrupted at frame {frame}; {} was not written",
+                job.out.display()
+            );
+        }
+        let matrices = cpu.frame(time(frame));
+        keep(frame, &matrices);
+        file.push_frame(&matrices)
+            .with_context(|| format!("frame {frame}"))?;
+        progress.inc(1);
+    }
+    let size = file.finish()?;
+    progress.finish_and_clear();
+    if let (Some(path), Some(world)) = (&job.world_json, world) {
+        let joints: Vec<&str> = skeleton.joints().iter().map(|j| j.name.as_str()).collect();
+        let world = serde_json::json!({
+            "joints": joints,
+            "agents": job.world_agents,
+            "frames": world,
+        });
+        let text = serde_json::to_vec(&world).context("the world matrices' JSON")?;
+        asset::output::write_file(path, &text)?;
+        say!(
+            "world       {} (agents {:?})",
+            path.display(),
+            job.world_agents
+        );
+    }
+    let seconds = started.elapsed().as_secs_f64();
+    say!(
+        "export      {} ({:.1} MB: {agents} agents x {} joints, {} channels of {frames} samples)",
+        job.out.display(),
+        size.bytes as f64 / 1e6,
+        skeleton.len(),
+        size.channels
+    );
+    say!(
+        "speed       {:.1} s, {:.1} frames per second",
+        seconds,
+        frames as f64 / seconds.max(1e-9)
+    );
+    Ok(())
+}

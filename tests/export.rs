@@ -1,0 +1,274 @@
+//! glTF export: the files read back with the `gltf` crate (an importer crowd does not share
+//! with the exporter's writing), every joint's world matrix at every frame rebuilt from the
+//! nodes and the animation's samples, against the CPU reference's. Bad exports fail cleanly.
+//! (`make export-check` also runs the Khronos validator and three.js on an export.)
+
+mod common;
+
+use std::path::Path;
+
+use glam::{Mat4, Quat, Vec3};
+
+use crowd::anim::crowd::{Crowd, CrowdConfig};
+use crowd::asset::gltf_export::{ExportCrowd, GltfExport, Ground, JointBox, WorldBox};
+use crowd::asset::{self, SHIPPED_CLIPS};
+use crowd::render::crowd_scene::{CpuScene, CrowdScene};
+use crowd::render::lod::Level;
+use crowd::sim::scenario::Simulation;
+
+const FPS: f32 = 30.0;
+
+fn clip_scene(humans: usize) -> CrowdScene {
+    let (skeleton, clips) = asset::load_clips(SHIPPED_CLIPS).unwrap();
+    CrowdScene::Clips(Crowd::generate(skeleton, clips, &CrowdConfig::new(humans, 7)).unwrap())
+}
+
+fn scenario_scene(name: &str, agents: usize) -> CrowdScene {
+    let file = asset::scenario::load(&asset::scenario_path(name)).unwrap();
+    let mut sim = Simulation::new(&file.scenario.with_agents(agents), 1).unwrap();
+    let set = asset::gait::load(
+        &common::repo_path(asset::SHIPPED_GAIT),
+        &asset::import::ImportOptions::default(),
+    )
+    .unwrap();
+    sim.with_bodies(set.skeleton, set.clips, set.gait).unwrap();
+    CrowdScene::Scenario(Box::new(sim))
+}
+
+/// Exports `frames` frames of `scene` to `path`; returns the CPU's matrices of every frame.
+fn export(scene: CrowdScene, frames: usize, path: &Path) -> Vec<Vec<Mat4>> {
+    let boxes: Vec<JointBox> = scene
+        .bodies()
+        .level(Level::Near)
+        .iter()
+        .map(|b| JointBox {
+            joint: b.joint,
+            center: b.center,
+            size: b.size,
+            rotation: b.rotation,
+            color: b.color,
+        })
+        .collect();
+    let walls: Vec<WorldBox> = scene
+        .walls()
+        .iter()
+        .map(|w| WorldBox {
+            center: w.center,
+            size: w.size,
+            yaw: w.yaw,
+            color: [0.5; 4],
+        })
+        .collect();
+    let skeleton = scene.skeleton().clone();
+    let agents = scene.agents();
+    let ground = Some(Ground {
+        size: scene.ground_size(),
+        cell: 5.0,
+        light: [0.8; 4],
+        dark: [0.4; 4],
+    });
+    let mut cpu = CpuScene::new(scene);
+    let mut all = vec![cpu.frame(0.0)];
+    let crowd = ExportCrowd {
+        name: "test",
+        skeleton: &skeleton,
+        agents,
+        boxes: &boxes,
+        walls: &walls,
+        ground,
+        frames,
+        fps: FPS,
+    };
+    let mut file = GltfExport::create(path, &crowd, &all[0]).unwrap();
+    for f in 1..frames {
+        all.push(cpu.frame(f as f32 / FPS));
+        file.push_frame(&all[f]).unwrap();
+    }
+    file.finish().unwrap();
+    all
+}
+
+/// The document and its buffers: a .glb's binary chunk, or the files its URIs name.
+fn open(path: &Path) -> (gltf::Document, Vec<Vec<u8>>) {
+    let gltf::Gltf { document, blob } =
+        gltf::Gltf::from_slice(&std::fs::read(path).unwrap()).unwrap();
+    let buffers = document
+        .buffers()
+        .map(|b| match b.source() {
+            gltf::buffer::Source::Bin => blob.clone().expect("a .glb's binary chunk"),
+            gltf::buffer::Source::Uri(uri) => std::fs::read(path.with_file_name(uri)).unwrap(),
+        })
+        .collect();
+    (document, buffers)
+}
+
+/// Every agent's joint world matrices at every frame, as the file's nodes and samples say.
+fn read_back(path: &Path, agents: usize, joints: &[String], frames: usize) -> Vec<Vec<Mat4>> {
+    let (document, buffers) = open(path);
+    let nodes: Vec<gltf::Node> = document.nodes().collect();
+    let mut parent = vec![None; nodes.len()];
+    for node in &nodes {
+        for child in node.children() {
+            parent[child.index()] = Some(node.index());
+        }
+    }
+    // Each node's local transform at each frame: its own, where a channel sets a part.
+    let mut locals: Vec<Vec<(Vec3, Quat, Vec3)>> = nodes
+        .iter()
+        .map(|n| {
+            let (t, r, s) = n.transform().decomposed();
+            vec![(Vec3::from(t), Quat::from_array(r), Vec3::from(s)); frames]
+        })
+        .collect();
+    let animation = document.animations().next().expect("an animation");
+    for channel in animation.channels() {
+        let reader = channel.reader(|b| Some(&buffers[b.index()]));
+        let times: Vec<f32> = reader.read_inputs().unwrap().collect();
+        assert_eq!(times.len(), frames);
+        for (f, &t) in times.iter().enumerate() {
+            assert!((t - f as f32 / FPS).abs() < 1e-5, "frame {f} at {t} s");
+        }
+        let node = channel.target().node().index();
+        match reader.read_outputs().unwrap() {
+            gltf::animation::util::ReadOutputs::Translations(values) => {
+                for (f, v) in values.enumerate() {
+                    locals[node][f].0 = Vec3::from(v);
+                }
+            }
+            gltf::animation::util::ReadOutputs::Rotations(values) => {
+                for (f, v) in values.into_f32().enumerate() {
+                    locals[node][f].1 = Quat::from_array(v);
+                }
+            }
+            _ => panic!("only translation and rotation channels"),
+        }
+    }
+    let world = |node: usize, f: usize| {
+        let mut m = Mat4::IDENTITY;
+        let mut at = Some(node);
+        while let Some(n) = at {
+            let (t, r, s) = locals[n][f];
+            m = Mat4::from_scale_rotation_translation(s, r, t) * m;
+            at = parent[n];
+        }
+        m
+    };
+    let index = |agent: usize, joint: &str| {
+        nodes
+            .iter()
+            .position(|n| n.name() == Some(&format!("agent {agent} {joint}")))
+            .unwrap_or_else(|| panic!("no node for agent {agent}'s {joint}"))
+    };
+    let joint_nodes: Vec<usize> = (0..agents)
+        .flat_map(|a| joints.iter().map(move |j| (a, j)))
+        .map(|(a, j)| index(a, j))
+        .collect();
+    (0..frames)
+        .map(|f| joint_nodes.iter().map(|&n| world(n, f)).collect())
+        .collect()
+}
+
+fn assert_close(expected: &[Vec<Mat4>], got: &[Vec<Mat4>], what: &str) {
+    for (f, (e, g)) in expected.iter().zip(got).enumerate() {
+        for (k, (a, b)) in e.iter().zip(g).enumerate() {
+            let scale = 1.0 + a.w_axis.truncate().length();
+            let d = (*a - *b)
+                .abs()
+                .to_cols_array()
+                .into_iter()
+                .fold(0.0, f32::max)
+                / scale;
+            assert!(d <= 1e-4, "{what}: frame {f}, matrix {k}: {a} against {b}");
+        }
+    }
+}
+
+fn joint_names(scene: &CrowdScene) -> Vec<String> {
+    scene
+        .skeleton()
+        .joints()
+        .iter()
+        .map(|j| j.name.clone())
+        .collect()
+}
+
+#[test]
+fn a_clip_crowd_reads_back_from_glb_as_the_cpu_animates_it() {
+    let dir = common::temp_dir("export-clips");
+    let path = dir.join("clips.glb");
+    let scene = clip_scene(12);
+    let joints = joint_names(&scene);
+    let expected = export(scene, 20, &path);
+    let got = read_back(&path, 12, &joints, 20);
+    assert_close(&expected, &got, "clips.glb");
+}
+
+#[test]
+fn a_scenario_with_bodies_and_walls_reads_back_from_gltf_and_bin() {
+    let dir = common::temp_dir("export-scenario");
+    let path = dir.join("bottleneck.gltf");
+    let scene = scenario_scene("bottleneck", 20);
+    assert!(!scene.walls().is_empty());
+    let joints = joint_names(&scene);
+    let expected = export(scene, 15, &path);
+    assert!(dir.join("bottleneck.bin").is_file());
+    let got = read_back(&path, 20, &joints, 15);
+    assert_close(&expected, &got, "bottleneck.gltf");
+    let (document, _) = open(&path);
+    let walls = document
+        .nodes()
+        .filter(|n| n.name().is_some_and(|name| name.starts_with("wall ")))
+        .count();
+    let scene = scenario_scene("bottleneck", 20);
+    assert_eq!(walls, scene.walls().len());
+}
+
+#[test]
+fn an_export_left_unfinished_or_short_leaves_no_file() {
+    let dir = common::temp_dir("export-unfinished");
+    let scene = clip_scene(3);
+    let skeleton = scene.skeleton().clone();
+    let mut cpu = CpuScene::new(scene);
+    let first = cpu.frame(0.0);
+    let crowd = ExportCrowd {
+        name: "test",
+        skeleton: &skeleton,
+        agents: 3,
+        boxes: &[],
+        walls: &[],
+        ground: None,
+        frames: 10,
+        fps: FPS,
+    };
+    let path = dir.join("short.glb");
+    let mut file = GltfExport::create(&path, &crowd, &first).unwrap();
+    file.push_frame(&cpu.frame(1.0 / FPS)).unwrap();
+    let error = file.finish().unwrap_err().to_string();
+    assert!(error.contains("2 of its 10 frames"), "{error}");
+    assert!(!path.exists());
+    drop(GltfExport::create(&path, &crowd, &first).unwrap());
+    assert!(!path.exists());
+    assert_eq!(
+        std::fs::read_dir(&dir).unwrap().count(),
+        0,
+        "no temporary file is left"
+    );
+    let error = GltfExport::create(&dir.join("crowd.fbx"), &crowd, &first)
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(
+        error.contains("crowd.fbx") && error.contains(".glb"),
+        "{error}"
+    );
+    let mut bad = first.clone();
+    bad[4] = Mat4::from_translation(Vec3::new(f32::NAN, 0.0, 0.0));
+    let error = GltfExport::create(&path, &crowd, &bad)
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(
+        error.contains("agent 0, joint 4") && error.contains("not finite"),
+        "{error}"
+    );
+}
