@@ -569,3 +569,126 @@ fn a_render_is_the_same_bytes_every_run() {
         assert!(render(run) == first, "{run} differs from the first run");
     }
 }
+
+/// ffmpeg's or ffprobe's standard output, failing the test on an error.
+fn run_tool(tool: &str, args: &[&str]) -> String {
+    let out = std::process::Command::new(tool)
+        .args(args)
+        .output()
+        .unwrap_or_else(|e| panic!("{tool} (installed by `make deps`): {e}"));
+    assert!(
+        out.status.success(),
+        "{tool} {args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout).into_owned() + &String::from_utf8_lossy(&out.stderr)
+}
+
+#[test]
+fn crowd_render_writes_an_mp4_of_its_frames() {
+    let dir = common::temp_dir("cli-render-video");
+    let video = dir.join("crowd.mp4");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_crowd"))
+        .args(["render", "--humans", "30", "--frames", "12", "--fps", "24"])
+        .args(["--size", "320x180", "--no-gif", "--validation", "--video"])
+        .arg(&video)
+        .arg("--out")
+        .arg(&dir)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}{stdout}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        stdout.contains("crowd.mp4") && stdout.contains("MP4"),
+        "{stdout}"
+    );
+    let v = video.to_str().unwrap();
+    let probe = run_tool(
+        "ffprobe",
+        &[
+            "-v",
+            "error",
+            "-select_streams",
+            "v:0",
+            "-count_frames",
+            "-show_entries",
+            "stream=codec_name,width,height,r_frame_rate,nb_read_frames,pix_fmt",
+            "-of",
+            "compact",
+            v,
+        ],
+    );
+    for field in [
+        "codec_name=h264",
+        "width=320",
+        "height=180",
+        "pix_fmt=yuv420p",
+        "r_frame_rate=24/1",
+        "nb_read_frames=12",
+    ] {
+        assert!(probe.contains(field), "{field} in {probe}");
+    }
+    // Each frame against its PNG, both in the video's format (4:2:0 YUV), as video PSNR is
+    // measured.
+    let pngs = dir.join("frame_%04d.png");
+    let psnr = run_tool(
+        "ffmpeg",
+        &[
+            "-hide_banner",
+            "-i",
+            v,
+            "-framerate",
+            "24",
+            "-i",
+            pngs.to_str().unwrap(),
+            "-lavfi",
+            "[1:v]format=yuv420p[png];[0:v][png]psnr",
+            "-f",
+            "null",
+            "-",
+        ],
+    );
+    let min: f64 = psnr
+        .split("min:")
+        .nth(1)
+        .and_then(|rest| rest.split_whitespace().next())
+        .and_then(|v| v.parse().ok())
+        .unwrap_or_else(|| panic!("a PSNR line in {psnr}"));
+    assert!(min >= 35.0, "the worst frame's PSNR is {min} dB: {psnr}");
+    assert_eq!(
+        std::fs::read_dir(&dir)
+            .unwrap()
+            .filter(|e| e
+                .as_ref()
+                .unwrap()
+                .file_name()
+                .to_string_lossy()
+                .starts_with('.'))
+            .count(),
+        0,
+        "no temporary file is left"
+    );
+}
+
+#[test]
+fn a_video_of_an_odd_size_is_refused_before_the_render() {
+    let dir = common::temp_dir("cli-render-video-odd");
+    let out = common::run_crowd(
+        &dir,
+        &[
+            "render", "--humans", "2", "--frames", "2", "--size", "161x90", "--video", "v.mp4",
+            "--no-gif",
+        ],
+    );
+    assert_ne!(out.code, 0, "{}", out.stdout);
+    assert!(
+        out.stderr.contains("even width and height"),
+        "{}",
+        out.stderr
+    );
+    assert!(!dir.join("v.mp4").exists());
+}

@@ -17,6 +17,7 @@ pub mod mesh;
 pub mod output;
 pub mod poses_json;
 pub mod scenario;
+pub mod video;
 
 use std::path::{Path, PathBuf};
 

@@ -7,6 +7,7 @@ use std::io::{BufWriter, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 
+use super::video::{VideoSettings, VideoWriter};
 use crate::error::{Error, Result};
 
 /// A file being written: it appears under its name only on [`OutputFile::commit`]; dropped
@@ -229,45 +230,67 @@ impl GifWriter {
 pub struct EncodeTimes {
     pub png_s: f64,
     pub gif_s: f64,
+    /// Piping frames to ffmpeg, which encodes beside them.
+    pub video_s: f64,
 }
 
-type WriterResult = Result<(EncodeTimes, Option<GifWriter>)>;
+/// What a render writes of its frames.
+pub struct FrameOutputs<'a> {
+    /// The folder for `frame_NNNN.png`, if PNGs are written.
+    pub pngs: Option<&'a Path>,
+    /// An animated GIF at this many frames a second.
+    pub gif: Option<(&'a Path, f32)>,
+    pub video: Option<(&'a Path, VideoSettings)>,
+}
 
-/// Writes a render's frames on a thread of its own, in order: `frame_NNNN.png` in a folder
-/// and, if asked, an animated GIF. Encoding a frame (a GIF frame's palette takes longer than
-/// drawing it on lavapipe) then overlaps drawing the next, and the files are the same bytes as
-/// when written in turn. At most two frames wait, so memory stays a few frames.
+type WriterResult = Result<(EncodeTimes, Option<GifWriter>, Option<VideoWriter>)>;
+
+/// Writes a render's frames on a thread of its own, in order: `frame_NNNN.png` in a folder,
+/// an animated GIF and an MP4 video, as asked. Encoding a frame (a GIF frame's palette takes
+/// longer than drawing it on lavapipe) then overlaps drawing the next, and the files are the
+/// same bytes as when written in turn. At most two frames wait, so memory stays a few frames.
 pub struct FrameWriter {
     frames: std::sync::mpsc::SyncSender<Vec<u8>>,
     worker: std::thread::JoinHandle<WriterResult>,
 }
 
 impl FrameWriter {
-    /// Frames of `width` x `height` RGBA8 pixels into `dir`, and into the GIF `gif` at `fps`
-    /// frames a second if one is given.
-    pub fn start(dir: &Path, width: u32, height: u32, gif: Option<(&Path, f32)>) -> Result<Self> {
-        let mut gif = gif
+    /// Frames of `width` x `height` RGBA8 pixels into `outputs`.
+    pub fn start(outputs: &FrameOutputs, width: u32, height: u32) -> Result<Self> {
+        let mut gif = outputs
+            .gif
             .map(|(path, fps)| GifWriter::create(path, width, height, fps))
             .transpose()?;
-        let folder = dir.to_path_buf();
+        let mut video = outputs
+            .video
+            .map(|(path, settings)| VideoWriter::create(path, width, height, settings))
+            .transpose()?;
+        let folder = outputs.pngs.map(Path::to_path_buf);
         let (frames, received) = std::sync::mpsc::sync_channel::<Vec<u8>>(2);
         let worker = std::thread::Builder::new()
             .name("frame writer".into())
             .spawn(move || {
                 let mut times = EncodeTimes::default();
                 for (index, rgba) in (0u32..).zip(received) {
-                    let started = std::time::Instant::now();
-                    write_png(&folder.join(frame_name(index)), width, height, &rgba)?;
-                    times.png_s += started.elapsed().as_secs_f64();
+                    if let Some(folder) = &folder {
+                        let started = std::time::Instant::now();
+                        write_png(&folder.join(frame_name(index)), width, height, &rgba)?;
+                        times.png_s += started.elapsed().as_secs_f64();
+                    }
                     if let Some(gif) = &mut gif {
                         let started = std::time::Instant::now();
                         gif.add_frame(&rgba)?;
                         times.gif_s += started.elapsed().as_secs_f64();
                     }
+                    if let Some(video) = &mut video {
+                        let started = std::time::Instant::now();
+                        video.add_frame(&rgba)?;
+                        times.video_s += started.elapsed().as_secs_f64();
+                    }
                 }
-                Ok((times, gif))
+                Ok((times, gif, video))
             })
-            .map_err(|e| Error::in_file(dir, format!("cannot start a thread to write: {e}")))?;
+            .map_err(|e| Error::Invalid(format!("cannot start a thread to write frames: {e}")))?;
         Ok(FrameWriter { frames, worker })
     }
 
@@ -282,12 +305,18 @@ impl FrameWriter {
         }
     }
 
-    /// Waits for the queued frames; the GIF is given its name only when `complete` (dropped
-    /// unfinished, it leaves nothing behind).
+    /// Waits for the queued frames; the GIF and the video are given their names only when
+    /// `complete` (dropped unfinished, they leave nothing behind).
     pub fn finish(self, complete: bool) -> Result<EncodeTimes> {
-        let (times, gif) = self.join()?;
+        let (mut times, gif, video) = self.join()?;
         if let Some(gif) = gif.filter(|_| complete) {
             gif.finish()?;
+        }
+        if let Some(video) = video.filter(|_| complete) {
+            // ffmpeg's last frames are encoded while it finishes.
+            let started = std::time::Instant::now();
+            video.finish()?;
+            times.video_s += started.elapsed().as_secs_f64();
         }
         Ok(times)
     }

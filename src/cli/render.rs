@@ -10,7 +10,8 @@ use super::args::{
     SceneArgs, SceneChoice,
 };
 use super::values;
-use crowd::asset::output::{EncodeTimes, FrameWriter};
+use crowd::asset::output::{EncodeTimes, FrameOutputs, FrameWriter};
+use crowd::asset::video::VideoSettings;
 use crowd::render::crowd_scene::AnimatedScene;
 use crowd::render::layout::GpuMotionState;
 use crowd::render::scene::CameraRig;
@@ -46,9 +47,19 @@ pub struct RenderArgs {
     /// Animated GIF to write (default: OUT/crowd.gif).
     #[arg(long, value_parser = values::path)]
     pub gif: Option<PathBuf>,
-    /// Write no GIF, only the PNG frames.
+    /// Write no GIF, only the PNG frames (and the video, if asked).
     #[arg(long, conflicts_with = "gif")]
     pub no_gif: bool,
+    /// Also write the frames as H.264 video in an MP4 (through ffmpeg, which `make deps`
+    /// installs), at --fps.
+    #[arg(long, value_parser = values::path)]
+    pub video: Option<PathBuf>,
+    /// The video's quality: x264's constant rate factor, 0 (lossless) to 51; 18-23 look clean.
+    #[arg(long, default_value_t = 20, requires = "video", value_parser = values::whole::<u8>(0, 51, "quality"))]
+    pub crf: u8,
+    /// Write no PNG frames, only the GIF or the video.
+    #[arg(long)]
+    pub no_frames: bool,
     /// Seed for the crowd's random parameters.
     #[arg(long, default_value_t = 1, allow_hyphen_values = true, value_parser = values::seed)]
     pub seed: u64,
@@ -78,8 +89,11 @@ pub fn run(job: &RenderArgs) -> Result<()> {
     if let Some(i) = job.camera.follow.filter(|&i| i >= job.humans) {
         bail!("--follow {i}: the crowd has agents 0 to {}", job.humans - 1);
     }
-    if let Some(gif) = &gif {
-        crowd::asset::output::check_output_path(gif)?;
+    if job.no_frames && gif.is_none() && job.video.is_none() {
+        bail!("--no-frames with --no-gif and no --video leaves nothing to write");
+    }
+    for path in gif.iter().chain(&job.video) {
+        crowd::asset::output::check_output_path(path)?;
     }
     let ctx = GpuContext::new(&job.gpu.options())?;
     let choice = SceneChoice {
@@ -92,7 +106,9 @@ pub fn run(job: &RenderArgs) -> Result<()> {
     let humans = scene.agents();
     check_crowd_fits(&ctx, humans, scene.skeleton().len())?;
     crowd::render::targets::check_image_size(&ctx, job.size.0, job.size.1)?;
-    crowd::asset::output::create_dir(&job.out)?;
+    if !job.no_frames {
+        crowd::asset::output::create_dir(&job.out)?;
+    }
     crowd::asset::output::stop_on_signals();
     eprintln!(
         "rendering {} humans ({}) on {}: {} frames at {} fps, {}x{}",
@@ -124,23 +140,42 @@ pub fn run(job: &RenderArgs) -> Result<()> {
     draw.set_lod(job.lod.settings(), job.lod.lod_colors);
     let result = render_frames(job, gif.as_deref(), &ctx, &mut scene, &draw);
     drop((draw, scene));
-    let stats = match (result, &gif) {
-        (Err(e), Some(gif)) => {
-            return Err(e.context(format!("render stopped; {} was not written", gif.display())))
+    let unwritten: Vec<String> = gif
+        .iter()
+        .chain(&job.video)
+        .map(|p| p.display().to_string())
+        .collect();
+    let stats = match result {
+        Err(e) if !unwritten.is_empty() => {
+            return Err(e.context(format!(
+                "render stopped; {} not written",
+                unwritten.join(" and ")
+            )))
         }
-        (result, _) => result?,
+        result => result?,
     };
     check_validation(&ctx)?;
     if stats.frames < job.frames {
+        let pngs = if job.no_frames {
+            String::from("no PNG frames were asked for")
+        } else {
+            format!(
+                "{}/frame_0000.png ... frame_{:04}.png are complete",
+                job.out.display(),
+                stats.frames.saturating_sub(1)
+            )
+        };
         bail!(
-            "interrupted after {} of {} frames: {}/frame_0000.png ... frame_{:04}.png are complete; no GIF was written",
+            "interrupted after {} of {} frames: {pngs}; no GIF or video was written",
             stats.frames,
             job.frames,
-            job.out.display(),
-            stats.frames.saturating_sub(1)
         );
     }
-    let stale = crowd::asset::output::remove_stale_frames(&job.out, job.frames)?;
+    let stale = if job.no_frames {
+        0
+    } else {
+        crowd::asset::output::remove_stale_frames(&job.out, job.frames)?
+    };
 
     let median = |v: &mut Vec<f64>| -> Option<f64> {
         v.sort_by(f64::total_cmp);
@@ -160,29 +195,40 @@ pub fn run(job: &RenderArgs) -> Result<()> {
         humans as u32 - near - middle - far,
         job.lod.settings().far_pixels
     );
-    say!(
-        "encoding    PNG {:.1} ms per frame{}",
-        stats.encoding.png_s * 1e3 / f64::from(job.frames.max(1)),
-        if gif.is_some() {
-            format!(
-                ", GIF {:.1} ms per frame",
-                stats.encoding.gif_s * 1e3 / f64::from(job.frames.max(1))
-            )
-        } else {
-            String::new()
-        }
-    );
-    say!(
-        "frames      {}/frame_0000.png ... frame_{:04}.png{}",
-        job.out.display(),
-        job.frames.saturating_sub(1),
-        match stale {
-            0 => String::new(),
-            n => format!(" (removed {n} stale frames of an earlier render)"),
-        }
-    );
+    let per_frame = |s: f64| s * 1e3 / f64::from(job.frames.max(1));
+    let encoded: Vec<String> = [
+        (!job.no_frames).then(|| format!("PNG {:.1} ms", per_frame(stats.encoding.png_s))),
+        gif.as_ref()
+            .map(|_| format!("GIF {:.1} ms", per_frame(stats.encoding.gif_s))),
+        job.video
+            .as_ref()
+            .map(|_| format!("MP4 {:.1} ms", per_frame(stats.encoding.video_s))),
+    ]
+    .into_iter()
+    .flatten()
+    .collect();
+    say!("encoding    {} per frame", encoded.join(", "));
+    if !job.no_frames {
+        say!(
+            "frames      {}/frame_0000.png ... frame_{:04}.png{}",
+            job.out.display(),
+            job.frames.saturating_sub(1),
+            match stale {
+                0 => String::new(),
+                n => format!(" (removed {n} stale frames of an earlier render)"),
+            }
+        );
+    }
+    let size = |path: &std::path::Path| {
+        std::fs::metadata(path).map_or(String::new(), |m| {
+            format!(" ({:.1} MB)", m.len() as f64 / 1e6)
+        })
+    };
     if let Some(gif) = &gif {
-        say!("gif         {}", gif.display());
+        say!("gif         {}{}", gif.display(), size(gif));
+    }
+    if let Some(video) = &job.video {
+        say!("video       {}{}", video.display(), size(video));
     }
     Ok(())
 }
@@ -221,12 +267,20 @@ fn render_frames(
     scene: &mut AnimatedScene,
     draw: &DrawPass,
 ) -> Result<RenderStats> {
-    let mut writer = FrameWriter::start(
-        &job.out,
-        draw.width(),
-        draw.height(),
-        gif.map(|path| (path, job.fps)),
-    )?;
+    let outputs = FrameOutputs {
+        pngs: (!job.no_frames).then_some(job.out.as_path()),
+        gif: gif.map(|path| (path, job.fps)),
+        video: job.video.as_deref().map(|path| {
+            (
+                path,
+                VideoSettings {
+                    fps: job.fps,
+                    crf: job.crf,
+                },
+            )
+        }),
+    };
+    let mut writer = FrameWriter::start(&outputs, draw.width(), draw.height())?;
     let progress = ProgressBar::new(u64::from(job.frames)).with_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} frames, {eta} left")
             .expect("a valid template"),
