@@ -30,18 +30,27 @@ pedpy-check: deps
 	.venv-pedpy/bin/python scripts/pedpy_check.py tests/data/measured-corridor.scenario.xml \
 		$(PEDPY_RUN)/t.txt $(PEDPY_RUN)/m.json
 
-# crowd's glTF exports against the readers people use: the Khronos glTF validator and three.js
-# (GLTFLoader and AnimationMixer), installed from npm into scripts/gltf-check/node_modules. The
-# plaza (scenario, walls, ground) and a clip crowd are exported, and the listed agents' joint
-# world matrices in three.js must match crowd's on every frame and halfway between frames.
+# crowd's exports against the readers people use. glTF: the Khronos glTF validator and three.js
+# (GLTFLoader and AnimationMixer), from npm into scripts/gltf-check/node_modules. USD: Pixar's
+# usd-core (its validators, UsdSkel), from PyPI into .venv-usd. The plaza (scenario, walls,
+# ground) and a clip crowd (agents of different sizes) are exported to both, and the listed
+# agents' joint world matrices in each reader must match crowd's on every frame and halfway
+# between frames.
 EXPORT_RUN := out/export-check
+USD_CORE := usd-core==26.11
 export-check:
 	$(CARGO) build --release
 	@command -v npm >/dev/null || { echo "npm is missing: apt-get install nodejs npm"; exit 1; }
 	@test -d scripts/gltf-check/node_modules/three || (cd scripts/gltf-check && npm ci --no-audit --no-fund)
+	@test -x .venv-usd/bin/python || python3 -m venv .venv-usd
+	@.venv-usd/bin/python -c "import pxr.UsdSkel" 2>/dev/null || .venv-usd/bin/pip install -q $(USD_CORE)
 	./target/release/crowd export --scenario plaza --frames 0..90 --out $(EXPORT_RUN)/plaza.glb \
 		--world-json $(EXPORT_RUN)/plaza-world.json --world-agents 0,17,500,999
 	node scripts/gltf-check/check.mjs $(EXPORT_RUN)/plaza.glb $(EXPORT_RUN)/plaza-world.json
+	./target/release/crowd export --scenario plaza --frames 0..90 --out $(EXPORT_RUN)/plaza.usda
+	.venv-usd/bin/python scripts/usd_check.py $(EXPORT_RUN)/plaza.usda $(EXPORT_RUN)/plaza-world.json
 	./target/release/crowd export --humans 200 --frames 0..60 --out $(EXPORT_RUN)/clips.glb \
 		--world-json $(EXPORT_RUN)/clips-world.json --world-agents 0,1,199
 	node scripts/gltf-check/check.mjs $(EXPORT_RUN)/clips.glb $(EXPORT_RUN)/clips-world.json
+	./target/release/crowd export --humans 200 --frames 0..60 --out $(EXPORT_RUN)/clips.usda
+	.venv-usd/bin/python scripts/usd_check.py $(EXPORT_RUN)/clips.usda $(EXPORT_RUN)/clips-world.json

@@ -10,7 +10,8 @@ use std::path::Path;
 use glam::{Mat4, Quat, Vec3};
 
 use crowd::anim::crowd::{Crowd, CrowdConfig};
-use crowd::asset::gltf_export::{ExportCrowd, GltfExport, Ground, JointBox, WorldBox};
+use crowd::asset::export::{ExportCrowd, Ground, JointBox, WorldBox};
+use crowd::asset::gltf_export::GltfExport;
 use crowd::asset::{self, SHIPPED_CLIPS};
 use crowd::render::crowd_scene::{CpuScene, CrowdScene};
 use crowd::render::lod::Level;
@@ -271,4 +272,80 @@ fn an_export_left_unfinished_or_short_leaves_no_file() {
         error.contains("agent 0, joint 4") && error.contains("not finite"),
         "{error}"
     );
+}
+
+#[test]
+fn a_usd_export_holds_every_agent_with_its_samples_and_leaves_no_spool() {
+    use crowd::asset::usd_export::UsdExport;
+    let dir = common::temp_dir("export-usd");
+    let path = dir.join("crowd.usda");
+    let scene = clip_scene(5);
+    let skeleton = scene.skeleton().clone();
+    let mut cpu = CpuScene::new(scene);
+    let frames: Vec<Vec<Mat4>> = (0..6).map(|f| cpu.frame(f as f32 / FPS)).collect();
+    let crowd = ExportCrowd {
+        name: "test",
+        skeleton: &skeleton,
+        agents: 5,
+        boxes: &[],
+        walls: &[],
+        ground: None,
+        frames: 6,
+        fps: FPS,
+    };
+    let mut file = UsdExport::create(&path, &crowd, &frames[0]).unwrap();
+    for frame in &frames[1..] {
+        file.push_frame(frame).unwrap();
+    }
+    let bytes = file.finish().unwrap();
+    let text = std::fs::read_to_string(&path).unwrap();
+    assert_eq!(bytes, text.len() as u64);
+    assert_eq!(
+        std::fs::read_dir(&dir).unwrap().count(),
+        1,
+        "the spool is gone"
+    );
+    for needle in [
+        "upAxis = \"Y\"",
+        "metersPerUnit = 1",
+        "timeCodesPerSecond = 30",
+        "endTimeCode = 5",
+    ] {
+        assert!(text.contains(needle), "{needle}");
+    }
+    assert_eq!(text.matches("def SkelRoot").count(), 5);
+    assert_eq!(text.matches("inherits = </HumanSkeleton>").count(), 5);
+    // Agent 3's root translation at frame 4, in its SkelRoot's frame (which carries its scale).
+    let agent = &text[text.find("\"Agent_3\"").unwrap()..];
+    let scale: f32 = agent
+        .split("xformOp:scale = (")
+        .nth(1)
+        .and_then(|s| s.split(',').next())
+        .map_or(1.0, |s| s.parse().unwrap());
+    let line = agent
+        .split("translations.timeSamples")
+        .nth(1)
+        .unwrap()
+        .lines()
+        .find(|l| l.trim_start().starts_with("4: ["))
+        .unwrap();
+    let first: Vec<f32> = line
+        .split("[(")
+        .nth(1)
+        .unwrap()
+        .split(')')
+        .next()
+        .unwrap()
+        .split(", ")
+        .map(|v| v.parse().unwrap())
+        .collect();
+    let root = frames[4][3 * skeleton.len()].w_axis.truncate() / scale;
+    assert!(
+        (Vec3::from_slice(&first) - root).length() < 1e-5,
+        "{first:?} against {root}"
+    );
+    // Unfinished: no file, no spool.
+    let file = UsdExport::create(&dir.join("short.usda"), &crowd, &frames[0]).unwrap();
+    drop(file);
+    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 1);
 }

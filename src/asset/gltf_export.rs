@@ -15,50 +15,9 @@ use glam::{Mat4, Quat, Vec3};
 use gltf::json;
 use json::validation::{Checked, USize64};
 
+use super::export::{ExportCrowd, Ground, Locals};
 use super::output::OutputFile;
-use crate::anim::skeleton::Skeleton;
 use crate::error::{Error, Result};
-
-/// A box fixed to one joint of every agent: `rotation * (size * corner) + center` in the
-/// joint's frame, for corners of the unit cube about the origin.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct JointBox {
-    pub joint: usize,
-    pub center: Vec3,
-    pub size: Vec3,
-    pub rotation: Quat,
-    pub color: [f32; 4],
-}
-
-/// A box standing in the world (an obstacle's wall): turned `yaw` radians about +Y.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct WorldBox {
-    pub center: Vec3,
-    pub size: Vec3,
-    pub yaw: f32,
-    pub color: [f32; 4],
-}
-
-/// The two-colour ground: a square of side `size` about the origin in cells of `cell`.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Ground {
-    pub size: f32,
-    pub cell: f32,
-    pub light: [f32; 4],
-    pub dark: [f32; 4],
-}
-
-/// What an export holds: agents of one skeleton drawn as boxes, over `frames` frames at `fps`.
-pub struct ExportCrowd<'a> {
-    pub name: &'a str,
-    pub skeleton: &'a Skeleton,
-    pub agents: usize,
-    pub boxes: &'a [JointBox],
-    pub walls: &'a [WorldBox],
-    pub ground: Option<Ground>,
-    pub frames: usize,
-    pub fps: f32,
-}
 
 /// The largest `.glb`: its lengths are 32-bit.
 const GLB_MAX: u64 = u32::MAX as u64;
@@ -66,8 +25,6 @@ const GLB_MAX: u64 = u32::MAX as u64;
 const CHUNK_BYTES: usize = 16 << 20;
 /// Bytes per sample of one joint: translation (3 floats) and rotation (4).
 const SAMPLE_BYTES: u64 = 28;
-/// How far a joint's scale may drift from its first frame's (the export keeps it fixed).
-const SCALE_TOLERANCE: f32 = 1e-3;
 
 /// Where the bytes go.
 enum Files {
@@ -89,24 +46,12 @@ pub struct GltfExport {
     frames: usize,
     agents: usize,
     joints: usize,
-    parents: Vec<Option<usize>>,
-    /// Each joint's scale in the first frame, agent-major: the nodes' fixed scale.
-    scales: Vec<Vec3>,
-    /// The last rotation written of each joint, to keep consecutive samples on one
-    /// hemisphere (slerp between them then takes the short way, in every reader).
-    last_rotation: Vec<Quat>,
+    locals: Locals,
     /// Buffered frames' local translations and rotations, frame-major.
     chunk: Vec<(Vec3, Quat)>,
     chunk_first: usize,
     chunk_frames: usize,
     pushed: usize,
-}
-
-/// The size of a finished export.
-#[derive(Debug, Clone, Copy)]
-pub struct ExportSize {
-    pub bytes: u64,
-    pub channels: usize,
 }
 
 impl GltfExport {
@@ -115,10 +60,7 @@ impl GltfExport {
     /// fix each joint's scale.
     pub fn create(path: &Path, crowd: &ExportCrowd, first: &[Mat4]) -> Result<GltfExport> {
         let joints = crowd.skeleton.len();
-        let parents: Vec<Option<usize>> =
-            crowd.skeleton.joints().iter().map(|j| j.parent).collect();
-        check_frame(path, first, crowd.agents, joints)?;
-        let scales = first_scales(first, &parents, crowd.agents);
+        let locals = Locals::new(path, crowd.skeleton, crowd.agents, first)?;
         let glb = match path.extension().and_then(|e| e.to_str()) {
             Some("glb") => true,
             Some("gltf") => false,
@@ -136,7 +78,7 @@ impl GltfExport {
                 .map(|n| n.to_string_lossy().into_owned())
                 .unwrap_or_default()
         });
-        let (root, samples_at, bin_length) = layout(crowd, &scales, uri)?;
+        let (root, samples_at, bin_length) = layout(crowd, locals.scales(), uri)?;
         let mut text = root
             .to_vec()
             .map_err(|e| Error::in_file(path, format!("cannot write the glTF JSON: {e}")))?;
@@ -197,9 +139,7 @@ impl GltfExport {
             frames: crowd.frames,
             agents: crowd.agents,
             joints,
-            parents,
-            scales,
-            last_rotation: vec![Quat::IDENTITY; per_frame],
+            locals,
             chunk: Vec::with_capacity(chunk_frames * per_frame),
             chunk_first: 0,
             chunk_frames,
@@ -212,41 +152,13 @@ impl GltfExport {
     /// Adds the next frame: every agent's joint world matrices, agent-major.
     pub fn push_frame(&mut self, world: &[Mat4]) -> Result<()> {
         let path = self.files.path().to_path_buf();
-        check_frame(&path, world, self.agents, self.joints)?;
         if self.pushed == self.frames {
             return Err(Error::in_file(
                 &path,
                 format!("has room for {} frames", self.frames),
             ));
         }
-        for agent in 0..self.agents {
-            let body = &world[agent * self.joints..(agent + 1) * self.joints];
-            for (j, parent) in self.parents.iter().enumerate() {
-                let local = match parent {
-                    Some(p) => body[*p].inverse() * body[j],
-                    None => body[j],
-                };
-                let (scale, rotation, translation) = local.to_scale_rotation_translation();
-                let k = agent * self.joints + j;
-                if (scale - self.scales[k]).abs().max_element()
-                    > SCALE_TOLERANCE * self.scales[k].abs().max_element().max(1.0)
-                {
-                    return Err(Error::in_file(
-                        &path,
-                        format!(
-                            "agent {agent}, joint {j}: its scale changes from {} to {} at frame {}; the export keeps each joint's scale fixed",
-                            self.scales[k], scale, self.pushed
-                        ),
-                    ));
-                }
-                let mut rotation = rotation.normalize();
-                if rotation.dot(self.last_rotation[k]) < 0.0 {
-                    rotation = -rotation;
-                }
-                self.last_rotation[k] = rotation;
-                self.chunk.push((translation, rotation));
-            }
-        }
+        self.locals.push(&path, world, &mut self.chunk)?;
         self.pushed += 1;
         if self.pushed - self.chunk_first == self.chunk_frames {
             self.write_chunk()?;
@@ -285,8 +197,8 @@ impl GltfExport {
         Ok(())
     }
 
-    /// Writes what is buffered and gives the files their names.
-    pub fn finish(mut self) -> Result<ExportSize> {
+    /// Writes what is buffered and gives the files their names; returns the bytes written.
+    pub fn finish(mut self) -> Result<u64> {
         let path = self.files.path().to_path_buf();
         if self.pushed != self.frames {
             return Err(Error::in_file(
@@ -306,10 +218,7 @@ impl GltfExport {
                 json.commit()?;
             }
         }
-        Ok(ExportSize {
-            bytes,
-            channels: 2 * self.agents * self.joints,
-        })
+        Ok(bytes)
     }
 }
 
@@ -345,50 +254,6 @@ fn seek(file: &mut OutputFile, at: u64) -> Result<()> {
 fn file_position(file: &mut OutputFile) -> Result<u64> {
     file.stream_position()
         .map_err(|e| file.error("the glTF data", e))
-}
-
-fn check_frame(path: &Path, world: &[Mat4], agents: usize, joints: usize) -> Result<()> {
-    if world.len() != agents * joints {
-        return Err(Error::in_file(
-            path,
-            format!(
-                "a frame of {} matrices for {agents} agents of {joints} joints",
-                world.len()
-            ),
-        ));
-    }
-    if let Some(k) = world.iter().position(|m| !m.is_finite()) {
-        return Err(Error::in_file(
-            path,
-            format!(
-                "agent {}, joint {}: its matrix is not finite",
-                k / joints,
-                k % joints
-            ),
-        ));
-    }
-    Ok(())
-}
-
-fn first_scales(first: &[Mat4], parents: &[Option<usize>], agents: usize) -> Vec<Vec3> {
-    let joints = parents.len();
-    (0..agents * joints)
-        .map(|k| {
-            let (agent, j) = (k / joints, k % joints);
-            let body = &first[agent * joints..(agent + 1) * joints];
-            let local = match parents[j] {
-                Some(p) => body[p].inverse() * body[j],
-                None => body[j],
-            };
-            let scale = local.to_scale_rotation_translation().0;
-            // A joint that does not scale reads 1 within rounding: keep it 1 exactly.
-            Vec3::select(
-                (scale - Vec3::ONE).abs().cmplt(Vec3::splat(1e-5)),
-                Vec3::ONE,
-                scale,
-            )
-        })
-        .collect()
 }
 
 fn frame_times(crowd: &ExportCrowd) -> Vec<f32> {

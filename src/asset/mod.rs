@@ -6,6 +6,7 @@
 mod bones;
 pub mod bvh;
 mod dom;
+pub mod export;
 pub mod files;
 pub mod gait;
 pub mod gltf;
@@ -17,6 +18,7 @@ pub mod mesh;
 pub mod output;
 pub mod poses_json;
 pub mod scenario;
+pub mod usd_export;
 pub mod video;
 
 use std::path::{Path, PathBuf};

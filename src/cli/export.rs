@@ -9,17 +9,21 @@ use indicatif::{ProgressBar, ProgressStyle};
 use super::args::{LookArgs, SceneArgs, SceneChoice};
 use super::values;
 use crowd::asset;
-use crowd::asset::gltf_export::{ExportCrowd, GltfExport, Ground, JointBox, WorldBox};
+use crowd::asset::export::{ExportCrowd, Ground, JointBox, WorldBox};
+use crowd::asset::gltf_export::GltfExport;
+use crowd::asset::usd_export::UsdExport;
 use crowd::render::crowd_scene::{CpuScene, CrowdScene};
 use crowd::render::draw::checker_size;
 use crowd::render::lod::Level;
 use crowd::render::scene;
 
-/// Export a crowd with its skeletal motion: glTF 2.0 (`.glb`, or `.gltf` with a `.bin`).
+/// Export a crowd with its skeletal motion: glTF 2.0 (`.glb`, or `.gltf` with a `.bin`) or
+/// USD (`.usda`, UsdSkel).
 ///
-/// Every agent is a tree of joint nodes (`agent K JOINT`) with its own translation and
-/// rotation channels, sampled at --fps over --frames and interpolated linearly (slerp for
-/// rotations) by readers; its bone boxes are meshes under the joints, the ground and the
+/// glTF: every agent is a tree of joint nodes (`agent K JOINT`) with its own translation and
+/// rotation channels; USD: every agent a SkelRoot with a Skeleton (shared by inheritance) and a
+/// SkelAnimation. Both are sampled at --fps over --frames and interpolated linearly (slerp for
+/// rotations) by readers; the bone boxes are meshes that follow the joints, the ground and the
 /// obstacles' walls static meshes. The motion is computed by the CPU reference (no GPU
 /// needed) and written as it is computed: memory stays bounded whatever the run's length. The
 /// file appears under its name only once complete.
@@ -37,7 +41,7 @@ pub struct ExportArgs {
     /// Frames per second.
     #[arg(long, default_value_t = 30.0, allow_hyphen_values = true, value_parser = values::number(0.1, 1000.0, "frames per second"))]
     pub fps: f32,
-    /// The file to write: .glb, or .gltf (with FILE.bin beside it).
+    /// The file to write: .glb, .gltf (with FILE.bin beside it) or .usda.
     #[arg(long, value_parser = values::path)]
     pub out: PathBuf,
     /// Seed for the crowd's random parameters.
@@ -182,7 +186,7 @@ pub fn run(job: &ExportArgs) -> Result<()> {
         frames,
         fps: job.fps,
     };
-    let mut file = GltfExport::create(&job.out, &export, &first_frame)?;
+    let mut file = Writer::create(&job.out, &export, &first_frame)?;
     let progress = ProgressBar::new(frames as u64).with_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} frames, {eta} left")
             .expect("a valid template"),
@@ -202,7 +206,7 @@ pub fn run(job: &ExportArgs) -> Result<()> {
             .with_context(|| format!("frame {frame}"))?;
         progress.inc(1);
     }
-    let size = file.finish()?;
+    let bytes = file.finish()?;
     progress.finish_and_clear();
     if let (Some(path), Some(world)) = (&job.world_json, world) {
         let joints: Vec<&str> = skeleton.joints().iter().map(|j| j.name.as_str()).collect();
@@ -221,11 +225,10 @@ pub fn run(job: &ExportArgs) -> Result<()> {
     }
     let seconds = started.elapsed().as_secs_f64();
     say!(
-        "export      {} ({:.1} MB: {agents} agents x {} joints, {} channels of {frames} samples)",
+        "export      {} ({:.1} MB: {agents} agents x {} joints x {frames} frames)",
         job.out.display(),
-        size.bytes as f64 / 1e6,
+        bytes as f64 / 1e6,
         skeleton.len(),
-        size.channels
     );
     say!(
         "speed       {:.1} s, {:.1} frames per second",
@@ -233,4 +236,39 @@ pub fn run(job: &ExportArgs) -> Result<()> {
         frames as f64 / seconds.max(1e-9)
     );
     Ok(())
+}
+
+/// The format the output's extension picks.
+enum Writer {
+    Gltf(GltfExport),
+    Usd(UsdExport),
+}
+
+impl Writer {
+    fn create(path: &std::path::Path, crowd: &ExportCrowd, first: &[glam::Mat4]) -> Result<Writer> {
+        Ok(match path.extension().and_then(|e| e.to_str()) {
+            Some("usda") => Writer::Usd(UsdExport::create(path, crowd, first)?),
+            Some("glb" | "gltf") => Writer::Gltf(GltfExport::create(path, crowd, first)?),
+            _ => bail!(
+                "{}: give a file name ending in .glb, .gltf or .usda",
+                path.display()
+            ),
+        })
+    }
+
+    fn push_frame(&mut self, world: &[glam::Mat4]) -> Result<()> {
+        match self {
+            Writer::Gltf(w) => w.push_frame(world)?,
+            Writer::Usd(w) => w.push_frame(world)?,
+        }
+        Ok(())
+    }
+
+    /// Bytes written.
+    fn finish(self) -> Result<u64> {
+        Ok(match self {
+            Writer::Gltf(w) => w.finish()?,
+            Writer::Usd(w) => w.finish()?,
+        })
+    }
 }
