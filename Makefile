@@ -1,7 +1,7 @@
 # Quick start: `make demo` runs the main job on the default crowd; `make test` runs every test.
 CARGO ?= cargo
 
-.PHONY: demo test deps pedpy-check export-check
+.PHONY: demo test deps pedpy-check export-check blender-check
 
 deps:
 	@bash scripts/vulkan-deps.sh
@@ -54,3 +54,10 @@ export-check:
 	node scripts/gltf-check/check.mjs $(EXPORT_RUN)/clips.glb $(EXPORT_RUN)/clips-world.json
 	./target/release/crowd export --humans 200 --frames 0..60 --out $(EXPORT_RUN)/clips.usda
 	.venv-usd/bin/python scripts/usd_check.py $(EXPORT_RUN)/clips.usda $(EXPORT_RUN)/clips-world.json
+
+# The plaza's .glb in Blender (Debian's blender 3.4, headless, installed with apt-get here):
+# joint positions against crowd's at three frames, and a Cycles render of the last frame.
+blender-check: export-check
+	@command -v blender >/dev/null || { echo "blender is missing: apt-get install blender python3-numpy"; exit 1; }
+	blender -b --python-exit-code 1 --python scripts/blender_check.py -- \
+		$(EXPORT_RUN)/plaza.glb $(EXPORT_RUN)/plaza-world.json 89 $(EXPORT_RUN)/plaza-blender.png

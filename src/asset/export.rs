@@ -50,6 +50,20 @@ pub struct ExportCrowd<'a> {
     pub fps: f32,
 }
 
+/// A colour as crowd draws it (the display's sRGB values, written straight to an 8-bit
+/// target) in the linear values glTF's base colours and USD's display colours hold, so that
+/// a reader's renderer shows the same colour.
+pub fn linear(color: [f32; 4]) -> [f32; 4] {
+    let channel = |c: f32| {
+        if c <= 0.04045 {
+            c / 12.92
+        } else {
+            ((c + 0.055) / 1.055).powf(2.4)
+        }
+    };
+    [channel(color[0]), channel(color[1]), channel(color[2]), color[3]]
+}
+
 /// How far a joint's scale may drift from its first frame's: the exports keep each joint's
 /// scale fixed, and a drift beyond this would break their 1e-4 promise.
 const SCALE_TOLERANCE: f32 = 1e-4;

@@ -15,7 +15,7 @@ use glam::{Mat4, Quat, Vec3};
 use gltf::json;
 use json::validation::{Checked, USize64};
 
-use super::export::{ExportCrowd, Ground, Locals};
+use super::export::{linear, ExportCrowd, Ground, Locals};
 use super::output::OutputFile;
 use crate::error::{Error, Result};
 
@@ -674,7 +674,7 @@ impl Builder {
         self.root.push(json::Material {
             name: Some(name),
             pbr_metallic_roughness: json::material::PbrMetallicRoughness {
-                base_color_factor: json::material::PbrBaseColorFactor(color),
+                base_color_factor: json::material::PbrBaseColorFactor(linear(color)),
                 metallic_factor: json::material::StrengthFactor(0.0),
                 roughness_factor: json::material::StrengthFactor(0.9),
                 ..Default::default()

@@ -19,7 +19,7 @@ use std::path::{Path, PathBuf};
 
 use glam::{Mat4, Quat, Vec3};
 
-use super::export::{ExportCrowd, JointBox, Locals};
+use super::export::{linear, ExportCrowd, JointBox, Locals};
 use super::output::OutputFile;
 use crate::anim::skeleton::Skeleton;
 use crate::error::{Error, Result};
@@ -346,6 +346,7 @@ fn list<T>(items: impl IntoIterator<Item = T>, f: impl Fn(T) -> String) -> Strin
 }
 
 fn color(c: [f32; 4]) -> String {
+    let c = linear(c);
     format!("({}, {}, {})", c[0], c[1], c[2])
 }
 
