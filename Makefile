@@ -33,7 +33,8 @@ pedpy-check: deps
 # crowd's exports against the readers people use. glTF: the Khronos glTF validator and three.js
 # (GLTFLoader and AnimationMixer), from npm into scripts/gltf-check/node_modules. USD: Pixar's
 # usd-core (its validators, UsdSkel), from PyPI into .venv-usd. The plaza (scenario, walls,
-# ground) and a clip crowd (agents of different sizes) are exported to both, and the listed
+# ground), a clip crowd (agents of different sizes) and a skinned, textured CesiumMan crowd
+# are exported to both, and the listed
 # agents' joint world matrices in each reader must match crowd's on every frame and halfway
 # between frames.
 EXPORT_RUN := out/export-check
@@ -54,6 +55,12 @@ export-check:
 	node scripts/gltf-check/check.mjs $(EXPORT_RUN)/clips.glb $(EXPORT_RUN)/clips-world.json
 	./target/release/crowd export --humans 200 --frames 0..60 --out $(EXPORT_RUN)/clips.usda
 	.venv-usd/bin/python scripts/usd_check.py $(EXPORT_RUN)/clips.usda $(EXPORT_RUN)/clips-world.json
+	./target/release/crowd export --clip tests/data/gltf/CesiumMan.glb --humans 20 --frames 0..60 \
+		--out $(EXPORT_RUN)/cesium.glb --world-json $(EXPORT_RUN)/cesium-world.json --world-agents 0,7,19
+	node scripts/gltf-check/check.mjs $(EXPORT_RUN)/cesium.glb $(EXPORT_RUN)/cesium-world.json
+	./target/release/crowd export --clip tests/data/gltf/CesiumMan.glb --humans 20 --frames 0..60 \
+		--out $(EXPORT_RUN)/cesium.usda
+	.venv-usd/bin/python scripts/usd_check.py $(EXPORT_RUN)/cesium.usda $(EXPORT_RUN)/cesium-world.json
 
 # The plaza's .glb in Blender (Debian's blender 3.4, headless, installed with apt-get here):
 # joint positions against crowd's at three frames, and a Cycles render of the last frame.

@@ -1,13 +1,14 @@
 """Checks a crowd glTF export in Blender, headless, and renders one frame of it:
 
     blender -b --python-exit-code 1 --python scripts/blender_check.py -- \
-        EXPORT.glb WORLD.json FRAME RENDER.png
+        EXPORT.glb WORLD.json FRAME RENDER.png [DISTANCE HEIGHT]
 
 The .glb is imported with Blender's own glTF importer; at frames 0, FRAME and the last of
 WORLD.json (what `crowd export --world-json` wrote), each listed agent's joint positions in
 Blender match crowd's within 1e-3 m (Blender is Z up: crowd's (x, y, z) is its (x, -z, y)).
-Then frame FRAME is rendered with Cycles from crowd's default plaza camera (orbit 30 degrees,
-40 m away, 22 m up, 50 degree vertical field of view) into RENDER.png.
+Then frame FRAME is rendered with Cycles from crowd's camera (orbit 30 degrees, DISTANCE m
+away and HEIGHT m up, 40 and 22 by default as for the plaza, 50 degree vertical field of view,
+looking at the origin) into RENDER.png.
 """
 import json
 import math
@@ -22,8 +23,10 @@ if not hasattr(numpy, "bool"):
 import bpy
 from mathutils import Vector
 
-export_path, world_path, render_frame, render_path = sys.argv[sys.argv.index("--") + 1:][:4]
+args = sys.argv[sys.argv.index("--") + 1:]
+export_path, world_path, render_frame, render_path = args[:4]
 render_frame = int(render_frame)
+distance, height = (float(v) for v in args[4:6]) if len(args) >= 6 else (40.0, 22.0)
 world = json.load(open(world_path))
 fps = round(1.0 / (world["frames"][1]["time"] - world["frames"][0]["time"]))
 
@@ -32,7 +35,9 @@ scene = bpy.context.scene
 scene.render.fps = fps
 bpy.ops.import_scene.gltf(filepath=export_path)
 objects = {o.name: o for o in bpy.data.objects}
-print(f"blender     imported {len(objects)} objects, scene frames {scene.frame_start}..{scene.frame_end} at {fps} fps")
+# Joints of a skinned agent become an armature's bones, the others empties.
+bones = {b.name: (o, b) for o in bpy.data.objects if o.type == "ARMATURE" for b in o.pose.bones}
+print(f"blender     imported {len(objects)} objects ({len(bones)} bones), scene frames {scene.frame_start}..{scene.frame_end} at {fps} fps")
 
 def blender_point(p):
     return Vector((p[0], -p[2], p[1]))
@@ -46,12 +51,16 @@ for f in sorted({0, render_frame, last}):
     bpy.context.view_layer.update()
     for agent, joints in zip(world["agents"], world["frames"][f]["agents"]):
         for name, m in zip(world["joints"], joints):
-            o = objects.get(f"agent {agent} {name}")
-            if o is None:
-                missing.append(f"agent {agent} {name}")
+            key = f"agent {agent} {name}"
+            if key in objects:
+                at = objects[key].matrix_world.translation
+            elif key in bones:
+                armature, bone = bones[key]
+                at = armature.matrix_world @ bone.head
+            else:
+                missing.append(key)
                 continue
-            want = blender_point(m[12:15])
-            worst = max(worst, (o.matrix_world.translation - want).length)
+            worst = max(worst, (at - blender_point(m[12:15])).length)
 ok = worst <= 1e-3 and not missing
 print(f"blender     {len(world['agents'])} agents x {len(world['joints'])} joints at frames 0, {render_frame}, {last}: worst {worst:.2e} m ({'ok' if ok else 'FAILED'}){'; missing ' + ', '.join(missing[:5]) if missing else ''}")
 
@@ -62,7 +71,7 @@ camera.angle_y = math.radians(50.0)
 eye = bpy.data.objects.new("crowd camera", camera)
 scene.collection.objects.link(eye)
 orbit = math.radians(30.0)
-eye.location = blender_point((math.sin(orbit) * 40.0, 22.0, math.cos(orbit) * 40.0))
+eye.location = blender_point((math.sin(orbit) * distance, height, math.cos(orbit) * distance))
 eye.rotation_euler = (Vector((0, 0, 0)) - eye.location).to_track_quat("-Z", "Y").to_euler()
 scene.camera = eye
 sun = bpy.data.objects.new("sun", bpy.data.lights.new("sun", "SUN"))

@@ -92,8 +92,8 @@ def main():
         if f + 1 < len(frames):
             expected = [halfway(a, b, parents) for a, b in zip(frame, frames[f + 1])]
             between = max(between, compare(f + 0.5, expected))
-    # The boxes skin rigidly: every vertex of each agent's mesh, skinned by UsdSkel, lies
-    # within reach of its joint.
+    # Every vertex of each agent's body, skinned by UsdSkel, lies within reach of the joint
+    # that moves it most.
     far = 0.0
     for agent in world["agents"]:
         root = UsdSkel.Root(stage.GetPrimAtPath(f"/Crowd/Agents/Agent_{agent}"))
@@ -106,7 +106,11 @@ def main():
                     print(f"skinning    {target.GetPrim().GetPath()}: UsdSkel cannot skin it")
                     failed = True
                     continue
-                joints = target.GetJointIndicesPrimvar().Get()
+                per = target.GetNumInfluencesPerComponent()
+                indices = target.GetJointIndicesPrimvar().Get()
+                weights = target.GetJointWeightsPrimvar().Get()
+                joints = [max(range(per), key=lambda k: weights[v * per + k]) for v in range(len(points))]
+                joints = [indices[v * per + k] for v, k in enumerate(joints)]
                 xf = UsdGeom.XformCache(time)
                 # Skinned points are in the mesh's own space, under the SkelRoot's transform.
                 to_world = xf.GetLocalToWorldTransform(target.GetPrim())
@@ -114,7 +118,7 @@ def main():
                 for p, j in zip(points, joints):
                     at = to_world.Transform(Gf.Vec3d(p))
                     far = max(far, (at - world_xf[j].ExtractTranslation()).GetLength())
-    print(f"skinning    every box vertex within {far:.2f} m of its joint")
+    print(f"skinning    every vertex within {far:.2f} m of the joint that moves it most")
     failed |= far > 1.0
     ok = lambda e: "ok" if e <= TOLERANCE else "FAILED"
     print(f"UsdSkel     {len(queries)} agents x {len(parents)} joints x {len(frames)} frames at "

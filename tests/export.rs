@@ -74,6 +74,7 @@ fn export(scene: CrowdScene, frames: usize, path: &Path) -> Vec<Vec<Mat4>> {
         name: "test",
         skeleton: &skeleton,
         agents,
+        mesh: None,
         boxes: &boxes,
         walls: &walls,
         ground,
@@ -235,6 +236,7 @@ fn an_export_left_unfinished_or_short_leaves_no_file() {
         name: "test",
         skeleton: &skeleton,
         agents: 3,
+        mesh: None,
         boxes: &[],
         walls: &[],
         ground: None,
@@ -287,6 +289,7 @@ fn a_usd_export_holds_every_agent_with_its_samples_and_leaves_no_spool() {
         name: "test",
         skeleton: &skeleton,
         agents: 5,
+        mesh: None,
         boxes: &[],
         walls: &[],
         ground: None,
@@ -348,4 +351,68 @@ fn a_usd_export_holds_every_agent_with_its_samples_and_leaves_no_spool() {
     let file = UsdExport::create(&dir.join("short.usda"), &crowd, &frames[0]).unwrap();
     drop(file);
     assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 1);
+}
+
+#[test]
+fn a_skinned_crowd_exports_one_mesh_a_skin_per_agent_and_its_texture() {
+    let path = common::repo_path("tests/data/gltf/CesiumMan.glb");
+    let (skeleton, clips) = asset::load_crowd_clips(
+        &[path.to_string_lossy().into_owned()],
+        &asset::import::ImportOptions::default(),
+    )
+    .unwrap();
+    let mesh = asset::mesh::load(&path, &skeleton).unwrap();
+    let crowd = Crowd::generate(skeleton.clone(), clips, &CrowdConfig::new(4, 3)).unwrap();
+    let mut cpu = CpuScene::new(CrowdScene::Clips(crowd));
+    let frames: Vec<Vec<Mat4>> = (0..5).map(|f| cpu.frame(f as f32 / FPS)).collect();
+    let export = ExportCrowd {
+        name: "skinned",
+        skeleton: &skeleton,
+        agents: 4,
+        mesh: Some(&mesh),
+        boxes: &[],
+        walls: &[],
+        ground: None,
+        frames: 5,
+        fps: FPS,
+    };
+    let dir = common::temp_dir("export-skinned");
+    let out = dir.join("cesium.glb");
+    let mut file = GltfExport::create(&out, &export, &frames[0]).unwrap();
+    for frame in &frames[1..] {
+        file.push_frame(frame).unwrap();
+    }
+    file.finish().unwrap();
+    let (document, buffers) = open(&out);
+    assert_eq!(document.meshes().count(), 1, "one mesh, shared");
+    assert_eq!(document.skins().count(), 4, "a skin per agent");
+    assert_eq!(document.images().count(), 1);
+    let skin = document.skins().next().unwrap();
+    let binds: Vec<[[f32; 4]; 4]> = skin
+        .reader(|b| Some(&buffers[b.index()]))
+        .read_inverse_bind_matrices()
+        .unwrap()
+        .collect();
+    assert_eq!(binds.len(), skeleton.len());
+    for (got, want) in binds.iter().zip(&mesh.inverse_bind) {
+        assert_eq!(Mat4::from_cols_array_2d(got), *want);
+    }
+    let primitive = document
+        .meshes()
+        .next()
+        .unwrap()
+        .primitives()
+        .next()
+        .unwrap();
+    let reader = primitive.reader(|b| Some(&buffers[b.index()]));
+    assert_eq!(
+        reader.read_positions().unwrap().count(),
+        mesh.positions.len()
+    );
+    assert_eq!(
+        reader.read_joints(0).unwrap().into_u16().count(),
+        mesh.positions.len()
+    );
+    let names: Vec<String> = skeleton.joints().iter().map(|j| j.name.clone()).collect();
+    assert_close(&frames, &read_back(&out, 4, &names, 5), "cesium.glb");
 }

@@ -26,8 +26,13 @@ console.log(`validator   ${numErrors} errors, ${numWarnings} warnings, ${numInfo
 for (const m of report.issues.messages) console.log(`            ${m.code} ${m.pointer ?? ''}: ${m.message}`);
 if (numErrors > 0 || numWarnings > 0) failed = true;
 
-const gltf = await new Promise((resolve, reject) =>
-  new GLTFLoader().parse(bytes.buffer, '', resolve, reject));
+// Node has no image decoder for the loader: textures load as empty ones (the check is of
+// nodes and motion, not of pixels; the validator has read the images).
+const loader = new GLTFLoader().register(() => ({
+  name: 'crowd_no_images',
+  loadTexture: () => Promise.resolve(new THREE.Texture()),
+}));
+const gltf = await new Promise((resolve, reject) => loader.parse(bytes.buffer, '', resolve, reject));
 const world = JSON.parse(fs.readFileSync(worldPath, 'utf8'));
 // The loader's objects by glTF node index.
 const byNode = new Map();

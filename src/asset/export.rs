@@ -7,6 +7,7 @@ use std::path::Path;
 use glam::{Mat4, Quat, Vec3};
 
 use crate::anim::skeleton::Skeleton;
+use crate::anim::skinning::SkinnedMesh;
 use crate::error::{Error, Result};
 
 /// A box fixed to one joint of every agent: `rotation * (size * corner) + center` in the
@@ -43,6 +44,8 @@ pub struct ExportCrowd<'a> {
     pub name: &'a str,
     pub skeleton: &'a Skeleton,
     pub agents: usize,
+    /// A skinned mesh every agent wears (with its texture), drawn instead of `boxes`.
+    pub mesh: Option<&'a SkinnedMesh>,
     pub boxes: &'a [JointBox],
     pub walls: &'a [WorldBox],
     pub ground: Option<Ground>,
@@ -61,7 +64,12 @@ pub fn linear(color: [f32; 4]) -> [f32; 4] {
             ((c + 0.055) / 1.055).powf(2.4)
         }
     };
-    [channel(color[0]), channel(color[1]), channel(color[2]), color[3]]
+    [
+        channel(color[0]),
+        channel(color[1]),
+        channel(color[2]),
+        color[3],
+    ]
 }
 
 /// How far a joint's scale may drift from its first frame's: the exports keep each joint's

@@ -17,6 +17,7 @@ use json::validation::{Checked, USize64};
 
 use super::export::{linear, ExportCrowd, Ground, Locals};
 use super::output::OutputFile;
+use crate::anim::skinning::SkinnedMesh;
 use crate::error::{Error, Result};
 
 /// The largest `.glb`: its lengths are 32-bit.
@@ -78,7 +79,7 @@ impl GltfExport {
                 .map(|n| n.to_string_lossy().into_owned())
                 .unwrap_or_default()
         });
-        let (root, samples_at, bin_length) = layout(crowd, locals.scales(), uri)?;
+        let (root, statics, samples_at, bin_length) = layout(crowd, locals.scales(), uri)?;
         let mut text = root
             .to_vec()
             .map_err(|e| Error::in_file(path, format!("cannot write the glTF JSON: {e}")))?;
@@ -124,7 +125,6 @@ impl GltfExport {
             Files::Glb(file) => file_position(file)?,
             Files::Gltf { .. } => 0,
         };
-        let statics = static_data(crowd);
         let bin = files.bin();
         write(bin, &statics)?;
         write(bin, bytemuck::cast_slice::<f32, u8>(&frame_times(crowd)))?;
@@ -313,65 +313,52 @@ fn ground_cells(ground: &Ground) -> [(Vec<[f32; 3]>, Vec<u32>); 2] {
     out
 }
 
-/// The static meshes' bytes, in the order [`layout`] places their views.
-fn static_data(crowd: &ExportCrowd) -> Vec<u8> {
-    let mut out = Vec::new();
-    let (positions, normals, indices) = cube();
-    out.extend_from_slice(bytemuck::cast_slice(&positions));
-    out.extend_from_slice(bytemuck::cast_slice(&normals));
-    out.extend_from_slice(bytemuck::cast_slice(&indices));
-    pad4(&mut out);
-    if let Some(ground) = &crowd.ground {
-        for (positions, indices) in ground_cells(ground) {
-            out.extend_from_slice(bytemuck::cast_slice(&positions));
-            let up = vec![[0.0f32, 1.0, 0.0]; positions.len()];
-            out.extend_from_slice(bytemuck::cast_slice(&up));
-            out.extend_from_slice(bytemuck::cast_slice(&indices));
-        }
-    }
-    out
-}
-
 fn pad4(bytes: &mut Vec<u8>) {
     while bytes.len() % 4 != 0 {
         bytes.push(0);
     }
 }
 
-/// Builds the JSON; returns it with where the samples start in the binary data and its
-/// whole length.
+/// Builds the JSON; returns it with the static data that opens the binary data, where the
+/// samples start in it and its whole length.
 fn layout(
     crowd: &ExportCrowd,
     scales: &[Vec3],
     uri: Option<String>,
-) -> Result<(json::Root, u64, u64)> {
+) -> Result<(json::Root, Vec<u8>, u64, u64)> {
     let mut b = Builder::default();
-    let (positions, normals, indices) = cube();
-    let cube_positions = b.view_and_accessor(
-        "box positions",
-        positions.len(),
-        json::accessor::Type::Vec3,
-        json::accessor::ComponentType::F32,
-        Some((&[-0.5; 3], &[0.5; 3])),
-        Some(json::buffer::Target::ArrayBuffer),
-    );
-    let cube_normals = b.view_and_accessor(
-        "box normals",
-        normals.len(),
-        json::accessor::Type::Vec3,
-        json::accessor::ComponentType::F32,
-        None,
-        Some(json::buffer::Target::ArrayBuffer),
-    );
-    let cube_indices = b.view_and_accessor(
-        "box indices",
-        indices.len(),
-        json::accessor::Type::Scalar,
-        json::accessor::ComponentType::U16,
-        None,
-        Some(json::buffer::Target::ElementArrayBuffer),
-    );
-    b.offset = b.offset.next_multiple_of(4);
+    // The unit cube, for boxes and walls, where there are any.
+    let cube = (!crowd.boxes.is_empty() || !crowd.walls.is_empty()).then(|| {
+        let (positions, normals, indices) = cube();
+        let positions_at = b.data(
+            "box positions",
+            bytemuck::cast_slice(&positions),
+            positions.len(),
+            json::accessor::Type::Vec3,
+            json::accessor::ComponentType::F32,
+            Some((&[-0.5; 3], &[0.5; 3])),
+            Some(json::buffer::Target::ArrayBuffer),
+        );
+        let normals_at = b.data(
+            "box normals",
+            bytemuck::cast_slice(&normals),
+            normals.len(),
+            json::accessor::Type::Vec3,
+            json::accessor::ComponentType::F32,
+            None,
+            Some(json::buffer::Target::ArrayBuffer),
+        );
+        let indices_at = b.data(
+            "box indices",
+            bytemuck::cast_slice(&indices),
+            indices.len(),
+            json::accessor::Type::Scalar,
+            json::accessor::ComponentType::U16,
+            None,
+            Some(json::buffer::Target::ElementArrayBuffer),
+        );
+        (positions_at, normals_at, indices_at)
+    });
     // One cube mesh per colour, shared by every box of that colour.
     let mut colors: Vec<[f32; 4]> = Vec::new();
     let mut cube_meshes = Vec::new();
@@ -379,15 +366,11 @@ fn layout(
         if let Some(at) = colors.iter().position(|c| *c == color) {
             return cube_meshes[at];
         }
+        let (positions, normals, indices) = cube.expect("the cube, for boxes and walls");
         let material = b.material(color);
         let mesh = b.mesh(
             &format!("box {}", colors.len()),
-            vec![primitive(
-                cube_positions,
-                cube_normals,
-                cube_indices,
-                material,
-            )],
+            vec![primitive(positions, normals, indices, material)],
         );
         colors.push(color);
         cube_meshes.push(mesh);
@@ -402,24 +385,27 @@ fn layout(
                 continue;
             }
             let half = ground.size / 2.0;
-            let p = b.view_and_accessor(
+            let p = b.data(
                 "ground positions",
+                bytemuck::cast_slice(positions),
                 positions.len(),
                 json::accessor::Type::Vec3,
                 json::accessor::ComponentType::F32,
                 Some((&[-half, 0.0, -half], &[half, 0.0, half])),
                 Some(json::buffer::Target::ArrayBuffer),
             );
-            let n = b.view_and_accessor(
+            let n = b.data(
                 "ground normals",
+                bytemuck::cast_slice(&vec![[0.0f32, 1.0, 0.0]; positions.len()]),
                 positions.len(),
                 json::accessor::Type::Vec3,
                 json::accessor::ComponentType::F32,
                 None,
                 Some(json::buffer::Target::ArrayBuffer),
             );
-            let i = b.view_and_accessor(
+            let i = b.data(
                 "ground indices",
+                bytemuck::cast_slice(indices),
                 indices.len(),
                 json::accessor::Type::Scalar,
                 json::accessor::ComponentType::U32,
@@ -436,6 +422,10 @@ fn layout(
             ..Default::default()
         }));
     }
+    let skinned = match crowd.mesh {
+        Some(mesh) => Some(skinned_mesh(&mut b, mesh)?),
+        None => None,
+    };
     let walls: Vec<_> = crowd
         .walls
         .iter()
@@ -471,6 +461,7 @@ fn layout(
         Some((&[0.0], &[duration])),
         None,
     );
+    let statics = std::mem::take(&mut b.statics);
     let samples_at = b.offset;
     let skeleton = crowd.skeleton;
     let joints = skeleton.joints();
@@ -569,6 +560,25 @@ fn layout(
             children: Some(roots),
             ..Default::default()
         }));
+        if let Some((mesh, inverse_binds)) = skinned {
+            // A skinned mesh node stays at the scene's root: its own transform is unused.
+            let skin = b.root.push(json::Skin {
+                extensions: None,
+                extras: Default::default(),
+                inverse_bind_matrices: Some(inverse_binds),
+                joints: (0..joints.len() as u32)
+                    .map(|j| json::Index::new(first + j))
+                    .collect(),
+                name: Some(format!("agent {agent} skin")),
+                skeleton: None,
+            });
+            scene_nodes.push(b.node(json::Node {
+                name: Some(format!("agent {agent} mesh")),
+                mesh: Some(mesh),
+                skin: Some(skin),
+                ..Default::default()
+            }));
+        }
     }
     scene_nodes.push(b.node(json::Node {
         name: Some("agents".into()),
@@ -596,7 +606,153 @@ fn layout(
         generator: Some(format!("crowd {}", env!("CARGO_PKG_VERSION"))),
         ..Default::default()
     };
-    Ok((root, samples_at, bin_length))
+    Ok((root, statics, samples_at, bin_length))
+}
+
+/// The mesh every agent wears, with its material and texture, among the static data; and
+/// the accessor of its inverse bind matrices, which every agent's skin shares.
+fn skinned_mesh(
+    b: &mut Builder,
+    mesh: &SkinnedMesh,
+) -> Result<(json::Index<json::Mesh>, json::Index<json::Accessor>)> {
+    use json::accessor::{ComponentType as C, Type as T};
+    use json::buffer::Target::{ArrayBuffer, ElementArrayBuffer};
+    let n = mesh.positions.len();
+    let floats3 = |v: &[Vec3]| -> Vec<[f32; 3]> { v.iter().map(|p| p.to_array()).collect() };
+    let (points, normal_values) = (floats3(&mesh.positions), floats3(&mesh.normals));
+    let uv_values: Vec<[f32; 2]> = mesh.uvs.iter().map(|p| p.to_array()).collect();
+    let (lo, hi) = mesh.positions.iter().fold(
+        (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)),
+        |(lo, hi), p| (lo.min(*p), hi.max(*p)),
+    );
+    let positions = b.data(
+        "mesh positions",
+        bytemuck::cast_slice(&points),
+        n,
+        T::Vec3,
+        C::F32,
+        Some((&lo.to_array(), &hi.to_array())),
+        Some(ArrayBuffer),
+    );
+    let normals = b.data(
+        "mesh normals",
+        bytemuck::cast_slice(&normal_values),
+        n,
+        T::Vec3,
+        C::F32,
+        None,
+        Some(ArrayBuffer),
+    );
+    let uvs = b.data(
+        "mesh uvs",
+        bytemuck::cast_slice(&uv_values),
+        n,
+        T::Vec2,
+        C::F32,
+        None,
+        Some(ArrayBuffer),
+    );
+    let joints = b.data(
+        "mesh joints",
+        bytemuck::cast_slice(&mesh.joints),
+        n,
+        T::Vec4,
+        C::U16,
+        None,
+        Some(ArrayBuffer),
+    );
+    let weights = b.data(
+        "mesh weights",
+        bytemuck::cast_slice(&mesh.weights),
+        n,
+        T::Vec4,
+        C::F32,
+        None,
+        Some(ArrayBuffer),
+    );
+    let indices = b.data(
+        "mesh indices",
+        bytemuck::cast_slice(&mesh.indices),
+        mesh.indices.len(),
+        T::Scalar,
+        C::U32,
+        None,
+        Some(ElementArrayBuffer),
+    );
+    let binds: Vec<[f32; 16]> = mesh.inverse_bind.iter().map(Mat4::to_cols_array).collect();
+    let inverse_binds = b.data(
+        "inverse bind matrices",
+        bytemuck::cast_slice(&binds),
+        binds.len(),
+        T::Mat4,
+        C::F32,
+        None,
+        None,
+    );
+    let material = b.material_linear(mesh.base_color);
+    if let Some(texture) = &mesh.texture {
+        let mut png_bytes = Vec::new();
+        {
+            let mut encoder = png::Encoder::new(&mut png_bytes, texture.width, texture.height);
+            encoder.set_color(png::ColorType::Rgba);
+            encoder.set_depth(png::BitDepth::Eight);
+            let mut writer = encoder
+                .write_header()
+                .map_err(|e| Error::Invalid(format!("cannot encode the mesh's texture: {e}")))?;
+            writer
+                .write_image_data(&texture.rgba)
+                .map_err(|e| Error::Invalid(format!("cannot encode the mesh's texture: {e}")))?;
+        }
+        let view = b.image_view(&png_bytes);
+        let image = b.root.push(json::Image {
+            buffer_view: Some(view),
+            mime_type: Some(json::image::MimeType("image/png".into())),
+            name: Some("mesh texture".into()),
+            uri: None,
+            extensions: None,
+            extras: Default::default(),
+        });
+        let sampler = b.root.push(json::texture::Sampler {
+            mag_filter: Some(Checked::Valid(json::texture::MagFilter::Linear)),
+            min_filter: Some(Checked::Valid(json::texture::MinFilter::LinearMipmapLinear)),
+            ..Default::default()
+        });
+        let texture = b.root.push(json::Texture {
+            name: Some("mesh texture".into()),
+            sampler: Some(sampler),
+            source: image,
+            extensions: None,
+            extras: Default::default(),
+        });
+        b.root.materials[material.value()]
+            .pbr_metallic_roughness
+            .base_color_texture = Some(json::texture::Info {
+            index: texture,
+            tex_coord: 0,
+            extensions: None,
+            extras: Default::default(),
+        });
+    }
+    let mut attributes = std::collections::BTreeMap::new();
+    for (semantic, accessor) in [
+        (json::mesh::Semantic::Positions, positions),
+        (json::mesh::Semantic::Normals, normals),
+        (json::mesh::Semantic::TexCoords(0), uvs),
+        (json::mesh::Semantic::Joints(0), joints),
+        (json::mesh::Semantic::Weights(0), weights),
+    ] {
+        attributes.insert(Checked::Valid(semantic), accessor);
+    }
+    let primitive = json::mesh::Primitive {
+        attributes,
+        extensions: None,
+        extras: Default::default(),
+        indices: Some(indices),
+        material: Some(material),
+        mode: Checked::Valid(json::mesh::Mode::Triangles),
+        targets: None,
+    };
+    Ok((b.mesh("character", vec![primitive]), inverse_binds))
 }
 
 fn primitive(
@@ -619,14 +775,59 @@ fn primitive(
     }
 }
 
-/// The JSON as it grows, and the binary data's length so far.
+/// The JSON as it grows, the static data (meshes, images) that opens the binary data, and
+/// the binary data's length so far.
 #[derive(Default)]
 struct Builder {
     root: json::Root,
+    statics: Vec<u8>,
     offset: u64,
 }
 
 impl Builder {
+    /// A view of `bytes`, written among the static data, and an accessor of it.
+    #[allow(clippy::too_many_arguments)]
+    fn data(
+        &mut self,
+        name: &str,
+        bytes: &[u8],
+        count: usize,
+        type_: json::accessor::Type,
+        component: json::accessor::ComponentType,
+        bounds: Option<(&[f32], &[f32])>,
+        target: Option<json::buffer::Target>,
+    ) -> json::Index<json::Accessor> {
+        assert_eq!(
+            self.offset,
+            self.statics.len() as u64,
+            "static data comes first"
+        );
+        let accessor = self.view_and_accessor(name, count, type_, component, bounds, target);
+        assert_eq!(self.offset - self.statics.len() as u64, bytes.len() as u64);
+        self.statics.extend_from_slice(bytes);
+        pad4(&mut self.statics);
+        self.offset = self.statics.len() as u64;
+        accessor
+    }
+
+    /// A view of `bytes` of an image, written among the static data.
+    fn image_view(&mut self, bytes: &[u8]) -> json::Index<json::buffer::View> {
+        let view = self.root.push(json::buffer::View {
+            buffer: json::Index::new(0),
+            byte_length: USize64(bytes.len() as u64),
+            byte_offset: Some(USize64(self.offset)),
+            byte_stride: None,
+            name: Some("texture".into()),
+            target: None,
+            extensions: None,
+            extras: Default::default(),
+        });
+        self.statics.extend_from_slice(bytes);
+        pad4(&mut self.statics);
+        self.offset = self.statics.len() as u64;
+        view
+    }
+
     /// A view of the next `bytes` of the binary data and an accessor of all of it.
     fn view_and_accessor(
         &mut self,
@@ -670,11 +871,16 @@ impl Builder {
     }
 
     fn material(&mut self, color: [f32; 4]) -> json::Index<json::Material> {
+        self.material_linear(linear(color))
+    }
+
+    /// A material of a base colour already in linear values.
+    fn material_linear(&mut self, color: [f32; 4]) -> json::Index<json::Material> {
         let name = format!("colour {}", self.root.materials.len());
         self.root.push(json::Material {
             name: Some(name),
             pbr_metallic_roughness: json::material::PbrMetallicRoughness {
-                base_color_factor: json::material::PbrBaseColorFactor(linear(color)),
+                base_color_factor: json::material::PbrBaseColorFactor(color),
                 metallic_factor: json::material::StrengthFactor(0.0),
                 roughness_factor: json::material::StrengthFactor(0.9),
                 ..Default::default()

@@ -22,6 +22,7 @@ use glam::{Mat4, Quat, Vec3};
 use super::export::{linear, ExportCrowd, JointBox, Locals};
 use super::output::OutputFile;
 use crate::anim::skeleton::Skeleton;
+use crate::anim::skinning::{SkinnedMesh, Texture};
 use crate::error::{Error, Result};
 
 /// Bytes a joint's sample takes in the spool: translation and rotation, 7 floats.
@@ -34,6 +35,8 @@ pub struct UsdExport {
     spool: Spool,
     locals: Locals,
     frame: Vec<(Vec3, Quat)>,
+    /// Where the mesh's texture goes, and the texture.
+    texture: Option<(PathBuf, Texture)>,
     /// Each agent's uniform scale, carried by its `SkelRoot` (USD's `scales` are halfs,
     /// too coarse for a body's size); 1 where the agent does not scale.
     agent_scales: Vec<f32>,
@@ -91,7 +94,17 @@ impl UsdExport {
         }
         let mut file = OutputFile::create(path)?;
         let joint_paths = joint_paths(crowd.skeleton);
-        let head = header(crowd, &joint_paths);
+        // The mesh's texture goes beside the layer, written once the layer is.
+        let texture = crowd.mesh.and_then(|m| m.texture.clone()).map(|t| {
+            let mut name = path.file_stem().unwrap_or_default().to_os_string();
+            name.push("_texture.png");
+            (path.with_file_name(name), t)
+        });
+        let texture_name = texture
+            .as_ref()
+            .and_then(|(p, _)| p.file_name())
+            .map(|n| n.to_string_lossy().into_owned());
+        let head = header(crowd, &joint_paths, texture_name.as_deref());
         file.write_all(head.as_bytes())
             .map_err(|e| file.error("the USD layer", e))?;
         let spool_path = spool_path(path);
@@ -105,6 +118,7 @@ impl UsdExport {
             },
             locals,
             frame: Vec::with_capacity(crowd.agents * joints),
+            texture,
             agent_scales,
             joint_paths,
             agents: crowd.agents,
@@ -188,7 +202,11 @@ impl UsdExport {
         }
         out.push_str("    }\n}\n");
         self.write(&out)?;
-        let bytes = self.text_bytes;
+        let mut bytes = self.text_bytes;
+        if let Some((texture_path, texture)) = &self.texture {
+            super::output::write_png(texture_path, texture.width, texture.height, &texture.rgba)?;
+            bytes += std::fs::metadata(texture_path).map_or(0, |m| m.len());
+        }
         self.file.commit()?;
         Ok(bytes)
     }
@@ -252,7 +270,7 @@ impl UsdExport {
         );
         let _ = write!(
             out,
-            "            def Mesh \"Boxes\" (\n                prepend apiSchemas = [\"SkelBindingAPI\"]\n                inherits = </HumanBoxes>\n            )\n            {{\n                rel skel:skeleton = <../Skeleton>\n            }}\n        }}\n"
+            "            def Mesh \"Body\" (\n                prepend apiSchemas = [\"SkelBindingAPI\"]\n                inherits = </HumanBody>\n            )\n            {{\n                rel skel:skeleton = <../Skeleton>\n            }}\n        }}\n"
         );
     }
 
@@ -351,17 +369,25 @@ fn color(c: [f32; 4]) -> String {
 }
 
 /// The layer's metadata, the shared skeleton and boxes classes, the ground and the walls.
-fn header(crowd: &ExportCrowd, joint_paths: &[String]) -> String {
+fn header(crowd: &ExportCrowd, joint_paths: &[String], texture: Option<&str>) -> String {
     let skeleton = crowd.skeleton;
     let rest: Vec<Mat4> = skeleton.joints().iter().map(|j| j.rest.to_mat4()).collect();
-    let mut bind = Vec::with_capacity(rest.len());
-    for (j, joint) in skeleton.joints().iter().enumerate() {
-        let m = match joint.parent {
-            Some(p) => bind[p] * rest[j],
-            None => rest[j],
-        };
-        bind.push(m);
-    }
+    // The joints' world transforms the body was bound in: a mesh's own (its inverse binds'
+    // inverses), or the rest pose the boxes are placed in.
+    let bind: Vec<Mat4> = match crowd.mesh {
+        Some(mesh) => mesh.inverse_bind.iter().map(Mat4::inverse).collect(),
+        None => {
+            let mut bind: Vec<Mat4> = Vec::with_capacity(rest.len());
+            for (j, joint) in skeleton.joints().iter().enumerate() {
+                let m = match joint.parent {
+                    Some(p) => bind[p] * rest[j],
+                    None => rest[j],
+                };
+                bind.push(m);
+            }
+            bind
+        }
+    };
     let mut out = String::new();
     let end = crowd.frames.saturating_sub(1);
     let _ = write!(
@@ -381,8 +407,14 @@ fn header(crowd: &ExportCrowd, joint_paths: &[String]) -> String {
         list(&bind, matrix),
         list(&rest, matrix)
     );
-    out.push_str(&boxes_class(crowd.boxes, &bind));
+    match crowd.mesh {
+        Some(mesh) => out.push_str(&mesh_class(mesh)),
+        None => out.push_str(&boxes_class(crowd.boxes, &bind)),
+    }
     out.push_str("def Xform \"Crowd\" (\n    kind = \"assembly\"\n)\n{\n");
+    if let Some(mesh) = crowd.mesh {
+        out.push_str(&look(mesh, texture));
+    }
     if let Some(ground) = &crowd.ground {
         let cells = (ground.size / ground.cell).ceil().max(1.0) as i32;
         let half = ground.size / 2.0;
@@ -463,7 +495,7 @@ fn boxes_class(boxes: &[JointBox], bind: &[Mat4]) -> String {
         (lo, hi)
     };
     format!(
-        "class Mesh \"HumanBoxes\"\n{{\n    float3[] extent = [({}, {}, {}), ({}, {}, {})]\n    int[] faceVertexCounts = [{}]\n    int[] faceVertexIndices = [{}]\n    point3f[] points = [{}]\n    color3f[] primvars:displayColor = [{}] (\n        interpolation = \"uniform\"\n    )\n    int[] primvars:skel:jointIndices = [{}] (\n        elementSize = 1\n        interpolation = \"vertex\"\n    )\n    float[] primvars:skel:jointWeights = [{}] (\n        elementSize = 1\n        interpolation = \"vertex\"\n    )\n    matrix4d primvars:skel:geomBindTransform = ((1, 0, 0, 0), (0, 1, 0, 0), (0, 0, 1, 0), (0, 0, 0, 1))\n    uniform token subdivisionScheme = \"none\"\n}}\n\n",
+        "class Mesh \"HumanBody\"\n{{\n    float3[] extent = [({}, {}, {}), ({}, {}, {})]\n    int[] faceVertexCounts = [{}]\n    int[] faceVertexIndices = [{}]\n    point3f[] points = [{}]\n    color3f[] primvars:displayColor = [{}] (\n        interpolation = \"uniform\"\n    )\n    int[] primvars:skel:jointIndices = [{}] (\n        elementSize = 1\n        interpolation = \"vertex\"\n    )\n    float[] primvars:skel:jointWeights = [{}] (\n        elementSize = 1\n        interpolation = \"vertex\"\n    )\n    matrix4d primvars:skel:geomBindTransform = ((1, 0, 0, 0), (0, 1, 0, 0), (0, 0, 1, 0), (0, 0, 0, 1))\n    uniform token subdivisionScheme = \"none\"\n}}\n\n",
         lo.x, lo.y, lo.z, hi.x, hi.y, hi.z,
         list(0..boxes.len() * 6, |_| "4".to_string()),
         list(&indices, |i| i.to_string()),
@@ -472,4 +504,51 @@ fn boxes_class(boxes: &[JointBox], bind: &[Mat4]) -> String {
         list(&joints, |j| j.to_string()),
         list(0..joints.len(), |_| "1".to_string())
     )
+}
+
+/// A skinned mesh in its bind pose, up to four joints a vertex, wearing the `Character`
+/// material.
+fn mesh_class(mesh: &SkinnedMesh) -> String {
+    let (lo, hi) = mesh.positions.iter().fold(
+        (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)),
+        |(lo, hi), p| (lo.min(*p), hi.max(*p)),
+    );
+    let vec3 = |p: &Vec3| format!("({}, {}, {})", p.x, p.y, p.z);
+    format!(
+        "class Mesh \"HumanBody\" (\n    prepend apiSchemas = [\"MaterialBindingAPI\"]\n)\n{{\n    float3[] extent = [({}, {}, {}), ({}, {}, {})]\n    int[] faceVertexCounts = [{}]\n    int[] faceVertexIndices = [{}]\n    point3f[] points = [{}]\n    normal3f[] normals = [{}] (\n        interpolation = \"vertex\"\n    )\n    texCoord2f[] primvars:st = [{}] (\n        interpolation = \"vertex\"\n    )\n    int[] primvars:skel:jointIndices = [{}] (\n        elementSize = 4\n        interpolation = \"vertex\"\n    )\n    float[] primvars:skel:jointWeights = [{}] (\n        elementSize = 4\n        interpolation = \"vertex\"\n    )\n    matrix4d primvars:skel:geomBindTransform = ((1, 0, 0, 0), (0, 1, 0, 0), (0, 0, 1, 0), (0, 0, 0, 1))\n    rel material:binding = </Crowd/Looks/Character>\n    uniform token subdivisionScheme = \"none\"\n}}\n\n",
+        lo.x, lo.y, lo.z, hi.x, hi.y, hi.z,
+        list(0..mesh.indices.len() / 3, |_| "3".to_string()),
+        list(&mesh.indices, |i| i.to_string()),
+        list(&mesh.positions, vec3),
+        list(&mesh.normals, vec3),
+        list(&mesh.uvs, |uv| format!("({}, {})", uv.x, 1.0 - uv.y)),
+        list(mesh.joints.iter().flatten(), |j| j.to_string()),
+        list(mesh.weights.iter().flatten(), |w| w.to_string())
+    )
+}
+
+/// The mesh's material: a preview surface of its base colour, times its texture (the file
+/// `texture`, beside the layer) where it has one.
+fn look(mesh: &SkinnedMesh, texture: Option<&str>) -> String {
+    let [r, g, b, a] = mesh.base_color;
+    let root = "/Crowd/Looks/Character";
+    let mut out = format!(
+        "    def Scope \"Looks\"\n    {{\n        def Material \"Character\"\n        {{\n            token outputs:surface.connect = <{root}/Surface.outputs:surface>\n\n            def Shader \"Surface\"\n            {{\n                uniform token info:id = \"UsdPreviewSurface\"\n"
+    );
+    match texture {
+        Some(file) => {
+            let _ = write!(
+                out,
+                "                color3f inputs:diffuseColor.connect = <{root}/Texture.outputs:rgb>\n                float inputs:roughness = 0.8\n                token outputs:surface\n            }}\n\n            def Shader \"Texture\"\n            {{\n                uniform token info:id = \"UsdUVTexture\"\n                asset inputs:file = @./{file}@\n                float4 inputs:scale = ({r}, {g}, {b}, {a})\n                float2 inputs:st.connect = <{root}/St.outputs:result>\n                token inputs:sourceColorSpace = \"sRGB\"\n                float3 outputs:rgb\n            }}\n\n            def Shader \"St\"\n            {{\n                uniform token info:id = \"UsdPrimvarReader_float2\"\n                string inputs:varname = \"st\"\n                float2 outputs:result\n            }}\n"
+            );
+        }
+        None => {
+            let _ = write!(
+                out,
+                "                color3f inputs:diffuseColor = ({r}, {g}, {b})\n                float inputs:roughness = 0.8\n                token outputs:surface\n            }}\n"
+            );
+        }
+    }
+    out.push_str("        }\n    }\n");
+    out
 }

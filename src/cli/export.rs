@@ -82,9 +82,6 @@ fn parse_frames(text: &str) -> Result<(u32, u32), String> {
 }
 
 pub fn run(job: &ExportArgs) -> Result<()> {
-    if job.look.look == Some(super::args::Look::Mesh) {
-        bail!("--look mesh: exports draw bone boxes for now; give --look boxes or leave it out");
-    }
     asset::output::check_output_path(&job.out)?;
     let choice = SceneChoice {
         scene: &job.scene,
@@ -92,13 +89,16 @@ pub fn run(job: &ExportArgs) -> Result<()> {
         humans: job.humans,
         seed: job.seed,
     };
-    let (scene, _mesh) = choice.scene(None)?;
+    let (scene, mesh) = choice.scene(None)?;
     let (first, end) = job.frames;
     let frames = (end - first) as usize;
     let bodies = scene.bodies();
+    // A skinned mesh, where the clip file has one (and --look does not say boxes), is worn
+    // instead of the boxes.
     let boxes: Vec<JointBox> = bodies
         .level(Level::Near)
         .iter()
+        .filter(|_| mesh.is_none())
         .map(|b| JointBox {
             joint: b.joint,
             center: b.center,
@@ -180,6 +180,7 @@ pub fn run(job: &ExportArgs) -> Result<()> {
         name: &name,
         skeleton: &skeleton,
         agents,
+        mesh: mesh.as_ref(),
         boxes: &boxes,
         walls: &walls,
         ground: Some(ground),
