@@ -48,6 +48,8 @@ export-check:
 	./target/release/crowd export --scenario plaza --frames 0..90 --out $(EXPORT_RUN)/plaza.glb \
 		--world-json $(EXPORT_RUN)/plaza-world.json --world-agents 0,17,500,999
 	node scripts/gltf-check/check.mjs $(EXPORT_RUN)/plaza.glb $(EXPORT_RUN)/plaza-world.json
+	./target/release/crowd export --scenario plaza --frames 0..90 --reduce 1e-3 --out $(EXPORT_RUN)/plaza-reduced.glb
+	node scripts/gltf-check/check.mjs $(EXPORT_RUN)/plaza-reduced.glb $(EXPORT_RUN)/plaza-world.json 2e-3
 	./target/release/crowd export --scenario plaza --frames 0..90 --out $(EXPORT_RUN)/plaza.usda
 	.venv-usd/bin/python scripts/usd_check.py $(EXPORT_RUN)/plaza.usda $(EXPORT_RUN)/plaza-world.json
 	./target/release/crowd export --humans 200 --frames 0..60 --out $(EXPORT_RUN)/clips.glb \

@@ -71,17 +71,17 @@ fn export(scene: CrowdScene, frames: usize, path: &Path) -> Vec<Vec<Mat4>> {
     let mut cpu = CpuScene::new(scene);
     let mut all = vec![cpu.frame(0.0)];
     let crowd = ExportCrowd {
-        name: "test",
-        skeleton: &skeleton,
+        name: "test".into(),
+        skeleton: skeleton.clone(),
         agents,
         mesh: None,
-        boxes: &boxes,
-        walls: &walls,
+        boxes,
+        walls,
         ground,
         frames,
         fps: FPS,
     };
-    let mut file = GltfExport::create(path, &crowd, &all[0]).unwrap();
+    let mut file = GltfExport::create(path, &crowd, &all[0], None).unwrap();
     for f in 1..frames {
         all.push(cpu.frame(f as f32 / FPS));
         file.push_frame(&all[f]).unwrap();
@@ -126,20 +126,33 @@ fn read_back(path: &Path, agents: usize, joints: &[String], frames: usize) -> Ve
     for channel in animation.channels() {
         let reader = channel.reader(|b| Some(&buffers[b.index()]));
         let times: Vec<f32> = reader.read_inputs().unwrap().collect();
-        assert_eq!(times.len(), frames);
-        for (f, &t) in times.iter().enumerate() {
-            assert!((t - f as f32 / FPS).abs() < 1e-5, "frame {f} at {t} s");
-        }
+        assert!(times.len() <= frames && times[0] == 0.0);
+        // Where frame f lies between the channel's keys: the key before and the fraction.
+        let at = |f: usize| {
+            let t = f as f32 / FPS;
+            let k = times
+                .partition_point(|&x| x <= t + 1e-6)
+                .clamp(1, times.len())
+                - 1;
+            match times.get(k + 1) {
+                Some(&next) => (k, ((t - times[k]) / (next - times[k])).clamp(0.0, 1.0)),
+                None => (k, 0.0),
+            }
+        };
         let node = channel.target().node().index();
         match reader.read_outputs().unwrap() {
             gltf::animation::util::ReadOutputs::Translations(values) => {
-                for (f, v) in values.enumerate() {
-                    locals[node][f].0 = Vec3::from(v);
+                let v: Vec<Vec3> = values.map(Vec3::from).collect();
+                for (f, local) in locals[node].iter_mut().enumerate() {
+                    let (k, s) = at(f);
+                    local.0 = v[k].lerp(v[(k + 1).min(v.len() - 1)], s);
                 }
             }
             gltf::animation::util::ReadOutputs::Rotations(values) => {
-                for (f, v) in values.into_f32().enumerate() {
-                    locals[node][f].1 = Quat::from_array(v);
+                let v: Vec<Quat> = values.into_f32().map(Quat::from_array).collect();
+                for (f, local) in locals[node].iter_mut().enumerate() {
+                    let (k, s) = at(f);
+                    local.1 = v[k].slerp(v[(k + 1).min(v.len() - 1)], s);
                 }
             }
             _ => panic!("only translation and rotation channels"),
@@ -183,6 +196,16 @@ fn assert_close(expected: &[Vec<Mat4>], got: &[Vec<Mat4>], what: &str) {
             assert!(d <= 1e-4, "{what}: frame {f}, matrix {k}: {a} against {b}");
         }
     }
+}
+
+/// The largest distance between a joint's position in `expected` and in `got`, metres.
+fn worst_position(expected: &[Vec<Mat4>], got: &[Vec<Mat4>]) -> f32 {
+    expected
+        .iter()
+        .zip(got)
+        .flat_map(|(e, g)| e.iter().zip(g))
+        .map(|(a, b)| (a.w_axis - b.w_axis).truncate().length())
+        .fold(0.0, f32::max)
 }
 
 fn joint_names(scene: &CrowdScene) -> Vec<String> {
@@ -233,30 +256,30 @@ fn an_export_left_unfinished_or_short_leaves_no_file() {
     let mut cpu = CpuScene::new(scene);
     let first = cpu.frame(0.0);
     let crowd = ExportCrowd {
-        name: "test",
-        skeleton: &skeleton,
+        name: "test".into(),
+        skeleton: skeleton.clone(),
         agents: 3,
         mesh: None,
-        boxes: &[],
-        walls: &[],
+        boxes: Vec::new(),
+        walls: Vec::new(),
         ground: None,
         frames: 10,
         fps: FPS,
     };
     let path = dir.join("short.glb");
-    let mut file = GltfExport::create(&path, &crowd, &first).unwrap();
+    let mut file = GltfExport::create(&path, &crowd, &first, None).unwrap();
     file.push_frame(&cpu.frame(1.0 / FPS)).unwrap();
     let error = file.finish().unwrap_err().to_string();
     assert!(error.contains("2 of its 10 frames"), "{error}");
     assert!(!path.exists());
-    drop(GltfExport::create(&path, &crowd, &first).unwrap());
+    drop(GltfExport::create(&path, &crowd, &first, None).unwrap());
     assert!(!path.exists());
     assert_eq!(
         std::fs::read_dir(&dir).unwrap().count(),
         0,
         "no temporary file is left"
     );
-    let error = GltfExport::create(&dir.join("crowd.fbx"), &crowd, &first)
+    let error = GltfExport::create(&dir.join("crowd.fbx"), &crowd, &first, None)
         .err()
         .unwrap()
         .to_string();
@@ -266,7 +289,7 @@ fn an_export_left_unfinished_or_short_leaves_no_file() {
     );
     let mut bad = first.clone();
     bad[4] = Mat4::from_translation(Vec3::new(f32::NAN, 0.0, 0.0));
-    let error = GltfExport::create(&path, &crowd, &bad)
+    let error = GltfExport::create(&path, &crowd, &bad, None)
         .err()
         .unwrap()
         .to_string();
@@ -286,12 +309,12 @@ fn a_usd_export_holds_every_agent_with_its_samples_and_leaves_no_spool() {
     let mut cpu = CpuScene::new(scene);
     let frames: Vec<Vec<Mat4>> = (0..6).map(|f| cpu.frame(f as f32 / FPS)).collect();
     let crowd = ExportCrowd {
-        name: "test",
-        skeleton: &skeleton,
+        name: "test".into(),
+        skeleton: skeleton.clone(),
         agents: 5,
         mesh: None,
-        boxes: &[],
-        walls: &[],
+        boxes: Vec::new(),
+        walls: Vec::new(),
         ground: None,
         frames: 6,
         fps: FPS,
@@ -366,19 +389,19 @@ fn a_skinned_crowd_exports_one_mesh_a_skin_per_agent_and_its_texture() {
     let mut cpu = CpuScene::new(CrowdScene::Clips(crowd));
     let frames: Vec<Vec<Mat4>> = (0..5).map(|f| cpu.frame(f as f32 / FPS)).collect();
     let export = ExportCrowd {
-        name: "skinned",
-        skeleton: &skeleton,
+        name: "skinned".into(),
+        skeleton: skeleton.clone(),
         agents: 4,
-        mesh: Some(&mesh),
-        boxes: &[],
-        walls: &[],
+        mesh: Some(mesh.clone()),
+        boxes: Vec::new(),
+        walls: Vec::new(),
         ground: None,
         frames: 5,
         fps: FPS,
     };
     let dir = common::temp_dir("export-skinned");
     let out = dir.join("cesium.glb");
-    let mut file = GltfExport::create(&out, &export, &frames[0]).unwrap();
+    let mut file = GltfExport::create(&out, &export, &frames[0], None).unwrap();
     for frame in &frames[1..] {
         file.push_frame(frame).unwrap();
     }
@@ -415,4 +438,52 @@ fn a_skinned_crowd_exports_one_mesh_a_skin_per_agent_and_its_texture() {
     );
     let names: Vec<String> = skeleton.joints().iter().map(|j| j.name.clone()).collect();
     assert_close(&frames, &read_back(&out, 4, &names, 5), "cesium.glb");
+}
+
+#[test]
+fn a_reduced_export_keeps_fewer_keys_and_stays_within_its_tolerance() {
+    let dir = common::temp_dir("export-reduced");
+    let scene = scenario_scene("crossing", 30);
+    let joints = joint_names(&scene);
+    let skeleton = scene.skeleton().clone();
+    let mut cpu = CpuScene::new(scene);
+    let frames: Vec<Vec<Mat4>> = (0..60).map(|f| cpu.frame(f as f32 / FPS)).collect();
+    let crowd = ExportCrowd {
+        name: "reduced".into(),
+        skeleton,
+        agents: 30,
+        mesh: None,
+        boxes: Vec::new(),
+        walls: Vec::new(),
+        ground: None,
+        frames: 60,
+        fps: FPS,
+    };
+    let write = |name: &str, reduce| {
+        let path = dir.join(name);
+        let mut file = GltfExport::create(&path, &crowd, &frames[0], reduce).unwrap();
+        for frame in &frames[1..] {
+            file.push_frame(frame).unwrap();
+        }
+        (path, file.finish().unwrap())
+    };
+    let (full, full_bytes) = write("full.glb", None);
+    let (reduced, reduced_bytes) = write("reduced.glb", Some(1e-3));
+    assert!(
+        reduced_bytes < full_bytes * 3 / 4,
+        "{reduced_bytes} of {full_bytes} bytes"
+    );
+    assert_close(&frames, &read_back(&full, 30, &joints, 60), "full.glb");
+    let got = read_back(&reduced, 30, &joints, 60);
+    // Each local part within 1 mm or 1 mrad; down a chain of 5 joints over a body of 1 m,
+    // a joint's position moves less than 1 cm.
+    let moved = worst_position(&frames, &got);
+    assert!(moved > 0.0 && moved < 0.01, "joints moved {moved} m");
+    let (document, _) = open(&reduced);
+    let animation = document.animations().next().unwrap();
+    let reduced_channels = animation
+        .samplers()
+        .filter(|s| s.input().count() < 60)
+        .count();
+    assert!(reduced_channels > 0);
 }

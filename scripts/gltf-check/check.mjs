@@ -1,10 +1,10 @@
 // Checks a crowd glTF export with the readers people use:
-//   node check.mjs EXPORT.glb WORLD.json
+//   node check.mjs EXPORT.glb WORLD.json [TOLERANCE]
 // 1. The Khronos glTF validator: no errors and no warnings.
 // 2. three.js: GLTFLoader loads it, an AnimationMixer plays its animation, and at every frame
 //    of WORLD.json (what `crowd export --world-json` wrote) and halfway between frames, each
-//    listed agent's joint world matrices match crowd's within 1e-4 x (1 + |p|) (p: the
-//    joint's position). Halfway, crowd's matrices are interpolated as glTF says (lerp and
+//    listed agent's joint world matrices match crowd's within TOLERANCE x (1 + |p|) (p: the
+//    joint's position; 1e-4 unless given, e.g. for an export made with --reduce). Halfway, crowd's matrices are interpolated as glTF says (lerp and
 //    slerp of the neighbouring frames' local transforms): what the file promises.
 // Exits 1 if any check fails.
 import fs from 'node:fs';
@@ -12,7 +12,8 @@ import validator from 'gltf-validator';
 import * as THREE from 'three';
 import { GLTFLoader } from 'three/examples/jsm/loaders/GLTFLoader.js';
 
-const [exportPath, worldPath] = process.argv.slice(2);
+const [exportPath, worldPath, toleranceArg] = process.argv.slice(2);
+const tolerance = toleranceArg === undefined ? 1e-4 : Number(toleranceArg);
 if (!exportPath || !worldPath) {
   console.error('usage: node check.mjs EXPORT.glb WORLD.json');
   process.exit(2);
@@ -88,9 +89,11 @@ function compare(time, expected) {
     const got = jointNodes[a][j].matrixWorld.elements;
     const scale = 1 + Math.hypot(m[12], m[13], m[14]);
     for (let k = 0; k < 16; k++) worst = Math.max(worst, Math.abs(got[k] - m[k]) / scale);
+    moved = Math.max(moved, Math.hypot(got[12] - m[12], got[13] - m[13], got[14] - m[14]));
   }));
   return worst;
 }
+let moved = 0;
 let onFrames = 0;
 let between = 0;
 world.frames.forEach((frame, f) => {
@@ -101,7 +104,7 @@ world.frames.forEach((frame, f) => {
     between = Math.max(between, compare((frame.time + next.time) / 2, expected));
   }
 });
-const ok = (e) => (e <= 1e-4 ? 'ok' : 'FAILED');
-console.log(`three.js    ${world.agents.length} agents x ${world.joints.length} joints x ${world.frames.length} frames: worst ${onFrames.toExponential(2)} x (1 + |p|) on frames (${ok(onFrames)}), ${between.toExponential(2)} halfway (${ok(between)})`);
-if (onFrames > 1e-4 || between > 1e-4) failed = true;
+const ok = (e) => (e <= tolerance ? 'ok' : 'FAILED');
+console.log(`three.js    ${world.agents.length} agents x ${world.joints.length} joints x ${world.frames.length} frames: worst ${onFrames.toExponential(2)} x (1 + |p|) on frames (${ok(onFrames)}), ${between.toExponential(2)} halfway (${ok(between)}); joints within ${moved.toExponential(2)} m`);
+if (onFrames > tolerance || between > tolerance) failed = true;
 process.exit(failed ? 1 : 0);

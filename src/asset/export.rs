@@ -2,7 +2,9 @@
 //! skeleton drawn as boxes, the walls and the ground, and each frame's joint world matrices
 //! turned into the local translations and rotations the formats animate.
 
-use std::path::Path;
+use std::fs::File;
+use std::io::{BufReader, BufWriter, Read, Seek, SeekFrom, Write};
+use std::path::{Path, PathBuf};
 
 use glam::{Mat4, Quat, Vec3};
 
@@ -40,14 +42,15 @@ pub struct Ground {
 }
 
 /// What an export holds: agents of one skeleton drawn as boxes, over `frames` frames at `fps`.
-pub struct ExportCrowd<'a> {
-    pub name: &'a str,
-    pub skeleton: &'a Skeleton,
+#[derive(Clone)]
+pub struct ExportCrowd {
+    pub name: String,
+    pub skeleton: Skeleton,
     pub agents: usize,
     /// A skinned mesh every agent wears (with its texture), drawn instead of `boxes`.
-    pub mesh: Option<&'a SkinnedMesh>,
-    pub boxes: &'a [JointBox],
-    pub walls: &'a [WorldBox],
+    pub mesh: Option<SkinnedMesh>,
+    pub boxes: Vec<JointBox>,
+    pub walls: Vec<WorldBox>,
     pub ground: Option<Ground>,
     pub frames: usize,
     pub fps: f32,
@@ -189,4 +192,103 @@ fn first_scales(first: &[Mat4], parents: &[Option<usize>], agents: usize) -> Vec
             )
         })
         .collect()
+}
+
+/// Bytes a joint's sample takes in a spool: translation and rotation, 7 floats.
+const SPOOLED: usize = 28;
+
+/// An export's local samples on disk, frame by frame as they come, until the writer reads
+/// them back agent by agent: memory stays one frame whatever the run's length. It lies hidden
+/// beside the output and goes with the export.
+pub struct FrameSpool {
+    path: PathBuf,
+    output: PathBuf,
+    writer: Option<BufWriter<File>>,
+    reader: Option<BufReader<File>>,
+    agents: usize,
+    joints: usize,
+    frames: usize,
+}
+
+impl FrameSpool {
+    /// A spool for an export to `output` of `agents` agents of `joints` joints.
+    pub fn create(output: &Path, agents: usize, joints: usize) -> Result<FrameSpool> {
+        let mut name = std::ffi::OsString::from(".");
+        name.push(output.file_name().unwrap_or_default());
+        name.push(format!(".{}.spool", std::process::id()));
+        let path = output.with_file_name(name);
+        let file = File::create(&path)
+            .map_err(|e| Error::in_file(output, format!("cannot create its spool file: {e}")))?;
+        Ok(FrameSpool {
+            path,
+            output: output.to_path_buf(),
+            writer: Some(BufWriter::new(file)),
+            reader: None,
+            agents,
+            joints,
+            frames: 0,
+        })
+    }
+
+    fn error(&self, e: std::io::Error) -> Error {
+        Error::in_file(&self.output, format!("cannot use its spool file: {e}"))
+    }
+
+    /// Appends a frame of local samples, agent-major.
+    pub fn push(&mut self, frame: &[(Vec3, Quat)]) -> Result<()> {
+        let writer = self.writer.as_mut().expect("pushed before it is read");
+        let mut bytes = Vec::with_capacity(frame.len() * SPOOLED);
+        for (t, r) in frame {
+            bytes.extend_from_slice(bytemuck::cast_slice(&[t.x, t.y, t.z, r.x, r.y, r.z, r.w]));
+        }
+        if let Err(e) = writer.write_all(&bytes) {
+            return Err(self.error(e));
+        }
+        self.frames += 1;
+        Ok(())
+    }
+
+    pub fn frames(&self) -> usize {
+        self.frames
+    }
+
+    /// Agent `agent`'s samples at every frame, frame-major (frame, then joint), into `out`.
+    pub fn agent(&mut self, agent: usize, out: &mut Vec<(Vec3, Quat)>) -> Result<()> {
+        if let Some(writer) = self.writer.take() {
+            writer
+                .into_inner()
+                .map_err(|e| self.error(e.into_error()))?;
+            let file = File::open(&self.path).map_err(|e| self.error(e))?;
+            self.reader = Some(BufReader::new(file));
+        }
+        let (agents, joints, frames) = (self.agents, self.joints, self.frames);
+        let mut block = vec![0u8; joints * SPOOLED];
+        out.clear();
+        for f in 0..frames {
+            let at = ((f * agents + agent) * joints * SPOOLED) as u64;
+            let reader = self.reader.as_mut().expect("opened above");
+            let read = reader
+                .seek(SeekFrom::Start(at))
+                .and_then(|_| reader.read_exact(&mut block));
+            if let Err(e) = read {
+                return Err(self.error(e));
+            }
+            let floats: &[f32] = bytemuck::cast_slice(&block);
+            out.extend(floats.chunks_exact(7).map(|v| {
+                (
+                    Vec3::new(v[0], v[1], v[2]),
+                    Quat::from_xyzw(v[3], v[4], v[5], v[6]),
+                )
+            }));
+        }
+        Ok(())
+    }
+}
+
+impl Drop for FrameSpool {
+    fn drop(&mut self) {
+        self.writer.take();
+        self.reader.take();
+        let _ = std::fs::remove_file(&self.path);
+    }
 }

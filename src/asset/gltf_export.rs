@@ -4,28 +4,27 @@
 //! rotation channels sampled at the export's rate (LINEAR: lerp and slerp between samples, as
 //! crowd interpolates); its bone boxes are cube meshes under the joints they follow, shared by
 //! colour; the ground (two-colour checker) and the obstacles' walls are static meshes. The
-//! JSON is built with `gltf-json`; the binary chunk is streamed: the layout is known from the
-//! frame count, so frames are buffered a chunk at a time and each channel's run written at its
-//! place, and memory stays bounded by one chunk whatever the run's length.
+//! JSON is built with `gltf-json`. Frames go to a spool as they come (memory: one frame,
+//! whatever the run's length); at the end each agent's channels are read back, reduced to the
+//! keys that linear interpolation needs within a tolerance if asked, and written in order.
 
-use std::io::{Seek, SeekFrom, Write};
+use std::io::Write;
 use std::path::Path;
 
 use glam::{Mat4, Quat, Vec3};
 use gltf::json;
 use json::validation::{Checked, USize64};
 
-use super::export::{linear, ExportCrowd, Ground, Locals};
+use super::export::{linear, ExportCrowd, FrameSpool, Ground, Locals};
 use super::output::OutputFile;
 use crate::anim::skinning::SkinnedMesh;
 use crate::error::{Error, Result};
 
 /// The largest `.glb`: its lengths are 32-bit.
 const GLB_MAX: u64 = u32::MAX as u64;
-/// Bytes of frames buffered before they are written, at the least one frame.
-const CHUNK_BYTES: usize = 16 << 20;
-/// Bytes per sample of one joint: translation (3 floats) and rotation (4).
-const SAMPLE_BYTES: u64 = 28;
+/// The most frames one key of a reduced channel may stand for, so that reducing stays linear
+/// in the run's length.
+const MAX_SPAN: usize = 64;
 
 /// Where the bytes go.
 enum Files {
@@ -37,31 +36,30 @@ enum Files {
 /// [`GltfExport::finish`]. Dropped before that, it leaves no file.
 pub struct GltfExport {
     files: Files,
-    /// Where the binary data starts in the file written frame by frame.
-    bin_start: u64,
-    /// Where the animation's outputs start in the binary data.
-    samples_at: u64,
-    bin_length: u64,
-    /// Bytes of the JSON file of a `.gltf`, none for a `.glb` (whose header holds it).
-    json_bytes: u64,
-    frames: usize,
-    agents: usize,
-    joints: usize,
+    /// The `.bin`'s name, which a `.gltf`'s buffer names.
+    uri: Option<String>,
+    crowd: ExportCrowd,
     locals: Locals,
-    /// Buffered frames' local translations and rotations, frame-major.
-    chunk: Vec<(Vec3, Quat)>,
-    chunk_first: usize,
-    chunk_frames: usize,
+    spool: FrameSpool,
+    frame: Vec<(Vec3, Quat)>,
+    reduce: Option<f32>,
     pushed: usize,
 }
 
 impl GltfExport {
     /// Starts writing `crowd` to `path`: `.glb` is one binary file, `.gltf` a JSON file and a
     /// `.bin` beside it of the same stem. The first frame's matrices (`first`, agent-major)
-    /// fix each joint's scale.
-    pub fn create(path: &Path, crowd: &ExportCrowd, first: &[Mat4]) -> Result<GltfExport> {
+    /// fix each joint's scale. With `reduce`, each channel keeps only the samples that linear
+    /// interpolation of the kept ones misses by more than that many metres (translations) or
+    /// radians (rotations).
+    pub fn create(
+        path: &Path,
+        crowd: &ExportCrowd,
+        first: &[Mat4],
+        reduce: Option<f32>,
+    ) -> Result<GltfExport> {
         let joints = crowd.skeleton.len();
-        let locals = Locals::new(path, crowd.skeleton, crowd.agents, first)?;
+        let locals = Locals::new(path, &crowd.skeleton, crowd.agents, first)?;
         let glb = match path.extension().and_then(|e| e.to_str()) {
             Some("glb") => true,
             Some("gltf") => false,
@@ -72,6 +70,12 @@ impl GltfExport {
                 ))
             }
         };
+        if let Some(tolerance) = reduce.filter(|t| !(t.is_finite() && *t > 0.0)) {
+            return Err(Error::in_file(
+                path,
+                format!("a reduction tolerance of {tolerance}; give one above 0"),
+            ));
+        }
         let bin_path = path.with_extension("bin");
         let uri = (!glb).then(|| {
             bin_path
@@ -79,70 +83,22 @@ impl GltfExport {
                 .map(|n| n.to_string_lossy().into_owned())
                 .unwrap_or_default()
         });
-        let (root, statics, samples_at, bin_length) = layout(crowd, locals.scales(), uri)?;
-        let mut text = root
-            .to_vec()
-            .map_err(|e| Error::in_file(path, format!("cannot write the glTF JSON: {e}")))?;
-        let mut files = if glb {
-            // JSON chunk padded with spaces, binary chunk with zeros (glTF 2.0, GLB).
-            while text.len() % 4 != 0 {
-                text.push(b' ');
-            }
-            let total = 12 + 8 + text.len() as u64 + 8 + bin_length;
-            if total > GLB_MAX {
-                return Err(Error::in_file(
-                    path,
-                    format!(
-                        "would be {:.1} GiB; a .glb holds at most 4 GiB: export fewer agents or frames, or to .gltf",
-                        total as f64 / f64::from(1u32 << 30)
-                    ),
-                ));
-            }
-            let mut file = OutputFile::create(path)?;
-            let mut header = Vec::with_capacity(28);
-            header.extend_from_slice(b"glTF");
-            header.extend_from_slice(&2u32.to_le_bytes());
-            header.extend_from_slice(&(total as u32).to_le_bytes());
-            header.extend_from_slice(&(text.len() as u32).to_le_bytes());
-            header.extend_from_slice(b"JSON");
-            write(&mut file, &header)?;
-            write(&mut file, &text)?;
-            let mut bin_header = Vec::with_capacity(8);
-            bin_header.extend_from_slice(&(bin_length as u32).to_le_bytes());
-            bin_header.extend_from_slice(b"BIN\0");
-            write(&mut file, &bin_header)?;
-            Files::Glb(file)
+        let files = if glb {
+            Files::Glb(OutputFile::create(path)?)
         } else {
-            let mut json = OutputFile::create(path)?;
-            write(&mut json, &text)?;
             Files::Gltf {
-                json,
+                json: OutputFile::create(path)?,
                 bin: OutputFile::create(&bin_path)?,
             }
         };
-        let json_bytes = if glb { 0 } else { text.len() as u64 };
-        let bin_start = match &mut files {
-            Files::Glb(file) => file_position(file)?,
-            Files::Gltf { .. } => 0,
-        };
-        let bin = files.bin();
-        write(bin, &statics)?;
-        write(bin, bytemuck::cast_slice::<f32, u8>(&frame_times(crowd)))?;
-        let per_frame = crowd.agents * joints;
-        let chunk_frames = (CHUNK_BYTES / (per_frame * 32).max(1)).clamp(1, crowd.frames.max(1));
         let mut export = GltfExport {
             files,
-            bin_start,
-            samples_at,
-            bin_length,
-            json_bytes,
-            frames: crowd.frames,
-            agents: crowd.agents,
-            joints,
+            uri,
+            crowd: crowd.clone(),
             locals,
-            chunk: Vec::with_capacity(chunk_frames * per_frame),
-            chunk_first: 0,
-            chunk_frames,
+            spool: FrameSpool::create(path, crowd.agents, joints)?,
+            frame: Vec::with_capacity(crowd.agents * joints),
+            reduce,
             pushed: 0,
         };
         export.push_frame(first)?;
@@ -152,65 +108,149 @@ impl GltfExport {
     /// Adds the next frame: every agent's joint world matrices, agent-major.
     pub fn push_frame(&mut self, world: &[Mat4]) -> Result<()> {
         let path = self.files.path().to_path_buf();
-        if self.pushed == self.frames {
+        if self.pushed == self.crowd.frames {
             return Err(Error::in_file(
                 &path,
-                format!("has room for {} frames", self.frames),
+                format!("has room for {} frames", self.crowd.frames),
             ));
         }
-        self.locals.push(&path, world, &mut self.chunk)?;
+        self.frame.clear();
+        self.locals.push(&path, world, &mut self.frame)?;
+        self.spool.push(&self.frame)?;
         self.pushed += 1;
-        if self.pushed - self.chunk_first == self.chunk_frames {
-            self.write_chunk()?;
-        }
         Ok(())
     }
 
-    /// Writes the buffered frames: each channel's run of samples at its place.
-    fn write_chunk(&mut self) -> Result<()> {
-        let frames = self.pushed - self.chunk_first;
-        if frames == 0 {
-            return Ok(());
-        }
-        let per_frame = self.agents * self.joints;
-        let mut translations = Vec::with_capacity(frames * 12);
-        let mut rotations = Vec::with_capacity(frames * 16);
-        for k in 0..per_frame {
-            translations.clear();
-            rotations.clear();
-            for f in 0..frames {
-                let (t, r) = self.chunk[f * per_frame + k];
-                translations.extend_from_slice(bytemuck::cast_slice(&t.to_array()));
-                rotations.extend_from_slice(bytemuck::cast_slice(&r.to_array()));
+    /// The kept samples of each of agent `agent`'s channels (joint by joint, translation
+    /// then rotation), from its `samples` (frame-major).
+    fn keys(&self, samples: &[(Vec3, Quat)]) -> Vec<Vec<usize>> {
+        let (frames, joints) = (self.crowd.frames, self.crowd.skeleton.len());
+        let mut out = Vec::with_capacity(2 * joints);
+        for j in 0..joints {
+            let at = |f: usize| samples[f * joints + j];
+            match self.reduce {
+                None => {
+                    out.push((0..frames).collect());
+                    out.push((0..frames).collect());
+                }
+                Some(tolerance) => {
+                    out.push(kept(frames, |a, b, i| {
+                        let s = (i - a) as f32 / (b - a) as f32;
+                        (at(a).0.lerp(at(b).0, s) - at(i).0).length() <= tolerance
+                    }));
+                    out.push(kept(frames, |a, b, i| {
+                        let s = (i - a) as f32 / (b - a) as f32;
+                        at(a).1.slerp(at(b).1, s).angle_between(at(i).1) <= tolerance
+                    }));
+                }
             }
-            let channel =
-                self.bin_start + self.samples_at + k as u64 * self.frames as u64 * SAMPLE_BYTES;
-            let first = self.chunk_first as u64;
-            let bin = self.files.bin();
-            seek(bin, channel + first * 12)?;
-            write(bin, &translations)?;
-            seek(bin, channel + self.frames as u64 * 12 + first * 16)?;
-            write(bin, &rotations)?;
         }
-        self.chunk.clear();
-        self.chunk_first = self.pushed;
-        Ok(())
+        out
     }
 
-    /// Writes what is buffered and gives the files their names; returns the bytes written.
+    /// Reduces the channels, writes the JSON and the binary data, and gives the files their
+    /// names; returns the bytes written.
     pub fn finish(mut self) -> Result<u64> {
         let path = self.files.path().to_path_buf();
-        if self.pushed != self.frames {
+        let (frames, agents, joints) = (
+            self.crowd.frames,
+            self.crowd.agents,
+            self.crowd.skeleton.len(),
+        );
+        if self.pushed != frames {
             return Err(Error::in_file(
                 &path,
                 format!(
                     "got {} of its {} frames; nothing was written",
-                    self.pushed, self.frames
+                    self.pushed, frames
                 ),
             ));
         }
-        self.write_chunk()?;
-        let bytes = self.json_bytes + self.bin_start + self.bin_length;
+        // Each channel's key count, for the layout; the keys are found again when written.
+        let mut samples = Vec::new();
+        let mut counts = Vec::with_capacity(2 * agents * joints);
+        for agent in 0..agents {
+            match self.reduce {
+                None => counts.extend(std::iter::repeat_n(frames, 2 * joints)),
+                Some(_) => {
+                    self.spool.agent(agent, &mut samples)?;
+                    counts.extend(self.keys(&samples).iter().map(Vec::len));
+                }
+            }
+        }
+        let (root, statics, bin_length) =
+            layout(&self.crowd, self.locals.scales(), self.uri.clone(), &counts)?;
+        let mut text = root
+            .to_vec()
+            .map_err(|e| Error::in_file(&path, format!("cannot write the glTF JSON: {e}")))?;
+        let mut bytes = bin_length;
+        match &mut self.files {
+            Files::Glb(file) => {
+                // JSON chunk padded with spaces, binary chunk with zeros (glTF 2.0, GLB).
+                while text.len() % 4 != 0 {
+                    text.push(b' ');
+                }
+                let total = 12 + 8 + text.len() as u64 + 8 + bin_length;
+                if total > GLB_MAX {
+                    return Err(Error::in_file(
+                        &path,
+                        format!(
+                            "would be {:.1} GiB; a .glb holds at most 4 GiB: export fewer agents or frames, reduce (--reduce), or write .gltf",
+                            total as f64 / f64::from(1u32 << 30)
+                        ),
+                    ));
+                }
+                let mut header = Vec::with_capacity(28);
+                header.extend_from_slice(b"glTF");
+                header.extend_from_slice(&2u32.to_le_bytes());
+                header.extend_from_slice(&(total as u32).to_le_bytes());
+                header.extend_from_slice(&(text.len() as u32).to_le_bytes());
+                header.extend_from_slice(b"JSON");
+                write(file, &header)?;
+                write(file, &text)?;
+                let mut bin_header = Vec::with_capacity(8);
+                bin_header.extend_from_slice(&(bin_length as u32).to_le_bytes());
+                bin_header.extend_from_slice(b"BIN\0");
+                write(file, &bin_header)?;
+                bytes = total;
+            }
+            Files::Gltf { json, .. } => {
+                write(json, &text)?;
+                bytes += text.len() as u64;
+            }
+        }
+        let times: Vec<f32> = (0..frames).map(|f| f as f32 / self.crowd.fps).collect();
+        let mut written = statics.len() as u64;
+        write(self.files.bin(), &statics)?;
+        if counts.contains(&frames) {
+            write(self.files.bin(), bytemuck::cast_slice(&times))?;
+            written += 4 * frames as u64;
+        }
+        let mut data = Vec::new();
+        for agent in 0..agents {
+            self.spool.agent(agent, &mut samples)?;
+            let keys = self.keys(&samples);
+            data.clear();
+            for (c, keys) in keys.iter().enumerate() {
+                let j = c / 2;
+                if keys.len() != frames {
+                    for &f in keys {
+                        data.extend_from_slice(bytemuck::bytes_of(&times[f]));
+                    }
+                }
+                for &f in keys {
+                    let (t, r) = samples[f * joints + j];
+                    if c % 2 == 0 {
+                        data.extend_from_slice(bytemuck::cast_slice(&t.to_array()));
+                    } else {
+                        data.extend_from_slice(bytemuck::cast_slice(&r.to_array()));
+                    }
+                }
+            }
+            write(self.files.bin(), &data)?;
+            written += data.len() as u64;
+        }
+        assert_eq!(written, bin_length, "the data fills the layout");
         match self.files {
             Files::Glb(file) => file.commit()?,
             Files::Gltf { json, bin } => {
@@ -220,6 +260,26 @@ impl GltfExport {
         }
         Ok(bytes)
     }
+}
+
+/// The samples of a channel of `n` that linear interpolation between the kept ones needs:
+/// the first and the last, and each that ends the longest run (of at most [`MAX_SPAN`]) from
+/// the last kept over which `fits(a, b, i)` holds for every sample `i` between `a` and `b`.
+fn kept(n: usize, fits: impl Fn(usize, usize, usize) -> bool) -> Vec<usize> {
+    let mut out = vec![0];
+    let mut a = 0;
+    let mut b = 1;
+    while b < n {
+        let next = b + 1;
+        if next < n && next - a <= MAX_SPAN && (a + 1..next).all(|i| fits(a, next, i)) {
+            b = next;
+        } else {
+            out.push(b);
+            a = b;
+            b = a + 1;
+        }
+    }
+    out
 }
 
 impl Files {
@@ -243,21 +303,6 @@ impl Files {
 fn write(file: &mut OutputFile, bytes: &[u8]) -> Result<()> {
     file.write_all(bytes)
         .map_err(|e| file.error("the glTF data", e))
-}
-
-fn seek(file: &mut OutputFile, at: u64) -> Result<()> {
-    file.seek(SeekFrom::Start(at))
-        .map(|_| ())
-        .map_err(|e| file.error("the glTF data", e))
-}
-
-fn file_position(file: &mut OutputFile) -> Result<u64> {
-    file.stream_position()
-        .map_err(|e| file.error("the glTF data", e))
-}
-
-fn frame_times(crowd: &ExportCrowd) -> Vec<f32> {
-    (0..crowd.frames).map(|f| f as f32 / crowd.fps).collect()
 }
 
 /// The unit cube's 24 vertices (4 a face, each face its own normal) and 36 indices.
@@ -319,13 +364,16 @@ fn pad4(bytes: &mut Vec<u8>) {
     }
 }
 
-/// Builds the JSON; returns it with the static data that opens the binary data, where the
-/// samples start in it and its whole length.
+/// Builds the JSON, each channel (agent by agent, joint by joint, translation then rotation)
+/// of `counts` keys: all the frames, sampled at the shared frame times, or fewer, with times
+/// of their own written before them. Returns it with the static data that opens the binary
+/// data, and the data's whole length.
 fn layout(
     crowd: &ExportCrowd,
     scales: &[Vec3],
     uri: Option<String>,
-) -> Result<(json::Root, Vec<u8>, u64, u64)> {
+    counts: &[usize],
+) -> Result<(json::Root, Vec<u8>, u64)> {
     let mut b = Builder::default();
     // The unit cube, for boxes and walls, where there are any.
     let cube = (!crowd.boxes.is_empty() || !crowd.walls.is_empty()).then(|| {
@@ -422,7 +470,7 @@ fn layout(
             ..Default::default()
         }));
     }
-    let skinned = match crowd.mesh {
+    let skinned = match &crowd.mesh {
         Some(mesh) => Some(skinned_mesh(&mut b, mesh)?),
         None => None,
     };
@@ -453,17 +501,20 @@ fn layout(
     }
     let frames = crowd.frames;
     let duration = frames.saturating_sub(1) as f32 / crowd.fps;
-    let times = b.view_and_accessor(
-        "frame times",
-        frames,
-        json::accessor::Type::Scalar,
-        json::accessor::ComponentType::F32,
-        Some((&[0.0], &[duration])),
-        None,
-    );
+    // The frame times every channel that keeps all its samples shares, if any does.
+    let full = counts.contains(&frames);
+    let times = full.then(|| {
+        b.view_and_accessor(
+            "frame times",
+            frames,
+            json::accessor::Type::Scalar,
+            json::accessor::ComponentType::F32,
+            Some((&[0.0], &[duration])),
+            None,
+        )
+    });
     let statics = std::mem::take(&mut b.statics);
-    let samples_at = b.offset;
-    let skeleton = crowd.skeleton;
+    let skeleton = &crowd.skeleton;
     let joints = skeleton.joints();
     let mut animation = json::Animation {
         extensions: None,
@@ -508,23 +559,43 @@ fn layout(
                 b.root.nodes[node.value()].children = Some(children);
             }
             let label = format!("agent {agent} {}", joint.name);
-            let translation = b.view_and_accessor(
-                &format!("{label} translation"),
-                frames,
+            let channel = 2 * (agent * joints.len() + j);
+            let channel_data = |b: &mut Builder, part: &str, count: usize, type_| {
+                let input = if count == frames {
+                    times.expect("the shared frame times")
+                } else {
+                    b.view_and_accessor(
+                        &format!("{label} {part} times"),
+                        count,
+                        json::accessor::Type::Scalar,
+                        json::accessor::ComponentType::F32,
+                        Some((&[0.0], &[duration])),
+                        None,
+                    )
+                };
+                let output = b.view_and_accessor(
+                    &format!("{label} {part}"),
+                    count,
+                    type_,
+                    json::accessor::ComponentType::F32,
+                    None,
+                    None,
+                );
+                (input, output)
+            };
+            let translation = channel_data(
+                &mut b,
+                "translation",
+                counts[channel],
                 json::accessor::Type::Vec3,
-                json::accessor::ComponentType::F32,
-                None,
-                None,
             );
-            let rotation = b.view_and_accessor(
-                &format!("{label} rotation"),
-                frames,
+            let rotation = channel_data(
+                &mut b,
+                "rotation",
+                counts[channel + 1],
                 json::accessor::Type::Vec4,
-                json::accessor::ComponentType::F32,
-                None,
-                None,
             );
-            for (output, path) in [
+            for ((input, output), path) in [
                 (translation, json::animation::Property::Translation),
                 (rotation, json::animation::Property::Rotation),
             ] {
@@ -532,7 +603,7 @@ fn layout(
                 animation.samplers.push(json::animation::Sampler {
                     extensions: None,
                     extras: Default::default(),
-                    input: times,
+                    input,
                     interpolation: Checked::Valid(json::animation::Interpolation::Linear),
                     output,
                 });
@@ -606,7 +677,7 @@ fn layout(
         generator: Some(format!("crowd {}", env!("CARGO_PKG_VERSION"))),
         ..Default::default()
     };
-    Ok((root, statics, samples_at, bin_length))
+    Ok((root, statics, bin_length))
 }
 
 /// The mesh every agent wears, with its material and texture, among the static data; and

@@ -13,26 +13,22 @@
 //! they come (memory: one frame), and each agent's samples are read back from it at the end.
 
 use std::fmt::Write as _;
-use std::fs::File;
-use std::io::{BufReader, BufWriter, Read, Seek, SeekFrom, Write};
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use glam::{Mat4, Quat, Vec3};
 
-use super::export::{linear, ExportCrowd, JointBox, Locals};
+use super::export::{linear, ExportCrowd, FrameSpool, JointBox, Locals};
 use super::output::OutputFile;
 use crate::anim::skeleton::Skeleton;
 use crate::anim::skinning::{SkinnedMesh, Texture};
 use crate::error::{Error, Result};
 
-/// Bytes a joint's sample takes in the spool: translation and rotation, 7 floats.
-const SPOOLED: usize = 28;
-
 /// An export being written: [`UsdExport::push_frame`] each frame in order, then
 /// [`UsdExport::finish`]. Dropped before that, it leaves no file.
 pub struct UsdExport {
     file: OutputFile,
-    spool: Spool,
+    spool: FrameSpool,
     locals: Locals,
     frame: Vec<(Vec3, Quat)>,
     /// Where the mesh's texture goes, and the texture.
@@ -48,19 +44,6 @@ pub struct UsdExport {
     text_bytes: u64,
 }
 
-/// The frames' samples on disk until the end, removed with the export.
-struct Spool {
-    path: PathBuf,
-    writer: Option<BufWriter<File>>,
-}
-
-impl Drop for Spool {
-    fn drop(&mut self) {
-        self.writer.take();
-        let _ = std::fs::remove_file(&self.path);
-    }
-}
-
 impl UsdExport {
     /// Starts writing `crowd` to `path` (a `.usda`), its first frame's matrices `first`
     /// (agent-major) fixing each joint's scale.
@@ -71,7 +54,7 @@ impl UsdExport {
                 "is not a .usda; give a file name ending in .usda",
             ));
         }
-        let locals = Locals::new(path, crowd.skeleton, crowd.agents, first)?;
+        let locals = Locals::new(path, &crowd.skeleton, crowd.agents, first)?;
         let joints = crowd.skeleton.len();
         let roots: Vec<usize> = (0..joints)
             .filter(|&j| crowd.skeleton.joints()[j].parent.is_none())
@@ -93,13 +76,17 @@ impl UsdExport {
             agent_scales.push(s);
         }
         let mut file = OutputFile::create(path)?;
-        let joint_paths = joint_paths(crowd.skeleton);
+        let joint_paths = joint_paths(&crowd.skeleton);
         // The mesh's texture goes beside the layer, written once the layer is.
-        let texture = crowd.mesh.and_then(|m| m.texture.clone()).map(|t| {
-            let mut name = path.file_stem().unwrap_or_default().to_os_string();
-            name.push("_texture.png");
-            (path.with_file_name(name), t)
-        });
+        let texture = crowd
+            .mesh
+            .as_ref()
+            .and_then(|m| m.texture.clone())
+            .map(|t| {
+                let mut name = path.file_stem().unwrap_or_default().to_os_string();
+                name.push("_texture.png");
+                (path.with_file_name(name), t)
+            });
         let texture_name = texture
             .as_ref()
             .and_then(|(p, _)| p.file_name())
@@ -107,15 +94,10 @@ impl UsdExport {
         let head = header(crowd, &joint_paths, texture_name.as_deref());
         file.write_all(head.as_bytes())
             .map_err(|e| file.error("the USD layer", e))?;
-        let spool_path = spool_path(path);
-        let spool = File::create(&spool_path)
-            .map_err(|e| Error::in_file(path, format!("cannot create its spool file: {e}")))?;
+        let spool = FrameSpool::create(path, crowd.agents, joints)?;
         let mut export = UsdExport {
             file,
-            spool: Spool {
-                path: spool_path,
-                writer: Some(BufWriter::new(spool)),
-            },
+            spool,
             locals,
             frame: Vec::with_capacity(crowd.agents * joints),
             texture,
@@ -142,13 +124,7 @@ impl UsdExport {
         }
         self.frame.clear();
         self.locals.push(&path, world, &mut self.frame)?;
-        let writer = self.spool.writer.as_mut().expect("spooling");
-        for &(t, r) in &self.frame {
-            let floats = [t.x, t.y, t.z, r.x, r.y, r.z, r.w];
-            writer
-                .write_all(bytemuck::cast_slice(&floats))
-                .map_err(|e| Error::in_file(&path, format!("cannot write its spool file: {e}")))?;
-        }
+        self.spool.push(&self.frame)?;
         self.pushed += 1;
         Ok(())
     }
@@ -165,38 +141,14 @@ impl UsdExport {
                 ),
             ));
         }
-        let spool_error =
-            |e: std::io::Error| Error::in_file(&path, format!("cannot read its spool file: {e}"));
-        let writer = self.spool.writer.take().expect("spooling");
-        writer
-            .into_inner()
-            .map_err(|e| spool_error(e.into_error()))?;
-        let mut spool = BufReader::new(File::open(&self.spool.path).map_err(spool_error)?);
         let mut out = String::from("    def Xform \"Agents\"\n    {\n");
-        let mut block = vec![0u8; self.joints * SPOOLED];
-        let mut samples: Vec<Vec<(Vec3, Quat)>> = Vec::with_capacity(self.frames);
+        let mut samples = Vec::new();
+        let mut frames: Vec<Vec<(Vec3, Quat)>> = Vec::with_capacity(self.frames);
         for agent in 0..self.agents {
-            samples.clear();
-            for f in 0..self.frames {
-                let at = (f * self.agents + agent) * self.joints * SPOOLED;
-                spool
-                    .seek(SeekFrom::Start(at as u64))
-                    .map_err(spool_error)?;
-                spool.read_exact(&mut block).map_err(spool_error)?;
-                let floats: &[f32] = bytemuck::cast_slice(&block);
-                samples.push(
-                    floats
-                        .chunks_exact(7)
-                        .map(|v| {
-                            (
-                                Vec3::new(v[0], v[1], v[2]),
-                                Quat::from_xyzw(v[3], v[4], v[5], v[6]),
-                            )
-                        })
-                        .collect(),
-                );
-            }
-            self.agent(&mut out, agent, &samples);
+            self.spool.agent(agent, &mut samples)?;
+            frames.clear();
+            frames.extend(samples.chunks_exact(self.joints).map(<[_]>::to_vec));
+            self.agent(&mut out, agent, &frames);
             self.write(&out)?;
             out.clear();
         }
@@ -319,13 +271,6 @@ fn joint_paths(skeleton: &Skeleton) -> Vec<String> {
     paths
 }
 
-fn spool_path(path: &Path) -> PathBuf {
-    let mut name = std::ffi::OsString::from(".");
-    name.push(path.file_name().unwrap_or_default());
-    name.push(format!(".{}.spool", std::process::id()));
-    path.with_file_name(name)
-}
-
 fn matrix(m: &Mat4) -> String {
     // USD's matrices are row-vector: each row is one of glam's columns.
     let c = m.to_cols_array_2d();
@@ -370,11 +315,11 @@ fn color(c: [f32; 4]) -> String {
 
 /// The layer's metadata, the shared skeleton and boxes classes, the ground and the walls.
 fn header(crowd: &ExportCrowd, joint_paths: &[String], texture: Option<&str>) -> String {
-    let skeleton = crowd.skeleton;
+    let skeleton = &crowd.skeleton;
     let rest: Vec<Mat4> = skeleton.joints().iter().map(|j| j.rest.to_mat4()).collect();
     // The joints' world transforms the body was bound in: a mesh's own (its inverse binds'
     // inverses), or the rest pose the boxes are placed in.
-    let bind: Vec<Mat4> = match crowd.mesh {
+    let bind: Vec<Mat4> = match &crowd.mesh {
         Some(mesh) => mesh.inverse_bind.iter().map(Mat4::inverse).collect(),
         None => {
             let mut bind: Vec<Mat4> = Vec::with_capacity(rest.len());
@@ -407,12 +352,12 @@ fn header(crowd: &ExportCrowd, joint_paths: &[String], texture: Option<&str>) ->
         list(&bind, matrix),
         list(&rest, matrix)
     );
-    match crowd.mesh {
+    match &crowd.mesh {
         Some(mesh) => out.push_str(&mesh_class(mesh)),
-        None => out.push_str(&boxes_class(crowd.boxes, &bind)),
+        None => out.push_str(&boxes_class(&crowd.boxes, &bind)),
     }
     out.push_str("def Xform \"Crowd\" (\n    kind = \"assembly\"\n)\n{\n");
-    if let Some(mesh) = crowd.mesh {
+    if let Some(mesh) = &crowd.mesh {
         out.push_str(&look(mesh, texture));
     }
     if let Some(ground) = &crowd.ground {

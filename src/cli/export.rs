@@ -49,6 +49,12 @@ pub struct ExportArgs {
     pub seed: u64,
     #[command(flatten)]
     pub look: LookArgs,
+    /// glTF: keep only the samples that linear interpolation of the kept ones misses by more
+    /// than this, in metres for translations and radians for rotations (a joint 1 m from the
+    /// one it turns about then moves at most this far). 1e-3 keeps about a third of a crowd's
+    /// samples (see the README); by default every sample is kept.
+    #[arg(long, allow_hyphen_values = true, value_parser = values::number(1e-7, 1.0, "metres (and radians)"))]
+    pub reduce: Option<f32>,
     /// Also write, as JSON, the world matrices crowd computes for --world-agents at every
     /// exported frame: what a reader of the export should find (scripts/gltf-check).
     #[arg(long, value_parser = values::path, requires = "world_agents")]
@@ -177,17 +183,17 @@ pub fn run(job: &ExportArgs) -> Result<()> {
     };
     keep(first, &first_frame);
     let export = ExportCrowd {
-        name: &name,
-        skeleton: &skeleton,
+        name: name.clone(),
+        skeleton: skeleton.clone(),
         agents,
-        mesh: mesh.as_ref(),
-        boxes: &boxes,
-        walls: &walls,
+        mesh,
+        boxes,
+        walls,
         ground: Some(ground),
         frames,
         fps: job.fps,
     };
-    let mut file = Writer::create(&job.out, &export, &first_frame)?;
+    let mut file = Writer::create(&job.out, &export, &first_frame, job.reduce)?;
     let progress = ProgressBar::new(frames as u64).with_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} frames, {eta} left")
             .expect("a valid template"),
@@ -241,15 +247,23 @@ pub fn run(job: &ExportArgs) -> Result<()> {
 
 /// The format the output's extension picks.
 enum Writer {
-    Gltf(GltfExport),
-    Usd(UsdExport),
+    Gltf(Box<GltfExport>),
+    Usd(Box<UsdExport>),
 }
 
 impl Writer {
-    fn create(path: &std::path::Path, crowd: &ExportCrowd, first: &[glam::Mat4]) -> Result<Writer> {
+    fn create(
+        path: &std::path::Path,
+        crowd: &ExportCrowd,
+        first: &[glam::Mat4],
+        reduce: Option<f32>,
+    ) -> Result<Writer> {
         Ok(match path.extension().and_then(|e| e.to_str()) {
-            Some("usda") => Writer::Usd(UsdExport::create(path, crowd, first)?),
-            Some("glb" | "gltf") => Writer::Gltf(GltfExport::create(path, crowd, first)?),
+            Some("usda") if reduce.is_some() => bail!(
+                "--reduce: a USD layer's time samples hold every joint of an agent at once, so there is nothing to drop per joint; export .glb to reduce"
+            ),
+            Some("usda") => Writer::Usd(Box::new(UsdExport::create(path, crowd, first)?)),
+            Some("glb" | "gltf") => Writer::Gltf(Box::new(GltfExport::create(path, crowd, first, reduce)?)),
             _ => bail!(
                 "{}: give a file name ending in .glb, .gltf or .usda",
                 path.display()
