@@ -1,12 +1,12 @@
 #!/usr/bin/env bash
 # Makes sure the Vulkan loader, Mesa lavapipe (a CPU Vulkan driver), the Khronos validation
-# layers, for the viewer's tests a virtual X display (Xvfb), and ffmpeg (`crowd render --video`)
-# are installed. Installs them
+# layers and, for the viewer's tests, a virtual X display (Xvfb) are installed; with
+# --with-ffmpeg, ffmpeg too (`crowd render --video` and its test). Installs them
 # with apt-get when they are missing and it can; otherwise prints the exact command and fails.
 set -euo pipefail
 
 packages=(libvulkan1 mesa-vulkan-drivers vulkan-validationlayers xvfb xauth
-  libx11-6 libxcursor1 libxi6 libxrandr2 libxkbcommon-x11-0 ffmpeg)
+  libx11-6 libxcursor1 libxi6 libxrandr2 libxkbcommon-x11-0)
 missing=()
 have_file() { compgen -G "$1" >/dev/null; }
 
@@ -15,7 +15,10 @@ have_file '/usr/share/vulkan/icd.d/lvp_icd*.json' || missing+=(mesa-vulkan-drive
 have_file '/usr/share/vulkan/explicit_layer.d/VkLayer_khronos_validation.json' || missing+=(vulkan-validationlayers)
 command -v xvfb-run >/dev/null 2>&1 || missing+=(xvfb)
 command -v xauth >/dev/null 2>&1 || missing+=(xauth)
-command -v ffmpeg >/dev/null 2>&1 || missing+=(ffmpeg)
+if [ "${1:-}" = --with-ffmpeg ]; then
+  packages+=(ffmpeg)
+  command -v ffmpeg >/dev/null 2>&1 || missing+=(ffmpeg)
+fi
 # The window system libraries the viewer loads at run time.
 for lib in libX11.so.6:libx11-6 libXcursor.so.1:libxcursor1 libXi.so.6:libxi6 \
            libXrandr.so.2:libxrandr2 libxkbcommon-x11.so.0:libxkbcommon-x11-0; do

@@ -77,7 +77,7 @@ impl VideoWriter {
             .map_err(|e| match e.kind() {
                 std::io::ErrorKind::NotFound => Error::in_file(
                     path,
-                    "cannot be written: ffmpeg is not installed; install it (apt-get install ffmpeg, or `make deps`)",
+                    "cannot be written: ffmpeg is not installed; install it (apt-get install ffmpeg, or `make test-deps`)",
                 ),
                 _ => Error::in_file(path, format!("cannot start ffmpeg: {e}")),
             })?;

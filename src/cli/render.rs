@@ -50,7 +50,7 @@ pub struct RenderArgs {
     /// Write no GIF, only the PNG frames (and the video, if asked).
     #[arg(long, conflicts_with = "gif")]
     pub no_gif: bool,
-    /// Also write the frames as H.264 video in an MP4 (through ffmpeg, which `make deps`
+    /// Also write the frames as H.264 video in an MP4 (through ffmpeg, which `make test-deps`
     /// installs), at --fps.
     #[arg(long, value_parser = values::path)]
     pub video: Option<PathBuf>,
