@@ -69,7 +69,7 @@ fn export(scene: CrowdScene, frames: usize, path: &Path) -> Vec<Vec<Mat4>> {
         dark: [0.4; 4],
     });
     let mut cpu = CpuScene::new(scene);
-    let mut all = vec![cpu.frame(0.0)];
+    let mut all = vec![cpu.frame(0.0).unwrap()];
     let crowd = ExportCrowd {
         name: "test".into(),
         skeleton: skeleton.clone(),
@@ -83,7 +83,7 @@ fn export(scene: CrowdScene, frames: usize, path: &Path) -> Vec<Vec<Mat4>> {
     };
     let mut file = GltfExport::create(path, &crowd, &all[0], None).unwrap();
     for f in 1..frames {
-        all.push(cpu.frame(f as f32 / FPS));
+        all.push(cpu.frame(f as f32 / FPS).unwrap());
         file.push_frame(&all[f]).unwrap();
     }
     file.finish().unwrap();
@@ -254,7 +254,7 @@ fn an_export_left_unfinished_or_short_leaves_no_file() {
     let scene = clip_scene(3);
     let skeleton = scene.skeleton().clone();
     let mut cpu = CpuScene::new(scene);
-    let first = cpu.frame(0.0);
+    let first = cpu.frame(0.0).unwrap();
     let crowd = ExportCrowd {
         name: "test".into(),
         skeleton: skeleton.clone(),
@@ -268,7 +268,7 @@ fn an_export_left_unfinished_or_short_leaves_no_file() {
     };
     let path = dir.join("short.glb");
     let mut file = GltfExport::create(&path, &crowd, &first, None).unwrap();
-    file.push_frame(&cpu.frame(1.0 / FPS)).unwrap();
+    file.push_frame(&cpu.frame(1.0 / FPS).unwrap()).unwrap();
     let error = file.finish().unwrap_err().to_string();
     assert!(error.contains("2 of its 10 frames"), "{error}");
     assert!(!path.exists());
@@ -307,7 +307,7 @@ fn a_usd_export_holds_every_agent_with_its_samples_and_leaves_no_spool() {
     let scene = clip_scene(5);
     let skeleton = scene.skeleton().clone();
     let mut cpu = CpuScene::new(scene);
-    let frames: Vec<Vec<Mat4>> = (0..6).map(|f| cpu.frame(f as f32 / FPS)).collect();
+    let frames: Vec<Vec<Mat4>> = (0..6).map(|f| cpu.frame(f as f32 / FPS).unwrap()).collect();
     let crowd = ExportCrowd {
         name: "test".into(),
         skeleton: skeleton.clone(),
@@ -387,7 +387,7 @@ fn a_skinned_crowd_exports_one_mesh_a_skin_per_agent_and_its_texture() {
     let mesh = asset::mesh::load(&path, &skeleton).unwrap();
     let crowd = Crowd::generate(skeleton.clone(), clips, &CrowdConfig::new(4, 3)).unwrap();
     let mut cpu = CpuScene::new(CrowdScene::Clips(crowd));
-    let frames: Vec<Vec<Mat4>> = (0..5).map(|f| cpu.frame(f as f32 / FPS)).collect();
+    let frames: Vec<Vec<Mat4>> = (0..5).map(|f| cpu.frame(f as f32 / FPS).unwrap()).collect();
     let export = ExportCrowd {
         name: "skinned".into(),
         skeleton: skeleton.clone(),
@@ -447,7 +447,9 @@ fn a_reduced_export_keeps_fewer_keys_and_stays_within_its_tolerance() {
     let joints = joint_names(&scene);
     let skeleton = scene.skeleton().clone();
     let mut cpu = CpuScene::new(scene);
-    let frames: Vec<Vec<Mat4>> = (0..60).map(|f| cpu.frame(f as f32 / FPS)).collect();
+    let frames: Vec<Vec<Mat4>> = (0..60)
+        .map(|f| cpu.frame(f as f32 / FPS).unwrap())
+        .collect();
     let crowd = ExportCrowd {
         name: "reduced".into(),
         skeleton,

@@ -692,3 +692,88 @@ fn a_video_of_an_odd_size_is_refused_before_the_render() {
     );
     assert!(!dir.join("v.mp4").exists());
 }
+
+#[test]
+fn a_replay_draws_the_same_bytes_as_the_run_it_recorded() {
+    let dir = common::temp_dir("cli-replay");
+    let repo = common::repo_path("");
+    let crowd = |args: &[&str]| {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_crowd"))
+            .args(args)
+            .current_dir(&repo)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        String::from_utf8_lossy(&out.stdout).into_owned()
+    };
+    let run = dir.join("run.crowdrun");
+    let (full, replay) = (dir.join("full"), dir.join("replay"));
+    let said = crowd(&[
+        "simulate",
+        "crossing",
+        "--agents",
+        "24",
+        "--bodies",
+        "--seconds",
+        "1",
+        "--record",
+        run.to_str().unwrap(),
+    ]);
+    assert!(said.contains("recording"), "{said}");
+    let size = ["--size", "160x90", "--no-gif", "--validation"];
+    let mut args = vec![
+        "render",
+        "--scenario",
+        "crossing",
+        "--agents",
+        "24",
+        "--backend",
+        "cpu",
+        "--frames",
+        "24",
+        "--out",
+        full.to_str().unwrap(),
+    ];
+    args.extend(size);
+    crowd(&args);
+    let mut args = vec![
+        "render",
+        "--replay",
+        run.to_str().unwrap(),
+        "--from",
+        "20",
+        "--frames",
+        "4",
+        "--out",
+        replay.to_str().unwrap(),
+    ];
+    args.extend(size);
+    crowd(&args);
+    for i in 0..4 {
+        let a = std::fs::read(full.join(format!("frame_{:04}.png", 20 + i))).unwrap();
+        let b = std::fs::read(replay.join(format!("frame_{i:04}.png"))).unwrap();
+        assert!(a == b, "replayed frame {} differs from the run's", 20 + i);
+    }
+    // Past the recording's end: refused before drawing.
+    let out = common::run_crowd(
+        &repo,
+        &[
+            "render",
+            "--replay",
+            run.to_str().unwrap(),
+            "--from",
+            "31",
+            "--frames",
+            "1",
+            "--no-gif",
+            "--out",
+            replay.to_str().unwrap(),
+        ],
+    );
+    assert_ne!(out.code, 0);
+    assert!(out.stderr.contains("frames 0 to 30"), "{}", out.stderr);
+}

@@ -17,6 +17,7 @@ pub mod keyframes;
 pub mod mesh;
 pub mod output;
 pub mod poses_json;
+pub mod recording;
 pub mod scenario;
 pub mod usd_export;
 pub mod video;

@@ -11,7 +11,8 @@ use crowd::anim::skeleton::Skeleton;
 use crowd::anim::skinning::SkinnedMesh;
 use crowd::asset;
 use crowd::asset::import::{ImportOptions, UpAxis};
-use crowd::render::crowd_scene::{CrowdScene, StepsOn};
+use crowd::asset::recording::Recording;
+use crowd::render::crowd_scene::{CrowdScene, Replay, StepsOn};
 use crowd::render::lod::LodSettings;
 use crowd::render::scene::CameraRig;
 use crowd::sim::scenario::Simulation;
@@ -220,6 +221,66 @@ pub struct ScenarioArgs {
     /// reference, its bodies' states uploaded each frame. Its bodies are posed on the GPU.
     #[arg(long, value_enum, default_value_t = StepBackend::Gpu, requires = "scenario")]
     pub backend: StepBackend,
+    /// A recorded run (`crowd simulate SCENARIO --bodies --record FILE`) to draw again without
+    /// stepping: its scenario is rebuilt as it was recorded, and refused if its file or gait
+    /// has changed since.
+    #[arg(long, value_parser = values::path, conflicts_with_all = ["scenario", "clips", "clip", "speeds"])]
+    pub replay: Option<std::path::PathBuf>,
+    /// The recorded frame a replay starts at (its frame 0 is the run's start); the replay's
+    /// frames follow at the recording's rate.
+    #[arg(long, default_value_t = 0, requires = "replay", allow_hyphen_values = true, value_parser = values::whole::<usize>(0, 100_000_000, "frame"))]
+    pub from: usize,
+}
+
+/// The recorded run at `path`, from frame `from`, with its scenario rebuilt as it was recorded.
+fn replay_scene(path: &std::path::Path, from: usize, import: &ImportArgs) -> Result<Replay> {
+    let run = Recording::open(path)?;
+    let header = run.header.clone();
+    if from >= header.frames {
+        bail!(
+            "--from {from}: {} has frames 0 to {}",
+            path.display(),
+            header.frames.saturating_sub(1)
+        );
+    }
+    let changed = |what: &str, file: &std::path::Path, hash: u64| -> Result<()> {
+        let bytes = std::fs::read(file)
+            .with_context(|| format!("{}: the recording's {what}", path.display()))?;
+        if asset::recording::fnv1a(&bytes) != hash {
+            bail!(
+                "{}: the {what} {} has changed since it was recorded; record the run again",
+                path.display(),
+                file.display()
+            );
+        }
+        Ok(())
+    };
+    let scenario_path = asset::scenario_path(&header.scenario);
+    changed("scenario", &scenario_path, header.scenario_hash)?;
+    changed("gait", std::path::Path::new(&header.gait), header.gait_hash)?;
+    let file = asset::scenario::load(&scenario_path)?;
+    let scenario = match header.scaled_agents {
+        Some(n) => file.scenario.with_agents(n),
+        None => file.scenario,
+    };
+    let mut sim = Simulation::new(&scenario, header.seed)
+        .map_err(|e| asset::scenario::invalid(&scenario_path, e))?;
+    let set = asset::gait::load(std::path::Path::new(&header.gait), &import.options())?;
+    check_drawable(&set.skeleton)?;
+    sim.with_bodies(set.skeleton, set.clips, set.gait)?;
+    if sim.len() != header.agents {
+        bail!(
+            "{}: it holds {} agents, the scenario makes {}; record the run again",
+            path.display(),
+            header.agents,
+            sim.len()
+        );
+    }
+    Ok(Replay {
+        sim,
+        run,
+        first: from,
+    })
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -438,6 +499,10 @@ impl SceneChoice<'_> {
         self.scene
             .speeds
             .check_gait_used(self.scene.scenario.scenario.is_some())?;
+        if let Some(path) = &self.scene.scenario.replay {
+            let replay = replay_scene(path, self.scene.scenario.from, &self.scene.clips.import)?;
+            return Ok((CrowdScene::Replay(Box::new(replay)), None));
+        }
         Ok(
             match (&self.scene.scenario.scenario, self.scene.speeds.speeds) {
                 (Some(name), _) => {
@@ -499,6 +564,13 @@ impl SceneChoice<'_> {
                 "scenario {}, simulated on {}",
                 self.scene.scenario.scenario.as_deref().unwrap_or_default(),
                 self.steps_on().describe()
+            ),
+            CrowdScene::Replay(replay) => format!(
+                "a recording of scenario {}, {} frames at {} fps, from frame {}",
+                replay.run.header.scenario,
+                replay.run.header.frames,
+                replay.run.header.fps,
+                replay.first
             ),
         }
     }

@@ -158,7 +158,7 @@ pub fn run(job: &ExportArgs) -> Result<()> {
     let started = Instant::now();
     let time = |frame: u32| frame as f32 / job.fps;
     // Frames before the first are stepped through, not written.
-    let first_frame = cpu.frame(time(first));
+    let first_frame = cpu.frame(time(first))?;
     // The world matrices crowd computed for --world-agents at each exported frame
     // (column-major), for the reader checks.
     let mut world: Option<Vec<serde_json::Value>> = job.world_json.as_ref().map(|_| Vec::new());
@@ -207,7 +207,7 @@ pub fn run(job: &ExportArgs) -> Result<()> {
                 job.out.display()
             );
         }
-        let matrices = cpu.frame(time(frame));
+        let matrices = cpu.frame(time(frame))?;
         keep(frame, &matrices);
         file.push_frame(&matrices)
             .with_context(|| format!("frame {frame}"))?;

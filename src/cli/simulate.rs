@@ -9,6 +9,8 @@ use anyhow::{anyhow, bail, Result};
 use super::args::{check_validation, GpuArgs, ImportArgs};
 use super::values;
 use crowd::asset;
+use crowd::asset::recording::{fnv1a, RecordingHeader, RecordingWriter};
+use crowd::render::crowd_scene::steps_to;
 use crowd::render::simulation::{check_simulation_fits, SimulationPass};
 use crowd::render::MotionPass;
 use crowd::sim::measure::{Measure, MeasureValue, Measurements};
@@ -56,6 +58,14 @@ pub struct SimulateArgs {
     /// velocities, and measure how fast their planted feet slide.
     #[arg(long)]
     pub bodies: bool,
+    /// Record the bodies' motion states at --record-fps into FILE (a `.crowdrun`, see
+    /// docs/recording.md), for `crowd render --replay`: steps on the CPU, with --bodies, and on
+    /// to --seconds whether or not everyone has arrived.
+    #[arg(long, value_parser = values::path, requires = "bodies")]
+    pub record: Option<PathBuf>,
+    /// Frames per second of the recording.
+    #[arg(long, default_value_t = 30.0, requires = "record", allow_hyphen_values = true, value_parser = values::number(0.1, 1000.0, "frames per second"))]
+    pub record_fps: f32,
     /// The gait of the bodies, over the scenario's.
     #[arg(long, value_parser = values::path)]
     pub gait: Option<PathBuf>,
@@ -84,7 +94,11 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         ("--trace", args.trace.as_deref()),
         ("--trajectories", args.trajectories.as_deref()),
         ("--measurements", args.measurements.as_deref()),
+        ("--record", args.record.as_deref()),
     ])?;
+    if args.record.is_some() && args.backend == Backend::Gpu {
+        bail!("--record steps on the CPU, the reference every replay is checked against: drop --backend gpu");
+    }
     if args.gait.is_some() && !args.bodies {
         bail!("--gait is the gait of the bodies: add --bodies, or drop --gait");
     }
@@ -125,6 +139,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         sim.set_threads(threads)
             .map_err(|e| anyhow!("--threads {threads}: cannot start the threads: {e}"))?;
     }
+    let mut recording = None;
     if args.bodies {
         let gait = args
             .gait
@@ -132,8 +147,29 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
             .or(file.gait.clone())
             .unwrap_or_else(|| PathBuf::from(asset::SHIPPED_GAIT));
         let set = asset::gait::load(&gait, &args.import.options())?;
+        let joints = set.skeleton.len();
         sim.with_bodies(set.skeleton, set.clips, set.gait)?;
         super::args::note_body_steps(&path, scenario.dt, sim.dt());
+        if let Some(out) = &args.record {
+            let read = |p: &std::path::Path| {
+                std::fs::read(p).map_err(|e| anyhow!("{}: cannot read: {e}", p.display()))
+            };
+            recording = Some(RecordingWriter::create(
+                out,
+                RecordingHeader {
+                    scenario: args.scenario.clone(),
+                    scenario_hash: fnv1a(&read(&path)?),
+                    scaled_agents: args.agents,
+                    agents: sim.len(),
+                    fps: args.record_fps,
+                    frames: 0,
+                    seed: args.seed,
+                    gait: gait.to_string_lossy().into_owned(),
+                    gait_hash: fnv1a(&read(&gait)?),
+                    joints,
+                },
+            )?);
+        }
     }
     asset::output::stop_on_signals();
     let mut feet = FeetRecord::default();
@@ -216,21 +252,36 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
             pass.download(ctx, &mut sim, bodies.as_ref())?;
         }
         None => {
+            // A recording's frame f holds the bodies after the steps that reach f / fps, as
+            // a render of the scenario steps them.
+            let mut next_frame = 0usize;
+            let mut record_frames = |sim: &Simulation| -> Result<()> {
+                if let Some(writer) = &mut recording {
+                    let due = |f: usize| steps_to(sim, f as f32 / args.record_fps);
+                    while due(next_frame) == sim.steps {
+                        writer.push(sim.bodies().expect("recorded with bodies").states())?;
+                        next_frame += 1;
+                    }
+                }
+                Ok(())
+            };
             for step in 0..steps {
                 stop(step)?;
                 if tracing(step) {
                     record(&sim, step, trace.as_mut())?;
                 }
+                record_frames(&sim)?;
                 sim.step();
                 feet.record(&sim);
                 measured.record(&sim.positions, &sim.velocities);
                 if let Some(t) = &mut trajectories {
                     t.add(&sim)?;
                 }
-                if sim.finished() {
+                if sim.finished() && args.record.is_none() {
                     break;
                 }
             }
+            record_frames(&sim)?;
         }
     }
     let elapsed = started.elapsed().as_secs_f64();
@@ -280,6 +331,15 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     if let Some(out) = &args.measurements {
         asset::output::write_file(out, measures_csv(&measured).as_bytes())?;
         say!("measurements {}", out.display());
+    }
+    if let (Some(writer), Some(out)) = (recording, &args.record) {
+        let bytes = writer.finish()?;
+        say!(
+            "recording   {} ({:.1} MB, {} bytes an agent a frame)",
+            out.display(),
+            bytes as f64 / 1e6,
+            14 * 4
+        );
     }
     Ok(())
 }

@@ -86,7 +86,7 @@ pub fn run(args: &ViewArgs) -> Result<()> {
             report.start_heading_degrees,
             walk.speed,
             walk.desired_speed
-                .map_or("by the wave".into(), |v| format!("{v:.2} m/s")),
+                .map_or("by its steering, not the keys".into(), |v| format!("{v:.2} m/s")),
             walk.gait
         ),
     }

@@ -15,6 +15,7 @@ use super::simulation::SimulatedCrowd;
 use super::RenderError;
 use crate::anim::crowd::Crowd;
 use crate::anim::skeleton::Skeleton;
+use crate::asset::recording::Recording;
 use crate::sim::motion::GaitScratch;
 use crate::sim::scenario::Simulation;
 use crate::sim::walkers::Walkers;
@@ -28,6 +29,24 @@ pub enum CrowdScene {
     Walking(Walkers),
     /// A scenario whose agents have bodies (`Simulation::with_bodies`).
     Scenario(Box<Simulation>),
+    /// A recorded run of a scenario with bodies, drawn again without stepping.
+    Replay(Box<Replay>),
+}
+
+/// A recorded run drawn again: the scenario rebuilt as it was recorded (for its bodies, walls
+/// and ground, never stepped), its bodies' states read from the recording frame by frame,
+/// from frame `first` on.
+pub struct Replay {
+    pub sim: Simulation,
+    pub run: Recording,
+    pub first: usize,
+}
+
+impl Replay {
+    /// The recorded frame drawn at time `t` of the replay.
+    pub fn frame_at(&self, t: f32) -> usize {
+        self.first + (t.max(0.0) * self.run.header.fps).round() as usize
+    }
 }
 
 /// What a scene's agents are drawn from: clips, or bodies on a gait.
@@ -45,6 +64,9 @@ impl CrowdScene {
                 sim.bodies()
                     .expect("a scene's scenario has bodies (Simulation::with_bodies)"),
             ),
+            CrowdScene::Replay(replay) => {
+                Drawn::OnGait(replay.sim.bodies().expect("a replay's scenario has bodies"))
+            }
         }
     }
 
@@ -82,6 +104,7 @@ impl CrowdScene {
     pub fn walls(&self) -> Vec<WallBox> {
         match self {
             CrowdScene::Scenario(sim) => wall_boxes(sim.obstacle_polygons()),
+            CrowdScene::Replay(replay) => wall_boxes(replay.sim.obstacle_polygons()),
             _ => Vec::new(),
         }
     }
@@ -133,9 +156,10 @@ impl CpuScene {
 
     /// Every agent's joint world matrices at time `t`, agent-major. A walking crowd or a
     /// scenario first steps on to the step nearest `t`, as the GPU passes do; it never steps
-    /// back, so a `t` before the last one's gives the last one's frame.
-    pub fn frame(&mut self, t: f32) -> Vec<Mat4> {
-        match &mut self.scene {
+    /// back, so a `t` before the last one's gives the last one's frame. A replay reads its
+    /// frame, which fails where the recording is damaged.
+    pub fn frame(&mut self, t: f32) -> crate::error::Result<Vec<Mat4>> {
+        Ok(match &mut self.scene {
             CrowdScene::Clips(crowd) => crowd.animate(t),
             CrowdScene::Walking(walkers) => {
                 let target = (f64::from(t.max(0.0)) / f64::from(walkers.dt())).round() as usize;
@@ -153,7 +177,16 @@ impl CpuScene {
                 }
                 sim.bodies().expect("a scene's scenario has bodies").poses()
             }
-        }
+            CrowdScene::Replay(replay) => {
+                let states = replay.run.frame(replay.frame_at(t))?;
+                let bodies = replay
+                    .sim
+                    .bodies_mut()
+                    .expect("a replay's scenario has bodies");
+                bodies.set_states(states);
+                bodies.poses()
+            }
+        })
     }
 }
 
@@ -167,6 +200,8 @@ pub enum AnimatedScene {
     ScenarioOnGpu(Box<Simulation>, Box<SimulatedCrowd>),
     /// A scenario stepped on the CPU; the motion pass poses the bodies' uploaded states.
     ScenarioOnCpu(Box<Simulation>, Box<MotionPass>),
+    /// A recorded run; the motion pass poses the recorded states of the frame last uploaded.
+    Replayed(Box<Replay>, Box<MotionPass>, Option<usize>),
 }
 
 impl AnimatedScene {
@@ -194,6 +229,11 @@ impl AnimatedScene {
                 let pass = Box::new(MotionPass::posing(ctx, walkers)?);
                 AnimatedScene::ScenarioOnCpu(sim, pass)
             }
+            (CrowdScene::Replay(replay), _) => {
+                let walkers = replay.sim.bodies().expect("a replay's scenario has bodies");
+                let pass = Box::new(MotionPass::posing(ctx, walkers)?);
+                AnimatedScene::Replayed(replay, pass, None)
+            }
         })
     }
 
@@ -201,9 +241,9 @@ impl AnimatedScene {
     pub fn animation(&self) -> &dyn Animation {
         match self {
             AnimatedScene::Clips(_, pass) => pass.as_ref(),
-            AnimatedScene::Walking(_, pass) | AnimatedScene::ScenarioOnCpu(_, pass) => {
-                pass.as_ref()
-            }
+            AnimatedScene::Walking(_, pass)
+            | AnimatedScene::ScenarioOnCpu(_, pass)
+            | AnimatedScene::Replayed(_, pass, _) => pass.as_ref(),
             AnimatedScene::ScenarioOnGpu(_, pass) => pass.as_ref(),
         }
     }
@@ -236,6 +276,7 @@ impl AnimatedScene {
             AnimatedScene::ScenarioOnGpu(sim, _) | AnimatedScene::ScenarioOnCpu(sim, _) => {
                 sim.bodies()
             }
+            AnimatedScene::Replayed(replay, ..) => replay.sim.bodies(),
         }
     }
 
@@ -243,7 +284,9 @@ impl AnimatedScene {
     pub fn motion(&self) -> Option<&MotionPass> {
         match self {
             AnimatedScene::Clips(..) => None,
-            AnimatedScene::Walking(_, pass) | AnimatedScene::ScenarioOnCpu(_, pass) => Some(pass),
+            AnimatedScene::Walking(_, pass)
+            | AnimatedScene::ScenarioOnCpu(_, pass)
+            | AnimatedScene::Replayed(_, pass, _) => Some(pass),
             AnimatedScene::ScenarioOnGpu(_, crowd) => Some(&crowd.bodies),
         }
     }
@@ -252,6 +295,7 @@ impl AnimatedScene {
     pub fn cpu_steps_due(&self, t: f32) -> bool {
         match self {
             AnimatedScene::ScenarioOnCpu(sim, _) => sim.steps < steps_to(sim, t),
+            AnimatedScene::Replayed(replay, _, shown) => *shown != Some(replay.frame_at(t)),
             _ => false,
         }
     }
@@ -260,6 +304,15 @@ impl AnimatedScene {
     /// and waits; no frame that reads the states may be in flight (as for
     /// [`MotionPass::upload_states`]). The other scenes step in their frames' compute work.
     pub fn step_on_cpu_to(&mut self, ctx: &GpuContext, t: f32) -> Result<(), RenderError> {
+        if let AnimatedScene::Replayed(replay, pass, shown) = self {
+            let frame = replay.frame_at(t);
+            if *shown != Some(frame) {
+                let states = replay.run.frame(frame)?;
+                pass.upload_states(ctx, &states)?;
+                *shown = Some(frame);
+            }
+            return Ok(());
+        }
         let AnimatedScene::ScenarioOnCpu(sim, pass) = self else {
             return Ok(());
         };
@@ -292,6 +345,8 @@ impl AnimatedScene {
                 sim.steer(i, Some(velocity));
                 Ok(())
             }
+            // A recording is what it is.
+            AnimatedScene::Replayed(..) => Ok(()),
             AnimatedScene::ScenarioOnGpu(sim, crowd) => {
                 sim.steer(i, Some(velocity));
                 crowd.simulation.steer(ctx, idle, i, Some(velocity))
@@ -317,7 +372,8 @@ impl AnimatedScene {
     }
 }
 
-/// The steps of `sim` that reach time `t`.
-fn steps_to(sim: &Simulation, t: f32) -> usize {
+/// The steps of `sim` that reach time `t`: where every command that draws a scenario at `t`
+/// has stepped it to.
+pub fn steps_to(sim: &Simulation, t: f32) -> usize {
     (t.max(0.0) / sim.dt()).round() as usize
 }

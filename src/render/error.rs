@@ -44,4 +44,7 @@ pub enum RenderError {
     /// A shader made at run time (for one skeleton) that does not compile: a bug in crowd.
     #[error("the {label} shader made for this skeleton does not compile (a bug in crowd, please report it): {message}")]
     ShaderCompile { label: String, message: String },
+    /// A recorded run that cannot be read on (a corrupt frame, past its end).
+    #[error(transparent)]
+    Replay(#[from] crate::error::Error),
 }
