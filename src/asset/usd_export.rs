@@ -3,9 +3,10 @@
 //! Every agent is a `SkelRoot` (`/Crowd/Agents/Agent_K`) holding a `Skeleton` that inherits
 //! the one `HumanSkeleton` class (joints, bind and rest transforms: shared, not repeated), a
 //! `SkelAnimation` with the agent's translations and rotations sampled at each frame (USD
-//! interpolates them linearly, rotations by slerp), and its bone boxes as one rigidly skinned
-//! `Mesh` bound with `SkelBindingAPI`, which inherits its topology from `HumanBoxes`. The
-//! ground and the walls are plain meshes and cubes.
+//! interpolates them linearly, rotations by slerp), and its body as one `Mesh` bound with
+//! `SkelBindingAPI` that inherits its topology from `HumanBody`: the bone boxes skinned
+//! rigidly, or a glTF character's mesh with its texture. The ground and the walls are plain
+//! meshes and cubes.
 //!
 //! Written as text by hand: the Rust USD crates either need a newer compiler than stable here
 //! (openusd 0.8) or hold the whole layer in memory, and a crowd's samples are written agent by
