@@ -131,6 +131,17 @@ pub fn run(job: &ExportArgs) -> Result<()> {
         dark: scene::GROUND_DARK,
     };
     let agents = scene.agents();
+    if let CrowdScene::Replay(replay) = &scene {
+        let last = replay.frame_at((end - 1) as f32 / job.fps);
+        if last >= replay.run.header.frames {
+            bail!(
+                "--frames {first}..{end}: at {} fps from recorded frame {}, they reach recorded frame {last}; the recording has frames 0 to {}",
+                job.fps,
+                replay.first,
+                replay.run.header.frames - 1
+            );
+        }
+    }
     if let Some(&agent) = job.world_agents.iter().find(|&&a| a >= agents) {
         bail!(
             "--world-agents {agent}: the crowd has agents 0 to {}",
