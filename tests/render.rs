@@ -744,10 +744,8 @@ fn a_replay_draws_the_same_bytes_as_the_run_it_recorded() {
         "render",
         "--replay",
         run.to_str().unwrap(),
-        "--from",
-        "20",
         "--frames",
-        "4",
+        "20..24",
         "--out",
         replay.to_str().unwrap(),
     ];
@@ -776,4 +774,20 @@ fn a_replay_draws_the_same_bytes_as_the_run_it_recorded() {
     );
     assert_ne!(out.code, 0);
     assert!(out.stderr.contains("frames 0 to 30"), "{}", out.stderr);
+    // A range is a recording's: a scenario is drawn from its start.
+    let out = common::run_crowd(
+        &repo,
+        &[
+            "render",
+            "--scenario",
+            "crossing",
+            "--frames",
+            "5..9",
+            "--no-gif",
+            "--out",
+            replay.to_str().unwrap(),
+        ],
+    );
+    assert_ne!(out.code, 0);
+    assert!(out.stderr.contains("--replay"), "{}", out.stderr);
 }

@@ -12,7 +12,7 @@ use super::args::{
 use super::values;
 use crowd::asset::output::{EncodeTimes, FrameOutputs, FrameWriter};
 use crowd::asset::video::VideoSettings;
-use crowd::render::crowd_scene::AnimatedScene;
+use crowd::render::crowd_scene::{AnimatedScene, CrowdScene};
 use crowd::render::layout::GpuMotionState;
 use crowd::render::scene::CameraRig;
 use crowd::render::DrawPass;
@@ -31,9 +31,10 @@ pub struct RenderArgs {
     pub humans: usize,
     #[command(flatten)]
     pub scene: SceneArgs,
-    /// Number of frames.
-    #[arg(long, default_value_t = 90, allow_hyphen_values = true, value_parser = values::whole::<u32>(1, 100_000, "frames"))]
-    pub frames: u32,
+    /// Number of frames, or, for a recorded run (--replay), FIRST..END: its frames FIRST to
+    /// END - 1.
+    #[arg(long, default_value = "90", allow_hyphen_values = true, value_parser = parse_frames)]
+    pub frames: Frames,
     /// Frames per second of crowd time.
     #[arg(long, default_value_t = 30.0, allow_hyphen_values = true, value_parser = values::number(0.1, 1000.0, "frames per second"))]
     pub fps: f32,
@@ -73,6 +74,40 @@ pub struct RenderArgs {
     pub gpu: GpuArgs,
 }
 
+/// The frames a render draws: `count` of them, from a recorded run's frame `first`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Frames {
+    pub first: u32,
+    pub count: u32,
+}
+
+/// `N`, or `FIRST..END`.
+fn parse_frames(text: &str) -> Result<Frames, String> {
+    let whole = |s: &str| {
+        s.trim().parse::<u32>().map_err(|_| {
+            format!(
+                "'{text}' must be a number of frames (1 to 100000) or FIRST..END (e.g. 1500..1590)"
+            )
+        })
+    };
+    let (first, count) = match text.split_once("..") {
+        Some((a, b)) => {
+            let (a, b) = (whole(a)?, whole(b)?);
+            if b <= a {
+                return Err(format!("'{text}' holds no frame: END must be above FIRST"));
+            }
+            (a, b - a)
+        }
+        None => (0, whole(text)?),
+    };
+    if !(1..=100_000).contains(&count) {
+        return Err(format!(
+            "'{text}' is {count} frames; the count must be 1 to 100000"
+        ));
+    }
+    Ok(Frames { first, count })
+}
+
 impl RenderArgs {
     /// The GIF to write, if any: `--gif`, or OUT/crowd.gif unless `--no-gif`.
     fn gif_path(&self) -> Option<PathBuf> {
@@ -102,7 +137,23 @@ pub fn run(job: &RenderArgs) -> Result<()> {
         humans: job.humans,
         seed: job.seed,
     };
-    let (scene, mesh) = choice.scene(Some(&ctx))?;
+    let (mut scene, mesh) = choice.scene(Some(&ctx))?;
+    if job.frames.first > 0 {
+        let first = job.frames.first as usize;
+        match &mut scene {
+            CrowdScene::Replay(_) if job.scene.scenario.from != 0 => {
+                bail!("--frames {first}.. and --from both give the first frame: give one")
+            }
+            CrowdScene::Replay(replay) if first >= replay.run.header.frames => bail!(
+                "--frames {first}..: the recording has frames 0 to {}",
+                replay.run.header.frames - 1
+            ),
+            CrowdScene::Replay(replay) => replay.first = first,
+            _ => bail!(
+                "--frames FIRST..END draws the frames of a recorded run (--replay FILE); a crowd or scenario is drawn from its start: give --frames N"
+            ),
+        }
+    }
     let humans = scene.agents();
     check_crowd_fits(&ctx, humans, scene.skeleton().len())?;
     crowd::render::targets::check_image_size(&ctx, job.size.0, job.size.1)?;
@@ -115,7 +166,7 @@ pub fn run(job: &RenderArgs) -> Result<()> {
         humans,
         choice.describe(&scene),
         ctx.device_name(),
-        job.frames,
+        job.frames.count,
         job.fps,
         job.size.0,
         job.size.1
@@ -155,7 +206,7 @@ pub fn run(job: &RenderArgs) -> Result<()> {
         result => result?,
     };
     check_validation(&ctx)?;
-    if stats.frames < job.frames {
+    if stats.frames < job.frames.count {
         let pngs = if job.no_frames {
             String::from("no PNG frames were asked for")
         } else {
@@ -168,13 +219,13 @@ pub fn run(job: &RenderArgs) -> Result<()> {
         bail!(
             "interrupted after {} of {} frames: {pngs}; no GIF or video was written",
             stats.frames,
-            job.frames,
+            job.frames.count,
         );
     }
     let stale = if job.no_frames {
         0
     } else {
-        crowd::asset::output::remove_stale_frames(&job.out, job.frames)?
+        crowd::asset::output::remove_stale_frames(&job.out, job.frames.count)?
     };
 
     let median = |v: &mut Vec<f64>| -> Option<f64> {
@@ -187,7 +238,7 @@ pub fn run(job: &RenderArgs) -> Result<()> {
         "per frame   compute {}, draw {} (GPU timestamps, median of {} frames)",
         ms(median(&mut compute)),
         ms(median(&mut draw_times)),
-        job.frames
+        job.frames.count
     );
     let [near, middle, far] = stats.levels;
     say!(
@@ -195,7 +246,7 @@ pub fn run(job: &RenderArgs) -> Result<()> {
         humans as u32 - near - middle - far,
         job.lod.settings().far_pixels
     );
-    let per_frame = |s: f64| s * 1e3 / f64::from(job.frames.max(1));
+    let per_frame = |s: f64| s * 1e3 / f64::from(job.frames.count.max(1));
     let encoded: Vec<String> = [
         (!job.no_frames).then(|| format!("PNG {:.1} ms", per_frame(stats.encoding.png_s))),
         gif.as_ref()
@@ -212,7 +263,7 @@ pub fn run(job: &RenderArgs) -> Result<()> {
         say!(
             "frames      {}/frame_0000.png ... frame_{:04}.png{}",
             job.out.display(),
-            job.frames.saturating_sub(1),
+            job.frames.count.saturating_sub(1),
             match stale {
                 0 => String::new(),
                 n => format!(" (removed {n} stale frames of an earlier render)"),
@@ -281,13 +332,13 @@ fn render_frames(
         }),
     };
     let mut writer = FrameWriter::start(&outputs, draw.width(), draw.height())?;
-    let progress = ProgressBar::new(u64::from(job.frames)).with_style(
+    let progress = ProgressBar::new(u64::from(job.frames.count)).with_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} frames, {eta} left")
             .expect("a valid template"),
     );
     let rig = job.camera.rig();
     let mut stats = RenderStats::default();
-    for frame in 0..job.frames {
+    for frame in 0..job.frames.count {
         if crowd::asset::output::interrupted() {
             break;
         }
@@ -303,6 +354,6 @@ fn render_frames(
         progress.inc(1);
     }
     progress.finish_and_clear();
-    stats.encoding = writer.finish(stats.frames == job.frames)?;
+    stats.encoding = writer.finish(stats.frames == job.frames.count)?;
     Ok(stats)
 }
