@@ -10,11 +10,10 @@ use std::path::Path;
 use glam::{Mat4, Quat, Vec3};
 
 use crowd::anim::crowd::{Crowd, CrowdConfig};
-use crowd::asset::export::{ExportCrowd, Ground, JointBox, WorldBox};
+use crowd::asset::export::ExportCrowd;
 use crowd::asset::gltf_export::GltfExport;
 use crowd::asset::{self, SHIPPED_CLIPS};
 use crowd::render::crowd_scene::{CpuScene, CrowdScene};
-use crowd::render::lod::Level;
 use crowd::sim::scenario::Simulation;
 
 const FPS: f32 = 30.0;
@@ -38,49 +37,9 @@ fn scenario_scene(name: &str, agents: usize) -> CrowdScene {
 
 /// Exports `frames` frames of `scene` to `path`; returns the CPU's matrices of every frame.
 fn export(scene: CrowdScene, frames: usize, path: &Path) -> Vec<Vec<Mat4>> {
-    let boxes: Vec<JointBox> = scene
-        .bodies()
-        .level(Level::Near)
-        .iter()
-        .map(|b| JointBox {
-            joint: b.joint,
-            center: b.center,
-            size: b.size,
-            rotation: b.rotation,
-            color: b.color,
-        })
-        .collect();
-    let walls: Vec<WorldBox> = scene
-        .walls()
-        .iter()
-        .map(|w| WorldBox {
-            center: w.center,
-            size: w.size,
-            yaw: w.yaw,
-            color: [0.5; 4],
-        })
-        .collect();
-    let skeleton = scene.skeleton().clone();
-    let agents = scene.agents();
-    let ground = Some(Ground {
-        size: scene.ground_size(),
-        cell: 5.0,
-        light: [0.8; 4],
-        dark: [0.4; 4],
-    });
+    let crowd = scene.export_crowd("test".into(), None, frames, FPS);
     let mut cpu = CpuScene::new(scene);
     let mut all = vec![cpu.frame(0.0).unwrap()];
-    let crowd = ExportCrowd {
-        name: "test".into(),
-        skeleton: skeleton.clone(),
-        agents,
-        mesh: None,
-        boxes,
-        walls,
-        ground,
-        frames,
-        fps: FPS,
-    };
     let mut file = GltfExport::create(path, &crowd, &all[0], None).unwrap();
     for f in 1..frames {
         all.push(cpu.frame(f as f32 / FPS).unwrap());

@@ -41,6 +41,29 @@ pub struct Ground {
     pub dark: [f32; 4],
 }
 
+impl Ground {
+    /// The ground's cells by colour: light cells' quads, then dark ones', as positions
+    /// (normals all +Y) and indices.
+    pub fn cells(&self) -> [(Vec<[f32; 3]>, Vec<u32>); 2] {
+        let cells = (self.size / self.cell).ceil().max(1.0) as i32;
+        let half = self.size / 2.0;
+        let mut out = [(Vec::new(), Vec::new()), (Vec::new(), Vec::new())];
+        for i in 0..cells {
+            for k in 0..cells {
+                let x0 = -half + i as f32 * self.cell;
+                let z0 = -half + k as f32 * self.cell;
+                let (x1, z1) = ((x0 + self.cell).min(half), (z0 + self.cell).min(half));
+                let (positions, indices) = &mut out[((i + k) % 2) as usize];
+                let base = positions.len() as u32;
+                // Seen from above (+Y), counter-clockwise.
+                positions.extend([[x0, 0.0, z0], [x0, 0.0, z1], [x1, 0.0, z1], [x1, 0.0, z0]]);
+                indices.extend([base, base + 1, base + 2, base, base + 2, base + 3]);
+            }
+        }
+        out
+    }
+}
+
 /// What an export holds: agents of one skeleton drawn as boxes, over `frames` frames at `fps`.
 #[derive(Clone)]
 pub struct ExportCrowd {
@@ -213,10 +236,7 @@ pub struct FrameSpool {
 impl FrameSpool {
     /// A spool for an export to `output` of `agents` agents of `joints` joints.
     pub fn create(output: &Path, agents: usize, joints: usize) -> Result<FrameSpool> {
-        let mut name = std::ffi::OsString::from(".");
-        name.push(output.file_name().unwrap_or_default());
-        name.push(format!(".{}.spool", std::process::id()));
-        let path = output.with_file_name(name);
+        let path = super::output::temporary_beside(output, "spool")?;
         let file = File::create(&path)
             .map_err(|e| Error::in_file(output, format!("cannot create its spool file: {e}")))?;
         Ok(FrameSpool {

@@ -15,7 +15,7 @@ use glam::{Mat4, Quat, Vec3};
 use gltf::json;
 use json::validation::{Checked, USize64};
 
-use super::export::{linear, ExportCrowd, FrameSpool, Ground, Locals};
+use super::export::{linear, ExportCrowd, FrameSpool, Locals};
 use super::output::OutputFile;
 use crate::anim::skinning::SkinnedMesh;
 use crate::error::{Error, Result};
@@ -337,27 +337,6 @@ fn cube() -> (Vec<[f32; 3]>, Vec<[f32; 3]>, Vec<u16>) {
     (positions, normals, indices)
 }
 
-/// The ground's cells by colour: light cells' quads, then dark ones', as positions
-/// (normals all +Y) and indices.
-fn ground_cells(ground: &Ground) -> [(Vec<[f32; 3]>, Vec<u32>); 2] {
-    let cells = (ground.size / ground.cell).ceil().max(1.0) as i32;
-    let half = ground.size / 2.0;
-    let mut out = [(Vec::new(), Vec::new()), (Vec::new(), Vec::new())];
-    for i in 0..cells {
-        for k in 0..cells {
-            let x0 = -half + i as f32 * ground.cell;
-            let z0 = -half + k as f32 * ground.cell;
-            let (x1, z1) = ((x0 + ground.cell).min(half), (z0 + ground.cell).min(half));
-            let (positions, indices) = &mut out[((i + k) % 2) as usize];
-            let base = positions.len() as u32;
-            // Seen from above (+Y), counter-clockwise.
-            positions.extend([[x0, 0.0, z0], [x0, 0.0, z1], [x1, 0.0, z1], [x1, 0.0, z0]]);
-            indices.extend([base, base + 1, base + 2, base, base + 2, base + 3]);
-        }
-    }
-    out
-}
-
 fn pad4(bytes: &mut Vec<u8>) {
     while bytes.len() % 4 != 0 {
         bytes.push(0);
@@ -427,7 +406,7 @@ fn layout(
     let mut scene_nodes = Vec::new();
     if let Some(ground) = &crowd.ground {
         let mut primitives = Vec::new();
-        for (cells, color) in ground_cells(ground).iter().zip([ground.light, ground.dark]) {
+        for (cells, color) in ground.cells().iter().zip([ground.light, ground.dark]) {
             let (positions, indices) = cells;
             if positions.is_empty() {
                 continue;

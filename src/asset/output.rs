@@ -18,24 +18,30 @@ pub struct OutputFile {
     writer: Option<BufWriter<File>>,
 }
 
+/// A hidden name beside `path` for a file that becomes it, or serves it, while it is written
+/// (`.NAME.PID.KIND`), after checking that `path` can be a file and making its folder.
+pub fn temporary_beside(path: &Path, kind: &str) -> Result<PathBuf> {
+    check_output_path(path)?;
+    let name = path
+        .file_name()
+        .ok_or_else(|| Error::in_file(path, "names no file; give a file name"))?;
+    if let Some(folder) = path.parent().filter(|f| !f.as_os_str().is_empty()) {
+        std::fs::create_dir_all(folder).map_err(|reason| {
+            Error::in_file(folder, format!("cannot create the folder: {reason}"))
+        })?;
+    }
+    let mut hidden = std::ffi::OsString::from(".");
+    hidden.push(name);
+    hidden.push(format!(".{}.{kind}", std::process::id()));
+    Ok(path.with_file_name(hidden))
+}
+
 impl OutputFile {
     /// Starts writing `path` (making its folder if there is none), refusing a path that names
     /// something other than a regular file (a folder, a device): renaming over it would
     /// replace it.
     pub fn create(path: &Path) -> Result<OutputFile> {
-        check_output_path(path)?;
-        let name = path
-            .file_name()
-            .ok_or_else(|| Error::in_file(path, "names no file; give a file name"))?;
-        if let Some(folder) = path.parent().filter(|f| !f.as_os_str().is_empty()) {
-            std::fs::create_dir_all(folder).map_err(|reason| {
-                Error::in_file(folder, format!("cannot create the folder: {reason}"))
-            })?;
-        }
-        let mut hidden = std::ffi::OsString::from(".");
-        hidden.push(name);
-        hidden.push(format!(".{}.partial", std::process::id()));
-        let temporary = path.with_file_name(hidden);
+        let temporary = temporary_beside(path, "partial")?;
         let file = File::create(&temporary)
             .map_err(|reason| Error::in_file(path, format!("cannot create: {reason}")))?;
         Ok(OutputFile {

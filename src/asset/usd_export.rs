@@ -362,24 +362,12 @@ fn header(crowd: &ExportCrowd, joint_paths: &[String], texture: Option<&str>) ->
         out.push_str(&look(mesh, texture));
     }
     if let Some(ground) = &crowd.ground {
-        let cells = (ground.size / ground.cell).ceil().max(1.0) as i32;
         let half = ground.size / 2.0;
-        for (name, parity, c) in [
-            ("GroundLight", 0, ground.light),
-            ("GroundDark", 1, ground.dark),
-        ] {
-            let mut points = Vec::new();
-            for i in 0..cells {
-                for k in 0..cells {
-                    if (i + k) % 2 != parity {
-                        continue;
-                    }
-                    let x0 = -half + i as f32 * ground.cell;
-                    let z0 = -half + k as f32 * ground.cell;
-                    let (x1, z1) = ((x0 + ground.cell).min(half), (z0 + ground.cell).min(half));
-                    points.extend([[x0, 0.0, z0], [x0, 0.0, z1], [x1, 0.0, z1], [x1, 0.0, z0]]);
-                }
-            }
+        let cells = ground.cells();
+        for ((name, c), (points, _)) in [("GroundLight", ground.light), ("GroundDark", ground.dark)]
+            .into_iter()
+            .zip(&cells)
+        {
             if points.is_empty() {
                 continue;
             }
@@ -389,7 +377,7 @@ fn header(crowd: &ExportCrowd, joint_paths: &[String], texture: Option<&str>) ->
                 "    def Mesh \"{name}\"\n    {{\n        float3[] extent = [(-{half}, 0, -{half}), ({half}, 0, {half})]\n        int[] faceVertexCounts = [{}]\n        int[] faceVertexIndices = [{}]\n        point3f[] points = [{}]\n        color3f[] primvars:displayColor = [{}]\n        uniform token subdivisionScheme = \"none\"\n    }}\n",
                 list(0..quads, |_| "4".to_string()),
                 list(0..points.len(), |i| i.to_string()),
-                list(&points, |p| format!("({}, {}, {})", p[0], p[1], p[2])),
+                list(points, |p| format!("({}, {}, {})", p[0], p[1], p[2])),
                 color(c)
             );
         }

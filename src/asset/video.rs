@@ -35,7 +35,6 @@ impl VideoWriter {
         height: u32,
         settings: VideoSettings,
     ) -> Result<VideoWriter> {
-        super::output::check_output_path(path)?;
         if path.extension().and_then(|e| e.to_str()) != Some("mp4") {
             return Err(Error::in_file(
                 path,
@@ -48,18 +47,7 @@ impl VideoWriter {
                 format!("H.264 in yuv420p needs an even width and height, not {width}x{height}; give --size with even numbers"),
             ));
         }
-        let name = path
-            .file_name()
-            .ok_or_else(|| Error::in_file(path, "names no file; give a file name"))?;
-        if let Some(folder) = path.parent().filter(|f| !f.as_os_str().is_empty()) {
-            std::fs::create_dir_all(folder).map_err(|reason| {
-                Error::in_file(folder, format!("cannot create the folder: {reason}"))
-            })?;
-        }
-        let mut hidden = std::ffi::OsString::from(".");
-        hidden.push(name);
-        hidden.push(format!(".{}.partial", std::process::id()));
-        let temporary = path.with_file_name(hidden);
+        let temporary = super::output::temporary_beside(path, "partial")?;
         let mut ffmpeg = Command::new("ffmpeg")
             .args(["-hide_banner", "-loglevel", "error", "-nostdin", "-y"])
             .args(["-f", "rawvideo", "-pix_fmt", "rgba"])

@@ -9,13 +9,10 @@ use indicatif::{ProgressBar, ProgressStyle};
 use super::args::{LookArgs, SceneArgs, SceneChoice};
 use super::values;
 use crowd::asset;
-use crowd::asset::export::{ExportCrowd, Ground, JointBox, WorldBox};
+use crowd::asset::export::ExportCrowd;
 use crowd::asset::gltf_export::GltfExport;
 use crowd::asset::usd_export::UsdExport;
 use crowd::render::crowd_scene::{CpuScene, CrowdScene};
-use crowd::render::draw::checker_size;
-use crowd::render::lod::Level;
-use crowd::render::scene;
 
 /// Export a crowd with its skeletal motion: glTF 2.0 (`.glb`, or `.gltf` with a `.bin`) or
 /// USD (`.usda`, UsdSkel).
@@ -98,38 +95,6 @@ pub fn run(job: &ExportArgs) -> Result<()> {
     let (scene, mesh) = choice.scene(None)?;
     let (first, end) = job.frames;
     let frames = (end - first) as usize;
-    let bodies = scene.bodies();
-    // A skinned mesh, where the clip file has one (and --look does not say boxes), is worn
-    // instead of the boxes.
-    let boxes: Vec<JointBox> = bodies
-        .level(Level::Near)
-        .iter()
-        .filter(|_| mesh.is_none())
-        .map(|b| JointBox {
-            joint: b.joint,
-            center: b.center,
-            size: b.size,
-            rotation: b.rotation,
-            color: b.color,
-        })
-        .collect();
-    let walls: Vec<WorldBox> = scene
-        .walls()
-        .iter()
-        .map(|w| WorldBox {
-            center: w.center,
-            size: w.size,
-            yaw: w.yaw,
-            color: scene::WALL,
-        })
-        .collect();
-    let ground_size = scene.ground_size();
-    let ground = Ground {
-        size: ground_size,
-        cell: checker_size(ground_size),
-        light: scene::GROUND_LIGHT,
-        dark: scene::GROUND_DARK,
-    };
     let agents = scene.agents();
     if let CrowdScene::Replay(replay) = &scene {
         let last = replay.frame_at((end - 1) as f32 / job.fps);
@@ -163,7 +128,9 @@ pub fn run(job: &ExportArgs) -> Result<()> {
         job.out.display(),
         job.fps
     );
-    let skeleton = scene.skeleton().clone();
+    // A skinned mesh, where the clip file has one (and --look does not say boxes), is worn
+    // instead of the boxes.
+    let export = scene.export_crowd(name, mesh, frames, job.fps);
     let mut cpu = CpuScene::new(scene);
     asset::output::stop_on_signals();
     let started = Instant::now();
@@ -173,7 +140,7 @@ pub fn run(job: &ExportArgs) -> Result<()> {
     // The world matrices crowd computed for --world-agents at each exported frame
     // (column-major), for the reader checks.
     let mut world: Option<Vec<serde_json::Value>> = job.world_json.as_ref().map(|_| Vec::new());
-    let joints = skeleton.len();
+    let joints = export.skeleton.len();
     let mut keep = |frame: u32, matrices: &[glam::Mat4]| {
         if let Some(world) = &mut world {
             let agents: Vec<Vec<[f32; 16]>> = job
@@ -193,17 +160,6 @@ pub fn run(job: &ExportArgs) -> Result<()> {
         }
     };
     keep(first, &first_frame);
-    let export = ExportCrowd {
-        name: name.clone(),
-        skeleton: skeleton.clone(),
-        agents,
-        mesh,
-        boxes,
-        walls,
-        ground: Some(ground),
-        frames,
-        fps: job.fps,
-    };
     let mut file = Writer::create(&job.out, &export, &first_frame, job.reduce)?;
     let progress = ProgressBar::new(frames as u64).with_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} frames, {eta} left")
@@ -227,7 +183,12 @@ pub fn run(job: &ExportArgs) -> Result<()> {
     let bytes = file.finish()?;
     progress.finish_and_clear();
     if let (Some(path), Some(world)) = (&job.world_json, world) {
-        let joints: Vec<&str> = skeleton.joints().iter().map(|j| j.name.as_str()).collect();
+        let joints: Vec<&str> = export
+            .skeleton
+            .joints()
+            .iter()
+            .map(|j| j.name.as_str())
+            .collect();
         let world = serde_json::json!({
             "joints": joints,
             "agents": job.world_agents,
@@ -246,7 +207,7 @@ pub fn run(job: &ExportArgs) -> Result<()> {
         "export      {} ({:.1} MB: {agents} agents x {} joints x {frames} frames)",
         job.out.display(),
         bytes as f64 / 1e6,
-        skeleton.len(),
+        export.skeleton.len(),
     );
     say!(
         "speed       {:.1} s, {:.1} frames per second",

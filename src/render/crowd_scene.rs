@@ -7,14 +7,18 @@
 use glam::{Mat4, Vec2};
 
 use super::animate::{AnimatePass, Animation};
+use super::draw::checker_size;
 use super::layout::GpuMotionState;
 use super::lod::BodyBoxes;
+use super::lod::Level;
 use super::motion::MotionPass;
-use super::scene::{wall_boxes, Camera, CameraRig, Followed, WallBox};
+use super::scene::{self, wall_boxes, Camera, CameraRig, Followed, WallBox};
 use super::simulation::SimulatedCrowd;
 use super::RenderError;
 use crate::anim::crowd::Crowd;
 use crate::anim::skeleton::Skeleton;
+use crate::anim::skinning::SkinnedMesh;
+use crate::asset::export::{ExportCrowd, Ground, JointBox, WorldBox};
 use crate::asset::recording::Recording;
 use crate::sim::motion::GaitScratch;
 use crate::sim::scenario::Simulation;
@@ -97,6 +101,59 @@ impl CrowdScene {
         match self.drawn() {
             Drawn::Clips(crowd) => crowd.ground_size(),
             Drawn::OnGait(walkers) => walkers.ground_size(),
+        }
+    }
+
+    /// What an export of `frames` frames at `fps` holds of this scene: its bone boxes (or
+    /// `mesh`, worn instead), its walls and its ground, in the colours crowd draws them.
+    pub fn export_crowd(
+        &self,
+        name: String,
+        mesh: Option<SkinnedMesh>,
+        frames: usize,
+        fps: f32,
+    ) -> ExportCrowd {
+        let boxes = match mesh {
+            Some(_) => Vec::new(),
+            None => self
+                .bodies()
+                .level(Level::Near)
+                .iter()
+                .map(|b| JointBox {
+                    joint: b.joint,
+                    center: b.center,
+                    size: b.size,
+                    rotation: b.rotation,
+                    color: b.color,
+                })
+                .collect(),
+        };
+        let walls = self
+            .walls()
+            .iter()
+            .map(|w| WorldBox {
+                center: w.center,
+                size: w.size,
+                yaw: w.yaw,
+                color: scene::WALL,
+            })
+            .collect();
+        let size = self.ground_size();
+        ExportCrowd {
+            name,
+            skeleton: self.skeleton().clone(),
+            agents: self.agents(),
+            mesh,
+            boxes,
+            walls,
+            ground: Some(Ground {
+                size,
+                cell: checker_size(size),
+                light: scene::GROUND_LIGHT,
+                dark: scene::GROUND_DARK,
+            }),
+            frames,
+            fps,
         }
     }
 
