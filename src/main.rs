@@ -5,7 +5,9 @@ use clap::{Parser, Subcommand};
 
 mod cli;
 
-use cli::{bench, export, gait, inspect, poses, render, simulate, study, values, verify, view};
+use cli::{
+    bench, export, gait, inspect, poses, render, simulate, study, sweep, values, verify, view,
+};
 
 /// Keyframe crowd animation: quaternion slerp and forward kinematics for thousands of humans.
 #[derive(Parser)]
@@ -27,6 +29,7 @@ enum Command {
     Gait(gait::GaitArgs),
     Simulate(simulate::SimulateArgs),
     Study(study::StudyArgs),
+    Sweep(sweep::SweepArgs),
 }
 
 fn main() -> ExitCode {
@@ -58,6 +61,7 @@ fn run(command: &Command) -> Result<()> {
         Command::Gait(args) => gait::run(args),
         Command::Simulate(args) => simulate::run(args),
         Command::Study(args) => study::run(args),
+        Command::Sweep(args) => sweep::run(args),
     }
 }
 

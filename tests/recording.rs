@@ -13,6 +13,7 @@ fn header(agents: usize) -> RecordingHeader {
         scenario: "crossing".into(),
         scenario_hash: 0x1234_5678_9abc_def0,
         scaled_agents: Some(agents),
+        overrides: vec!["group[0].speed=1.5".into(), "door.width=1.2".into()],
         agents,
         fps: 30.0,
         frames: 0,
@@ -121,5 +122,24 @@ fn an_unfinished_recording_leaves_no_file() {
     writer.push(&states(3, 0)).unwrap();
     assert!(writer.push(&states(2, 1)).is_err());
     drop(writer);
+    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
+}
+
+#[test]
+fn a_header_too_long_is_refused_before_the_run() {
+    let dir = common::temp_dir("recording-long-header");
+    let path = dir.join("run.crowdrun");
+    let long = RecordingHeader {
+        overrides: vec![format!("group[0].random.min={}", "1 ".repeat(3000))],
+        ..header(3)
+    };
+    let error = RecordingWriter::create(&path, long)
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(
+        error.contains("4096 bytes") && error.contains("--set"),
+        "{error}"
+    );
     assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
 }

@@ -31,6 +31,7 @@ pub struct Element {
 }
 
 /// A parsed document and the file it came from, for messages.
+#[derive(Debug)]
 pub struct Document {
     pub file: PathBuf,
     pub root: Element,

@@ -19,6 +19,7 @@ pub mod output;
 pub mod poses_json;
 pub mod recording;
 pub mod scenario;
+pub mod sweep;
 pub mod usd_export;
 pub mod video;
 

@@ -25,11 +25,11 @@ use crate::error::{Error, Result};
 use crate::sim::motion::MotionState;
 
 const MAGIC: &[u8; 8] = b"CROWDRUN";
-pub const VERSION: u32 = 1;
+pub const VERSION: u32 = 2;
 /// Floats a state takes.
 const STATE_FLOATS: usize = 14;
 /// Room left for the header to grow when its frame count is filled in.
-const HEADER_ROOM: usize = 512;
+const HEADER_ROOM: usize = 4096;
 
 /// What a recording is of: enough to rebuild the scene it replays and to refuse the wrong one.
 #[derive(Debug, Clone, PartialEq)]
@@ -39,6 +39,8 @@ pub struct RecordingHeader {
     pub scenario_hash: u64,
     /// Agents the scenario was scaled to, if it was.
     pub scaled_agents: Option<usize>,
+    /// The scenario's attributes set for the run (`--set PATH=VALUE`), in order.
+    pub overrides: Vec<String>,
     pub agents: usize,
     pub fps: f32,
     pub frames: usize,
@@ -62,6 +64,7 @@ impl RecordingHeader {
             "scenario": self.scenario,
             "scenario_fnv1a": format!("{:016x}", self.scenario_hash),
             "scaled_agents": self.scaled_agents,
+            "overrides": self.overrides,
             "agents": self.agents,
             "fps": self.fps,
             "frames": self.frames,
@@ -95,6 +98,14 @@ impl RecordingHeader {
                 .to_string(),
             scenario_hash: hex("scenario_fnv1a")?,
             scaled_agents: v["scaled_agents"].as_u64().map(|n| n as usize),
+            overrides: v["overrides"]
+                .as_array()
+                .and_then(|list| {
+                    list.iter()
+                        .map(|o| o.as_str().map(str::to_string))
+                        .collect::<Option<Vec<_>>>()
+                })
+                .ok_or_else(|| bad("overrides"))?,
             agents: whole("agents")?,
             fps: v["fps"]
                 .as_f64()
@@ -170,6 +181,14 @@ pub struct RecordingWriter {
 impl RecordingWriter {
     /// Starts `path`; `header.frames` is filled in by [`RecordingWriter::finish`].
     pub fn create(path: &Path, header: RecordingHeader) -> Result<RecordingWriter> {
+        // Refused before the run rather than after it: the longest frame count it can take.
+        let longest = RecordingHeader {
+            frames: usize::MAX,
+            ..header.clone()
+        };
+        if longest.to_json().len() > HEADER_ROOM {
+            return Err(Error::in_file(path, format!("the recording's header would take more than {HEADER_ROOM} bytes: a scenario path or --set list of thousands of characters; shorten them")));
+        }
         let mut file = OutputFile::create(path)?;
         let mut start = Vec::new();
         start.extend_from_slice(MAGIC);
@@ -212,9 +231,6 @@ impl RecordingWriter {
     pub fn finish(mut self) -> Result<u64> {
         self.header.frames = self.frames;
         let json = self.header.to_json();
-        if json.len() > HEADER_ROOM {
-            return Err(Error::in_file(self.file.path(), "the header is too long (a scenario name of hundreds of characters?); record under a shorter name"));
-        }
         let mut head = Vec::with_capacity(4 + HEADER_ROOM + 4);
         head.extend_from_slice(&(json.len() as u32).to_le_bytes());
         let mut padded = json.into_bytes();

@@ -217,6 +217,9 @@ pub struct ScenarioArgs {
     /// Agents in the scenario (its groups scaled in proportion).
     #[arg(long, requires = "scenario", allow_hyphen_values = true, value_parser = values::whole::<usize>(1, asset::scenario::MAX_AGENTS as u64, "agents"))]
     pub agents: Option<usize>,
+    /// Change a scenario attribute, PATH=VALUE (repeatable), as `crowd simulate --set` does.
+    #[arg(long = "set", value_name = "PATH=VALUE", requires = "scenario", value_parser = asset::scenario::Override::parse)]
+    pub set: Vec<asset::scenario::Override>,
     /// Where the scenario is stepped: on the GPU, its state kept there, or by the CPU
     /// reference, its bodies' states uploaded each frame. Its bodies are posed on the GPU.
     #[arg(long, value_enum, default_value_t = StepBackend::Gpu, requires = "scenario")]
@@ -258,7 +261,13 @@ fn replay_scene(path: &std::path::Path, from: usize, import: &ImportArgs) -> Res
     let scenario_path = asset::scenario_path(&header.scenario);
     changed("scenario", &scenario_path, header.scenario_hash)?;
     changed("gait", std::path::Path::new(&header.gait), header.gait_hash)?;
-    let file = asset::scenario::load(&scenario_path)?;
+    let overrides = header
+        .overrides
+        .iter()
+        .map(|o| asset::scenario::Override::parse(o))
+        .collect::<std::result::Result<Vec<_>, _>>()
+        .map_err(|why| anyhow::anyhow!("{}: its header's --set: {why}", path.display()))?;
+    let file = asset::scenario::load_with(&scenario_path, &overrides)?;
     let scenario = match header.scaled_agents {
         Some(n) => file.scenario.with_agents(n),
         None => file.scenario,
@@ -295,13 +304,14 @@ pub enum StepBackend {
 fn scenario_with_bodies(
     name: &str,
     agents: Option<usize>,
+    overrides: &[asset::scenario::Override],
     seed: u64,
     speeds: &SpeedArgs,
     import: &ImportArgs,
     ctx: Option<&GpuContext>,
 ) -> Result<Simulation> {
     let path = asset::scenario_path(name);
-    let file = asset::scenario::load(&path)?;
+    let file = asset::scenario::load_with(&path, overrides)?;
     let scenario = match agents {
         Some(n) => file.scenario.with_agents(n),
         None => file.scenario,
@@ -509,6 +519,7 @@ impl SceneChoice<'_> {
                     let sim = scenario_with_bodies(
                         name,
                         self.scene.scenario.agents,
+                        &self.scene.scenario.set,
                         self.seed,
                         &self.scene.speeds,
                         &self.scene.clips.import,

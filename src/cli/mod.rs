@@ -34,6 +34,7 @@ pub mod poses;
 pub mod render;
 pub mod simulate;
 pub mod study;
+pub mod sweep;
 pub mod values;
 pub mod verify;
 pub mod view;

@@ -10,6 +10,7 @@ use super::args::{check_validation, GpuArgs, ImportArgs};
 use super::values;
 use crowd::asset;
 use crowd::asset::recording::{fnv1a, RecordingHeader, RecordingWriter};
+use crowd::asset::scenario::Override;
 use crowd::render::crowd_scene::steps_to;
 use crowd::render::simulation::{check_simulation_fits, SimulationPass};
 use crowd::render::MotionPass;
@@ -26,6 +27,11 @@ pub struct SimulateArgs {
     /// Agents in all (each group scaled in proportion; a circle grows with its count).
     #[arg(long, allow_hyphen_values = true, value_parser = values::whole::<usize>(1, asset::scenario::MAX_AGENTS as u64, "agents"))]
     pub agents: Option<usize>,
+    /// Change a scenario attribute for this run, PATH=VALUE (repeatable): `seconds=60`,
+    /// `group[0].speed=1.5`, `avoidance.model=pedestrian`, `door.width=1.2`. PATH names
+    /// elements from the root down, with `[INDEX]` where there are several of a name.
+    #[arg(long = "set", value_name = "PATH=VALUE", value_parser = Override::parse)]
+    pub set: Vec<Override>,
     /// Seconds to run (default: the scenario's), ending early when every agent has arrived.
     #[arg(long, allow_hyphen_values = true, value_parser = values::number(0.001, 1e6, "seconds"))]
     pub seconds: Option<f32>,
@@ -103,7 +109,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         bail!("--gait is the gait of the bodies: add --bodies, or drop --gait");
     }
     let path = asset::scenario_path(&args.scenario);
-    let file = asset::scenario::load(&path)?;
+    let file = asset::scenario::load_with(&path, &args.set)?;
     if args.measurements.is_some() && file.measures.is_empty() {
         bail!(
             "--measurements: {} has no <measure> areas or lines to write",
@@ -160,6 +166,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
                     scenario: args.scenario.clone(),
                     scenario_hash: fnv1a(&read(&path)?),
                     scaled_agents: args.agents,
+                    overrides: args.set.iter().map(Override::to_string).collect(),
                     agents: sim.len(),
                     fps: args.record_fps,
                     frames: 0,
@@ -376,37 +383,67 @@ impl Trajectories {
 
 /// A line per measure, over the whole run.
 fn print_measures(measured: &Measurements) -> Result<()> {
-    for (m, value) in measured.measures().iter().zip(measured.totals()) {
+    for (k, (m, value)) in measured
+        .measures()
+        .iter()
+        .zip(measured.totals())
+        .enumerate()
+    {
         match (m, value) {
             (_, MeasureValue::Area { density, speed }) => say!(
                 "measure     {}: {density:.3} per m^2, speed {}",
                 m.name(),
                 speed.map_or("none".to_string(), |v| format!("{v:.3} m/s"))
             ),
-            (Measure::Line { from, to, .. }, MeasureValue::Line { left, right, flow }) => say!(
-                "measure     {}: {} crossings ({left} to the left, {right} to the right), {flow:.3} per s, {:.3} per m and s",
-                m.name(),
-                left + right,
-                flow / f64::from((*to - *from).length())
-            ),
+            (Measure::Line { from, to, .. }, MeasureValue::Line { left, right, flow }) => {
+                let width = f64::from((*to - *from).length());
+                say!(
+                    "measure     {}: {} crossings ({left} to the left, {right} to the right), {flow:.3} per s, {:.3} per m and s{}",
+                    m.name(),
+                    left + right,
+                    flow / width,
+                    crossing_flow(measured.crossing_times(k)).map_or(String::new(), |f| format!(
+                        "; while crossing {f:.3} per s, {:.3} per m and s",
+                        f / width
+                    ))
+                )
+            }
             _ => unreachable!("a line's value is a line's"),
         }
     }
     Ok(())
 }
 
+/// A line's flow while agents cross it, as the bottleneck experiments measure a door's:
+/// the crossings after the first over the time from the first to the last, per second.
+fn crossing_flow(times: &[f32]) -> Option<f64> {
+    match times {
+        [first, .., last] if last > first => {
+            Some((times.len() - 1) as f64 / f64::from(last - first))
+        }
+        _ => None,
+    }
+}
+
 fn measures_json(measured: &Measurements) -> serde_json::Value {
     let values = measured.measures().iter().zip(measured.totals());
     serde_json::Value::Array(
         values
-            .map(|(m, value)| match (m, value) {
+            .enumerate()
+            .map(|(k, (m, value))| match (m, value) {
                 (_, MeasureValue::Area { density, speed }) => serde_json::json!({
                     "name": m.name(), "kind": "area", "density": density, "speed": speed,
                 }),
                 (Measure::Line { from, to, .. }, MeasureValue::Line { left, right, flow }) => {
+                    let width = f64::from((*to - *from).length());
+                    let times = measured.crossing_times(k);
+                    let crossing = crossing_flow(times);
                     serde_json::json!({
                         "name": m.name(), "kind": "line", "left": left, "right": right,
-                        "flow": flow, "flow_per_metre": flow / f64::from((*to - *from).length()),
+                        "flow": flow, "flow_per_metre": flow / width,
+                        "first_crossing_s": times.first(), "last_crossing_s": times.last(),
+                        "crossing_flow": crossing,
+                        "crossing_flow_per_metre": crossing.map(|f| f / width),
                     })
                 }
                 _ => unreachable!("a line's value is a line's"),

@@ -20,8 +20,10 @@ use std::path::{Path, PathBuf};
 
 use glam::Vec2;
 
+mod overrides;
 mod values;
 
+pub use overrides::Override;
 use values::{point, points, positive, signed_area, waypoints, whole, within, MAX_POINTS};
 
 use super::dom::{Document, Element};
@@ -59,11 +61,37 @@ pub struct ScenarioFile {
 }
 
 pub fn load(path: &Path) -> Result<ScenarioFile> {
-    parse(&super::read_text(path)?, path)
+    load_with(path, &[])
+}
+
+/// The scenario at `path` with `overrides` (`--set`) applied to its attributes. The file is
+/// checked as written first, so that an error the overrides cause is reported as theirs.
+pub fn load_with(path: &Path, overrides: &[Override]) -> Result<ScenarioFile> {
+    let text = super::read_text(path)?;
+    let plain = parse(&text, path)?;
+    if overrides.is_empty() {
+        return Ok(plain);
+    }
+    let mut doc = Document::parse(&text, path)?;
+    let given = || {
+        overrides
+            .iter()
+            .map(|o| format!("--set {o}"))
+            .collect::<Vec<_>>()
+            .join(" ")
+    };
+    for o in overrides {
+        o.apply(&mut doc)
+            .map_err(|why| Error::in_file(path, format!("--set {o}: {why}")))?;
+    }
+    interpret(&doc, path).map_err(|e| Error::Invalid(format!("with {}: {e}", given())))
 }
 
 pub fn parse(text: &str, path: &Path) -> Result<ScenarioFile> {
-    let doc = Document::parse(text, path)?;
+    interpret(&Document::parse(text, path)?, path)
+}
+
+fn interpret(doc: &Document, path: &Path) -> Result<ScenarioFile> {
     let root = &doc.root;
     if root.name != "scenario" {
         return Err(doc.error(
@@ -71,11 +99,11 @@ pub fn parse(text: &str, path: &Path) -> Result<ScenarioFile> {
             format!("expected a <scenario> file, found <{}>", short(&root.name)),
         ));
     }
-    root.check_attrs(&doc, &["name", "dt", "seconds", "gait"])?;
-    let dt_attr = root.required(&doc, "dt")?;
-    let dt = within(&doc, dt_attr, MIN_DT, 1.0)?;
-    let seconds_attr = root.required(&doc, "seconds")?;
-    let seconds = positive(&doc, seconds_attr, MAX_SECONDS)?;
+    root.check_attrs(doc, &["name", "dt", "seconds", "gait"])?;
+    let dt_attr = root.required(doc, "dt")?;
+    let dt = within(doc, dt_attr, MIN_DT, 1.0)?;
+    let seconds_attr = root.required(doc, "seconds")?;
+    let seconds = positive(doc, seconds_attr, MAX_SECONDS)?;
     check_steps(seconds, dt).map_err(|why| doc.error(seconds_attr.pos, why))?;
     let gait = match root.attr("gait") {
         Some(a) => Some(
@@ -102,7 +130,7 @@ pub fn parse(text: &str, path: &Path) -> Result<ScenarioFile> {
         match el.name.as_str() {
             "avoidance" => {
                 el.check_attrs(
-                    &doc,
+                    doc,
                     &[
                         "neighbor-dist",
                         "max-neighbors",
@@ -114,20 +142,20 @@ pub fn parse(text: &str, path: &Path) -> Result<ScenarioFile> {
                     ],
                 )?;
                 if let Some(a) = el.attr("neighbor-dist") {
-                    avoidance.neighbor_dist = positive(&doc, a, 1000.0)?;
+                    avoidance.neighbor_dist = positive(doc, a, 1000.0)?;
                 }
                 if let Some(a) = el.attr("max-neighbors") {
                     avoidance.max_neighbors =
-                        whole(&doc, a, 1, crate::sim::orca::MAX_NEIGHBORS)?;
+                        whole(doc, a, 1, crate::sim::orca::MAX_NEIGHBORS)?;
                 }
                 if let Some(a) = el.attr("time-horizon") {
-                    avoidance.time_horizon = positive(&doc, a, 1000.0)?;
+                    avoidance.time_horizon = positive(doc, a, 1000.0)?;
                 }
                 if let Some(a) = el.attr("time-horizon-obst") {
-                    avoidance.time_horizon_obst = positive(&doc, a, 1000.0)?;
+                    avoidance.time_horizon_obst = positive(doc, a, 1000.0)?;
                 }
                 if let Some(a) = el.attr("margin") {
-                    avoidance.margin = within(&doc, a, 0.0, 10.0)?;
+                    avoidance.margin = within(doc, a, 0.0, 10.0)?;
                 }
                 if let Some(a) = el.attr("model") {
                     avoidance.model = match a.value.as_str() {
@@ -161,7 +189,7 @@ pub fn parse(text: &str, path: &Path) -> Result<ScenarioFile> {
                 }
             }
             "group" => {
-                let group = parse_group(&doc, el)?;
+                let group = parse_group(doc, el)?;
                 agents += group.count;
                 if agents > MAX_AGENTS {
                     return Err(doc.error(
@@ -171,10 +199,26 @@ pub fn parse(text: &str, path: &Path) -> Result<ScenarioFile> {
                 }
                 groups.push(group);
             }
+            "door" => {
+                let door = parse_door(doc, el, measures.len())?;
+                if obstacles.iter().map(Vec::len).sum::<usize>() + 4 > MAX_POINTS {
+                    return Err(doc.error(el.pos, format!("more than {MAX_POINTS} obstacle points")));
+                }
+                obstacles.extend(door.walls);
+                if let Some(line) = door.measure {
+                    if measures.len() == MAX_MEASURES {
+                        return Err(doc.error(
+                            el.pos,
+                            format!("a scenario has at most {MAX_MEASURES} <measure>s"),
+                        ));
+                    }
+                    measures.push(line);
+                }
+            }
             "obstacle" | "wall" => {
-                el.check_attrs(&doc, &["points"])?;
-                let a = el.required(&doc, "points")?;
-                let points = points(&doc, a)?;
+                el.check_attrs(doc, &["points"])?;
+                let a = el.required(doc, "points")?;
+                let points = points(doc, a)?;
                 let wall = el.name == "wall";
                 if wall && points.len() != 2 {
                     return Err(doc.error(
@@ -203,12 +247,12 @@ pub fn parse(text: &str, path: &Path) -> Result<ScenarioFile> {
                 obstacles.push(points);
             }
             "periodic" => {
-                el.check_attrs(&doc, &["x"])?;
+                el.check_attrs(doc, &["x"])?;
                 if period.is_some() {
                     return Err(doc.error(el.pos, "a scenario has one <periodic>; this is a second"));
                 }
-                let a = el.required(&doc, "x")?;
-                let ends = point(&doc, a)?;
+                let a = el.required(doc, "x")?;
+                let ends = point(doc, a)?;
                 if ends.y <= ends.x || ends.y - ends.x > 1e5 {
                     return Err(doc.error(
                         a.pos,
@@ -230,13 +274,13 @@ pub fn parse(text: &str, path: &Path) -> Result<ScenarioFile> {
                         format!("a scenario has at most {MAX_MEASURES} <measure>s"),
                     ));
                 }
-                measures.push(parse_measure(&doc, el, measures.len())?);
+                measures.push(parse_measure(doc, el, measures.len())?);
             }
             other => {
                 return Err(doc.error(
                     el.pos,
                     format!(
-                        "unknown element <{}> in <scenario>; expected <avoidance>, <group>, <obstacle>, <wall>, <periodic> or <measure>",
+                        "unknown element <{}> in <scenario>; expected <avoidance>, <group>, <obstacle>, <wall>, <door>, <periodic> or <measure>",
                         short(other)
                     ),
                 ))
@@ -293,6 +337,47 @@ pub fn parse(text: &str, path: &Path) -> Result<ScenarioFile> {
 
 /// The most measures a scenario may have.
 const MAX_MEASURES: usize = 64;
+
+/// A door: a wall with an opening, and the line across the opening if it is measured.
+struct Door {
+    walls: [Vec<Vec2>; 2],
+    measure: Option<Measure>,
+}
+
+/// `<door points="x z, x z" width="w" [measure="name"]/>`: a wall between the two points with
+/// an opening `w` metres wide at its middle, so that a study can vary the width alone; with
+/// `measure`, a line measure across the opening under that name.
+fn parse_door(doc: &Document, el: &Element, index: usize) -> Result<Door> {
+    el.check_attrs(doc, &["points", "width", "measure"])?;
+    let a = el.required(doc, "points")?;
+    let [from, to] = points(doc, a)?[..] else {
+        return Err(doc.error(a.pos, "a <door> is in a wall between 2 points"));
+    };
+    let length = (to - from).length();
+    let w = el.required(doc, "width")?;
+    let width = positive(doc, w, 1000.0)?;
+    if width >= length {
+        return Err(doc.error(
+            w.pos,
+            format!("the door is {width} m wide in a wall {length} m long: make it narrower than its wall"),
+        ));
+    }
+    let middle = (from + to) / 2.0;
+    let half = (to - from) / length * (width / 2.0);
+    let measure = el.attr("measure").map(|m| Measure::Line {
+        name: if m.value.is_empty() {
+            format!("measure {}", index + 1)
+        } else {
+            m.value.clone()
+        },
+        from: middle - half,
+        to: middle + half,
+    });
+    Ok(Door {
+        walls: [vec![from, middle - half], vec![middle + half, to]],
+        measure,
+    })
+}
 
 /// `<measure area="x z, x z, x z, ..."/>` (a polygon, anticlockwise) or `<measure line="x z,
 /// x z"/>`, with an optional `name`.
