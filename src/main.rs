@@ -6,7 +6,8 @@ use clap::{Parser, Subcommand};
 mod cli;
 
 use cli::{
-    bench, export, gait, inspect, poses, render, simulate, study, sweep, values, verify, view,
+    bench, encode, export, gait, inspect, poses, render, simulate, study, sweep, values, verify,
+    view,
 };
 
 /// Keyframe crowd animation: quaternion slerp and forward kinematics for thousands of humans.
@@ -25,6 +26,7 @@ enum Command {
     Bench(bench::BenchArgs),
     View(view::ViewArgs),
     Render(render::RenderArgs),
+    Encode(encode::EncodeArgs),
     Export(export::ExportArgs),
     Gait(gait::GaitArgs),
     Simulate(simulate::SimulateArgs),
@@ -57,6 +59,7 @@ fn run(command: &Command) -> Result<()> {
         Command::Bench(args) => bench::command(args),
         Command::View(args) => view::run(args),
         Command::Render(args) => render::run(args),
+        Command::Encode(args) => encode::run(args),
         Command::Export(args) => export::run(args),
         Command::Gait(args) => gait::run(args),
         Command::Simulate(args) => simulate::run(args),

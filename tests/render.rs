@@ -791,3 +791,78 @@ fn a_replay_draws_the_same_bytes_as_the_run_it_recorded() {
     assert_ne!(out.code, 0);
     assert!(out.stderr.contains("--replay"), "{}", out.stderr);
 }
+
+#[test]
+fn encode_makes_the_gif_the_render_made_from_its_frames() {
+    let dir = common::temp_dir("cli-encode");
+    let repo = common::repo_path("");
+    let frames = dir.join("frames");
+    let out = common::run_crowd(
+        &repo,
+        &[
+            "render",
+            "--humans",
+            "20",
+            "--frames",
+            "6",
+            "--size",
+            "160x90",
+            "--validation",
+            "--out",
+            frames.to_str().unwrap(),
+        ],
+    );
+    assert_eq!(out.code, 0, "{}", out.stderr);
+    let again = dir.join("again.gif");
+    let out = common::run_crowd(
+        &repo,
+        &[
+            "encode",
+            frames.to_str().unwrap(),
+            "--gif",
+            again.to_str().unwrap(),
+        ],
+    );
+    assert_eq!(out.code, 0, "{}", out.stderr);
+    assert!(
+        out.stdout.contains("frame_0005.png (6 at 30 fps)"),
+        "{}",
+        out.stdout
+    );
+    let rendered = std::fs::read(frames.join("crowd.gif")).unwrap();
+    assert!(
+        std::fs::read(&again).unwrap() == rendered,
+        "the GIFs differ"
+    );
+
+    // A frame of another size, and a folder without frames, are refused.
+    std::fs::copy(repo.join("docs/plaza.png"), frames.join("frame_0006.png")).unwrap();
+    let out = common::run_crowd(
+        &repo,
+        &[
+            "encode",
+            frames.to_str().unwrap(),
+            "--gif",
+            dir.join("bad.gif").to_str().unwrap(),
+        ],
+    );
+    assert_eq!(out.code, 1);
+    assert!(
+        out.stderr
+            .contains("frame_0006.png: 1280x720, but frame_0000.png is 160x90"),
+        "{}",
+        out.stderr
+    );
+    assert!(!dir.join("bad.gif").exists());
+    let out = common::run_crowd(
+        &repo,
+        &[
+            "encode",
+            dir.to_str().unwrap(),
+            "--gif",
+            dir.join("none.gif").to_str().unwrap(),
+        ],
+    );
+    assert_eq!(out.code, 1);
+    assert!(out.stderr.contains("no frame_0000.png"), "{}", out.stderr);
+}

@@ -27,6 +27,7 @@ macro_rules! say_raw {
 pub mod args;
 pub mod bench;
 pub mod chart;
+pub mod encode;
 pub mod export;
 pub mod gait;
 pub mod inspect;

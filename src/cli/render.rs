@@ -259,6 +259,12 @@ pub fn run(job: &RenderArgs) -> Result<()> {
     .flatten()
     .collect();
     say!("encoding    {} per frame", encoded.join(", "));
+    if let Some((frames, seconds)) = stats.lead_in {
+        say!(
+            "lead-in     recorded frames 0 to {} posed and culled, not drawn, for the levels' hysteresis ({seconds:.2} s; none with --no-lod)",
+            frames - 1
+        );
+    }
     if !job.no_frames {
         say!(
             "frames      {}/frame_0000.png ... frame_{:04}.png{}",
@@ -293,6 +299,9 @@ struct RenderStats {
     encoding: EncodeTimes,
     /// Bodies drawn near, middle and far in the last frame.
     levels: [u32; 3],
+    /// The recorded frames before the first that were posed and culled, and the seconds it
+    /// took.
+    lead_in: Option<(usize, f64)>,
 }
 
 /// The followed member's state, where the last frame left it (read back from the GPU, a frame
@@ -338,6 +347,19 @@ fn render_frames(
     );
     let rig = job.camera.rig();
     let mut stats = RenderStats::default();
+    let lead_in = scene.first_recorded_frame();
+    if lead_in > 0 && draw.levels_remember() {
+        let started = std::time::Instant::now();
+        for frame in 0..lead_in {
+            if crowd::asset::output::interrupted() {
+                return Ok(stats);
+            }
+            scene.show_recorded_frame(ctx, frame)?;
+            let camera = scene.camera(&rig, 0.0, followed_state(ctx, &rig, scene)?);
+            draw.advance_levels(ctx, scene.animation(), 0.0, &camera)?;
+        }
+        stats.lead_in = Some((lead_in, started.elapsed().as_secs_f64()));
+    }
     for frame in 0..job.frames.count {
         if crowd::asset::output::interrupted() {
             break;

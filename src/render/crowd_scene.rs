@@ -357,18 +357,39 @@ impl AnimatedScene {
         }
     }
 
-    /// Brings a scenario stepped on the CPU up to time `t` and uploads its bodies' states,
-    /// and waits; no frame that reads the states may be in flight (as for
-    /// [`MotionPass::upload_states`]). The other scenes step in their frames' compute work.
-    pub fn step_on_cpu_to(&mut self, ctx: &GpuContext, t: f32) -> Result<(), RenderError> {
+    /// The recorded frame a replay starts at; 0 for the other scenes.
+    pub fn first_recorded_frame(&self) -> usize {
+        match self {
+            AnimatedScene::Replayed(replay, ..) => replay.first,
+            _ => 0,
+        }
+    }
+
+    /// Uploads recorded frame `frame` of a replay, whatever frame its time would show (for the
+    /// frames before its first); other scenes are left as they are. No frame that reads the
+    /// states may be in flight.
+    pub fn show_recorded_frame(
+        &mut self,
+        ctx: &GpuContext,
+        frame: usize,
+    ) -> Result<(), RenderError> {
         if let AnimatedScene::Replayed(replay, pass, shown) = self {
-            let frame = replay.frame_at(t);
             if *shown != Some(frame) {
                 let states = replay.run.frame(frame)?;
                 pass.upload_states(ctx, &states)?;
                 *shown = Some(frame);
             }
-            return Ok(());
+        }
+        Ok(())
+    }
+
+    /// Brings a scenario stepped on the CPU up to time `t` and uploads its bodies' states,
+    /// and waits; no frame that reads the states may be in flight (as for
+    /// [`MotionPass::upload_states`]). The other scenes step in their frames' compute work.
+    pub fn step_on_cpu_to(&mut self, ctx: &GpuContext, t: f32) -> Result<(), RenderError> {
+        if let AnimatedScene::Replayed(replay, ..) = self {
+            let frame = replay.frame_at(t);
+            return self.show_recorded_frame(ctx, frame);
         }
         let AnimatedScene::ScenarioOnCpu(sim, pass) = self else {
             return Ok(());

@@ -355,6 +355,35 @@ impl DrawPass {
         self.timing(ctx, 0, animation)
     }
 
+    /// Poses the crowd at `t` and runs the cull pass alone from `camera`, drawing nothing:
+    /// each agent's level moves on as it would in a drawn frame. A render that starts inside
+    /// a recorded run passes its earlier frames through here, so that the hysteresis holds
+    /// the levels a render from the start would hold. Waits for the GPU.
+    pub fn advance_levels(
+        &self,
+        ctx: &GpuContext,
+        animation: &dyn Animation,
+        t: f32,
+        camera: &Camera,
+    ) -> Result<(), RenderError> {
+        let extent = self.targets.color.extent;
+        let view_proj = camera
+            .view_proj(extent.width as f32 / extent.height as f32)
+            .to_cols_array_2d();
+        ctx.submit_and_wait(|cmd| {
+            let mut rec = Recorder::new(ctx, cmd);
+            animation.record(&mut rec, t, 0);
+            self.record_cull(&mut rec, camera, view_proj);
+        })?;
+        Ok(())
+    }
+
+    /// Whether an agent's level depends on its earlier frames' (the level of detail has
+    /// hysteresis).
+    pub fn levels_remember(&self) -> bool {
+        self.lod.hysteresis > 0.0
+    }
+
     /// Records a frame into `cmd`, timed in frame slot `slot`: compute, draw, and with
     /// `to_host` the copy to the host. The colour target is left in `TRANSFER_SRC_OPTIMAL`,
     /// ready to be copied or blitted.
