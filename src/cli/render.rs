@@ -154,6 +154,23 @@ pub fn run(job: &RenderArgs) -> Result<()> {
             ),
         }
     }
+    if let CrowdScene::Replay(replay) = &scene {
+        let frames = replay.run.header.frames;
+        let end = replay.first + job.frames.count as usize;
+        if end > frames {
+            bail!(
+                "--frames: frames {}..{end} asked for, but {} has frames 0 to {}: ask for fewer",
+                replay.first,
+                job.scene
+                    .scenario
+                    .replay
+                    .as_ref()
+                    .expect("a replay's file")
+                    .display(),
+                frames - 1
+            );
+        }
+    }
     let humans = scene.agents();
     check_crowd_fits(&ctx, humans, scene.skeleton().len())?;
     crowd::render::targets::check_image_size(&ctx, job.size.0, job.size.1)?;
