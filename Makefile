@@ -1,7 +1,7 @@
 # Quick start: `make demo` runs the main job on the default crowd; `make test` runs every test.
 CARGO ?= cargo
 
-.PHONY: demo test deps test-deps pedpy-check export-check ray-check blender-check
+.PHONY: demo test deps test-deps pedpy-check export-check ray-deps ray-check blender-check
 
 deps:
 	@bash scripts/vulkan-deps.sh
@@ -69,13 +69,18 @@ export-check:
 	.venv-usd/bin/python scripts/usd_check.py $(EXPORT_RUN)/cesium.usda $(EXPORT_RUN)/cesium-world.json
 
 # python/crowd_ray.py on a local Ray instance of 2 CPUs (Ray from PyPI into .venv-ray): a
-# recorded run's 120 frames in 4 chunks are the same bytes as one render's, GIF too; a 6-run
+# recorded run's 120 frames in 4 chunks are the same bytes as one render's, GIF too, and the
+# chunks' videos join into one of 120 frames (ffmpeg, as make test-deps installs); a 6-run
 # bottleneck sweep's CSV rows are the metrics of 6 separate crowd simulate runs.
-ray-check: deps
+ray-check: test-deps ray-deps
+	$(CARGO) build --release
+	.venv-ray/bin/python python/check_crowd_ray.py
+
+# Ray for python/crowd_ray.py, into .venv-ray (python/requirements.txt), and crowd built.
+ray-deps:
 	$(CARGO) build --release
 	@test -x .venv-ray/bin/python || python3 -m venv .venv-ray
 	@.venv-ray/bin/python -c "import ray" 2>/dev/null || .venv-ray/bin/pip install -q -r python/requirements.txt
-	.venv-ray/bin/python python/check_crowd_ray.py
 
 # The plaza's .glb in Blender (Debian's blender 3.4, headless, installed with apt-get here):
 # joint positions against crowd's at three frames, and a Cycles render of the last frame.

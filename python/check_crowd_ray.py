@@ -3,7 +3,7 @@
 
 - A recorded plaza run's 120 frames rendered in 4 chunks (the recording handed over through
   the object store) are the same bytes as one `crowd render` of them, and so is the GIF
-  assembled from them.
+  joined from the chunks' GIFs; the joined video holds the 120 frames at 30 fps.
 - A 6-run bottleneck sweep on Ray writes a CSV of 6 rows, each the metrics of a separate
   `crowd simulate` of that run (all but the time a step took and the threads it ran on).
 - A chunk that cannot render is retried, then reported with crowd's reason.
@@ -38,7 +38,8 @@ def check_render():
     run(CROWD, "render", "--replay", recording, "--frames", "0..120", "--out", f"{OUT}/one",
         *CAMERA)
     said = driver("render", recording, "--frames", "0..120", "--chunks", "4", "--ship",
-                  "--out", f"{OUT}/ray", "--gif", f"{OUT}/ray.gif", "--", *CAMERA)
+                  "--out", f"{OUT}/ray", "--gif", f"{OUT}/ray.gif", "--video", f"{OUT}/ray.mp4",
+                  "--", *CAMERA)
     print(said.stdout, end="")
     for k in range(120):
         name = f"frame_{k:04d}.png"
@@ -46,8 +47,13 @@ def check_render():
             assert a.read() == b.read(), f"{name}: Ray's chunked frame differs from one render's"
     assert not os.path.exists(f"{OUT}/ray/frame_0120.png")
     with open(f"{OUT}/one/crowd.gif", "rb") as a, open(f"{OUT}/ray.gif", "rb") as b:
-        assert a.read() == b.read(), "the GIF assembled from the chunks differs from one render's"
-    print("render      120 frames in 4 chunks on Ray: the same bytes as one render, GIF too")
+        assert a.read() == b.read(), "the GIF joined from the chunks differs from one render's"
+    probe = run("ffprobe", "-v", "error", "-count_frames", "-select_streams", "v:0",
+                "-show_entries", "stream=codec_name,nb_read_frames,r_frame_rate", "-of", "csv=p=0",
+                f"{OUT}/ray.mp4").stdout.strip()
+    assert probe == "h264,30/1,120", f"the joined video: {probe}"
+    print("render      120 frames in 4 chunks on Ray: the same bytes as one render, GIF too; "
+          "the video's 120 frames joined")
     failed = driver("render", recording, "--frames", "0..200", "--chunks", "2", "--out",
                     f"{OUT}/past-the-end", ok=False)
     assert failed.returncode != 0, "a chunk past the recording's end was taken"

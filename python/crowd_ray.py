@@ -44,8 +44,10 @@ def run_crowd(crowd, cwd, args):
 
 
 @ray.remote(num_cpus=1, max_retries=RETRIES, retry_exceptions=True)
-def render_chunk(crowd, cwd, recording, first, end, render_args, shipped):
-    """Frames first..end of a recording as PNG bytes, in order, and what the task spent."""
+def render_chunk(crowd, cwd, recording, first, end, outputs, render_args, shipped):
+    """Frames first..end of a recording: as PNG bytes in order (if "frames" is in `outputs`),
+    and as this chunk's part of the GIF and the video (if "gif", "video"); and what the task
+    spent."""
     started = time.monotonic()
     with tempfile.TemporaryDirectory(prefix="crowd-chunk-") as scratch:
         if shipped is not None:
@@ -54,25 +56,28 @@ def render_chunk(crowd, cwd, recording, first, end, render_args, shipped):
             with open(recording, "wb") as f:
                 f.write(shipped)
         out = os.path.join(scratch, "frames")
-        said = run_crowd(
-            crowd,
-            cwd,
-            ["render", "--replay", recording, "--frames", f"{first}..{end}",
-             "--out", out, "--no-gif", *render_args],
-        )
-        frames = []
-        for k in range(end - first):
-            with open(os.path.join(out, f"frame_{k:04d}.png"), "rb") as f:
-                frames.append(f.read())
+        gif, video = os.path.join(scratch, "part.gif"), os.path.join(scratch, "part.mp4")
+        args = ["render", "--replay", recording, "--frames", f"{first}..{end}", "--out", out]
+        args += ["--gif", gif] if "gif" in outputs else ["--no-gif"]
+        args += ["--video", video] if "video" in outputs else []
+        args += [] if "frames" in outputs else ["--no-frames"]
+        said = run_crowd(crowd, cwd, [*args, *render_args])
+
+        def read(path):
+            with open(path, "rb") as f:
+                return f.read()
+
+        result = {
+            "first": first,
+            "end": end,
+            "frames": [read(os.path.join(out, f"frame_{k:04d}.png")) for k in range(end - first)]
+            if "frames" in outputs else [],
+            "gif": read(gif) if "gif" in outputs else None,
+            "video": read(video) if "video" in outputs else None,
+        }
     lead_in = next((line for line in said.splitlines() if line.startswith("lead-in")), "")
-    return {
-        "first": first,
-        "end": end,
-        "frames": frames,
-        "seconds": time.monotonic() - started,
-        "node": os.uname().nodename,
-        "lead_in": lead_in,
-    }
+    result.update(seconds=time.monotonic() - started, node=os.uname().nodename, lead_in=lead_in)
+    return result
 
 
 @ray.remote(num_cpus=1, max_retries=RETRIES, retry_exceptions=True)
@@ -126,46 +131,54 @@ def render(args, crowd, cwd):
                  "`crowd simulate SCENARIO --bodies --record FILE`")
     first, end = args.frames
     ranges = chunks(first, end, args.chunks)
+    outputs = ({"frames"} if not args.no_frames else set()) | \
+        ({"gif"} if args.gif else set()) | ({"video"} if args.video else set())
+    if not outputs:
+        sys.exit("error: --no-frames without --gif or --video leaves nothing to write")
     shipped = None
     if args.ship:
         with open(args.recording, "rb") as f:
             shipped = ray.put(f.read())
     recording = os.path.abspath(args.recording)
     started = time.monotonic()
-    tasks = [render_chunk.remote(crowd, cwd, recording, a, b, args.render_args, shipped)
+    tasks = [render_chunk.remote(crowd, cwd, recording, a, b, outputs, args.render_args, shipped)
              for a, b in ranges]
     results = gather(tasks, lambda k: f"chunk {k} (frames {ranges[k][0]}..{ranges[k][1]})")
     rendered = time.monotonic() - started
-    # The frames are numbered from the range's first, as one render of the range numbers them.
-    os.makedirs(args.out, exist_ok=True)
-    for name in os.listdir(args.out):
-        if name.startswith("frame_") and name.endswith(".png"):
-            os.remove(os.path.join(args.out, name))
-    for result in results:
-        for k, png in enumerate(result["frames"]):
-            index = result["first"] - first + k
-            with open(os.path.join(args.out, f"frame_{index:04d}.png"), "wb") as f:
-                f.write(png)
     print(f"{'chunk':>5}  {'frames':>11}  {'node':<16}  {'seconds':>7}  lead-in")
     for k, r in enumerate(results):
         lead = r["lead_in"].split("(")[-1].split(";")[0] if r["lead_in"] else "-"
         print(f"{k:>5}  {r['first']:>5}..{r['end']:<5}  {r['node'][:16]:<16}  "
               f"{r['seconds']:>7.2f}  {lead}")
-    encode_started = time.monotonic()
-    outputs = []
-    if args.gif:
-        outputs += ["--gif", args.gif]
-    if args.video:
-        outputs += ["--video", args.video]
-    if outputs:
-        said = run_crowd(crowd, cwd, ["encode", os.path.abspath(args.out), "--fps",
-                                      str(args.fps), *outputs])
-        sys.stdout.write(said)
-    encoded = time.monotonic() - encode_started
+    assemble_started = time.monotonic()
+    os.makedirs(args.out, exist_ok=True)
+    if "frames" in outputs:
+        # Numbered from the range's first, as one render of the range numbers them; a longer
+        # earlier sequence's frames go.
+        for name in os.listdir(args.out):
+            if name.startswith("frame_") and name.endswith(".png"):
+                os.remove(os.path.join(args.out, name))
+        for result in results:
+            for k, png in enumerate(result["frames"]):
+                index = result["first"] - first + k
+                with open(os.path.join(args.out, f"frame_{index:04d}.png"), "wb") as f:
+                    f.write(png)
+    with tempfile.TemporaryDirectory(prefix="crowd-parts-") as parts:
+        for kind, path in (("gif", args.gif), ("video", args.video)):
+            if kind not in outputs:
+                continue
+            files = []
+            for k, result in enumerate(results):
+                files.append(os.path.join(parts, f"part-{k:04d}.{os.path.splitext(path)[1][1:]}"))
+                with open(files[-1], "wb") as f:
+                    f.write(result[kind])
+            sys.stdout.write(run_crowd(crowd, cwd, ["join", *files, "--out",
+                                                    os.path.abspath(path)]))
+    assembled = time.monotonic() - assemble_started
     busy = sum(r["seconds"] for r in results)
     print(f"ray         {end - first} frames in {len(ranges)} chunks: rendered in {rendered:.2f} s "
-          f"(tasks busy {busy:.2f} s in all), assembled in {encoded:.2f} s, "
-          f"{rendered + encoded:.2f} s in all")
+          f"(tasks busy {busy:.2f} s in all), written and joined in {assembled:.2f} s, "
+          f"{rendered + assembled:.2f} s in all")
 
 
 def sweep(args, crowd, cwd):
@@ -201,9 +214,9 @@ def main():
     r.add_argument("--frames", type=frame_range, required=True, help="FIRST..END")
     r.add_argument("--chunks", type=int, default=4, help="tasks the frames are split into")
     r.add_argument("--out", default="out/ray", help="folder for frame_NNNN.png")
-    r.add_argument("--gif", help="animated GIF to assemble")
-    r.add_argument("--video", help="MP4 video to assemble")
-    r.add_argument("--fps", type=float, default=30.0)
+    r.add_argument("--gif", help="animated GIF to write: each chunk's, joined")
+    r.add_argument("--video", help="MP4 video to write: each chunk's, joined")
+    r.add_argument("--no-frames", action="store_true", help="bring back no PNG frames")
     r.add_argument("--ship", action="store_true",
                    help="hand the recording to the tasks through Ray's object store, for "
                    "nodes that do not share this file system")

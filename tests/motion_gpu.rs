@@ -157,3 +157,55 @@ fn the_speed_wave_steps_alike_on_the_gpu() {
         println!("largest differences: {worst:?}; {moving} moving, {standing} standing");
     });
 }
+
+#[test]
+fn a_recorded_state_poses_alike_on_the_gpu_and_the_cpu() {
+    use crowd::asset::recording::{Recording, RecordingHeader, RecordingWriter};
+    use crowd::sim::scenario::Simulation;
+    // The crossing with bodies, recorded for 2 s (frames 0 and 30 and 60 written), read back.
+    let file =
+        asset::scenario::load(&common::repo_path("scenarios/crossing.scenario.xml")).unwrap();
+    let mut sim = Simulation::new(&file.scenario.with_agents(40), 3).unwrap();
+    let set = shipped_gait();
+    sim.with_bodies(set.skeleton, set.clips, set.gait).unwrap();
+    let dir = common::temp_dir("recorded-poses");
+    let path = dir.join("run.crowdrun");
+    let header = RecordingHeader {
+        scenario: "crossing".into(),
+        scenario_hash: 0,
+        scaled_agents: Some(40),
+        overrides: Vec::new(),
+        agents: sim.len(),
+        fps: 1.0,
+        frames: 0,
+        seed: 3,
+        gait: asset::SHIPPED_GAIT.into(),
+        gait_hash: 0,
+        joints: 17,
+    };
+    let mut writer = RecordingWriter::create(&path, header).unwrap();
+    let per_second = (1.0 / sim.dt()).round() as usize;
+    for _ in 0..3 {
+        writer.push(sim.bodies().unwrap().states()).unwrap();
+        for _ in 0..per_second {
+            sim.step();
+        }
+    }
+    writer.finish().unwrap();
+    let mut run = Recording::open(&path).unwrap();
+    let walkers = sim.bodies().unwrap().clone();
+    common::gpu_test(|ctx| {
+        let pass = MotionPass::new(ctx, &walkers, true).unwrap();
+        for frame in [1, 2] {
+            let states = run.frame(frame).unwrap();
+            let moving = states.iter().filter(|s| s.speed > 0.5).count();
+            assert!(moving > 20, "frame {frame}: only {moving} of 40 walking");
+            pass.upload_states(ctx, &states).unwrap();
+            pass.pose_and_read(ctx).unwrap();
+            let mut cpu = walkers.clone();
+            cpu.set_states(states);
+            let poses = compare(&cpu.poses(), &pass.world_matrices());
+            assert!(poses.within_tolerance(), "frame {frame}: {poses:?}");
+        }
+    });
+}

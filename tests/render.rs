@@ -756,6 +756,73 @@ fn a_replay_draws_the_same_bytes_as_the_run_it_recorded() {
         let b = std::fs::read(replay.join(format!("frame_{i:04}.png"))).unwrap();
         assert!(a == b, "replayed frame {} differs from the run's", 20 + i);
     }
+    // The GIFs of two ranges join into the GIF of the whole range, byte for byte.
+    let gif_of = |range: &str, name: &str| {
+        let gif = dir.join(name);
+        crowd(&[
+            "render",
+            "--replay",
+            run.to_str().unwrap(),
+            "--frames",
+            range,
+            "--size",
+            "160x90",
+            "--no-frames",
+            "--gif",
+            gif.to_str().unwrap(),
+        ]);
+        gif
+    };
+    let (whole, a, b) = (
+        gif_of("4..24", "whole.gif"),
+        gif_of("4..13", "a.gif"),
+        gif_of("13..24", "b.gif"),
+    );
+    let joined = dir.join("joined.gif");
+    let said = crowd(&[
+        "join",
+        a.to_str().unwrap(),
+        b.to_str().unwrap(),
+        "--out",
+        joined.to_str().unwrap(),
+    ]);
+    assert!(said.contains("2 parts, 20 frames"), "{said}");
+    assert!(std::fs::read(&joined).unwrap() == std::fs::read(&whole).unwrap());
+    let big = dir.join("big.gif");
+    let mut args = vec![
+        "render",
+        "--replay",
+        run.to_str().unwrap(),
+        "--frames",
+        "2",
+        "--size",
+        "320x180",
+    ];
+    args.extend(["--no-frames", "--gif", big.to_str().unwrap()]);
+    crowd(&args);
+    let out = common::run_crowd(
+        &repo,
+        &[
+            "join",
+            a.to_str().unwrap(),
+            big.to_str().unwrap(),
+            "--out",
+            dir.join("bad.gif").to_str().unwrap(),
+        ],
+    );
+    assert_eq!(out.code, 1);
+    assert!(out.stderr.contains("another size"), "{}", out.stderr);
+    let out = common::run_crowd(
+        &repo,
+        &[
+            "join",
+            a.to_str().unwrap(),
+            "--out",
+            dir.join("bad.mp4").to_str().unwrap(),
+        ],
+    );
+    assert_eq!(out.code, 1);
+    assert!(out.stderr.contains("of one kind"), "{}", out.stderr);
     // Past the recording's end: refused before drawing.
     let out = common::run_crowd(
         &repo,

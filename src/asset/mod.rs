@@ -13,6 +13,7 @@ pub mod gltf;
 mod gltf_data;
 pub mod gltf_export;
 pub mod import;
+pub mod join;
 pub mod keyframes;
 pub mod mesh;
 pub mod output;

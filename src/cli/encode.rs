@@ -96,3 +96,57 @@ pub fn run(args: &EncodeArgs) -> Result<()> {
     }
     Ok(())
 }
+
+/// Join GIFs or MP4s that are parts of one render (its frame ranges, in order) into one file:
+/// GIFs block by block, the same bytes as one render's GIF; MP4s with ffmpeg, copying the
+/// streams.
+#[derive(clap::Args)]
+pub struct JoinArgs {
+    /// The parts, in order: all .gif or all .mp4.
+    #[arg(required = true, num_args = 1.., value_parser = values::path)]
+    pub parts: Vec<PathBuf>,
+    /// The joined file, of the parts' kind.
+    #[arg(long, value_parser = values::path)]
+    pub out: PathBuf,
+}
+
+pub fn join(args: &JoinArgs) -> Result<()> {
+    crowd::asset::output::check_output_path(&args.out)?;
+    let kind = |p: &std::path::Path| {
+        p.extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_lowercase)
+    };
+    let wanted = kind(&args.out);
+    if let Some(other) = args.parts.iter().find(|p| kind(p) != wanted) {
+        bail!(
+            "{}: the parts and --out are of one kind (.gif or .mp4), but {} is not a .{}",
+            other.display(),
+            other.display(),
+            wanted.unwrap_or_default()
+        );
+    }
+    match kind(&args.out).as_deref() {
+        Some("gif") => {
+            let frames = crowd::asset::join::join_gifs(&args.parts, &args.out)?;
+            say!(
+                "wrote       {} ({} parts, {frames} frames)",
+                args.out.display(),
+                args.parts.len()
+            );
+        }
+        Some("mp4") => {
+            crowd::asset::join::join_videos(&args.parts, &args.out)?;
+            say!(
+                "wrote       {} ({} parts)",
+                args.out.display(),
+                args.parts.len()
+            );
+        }
+        _ => bail!(
+            "{}: give a .gif or an .mp4 to join into",
+            args.out.display()
+        ),
+    }
+    Ok(())
+}
