@@ -482,3 +482,18 @@ fn pose(@builtin(global_invocation_id) id: vec3<u32>) {
         store(base + j, root * load(base + j));
     }
 }
+
+// Joint 0 alone, placed, as `pose` makes it (its model matrix is its local one, and no held
+// foot moves it): for the cull pass, which reads only joint 0, over the frames before a
+// replay's first. `MotionPass` uses it only where the legs' chains leave joint 0 alone.
+@compute @workgroup_size(64)
+fn pose_root(@builtin(global_invocation_id) id: vec3<u32>) {
+    let i = id.x;
+    if i >= params.agent_count {
+        return;
+    }
+    let s = states.data[i];
+    let base = i * params.joint_count;
+    store(base, blended_local(sampling_of(s), 0u));
+    store(base, placement(s) * load(base));
+}

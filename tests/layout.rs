@@ -704,7 +704,12 @@ fn every_compute_entry_point_declares_what_its_wgsl_reads_and_writes() {
         ("animate.wgsl", &[animate::USES]),
         (
             "motion.wgsl",
-            &[motion::STEER_USES, motion::STEP_USES, motion::POSE_USES],
+            &[
+                motion::STEER_USES,
+                motion::STEP_USES,
+                motion::POSE_USES,
+                motion::POSE_ROOT_USES,
+            ],
         ),
         (
             "orca.wgsl",

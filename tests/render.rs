@@ -724,7 +724,16 @@ fn a_replay_draws_the_same_bytes_as_the_run_it_recorded() {
         run.to_str().unwrap(),
     ]);
     assert!(said.contains("recording"), "{said}");
-    let size = ["--size", "160x90", "--no-gif", "--validation"];
+    // Levels chosen so that bodies cross between the middle and far ones, whose hysteresis
+    // the replay's lead-in must carry over from the frames before its first.
+    let size = [
+        "--size",
+        "160x90",
+        "--lod-pixels",
+        "6,3,1",
+        "--no-gif",
+        "--validation",
+    ];
     let mut args = vec![
         "render",
         "--scenario",

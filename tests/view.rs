@@ -190,3 +190,58 @@ fn without_a_display_the_viewer_says_what_to_do() {
         "{stderr}"
     );
 }
+
+#[test]
+fn a_replay_is_scrubbed_frame_by_frame_and_second_by_second() {
+    let dir = std::env::temp_dir().join(format!("crowd-view-replay-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let run = dir.join("run.crowdrun");
+    let recorded = Command::new(env!("CARGO_BIN_EXE_crowd"))
+        .args([
+            "simulate",
+            "crossing",
+            "--agents",
+            "24",
+            "--bodies",
+            "--seconds",
+            "3",
+            "--record",
+        ])
+        .arg(&run)
+        .output()
+        .unwrap();
+    assert!(
+        recorded.status.success(),
+        "{}",
+        String::from_utf8_lossy(&recorded.stderr)
+    );
+    let run = run.to_str().unwrap();
+    // Paused at once on frame 10; three frames on, one back, a second on: frame 42.
+    let (ok, stdout, stderr) = view_with(
+        &["--replay", run, "--from", "10"],
+        "press Space; press Period; press Period; press Period; press Comma; press ]; wait 0.2; press Escape",
+    );
+    assert!(ok, "viewer failed:\n{stdout}\n{stderr}");
+    assert!(
+        stdout.contains("replay      recorded frame 42 of 0 to 90"),
+        "{stdout}"
+    );
+    // Playing on past the end holds the last frame; a second back from there; Home: frame 0.
+    let (ok, stdout, stderr) =
+        view_with(&["--replay", run, "--from", "85"], "wait 1; press Escape");
+    assert!(ok, "viewer failed:\n{stdout}\n{stderr}");
+    assert!(stdout.contains("recorded frame 90 of 0 to 90"), "{stdout}");
+    let (ok, stdout, stderr) = view_with(
+        &["--replay", run, "--from", "85"],
+        "wait 1; press [; press Escape",
+    );
+    assert!(ok, "viewer failed:\n{stdout}\n{stderr}");
+    assert!(stdout.contains("recorded frame 60 of 0 to 90"), "{stdout}");
+    let (ok, stdout, stderr) = view_with(
+        &["--replay", run, "--from", "50"],
+        "wait 0.3; press Home; press Escape",
+    );
+    assert!(ok, "viewer failed:\n{stdout}\n{stderr}");
+    assert!(stdout.contains("recorded frame 0 of 0 to 90"), "{stdout}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

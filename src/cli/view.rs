@@ -90,6 +90,9 @@ pub fn run(args: &ViewArgs) -> Result<()> {
             walk.gait
         ),
     }
+    if let Some((frame, frames)) = report.recorded_frame {
+        say!("replay      recorded frame {frame} of 0 to {}", frames - 1);
+    }
     if report.validation_errors > 0 {
         bail!(
             "{} Vulkan validation errors (printed above)",

@@ -227,6 +227,11 @@ pub trait Animation {
     fn output(&self) -> &Buffer;
     /// Records the frame's compute work for time `t`, timed in frame slot `slot`.
     fn record(&self, rec: &mut Recorder, t: f32, slot: usize);
+    /// Records what places every agent's joint 0 at time `t` as [`Animation::record`] does,
+    /// untimed; the other joints may be left as they are. The cull pass reads only joint 0.
+    fn record_roots(&self, rec: &mut Recorder, t: f32) {
+        self.record(rec, t, 0);
+    }
     /// GPU time of the work last recorded in `slot`, once its submission has finished.
     fn compute_ns(&self, ctx: &GpuContext, slot: usize) -> Result<Option<f64>, RenderError>;
 }

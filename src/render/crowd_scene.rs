@@ -47,9 +47,11 @@ pub struct Replay {
 }
 
 impl Replay {
-    /// The recorded frame drawn at time `t` of the replay.
+    /// The recorded frame drawn at time `t` of the replay (the viewer scrubs to times before
+    /// 0, the frames before the first).
     pub fn frame_at(&self, t: f32) -> usize {
-        self.first + (t.max(0.0) * self.run.header.fps).round() as usize
+        let frame = self.first as f64 + (f64::from(t) * f64::from(self.run.header.fps)).round();
+        frame.max(0.0) as usize
     }
 }
 
@@ -354,6 +356,18 @@ impl AnimatedScene {
             AnimatedScene::ScenarioOnCpu(sim, _) => sim.steps < steps_to(sim, t),
             AnimatedScene::Replayed(replay, _, shown) => *shown != Some(replay.frame_at(t)),
             _ => false,
+        }
+    }
+
+    /// A replay's first frame, the recording's frame count and rate; `None` for other scenes.
+    pub fn recorded_frames(&self) -> Option<(usize, usize, f32)> {
+        match self {
+            AnimatedScene::Replayed(replay, ..) => Some((
+                replay.first,
+                replay.run.header.frames,
+                replay.run.header.fps,
+            )),
+            _ => None,
         }
     }
 

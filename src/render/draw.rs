@@ -372,7 +372,7 @@ impl DrawPass {
             .to_cols_array_2d();
         ctx.submit_and_wait(|cmd| {
             let mut rec = Recorder::new(ctx, cmd);
-            animation.record(&mut rec, t, 0);
+            animation.record_roots(&mut rec, t);
             self.record_cull(&mut rec, camera, view_proj);
         })?;
         Ok(())

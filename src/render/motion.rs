@@ -26,10 +26,13 @@ pub struct MotionPass {
     steer: Owned<vk::Pipeline>,
     step: Owned<vk::Pipeline>,
     pose: Owned<vk::Pipeline>,
+    /// Joint 0 alone, for a pass that only poses (a replay's lead-in), where the legs'
+    /// chains leave joint 0 alone; `None` otherwise, and the lead-in poses whole.
+    pose_root: Option<Owned<vk::Pipeline>>,
     pipeline_layout: Owned<vk::PipelineLayout>,
     descriptors: StorageSet,
-    /// What steer, step and pose read and write.
-    uses: [Vec<Use>; 3],
+    /// What steer, step, pose and pose_root read and write.
+    uses: [Vec<Use>; 4],
     timer: Timer,
     _clip_data: [Buffer; 5],
     _gait: Buffer,
@@ -115,6 +118,15 @@ impl MotionPass {
         walkers: &Walkers,
         readback: bool,
     ) -> Result<MotionPass, RenderError> {
+        Self::build(ctx, walkers, readback, true)
+    }
+
+    fn build(
+        ctx: &GpuContext,
+        walkers: &Walkers,
+        readback: bool,
+        stepping: bool,
+    ) -> Result<MotionPass, RenderError> {
         let skeleton = walkers.skeleton();
         let joints = skeleton.len();
         let (output, output_readback) =
@@ -196,6 +208,18 @@ impl MotionPass {
         let steer = pipeline(slots::STEER_ENTRY, "motion steer pipeline")?;
         let step = pipeline(slots::STEP_ENTRY, "motion step pipeline")?;
         let pose = pipeline(slots::POSE_ENTRY, "motion pose pipeline")?;
+        // Holding a foot moves its ankle, knee and hip: joint 0 only if one of those is it.
+        let leg_leaves_root = |ankle: usize| {
+            let parent = |j: usize| skeleton.joints()[j].parent;
+            let knee = parent(ankle);
+            knee != Some(0) && knee.and_then(parent) != Some(0)
+        };
+        let root_alone = skeleton
+            .feet()
+            .is_none_or(|(l, r)| leg_leaves_root(l) && leg_leaves_root(r));
+        let pose_root = (!stepping && root_alone)
+            .then(|| pipeline(slots::POSE_ROOT_ENTRY, "motion root pose pipeline"))
+            .transpose()?;
         // The states start on the GPU and stay there.
         ctx.submit_and_wait(|cmd| {
             let region = vk::BufferCopy::default().size(state_bytes);
@@ -214,9 +238,15 @@ impl MotionPass {
             steer,
             step,
             pose,
+            pose_root,
             pipeline_layout,
-            uses: [slots::STEER_USES, slots::STEP_USES, slots::POSE_USES]
-                .map(|u| descriptors.uses(&u, vk::PipelineStageFlags::COMPUTE_SHADER)),
+            uses: [
+                slots::STEER_USES,
+                slots::STEP_USES,
+                slots::POSE_USES,
+                slots::POSE_ROOT_USES,
+            ]
+            .map(|u| descriptors.uses(&u, vk::PipelineStageFlags::COMPUTE_SHADER)),
             descriptors,
             timer: Timer::new(ctx, "motion timestamps", FRAMES_IN_FLIGHT)?,
             _clip_data: clip_data,
@@ -247,7 +277,7 @@ impl MotionPass {
                 pad1: 0,
             },
             steps: std::cell::Cell::new(0),
-            stepping: true,
+            stepping,
             watched: std::cell::Cell::new(0),
             watch,
         })
@@ -256,10 +286,7 @@ impl MotionPass {
     /// A pass whose frames only pose the states the host uploads
     /// ([`MotionPass::upload_states`]): a simulation stepped elsewhere, drawn.
     pub fn posing(ctx: &GpuContext, walkers: &Walkers) -> Result<MotionPass, RenderError> {
-        Ok(MotionPass {
-            stepping: false,
-            ..MotionPass::new(ctx, walkers, false)?
-        })
+        Self::build(ctx, walkers, false, false)
     }
 
     /// Replaces every member's state, and waits. No frame that reads the states may be in
@@ -300,7 +327,7 @@ impl MotionPass {
     /// Records one step, after what came before: the desired velocities from the steering,
     /// then the motion states and their feet's locks.
     pub fn record_step(&self, rec: &mut Recorder) {
-        let [steer, step, _] = &self.uses;
+        let [steer, step, _, _] = &self.uses;
         self.dispatch(rec, *self.steer, steer);
         self.dispatch(rec, *self.step, step);
     }
@@ -424,6 +451,13 @@ impl Animation for MotionPass {
             }
         });
         self.steps.set(self.steps.get() + due);
+    }
+
+    fn record_roots(&self, rec: &mut Recorder, t: f32) {
+        match &self.pose_root {
+            Some(pose_root) => self.dispatch(rec, **pose_root, &self.uses[3]),
+            None => self.record(rec, t, 0),
+        }
     }
 
     fn compute_ns(&self, ctx: &GpuContext, slot: usize) -> Result<Option<f64>, RenderError> {

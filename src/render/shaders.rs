@@ -31,7 +31,7 @@ pub const CULL_SPV: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/cull.spv")
 /// the compute `skin_vertices`.
 pub const DRAW_SPV: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/draw.spv"));
 
-/// `shaders/motion.wgsl`, entry points `steer`, `step`, `pose`.
+/// `shaders/motion.wgsl`, entry points `steer`, `step`, `pose`, `pose_root`.
 pub const MOTION_SPV: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/motion.spv"));
 
 /// `shaders/orca.wgsl`, entry points `clear`, `count`, `scan`, `scatter`, `velocities`.

@@ -16,6 +16,8 @@ pub const CONTROLS: &str =
   mouse drag          orbit the camera; wheel: zoom
   F                   follow the selected agent, or frame the crowd again
   Space               pause
+  , and .             a replay: one recorded frame back or on (and pause)
+  [ and ]             a replay: one second back or on; Home: the recording's frame 0
   H                   print these controls
   Esc                 quit";
 
@@ -102,6 +104,11 @@ pub fn key(name: &str) -> Option<KeyCode> {
         "3" => KeyCode::Digit3,
         "4" => KeyCode::Digit4,
         "5" => KeyCode::Digit5,
+        "Comma" | "," => KeyCode::Comma,
+        "Period" | "." => KeyCode::Period,
+        "[" => KeyCode::BracketLeft,
+        "]" => KeyCode::BracketRight,
+        "Home" => KeyCode::Home,
         _ => return None,
     })
 }

@@ -69,6 +69,8 @@ pub struct ViewReport {
     pub clip: String,
     /// The selected walker, in a walking crowd.
     pub walking: Option<WalkReport>,
+    /// A replay's last frame shown, and the recording's frame count.
+    pub recorded_frame: Option<(usize, usize)>,
     pub validation_errors: u32,
 }
 

@@ -217,6 +217,15 @@ impl Session {
         match code {
             KeyCode::Escape => return Ok(true),
             KeyCode::Space => self.paused = !self.paused,
+            KeyCode::Comma
+            | KeyCode::Period
+            | KeyCode::BracketLeft
+            | KeyCode::BracketRight
+            | KeyCode::Home
+                if self.animated.recorded_frames().is_some() =>
+            {
+                self.scrub(code)
+            }
             KeyCode::KeyF => self.camera.follow = !self.camera.follow,
             KeyCode::KeyH => {
                 // A closed or full standard output does not stop the window.
@@ -252,6 +261,38 @@ impl Session {
             },
         }
         Ok(false)
+    }
+
+    /// Moves a replay a frame or a second back or on, or to its first frame, and pauses it
+    /// there.
+    fn scrub(&mut self, code: KeyCode) {
+        let Some((first, _, fps)) = self.animated.recorded_frames() else {
+            return;
+        };
+        // Frames from the replay's first, which the recording's frame 0 lies `first` before.
+        let frame = (self.time * fps).round();
+        let to = match code {
+            KeyCode::Comma => frame - 1.0,
+            KeyCode::Period => frame + 1.0,
+            KeyCode::BracketLeft => frame - fps.round(),
+            KeyCode::BracketRight => frame + fps.round(),
+            _ => -(first as f32),
+        };
+        self.time = to.max(-(first as f32)) / fps;
+        self.paused = true;
+        self.hold_in_recording();
+    }
+
+    /// Keeps a replay's time within its recording: at its end, it stays on the last frame,
+    /// paused.
+    fn hold_in_recording(&mut self) {
+        if let Some((first, frames, fps)) = self.animated.recorded_frames() {
+            let last = (frames - 1 - first) as f32 / fps;
+            if self.time > last {
+                self.time = last;
+                self.paused = true;
+            }
+        }
     }
 
     fn switch_clip(&mut self, clip: usize) -> Result<()> {
@@ -360,6 +401,7 @@ impl Session {
             return Ok(false);
         }
         self.steer(dt)?;
+        self.hold_in_recording();
         self.simulate()?;
         if self.stale {
             self.rebuild()?;
@@ -429,7 +471,14 @@ impl Session {
             ms(timing.draw_ns),
             self.selected,
             agent,
-            if self.paused { " - paused" } else { "" }
+            match self.animated.recorded_frames() {
+                Some((first, frames, fps)) => format!(
+                    " - recorded frame {} of 0 to {}",
+                    recorded_frame(first, fps, self.time),
+                    frames - 1
+                ),
+                None => String::new(),
+            } + if self.paused { " - paused" } else { "" }
         ));
     }
 
@@ -455,6 +504,11 @@ impl Session {
             (Ok(()), _, _) => Ok(()),
         };
         self.report.selected = self.selected;
+        self.hold_in_recording();
+        self.report.recorded_frame = self
+            .animated
+            .recorded_frames()
+            .map(|(first, frames, fps)| (recorded_frame(first, fps, self.time), frames));
         self.report.heading_degrees = heading_degrees(&self.animated, &self.walker, self.selected);
         match (
             &self.animated,
@@ -494,6 +548,11 @@ impl Session {
         settled?;
         shot.map(|_| report)
     }
+}
+
+/// The recorded frame a replay from frame `first` shows at `time` (as `Replay::frame_at`).
+fn recorded_frame(first: usize, fps: f32, time: f32) -> usize {
+    (first as f64 + (f64::from(time) * f64::from(fps)).round()).max(0.0) as usize
 }
 
 /// The selected agent's heading, degrees.

@@ -72,7 +72,10 @@ pub mod motion {
     pub const STEP_ENTRY: &std::ffi::CStr = c"step";
     /// World matrices from the states.
     pub const POSE_ENTRY: &std::ffi::CStr = c"pose";
-    pub const ENTRY_POINTS: [&std::ffi::CStr; 3] = [STEER_ENTRY, STEP_ENTRY, POSE_ENTRY];
+    /// Joint 0's world matrix alone, for the cull pass's lead-in into a replay.
+    pub const POSE_ROOT_ENTRY: &std::ffi::CStr = c"pose_root";
+    pub const ENTRY_POINTS: [&std::ffi::CStr; 4] =
+        [STEER_ENTRY, STEP_ENTRY, POSE_ENTRY, POSE_ROOT_ENTRY];
     pub const WORKGROUP_SIZE: u32 = 64;
     pub const STEER_USES: EntryUses = EntryUses {
         entry: STEER_ENTRY,
@@ -87,6 +90,11 @@ pub mod motion {
     pub const POSE_USES: EntryUses = EntryUses {
         entry: POSE_ENTRY,
         reads: &[PARENTS, CLIPS, KEY_TIMES, POSES, MODES, STATES, GAIT],
+        writes: &[OUTPUT],
+    };
+    pub const POSE_ROOT_USES: EntryUses = EntryUses {
+        entry: POSE_ROOT_ENTRY,
+        reads: &[CLIPS, KEY_TIMES, POSES, MODES, STATES, GAIT],
         writes: &[OUTPUT],
     };
 }
