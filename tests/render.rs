@@ -712,6 +712,7 @@ fn a_replay_draws_the_same_bytes_as_the_run_it_recorded() {
     };
     let run = dir.join("run.crowdrun");
     let (full, replay) = (dir.join("full"), dir.join("replay"));
+    let rendered_run = dir.join("rendered.crowdrun");
     let said = crowd(&[
         "simulate",
         "crossing",
@@ -746,9 +747,19 @@ fn a_replay_draws_the_same_bytes_as_the_run_it_recorded() {
         "24",
         "--out",
         full.to_str().unwrap(),
+        "--record",
+        rendered_run.to_str().unwrap(),
     ];
     args.extend(size);
     crowd(&args);
+    // The render recorded the states it drew: those crowd simulate recorded, frame for frame.
+    let (simulated, rendered) = (
+        std::fs::read(&run).unwrap(),
+        std::fs::read(&rendered_run).unwrap(),
+    );
+    let (header, frame) = (8 + 4 + 4 + 4096 + 4, 24 * 56 + 4);
+    assert_eq!(rendered.len(), header + 24 * frame);
+    assert!(rendered[header..] == simulated[header..header + 24 * frame]);
     let mut args = vec![
         "render",
         "--replay",

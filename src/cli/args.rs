@@ -11,7 +11,7 @@ use crowd::anim::skeleton::Skeleton;
 use crowd::anim::skinning::SkinnedMesh;
 use crowd::asset;
 use crowd::asset::import::{ImportOptions, UpAxis};
-use crowd::asset::recording::Recording;
+use crowd::asset::recording::{Recording, RecordingHeader, RecordingWriter};
 use crowd::render::crowd_scene::{CrowdScene, Replay, StepsOn};
 use crowd::render::lod::LodSettings;
 use crowd::render::scene::CameraRig;
@@ -322,15 +322,72 @@ fn scenario_with_bodies(
     }
     let mut sim =
         Simulation::new(&scenario, seed).map_err(|e| asset::scenario::invalid(&path, e))?;
-    let gait = match (&file.gait, speeds.gait_given()) {
-        (Some(g), false) => g.clone(),
-        _ => speeds.gait.clone(),
-    };
+    let gait = body_gait(file.gait.as_ref(), speeds);
     let set = asset::gait::load(&gait, &import.options())?;
     check_drawable(&set.skeleton)?;
     sim.with_bodies(set.skeleton, set.clips, set.gait)?;
     note_body_steps(&path, scenario.dt, sim.dt());
     Ok(sim)
+}
+
+/// The gait a scenario's bodies walk on: the one it names, unless `--gait` names another.
+fn body_gait(named: Option<&PathBuf>, speeds: &SpeedArgs) -> PathBuf {
+    match (named, speeds.gait_given()) {
+        (Some(g), false) => g.clone(),
+        _ => speeds.gait.clone(),
+    }
+}
+
+/// The gait the bodies of scenario `name` (with `overrides`) walk on, as `--scenario` gives
+/// them one.
+pub fn scenario_gait(
+    name: &str,
+    overrides: &[asset::scenario::Override],
+    speeds: &SpeedArgs,
+) -> Result<PathBuf> {
+    let file = asset::scenario::load_with(&asset::scenario_path(name), overrides)?;
+    Ok(body_gait(file.gait.as_ref(), speeds))
+}
+
+/// What a recorded run is of, as the command line gave it.
+pub struct RecordedScenario<'a> {
+    /// The scenario as given: a shipped name or a file.
+    pub name: &'a str,
+    /// `--agents`, if given.
+    pub agents: Option<usize>,
+    pub overrides: &'a [asset::scenario::Override],
+    pub seed: u64,
+    pub gait: &'a std::path::Path,
+}
+
+/// Starts recording `sim`'s bodies into `out` at `fps` frames a second, its header naming
+/// `what` (with the scenario's and gait's hashes, so that a replay refuses changed files).
+pub fn start_recording(
+    out: &std::path::Path,
+    what: &RecordedScenario,
+    sim: &Simulation,
+    fps: f32,
+) -> Result<RecordingWriter> {
+    let read = |p: &std::path::Path| {
+        std::fs::read(p).with_context(|| format!("{}: cannot read", p.display()))
+    };
+    let walkers = sim.bodies().expect("a recorded scenario has bodies");
+    Ok(RecordingWriter::create(
+        out,
+        RecordingHeader {
+            scenario: what.name.to_string(),
+            scenario_hash: asset::recording::fnv1a(&read(&asset::scenario_path(what.name))?),
+            scaled_agents: what.agents,
+            overrides: what.overrides.iter().map(ToString::to_string).collect(),
+            agents: sim.len(),
+            fps,
+            frames: 0,
+            seed: what.seed,
+            gait: what.gait.to_string_lossy().into_owned(),
+            gait_hash: asset::recording::fnv1a(&read(what.gait)?),
+            joints: walkers.skeleton().len(),
+        },
+    )?)
 }
 
 /// Says where a scenario's steps are too coarse for bodies and run finer with them.

@@ -6,11 +6,12 @@ use anyhow::{bail, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use super::args::{
-    check_crowd_fits, check_validation, parse_size, CameraArgs, GpuArgs, LodArgs, LookArgs,
-    SceneArgs, SceneChoice,
+    check_crowd_fits, check_validation, parse_size, scenario_gait, start_recording, CameraArgs,
+    GpuArgs, LodArgs, LookArgs, RecordedScenario, SceneArgs, SceneChoice, StepBackend,
 };
 use super::values;
 use crowd::asset::output::{EncodeTimes, FrameOutputs, FrameWriter};
+use crowd::asset::recording::RecordingWriter;
 use crowd::asset::video::VideoSettings;
 use crowd::render::crowd_scene::{AnimatedScene, CrowdScene};
 use crowd::render::layout::GpuMotionState;
@@ -61,6 +62,11 @@ pub struct RenderArgs {
     /// Write no PNG frames, only the GIF or the video.
     #[arg(long)]
     pub no_frames: bool,
+    /// Also record the scenario's run (`--scenario`, stepped with `--backend cpu`) at --fps
+    /// into FILE (a `.crowdrun`, see docs/recording.md), the states of the frames drawn, for
+    /// `crowd render --replay` later.
+    #[arg(long, value_parser = values::path, requires = "scenario")]
+    pub record: Option<PathBuf>,
     /// Seed for the crowd's random parameters.
     #[arg(long, default_value_t = 1, allow_hyphen_values = true, value_parser = values::seed)]
     pub seed: u64,
@@ -130,6 +136,12 @@ pub fn run(job: &RenderArgs) -> Result<()> {
     for path in gif.iter().chain(&job.video) {
         crowd::asset::output::check_output_path(path)?;
     }
+    if let Some(path) = &job.record {
+        crowd::asset::output::check_output_path(path)?;
+        if job.scene.scenario.backend != StepBackend::Cpu {
+            bail!("--record steps on the CPU, the reference every replay is checked against: add --backend cpu");
+        }
+    }
     let ctx = GpuContext::new(&job.gpu.options())?;
     let choice = SceneChoice {
         scene: &job.scene,
@@ -192,6 +204,21 @@ pub fn run(job: &RenderArgs) -> Result<()> {
         Some(mesh) => scene.bodies().with_mesh(mesh),
         None => scene.bodies(),
     };
+    let recording = match (&job.record, &scene, &job.scene.scenario.scenario) {
+        (Some(out), CrowdScene::Scenario(sim), Some(name)) => {
+            let set = &job.scene.scenario.set;
+            let gait = scenario_gait(name, set, &job.scene.speeds)?;
+            let what = RecordedScenario {
+                name,
+                agents: job.scene.scenario.agents,
+                overrides: set,
+                seed: job.seed,
+                gait: &gait,
+            };
+            Some(start_recording(out, &what, sim, job.fps)?)
+        }
+        _ => None,
+    };
     let ground_size = scene.ground_size();
     let walls = scene.walls();
     let mut scene = AnimatedScene::new(&ctx, scene, choice.steps_on())?;
@@ -206,7 +233,7 @@ pub fn run(job: &RenderArgs) -> Result<()> {
         job.size.1,
     )?;
     draw.set_lod(job.lod.settings(), job.lod.lod_colors);
-    let result = render_frames(job, gif.as_deref(), &ctx, &mut scene, &draw);
+    let result = render_frames(job, gif.as_deref(), &ctx, &mut scene, &draw, recording);
     drop((draw, scene));
     let unwritten: Vec<String> = gif
         .iter()
@@ -304,6 +331,14 @@ pub fn run(job: &RenderArgs) -> Result<()> {
     if let Some(video) = &job.video {
         say!("video       {}{}", video.display(), size(video));
     }
+    if let (Some(path), Some(bytes)) = (&job.record, stats.recorded) {
+        say!(
+            "recording   {} ({:.1} MB, {} frames)",
+            path.display(),
+            bytes as f64 / 1e6,
+            job.frames.count
+        );
+    }
     Ok(())
 }
 
@@ -319,6 +354,8 @@ struct RenderStats {
     /// The recorded frames before the first that were posed and culled, and the seconds it
     /// took.
     lead_in: Option<(usize, f64)>,
+    /// The bytes of the recording written (`--record`).
+    recorded: Option<u64>,
 }
 
 /// The followed member's state, where the last frame left it (read back from the GPU, a frame
@@ -343,6 +380,7 @@ fn render_frames(
     ctx: &GpuContext,
     scene: &mut AnimatedScene,
     draw: &DrawPass,
+    mut recording: Option<RecordingWriter>,
 ) -> Result<RenderStats> {
     let outputs = FrameOutputs {
         pngs: (!job.no_frames).then_some(job.out.as_path()),
@@ -383,6 +421,14 @@ fn render_frames(
         }
         let t = frame as f32 / job.fps;
         scene.step_on_cpu_to(ctx, t)?;
+        if let Some(writer) = &mut recording {
+            writer.push(
+                scene
+                    .walkers()
+                    .expect("a recorded scenario has bodies")
+                    .states(),
+            )?;
+        }
         let camera = scene.camera(&rig, t, followed_state(ctx, &rig, scene)?);
         let timing = draw.render(ctx, scene.animation(), t, &camera)?;
         stats.compute_ns.extend(timing.compute_ns);
@@ -394,5 +440,10 @@ fn render_frames(
     }
     progress.finish_and_clear();
     stats.encoding = writer.finish(stats.frames == job.frames.count)?;
+    // An interrupted render leaves no recording (dropped unfinished, it removes itself).
+    if let (Some(writer), true) = (recording, stats.frames == job.frames.count) {
+        let bytes = writer.finish()?;
+        stats.recorded = Some(bytes);
+    }
     Ok(stats)
 }

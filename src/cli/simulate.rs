@@ -9,7 +9,6 @@ use anyhow::{anyhow, bail, Result};
 use super::args::{check_validation, GpuArgs, ImportArgs};
 use super::values;
 use crowd::asset;
-use crowd::asset::recording::{fnv1a, RecordingHeader, RecordingWriter};
 use crowd::asset::scenario::Override;
 use crowd::render::crowd_scene::steps_to;
 use crowd::render::simulation::{check_simulation_fits, SimulationPass};
@@ -153,28 +152,20 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
             .or(file.gait.clone())
             .unwrap_or_else(|| PathBuf::from(asset::SHIPPED_GAIT));
         let set = asset::gait::load(&gait, &args.import.options())?;
-        let joints = set.skeleton.len();
         sim.with_bodies(set.skeleton, set.clips, set.gait)?;
         super::args::note_body_steps(&path, scenario.dt, sim.dt());
         if let Some(out) = &args.record {
-            let read = |p: &std::path::Path| {
-                std::fs::read(p).map_err(|e| anyhow!("{}: cannot read: {e}", p.display()))
-            };
-            recording = Some(RecordingWriter::create(
+            recording = Some(super::args::start_recording(
                 out,
-                RecordingHeader {
-                    scenario: args.scenario.clone(),
-                    scenario_hash: fnv1a(&read(&path)?),
-                    scaled_agents: args.agents,
-                    overrides: args.set.iter().map(Override::to_string).collect(),
-                    agents: sim.len(),
-                    fps: args.record_fps,
-                    frames: 0,
+                &super::args::RecordedScenario {
+                    name: &args.scenario,
+                    agents: args.agents,
+                    overrides: &args.set,
                     seed: args.seed,
-                    gait: gait.to_string_lossy().into_owned(),
-                    gait_hash: fnv1a(&read(&gait)?),
-                    joints,
+                    gait: &gait,
                 },
+                &sim,
+                args.record_fps,
             )?);
         }
     }
