@@ -3,8 +3,9 @@
 // on screen, with hysteresis against the agent's level last frame (`cull`, one thread an
 // agent). Then `compact` (one workgroup) finds where each block of agents starts in each
 // level's list and sets each level's indirect draw (near and middle: an instance a body; far:
-// its indices in one instance, as far bodies are only 8 vertices), and `scatter` (one thread a
-// block) lists the block's drawn agents there. The CPU never sees the crowd.
+// its indices in one instance, as far bodies are only 8 vertices) and the skin pass's
+// workgroups for the meshes drawn, and `scatter` (one thread a block) lists the block's drawn
+// agents there. The CPU never sees the crowd.
 // Each list is in agent order, not in the order threads finish, so that where two bodies meet
 // at one depth the same one wins every run and frames are the same bytes. This mirrors
 // src/render/lod.rs step for step; layouts are defined once in Rust (src/render/layout) and
@@ -43,6 +44,11 @@ var<immediate> params: CullParams;
 // Per block of BLOCK_AGENTS agents: where its agents start in each level's list.
 struct Blocks { data: array<vec4<u32>> }
 @group(0) @binding(13) var<storage, read_write> blocks: Blocks;
+// The skin pass's workgroups (VkDispatchIndirectCommand): the joints of the near and middle
+// lists, SKIN_WORKGROUP_SIZE a group, so that only drawn meshes are skinned.
+struct DispatchArgs { x: u32, y: u32, z: u32 }
+@group(0) @binding(14) var<storage, read_write> skin_groups: DispatchArgs;
+const SKIN_WORKGROUP_SIZE: u32 = 64u;
 
 // LodSettings::level_of.
 fn level_of(pixels: f32) -> u32 {
@@ -152,6 +158,10 @@ fn compact(@builtin(local_invocation_index) lane: u32) {
         draw_args.data[LEVEL_NEAR].instance_count = at[LEVEL_NEAR];
         draw_args.data[LEVEL_MIDDLE].instance_count = at[LEVEL_MIDDLE];
         draw_args.data[LEVEL_FAR].index_count = at[LEVEL_FAR] * params.far_indices;
+        let skinned = (at[LEVEL_NEAR] + at[LEVEL_MIDDLE]) * params.joint_count;
+        skin_groups.x = (skinned + SKIN_WORKGROUP_SIZE - 1u) / SKIN_WORKGROUP_SIZE;
+        skin_groups.y = 1u;
+        skin_groups.z = 1u;
     }
 }
 

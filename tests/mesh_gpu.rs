@@ -247,12 +247,13 @@ fn gpu_skinned_positions_match_the_cpu_reference() {
             ("tests/data/gltf/Fox.glb", [0.1, 0.9, 2.3]),
             ("tests/data/gltf/RiggedFigure.glb", [0.0, 0.3, 0.8]),
         ] {
-            // A few agents apart, so that the matrices of agent 2 are not agent 0's.
+            // A few agents apart, so that the matrices of agent 2 are not agent 0's, all in
+            // view and drawn as the mesh: the skin pass skins only those.
             let (one, mesh) = character(file, Vec2::ZERO);
             let mut agents = one.agents().to_vec();
             for k in 1..3 {
                 let mut a = agents[0];
-                a.start = Vec2::new(3.0 * k as f32, -2.0 * k as f32);
+                a.start = Vec2::new(1.2 * k as f32, -(k as f32));
                 a.heading = 0.4 * k as f32;
                 a.player.phase = 0.3 * k as f32;
                 agents.push(a);
@@ -272,8 +273,8 @@ fn gpu_skinned_positions_match_the_cpu_reference() {
                 crowd.ground_size(),
                 &[],
                 &animate,
-                64,
-                64,
+                256,
+                256,
             )
             .unwrap();
             let camera = Camera {
@@ -285,6 +286,13 @@ fn gpu_skinned_positions_match_the_cpu_reference() {
             let mut worst = 0.0f32;
             for t in times {
                 draw.render(ctx, &animate, t, &camera).unwrap();
+                let ([near, middle, _], _) = draw.read_drawn(ctx).unwrap();
+                for agent in [0u32, 2] {
+                    assert!(
+                        near.contains(&agent) || middle.contains(&agent),
+                        "{file} at {t} s: agent {agent} is not drawn as the mesh"
+                    );
+                }
                 let world = crowd.animate(t);
                 for agent in [0usize, 2] {
                     let gpu = draw.skinned_positions(ctx, agent as u32).unwrap().unwrap();

@@ -30,6 +30,8 @@ pub struct CullLists {
     blocks: Buffer,
     /// One `VkDrawIndexedIndirectCommand` a drawn level.
     pub draw_args: Buffer,
+    /// The skin pass's workgroups, for an indirect dispatch.
+    pub skin_groups: Buffer,
     /// The last frame's draw arguments, copied with its pixels.
     args_readback: Buffer,
     agent_count: u32,
@@ -65,6 +67,13 @@ impl CullLists {
             Location::Device,
         )?;
         Ok(CullLists {
+            skin_groups: Buffer::new(
+                ctx,
+                "skin pass workgroups",
+                12,
+                storage | vk::BufferUsageFlags::INDIRECT_BUFFER,
+                Location::Device,
+            )?,
             visible: Buffer::new(
                 ctx,
                 "visible agents",
@@ -102,13 +111,14 @@ impl CullLists {
     }
 
     /// The buffers at the cull pass's bindings of the draw pass's set.
-    pub fn bindings(&self) -> [(Binding, &Buffer); 5] {
+    pub fn bindings(&self) -> [(Binding, &Buffer); 6] {
         [
             (slots::VISIBLE, &self.visible),
             (slots::DRAW_ARGS, &self.draw_args),
             (slots::LEVELS, &self.levels),
             (slots::DRAWN, &self.drawn),
             (slots::BLOCKS, &self.blocks),
+            (slots::SKIN_GROUPS, &self.skin_groups),
         ]
     }
 

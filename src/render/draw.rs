@@ -480,18 +480,19 @@ impl DrawPass {
             }
         });
         self.cull.record_reset(rec, &args);
+        self.cull.record_lists(rec, self.descriptors.set, &cull);
+        // Only the bodies drawn as the mesh (near and middle) are skinned, as many workgroups
+        // as the cull pass counted for them.
         if let Some(mesh) = &self.mesh {
-            let matrices = self.agent_count * self.joint_count;
             let dispatch = shader::Dispatch {
                 pipeline: *mesh.skin.pipeline,
                 layout: *self.cull.layout,
                 set: self.descriptors.set,
                 push: bytemuck::bytes_of(&cull),
             };
-            let groups = matrices.div_ceil(slots::CULL_WORKGROUP_SIZE);
-            rec.dispatch(&mesh.skin.uses, &dispatch, groups);
+            let groups = *self.cull.lists.skin_groups.buffer;
+            rec.dispatch_indirect(&mesh.skin.uses, &dispatch, groups, 0);
         }
-        self.cull.record_lists(rec, self.descriptors.set, &cull);
     }
 
     /// Records the draw into `cmd`, which is recording outside rendering; the objects it uses

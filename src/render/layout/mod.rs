@@ -201,6 +201,9 @@ pub mod draw {
     pub const DRAWN: Binding = Binding::new(12, "drawn");
     /// Per block of LIST_BLOCK_AGENTS agents: where its drawn agents start in each level's list.
     pub const BLOCKS: Binding = Binding::new(13, "blocks");
+    /// The skin pass's `VkDispatchIndirectCommand`: workgroups for the near and middle lists'
+    /// joints (written by the cull pass).
+    pub const SKIN_GROUPS: Binding = Binding::new(14, "skin_groups");
     /// What draw.wgsl declares.
     pub const BINDINGS: [Binding; 9] = [
         MATRICES,
@@ -214,10 +217,19 @@ pub mod draw {
         SKINNED_POSITIONS,
     ];
     /// What skin.wgsl declares.
-    pub const SKIN_BINDINGS: [Binding; 3] = [MATRICES, INVERSE_BINDS, SKIN_MATRICES];
+    pub const SKIN_BINDINGS: [Binding; 5] =
+        [MATRICES, VISIBLE, DRAW_ARGS, INVERSE_BINDS, SKIN_MATRICES];
     pub const SKIN_ENTRY: &std::ffi::CStr = c"skin";
     /// What cull.wgsl declares.
-    pub const CULL_BINDINGS: [Binding; 6] = [MATRICES, VISIBLE, DRAW_ARGS, LEVELS, DRAWN, BLOCKS];
+    pub const CULL_BINDINGS: [Binding; 7] = [
+        MATRICES,
+        VISIBLE,
+        DRAW_ARGS,
+        LEVELS,
+        DRAWN,
+        BLOCKS,
+        SKIN_GROUPS,
+    ];
 
     pub const BONE_VERTEX: &std::ffi::CStr = c"bone_vertex";
     pub const BONE_FRAGMENT: &std::ffi::CStr = c"bone_fragment";
@@ -260,7 +272,7 @@ pub mod draw {
     pub const COMPACT_USES: EntryUses = EntryUses {
         entry: COMPACT_ENTRY,
         reads: &[DRAWN],
-        writes: &[DRAW_ARGS, BLOCKS],
+        writes: &[DRAW_ARGS, BLOCKS, SKIN_GROUPS],
     };
     pub const CULL_SCATTER_USES: EntryUses = EntryUses {
         entry: SCATTER_ENTRY,
@@ -269,7 +281,7 @@ pub mod draw {
     };
     pub const SKIN_USES: EntryUses = EntryUses {
         entry: SKIN_ENTRY,
-        reads: &[MATRICES, INVERSE_BINDS],
+        reads: &[MATRICES, VISIBLE, DRAW_ARGS, INVERSE_BINDS],
         writes: &[SKIN_MATRICES],
     };
     pub const SKINNED_USES: EntryUses = EntryUses {
