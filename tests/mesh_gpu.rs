@@ -287,6 +287,9 @@ fn gpu_skinned_positions_match_the_cpu_reference() {
             for t in times {
                 draw.render(ctx, &animate, t, &camera).unwrap();
                 let ([near, middle, _], _) = draw.read_drawn(ctx).unwrap();
+                let (_, skinned) = draw.frame_load();
+                let as_mesh = (near.len() + middle.len()) as u64;
+                assert_eq!(skinned, as_mesh * mesh.positions.len() as u64);
                 for agent in [0u32, 2] {
                     assert!(
                         near.contains(&agent) || middle.contains(&agent),

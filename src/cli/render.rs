@@ -290,6 +290,8 @@ pub fn run(job: &RenderArgs) -> Result<()> {
         humans as u32 - near - middle - far,
         job.lod.settings().far_pixels
     );
+    let (triangles, skinned) = stats.load;
+    say!("drawn       {triangles} triangles, {skinned} vertices skinned (last frame)");
     let per_frame = |s: f64| s * 1e3 / f64::from(job.frames.count.max(1));
     let encoded: Vec<String> = [
         (!job.no_frames).then(|| format!("PNG {:.1} ms", per_frame(stats.encoding.png_s))),
@@ -351,6 +353,8 @@ struct RenderStats {
     encoding: EncodeTimes,
     /// Bodies drawn near, middle and far in the last frame.
     levels: [u32; 3],
+    /// Triangles drawn and vertices skinned in the last frame.
+    load: (u64, u64),
     /// The recorded frames before the first that were posed and culled, and the seconds it
     /// took.
     lead_in: Option<(usize, f64)>,
@@ -434,6 +438,7 @@ fn render_frames(
         stats.compute_ns.extend(timing.compute_ns);
         stats.draw_ns.extend(timing.draw_ns);
         stats.levels = draw.level_counts();
+        stats.load = draw.frame_load();
         writer = writer.push(draw.pixels().to_vec())?;
         stats.frames += 1;
         progress.inc(1);

@@ -271,6 +271,22 @@ impl DrawPass {
         self.cull.lists.level_counts()
     }
 
+    /// Triangles drawn and vertices skinned in the last frame copied to the host, from its
+    /// level counts: every body's triangles at its level (a far one's impostor too), and a
+    /// mesh's vertices for each body drawn as the mesh.
+    pub fn frame_load(&self) -> (u64, u64) {
+        let counts = self.level_counts();
+        let triangles = counts
+            .iter()
+            .zip(&self.level_indices)
+            .map(|(&n, &(_, indices))| u64::from(n) * u64::from(indices) / 3)
+            .sum();
+        let skinned = self.mesh.as_ref().map_or(0, |mesh| {
+            u64::from(counts[0] + counts[1]) * u64::from(mesh.data.vertex_count)
+        });
+        (triangles, skinned)
+    }
+
     /// What the cull pass listed in the last frame ([`CullLists::read_drawn`]).
     pub fn read_drawn(&self, ctx: &GpuContext) -> Result<([Vec<u32>; 3], Vec<u32>), RenderError> {
         self.cull.lists.read_drawn(ctx)

@@ -24,6 +24,8 @@ pub struct MeshData {
     pub inverse_binds: Buffer,
     pub indices: Buffer,
     pub index_count: u32,
+    /// Vertices a body skins in the vertex shader.
+    pub vertex_count: u32,
     pub texture: Texture,
     /// Each agent's skinning matrices, written by the skin pass.
     pub skin_matrices: Buffer,
@@ -100,6 +102,7 @@ impl MeshData {
                 &mesh.indices,
             )?,
             index_count: mesh.indices.len() as u32,
+            vertex_count: mesh.positions.len() as u32,
             texture,
             skin_matrices: Buffer::new(
                 ctx,
