@@ -409,6 +409,7 @@ fn render_frames(
     let lead_in = scene.first_recorded_frame();
     if lead_in > 0 && draw.levels_remember() {
         let started = std::time::Instant::now();
+        scene.prepare_lead_in(ctx)?;
         for frame in 0..lead_in {
             if crowd::asset::output::interrupted() {
                 return Ok(stats);

@@ -379,6 +379,15 @@ impl AnimatedScene {
         }
     }
 
+    /// Readies a replay for its lead-in (`DrawPass::advance_levels` over the frames before
+    /// its first).
+    pub fn prepare_lead_in(&mut self, ctx: &GpuContext) -> Result<(), RenderError> {
+        match self {
+            AnimatedScene::Replayed(_, pass, _) => pass.prepare_root_pose(ctx),
+            _ => Ok(()),
+        }
+    }
+
     /// Uploads recorded frame `frame` of a replay, whatever frame its time would show (for the
     /// frames before its first); other scenes are left as they are. No frame that reads the
     /// states may be in flight.

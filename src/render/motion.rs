@@ -26,9 +26,12 @@ pub struct MotionPass {
     steer: Owned<vk::Pipeline>,
     step: Owned<vk::Pipeline>,
     pose: Owned<vk::Pipeline>,
-    /// Joint 0 alone, for a pass that only poses (a replay's lead-in), where the legs'
-    /// chains leave joint 0 alone; `None` otherwise, and the lead-in poses whole.
+    /// Joint 0 alone, for a replay's lead-in, once [`MotionPass::prepare_root_pose`] has
+    /// built it; without it the lead-in poses whole.
     pose_root: Option<Owned<vk::Pipeline>>,
+    /// Whether the legs' chains leave joint 0 alone, so that `pose_root` places it as `pose`.
+    root_alone: bool,
+    module: Owned<vk::ShaderModule>,
     pipeline_layout: Owned<vk::PipelineLayout>,
     descriptors: StorageSet,
     /// What steer, step, pose and pose_root read and write.
@@ -217,9 +220,6 @@ impl MotionPass {
         let root_alone = skeleton
             .feet()
             .is_none_or(|(l, r)| leg_leaves_root(l) && leg_leaves_root(r));
-        let pose_root = (!stepping && root_alone)
-            .then(|| pipeline(slots::POSE_ROOT_ENTRY, "motion root pose pipeline"))
-            .transpose()?;
         // The states start on the GPU and stay there.
         ctx.submit_and_wait(|cmd| {
             let region = vk::BufferCopy::default().size(state_bytes);
@@ -238,7 +238,9 @@ impl MotionPass {
             steer,
             step,
             pose,
-            pose_root,
+            pose_root: None,
+            root_alone,
+            module,
             pipeline_layout,
             uses: [
                 slots::STEER_USES,
@@ -287,6 +289,21 @@ impl MotionPass {
     /// ([`MotionPass::upload_states`]): a simulation stepped elsewhere, drawn.
     pub fn posing(ctx: &GpuContext, walkers: &Walkers) -> Result<MotionPass, RenderError> {
         Self::build(ctx, walkers, false, false)
+    }
+
+    /// Builds the pipeline that places joint 0 alone, for a replay's lead-in (only a lead-in
+    /// pays its compile), where the legs' chains leave joint 0 alone.
+    pub fn prepare_root_pose(&mut self, ctx: &GpuContext) -> Result<(), RenderError> {
+        if self.root_alone && self.pose_root.is_none() {
+            self.pose_root = Some(shader::compute_pipeline(
+                ctx,
+                *self.module,
+                *self.pipeline_layout,
+                slots::POSE_ROOT_ENTRY,
+                "motion root pose pipeline",
+            )?);
+        }
+        Ok(())
     }
 
     /// Replaces every member's state, and waits. No frame that reads the states may be in
