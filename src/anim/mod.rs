@@ -14,6 +14,7 @@ pub mod ik;
 pub mod interp;
 pub mod locomotion;
 pub mod matrix;
+pub mod mesh_levels;
 pub mod player;
 pub mod poses;
 pub mod sampling;

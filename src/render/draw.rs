@@ -130,9 +130,8 @@ impl DrawPass {
             .map(|m| MeshData::upload(ctx, m, agents, bodies.joint_count()))
             .transpose()?;
         if let Some(mesh) = &mesh {
-            for level in [Level::Near, Level::Middle] {
-                level_indices[level as usize] = (0, mesh.index_count);
-            }
+            level_indices[Level::Near as usize] = (0, mesh.index_count);
+            level_indices[Level::Middle as usize] = (mesh.index_count, mesh.middle_index_count);
         }
         let mesh_bindings = match &mesh {
             Some(m) => m.bindings(),
@@ -272,8 +271,8 @@ impl DrawPass {
     }
 
     /// Triangles drawn and vertices skinned in the last frame copied to the host, from its
-    /// level counts: every body's triangles at its level (a far one's impostor too), and a
-    /// mesh's vertices for each body drawn as the mesh.
+    /// level counts: every body's triangles at its level (a far one's impostor too), and the
+    /// vertices its level's triangles use for each body drawn as the mesh.
     pub fn frame_load(&self) -> (u64, u64) {
         let counts = self.level_counts();
         let triangles = counts
@@ -282,7 +281,8 @@ impl DrawPass {
             .map(|(&n, &(_, indices))| u64::from(n) * u64::from(indices) / 3)
             .sum();
         let skinned = self.mesh.as_ref().map_or(0, |mesh| {
-            u64::from(counts[0] + counts[1]) * u64::from(mesh.data.vertex_count)
+            u64::from(counts[0]) * u64::from(mesh.data.vertex_count)
+                + u64::from(counts[1]) * u64::from(mesh.data.middle_vertex_count)
         });
         (triangles, skinned)
     }

@@ -24,8 +24,11 @@ pub struct MeshData {
     pub inverse_binds: Buffer,
     pub indices: Buffer,
     pub index_count: u32,
-    /// Vertices a body skins in the vertex shader.
+    /// The middle level's triangles (`anim::mesh_levels`), after the full mesh's in `indices`.
+    pub middle_index_count: u32,
+    /// Vertices a body skins in the vertex shader, at the near and the middle level.
     pub vertex_count: u32,
+    pub middle_vertex_count: u32,
     pub texture: Texture,
     /// Each agent's skinning matrices, written by the skin pass.
     pub skin_matrices: Buffer,
@@ -42,6 +45,10 @@ impl MeshData {
         agents: usize,
         joints: usize,
     ) -> Result<MeshData, RenderError> {
+        let middle = crate::anim::mesh_levels::middle_level(mesh);
+        let mut middle_vertices = middle.clone();
+        middle_vertices.sort_unstable();
+        middle_vertices.dedup();
         let max_groups = u64::from(ctx.properties.limits.max_compute_work_group_count[0]);
         let matrices = (agents * joints) as u64;
         let matrix_bytes = std::mem::size_of::<JointMatrix>() as u64;
@@ -97,11 +104,13 @@ impl MeshData {
             )?,
             indices: Buffer::with_data(
                 ctx,
-                "mesh indices",
+                "mesh indices, full then middle level",
                 vk::BufferUsageFlags::INDEX_BUFFER,
-                &mesh.indices,
+                &[mesh.indices.as_slice(), middle.as_slice()].concat(),
             )?,
             index_count: mesh.indices.len() as u32,
+            middle_index_count: middle.len() as u32,
+            middle_vertex_count: middle_vertices.len() as u32,
             vertex_count: mesh.positions.len() as u32,
             texture,
             skin_matrices: Buffer::new(
