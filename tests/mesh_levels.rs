@@ -37,7 +37,6 @@ fn simplified_levels_keep_their_vertices_and_weights() {
                 "{file} {what}: more triangles than the mesh"
             );
             assert!(!indices.is_empty(), "{file} {what}: no triangles left");
-            // Only the Fox's 576 low-poly triangles have nothing to give at the middle level.
             if file.contains("CesiumMan") {
                 assert!(
                     used.len() * 3 < mesh.positions.len(),

@@ -1,6 +1,9 @@
 //! A skinned mesh's levels of detail: the triangles of a simplified mesh over the same vertices
 //! (meshoptimizer's attribute-aware simplifier), so that skin weights, joints and texture
-//! coordinates stay those of the full mesh and a level is only another index range.
+//! coordinates stay those of the full mesh and a level is only another index range. The
+//! simplifier may collapse across texture seams (its permissive mode): a seam's texture
+//! coordinates are weighed like any others', and a body of at most 64 px shows no seam's
+//! smear, where keeping every seam left CesiumMan twice the vertices.
 
 use super::skinning::SkinnedMesh;
 
@@ -62,7 +65,7 @@ pub fn simplified_indices(mesh: &SkinnedMesh, error: f32) -> Vec<u32> {
         &unlocked,
         0,
         error,
-        meshopt::SimplifyOptions::None,
+        meshopt::SimplifyOptions::Permissive,
         None,
     )
 }
