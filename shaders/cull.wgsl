@@ -13,18 +13,8 @@
 
 // include: cull_params.wgsl
 
-// VkDrawIndexedIndirectCommand.
-struct GpuDrawArgs {
-    index_count: u32,
-    instance_count: u32,
-    first_index: u32,
-    vertex_offset: i32,
-    first_instance: u32,
-}
-
 struct Matrices { data: array<JointMatrix> }
 struct AgentList { data: array<u32> }
-struct DrawArgsList { data: array<GpuDrawArgs, 3> }
 struct Levels { data: array<u32> }
 
 const LEVEL_NEAR: u32 = 0u;

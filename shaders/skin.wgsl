@@ -9,15 +9,6 @@
 
 struct Matrices { data: array<JointMatrix> }
 struct AgentList { data: array<u32> }
-// VkDrawIndexedIndirectCommand.
-struct GpuDrawArgs {
-    index_count: u32,
-    instance_count: u32,
-    first_index: u32,
-    vertex_offset: i32,
-    first_instance: u32,
-}
-struct DrawArgsList { data: array<GpuDrawArgs, 3> }
 
 var<immediate> params: CullParams;
 @group(0) @binding(0) var<storage, read> matrices: Matrices;

@@ -1,5 +1,5 @@
-// The cull pass's push constants (render::layout::CullParams), which the skin pass shares
-// (`// include: cull_params.wgsl`).
+// The cull pass's push constants (render::layout::CullParams) and the draw arguments it
+// writes, which the skin pass shares (`// include: cull_params.wgsl`).
 
 struct CullParams {
     view_proj: mat4x4<f32>,
@@ -17,3 +17,13 @@ struct CullParams {
     pad1: u32,
     pad2: u32,
 }
+
+// VkDrawIndexedIndirectCommand.
+struct GpuDrawArgs {
+    index_count: u32,
+    instance_count: u32,
+    first_index: u32,
+    vertex_offset: i32,
+    first_instance: u32,
+}
+struct DrawArgsList { data: array<GpuDrawArgs, 3> }

@@ -37,9 +37,9 @@ pub fn simplified_indices(mesh: &SkinnedMesh, error: f32) -> Vec<u32> {
         })
         .collect();
     let shadow: Vec<u32> = mesh.indices.iter().map(|&i| welded[i as usize]).collect();
-    let positions: Vec<f32> = mesh.positions.iter().flat_map(|p| p.to_array()).collect();
-    let bytes: Vec<u8> = positions.iter().flat_map(|f| f.to_le_bytes()).collect();
-    let Ok(adapter) = meshopt::VertexDataAdapter::new(&bytes, 12, 0) else {
+    let positions: Vec<[f32; 3]> = mesh.positions.iter().map(|p| p.to_array()).collect();
+    let Ok(adapter) = meshopt::VertexDataAdapter::new(bytemuck::cast_slice(&positions), 12, 0)
+    else {
         return shadow;
     };
     let attributes: Vec<f32> = mesh

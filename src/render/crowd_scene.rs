@@ -371,6 +371,15 @@ impl AnimatedScene {
         }
     }
 
+    /// The recorded frame a replay shows at time `t` (`Replay::frame_at`); `None` for other
+    /// scenes.
+    pub fn recorded_frame_at(&self, t: f32) -> Option<usize> {
+        match self {
+            AnimatedScene::Replayed(replay, ..) => Some(replay.frame_at(t)),
+            _ => None,
+        }
+    }
+
     /// The recorded frame a replay starts at; 0 for the other scenes.
     pub fn first_recorded_frame(&self) -> usize {
         match self {

@@ -471,13 +471,14 @@ impl Session {
             ms(timing.draw_ns),
             self.selected,
             agent,
-            match self.animated.recorded_frames() {
-                Some((first, frames, fps)) => format!(
-                    " - recorded frame {} of 0 to {}",
-                    recorded_frame(first, fps, self.time),
-                    frames - 1
-                ),
-                None => String::new(),
+            match (
+                self.animated.recorded_frame_at(self.time),
+                self.animated.recorded_frames()
+            ) {
+                (Some(frame), Some((_, frames, _))) => {
+                    format!(" - recorded frame {frame} of 0 to {}", frames - 1)
+                }
+                _ => String::new(),
             } + if self.paused { " - paused" } else { "" }
         ));
     }
@@ -507,8 +508,8 @@ impl Session {
         self.hold_in_recording();
         self.report.recorded_frame = self
             .animated
-            .recorded_frames()
-            .map(|(first, frames, fps)| (recorded_frame(first, fps, self.time), frames));
+            .recorded_frame_at(self.time)
+            .zip(self.animated.recorded_frames().map(|(_, frames, _)| frames));
         self.report.heading_degrees = heading_degrees(&self.animated, &self.walker, self.selected);
         match (
             &self.animated,
@@ -548,11 +549,6 @@ impl Session {
         settled?;
         shot.map(|_| report)
     }
-}
-
-/// The recorded frame a replay from frame `first` shows at `time` (as `Replay::frame_at`).
-fn recorded_frame(first: usize, fps: f32, time: f32) -> usize {
-    (first as f64 + (f64::from(time) * f64::from(fps)).round()).max(0.0) as usize
 }
 
 /// The selected agent's heading, degrees.
