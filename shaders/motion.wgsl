@@ -74,6 +74,12 @@ const REACH_MARGIN: f32 = 1e-2;
 // The farthest a held foot stays from the clips' foot (MAX_HOLD in src/sim/motion.rs).
 const MAX_HOLD: f32 = 0.2;
 const TURN_FULL_SPEED: f32 = 0.05;
+// A standing body's steps (STEP_AFTER, HOLD_FADE, STEP_TIME, STEP_LIFT, STEP_MOVES).
+const STEP_AFTER: f32 = 0.12;
+const HOLD_FADE: f32 = 0.15;
+const STEP_TIME: f32 = 0.3;
+const STEP_LIFT: f32 = 0.05;
+const STEP_MOVES: vec2<f32> = vec2<f32>(0.2, 0.75);
 
 // As f32::rem_euclid for a positive divisor.
 fn rem_euclid(a: f32, b: f32) -> f32 {
@@ -142,8 +148,31 @@ fn gait_blend(speed_in: f32) -> Blend {
     return Blend(upper - 1u, upper, 1.0 - w, w, 2u, cycle);
 }
 
+// Whether `blend` stands: a clip in place has weight in it, or no moving clip has
+// (Gait::stands).
+fn stands(blend: Blend) -> bool {
+    var standing = false;
+    var moving = false;
+    for (var k = 0u; k < blend.layers; k++) {
+        var i = blend.first;
+        var w = blend.first_weight;
+        if k == 1u {
+            i = blend.second;
+            w = blend.second_weight;
+        }
+        if w > 0.0 {
+            standing = standing || gait.data[i].synced == 0u;
+            moving = moving || gait.data[i].synced == 1u;
+        }
+    }
+    return standing || !moving;
+}
+
 // The hold of each foot (left, right) at `phase` in `blend`, -1 in the air (Gait::contact).
 fn contact(blend: Blend, phase: f32) -> vec2<f32> {
+    if stands(blend) {
+        return vec2<f32>(1.0, 1.0);
+    }
     var weight = 0.0;
     var stance_sum = 0.0;
     var heaviest = 0u;
@@ -166,10 +195,7 @@ fn contact(blend: Blend, phase: f32) -> vec2<f32> {
             }
         }
     }
-    if weight <= 0.0 {
-        return vec2<f32>(1.0, 1.0);
-    }
-    let stance = 1.0 - (1.0 - stance_sum / weight) * min(weight, 1.0);
+    let stance = stance_sum / weight;
     let c = gait.data[heaviest];
     let right_offset = rem_euclid(c.right_down - c.left_down, c.duration) / c.duration;
     return vec2<f32>(foot_hold(phase, stance), foot_hold(phase - right_offset, stance));
@@ -314,8 +340,8 @@ fn step(@builtin(global_invocation_id) id: vec3<u32>) {
         speed,
         phase,
         s.time + dt,
-        0.0,
-        0.0,
+        s.left_step,
+        s.right_step,
         s.left_lock,
         s.right_lock,
     );
@@ -336,8 +362,88 @@ fn step(@builtin(global_invocation_id) id: vec3<u32>) {
             let sampling = sampling_in(blend, next);
             next.right_lock = vec4<f32>(unlocked_ankle(next, sampling, params.right_ankle), 1.0);
         }
+        if stands(blend) {
+            let sampling = sampling_in(blend, next);
+            next = step_feet(next, unlocked_ankle(next, sampling, params.left_ankle), unlocked_ankle(next, sampling, params.right_ankle), dt);
+        } else {
+            // Walking, a hold carried over from standing fades (steps: what is left of it).
+            let stood = stands(gait_blend(s.speed));
+            var left = vec2<f32>(s.left_step, s.right_step) - dt / HOLD_FADE;
+            if stood {
+                left = vec2<f32>(1.0 - dt / HOLD_FADE);
+            }
+            next.left_step = 0.0;
+            next.right_step = 0.0;
+            if hold.x < 0.0 && s.left_lock.w != 0.0 && left.x > 0.0 {
+                next.left_lock = s.left_lock;
+                next.left_step = left.x;
+            }
+            if hold.y < 0.0 && s.right_lock.w != 0.0 && left.y > 0.0 {
+                next.right_lock = s.right_lock;
+                next.right_step = left.y;
+            }
+        }
     }
     states.data[i] = next;
+}
+
+// How far along the ground a standing body's step has carried the foot (step_travel).
+fn step_travel(progress: f32) -> f32 {
+    let t = clamp((progress - STEP_MOVES.x) / (STEP_MOVES.y - STEP_MOVES.x), 0.0, 1.0);
+    return t * t * (3.0 - 2.0 * t);
+}
+
+// One stretch of a standing body's step of a held foot (MotionState::step_feet).
+fn step_foot(lock: vec4<f32>, goal: vec3<f32>, progress: f32, dt: f32) -> vec4<f32> {
+    let to = min(progress + dt / STEP_TIME, 1.0);
+    let was = step_travel(progress);
+    let now = step_travel(to);
+    var share = 0.0;
+    if was < 1.0 {
+        share = 1.0;
+        if now < 1.0 {
+            share = (now - was) / (1.0 - was);
+        }
+    }
+    var step = 0.0;
+    if to < 1.0 {
+        step = to;
+    }
+    // xyz the hold, w the step's progress.
+    return vec4<f32>(lock.xyz + (goal - lock.xyz) * share, step);
+}
+
+// A standing body's steps (MotionState::step_feet): a held foot the clips' foot has left
+// more than STEP_AFTER behind steps to it, one at a time, the farther first.
+fn step_feet(s: GpuMotionState, left_spot: vec3<f32>, right_spot: vec3<f32>, dt: f32) -> GpuMotionState {
+    var next = s;
+    var left = s.left_step > 0.0;
+    var right = s.right_step > 0.0;
+    if !left && !right {
+        var far = vec2<f32>(0.0);
+        if s.left_lock.w != 0.0 {
+            far.x = length(left_spot.xz - s.left_lock.xz);
+        }
+        if s.right_lock.w != 0.0 {
+            far.y = length(right_spot.xz - s.right_lock.xz);
+        }
+        if far.y > far.x {
+            right = far.y > STEP_AFTER;
+        } else {
+            left = far.x > STEP_AFTER;
+        }
+    }
+    if left && s.left_lock.w != 0.0 {
+        let stepped = step_foot(s.left_lock, left_spot, s.left_step, dt);
+        next.left_lock = vec4<f32>(stepped.xyz, 1.0);
+        next.left_step = stepped.w;
+    }
+    if right && s.right_lock.w != 0.0 {
+        let stepped = step_foot(s.right_lock, right_spot, s.right_step, dt);
+        next.right_lock = vec4<f32>(stepped.xyz, 1.0);
+        next.right_step = stepped.w;
+    }
+    return next;
 }
 
 fn axis_angle(axis: vec3<f32>, angle: f32) -> vec4<f32> {
@@ -424,9 +530,17 @@ fn two_bone_ik(base: u32, hip: u32, knee: u32, ankle: u32, goal: vec3<f32>, weig
 
 // Reaches a held foot by IK on its leg in model space (hold_feet); its height still follows
 // the clips.
-fn hold_foot(base: u32, s: GpuMotionState, ankle: u32, lock: vec4<f32>, hold: f32) {
-    if lock.w == 0.0 || hold < 0.0 {
+fn hold_foot(base: u32, s: GpuMotionState, ankle: u32, lock: vec4<f32>, hold: f32, step: f32, standing: bool) {
+    if lock.w == 0.0 || (hold < 0.0 && step <= 0.0) {
         return;
+    }
+    // Standing, a step lifts the foot; setting off, a hold carried over fades.
+    var weight = hold;
+    var lift = 0.0;
+    if standing {
+        lift = STEP_LIFT * sin(PI * step);
+    } else if hold < 0.0 {
+        weight = step;
     }
     let knee = parents.data[ankle];
     if knee < 0 {
@@ -449,7 +563,7 @@ fn hold_foot(base: u32, s: GpuMotionState, ankle: u32, lock: vec4<f32>, hold: f3
     if far > MAX_HOLD {
         held = clips_foot + away * (MAX_HOLD / far);
     }
-    two_bone_ik(base, u32(hip), u32(knee), ankle, vec3<f32>(held.x, foot.y, held.z), hold);
+    two_bone_ik(base, u32(hip), u32(knee), ankle, vec3<f32>(held.x, foot.y + lift, held.z), weight);
 }
 
 @compute @workgroup_size(64)
@@ -474,8 +588,9 @@ fn pose(@builtin(global_invocation_id) id: vec3<u32>) {
     }
     if params.left_ankle < joints {
         let hold = contact(sampling.blend, s.phase);
-        hold_foot(base, s, params.left_ankle, s.left_lock, hold.x);
-        hold_foot(base, s, params.right_ankle, s.right_lock, hold.y);
+        let standing = stands(sampling.blend);
+        hold_foot(base, s, params.left_ankle, s.left_lock, hold.x, s.left_step, standing);
+        hold_foot(base, s, params.right_ankle, s.right_lock, hold.y, s.right_step, standing);
     }
     let root = placement(s);
     for (var j = 0u; j < joints; j++) {

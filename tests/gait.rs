@@ -312,7 +312,7 @@ mod files {
 mod motion {
     use crowd::asset;
     use crowd::asset::import::ImportOptions;
-    use crowd::sim::motion::{MotionLimits, MotionState};
+    use crowd::sim::motion::{pose, Feet, GaitScratch, MotionLimits, MotionState};
     use glam::Vec2;
     use std::path::Path;
 
@@ -401,8 +401,8 @@ mod motion {
                 let spin = if i < 180 { 1.0 } else { -1.0 };
                 let angle = spin * std::f32::consts::TAU * i as f32 * dt;
                 let desired = Vec2::new(angle.sin(), angle.cos()) * speed;
-                state = state.step(desired, gait, &limits, dt);
-                state = state.lock_feet(skeleton, clips, gait, &mut scratch);
+                let stepped = state.step(desired, gait, &limits, dt);
+                state = stepped.lock_feet(&state, skeleton, clips, gait, dt, &mut scratch);
                 pose(
                     skeleton,
                     clips,
@@ -429,6 +429,82 @@ mod motion {
             worst <= bound,
             "a joint moved {worst} m in a frame beyond the body's travel; the clips alone {bound} m with 1 cm to spare"
         );
+    }
+
+    /// A body that shuffles in a queue (stop and go, 0 to 0.3 m/s), is pushed sideways while
+    /// standing, or turns on the spot: its feet stand still on the ground and step through the
+    /// air, as people's do in a jam, rather than sliding after it.
+    #[test]
+    fn a_standing_body_steps_its_feet_rather_than_sliding_them() {
+        let set =
+            asset::gait::load(Path::new(asset::SHIPPED_GAIT), &ImportOptions::default()).unwrap();
+        let (skeleton, clips, gait) = (&set.skeleton, &set.clips, &set.gait);
+        let (left, right) = skeleton.feet().unwrap();
+        let limits = MotionLimits::default();
+        let dt = 1.0 / 30.0;
+        type Motion = fn(f32) -> (Vec2, Vec2);
+        let cases: [(&str, Motion); 3] = [
+            ("stop and go", |t| {
+                (Vec2::new(0.0, 0.3 * (1.5 * t).sin().max(0.0)), Vec2::ZERO)
+            }),
+            ("pushed sideways", |_| (Vec2::ZERO, Vec2::new(0.12, 0.0))),
+            ("turning on the spot", |t| {
+                (Vec2::from_angle(0.4 * t).rotate(Vec2::Y) * 0.04, Vec2::ZERO)
+            }),
+        ];
+        for (case, motion) in cases {
+            let mut scratch = GaitScratch::new(skeleton);
+            let mut world = vec![glam::Mat4::IDENTITY; skeleton.len()];
+            let mut state = MotionState::at(Vec2::ZERO, 0.0);
+            let mut tracks = [Vec::new(), Vec::new()];
+            let mut steps = 0;
+            for i in 0..600 {
+                let (desired, push) = motion(i as f32 * dt);
+                let before = state;
+                state = state.step(desired, gait, &limits, dt);
+                state.position += push * dt;
+                state = state.lock_feet(&before, skeleton, clips, gait, dt, &mut scratch);
+                assert!(
+                    gait.stands(&state.blend(gait)),
+                    "{case}: walks at {}",
+                    state.speed
+                );
+                steps += (0..2)
+                    .filter(|&k| before.steps[k] == 0.0 && state.steps[k] > 0.0)
+                    .count();
+                pose(
+                    skeleton,
+                    clips,
+                    gait,
+                    &state,
+                    Feet::Held,
+                    &mut scratch,
+                    &mut world,
+                );
+                tracks[0].push(world[left].w_axis.truncate());
+                tracks[1].push(world[right].w_axis.truncate());
+            }
+            // On the ground (within 1.5 cm of its lowest) on a frame and those either side,
+            // as `crowd simulate --bodies` measures it.
+            let mut fastest = 0.0f32;
+            for track in &tracks {
+                let low = track.iter().map(|p| p.y).fold(f32::INFINITY, f32::min);
+                let down = |k: usize| track[k].y <= low + 0.015;
+                for k in 1..track.len() - 1 {
+                    if down(k - 1) && down(k) && down(k + 1) {
+                        let (a, b) = (track[k - 1], track[k]);
+                        let v = Vec2::new(b.x - a.x, b.z - a.z).length() / dt;
+                        fastest = fastest.max(v);
+                    }
+                }
+            }
+            println!("{case}: {steps} steps, planted feet at most {fastest:.4} m/s");
+            assert!(
+                fastest <= 0.02,
+                "{case}: a planted foot slid at {fastest} m/s"
+            );
+            assert!(steps >= 4, "{case}: only {steps} steps in 20 s");
+        }
     }
 }
 

@@ -350,7 +350,7 @@ fn motion_wgsl_matches_the_rust_layout() {
     assert_layout!(
         &module,
         GpuMotionState,
-        [position, heading, speed, phase, time, pad0, pad1, left_lock, right_lock]
+        [position, heading, speed, phase, time, left_step, right_step, left_lock, right_lock]
     );
     assert_layout!(
         &module,

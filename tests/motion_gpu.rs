@@ -12,7 +12,7 @@ use crowd::asset;
 use crowd::asset::import::ImportOptions;
 use crowd::render::layout::GpuMotionState;
 use crowd::render::MotionPass;
-use crowd::sim::motion::{GaitScratch, MotionState};
+use crowd::sim::motion::{GaitScratch, MotionState, MAX_HOLD, STEP_MOVES, STEP_TIME};
 use crowd::sim::walkers::{Steering, Walkers};
 use glam::Vec2;
 
@@ -21,9 +21,18 @@ fn shipped_gait() -> asset::gait::GaitSet {
 }
 
 /// The largest differences of position (x (1 + |p|)), speed, heading and phase, after
-/// asserting each within its tolerance.
-fn compare_states(cpu: &[MotionState], gpu: &[GpuMotionState]) -> [f32; 5] {
+/// asserting each within its tolerance, for members stepped at `dt`.
+fn compare_states(cpu: &[MotionState], gpu: &[GpuMotionState], dt: f32) -> [f32; 5] {
     let mut worst = [0.0f32; 5];
+    // A standing body steps a foot once the clips' foot is STEP_AFTER from it, a distance
+    // the GPU reaches by other arithmetic (forward kinematics down the leg alone): where it
+    // crosses within rounding of a step's end, one begins the step a step before the other.
+    // Such a foot is one stretch of its step apart, and its hold at most that stretch's
+    // travel: the step's steepest ease (1.5 / the moving part) of the farthest a hold gets
+    // from the clips' foot (MAX_HOLD).
+    let stretch = dt / STEP_TIME;
+    let stretch_travel = 1.5 / (STEP_MOVES.1 - STEP_MOVES.0) * stretch * MAX_HOLD;
+    let mut offset = 0;
     for (i, (c, g)) in cpu.iter().zip(gpu).enumerate() {
         let relative = |p: Vec2, q: Vec2| (p - q).length() / (1.0 + q.length());
         let position = relative(Vec2::from(g.position), c.position);
@@ -40,20 +49,35 @@ fn compare_states(cpu: &[MotionState], gpu: &[GpuMotionState]) -> [f32; 5] {
             position <= 1e-4 && speed <= 1e-4 && heading <= 1e-4 && phase <= 1e-3,
             "member {i}: {c:?} on the CPU, {g:?} on the GPU"
         );
-        // The same feet held, at the same places.
+        // The same feet held, at the same places, as far through the same steps.
         let mut lock = 0.0f32;
+        let steps = [g.left_step, g.right_step];
         for (k, (held_cpu, held_gpu)) in c.locks.iter().zip(g.locks()).enumerate() {
+            let apart = (steps[k] - c.steps[k]).abs();
+            let one_stretch = (apart - stretch).abs() <= 1e-4
+                || (steps[k].min(c.steps[k]) == 0.0 && apart >= 1.0 - stretch - 1e-4);
+            let bound = if apart <= 1e-4 {
+                1e-4
+            } else if one_stretch {
+                offset += 1;
+                stretch_travel
+            } else {
+                panic!("member {i}, foot {k}: {c:?} on the CPU, {g:?} on the GPU")
+            };
             match (held_cpu, held_gpu) {
                 (None, None) => {}
                 (Some(p), Some(q)) => {
-                    lock = lock.max((*p - q).length() / (1.0 + p.length()));
+                    let d = (*p - q).length() / (1.0 + p.length());
+                    assert!(d <= bound, "member {i}, foot {k}: {c:?} / {g:?}");
+                    if bound == 1e-4 {
+                        lock = lock.max(d);
+                    }
                 }
                 _ => panic!(
                     "member {i}, foot {k}: held {held_cpu:?} on the CPU, {held_gpu:?} on the GPU"
                 ),
             }
         }
-        assert!(lock <= 1e-4, "member {i}: {c:?} / {g:?}");
         for (w, v) in worst
             .iter_mut()
             .zip([position, speed, heading, phase, lock])
@@ -61,6 +85,12 @@ fn compare_states(cpu: &[MotionState], gpu: &[GpuMotionState]) -> [f32; 5] {
             *w = w.max(v);
         }
     }
+    // Rare: a crossing that close to a step's end.
+    assert!(
+        offset <= cpu.len() / 1000,
+        "{offset} feet began their steps a step apart"
+    );
+    println!("{offset} feet began a step one step apart");
     worst
 }
 
@@ -119,7 +149,13 @@ fn gpu_states_and_poses_match_the_cpu_after_600_steps_of_10000_members() {
             .filter(Option::is_some)
             .count();
         assert!(held > n / 2, "only {held} feet held of {}", 2 * n);
-        let worst = compare_states(walkers.states(), &gpu);
+        let stepping = walkers
+            .states()
+            .iter()
+            .filter(|s| s.steps != [0.0; 2])
+            .count();
+        assert!(stepping > 50, "only {stepping} standing bodies mid-step");
+        let worst = compare_states(walkers.states(), &gpu, walkers.dt());
         // Posing is a pure function of the state: the GPU's states posed on the CPU give the
         // GPU's poses, within the project's tolerances (the trajectories themselves drift
         // apart by the rounding of 600 steps, above).
@@ -153,7 +189,7 @@ fn the_speed_wave_steps_alike_on_the_gpu() {
             moving > 100 && standing > 100,
             "{moving} moving, {standing} standing"
         );
-        let worst = compare_states(walkers.states(), &gpu);
+        let worst = compare_states(walkers.states(), &gpu, walkers.dt());
         println!("largest differences: {worst:?}; {moving} moving, {standing} standing");
     });
 }

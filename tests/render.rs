@@ -757,7 +757,7 @@ fn a_replay_draws_the_same_bytes_as_the_run_it_recorded() {
         std::fs::read(&run).unwrap(),
         std::fs::read(&rendered_run).unwrap(),
     );
-    let (header, frame) = (8 + 4 + 4 + 4096 + 4, 24 * 56 + 4);
+    let (header, frame) = (8 + 4 + 4 + 4096 + 4, 24 * asset::recording::STATE_BYTES + 4);
     assert_eq!(rendered.len(), header + 24 * frame);
     assert!(rendered[header..] == simulated[header..header + 24 * frame]);
     let mut args = vec![

@@ -275,8 +275,14 @@ impl Gait {
     /// For each foot (left, right) at gait phase `phase` in `blend`: the weight with which it
     /// is held on the ground, or `None` in the air. A foot is down for the blended stance
     /// fraction of the cycle from its footfall, held fully until the last [`RELEASE`] of it,
-    /// where the hold eases off to lift-off. Standing, both feet are down.
+    /// where the hold eases off to lift-off. Standing (the clip in place blended in, below the
+    /// slowest moving clip's slowest rate), both feet are down: blended with standing, a
+    /// moving clip's swing foot glides along the ground rather than lifting, so a standing
+    /// body's feet step on their own (`sim::motion::STEP_AFTER`).
     pub fn contact(&self, blend: &GaitBlend, phase: f32) -> [Option<f32>; 2] {
+        if self.stands(blend) {
+            return [Some(1.0), Some(1.0)];
+        }
         let moving = || {
             blend
                 .layers
@@ -285,16 +291,10 @@ impl Gait {
                 .filter(|l| self.clips[l.gait_clip].sync.is_some() && l.weight > 0.0)
         };
         let weight: f32 = moving().map(|l| l.weight).sum();
-        if weight <= 0.0 {
-            return [Some(1.0), Some(1.0)];
-        }
-        let moving_stance = moving()
+        let stance = moving()
             .map(|l| l.weight * self.clips[l.gait_clip].stance)
             .sum::<f32>()
             / weight;
-        // Blended with standing, a foot swings only as far as the moving clips' weight takes
-        // it: it stays down for longer, all the cycle when the weight is nothing.
-        let stance = 1.0 - (1.0 - moving_stance) * weight.min(1.0);
         // Where the right foot comes down in the cycle, from the heaviest moving clip.
         let heaviest = moving()
             .max_by(|a, b| a.weight.total_cmp(&b.weight))
@@ -307,6 +307,13 @@ impl Gait {
             (p < stance).then(|| ((stance - p) / RELEASE).min(1.0))
         };
         [foot(phase), foot(phase - right_offset)]
+    }
+
+    /// Whether `blend` stands: a clip in place has weight in it (or it has no moving clip).
+    pub fn stands(&self, blend: &GaitBlend) -> bool {
+        let layers = || blend.layers.iter().flatten().filter(|l| l.weight > 0.0);
+        layers().any(|l| self.clips[l.gait_clip].sync.is_none())
+            || !layers().any(|l| self.clips[l.gait_clip].sync.is_some())
     }
 
     /// Clip-local time of gait clip `i` at gait phase `phase` (0..1 from its left foot down).

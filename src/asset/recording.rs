@@ -6,9 +6,9 @@
 //! - the header's length (u32) and the header, JSON: the scenario's name and an FNV-1a hash of
 //!   its file, the agents, the rate, the frame count, the seed, the gait's hash and the
 //!   skeleton's joint count, and a CRC-32 of the JSON itself after it;
-//! - the frames, each `agents` states of 14 little-endian f32 (position x, z, heading, speed,
-//!   phase, time, then each foot's hold x, y, z and 1 if held, 0 if free), then a CRC-32 of the
-//!   frame.
+//! - the frames, each `agents` states of 16 little-endian f32 (position x, z, heading, speed,
+//!   phase, time, then each foot's hold x, y, z and 1 if held, 0 if free, then each foot's
+//!   step progress), then a CRC-32 of the frame.
 //!
 //! Written under a temporary name and renamed when complete (the frame count in the header is
 //! filled in then); read with every check: a mismatched version, a corrupt header or frame, or
@@ -25,9 +25,11 @@ use crate::error::{Error, Result};
 use crate::sim::motion::MotionState;
 
 const MAGIC: &[u8; 8] = b"CROWDRUN";
-pub const VERSION: u32 = 2;
+pub const VERSION: u32 = 3;
 /// Floats a state takes.
-const STATE_FLOATS: usize = 14;
+const STATE_FLOATS: usize = 16;
+/// Bytes an agent takes in a frame.
+pub const STATE_BYTES: usize = STATE_FLOATS * 4;
 /// Room left for the header to grow when its frame count is filled in.
 const HEADER_ROOM: usize = 4096;
 
@@ -143,6 +145,8 @@ fn encode(states: &[MotionState], out: &mut Vec<u8>) {
             r[1],
             r[2],
             r[3],
+            s.steps[0],
+            s.steps[1],
         ];
         for f in floats {
             out.extend_from_slice(&f.to_le_bytes());
@@ -165,6 +169,7 @@ fn decode(bytes: &[u8]) -> Vec<MotionState> {
                 phase: f(4),
                 time: f(5),
                 locks: [lock(6), lock(10)],
+                steps: [f(14), f(15)],
             }
         })
         .collect()

@@ -267,12 +267,13 @@ fn simulate(
             2.0 - time / seconds
         };
         let desired = from + (to - from) * along.clamp(0.0, 1.0);
+        let before = state;
         if i > 0 {
             state = state.step(Vec2::new(0.0, desired), &set.gait, &limits, dt);
         }
         let (skeleton, clips, gait) = (&set.skeleton, &set.clips, &set.gait);
         let feet = if lock {
-            state = state.lock_feet(skeleton, clips, gait, &mut scratch);
+            state = state.lock_feet(&before, skeleton, clips, gait, dt, &mut scratch);
             Feet::Held
         } else {
             Feet::Free

@@ -336,7 +336,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
             "recording   {} ({:.1} MB, {} bytes an agent a frame)",
             out.display(),
             bytes as f64 / 1e6,
-            14 * 4
+            asset::recording::STATE_BYTES
         );
     }
     Ok(())

@@ -68,8 +68,8 @@ impl GpuMotionState {
             speed: s.speed,
             phase: s.phase,
             time: s.time,
-            pad0: 0.0,
-            pad1: 0.0,
+            left_step: s.steps[0],
+            right_step: s.steps[1],
             left_lock: lock(s.locks[0]),
             right_lock: lock(s.locks[1]),
         }
@@ -84,6 +84,7 @@ impl GpuMotionState {
             phase: self.phase,
             time: self.time,
             locks: self.locks(),
+            steps: [self.left_step, self.right_step],
         }
     }
 

@@ -55,6 +55,10 @@ pub struct MotionState {
     /// Where each foot (left, right) is held, from when it came down until it lifts; `None`
     /// in the air, or when feet are not locked.
     pub locks: [Option<Vec3>; 2],
+    /// Each foot's (left, right) step ([`MotionState::lock_feet`]): standing, how far through a
+    /// step it is, in (0, 1), 0 when not stepping; walking, what is left (1 down to 0) of a
+    /// hold carried over from standing, fading as the gait lifts the foot.
+    pub steps: [f32; 2],
 }
 
 impl MotionState {
@@ -66,6 +70,7 @@ impl MotionState {
             phase: 0.0,
             time: 0.0,
             locks: [None, None],
+            steps: [0.0; 2],
         }
     }
 
@@ -103,22 +108,29 @@ impl MotionState {
             phase,
             time: self.time + dt,
             locks: self.locks,
+            steps: self.steps,
         }
     }
 
-    /// The locks after this step: a foot that has come down is held where the clips put it
-    /// (its ankle in the pose of this state without locks, made only when a foot comes down:
-    /// twice a cycle), a foot that is held stays held, a foot in the air is free.
+    /// The locks after this step of `dt` seconds: a foot that has come down is held where the
+    /// clips put it (its ankle in the pose of this state without locks), a foot that is held
+    /// stays held, a foot in the air is free. A standing body (its gait blending in the clip
+    /// in place, below the slowest walk) holds both feet and steps them ([`STEP_AFTER`]); one
+    /// that sets off (`before` this step it stood) lets go of a foot the gait has in the air
+    /// over [`HOLD_FADE`], not at once.
     pub fn lock_feet(
         &self,
+        before: &MotionState,
         skeleton: &Skeleton,
         clips: &[Clip],
         gait: &Gait,
+        dt: f32,
         scratch: &mut GaitScratch,
     ) -> MotionState {
         let mut world = std::mem::take(&mut scratch.world);
         let mut posed = false;
-        let state = self.lock_feet_with(skeleton, gait, |ankle| {
+        let stood = gait.stands(&before.blend(gait));
+        let state = self.lock_feet_with(skeleton, gait, stood, dt, |ankle| {
             if !posed {
                 pose(skeleton, clips, gait, self, Feet::Free, scratch, &mut world);
                 posed = true;
@@ -129,26 +141,84 @@ impl MotionState {
         state
     }
 
-    /// The locks after this step, with `ankle(j)` the unlocked world position of ankle `j`.
+    /// The locks after this step, with `ankle(j)` the unlocked world position of ankle `j`:
+    /// made when a foot comes down (twice a cycle) and, standing, every step.
     fn lock_feet_with(
         &self,
         skeleton: &Skeleton,
         gait: &Gait,
+        stood: bool,
+        dt: f32,
         mut ankle: impl FnMut(usize) -> Vec3,
     ) -> MotionState {
-        let Some((left, right)) = skeleton.feet() else {
+        let Some(feet) = skeleton.feet() else {
             return *self;
         };
-        let contact = gait.contact(&self.blend(gait), self.phase);
+        let feet = [feet.0, feet.1];
+        let blend = self.blend(gait);
+        let contact = gait.contact(&blend, self.phase);
         let mut locks = self.locks;
-        for (k, joint) in [left, right].into_iter().enumerate() {
+        for (k, joint) in feet.into_iter().enumerate() {
             locks[k] = match (contact[k], locks[k]) {
                 (None, _) => None,
                 (Some(_), Some(held)) => Some(held),
                 (Some(_), None) => Some(ankle(joint)),
             };
         }
-        MotionState { locks, ..*self }
+        let mut state = MotionState { locks, ..*self };
+        if gait.stands(&blend) {
+            state.step_feet(feet.map(&mut ankle), dt);
+            return state;
+        }
+        for (k, hold) in contact.into_iter().enumerate() {
+            // Walking, `steps` is what is left of a hold carried over from standing.
+            let left = if stood { 1.0 } else { self.steps[k] } - dt / HOLD_FADE;
+            let carried = hold.is_none() && self.locks[k].is_some() && left > 0.0;
+            if carried {
+                state.locks[k] = self.locks[k];
+            }
+            state.steps[k] = if carried { left } else { 0.0 };
+        }
+        state
+    }
+
+    /// A standing body's steps: a held foot that the clips' foot (`spots`, world) has left
+    /// more than [`STEP_AFTER`] behind steps to it, one foot at a time, the farther first,
+    /// over [`STEP_TIME`]. Its hold moves towards the spot as [`step_travel`] has it, and
+    /// holds still while it lowers. (Landing ahead of the spot, where a creeping body is going,
+    /// leaves the foot out of the standing leg's reach.)
+    fn step_feet(&mut self, spots: [Vec3; 2], dt: f32) {
+        let away = |lock: Option<Vec3>, spot: Vec3| {
+            lock.map_or(0.0, |p| Vec2::new(spot.x - p.x, spot.z - p.z).length())
+        };
+        let mut stepping = self.steps.map(|t| t > 0.0);
+        if stepping == [false; 2] {
+            let far = [away(self.locks[0], spots[0]), away(self.locks[1], spots[1])];
+            let k = if far[1] > far[0] { 1 } else { 0 };
+            if far[k] <= STEP_AFTER {
+                return;
+            }
+            stepping[k] = true;
+        }
+        for k in 0..2 {
+            let (Some(held), true) = (self.locks[k], stepping[k]) else {
+                continue;
+            };
+            let from = self.steps[k];
+            let to = (from + dt / STEP_TIME).min(1.0);
+            // The share of the way left that this stretch covers: with a spot that holds
+            // still, the foot is at the ease of the step's progress from where it lifted.
+            let (was, now) = (step_travel(from), step_travel(to));
+            let share = if was >= 1.0 {
+                0.0
+            } else if now >= 1.0 {
+                1.0
+            } else {
+                (now - was) / (1.0 - was)
+            };
+            self.locks[k] = Some(held + (spots[k] - held) * share);
+            self.steps[k] = if to >= 1.0 { 0.0 } else { to };
+        }
     }
 
     /// The gait's blend at this state's speed.
@@ -174,6 +244,16 @@ impl MotionState {
     }
 }
 
+/// How far along the ground a standing body's step has carried the foot at `progress` (0..1
+/// of [`STEP_TIME`]): none while it lifts, eased (smoothstep) over the middle of the step
+/// ([`STEP_MOVES`]), all of it while it lowers, so that a foot moves only well clear of the
+/// ground.
+pub fn step_travel(progress: f32) -> f32 {
+    let (start, end) = STEP_MOVES;
+    let t = ((progress - start) / (end - start)).clamp(0.0, 1.0);
+    t * t * (3.0 - 2.0 * t)
+}
+
 /// `a` in (-pi, pi].
 fn wrap_angle(a: f32) -> f32 {
     let tau = std::f32::consts::TAU;
@@ -187,6 +267,25 @@ fn wrap_angle(a: f32) -> f32 {
 
 /// The farthest a held foot stays from where the clips put it, metres.
 pub const MAX_HOLD: f32 = 0.2;
+
+/// A standing body steps a held foot once the clips' foot is this far from it, metres: people
+/// in a queue or a jam shuffle, or stand, their feet planted, and step when their body has
+/// moved on from a foot (or turned on it), not slide it.
+pub const STEP_AFTER: f32 = 0.12;
+
+/// Seconds over which a body setting off lets go of a held foot that its gait has in the air:
+/// let go at once, the foot would jump to the clips' (up to [`STEP_AFTER`] and more).
+pub const HOLD_FADE: f32 = 0.15;
+
+/// Seconds a standing body's step lasts.
+pub const STEP_TIME: f32 = 0.3;
+
+/// How high a standing body's step lifts the foot at its middle, metres.
+pub const STEP_LIFT: f32 = 0.05;
+
+/// The part of a standing body's step (0..1) over which the foot moves along the ground:
+/// lifted at least 2.9 cm from start to end ([`STEP_LIFT`] x sin(pi t)).
+pub const STEP_MOVES: (f32, f32) = (0.2, 0.75);
 
 /// Scratch space for [`pose`]: one local pose per layer and one blended, and world
 /// matrices for [`MotionState::lock_feet`].
@@ -226,11 +325,23 @@ fn hold_feet(skeleton: &Skeleton, gait: &Gait, state: &MotionState, model: &mut 
     let Some((left, right)) = skeleton.feet() else {
         return;
     };
-    let contact = gait.contact(&state.blend(gait), state.phase);
+    let blend = state.blend(gait);
+    let stands = gait.stands(&blend);
+    let contact = gait.contact(&blend, state.phase);
     let to_model = state.to_model();
     for (k, ankle) in [left, right].into_iter().enumerate() {
-        let (Some(target), Some(weight)) = (state.locks[k], contact[k]) else {
+        let Some(target) = state.locks[k] else {
             continue;
+        };
+        // Standing, a step lifts the foot; setting off, a hold carried over fades.
+        let (weight, lift) = match contact[k] {
+            Some(weight) if stands => (
+                weight,
+                STEP_LIFT * (std::f32::consts::PI * state.steps[k]).sin(),
+            ),
+            Some(weight) => (weight, 0.0),
+            None if state.steps[k] > 0.0 => (state.steps[k], 0.0),
+            None => continue,
         };
         let joints = skeleton.joints();
         let Some(knee) = joints[ankle].parent else {
@@ -240,9 +351,9 @@ fn hold_feet(skeleton: &Skeleton, gait: &Gait, state: &MotionState, model: &mut 
             continue;
         };
         // Held on the ground where it came down; its height still follows the clips (heel to
-        // toe).
+        // toe), lifted while a standing body steps it.
         let on_ground = to_model.1 * (Vec3::new(target.x, 0.0, target.z) - to_model.0);
-        let height = model[ankle].w_axis.y;
+        let height = model[ankle].w_axis.y + lift;
         // A body that turns on a held foot carries the clips' foot away from it; past
         // MAX_HOLD the held foot is dragged along (it pivots), so that letting it go at
         // lift-off does not snap it across.

@@ -190,7 +190,14 @@ impl Walkers {
                 *desired = wave.velocity(state.position, state.time);
             }
             let moved = state.step(*desired, &self.gait, &self.limits, self.dt);
-            *state = moved.lock_feet(&self.skeleton, &self.clips, &self.gait, scratch);
+            *state = moved.lock_feet(
+                state,
+                &self.skeleton,
+                &self.clips,
+                &self.gait,
+                self.dt,
+                scratch,
+            );
         }
     }
 

@@ -140,8 +140,9 @@ pub struct GpuMotionState {
     pub speed: f32,
     pub phase: f32,
     pub time: f32,
-    pub pad0: f32,
-    pub pad1: f32,
+    /// How far each foot is through a standing body's step, 0 when not stepping.
+    pub left_step: f32,
+    pub right_step: f32,
     /// Where each foot is held (xyz); w is 1 while held, 0 when free.
     pub left_lock: [f32; 4],
     pub right_lock: [f32; 4],
