@@ -628,6 +628,52 @@ fn the_fundamental_diagram_study_slows_with_density_on_both_backends() {
     }
 }
 
+#[test]
+fn the_counterflow_study_measures_lanes_and_speeds_on_both_backends() {
+    // Two blocks at 0.5 per square metre each meet round a periodic corridor: each walks on
+    // its own way in lanes (the experiments' counter-flows do, up to about 2 per m^2).
+    for backend in ["cpu", "gpu"] {
+        let dir = common::temp_dir(&format!("study-counterflow-{backend}"));
+        let outcome = common::run_crowd(
+            &dir,
+            &[
+                "study",
+                "counterflow",
+                "--densities",
+                "0.5",
+                "--warmup",
+                "20",
+                "--seconds",
+                "20",
+                "--backend",
+                backend,
+                "--validation",
+                "--csv",
+                "cf.csv",
+                "--plot",
+                "cf.png",
+            ],
+        );
+        assert_eq!(outcome.code, 0, "{}", outcome.stderr);
+        let csv = std::fs::read_to_string(dir.join("cf.csv")).unwrap();
+        let row: Vec<f64> = csv
+            .lines()
+            .nth(1)
+            .unwrap()
+            .split(',')
+            .map(|v| v.parse().unwrap())
+            .collect();
+        let (plus, minus, lanes, stuck) = (row[1], row[2], row[3], row[6]);
+        println!("{backend}: {csv}");
+        assert!(plus > 0.9 && minus > 0.9, "{backend}: {csv}");
+        assert!(lanes >= 0.6, "{backend}: {csv}");
+        assert_eq!(stuck, 0.0, "{backend}: {csv}");
+        assert!(std::fs::read(dir.join("cf.png"))
+            .unwrap()
+            .starts_with(b"\x89PNG"));
+    }
+}
+
 /// `crowd simulate ARGS --metrics m.json` on `backend`, its metrics.
 fn simulate_metrics(name: &str, args: &[&str], backend: &str) -> serde_json::Value {
     let dir = common::temp_dir(&format!("{name}-{backend}"));

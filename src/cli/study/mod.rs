@@ -2,6 +2,7 @@
 //! figures drawn beside crowd's.
 
 mod bottleneck;
+mod counterflow;
 mod fundamental;
 
 use std::path::{Path, PathBuf};
@@ -26,6 +27,7 @@ pub struct StudyArgs {
 #[derive(clap::Subcommand)]
 pub enum Study {
     Bottleneck(BottleneckArgs),
+    Counterflow(CounterflowArgs),
     FundamentalDiagram(FundamentalArgs),
 }
 
@@ -77,6 +79,39 @@ pub struct FundamentalArgs {
     pub csv: PathBuf,
     /// Speed and flow against density (PNG).
     #[arg(long, default_value = "out/study-fundamental-diagram.png", value_parser = values::path)]
+    pub plot: PathBuf,
+    #[command(flatten)]
+    pub backend: StudyBackend,
+}
+
+/// Two blocks of pedestrians walk against each other round a periodic corridor at each
+/// density: how fast each walks its own way and whether they form lanes, against what people
+/// do (moving, in lanes, up to about 2 per m^2 per direction).
+#[derive(clap::Args)]
+pub struct CounterflowArgs {
+    /// Each block's density in its half of the corridor, per square metre, comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "0.5,1,1.5,2", allow_hyphen_values = true, value_parser = values::number(0.05, 4.0, "per square metre"))]
+    pub densities: Vec<f32>,
+    /// The people's radius, metres.
+    #[arg(long, default_value_t = 0.25, allow_hyphen_values = true, value_parser = values::number(0.1, 0.4, "metres"))]
+    pub radius: f32,
+    /// The corridor's length (its period) and width, metres.
+    #[arg(long, default_value_t = 30.0, allow_hyphen_values = true, value_parser = values::number(20.0, 500.0, "metres"))]
+    pub length: f32,
+    #[arg(long, default_value_t = 4.0, allow_hyphen_values = true, value_parser = values::number(1.0, 20.0, "metres"))]
+    pub width: f32,
+    /// Seconds before measuring, and seconds measured.
+    #[arg(long, default_value_t = 20.0, allow_hyphen_values = true, value_parser = values::number(0.0, 600.0, "seconds"))]
+    pub warmup: f32,
+    #[arg(long, default_value_t = 40.0, allow_hyphen_values = true, value_parser = values::number(1.0, 3600.0, "seconds"))]
+    pub seconds: f32,
+    #[arg(long, default_value_t = 1, allow_hyphen_values = true, value_parser = values::seed)]
+    pub seed: u64,
+    /// Each density's figures as CSV.
+    #[arg(long, default_value = "out/study-counterflow.csv", value_parser = values::path)]
+    pub csv: PathBuf,
+    /// Speeds and lane index against density (PNG).
+    #[arg(long, default_value = "out/study-counterflow.png", value_parser = values::path)]
     pub plot: PathBuf,
     #[command(flatten)]
     pub backend: StudyBackend,
@@ -134,6 +169,7 @@ impl Model {
 pub fn run(args: &StudyArgs) -> Result<()> {
     match &args.study {
         Study::Bottleneck(b) => bottleneck::run(b),
+        Study::Counterflow(c) => counterflow::run(c),
         Study::FundamentalDiagram(f) => fundamental::run(f),
     }
 }
