@@ -576,8 +576,10 @@ fn slowed_by_density(i: u32, position: vec2<f32>, preferred: vec2<f32>) -> vec2<
         let share = max(f32(visible) / f32(SAMPLE_RINGS * SAMPLE_RAYS), MIN_VISIBLE);
         var count = 0u;
         for (var n = 0u; n < near_count; n++) {
-            let q = position + way(position, agents.data[near_j[n]].position);
-            if near_d[n] <= radius_sq && dot(q - position, forward) > 0.0 && in_sight(position, q) {
+            let other = agents.data[near_j[n]];
+            let q = position + way(position, other.position);
+            // Not those coming against it (density::density_ahead).
+            if near_d[n] <= radius_sq && dot(q - position, forward) > 0.0 && dot(other.velocity, forward) >= -ONCOMING && in_sight(position, q) {
                 count += 1u;
             }
         }

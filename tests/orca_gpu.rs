@@ -63,6 +63,8 @@ fn one_step_gives_the_same_new_velocities_on_gpu_and_cpu() {
         ("plaza", None, 300),
         // Pedestrians slowed by the density ahead, round a periodic corridor's ends.
         ("periodic", None, 300),
+        // Two blocks of them meeting there, who do not count those coming against them.
+        ("counterflow", None, 150),
         // Agents aiming through a portal at its point nearest them.
         ("tests/data/portal-room.scenario.xml", None, 200),
         // Pedestrians taking turns at a narrow door.

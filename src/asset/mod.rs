@@ -112,6 +112,7 @@ pub const SHIPPED_SCENARIOS: &[&str] = &[
     "plaza",
     "one-way",
     "periodic",
+    "counterflow",
 ];
 
 /// The file of a shipped scenario's name, or the path as given.

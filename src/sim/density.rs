@@ -2,11 +2,15 @@
 //! disc in front of it, over the part of that half disc it can see past the obstacles) limits
 //! its preferred speed through Weidmann's fundamental diagram, as the DenseSense filters do
 //! for ORCA (Best et al. 2014). The density is taken ahead, not all round: people slow for
-//! the crowd in front of them, and speed up in a doorway once the room beyond opens.
+//! the crowd in front of them, and speed up in a doorway once the room beyond opens; and of
+//! those walking their way or standing, not of those coming against them, whom they pass
+//! (counted, two blocks meeting head on slowed each other to a stop before either could step
+//! aside: at 1 per m^2 each, 0.26-0.38 m/s; not counted, 0.49).
 
 use glam::Vec2;
 
 use crate::sim::obstacles::left_of;
+use crate::sim::scenario::ONCOMING;
 
 /// The radius of the half disc ahead that the density is counted in, metres; smaller where
 /// the K nearest neighbours are all nearer (a dense crowd).
@@ -51,14 +55,15 @@ fn crosses(a: Vec2, b: Vec2, c: Vec2, d: Vec2) -> bool {
 }
 
 /// Agents per square metre in the half disc ahead of an agent at `position` walking along
-/// `forward` (a unit vector): its `neighbours` (squared distance and position, nearest
-/// first; `full` when they are the K nearest and farther ones were left out, so that the half
-/// disc ends at the farthest) that lie ahead and in sight, over the area of the half disc in
-/// sight past the `edges` it faces.
+/// `forward` (a unit vector): its `neighbours` (squared distance, position and velocity,
+/// nearest first; `full` when they are the K nearest and farther ones were left out, so that
+/// the half disc ends at the farthest) that lie ahead and in sight and do not come against it
+/// faster than [`ONCOMING`], over the area of the half disc in sight past the `edges` it
+/// faces.
 pub fn density_ahead(
     position: Vec2,
     forward: Vec2,
-    neighbours: impl Iterator<Item = (f32, Vec2)> + Clone,
+    neighbours: impl Iterator<Item = (f32, Vec2, Vec2)> + Clone,
     full: bool,
     range: f32,
     edges: &[(Vec2, Vec2)],
@@ -66,7 +71,7 @@ pub fn density_ahead(
     let reach = AHEAD_RADIUS.min(range);
     let mut radius_sq = reach * reach;
     if full {
-        if let Some((d, _)) = neighbours.clone().last() {
+        if let Some((d, _, _)) = neighbours.clone().last() {
             radius_sq = radius_sq.min(d);
         }
     }
@@ -87,10 +92,11 @@ pub fn density_ahead(
     };
     let share = (visible as f32 / SAMPLES.len() as f32).max(MIN_VISIBLE);
     let mut count = 0;
-    for (d, q) in neighbours {
+    for (d, q, v) in neighbours {
         // The farthest of a full list on the rim counts: in a packed crowd the next ring of
         // neighbours lies at the same distance, and leaving it out would halve the density.
-        if d <= radius_sq && (q - position).dot(forward) > 0.0 && seen(q) {
+        let ahead = (q - position).dot(forward) > 0.0;
+        if d <= radius_sq && ahead && v.dot(forward) >= -ONCOMING && seen(q) {
             count += 1;
         }
     }
@@ -131,11 +137,16 @@ mod tests {
     fn counts_only_those_ahead_and_in_sight() {
         let at = Vec2::ZERO;
         let forward = Vec2::X;
-        let ahead = (0.25, Vec2::new(0.5, 0.0));
-        let behind = (0.25, Vec2::new(-0.5, 0.0));
+        let ahead = (0.25, Vec2::new(0.5, 0.0), Vec2::ZERO);
+        let behind = (0.25, Vec2::new(-0.5, 0.0), Vec2::ZERO);
         let one = density_ahead(at, forward, [ahead, behind].into_iter(), false, 6.0, &[]);
         let half_disc = 0.5 * std::f32::consts::PI * AHEAD_RADIUS * AHEAD_RADIUS;
         assert!((one - 1.0 / half_disc).abs() < 1e-6, "{one}");
+        // One coming against it is passed, not followed; one walking its way slowly counts.
+        let coming = (0.25, Vec2::new(0.5, 0.0), Vec2::new(-1.0, 0.0));
+        let slow = (0.25, Vec2::new(0.5, 0.1), Vec2::new(0.3, 0.0));
+        let both = density_ahead(at, forward, [coming, slow].into_iter(), false, 6.0, &[]);
+        assert!((both - 1.0 / half_disc).abs() < 1e-6, "{both}");
         // A wall across the way at 0.3 m hides the one ahead and most of the half disc.
         let wall = [(Vec2::new(0.3, -5.0), Vec2::new(0.3, 5.0))];
         let hidden = density_ahead(at, forward, [ahead].into_iter(), false, 6.0, &wall);
@@ -145,7 +156,7 @@ mod tests {
     #[test]
     fn a_wall_beside_the_way_raises_the_density_of_those_in_sight() {
         let forward = Vec2::X;
-        let crowd: Vec<(f32, Vec2)> = vec![(0.5, Vec2::new(0.5, 0.5))];
+        let crowd: Vec<(f32, Vec2, Vec2)> = vec![(0.5, Vec2::new(0.5, 0.5), Vec2::ZERO)];
         let open = density_ahead(Vec2::ZERO, forward, crowd.iter().copied(), false, 6.0, &[]);
         // A wall along the way 0.8 m to the right hides the samples beyond it.
         let wall = [(Vec2::new(-5.0, -0.8), Vec2::new(5.0, -0.8))];
@@ -165,10 +176,10 @@ mod tests {
     #[test]
     fn a_full_neighbour_list_shrinks_the_half_disc_to_the_farthest() {
         let forward = Vec2::X;
-        let near: Vec<(f32, Vec2)> = (0..4)
+        let near: Vec<(f32, Vec2, Vec2)> = (0..4)
             .map(|k| {
                 let q = Vec2::new(0.3 + 0.1 * k as f32, 0.0);
-                (q.length_squared(), q)
+                (q.length_squared(), q, Vec2::ZERO)
             })
             .collect();
         let open = density_ahead(Vec2::ZERO, forward, near.iter().copied(), false, 6.0, &[]);

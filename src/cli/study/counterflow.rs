@@ -36,17 +36,24 @@ struct CounterflowRun {
     stuck: usize,
 }
 
+/// Agents in each block at `rho`.
+fn block_count(args: &CounterflowArgs, rho: f32) -> usize {
+    (rho * (args.length / 2.0 - args.gap) * args.width)
+        .round()
+        .max(1.0) as usize
+}
+
 /// The corridor: the block walking +x packed hexagonally in its left half, the one walking -x
-/// in its right half, each at `rho`.
+/// in its right half, each at `rho`, [`CounterflowArgs::gap`] apart at both ends.
 fn corridor(args: &CounterflowArgs, rho: f32) -> Scenario {
     let (half_l, half_w) = (args.length / 2.0, args.width / 2.0);
-    let count = (rho * half_l * args.width).round().max(1.0) as usize;
+    let (gap, count) = (args.gap, block_count(args, rho));
     let wall = |z: f32| vec![Vec2::new(-half_l - 5.0, z), Vec2::new(half_l + 5.0, z)];
     let block = |min_x: f32, heading: Vec2| Group {
         count,
         placement: Placement::Hexagonal {
-            min: Vec2::new(min_x, -half_w + args.radius),
-            max: Vec2::new(min_x + half_l, half_w - args.radius),
+            min: Vec2::new(min_x + gap / 2.0, -half_w + args.radius),
+            max: Vec2::new(min_x + half_l - gap / 2.0, half_w - args.radius),
         },
         goals: Goals::Heading(heading),
         speed: 1.3,
@@ -157,15 +164,24 @@ pub(super) fn run(args: &CounterflowArgs) -> Result<()> {
     if args.densities.is_empty() {
         bail!("give one or more --densities");
     }
+    if args.gap >= args.length / 2.0 - 1.0 {
+        bail!(
+            "--gap {} m leaves no room for the blocks in halves of {} m",
+            args.gap,
+            args.length / 2.0
+        );
+    }
     asset::output::stop_on_signals();
     let ctx = args.backend.context()?;
     say!(
-        "study       counter-flow: two blocks of pedestrians of radius {} m, each in half of a periodic corridor {} m long and {} m wide, walking against each other, {} s warm-up then {} s measured, on {}",
+        "study       counter-flow: two blocks of pedestrians of radius {} m, each in half of a periodic corridor {} m long and {} m wide, {} m apart at both ends, walking into each other, {} s warm-up then {} s measured, seed {}, on {}",
         args.radius,
         args.length,
         args.width,
+        args.gap,
         args.warmup,
         args.seconds,
+        args.seed,
         device_name(ctx.as_ref())
     );
     say!(
@@ -185,7 +201,7 @@ pub(super) fn run(args: &CounterflowArgs) -> Result<()> {
         say!(
             "{:>9.2}  {:>8}  {:>14.3}  {:>14.3}  {:>10.3}  {:>10.5}  {:>6.3} m  {:>5}{}",
             run.density,
-            2 * (run.density * args.length / 2.0 * args.width).round() as usize,
+            2 * block_count(args, run.density),
             run.speeds[0],
             run.speeds[1],
             run.lane_index,

@@ -100,6 +100,10 @@ pub struct CounterflowArgs {
     pub length: f32,
     #[arg(long, default_value_t = 4.0, allow_hyphen_values = true, value_parser = values::number(1.0, 20.0, "metres"))]
     pub width: f32,
+    /// How far apart the blocks start at both their ends, metres: they walk into each other,
+    /// as the experiments' groups do, rather than start pressed together.
+    #[arg(long, default_value_t = 5.0, allow_hyphen_values = true, value_parser = values::number(0.0, 200.0, "metres"))]
+    pub gap: f32,
     /// Seconds before measuring, and seconds measured.
     #[arg(long, default_value_t = 20.0, allow_hyphen_values = true, value_parser = values::number(0.0, 600.0, "seconds"))]
     pub warmup: f32,

@@ -153,10 +153,11 @@ impl Simulation {
             .edge_points
             .extend(scratch.edges.iter().map(|&(_, e)| obstacles.edge(e)));
         let at = self.positions[i];
-        let neighbours = scratch
-            .neighbours
-            .iter()
-            .map(|&(d, j)| (d, at + offset(self.period, at, self.positions[j as usize])));
+        let neighbours = scratch.neighbours.iter().map(|&(d, j)| {
+            let j = j as usize;
+            let q = at + offset(self.period, at, self.positions[j]);
+            (d, q, self.velocities[j])
+        });
         let rho = density::density_ahead(
             self.positions[i],
             preferred / speed,
