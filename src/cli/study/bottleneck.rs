@@ -26,9 +26,12 @@ const ROOM_WIDTH: f32 = 11.0;
 struct DoorRun {
     width: f32,
     seed: u64,
-    /// Agents through the door, and those the stuck rule counts in the room at the end.
+    /// Agents beyond the door at the end, and those the stuck rule counts in the room.
     out: usize,
     stuck: usize,
+    /// Crossings of the door's line outwards (one who steps back in and out again crosses
+    /// twice, as the experiments' line counts).
+    crossings: usize,
     first: Option<f32>,
     last: Option<f32>,
 }
@@ -38,8 +41,8 @@ impl DoorRun {
     /// to the last, per second.
     fn flow(&self) -> Option<f64> {
         match (self.first, self.last) {
-            (Some(a), Some(b)) if b > a && self.out > 1 => {
-                Some((self.out - 1) as f64 / f64::from(b - a))
+            (Some(a), Some(b)) if b > a && self.crossings > 1 => {
+                Some((self.crossings - 1) as f64 / f64::from(b - a))
             }
             _ => None,
         }
@@ -201,8 +204,9 @@ fn door_run(
     Ok(DoorRun {
         width,
         seed,
-        out: times.len(),
+        out: sim.positions.iter().filter(|at| at.x > 0.0).count(),
         stuck,
+        crossings: times.len(),
         first: times.first().copied(),
         last: times.last().copied(),
     })
