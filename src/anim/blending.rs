@@ -94,8 +94,8 @@ impl Sum {
     }
 }
 
-/// One joint of the blend.
-fn blend_joint<'a>(
+/// One joint of the blend: what [`BlendingJob`] writes for it, for one joint alone.
+pub fn blend_joint<'a>(
     layers: impl Iterator<Item = (&'a Transform, f32)>,
     rest: &Transform,
 ) -> Transform {

@@ -104,13 +104,18 @@ impl SamplingJob<'_> {
         self.validate()?;
         let clip = self.clip;
         let span = key_interval(clip.key_times(), self.time);
-        let a = clip.key_pose(span.first);
-        let b = clip.key_pose(span.second);
         for (j, out) in self.output[..clip.joint_count()].iter_mut().enumerate() {
-            *out = interpolate(&a[j], &b[j], span.alpha, clip.interpolation()[j]);
+            *out = sample_joint(clip, &span, j);
         }
         Ok(())
     }
+}
+
+/// Joint `j` of `clip` in the key interval `span` (as [`key_interval`] finds it): what
+/// [`SamplingJob`] writes for it, for one joint alone.
+pub fn sample_joint(clip: &Clip, span: &KeyInterval, j: usize) -> Transform {
+    let (a, b) = (clip.key_pose(span.first), clip.key_pose(span.second));
+    interpolate(&a[j], &b[j], span.alpha, clip.interpolation()[j])
 }
 
 /// Forward kinematics: local transforms to `root * model` matrices, walking the skeleton's

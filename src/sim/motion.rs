@@ -6,11 +6,13 @@
 
 use glam::{Mat4, Quat, Vec2, Vec3};
 
-use crate::anim::blending::{BlendLayer, BlendingJob};
+use crate::anim::blending::{blend_joint, BlendLayer, BlendingJob};
 use crate::anim::clip::Clip;
 use crate::anim::gait::{Gait, GaitBlend};
 use crate::anim::ik::TwoBoneIkJob;
-use crate::anim::sampling::{clip_local_time, LocalToModelJob, SamplingJob};
+use crate::anim::sampling::{
+    clip_local_time, key_interval, sample_joint, LocalToModelJob, SamplingJob,
+};
 use crate::anim::skeleton::Skeleton;
 use crate::anim::transform::Transform;
 
@@ -127,18 +129,10 @@ impl MotionState {
         dt: f32,
         scratch: &mut GaitScratch,
     ) -> MotionState {
-        let mut world = std::mem::take(&mut scratch.world);
-        let mut posed = false;
         let stood = gait.stands(&before.blend(gait));
-        let state = self.lock_feet_with(skeleton, gait, stood, dt, |ankle| {
-            if !posed {
-                pose(skeleton, clips, gait, self, Feet::Free, scratch, &mut world);
-                posed = true;
-            }
-            world[ankle].w_axis.truncate()
-        });
-        scratch.world = world;
-        state
+        self.lock_feet_with(skeleton, gait, stood, dt, |ankle| {
+            unlocked_ankle(skeleton, clips, gait, self, scratch, ankle)
+        })
     }
 
     /// The locks after this step, with `ankle(j)` the unlocked world position of ankle `j`:
@@ -287,13 +281,13 @@ pub const STEP_LIFT: f32 = 0.05;
 /// lifted at least 2.9 cm from start to end ([`STEP_LIFT`] x sin(pi t)).
 pub const STEP_MOVES: (f32, f32) = (0.2, 0.75);
 
-/// Scratch space for [`pose`]: one local pose per layer and one blended, and world
-/// matrices for [`MotionState::lock_feet`].
+/// Scratch space for [`pose`]: one local pose per layer and one blended, and a leg's chain
+/// of joints for [`MotionState::lock_feet`].
 pub struct GaitScratch {
     layers: [Vec<Transform>; 2],
     blended: Vec<Transform>,
     rest: Vec<Transform>,
-    world: Vec<Mat4>,
+    chain: Vec<usize>,
     /// `false` samples each clip at its own time instead of the gait phase (the state's time,
     /// each clip at its own rate 1): the plain weight blend of unsynchronised clips, the
     /// baseline that phase sync is measured against.
@@ -307,7 +301,7 @@ impl GaitScratch {
             layers: [vec![Transform::IDENTITY; n], vec![Transform::IDENTITY; n]],
             blended: vec![Transform::IDENTITY; n],
             rest: skeleton.rest_pose(),
-            world: vec![Mat4::IDENTITY; n],
+            chain: Vec::with_capacity(n),
             phase_sync: true,
         }
     }
@@ -372,6 +366,64 @@ fn hold_feet(skeleton: &Skeleton, gait: &Gait, state: &MotionState, model: &mut 
     }
 }
 
+/// Each layer of the gait's blend at `state`: its clip, the clip-local time it is sampled at
+/// (the gait phase's, or with `phase_sync` off and for clips in place the state's own time)
+/// and its weight.
+fn layer_samples<'a>(
+    clips: &'a [Clip],
+    gait: &Gait,
+    state: &MotionState,
+    phase_sync: bool,
+) -> [Option<(&'a Clip, f32, f32)>; 2] {
+    state.blend(gait).layers.map(|layer| {
+        let layer = layer?;
+        let member = &gait.clips()[layer.gait_clip];
+        let clip = &clips[member.clip];
+        let time = match member.sync {
+            Some(_) if phase_sync => gait.clip_time(layer.gait_clip, state.phase),
+            _ => clip_local_time(clip, state.time),
+        };
+        Some((clip, time, layer.weight))
+    })
+}
+
+/// The world position of joint `ankle` in [`pose`] of `state` with its feet free, by the same
+/// arithmetic down the chain from the root to it alone (sampled, blended and multiplied out
+/// in the same order, so the same bits): what [`MotionState::lock_feet`] holds a foot at, and,
+/// standing, steps it to every step.
+fn unlocked_ankle(
+    skeleton: &Skeleton,
+    clips: &[Clip],
+    gait: &Gait,
+    state: &MotionState,
+    scratch: &mut GaitScratch,
+    ankle: usize,
+) -> Vec3 {
+    let spans = layer_samples(clips, gait, state, scratch.phase_sync).map(|layer| {
+        layer.map(|(clip, time, weight)| (clip, key_interval(clip.key_times(), time), weight))
+    });
+    scratch.chain.clear();
+    let mut joint = Some(ankle);
+    while let Some(j) = joint {
+        scratch.chain.push(j);
+        joint = skeleton.joints()[j].parent;
+    }
+    // Root first, each joint's parent the one before it.
+    let mut model = Mat4::IDENTITY;
+    for &j in scratch.chain.iter().rev() {
+        let samples = spans.each_ref().map(|span| {
+            span.as_ref()
+                .map(|(clip, span, weight)| (sample_joint(clip, span, j), *weight))
+        });
+        let local = blend_joint(
+            samples.iter().flatten().map(|(t, w)| (t, *w)),
+            &scratch.rest[j],
+        );
+        model *= local.to_mat4();
+    }
+    (state.placement() * model).w_axis.truncate()
+}
+
 /// Model-space matrices of a body in `state`, the feet not held: each layer of the gait's
 /// blend sampled at the state's phase (clips in place at the state's time), blended.
 pub fn pose_model(
@@ -382,15 +434,13 @@ pub fn pose_model(
     scratch: &mut GaitScratch,
     out: &mut [Mat4],
 ) {
-    let blend = state.blend(gait);
     let mut weights = [0.0f32; 2];
-    for (k, layer) in blend.layers.iter().enumerate() {
-        let Some(layer) = layer else { continue };
-        let member = &gait.clips()[layer.gait_clip];
-        let clip = &clips[member.clip];
-        let time = match member.sync {
-            Some(_) if scratch.phase_sync => gait.clip_time(layer.gait_clip, state.phase),
-            _ => clip_local_time(clip, state.time),
+    for (k, layer) in layer_samples(clips, gait, state, scratch.phase_sync)
+        .into_iter()
+        .enumerate()
+    {
+        let Some((clip, time, weight)) = layer else {
+            continue;
         };
         SamplingJob {
             clip,
@@ -399,7 +449,7 @@ pub fn pose_model(
         }
         .run()
         .expect("scratch space holds every joint");
-        weights[k] = layer.weight;
+        weights[k] = weight;
     }
     let layers = [
         BlendLayer {
