@@ -6,6 +6,7 @@ use std::path::Path;
 
 use anyhow::{bail, Result};
 use glam::Vec2;
+use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::{device_name, finish, human_avoidance, step_through, BottleneckArgs, Model};
@@ -214,22 +215,14 @@ fn door_run(
 
 /// Flow per metre against door width: each run, the mean per width, and the experiments.
 fn chart(path: &Path, runs: &[DoorRun], model: Model) -> Result<()> {
-    const SIZE: (u32, u32) = (1000, 650);
-    let mut rgb = vec![0u8; (SIZE.0 * SIZE.1 * 3) as usize];
-    draw(&mut rgb, SIZE, runs, model)
-        .map_err(|e| anyhow::anyhow!("{}: cannot draw the chart: {e}", path.display()))?;
-    Ok(asset::output::write_png_rgb(path, SIZE.0, SIZE.1, &rgb)?)
+    chart::write_png(path, (1000, 650), |root| draw(root, runs, model))
 }
 
 fn draw(
-    rgb: &mut [u8],
-    size: (u32, u32),
+    root: &DrawingArea<BitMapBackend<'_>, Shift>,
     runs: &[DoorRun],
     model: Model,
 ) -> std::result::Result<(), String> {
-    chart::register_font();
-    let root = BitMapBackend::with_buffer(rgb, size).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| e.to_string())?;
     let per_metre: Vec<(f64, f64)> = runs
         .iter()
         .filter_map(|r| Some((f64::from(r.width), r.flow()? / f64::from(r.width))))
@@ -240,7 +233,7 @@ fn draw(
         .map(|p| p.1)
         .fold(EXPERIMENT_FLOW, f64::max)
         * 1.25;
-    let mut chart = ChartBuilder::on(&root)
+    let mut chart = ChartBuilder::on(root)
         .caption(
             "crowd study bottleneck: flow through a door",
             ("sans-serif", 22),
@@ -287,5 +280,5 @@ fn draw(
         .draw_series(per_metre.iter().map(|&p| Circle::new(p, 5, color.filled())))
         .map_err(|e| e.to_string())?;
     chart::legend(&mut chart, 15, SeriesLabelPosition::LowerRight)?;
-    root.present().map_err(|e| e.to_string())
+    Ok(())
 }

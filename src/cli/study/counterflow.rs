@@ -7,6 +7,7 @@ use std::path::Path;
 
 use anyhow::{bail, Result};
 use glam::Vec2;
+use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::{device_name, finish, human_avoidance, step_through, CounterflowArgs};
@@ -238,21 +239,13 @@ pub(super) fn run(args: &CounterflowArgs) -> Result<()> {
 
 /// Speed along each block's own way and the lane index against density, with the targets.
 fn counterflow_chart(path: &Path, runs: &[CounterflowRun]) -> Result<()> {
-    const SIZE: (u32, u32) = (1300, 600);
-    let mut rgb = vec![0u8; (SIZE.0 * SIZE.1 * 3) as usize];
-    draw_counterflow(&mut rgb, SIZE, runs)
-        .map_err(|e| anyhow::anyhow!("{}: cannot draw the chart: {e}", path.display()))?;
-    Ok(asset::output::write_png_rgb(path, SIZE.0, SIZE.1, &rgb)?)
+    chart::write_png(path, (1300, 600), |root| draw_counterflow(root, runs))
 }
 
 fn draw_counterflow(
-    rgb: &mut [u8],
-    size: (u32, u32),
+    root: &DrawingArea<BitMapBackend<'_>, Shift>,
     runs: &[CounterflowRun],
 ) -> std::result::Result<(), String> {
-    chart::register_font();
-    let root = BitMapBackend::with_buffer(rgb, size).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| e.to_string())?;
     let root = root
         .titled(
             "crowd study counterflow: two blocks against each other round a periodic corridor",
@@ -330,5 +323,5 @@ fn draw_counterflow(
         }
         chart::legend(&mut chart, 15, SeriesLabelPosition::UpperRight)?;
     }
-    root.present().map_err(|e| e.to_string())
+    Ok(())
 }

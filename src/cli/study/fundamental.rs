@@ -6,6 +6,7 @@ use std::path::Path;
 
 use anyhow::{bail, Result};
 use glam::Vec2;
+use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::{device_name, finish, human_avoidance, step_through, FundamentalArgs};
@@ -202,21 +203,13 @@ pub(super) fn run(args: &FundamentalArgs) -> Result<()> {
 
 /// Speed and flow per metre against density, crowd's points over Weidmann's curves.
 fn fundamental_chart(path: &Path, runs: &[DensityRun]) -> Result<()> {
-    const SIZE: (u32, u32) = (1300, 600);
-    let mut rgb = vec![0u8; (SIZE.0 * SIZE.1 * 3) as usize];
-    draw_fundamental(&mut rgb, SIZE, runs)
-        .map_err(|e| anyhow::anyhow!("{}: cannot draw the chart: {e}", path.display()))?;
-    Ok(asset::output::write_png_rgb(path, SIZE.0, SIZE.1, &rgb)?)
+    chart::write_png(path, (1300, 600), |root| draw_fundamental(root, runs))
 }
 
 fn draw_fundamental(
-    rgb: &mut [u8],
-    size: (u32, u32),
+    root: &DrawingArea<BitMapBackend<'_>, Shift>,
     runs: &[DensityRun],
 ) -> std::result::Result<(), String> {
-    chart::register_font();
-    let root = BitMapBackend::with_buffer(rgb, size).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| e.to_string())?;
     let root = root
         .titled(
             "crowd study fundamental-diagram: a periodic corridor at each density",
@@ -290,5 +283,5 @@ fn draw_fundamental(
             .map_err(|e| e.to_string())?;
         chart::legend(&mut chart, 15, SeriesLabelPosition::UpperRight)?;
     }
-    root.present().map_err(|e| e.to_string())
+    Ok(())
 }
