@@ -30,8 +30,9 @@ struct MotionParams {
     // Ankle joints; joint_count when the skeleton has no feet to lock.
     left_ankle: u32,
     right_ankle: u32,
+    // Steps recorded before this one: which workgroups look for a foot to step.
+    step_index: u32,
     pad0: u32,
-    pad1: u32,
 }
 
 struct GpuGaitClip {
@@ -67,8 +68,6 @@ var<immediate> params: MotionParams;
 
 const PI: f32 = 3.14159265358979;
 const TAU: f32 = 6.28318530717959;
-// The longest chain from an ankle to the root (MAX_JOINTS in src/sim/walkers.rs).
-const MAX_CHAIN: u32 = 256u;
 // How far short of a straight leg IK stops (REACH_MARGIN in src/anim/ik.rs).
 const REACH_MARGIN: f32 = 1e-2;
 // The farthest a held foot stays from the clips' foot (MAX_HOLD in src/sim/motion.rs).
@@ -80,6 +79,10 @@ const HOLD_FADE: f32 = 0.15;
 const STEP_TIME: f32 = 0.3;
 const STEP_LIFT: f32 = 0.05;
 const STEP_MOVES: vec2<f32> = vec2<f32>(0.2, 0.75);
+// Standing bodies look for a foot to step one step in STEP_LOOK_EVERY, a workgroup at a time
+// (looks_for_steps, with STEP_LOOK_GROUP the workgroup size).
+const STEP_LOOK_EVERY: u32 = 4u;
+const STEP_LOOK_GROUP: u32 = 64u;
 
 // As f32::rem_euclid for a positive divisor.
 fn rem_euclid(a: f32, b: f32) -> f32 {
@@ -262,20 +265,28 @@ fn placement(s: GpuMotionState) -> mat4x4<f32> {
     );
 }
 
-// The world position of `ankle` without locks: forward kinematics down its chain only, then
-// the placement (pose_unlocked).
+// Joint j's ancestor `up` joints above it (j itself at 0).
+fn ancestor(j: u32, up: u32) -> u32 {
+    var a = j;
+    for (var k = 0u; k < up; k++) {
+        a = u32(parents.data[a]);
+    }
+    return a;
+}
+
+// The world position of `ankle` without locks: forward kinematics down its chain only, root
+// first, then the placement (pose_unlocked). The chain is walked again for each joint rather
+// than kept in an array: a local array costs its zeroing at every call, on every lane.
 fn unlocked_ankle(s: GpuMotionState, sampling: Sampling, ankle: u32) -> vec3<f32> {
-    var chain: array<u32, MAX_CHAIN>;
-    var n = 0u;
-    var j = i32(ankle);
-    while j >= 0 && n < MAX_CHAIN {
-        chain[n] = u32(j);
-        n += 1u;
+    var depth = 0u;
+    var j = parents.data[ankle];
+    while j >= 0 {
+        depth += 1u;
         j = parents.data[u32(j)];
     }
-    var model = blended_local(sampling, chain[n - 1u]);
-    for (var k = n - 1u; k > 0u; k--) {
-        model = model * blended_local(sampling, chain[k - 1u]);
+    var model = blended_local(sampling, ancestor(ankle, depth));
+    for (var up = depth; up > 0u; up--) {
+        model = model * blended_local(sampling, ancestor(ankle, up - 1u));
     }
     return (placement(s) * model)[3].xyz;
 }
@@ -363,8 +374,8 @@ fn step(@builtin(global_invocation_id) id: vec3<u32>) {
             next.right_lock = vec4<f32>(unlocked_ankle(next, sampling, params.right_ankle), 1.0);
         }
         if stands(blend) {
-            let sampling = sampling_in(blend, next);
-            next = step_feet(next, unlocked_ankle(next, sampling, params.left_ankle), unlocked_ankle(next, sampling, params.right_ankle), dt);
+            let looks = (i / STEP_LOOK_GROUP + params.step_index) % STEP_LOOK_EVERY == 0u;
+            next = step_feet(next, blend, looks, dt);
         } else {
             // Walking, a hold carried over from standing fades (steps: what is left of it).
             let stood = stands(gait_blend(s.speed));
@@ -414,12 +425,28 @@ fn step_foot(lock: vec4<f32>, goal: vec3<f32>, progress: f32, dt: f32) -> vec4<f
 }
 
 // A standing body's steps (MotionState::step_feet): a held foot the clips' foot has left
-// more than STEP_AFTER behind steps to it, one at a time, the farther first.
-fn step_feet(s: GpuMotionState, left_spot: vec3<f32>, right_spot: vec3<f32>, dt: f32) -> GpuMotionState {
+// more than STEP_AFTER behind steps to it, one at a time, the farther first; a step begins
+// only where the body looks.
+fn step_feet(s: GpuMotionState, blend: Blend, looks: bool, dt: f32) -> GpuMotionState {
     var next = s;
     var left = s.left_step > 0.0;
     var right = s.right_step > 0.0;
+    if !left && !right && !looks {
+        return next;
+    }
+    // Sampled only here: finding the key intervals costs more than the rest of the step.
+    let sampling = sampling_in(blend, s);
+    var left_spot = vec3<f32>(0.0);
+    var right_spot = vec3<f32>(0.0);
+    if left {
+        left_spot = unlocked_ankle(s, sampling, params.left_ankle);
+    }
+    if right {
+        right_spot = unlocked_ankle(s, sampling, params.right_ankle);
+    }
     if !left && !right {
+        left_spot = unlocked_ankle(s, sampling, params.left_ankle);
+        right_spot = unlocked_ankle(s, sampling, params.right_ankle);
         var far = vec2<f32>(0.0);
         if s.left_lock.w != 0.0 {
             far.x = length(left_spot.xz - s.left_lock.xz);

@@ -312,7 +312,7 @@ mod files {
 mod motion {
     use crowd::asset;
     use crowd::asset::import::ImportOptions;
-    use crowd::sim::motion::{pose, Feet, GaitScratch, MotionLimits, MotionState};
+    use crowd::sim::motion::{looks_for_steps, pose, Feet, GaitScratch, MotionLimits, MotionState};
     use glam::Vec2;
     use std::path::Path;
 
@@ -402,7 +402,8 @@ mod motion {
                 let angle = spin * std::f32::consts::TAU * i as f32 * dt;
                 let desired = Vec2::new(angle.sin(), angle.cos()) * speed;
                 let stepped = state.step(desired, gait, &limits, dt);
-                state = stepped.lock_feet(&state, skeleton, clips, gait, dt, &mut scratch);
+                let looks = looks_for_steps(0, i as u64);
+                state = stepped.lock_feet(&state, skeleton, clips, gait, dt, looks, &mut scratch);
                 pose(
                     skeleton,
                     clips,
@@ -463,7 +464,8 @@ mod motion {
                 let before = state;
                 state = state.step(desired, gait, &limits, dt);
                 state.position += push * dt;
-                state = state.lock_feet(&before, skeleton, clips, gait, dt, &mut scratch);
+                let looks = looks_for_steps(0, i as u64);
+                state = state.lock_feet(&before, skeleton, clips, gait, dt, looks, &mut scratch);
                 assert!(
                     gait.stands(&state.blend(gait)),
                     "{case}: walks at {}",

@@ -343,8 +343,8 @@ fn motion_wgsl_matches_the_rust_layout() {
             wave_period,
             left_ankle,
             right_ankle,
-            pad0,
-            pad1
+            step_index,
+            pad0
         ]
     );
     assert_layout!(
@@ -375,16 +375,16 @@ fn shared_constants_match_the_rust() {
         f32_constant("TURN_FULL_SPEED"),
         crowd::sim::motion::TURN_FULL_SPEED
     );
-    let chain = module
-        .constants
-        .iter()
-        .find(|(_, c)| c.name.as_deref() == Some("MAX_CHAIN"))
-        .expect("MAX_CHAIN");
-    match module.global_expressions[chain.1.init] {
-        naga::Expression::Literal(naga::Literal::U32(v)) => {
-            assert_eq!(v as usize, crowd::sim::walkers::MAX_JOINTS)
-        }
-        ref other => panic!("MAX_CHAIN is not a u32 literal: {other:?}"),
+    use crowd::sim::motion as m;
+    for (name, value) in [
+        ("STEP_AFTER", m::STEP_AFTER),
+        ("HOLD_FADE", m::HOLD_FADE),
+        ("STEP_TIME", m::STEP_TIME),
+        ("STEP_LIFT", m::STEP_LIFT),
+        ("STEP_LOOK_EVERY", m::STEP_LOOK_EVERY as f32),
+        ("STEP_LOOK_GROUP", m::STEP_LOOK_GROUP as f32),
+    ] {
+        assert_eq!(f32_constant(name), value, "{name}");
     }
 }
 

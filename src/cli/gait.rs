@@ -14,7 +14,7 @@ use super::args::ImportArgs;
 use super::values;
 use crowd::asset;
 use crowd::asset::gait::GaitSet;
-use crowd::sim::motion::{pose, Feet, GaitScratch, MotionLimits, MotionState};
+use crowd::sim::motion::{looks_for_steps, pose, Feet, GaitScratch, MotionLimits, MotionState};
 
 /// A foot counts as on the ground within this height of its lowest, metres.
 const GROUND_BAND: f32 = 0.015;
@@ -273,7 +273,8 @@ fn simulate(
         }
         let (skeleton, clips, gait) = (&set.skeleton, &set.clips, &set.gait);
         let feet = if lock {
-            state = state.lock_feet(&before, skeleton, clips, gait, dt, &mut scratch);
+            let looks = looks_for_steps(0, i as u64);
+            state = state.lock_feet(&before, skeleton, clips, gait, dt, looks, &mut scratch);
             Feet::Held
         } else {
             Feet::Free

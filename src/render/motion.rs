@@ -13,8 +13,11 @@ use super::layout::{ClipData, GpuGaitClip, GpuMotionState, GpuWave, JointMatrix,
 use super::shaders;
 use super::RenderError;
 use crate::anim::gait::RELEASE;
-use crate::sim::motion::MotionState;
+use crate::sim::motion::{MotionState, STEP_LOOK_GROUP};
 use crate::sim::walkers::{Steering, Walkers, WAVE_PERIOD};
+
+// Standing members look for a step a workgroup at a time, on both backends.
+const _: () = assert!(STEP_LOOK_GROUP as u32 == WORKGROUP_SIZE);
 use crate::vk::buffer::{Buffer, Location};
 use crate::vk::descriptors::StorageSet;
 use crate::vk::frame::{Idle, FRAMES_IN_FLIGHT};
@@ -49,7 +52,9 @@ pub struct MotionPass {
     states_readback: Buffer,
     output_readback: Option<Buffer>,
     params: MotionParams,
-    /// Steps recorded so far: [`Animation::record`] steps up to the frame's time.
+    /// Steps recorded so far (by any caller): [`Animation::record`] steps up to the frame's
+    /// time, and standing members look for a foot to step by it as the CPU's do
+    /// ([`crate::sim::motion::looks_for_steps`]).
     steps: std::cell::Cell<u64>,
     /// Whether frames step the states (or only pose what the host uploads).
     stepping: bool,
@@ -276,8 +281,8 @@ impl MotionPass {
                 wave_period: WAVE_PERIOD,
                 left_ankle: left_ankle as u32,
                 right_ankle: right_ankle as u32,
+                step_index: 0,
                 pad0: 0,
-                pad1: 0,
             },
             steps: std::cell::Cell::new(0),
             stepping,
@@ -332,11 +337,21 @@ impl MotionPass {
     }
 
     fn dispatch(&self, rec: &mut Recorder, pipeline: vk::Pipeline, uses: &[Use]) {
+        self.dispatch_with(rec, pipeline, uses, &self.params);
+    }
+
+    fn dispatch_with(
+        &self,
+        rec: &mut Recorder,
+        pipeline: vk::Pipeline,
+        uses: &[Use],
+        params: &MotionParams,
+    ) {
         let dispatch = shader::Dispatch {
             pipeline,
             layout: *self.pipeline_layout,
             set: self.descriptors.set,
-            push: bytemuck::bytes_of(&self.params),
+            push: bytemuck::bytes_of(params),
         };
         let groups = self.params.agent_count.div_ceil(WORKGROUP_SIZE);
         rec.dispatch(uses, &dispatch, groups);
@@ -346,8 +361,14 @@ impl MotionPass {
     /// then the motion states and their feet's locks.
     pub fn record_step(&self, rec: &mut Recorder) {
         let [steer, step, _, _] = &self.uses;
+        let params = MotionParams {
+            // Wraps as the CPU's count does modulo STEP_LOOK_EVERY, which divides 2^32.
+            step_index: self.steps.get() as u32,
+            ..self.params
+        };
         self.dispatch(rec, *self.steer, steer);
-        self.dispatch(rec, *self.step, step);
+        self.dispatch_with(rec, *self.step, step, &params);
+        self.steps.set(self.steps.get() + 1);
     }
 
     /// Records the poses of the states: the world matrices, once the steps before and earlier
@@ -468,7 +489,6 @@ impl Animation for MotionPass {
                 self.record_step(rec);
             }
         });
-        self.steps.set(self.steps.get() + due);
     }
 
     fn record_roots(&self, rec: &mut Recorder, t: f32) {

@@ -117,9 +117,11 @@ impl MotionState {
     /// The locks after this step of `dt` seconds: a foot that has come down is held where the
     /// clips put it (its ankle in the pose of this state without locks), a foot that is held
     /// stays held, a foot in the air is free. A standing body (its gait blending in the clip
-    /// in place, below the slowest walk) holds both feet and steps them ([`STEP_AFTER`]); one
-    /// that sets off (`before` this step it stood) lets go of a foot the gait has in the air
-    /// over [`HOLD_FADE`], not at once.
+    /// in place, below the slowest walk) holds both feet and steps them ([`STEP_AFTER`]), looking
+    /// for a foot to step only where `looks` ([`looks_for_steps`]); one that sets off (`before`
+    /// this step it stood) lets go of a foot the gait has in the air over [`HOLD_FADE`], not
+    /// at once.
+    #[allow(clippy::too_many_arguments)]
     pub fn lock_feet(
         &self,
         before: &MotionState,
@@ -127,21 +129,24 @@ impl MotionState {
         clips: &[Clip],
         gait: &Gait,
         dt: f32,
+        looks: bool,
         scratch: &mut GaitScratch,
     ) -> MotionState {
         let stood = gait.stands(&before.blend(gait));
-        self.lock_feet_with(skeleton, gait, stood, dt, |ankle| {
+        self.lock_feet_with(skeleton, gait, stood, looks, dt, |ankle| {
             unlocked_ankle(skeleton, clips, gait, self, scratch, ankle)
         })
     }
 
     /// The locks after this step, with `ankle(j)` the unlocked world position of ankle `j`:
-    /// made when a foot comes down (twice a cycle) and, standing, every step.
+    /// made when a foot comes down (twice a cycle) and, standing, where it looks for a step
+    /// and while a foot steps.
     fn lock_feet_with(
         &self,
         skeleton: &Skeleton,
         gait: &Gait,
         stood: bool,
+        looks: bool,
         dt: f32,
         mut ankle: impl FnMut(usize) -> Vec3,
     ) -> MotionState {
@@ -161,7 +166,7 @@ impl MotionState {
         }
         let mut state = MotionState { locks, ..*self };
         if gait.stands(&blend) {
-            state.step_feet(feet.map(&mut ankle), dt);
+            state.step_feet(looks, dt, |k| ankle(feet[k]));
             return state;
         }
         for (k, hold) in contact.into_iter().enumerate() {
@@ -176,28 +181,36 @@ impl MotionState {
         state
     }
 
-    /// A standing body's steps: a held foot that the clips' foot (`spots`, world) has left
-    /// more than [`STEP_AFTER`] behind steps to it, one foot at a time, the farther first,
-    /// over [`STEP_TIME`]. Its hold moves towards the spot as [`step_travel`] has it, and
-    /// holds still while it lowers. (Landing ahead of the spot, where a creeping body is going,
-    /// leaves the foot out of the standing leg's reach.)
-    fn step_feet(&mut self, spots: [Vec3; 2], dt: f32) {
+    /// A standing body's steps: a held foot that the clips' foot (`spot(k)` for foot `k`,
+    /// world) has left more than [`STEP_AFTER`] behind steps to it, one foot at a time, the
+    /// farther first, over [`STEP_TIME`]; a step begins only where the body `looks`. Its hold
+    /// moves towards the spot as [`step_travel`] has it, and holds still while it lowers.
+    /// (Landing ahead of the spot, where a creeping body is going, leaves the foot out of the
+    /// standing leg's reach.)
+    fn step_feet(&mut self, looks: bool, dt: f32, mut spot: impl FnMut(usize) -> Vec3) {
         let away = |lock: Option<Vec3>, spot: Vec3| {
             lock.map_or(0.0, |p| Vec2::new(spot.x - p.x, spot.z - p.z).length())
         };
         let mut stepping = self.steps.map(|t| t > 0.0);
+        let mut spots = [None; 2];
         if stepping == [false; 2] {
-            let far = [away(self.locks[0], spots[0]), away(self.locks[1], spots[1])];
+            if !looks {
+                return;
+            }
+            let both = [spot(0), spot(1)];
+            let far = [away(self.locks[0], both[0]), away(self.locks[1], both[1])];
             let k = if far[1] > far[0] { 1 } else { 0 };
             if far[k] <= STEP_AFTER {
                 return;
             }
             stepping[k] = true;
+            spots = both.map(Some);
         }
         for k in 0..2 {
             let (Some(held), true) = (self.locks[k], stepping[k]) else {
                 continue;
             };
+            let goal = spots[k].unwrap_or_else(|| spot(k));
             let from = self.steps[k];
             let to = (from + dt / STEP_TIME).min(1.0);
             // The share of the way left that this stretch covers: with a spot that holds
@@ -210,7 +223,7 @@ impl MotionState {
             } else {
                 (now - was) / (1.0 - was)
             };
-            self.locks[k] = Some(held + (spots[k] - held) * share);
+            self.locks[k] = Some(held + (goal - held) * share);
             self.steps[k] = if to >= 1.0 { 0.0 } else { to };
         }
     }
@@ -270,6 +283,21 @@ pub const STEP_AFTER: f32 = 0.12;
 /// Seconds over which a body setting off lets go of a held foot that its gait has in the air:
 /// let go at once, the foot would jump to the clips' (up to [`STEP_AFTER`] and more).
 pub const HOLD_FADE: f32 = 0.15;
+
+/// A standing body looks for a foot to step one step in this many: the look samples both legs'
+/// chains, dearer than the rest of the step.
+pub const STEP_LOOK_EVERY: u64 = 4;
+
+/// Members look in turns by groups of this many (consecutive indices): the GPU's workgroups,
+/// so that a group of lanes samples the legs' chains together rather than on every step where
+/// any of its members stands.
+pub const STEP_LOOK_GROUP: usize = 64;
+
+/// Whether member `member` of a crowd, at step `step` (0 the first), looks for a foot to step
+/// if it stands ([`MotionState::lock_feet`]).
+pub fn looks_for_steps(member: usize, step: u64) -> bool {
+    ((member / STEP_LOOK_GROUP) as u64 + step) % STEP_LOOK_EVERY == 0
+}
 
 /// Seconds a standing body's step lasts.
 pub const STEP_TIME: f32 = 0.3;

@@ -10,7 +10,7 @@ use crate::anim::clip::Clip;
 use crate::anim::crowd::{default_ground_size, SplitMix64};
 use crate::anim::gait::Gait;
 use crate::anim::skeleton::Skeleton;
-use crate::sim::motion::{pose, Feet, GaitScratch, MotionLimits, MotionState};
+use crate::sim::motion::{looks_for_steps, pose, Feet, GaitScratch, MotionLimits, MotionState};
 
 /// Seconds from one crest of the speed wave to the next.
 pub const WAVE_PERIOD: f32 = 16.0;
@@ -61,15 +61,9 @@ pub enum WalkersError {
     Lengths { states: usize, steering: usize },
     #[error("the time step is {0} s; give one above 0 and at most 0.1 s")]
     TimeStep(f32),
-    #[error("the skeleton has {joints} joints; a walking crowd needs at most {max}")]
-    TooManyJoints { joints: usize, max: usize },
     #[error("bodies cannot walk a periodic corridor yet (their held feet would stay at the end they left by); simulate it without bodies")]
     Periodic,
 }
-
-/// The most joints a walking body may have: the compute shader walks a leg's chain to its root
-/// in an array of this size.
-pub const MAX_JOINTS: usize = 256;
 
 /// A crowd of bodies on one gait.
 #[derive(Clone)]
@@ -83,6 +77,8 @@ pub struct Walkers {
     desired: Vec<Vec2>,
     steering: Vec<Steering>,
     ground_size: f32,
+    /// Steps taken so far: which members look for a foot to step ([`looks_for_steps`]).
+    steps: u64,
 }
 
 impl Walkers {
@@ -106,12 +102,6 @@ impl Walkers {
         if !(dt > 0.0 && dt <= 0.1) {
             return Err(WalkersError::TimeStep(dt));
         }
-        if skeleton.len() > MAX_JOINTS {
-            return Err(WalkersError::TooManyJoints {
-                joints: skeleton.len(),
-                max: MAX_JOINTS,
-            });
-        }
         Ok(Walkers {
             skeleton,
             clips,
@@ -122,6 +112,7 @@ impl Walkers {
             states,
             steering,
             ground_size,
+            steps: 0,
         })
     }
 
@@ -180,11 +171,12 @@ impl Walkers {
     /// One step of every member: its desired velocity from its steering, then the motion
     /// step, then its feet locked ([`MotionState::lock_feet`]).
     pub fn step(&mut self, scratch: &mut GaitScratch) {
-        for ((state, desired), steering) in self
+        for (i, ((state, desired), steering)) in self
             .states
             .iter_mut()
             .zip(&mut self.desired)
             .zip(&self.steering)
+            .enumerate()
         {
             if let Steering::Wave(wave) = steering {
                 *desired = wave.velocity(state.position, state.time);
@@ -196,9 +188,11 @@ impl Walkers {
                 &self.clips,
                 &self.gait,
                 self.dt,
+                looks_for_steps(i, self.steps),
                 scratch,
             );
         }
+        self.steps += 1;
     }
 
     /// Puts every member in the given states (one per member, as recorded or read back from

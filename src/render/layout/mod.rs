@@ -127,8 +127,10 @@ pub struct MotionParams {
     /// Ankle joints; `joint_count` when the skeleton has no feet to lock.
     pub left_ankle: u32,
     pub right_ankle: u32,
+    /// Steps recorded before this one: which workgroups look for a foot to step
+    /// (`sim::motion::looks_for_steps`).
+    pub step_index: u32,
     pub pad0: u32,
-    pub pad1: u32,
 }
 
 /// A member's motion state on the GPU (`sim::motion::MotionState`).
