@@ -151,6 +151,99 @@ fn impostor_vertex(@builtin(vertex_index) vertex: u32, @builtin(instance_index) 
     return out;
 }
 
+// A mesh's far level: one quad a body from its impostor atlas (render::impostor), turned to
+// the camera about the vertical, showing the baked view nearest the eye's direction and the
+// baked pose whose ankles are nearest the body's. The level's box is the quad (carried by
+// joint 0 turned to the model's axes, y up); the IMPOSTOR_POSES boxes after it hold each
+// pose's ankles (left in centre and joint, right in size and pad).
+const TAU: f32 = 6.28318530717959;
+const IMPOSTOR_VIEWS: u32 = 16u;
+const IMPOSTOR_POSES: u32 = 4u;
+
+struct CharacterOut {
+    @builtin(position) clip: vec4<f32>,
+    // In the atlas's colour half: the colour at uv, the normal at uv + (0, 0.5).
+    @location(0) uv: vec2<f32>,
+    @location(1) @interpolate(flat) tint: vec3<f32>,
+    // The model's axes in the world, which turn the atlas's normals.
+    @location(2) @interpolate(flat) axis_x: vec3<f32>,
+    @location(3) @interpolate(flat) axis_y: vec3<f32>,
+    @location(4) @interpolate(flat) axis_z: vec3<f32>,
+}
+
+@vertex
+fn character_vertex(@builtin(vertex_index) vertex: u32) -> CharacterOut {
+    let agent = visible.data[params.visible_offset + vertex / 4u];
+    let quad = bones.data[params.first_box];
+    let c = vertex % 4u;
+    let carrier = affine(matrices.data[agent * params.joint_count + quad.joint].rows);
+    let scale = length(carrier[1].xyz);
+    let axis_x = normalize((carrier * vec4<f32>(rotate(quad.rotation, vec3<f32>(1.0, 0.0, 0.0)), 0.0)).xyz);
+    let axis_y = normalize((carrier * vec4<f32>(rotate(quad.rotation, vec3<f32>(0.0, 1.0, 0.0)), 0.0)).xyz);
+    let axis_z = normalize((carrier * vec4<f32>(rotate(quad.rotation, vec3<f32>(0.0, 0.0, 1.0)), 0.0)).xyz);
+    let origin = carrier[3].xyz;
+    let center = (carrier * vec4<f32>(quad.center, 1.0)).xyz;
+    let toward_eye = vec3<f32>(params.eye.x - center.x, 0.0, params.eye.z - center.z);
+    let facing = normalize(select(toward_eye, vec3<f32>(0.0, 0.0, 1.0), dot(toward_eye, toward_eye) < 1e-8));
+    let right = vec3<f32>(facing.z, 0.0, -facing.x);
+    // The view: the eye's direction about the model's vertical.
+    let azimuth = atan2(dot(facing, axis_x), dot(facing, axis_z));
+    let steps = i32(round(azimuth / (TAU / f32(IMPOSTOR_VIEWS))));
+    let view = u32((steps + i32(IMPOSTOR_VIEWS)) % i32(IMPOSTOR_VIEWS));
+    // The pose: ankles nearest the body's, in the quad's frame.
+    let in_frame = mat3x3<f32>(axis_x, axis_y, axis_z);
+    let left = bones.data[params.first_box + 1u].joint;
+    let right_ankle = bones.data[params.first_box + 1u].pad;
+    let body_left = (affine(matrices.data[agent * params.joint_count + left].rows)[3].xyz - origin) * in_frame / scale;
+    let body_right = (affine(matrices.data[agent * params.joint_count + right_ankle].rows)[3].xyz - origin) * in_frame / scale;
+    var pose = 0u;
+    var nearest = 1e30;
+    for (var p = 0u; p < IMPOSTOR_POSES; p++) {
+        let key = bones.data[params.first_box + 1u + p];
+        let d = dot(key.center - body_left, key.center - body_left) + dot(key.size - body_right, key.size - body_right);
+        if d < nearest {
+            nearest = d;
+            pose = p;
+        }
+    }
+    let corner = vec2<f32>(select(-0.5, 0.5, c == 1u || c == 2u), select(-0.5, 0.5, c >= 2u));
+    let world = center + (right * corner.x * quad.size.x + vec3<f32>(0.0, corner.y * quad.size.y, 0.0)) * scale;
+    var tint = tints.data[agent].rgb;
+    if params.show_levels != 0u {
+        tint = LEVEL_COLORS[params.level];
+    }
+    var out: CharacterOut;
+    out.clip = params.view_proj * vec4<f32>(world, 1.0);
+    out.uv = vec2<f32>(
+        (f32(view) + corner.x + 0.5) / f32(IMPOSTOR_VIEWS),
+        (f32(pose) + 0.5 - corner.y) / f32(2u * IMPOSTOR_POSES),
+    );
+    out.tint = tint;
+    out.axis_x = axis_x;
+    out.axis_y = axis_y;
+    out.axis_z = axis_z;
+    return out;
+}
+
+@fragment
+fn character_fragment(in: CharacterOut) -> @location(0) vec4<f32> {
+    // Both halves sampled before any discard, in uniform control flow.
+    let color = textureSample(base_texture, base_sampler, in.uv);
+    let encoded = textureSample(base_texture, base_sampler, in.uv + vec2<f32>(0.0, 0.5));
+    if color.a < 0.5 {
+        discard;
+    }
+    let n = encoded.xyz / encoded.a * 2.0 - vec3<f32>(1.0);
+    let normal = normalize(in.axis_x * n.x + in.axis_y * n.y + in.axis_z * n.z);
+    let diffuse = max(dot(normal, params.light.xyz), 0.0);
+    let light = params.light.w + (1.0 - params.light.w) * diffuse;
+    var base = vec4<f32>(color.rgb / color.a, 1.0) * palette.mesh_color;
+    if params.show_levels != 0u {
+        base = vec4<f32>(1.0);
+    }
+    return vec4<f32>(base.rgb * in.tint * light, 1.0);
+}
+
 fn affine(rows: array<vec4<f32>, 3>) -> mat4x4<f32> {
     return transpose(mat4x4<f32>(rows[0], rows[1], rows[2], vec4<f32>(0.0, 0.0, 0.0, 1.0)));
 }

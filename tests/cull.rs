@@ -331,29 +331,36 @@ fn merged_boxes_enclose_the_bones_they_stand_for() {
 }
 
 #[test]
-fn a_meshs_far_boxes_stand_up_around_its_vertices() {
+fn a_meshs_far_quad_stands_up_around_its_vertices() {
     let path = common::repo_path("tests/data/gltf/CesiumMan.glb");
     let (skeleton, clip): (_, Clip) = asset::load_clip(&path, None).unwrap();
     let mesh = crowd::asset::mesh::load(&path, &skeleton).unwrap();
     let bodies =
         BodyBoxes::new(&skeleton, std::slice::from_ref(&clip), 1.0).with_mesh(mesh.clone());
     let far = bodies.level(Level::Far);
-    assert_eq!(far.len(), 2, "trunk and legs");
+    assert_eq!(far.len(), 1, "one impostor quad");
+    let quad = far[0];
+    // Every vertex of the first clip's first pose within the quad's height and, turned
+    // whichever way, its half width from its vertical axis (the impostor's cells hold it).
     let pose = &crowd::anim::poses::model_poses(&skeleton, &clip, &[0.0])[0];
     let (positions, _) = crowd::anim::skinning::skin(&mesh, pose).unwrap();
     for p in positions {
-        let inside = far.iter().any(|b| {
-            let local =
-                b.rotation.inverse() * (pose[b.joint].inverse().transform_point3(p) - b.center);
-            (local.abs() - b.size / 2.0).max_element() <= 1e-4
-        });
-        assert!(inside, "vertex {p} outside both far boxes");
+        let local = quad.rotation.inverse()
+            * (pose[quad.joint].inverse().transform_point3(p) - quad.center);
+        let across = glam::Vec2::new(local.x, local.z).length();
+        assert!(
+            across <= quad.size.x / 2.0 + 1e-4,
+            "vertex {p} {across} m across"
+        );
+        assert!(
+            local.y.abs() <= quad.size.y / 2.0 + 1e-4,
+            "vertex {p} {} m up",
+            local.y
+        );
     }
-    // Upright in the model (CesiumMan's root turns Z up to Y): each box is taller than wide.
-    for b in far {
-        let up =
-            (pose[b.joint] * glam::Mat4::from_quat(b.rotation)).transform_vector3(glam::Vec3::Y);
-        assert!(up.normalize().y > 0.9, "{b:?} leans: its y is {up}");
-        assert!(b.size.y > b.size.x.max(b.size.z) * 0.5, "{b:?}");
-    }
+    // Upright in the model (CesiumMan's root turns Z up to Y), taller than wide.
+    let up =
+        (pose[quad.joint] * glam::Mat4::from_quat(quad.rotation)).transform_vector3(glam::Vec3::Y);
+    assert!(up.normalize().y > 0.9, "{quad:?} leans: its y is {up}");
+    assert!(quad.size.y > quad.size.x, "{quad:?}");
 }

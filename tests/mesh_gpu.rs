@@ -1,7 +1,8 @@
 //! Skinned meshes drawn on lavapipe with validation fatal: close-ups of CesiumMan, the Fox and
 //! RiggedFigure, each silhouette against a CPU rasterisation of the CPU-skinned triangles, and
 //! the texture's colours (or the base colour) where the mesh's texture coordinates put them;
-//! and the skinned vertex positions themselves, read back in the draw pass's test mode.
+//! the skinned vertex positions themselves, read back in the draw pass's test mode; and the
+//! far level's impostors against the mesh they were drawn from.
 
 mod common;
 
@@ -313,6 +314,105 @@ fn gpu_skinned_positions_match_the_cpu_reference() {
                 }
             }
             eprintln!("{file}: largest error {worst:.2e} x (1 + |p|)");
+        }
+    });
+}
+
+/// One character drawn as the mesh and as its impostor (every level forced) from a camera
+/// that sees it `pixels` tall, at time `t`: the frames' pixels and the background's.
+fn mesh_and_impostor(
+    ctx: &GpuContext,
+    file: &str,
+    t: f32,
+    pixels: f32,
+) -> (Vec<u8>, Vec<u8>, Vec<u8>) {
+    use crowd::render::lod::LodSettings;
+    let (crowd, mesh) = character(file, Vec2::ZERO);
+    let bodies = BodyBoxes::of_crowd(&crowd).with_mesh(mesh.clone());
+    let root = crowd.animate(t)[0].w_axis.truncate();
+    let fov_y = 45f32.to_radians();
+    // The bounding sphere's diameter `pixels` tall: the size the cull pass measures.
+    let distance = 2.0 * bodies.radius() * SIZE.1 as f32 / (2.0 * (fov_y / 2.0).tan()) / pixels;
+    let camera = Camera {
+        eye: root + Vec3::new(0.3, 0.25, 1.0).normalize() * distance,
+        target: root,
+        fov_y,
+    };
+    let frame = |crowd: &Crowd, lod: LodSettings, level: usize| {
+        let animate = AnimatePass::new(ctx, crowd, false).unwrap();
+        let mut draw = DrawPass::new(
+            ctx,
+            &bodies,
+            1,
+            crowd.ground_size(),
+            &[],
+            &animate,
+            SIZE.0,
+            SIZE.1,
+        )
+        .unwrap();
+        draw.set_lod(lod, false);
+        draw.render(ctx, &animate, t, &camera).unwrap();
+        if level < 3 {
+            assert_eq!(
+                draw.level_counts()[level],
+                1,
+                "{file}: drawn at level {level}"
+            );
+        }
+        draw.pixels().to_vec()
+    };
+    let far = LodSettings {
+        near_pixels: 1e6,
+        middle_pixels: 1e6,
+        far_pixels: 0.0,
+        hysteresis: 0.0,
+    };
+    let (away, _) = character(file, Vec2::splat(40.0 * bodies.radius()));
+    (
+        frame(&crowd, LodSettings::ALL_NEAR, 0),
+        frame(&crowd, far, 2),
+        frame(&away, LodSettings::ALL_NEAR, 3),
+    )
+}
+
+#[test]
+fn far_impostors_show_the_characters_silhouette_and_colours() {
+    common::gpu_test(|ctx| {
+        // Halfway between two of the atlas's poses, seen between two of its views: the worst
+        // of both.
+        for (file, t) in [
+            ("tests/data/gltf/CesiumMan.glb", 0.125),
+            ("tests/data/gltf/Fox.glb", 0.3),
+            ("tests/data/gltf/RiggedFigure.glb", 0.2),
+        ] {
+            let (mesh, impostor, background) = mesh_and_impostor(ctx, file, t, 120.0);
+            let drawn = |pixels: &[u8], at: usize| {
+                pixels[4 * at..4 * at + 3] != background[4 * at..4 * at + 3]
+            };
+            let count = mesh.len() / 4;
+            let both: Vec<usize> = (0..count)
+                .filter(|&i| drawn(&mesh, i) && drawn(&impostor, i))
+                .collect();
+            let either = (0..count)
+                .filter(|&i| drawn(&mesh, i) || drawn(&impostor, i))
+                .count();
+            let overlap = both.len() as f64 / either as f64;
+            let colour = both
+                .iter()
+                .map(|&i| (rgb(&mesh, i) - rgb(&impostor, i)).abs().dot(Vec3::ONE) / 3.0)
+                .sum::<f32>()
+                / both.len() as f32;
+            eprintln!(
+                "{file} at {t} s, 120 px: mesh and impostor overlap {overlap:.3} ({} of {either} pixels), mean colour difference {colour:.3} where both",
+                both.len()
+            );
+            // Measured: overlap 0.72 / 0.64 / 0.79, colour 0.117 / 0.076 / 0.031 (CesiumMan, Fox,
+            // RiggedFigure): the pose and view are the nearest baked, and the quad flat at the
+            // body's centre.
+            assert!(either > 300, "{file}: the character is drawn");
+            assert!(overlap >= 0.6, "{file}: overlap {overlap}");
+            assert!(colour <= 0.15, "{file}: mean colour difference {colour}");
         }
     });
 }

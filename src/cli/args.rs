@@ -462,10 +462,12 @@ impl CameraArgs {
 /// Levels of detail, for `crowd render` and `crowd view`.
 #[derive(clap::Args, Clone)]
 pub struct LodArgs {
-    /// Levels of detail by an agent's height on screen: every bone box from NEAR pixels up,
-    /// merged boxes from MIDDLE, two boxes from FAR, nothing below.
-    #[arg(long, value_name = "NEAR,MIDDLE,FAR", default_value = "64,20,1.5", value_parser = parse_lod_pixels)]
-    pub lod_pixels: LodSettings,
+    /// Levels of detail by an agent's height on screen: every bone box (or the full mesh) from
+    /// NEAR pixels up, merged boxes (the simplified mesh) from MIDDLE, two boxes (the
+    /// character's impostor) from FAR, nothing below [default: 64,20,1.5; 64,40,1.5 for a
+    /// mesh].
+    #[arg(long, value_name = "NEAR,MIDDLE,FAR", value_parser = parse_lod_pixels)]
+    pub lod_pixels: Option<LodSettings>,
     /// Draw every agent in view with every bone box (no levels of detail).
     #[arg(long, conflicts_with = "lod_pixels")]
     pub no_lod: bool,
@@ -475,11 +477,13 @@ pub struct LodArgs {
 }
 
 impl LodArgs {
-    pub fn settings(&self) -> LodSettings {
-        if self.no_lod {
-            LodSettings::ALL_NEAR
-        } else {
-            self.lod_pixels
+    /// The levels asked for, or the defaults for boxes or, with `mesh`, a skinned mesh.
+    pub fn settings(&self, mesh: bool) -> LodSettings {
+        match (self.no_lod, self.lod_pixels, mesh) {
+            (true, _, _) => LodSettings::ALL_NEAR,
+            (false, Some(asked), _) => asked,
+            (false, None, false) => LodSettings::default(),
+            (false, None, true) => LodSettings::MESH,
         }
     }
 }

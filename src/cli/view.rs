@@ -61,7 +61,7 @@ pub fn run(args: &ViewArgs) -> Result<()> {
         size: args.size,
         script,
         screenshot: args.screenshot.clone(),
-        lod: args.lod.settings(),
+        lod: args.lod.settings(mesh.is_some()),
         show_levels: args.lod.lod_colors,
         mesh,
     })?;

@@ -101,6 +101,19 @@ impl LevelGeometry {
                 color: b.color,
             }));
         }
+        // A mesh's impostor poses' ankles, after the far level's quad (draw.wgsl's
+        // `character_vertex`).
+        if let Some(atlas) = bodies.impostor() {
+            let (left, right) = bodies.feet().unwrap_or((0, 0));
+            bones.extend(atlas.pose_ankles.iter().map(|[l, r]| GpuBone {
+                center: l.to_array(),
+                joint: left as u32,
+                size: r.to_array(),
+                pad: right as u32,
+                rotation: [0.0, 0.0, 0.0, 1.0],
+                color: [0.0; 4],
+            }));
+        }
         LevelGeometry {
             bones,
             indices,

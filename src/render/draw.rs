@@ -127,7 +127,12 @@ impl DrawPass {
         };
         let mesh = bodies
             .mesh()
-            .map(|m| MeshData::upload(ctx, m, agents, bodies.joint_count()))
+            .map(|m| {
+                let atlas = bodies
+                    .impostor()
+                    .expect("a mesh's bodies have its impostor");
+                MeshData::upload(ctx, m, atlas, agents, bodies.joint_count())
+            })
             .transpose()?;
         if let Some(mesh) = &mesh {
             level_indices[Level::Near as usize] = (0, mesh.index_count);
@@ -612,7 +617,18 @@ impl DrawPass {
             let stride = std::mem::size_of::<GpuDrawArgs>() as u32;
             for level in Level::DRAWN {
                 let (pipeline, indices) = match (level, &self.mesh) {
-                    (Level::Far, _) => (*self.impostor_pipeline, &self.body_indices),
+                    (Level::Far, Some(mesh)) => {
+                        d.cmd_bind_descriptor_sets(
+                            cmd,
+                            vk::PipelineBindPoint::GRAPHICS,
+                            *mesh.layout,
+                            1,
+                            &[mesh.data.impostor.set],
+                            &[],
+                        );
+                        (*mesh.impostor_pipeline, &self.body_indices)
+                    }
+                    (Level::Far, None) => (*self.impostor_pipeline, &self.body_indices),
                     (_, Some(mesh)) => {
                         d.cmd_bind_descriptor_sets(
                             cmd,

@@ -9,6 +9,7 @@ use crate::anim::clip::Clip;
 use crate::anim::crowd::Crowd;
 use crate::anim::skeleton::Skeleton;
 use crate::anim::skinning::SkinnedMesh;
+use crate::render::impostor::{ImpostorAtlas, PosedMesh, IMPOSTOR_POSES};
 use crate::render::scene::BodyPart;
 use crate::sim::walkers::Walkers;
 
@@ -19,7 +20,8 @@ pub enum Level {
     Near = 0,
     /// A few merged boxes: torso, head, upper and lower limbs.
     Middle = 1,
-    /// Two impostor quads (trunk and legs) turned to the camera, in the body's colours.
+    /// Two impostor quads (trunk and legs) turned to the camera, in the body's colours; a
+    /// mesh's impostor from the character.
     Far = 2,
     /// Nothing: smaller than `far_pixels`.
     Hidden = 3,
@@ -48,6 +50,10 @@ impl Level {
         }
     }
 }
+
+/// An impostor holds several poses only where some pose's ankles are this share of the body's
+/// height from the first pose's.
+const POSES_APART: f32 = 0.05;
 
 /// The cull pass's "no level yet" code: an agent's first frame has no hysteresis.
 pub const NO_LEVEL: u32 = u32::MAX;
@@ -79,6 +85,18 @@ impl Default for LodSettings {
 }
 
 impl LodSettings {
+    /// A skinned mesh's: the full mesh from 64 px, the middle level's simplified mesh from 40,
+    /// impostors from the character below. Under 40 px the impostor's silhouette, baked in the
+    /// nearest of 16 views and 4 poses, differs from the mesh's by a few pixels of a swinging
+    /// limb, and the 20-40 px bodies that made up most of a crowd's skinned vertices cost a
+    /// quad each.
+    pub const MESH: LodSettings = LodSettings {
+        near_pixels: 64.0,
+        middle_pixels: 40.0,
+        far_pixels: 1.5,
+        hysteresis: 0.1,
+    };
+
     /// Every agent in view drawn with every box: the picture without levels of detail.
     pub const ALL_NEAR: LodSettings = LodSettings {
         near_pixels: 0.0,
@@ -157,11 +175,12 @@ pub struct BodyBoxes {
     /// Each joint's reach from joint 0 and scale (Skeleton::joint_reach), for a mesh's bound.
     joint_reach: Vec<(f32, f32)>,
     max_scale: f32,
-    /// Whether each joint is part of a leg, and the joints' model matrices in the pose that
-    /// a mesh's far boxes enclose.
-    legs: Vec<bool>,
-    pose_model: Vec<Mat4>,
+    /// The joints' model matrices in the poses a mesh's impostors show (the first clip's,
+    /// evenly over it), and the skeleton's ankles.
+    poses: Vec<Vec<Mat4>>,
+    feet: Option<(usize, usize)>,
     mesh: Option<SkinnedMesh>,
+    impostor: Option<ImpostorAtlas>,
 }
 
 impl BodyBoxes {
@@ -261,25 +280,37 @@ impl BodyBoxes {
             joint_count: joints.len(),
             joint_reach: skeleton.joint_reach(&max_offset, &max_joint_scale),
             max_scale,
-            legs: (0..joints.len())
-                .map(|j| matches!(part(j), BodyPart::LeftLeg | BodyPart::RightLeg))
-                .collect(),
-            // A mesh's far boxes enclose it in the first clip's first pose: its bind pose may
-            // hold the arms out.
-            pose_model: clips
-                .first()
-                .map(|clip| crate::anim::poses::model_poses(skeleton, clip, &[0.0]).remove(0))
-                .unwrap_or(model),
+            // A mesh's impostors show it in its first clip: its bind pose may hold the arms
+            // out.
+            poses: match clips.first() {
+                Some(clip) => {
+                    let times: Vec<f32> = (0..IMPOSTOR_POSES)
+                        .map(|p| clip.duration() * p as f32 / IMPOSTOR_POSES as f32)
+                        .collect();
+                    crate::anim::poses::model_poses(skeleton, clip, &times)
+                }
+                None => vec![model],
+            },
+            feet: skeleton.feet(),
             mesh: None,
+            impostor: None,
         }
     }
 
-    /// These bodies drawn as `mesh` skinned at the near and middle levels (the far level stays
-    /// impostors, in the mesh's mean colour: its texture at the vertices' coordinates times its
-    /// base colour); the radius grows to hold every vertex of every pose (each lies within
-    /// its joints' reach plus its distance from them).
+    /// These bodies drawn as `mesh` skinned at the near and middle levels and as impostors
+    /// from it at the far level ([`ImpostorAtlas`]); the radius grows to hold every vertex of
+    /// every pose (each lies within its joints' reach plus its distance from them).
     pub fn with_mesh(mut self, mesh: SkinnedMesh) -> BodyBoxes {
-        self.levels[Level::Far as usize] = self.mesh_impostors(&mesh);
+        let impostor = self.bake_impostor(&mesh);
+        // The quad, carried by joint 0 turned to the model's axes at rest (y up).
+        let model_axes = self.model_axes();
+        self.levels[Level::Far as usize] = vec![LodBox {
+            joint: 0,
+            center: model_axes * impostor.center,
+            size: Vec3::new(impostor.size.x, impostor.size.y, impostor.size.x),
+            rotation: model_axes,
+            color: [1.0; 4],
+        }];
         for (v, p) in mesh.positions.iter().enumerate() {
             for k in 0..4 {
                 if mesh.weights[v][k] > 0.0 {
@@ -292,51 +323,74 @@ impl BodyBoxes {
                 }
             }
         }
+        self.impostor = Some(impostor);
         self.mesh = Some(mesh);
         self
     }
 
-    /// The far level of a mesh: the boxes around its legs' and its trunk's vertices in the
-    /// first clip's first pose (a vertex goes with its heaviest joint), in the model's axes
-    /// carried by joint 0, each in the mean colour of its vertices' texels times the base
-    /// colour.
-    fn mesh_impostors(&self, mesh: &SkinnedMesh) -> Vec<LodBox> {
-        let model_axes = self.pose_model[0]
-            .to_scale_rotation_translation()
-            .1
-            .inverse();
-        let frame = (self.pose_model[0] * Mat4::from_quat(model_axes)).inverse();
-        let skinning: Vec<Mat4> = self
-            .pose_model
+    /// The rotation from joint 0's frame in the first pose to the model's axes: an imported
+    /// root often turns Z up to Y.
+    fn model_axes(&self) -> Quat {
+        self.poses[0][0].to_scale_rotation_translation().1.inverse()
+    }
+
+    /// The mesh's impostor atlas: each pose skinned into joint 0's frame turned to the model's
+    /// axes (the frame the far quad is carried in), coloured by its texture.
+    fn bake_impostor(&self, mesh: &SkinnedMesh) -> ImpostorAtlas {
+        let model_axes = self.model_axes();
+        let posed: Vec<(PosedMesh, [Vec3; 2])> = self
+            .poses
             .iter()
-            .zip(&mesh.inverse_bind)
-            .map(|(m, inverse_bind)| frame * *m * *inverse_bind)
-            .collect();
-        let base = Vec4::from(mesh.base_color);
-        // Trunk, legs: bounds and colour sums.
-        let mut groups = [(Vec3::INFINITY, Vec3::NEG_INFINITY, Vec4::ZERO, 0usize); 2];
-        for v in 0..mesh.positions.len() {
-            let (j, w) = (mesh.joints[v], mesh.weights[v]);
-            let heaviest = (0..4).max_by(|&a, &b| w[a].total_cmp(&w[b])).unwrap_or(0);
-            let blended = (0..4).fold(Mat4::ZERO, |sum, k| sum + skinning[j[k] as usize] * w[k]);
-            let p = blended.transform_point3(mesh.positions[v]);
-            let texel = mesh.texture.as_ref().map_or(Vec4::ONE, |t| {
-                Vec4::from(t.texel(mesh.uvs[v]).map(f32::from)) / 255.0
-            });
-            let g = &mut groups[usize::from(self.legs[j[heaviest] as usize])];
-            (g.0, g.1, g.2, g.3) = (g.0.min(p), g.1.max(p), g.2 + texel * base, g.3 + 1);
-        }
-        groups
-            .iter()
-            .filter(|g| g.3 > 0)
-            .map(|&(lo, hi, color, count)| LodBox {
-                joint: 0,
-                center: model_axes * ((lo + hi) / 2.0),
-                size: hi - lo,
-                rotation: model_axes,
-                color: (color / count as f32).with_w(1.0).to_array(),
+            .map(|pose| {
+                let frame = (pose[0] * Mat4::from_quat(model_axes)).inverse();
+                let skinning: Vec<Mat4> = pose
+                    .iter()
+                    .zip(&mesh.inverse_bind)
+                    .map(|(m, inverse_bind)| frame * *m * *inverse_bind)
+                    .collect();
+                let ankle = |j: usize| (frame * pose[j]).w_axis.truncate();
+                let ankles = self
+                    .feet
+                    .map_or([Vec3::ZERO; 2], |(l, r)| [ankle(l), ankle(r)]);
+                (PosedMesh::skin(mesh, &skinning), ankles)
             })
-            .collect()
+            .collect();
+        // The ankles tell the poses apart only where they move between them (a walk's do; the
+        // Fox's first clip stands): otherwise one pose, and the draw never picks a wrong one.
+        let mut posed = posed;
+        let first = posed[0].1;
+        let height = posed[0]
+            .0
+            .positions
+            .iter()
+            .map(|p| p.y)
+            .fold(f32::NEG_INFINITY, f32::max)
+            - posed[0]
+                .0
+                .positions
+                .iter()
+                .map(|p| p.y)
+                .fold(f32::INFINITY, f32::min);
+        let apart = |a: &[Vec3; 2]| (a[0] - first[0]).length().max((a[1] - first[1]).length());
+        if posed
+            .iter()
+            .all(|(_, ankles)| apart(ankles) < POSES_APART * height)
+        {
+            posed.truncate(1);
+        }
+        ImpostorAtlas::bake(mesh, &posed, |uv| {
+            mesh.texture.as_ref().map_or([255; 4], |t| t.texel(uv))
+        })
+    }
+
+    /// The atlas a mesh's far level draws, if any.
+    pub fn impostor(&self) -> Option<&ImpostorAtlas> {
+        self.impostor.as_ref()
+    }
+
+    /// The skeleton's ankles (left, right), which pick an impostor's pose.
+    pub fn feet(&self) -> Option<(usize, usize)> {
+        self.feet
     }
 
     /// The skinned mesh the near and middle levels draw, if any.

@@ -1,7 +1,8 @@
 //! A skinned mesh on the GPU for the draw pass: its vertices, indices, inverse bind matrices
 //! and base colour texture; the skin pass that forms each agent's skinning matrices
 //! (shaders/skin.wgsl); the pipeline that skins and draws it (`mesh_vertex`, `mesh_fragment`
-//! in draw.wgsl) at the near and middle levels; and the test mode that reads skinned vertices
+//! in draw.wgsl) at the near and middle levels, and its impostors' at the far level (the
+//! atlas of `render::impostor`, `character_vertex` and `character_fragment`); and the test mode that reads skinned vertices
 //! back (`skin_vertices`).
 
 use ash::vk;
@@ -12,6 +13,7 @@ use super::shaders;
 use super::targets::{COLOR_FORMAT, DEPTH_FORMAT};
 use super::RenderError;
 use crate::anim::skinning::SkinnedMesh;
+use crate::render::impostor::ImpostorAtlas;
 use crate::vk::buffer::{Buffer, Location};
 use crate::vk::descriptors::StorageSet;
 use crate::vk::shader::ComputeEntry;
@@ -30,6 +32,8 @@ pub struct MeshData {
     pub vertex_count: u32,
     pub middle_vertex_count: u32,
     pub texture: Texture,
+    /// The far level's impostor atlas (`render::impostor`).
+    pub impostor: Texture,
     /// Each agent's skinning matrices, written by the skin pass.
     pub skin_matrices: Buffer,
     /// Test mode: one agent's skinned positions.
@@ -42,6 +46,7 @@ impl MeshData {
     pub fn upload(
         ctx: &GpuContext,
         mesh: &SkinnedMesh,
+        impostor: &ImpostorAtlas,
         agents: usize,
         joints: usize,
     ) -> Result<MeshData, RenderError> {
@@ -94,7 +99,15 @@ impl MeshData {
             }
             None => Texture::upload(ctx, "mesh texture (white)", 1, 1, &[255; 4])?,
         };
+        let impostor = Texture::upload(
+            ctx,
+            "impostor atlas",
+            impostor.width,
+            impostor.height,
+            &impostor.rgba,
+        )?;
         Ok(MeshData {
+            impostor,
             vertices: Buffer::with_data(ctx, "mesh vertices", storage, &vertices)?,
             inverse_binds: Buffer::with_data(
                 ctx,
@@ -145,6 +158,8 @@ impl MeshData {
 /// draw pass's; the skin pass, on the cull pass's layout; the test mode's.
 pub struct MeshLook {
     pub pipeline: Owned<vk::Pipeline>,
+    /// The far level's impostors from the character, on the same layout (the atlas at set 1).
+    pub impostor_pipeline: Owned<vk::Pipeline>,
     pub layout: Owned<vk::PipelineLayout>,
     pub skin: ComputeEntry,
     pub skinned: ComputeEntry,
@@ -186,6 +201,16 @@ impl MeshLook {
             (COLOR_FORMAT, DEPTH_FORMAT),
             "mesh pipeline",
         )?;
+        let impostor_pipeline = shader::graphics_pipeline(
+            ctx,
+            draw_module,
+            *layout,
+            slots::CHARACTER_VERTEX,
+            slots::CHARACTER_FRAGMENT,
+            vk::CullModeFlags::NONE,
+            (COLOR_FORMAT, DEPTH_FORMAT),
+            "character impostor pipeline",
+        )?;
         let skin_module = shader::create_module(ctx, "skin.wgsl", shaders::SKIN_SPV)?;
         let skin = ComputeEntry::new(
             ctx,
@@ -211,6 +236,7 @@ impl MeshLook {
         )?;
         Ok(MeshLook {
             pipeline,
+            impostor_pipeline,
             layout,
             skin,
             skinned,

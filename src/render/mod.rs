@@ -9,6 +9,7 @@ pub mod crowd_scene;
 pub mod cull;
 pub mod draw;
 pub mod error;
+pub mod impostor;
 pub mod layout;
 pub mod lod;
 pub mod mesh;

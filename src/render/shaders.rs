@@ -27,8 +27,8 @@ pub fn compile(label: &str, source: &str) -> Result<Vec<u8>, RenderError> {
 pub const CULL_SPV: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/cull.spv"));
 
 /// `shaders/draw.wgsl`, entry points `bone_vertex`, `impostor_vertex`, `wall_vertex`,
-/// `bone_fragment`, `mesh_vertex`, `mesh_fragment`, `ground_vertex`, `ground_fragment`, and
-/// the compute `skin_vertices`.
+/// `bone_fragment`, `mesh_vertex`, `mesh_fragment`, `character_vertex`, `character_fragment`,
+/// `ground_vertex`, `ground_fragment`, and the compute `skin_vertices`.
 pub const DRAW_SPV: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/draw.spv"));
 
 /// `shaders/motion.wgsl`, entry points `steer`, `step`, `pose`, `pose_root`.

@@ -242,7 +242,11 @@ pub mod draw {
     pub const IMPOSTOR_VERTEX: &std::ffi::CStr = c"impostor_vertex";
     pub const MESH_VERTEX: &std::ffi::CStr = c"mesh_vertex";
     pub const MESH_FRAGMENT: &std::ffi::CStr = c"mesh_fragment";
-    pub const ENTRY_POINTS: [&std::ffi::CStr; 8] = [
+    pub const CHARACTER_VERTEX: &std::ffi::CStr = c"character_vertex";
+    pub const CHARACTER_FRAGMENT: &std::ffi::CStr = c"character_fragment";
+    pub const ENTRY_POINTS: [&std::ffi::CStr; 10] = [
+        CHARACTER_VERTEX,
+        CHARACTER_FRAGMENT,
         BONE_VERTEX,
         IMPOSTOR_VERTEX,
         MESH_VERTEX,
