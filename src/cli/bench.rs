@@ -6,7 +6,9 @@ use std::time::Instant;
 
 use plotters::prelude::*;
 
-use super::args::{check_crowd_fits, check_validation, parse_size, ClipArgs, GpuArgs};
+use super::args::{
+    check_crowd_fits, check_validation, parse_size, ClipArgs, GpuArgs, Look, LookArgs,
+};
 use super::values;
 use anyhow::{bail, Result};
 use crowd::anim::crowd::{Crowd, CrowdConfig};
@@ -31,6 +33,10 @@ pub struct BenchArgs {
     pub frames: usize,
     #[command(flatten)]
     pub clips: ClipArgs,
+    /// With `--look mesh`, the frame rows draw a glTF clip's skinned mesh (its levels and
+    /// impostors; no row without levels, which skins every body in full); bone boxes otherwise.
+    #[command(flatten)]
+    pub look: LookArgs,
     /// CSV file of the results.
     #[arg(long, default_value = "out/bench.csv", value_parser = values::path)]
     pub csv: PathBuf,
@@ -79,10 +85,18 @@ pub fn command(args: &BenchArgs) -> Result<()> {
         clips.names().join(", "),
         skeleton.len()
     );
+    if args.look.look == Some(Look::Mesh) {
+        say!("look        the skinned mesh (frame rows)");
+    }
+    let mesh = match args.look.look {
+        Some(Look::Mesh) => args.look.mesh(clips, &skeleton)?,
+        _ => None,
+    };
     let config = BenchConfig {
         humans: humans.to_vec(),
         frames,
         frame_size: size,
+        mesh,
     };
     crowd::asset::output::stop_on_signals();
     let rows = run(&ctx, &skeleton, &clips_loaded, &config, |row| {
@@ -131,6 +145,8 @@ pub struct BenchConfig {
     pub humans: Vec<usize>,
     pub frames: usize,
     pub frame_size: (u32, u32),
+    /// The skinned mesh the frame rows draw, or bone boxes.
+    pub mesh: Option<crowd::anim::skinning::SkinnedMesh>,
 }
 
 /// One backend at one crowd size.
@@ -295,9 +311,13 @@ pub fn run(
     for crowd in &crowds {
         let animate = AnimatePass::new(ctx, crowd, false)?;
         let (w, h) = config.frame_size;
+        let bodies = match &config.mesh {
+            Some(mesh) => BodyBoxes::of_crowd(crowd).with_mesh(mesh.clone()),
+            None => BodyBoxes::of_crowd(crowd),
+        };
         let draw = DrawPass::new(
             ctx,
-            &BodyBoxes::of_crowd(crowd),
+            &bodies,
             crowd.agents().len(),
             crowd.ground_size(),
             &[],
@@ -312,11 +332,18 @@ pub fn run(
             inside: true,
             ..CameraRig::default()
         };
-        for (backend, rig, lod) in [
-            ("gpu_frame", overview, LodSettings::default()),
-            ("gpu_frame_no_lod", overview, LodSettings::ALL_NEAR),
-            ("gpu_frame_inside", inside, LodSettings::default()),
-        ] {
+        let frames = match config.mesh {
+            Some(_) => vec![
+                ("gpu_frame", overview, LodSettings::MESH),
+                ("gpu_frame_inside", inside, LodSettings::MESH),
+            ],
+            None => vec![
+                ("gpu_frame", overview, LodSettings::default()),
+                ("gpu_frame_no_lod", overview, LodSettings::ALL_NEAR),
+                ("gpu_frame_inside", inside, LodSettings::default()),
+            ],
+        };
+        for (backend, rig, lod) in frames {
             draw.set_lod(lod, false);
             let ns = measure(render_frames, |t| {
                 wall(|| {
