@@ -287,6 +287,13 @@ pub fn run(job: &RenderArgs) -> Result<()> {
         ms(median(&mut draw_times)),
         job.frames.count
     );
+    if !stats.skin_ns.is_empty() {
+        let mut skin = stats.skin_ns;
+        say!(
+            "skin pass   {} of the draw (GPU timestamps, median)",
+            ms(median(&mut skin))
+        );
+    }
     let [near, middle, far] = stats.levels;
     say!(
         "levels      near {near}, middle {middle}, far {far}, not drawn {} (out of view or under {} px; last frame)",
@@ -353,6 +360,7 @@ struct RenderStats {
     frames: u32,
     compute_ns: Vec<f64>,
     draw_ns: Vec<f64>,
+    skin_ns: Vec<f64>,
     encoding: EncodeTimes,
     /// Bodies drawn near, middle and far in the last frame.
     levels: [u32; 3],
@@ -441,6 +449,7 @@ fn render_frames(
         let timing = draw.render(ctx, scene.animation(), t, &camera)?;
         stats.compute_ns.extend(timing.compute_ns);
         stats.draw_ns.extend(timing.draw_ns);
+        stats.skin_ns.extend(timing.skin_ns);
         stats.levels = draw.level_counts();
         stats.load = draw.frame_load();
         writer = writer.push(draw.pixels().to_vec())?;

@@ -82,6 +82,8 @@ pub struct DrawPass {
 pub struct FrameTiming {
     pub compute_ns: Option<f64>,
     pub draw_ns: Option<f64>,
+    /// The skin pass alone (within the draw's time), for a skinned mesh.
+    pub skin_ns: Option<f64>,
 }
 
 impl DrawPass {
@@ -394,7 +396,7 @@ impl DrawPass {
         ctx.submit_and_wait(|cmd| {
             let mut rec = Recorder::new(ctx, cmd);
             animation.record_roots(&mut rec, t);
-            self.record_cull(&mut rec, camera, view_proj);
+            self.record_cull(&mut rec, 0, camera, view_proj);
         })?;
         Ok(())
     }
@@ -438,7 +440,7 @@ impl DrawPass {
         animation.record(rec, t, slot);
         // Drawing is timed from the cull pass on.
         self.timer.start(rec.ctx(), rec.cmd(), slot);
-        self.record_cull(rec, camera, view_proj);
+        self.record_cull(rec, slot, camera, view_proj);
         self.record_draw(rec, slot, &params, to_host);
     }
 
@@ -452,6 +454,10 @@ impl DrawPass {
         Ok(FrameTiming {
             compute_ns: animation.compute_ns(ctx, slot)?,
             draw_ns: self.timer.read_ns(ctx, slot)?,
+            skin_ns: match &self.mesh {
+                Some(mesh) => mesh.skin_timer.read_ns(ctx, slot)?,
+                None => None,
+            },
         })
     }
 
@@ -471,7 +477,13 @@ impl DrawPass {
 
     /// Records the cull pass: the draw arguments reset, each agent's level, then the agents in
     /// view listed by level in agent order, with the lists' lengths in the draw arguments.
-    fn record_cull(&self, rec: &mut Recorder, camera: &Camera, view_proj: [[f32; 4]; 4]) {
+    fn record_cull(
+        &self,
+        rec: &mut Recorder,
+        slot: usize,
+        camera: &Camera,
+        view_proj: [[f32; 4]; 4],
+    ) {
         let extent = self.targets.color.extent;
         let cull = CullParams {
             view_proj,
@@ -512,7 +524,10 @@ impl DrawPass {
                 push: bytemuck::bytes_of(&cull),
             };
             let groups = *self.cull.lists.skin_groups.buffer;
+            // Timed from before the barrier that waits for the cull pass's counts.
+            mesh.skin_timer.start(rec.ctx(), rec.cmd(), slot);
             rec.dispatch_indirect(&mesh.skin.uses, &dispatch, groups, 0);
+            mesh.skin_timer.stop(rec.ctx(), rec.cmd(), slot);
         }
     }
 

@@ -16,8 +16,10 @@ use crate::anim::skinning::SkinnedMesh;
 use crate::render::impostor::ImpostorAtlas;
 use crate::vk::buffer::{Buffer, Location};
 use crate::vk::descriptors::StorageSet;
+use crate::vk::frame::FRAMES_IN_FLIGHT;
 use crate::vk::shader::ComputeEntry;
 use crate::vk::texture::Texture;
+use crate::vk::timer::Timer;
 use crate::vk::{shader, GpuContext, Owned, VkContext};
 
 /// The mesh's buffers, made before the draw pass's descriptor set, which binds them.
@@ -162,6 +164,8 @@ pub struct MeshLook {
     pub impostor_pipeline: Owned<vk::Pipeline>,
     pub layout: Owned<vk::PipelineLayout>,
     pub skin: ComputeEntry,
+    /// GPU timestamps around the skin pass, per frame slot.
+    pub skin_timer: Timer,
     pub skinned: ComputeEntry,
     pub skinned_layout: Owned<vk::PipelineLayout>,
     pub data: MeshData,
@@ -235,6 +239,7 @@ impl MeshLook {
             "skinned positions pipeline",
         )?;
         Ok(MeshLook {
+            skin_timer: Timer::new(ctx, "skin pass timestamps", FRAMES_IN_FLIGHT)?,
             pipeline,
             impostor_pipeline,
             layout,
