@@ -1,8 +1,9 @@
 //! The cull pass on lavapipe with validation fatal: which agents are drawn (inside, outside and
 //! across the view frustum), the level each is drawn at (the rule of render::lod, hysteresis
-//! included), and the indirect draw arguments, all against the CPU's arithmetic on the CPU
-//! reference's matrices. Agents within a hair of a plane or a threshold, where f32 rounding
-//! on the two sides may differ, are left out of the comparison and counted.
+//! included; the humanoid's boxes and CesiumMan's mesh at their levels), and the indirect draw
+//! arguments, all against the CPU's arithmetic on the CPU reference's matrices. Agents within a
+//! hair of a plane or a threshold, where f32 rounding on the two sides may differ, are left out
+//! of the comparison and counted.
 
 mod common;
 
@@ -19,8 +20,12 @@ const SIZE: (u32, u32) = (320, 240);
 
 /// Agents standing at `spots` (in place: walking without moving), all facing +Z.
 fn crowd_at(spots: &[Vec2]) -> Crowd {
-    let (skeleton, mut clip): (_, Clip) =
-        asset::load_clip(&asset::clip_path("walk"), None).unwrap();
+    crowd_of(&asset::clip_path("walk"), spots)
+}
+
+/// Agents of the clip file at `path` (its first clip), as [`crowd_at`].
+fn crowd_of(path: &std::path::Path, spots: &[Vec2]) -> Crowd {
+    let (skeleton, mut clip): (_, Clip) = asset::load_clip(path, None).unwrap();
     clip.set_ground_speed(0.0).unwrap();
     let agents = spots
         .iter()
@@ -58,10 +63,19 @@ struct Frame<'a> {
 
 impl<'a> Frame<'a> {
     fn new(ctx: &'a GpuContext, crowd: &Crowd, lod: LodSettings) -> Frame<'a> {
+        Frame::with_bodies(ctx, crowd, &BodyBoxes::of_crowd(crowd), lod)
+    }
+
+    fn with_bodies(
+        ctx: &'a GpuContext,
+        crowd: &Crowd,
+        bodies: &BodyBoxes,
+        lod: LodSettings,
+    ) -> Frame<'a> {
         let animate = AnimatePass::new(ctx, crowd, false).unwrap();
         let mut draw = DrawPass::new(
             ctx,
-            &BodyBoxes::of_crowd(crowd),
+            bodies,
             crowd.agents().len(),
             crowd.ground_size(),
             &[],
@@ -167,7 +181,8 @@ fn agents_inside_outside_and_across_the_frustum_are_drawn_as_the_cpu_says() {
 #[test]
 fn levels_follow_their_pixel_thresholds_with_hysteresis() {
     common::gpu_test(|ctx| {
-        // A line of agents going away from the camera, from near to hidden.
+        // A line of agents going away from the camera, from near to hidden: the humanoid's
+        // boxes at the default levels, and CesiumMan's mesh at a mesh's.
         let spots: Vec<Vec2> = (0..400)
             .map(|k| Vec2::new(0.3 * (k % 3) as f32, 4.0 - 0.8 * k as f32))
             .collect();
@@ -176,94 +191,113 @@ fn levels_follow_their_pixel_thresholds_with_hysteresis() {
             far_pixels: 4.0,
             ..LodSettings::default()
         };
-        let frame = Frame::new(ctx, &crowd, settings);
-        let radius = BodyBoxes::of_crowd(&crowd).radius();
-        let t = 0.2;
-        let cs = centers(&crowd, t);
-        let camera_at = |z: f32| Camera {
-            eye: Vec3::new(0.3, 1.6, z),
-            target: Vec3::new(0.3, 1.0, z - 50.0),
-            fov_y: 50f32.to_radians(),
+        levels_follow(ctx, &crowd, &BodyBoxes::of_crowd(&crowd), settings);
+        let path = common::repo_path("tests/data/gltf/CesiumMan.glb");
+        let men = crowd_of(&path, &spots);
+        let mesh = crowd::asset::mesh::load(&path, men.skeleton()).unwrap();
+        let settings = LodSettings {
+            far_pixels: 4.0,
+            ..LodSettings::MESH
         };
-        let pixels = |camera: &Camera| -> Vec<f32> {
-            let ppu = camera.pixels_per_unit(SIZE.1);
-            cs.iter()
-                .map(|&c| lod::projected_pixels(view_proj(camera), c, radius, ppu))
-                .collect()
-        };
-        // Near a threshold or one of its hysteresis bands, f32 rounding may decide either way.
-        let h = settings.hysteresis;
-        let edges: Vec<f32> = [
-            settings.near_pixels,
-            settings.middle_pixels,
-            settings.far_pixels,
-        ]
-        .iter()
-        .flat_map(|&p| [p, p * (1.0 + h), p * (1.0 - h)])
-        .collect();
-        let borderline = |px: f32| edges.iter().any(|&e| (px - e).abs() < 1e-3 * e);
-
-        let first = camera_at(10.0);
-        let (drawn, levels) = frame.draw(t, &first);
-        let px = pixels(&first);
-        for (i, &level) in levels.iter().enumerate() {
-            if !borderline(px[i]) {
-                assert_eq!(
-                    level,
-                    settings.choose(None, px[i]),
-                    "agent {i}, {} px",
-                    px[i]
-                );
-            }
-        }
-        // Each agent is in its level's list, and hidden ones in none.
-        for (i, &level) in levels.iter().enumerate() {
-            for drawn_level in Level::DRAWN {
-                let listed = drawn[drawn_level as usize]
-                    .binary_search(&(i as u32))
-                    .is_ok();
-                assert_eq!(listed, level == drawn_level, "agent {i} at {level:?}");
-            }
-        }
-        let count = |l: Level| levels.iter().filter(|&&x| x == l).count();
-        eprintln!(
-            "first frame: near {}, middle {}, far {}, hidden {}",
-            count(Level::Near),
-            count(Level::Middle),
-            count(Level::Far),
-            count(Level::Hidden)
-        );
-        assert!(Level::DRAWN.iter().all(|&l| count(l) > 0) && count(Level::Hidden) > 0);
-
-        // The camera steps back 4 m: everyone shrinks a little. Agents that fell under a
-        // threshold by less than the hysteresis keep their level; the others move on.
-        let second = camera_at(14.0);
-        let (_, moved) = frame.draw(t, &second);
-        let px2 = pixels(&second);
-        let (mut kept, mut changed) = (0, 0);
-        for i in 0..levels.len() {
-            if borderline(px[i]) || borderline(px2[i]) {
-                continue;
-            }
-            let want = settings.choose(Some(levels[i]), px2[i]);
-            assert_eq!(
-                moved[i], want,
-                "agent {i}: {} px, was {:?}",
-                px2[i], levels[i]
-            );
-            if want != settings.level_of(px2[i]) {
-                kept += 1;
-            }
-            if want != levels[i] {
-                changed += 1;
-            }
-        }
-        eprintln!("second frame: {kept} kept by hysteresis, {changed} changed level");
-        assert!(
-            kept > 0 && changed > 0,
-            "the step tests both sides of the band"
+        levels_follow(
+            ctx,
+            &men,
+            &BodyBoxes::of_crowd(&men).with_mesh(mesh),
+            settings,
         );
     });
+}
+
+/// The cull pass's levels for `crowd` drawn as `bodies` from two cameras, against the CPU's
+/// rule.
+fn levels_follow(ctx: &GpuContext, crowd: &Crowd, bodies: &BodyBoxes, settings: LodSettings) {
+    let frame = Frame::with_bodies(ctx, crowd, bodies, settings);
+    let radius = bodies.radius();
+    let t = 0.2;
+    let cs = centers(crowd, t);
+    let camera_at = |z: f32| Camera {
+        eye: Vec3::new(0.3, 1.6, z),
+        target: Vec3::new(0.3, 1.0, z - 50.0),
+        fov_y: 50f32.to_radians(),
+    };
+    let pixels = |camera: &Camera| -> Vec<f32> {
+        let ppu = camera.pixels_per_unit(SIZE.1);
+        cs.iter()
+            .map(|&c| lod::projected_pixels(view_proj(camera), c, radius, ppu))
+            .collect()
+    };
+    // Near a threshold or one of its hysteresis bands, f32 rounding may decide either way.
+    let h = settings.hysteresis;
+    let edges: Vec<f32> = [
+        settings.near_pixels,
+        settings.middle_pixels,
+        settings.far_pixels,
+    ]
+    .iter()
+    .flat_map(|&p| [p, p * (1.0 + h), p * (1.0 - h)])
+    .collect();
+    let borderline = |px: f32| edges.iter().any(|&e| (px - e).abs() < 1e-3 * e);
+
+    let first = camera_at(10.0);
+    let (drawn, levels) = frame.draw(t, &first);
+    let px = pixels(&first);
+    for (i, &level) in levels.iter().enumerate() {
+        if !borderline(px[i]) {
+            assert_eq!(
+                level,
+                settings.choose(None, px[i]),
+                "agent {i}, {} px",
+                px[i]
+            );
+        }
+    }
+    // Each agent is in its level's list, and hidden ones in none.
+    for (i, &level) in levels.iter().enumerate() {
+        for drawn_level in Level::DRAWN {
+            let listed = drawn[drawn_level as usize]
+                .binary_search(&(i as u32))
+                .is_ok();
+            assert_eq!(listed, level == drawn_level, "agent {i} at {level:?}");
+        }
+    }
+    let count = |l: Level| levels.iter().filter(|&&x| x == l).count();
+    eprintln!(
+        "first frame: near {}, middle {}, far {}, hidden {}",
+        count(Level::Near),
+        count(Level::Middle),
+        count(Level::Far),
+        count(Level::Hidden)
+    );
+    assert!(Level::DRAWN.iter().all(|&l| count(l) > 0) && count(Level::Hidden) > 0);
+
+    // The camera steps back 4 m: everyone shrinks a little. Agents that fell under a
+    // threshold by less than the hysteresis keep their level; the others move on.
+    let second = camera_at(14.0);
+    let (_, moved) = frame.draw(t, &second);
+    let px2 = pixels(&second);
+    let (mut kept, mut changed) = (0, 0);
+    for i in 0..levels.len() {
+        if borderline(px[i]) || borderline(px2[i]) {
+            continue;
+        }
+        let want = settings.choose(Some(levels[i]), px2[i]);
+        assert_eq!(
+            moved[i], want,
+            "agent {i}: {} px, was {:?}",
+            px2[i], levels[i]
+        );
+        if want != settings.level_of(px2[i]) {
+            kept += 1;
+        }
+        if want != levels[i] {
+            changed += 1;
+        }
+    }
+    eprintln!("second frame: {kept} kept by hysteresis, {changed} changed level");
+    assert!(
+        kept > 0 && changed > 0,
+        "the step tests both sides of the band"
+    );
 }
 
 #[test]
