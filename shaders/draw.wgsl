@@ -169,6 +169,7 @@ struct CharacterOut {
     @location(2) @interpolate(flat) axis_x: vec3<f32>,
     @location(3) @interpolate(flat) axis_y: vec3<f32>,
     @location(4) @interpolate(flat) axis_z: vec3<f32>,
+    @location(5) @interpolate(flat) mesh_color: vec4<f32>,
 }
 
 @vertex
@@ -222,6 +223,7 @@ fn character_vertex(@builtin(vertex_index) vertex: u32) -> CharacterOut {
     out.axis_x = axis_x;
     out.axis_y = axis_y;
     out.axis_z = axis_z;
+    out.mesh_color = palette.mesh_color;
     return out;
 }
 
@@ -237,7 +239,7 @@ fn character_fragment(in: CharacterOut) -> @location(0) vec4<f32> {
     let normal = normalize(in.axis_x * n.x + in.axis_y * n.y + in.axis_z * n.z);
     let diffuse = max(dot(normal, params.light.xyz), 0.0);
     let light = params.light.w + (1.0 - params.light.w) * diffuse;
-    var base = vec4<f32>(color.rgb / color.a, 1.0) * palette.mesh_color;
+    var base = vec4<f32>(color.rgb / color.a, 1.0) * in.mesh_color;
     if params.show_levels != 0u {
         base = vec4<f32>(1.0);
     }
@@ -253,6 +255,8 @@ struct MeshOut {
     @location(0) uv: vec2<f32>,
     // The tint (or the level's colour) times the light, which the texture multiplies.
     @location(1) shade: vec3<f32>,
+    // The palette's mesh colour, read once a vertex rather than a fragment (as the ground's).
+    @location(2) @interpolate(flat) mesh_color: vec4<f32>,
 }
 
 struct Skinned {
@@ -305,12 +309,13 @@ fn mesh_vertex(@builtin(vertex_index) vertex: u32, @builtin(instance_index) inst
     out.clip = params.view_proj * world;
     out.uv = vec2<f32>(v.u, v.v);
     out.shade = tint * light;
+    out.mesh_color = palette.mesh_color;
     return out;
 }
 
 @fragment
 fn mesh_fragment(in: MeshOut) -> @location(0) vec4<f32> {
-    var base = textureSample(base_texture, base_sampler, in.uv) * palette.mesh_color;
+    var base = textureSample(base_texture, base_sampler, in.uv) * in.mesh_color;
     if params.show_levels != 0u {
         base = vec4<f32>(1.0);
     }
@@ -339,6 +344,11 @@ fn bone_fragment(in: BoneOut) -> @location(0) vec4<f32> {
 struct GroundOut {
     @builtin(position) clip: vec4<f32>,
     @location(0) ground: vec2<f32>,
+    // The palette's ground colours, read once a vertex: read from the storage buffer for
+    // every fragment, they took lavapipe 22 of a 1280x720 frame's 39 ms.
+    @location(1) @interpolate(flat) light: vec4<f32>,
+    @location(2) @interpolate(flat) dark: vec4<f32>,
+    @location(3) @interpolate(flat) surroundings: vec4<f32>,
 }
 
 // A quad three times the crowd's square, from six vertex indices.
@@ -352,6 +362,9 @@ fn ground_vertex(@builtin(vertex_index) vertex: u32) -> GroundOut {
     var out: GroundOut;
     out.clip = params.view_proj * vec4<f32>(p.x, 0.0, p.y, 1.0);
     out.ground = p;
+    out.light = palette.ground_light;
+    out.dark = palette.ground_dark;
+    out.surroundings = palette.surroundings;
     return out;
 }
 
@@ -359,11 +372,11 @@ fn ground_vertex(@builtin(vertex_index) vertex: u32) -> GroundOut {
 fn ground_fragment(in: GroundOut) -> @location(0) vec4<f32> {
     let half = params.ground_size * 0.5;
     if abs(in.ground.x) > half || abs(in.ground.y) > half {
-        return palette.surroundings;
+        return in.surroundings;
     }
     let cell = vec2<i32>(floor((in.ground + vec2<f32>(half)) / params.checker_size));
     if ((cell.x + cell.y) & 1) == 0 {
-        return palette.ground_light;
+        return in.light;
     }
-    return palette.ground_dark;
+    return in.dark;
 }
