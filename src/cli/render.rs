@@ -232,10 +232,8 @@ pub fn run(job: &RenderArgs) -> Result<()> {
         job.size.0,
         job.size.1,
     )?;
-    draw.set_lod(
-        job.lod.settings(bodies.mesh().is_some()),
-        job.lod.lod_colors,
-    );
+    let lod = job.lod.settings(bodies.mesh().is_some());
+    draw.set_lod(lod, job.lod.lod_colors);
     let result = render_frames(job, gif.as_deref(), &ctx, &mut scene, &draw, recording);
     drop((draw, scene));
     let unwritten: Vec<String> = gif
@@ -298,7 +296,7 @@ pub fn run(job: &RenderArgs) -> Result<()> {
     say!(
         "levels      near {near}, middle {middle}, far {far}, not drawn {} (out of view or under {} px; last frame)",
         humans as u32 - near - middle - far,
-        job.lod.settings(false).far_pixels
+        lod.far_pixels
     );
     let (triangles, skinned) = stats.load;
     say!("drawn       {triangles} triangles, {skinned} vertices skinned (last frame)");

@@ -6,7 +6,7 @@
 //! the draw lights the quad per pixel as the mesh is lit (`character_fragment` in draw.wgsl).
 //! Plain data and arithmetic, like `render::lod`.
 
-use glam::{Mat4, Vec2, Vec3};
+use glam::{Vec2, Vec3};
 
 use crate::anim::skinning::SkinnedMesh;
 
@@ -48,28 +48,10 @@ pub struct ImpostorAtlas {
     pub pose_ankles: Vec<[Vec3; 2]>,
 }
 
-/// A posed mesh in the model's frame: vertex positions and normals.
+/// A posed mesh in the model's frame: vertex positions and normals (`anim::skinning::skin`).
 pub struct PosedMesh {
     pub positions: Vec<Vec3>,
     pub normals: Vec<Vec3>,
-}
-
-impl PosedMesh {
-    /// `mesh` skinned by `skinning` (each joint's matrix into the model's frame times its
-    /// inverse bind matrix), as `anim::skinning` does it.
-    pub fn skin(mesh: &SkinnedMesh, skinning: &[Mat4]) -> PosedMesh {
-        let (positions, normals) = (0..mesh.positions.len())
-            .map(|v| {
-                let (j, w) = (mesh.joints[v], mesh.weights[v]);
-                let m = (0..4).fold(Mat4::ZERO, |sum, k| sum + skinning[j[k] as usize] * w[k]);
-                (
-                    m.transform_point3(mesh.positions[v]),
-                    m.transform_vector3(mesh.normals[v]).normalize_or_zero(),
-                )
-            })
-            .unzip();
-        PosedMesh { positions, normals }
-    }
 }
 
 impl ImpostorAtlas {

@@ -343,16 +343,14 @@ impl BodyBoxes {
             .iter()
             .map(|pose| {
                 let frame = (pose[0] * Mat4::from_quat(model_axes)).inverse();
-                let skinning: Vec<Mat4> = pose
-                    .iter()
-                    .zip(&mesh.inverse_bind)
-                    .map(|(m, inverse_bind)| frame * *m * *inverse_bind)
-                    .collect();
-                let ankle = |j: usize| (frame * pose[j]).w_axis.truncate();
+                let in_frame: Vec<Mat4> = pose.iter().map(|m| frame * *m).collect();
+                let (positions, normals) = crate::anim::skinning::skin(mesh, &in_frame)
+                    .expect("a loaded mesh has a matrix for each of its joints");
+                let ankle = |j: usize| in_frame[j].w_axis.truncate();
                 let ankles = self
                     .feet
                     .map_or([Vec3::ZERO; 2], |(l, r)| [ankle(l), ankle(r)]);
-                (PosedMesh::skin(mesh, &skinning), ankles)
+                (PosedMesh { positions, normals }, ankles)
             })
             .collect();
         // The ankles tell the poses apart only where they move between them (a walk's do; the
