@@ -195,25 +195,29 @@ impl MeshLook {
                 .context("vkCreatePipelineLayout")?,
         );
         ctx.label(*layout, "mesh pipeline layout");
-        let pipeline = shader::graphics_pipeline(
-            ctx,
-            draw_module,
-            *layout,
-            slots::MESH_VERTEX,
-            slots::MESH_FRAGMENT,
-            vk::CullModeFlags::BACK,
-            (COLOR_FORMAT, DEPTH_FORMAT),
-            "mesh pipeline",
-        )?;
-        let impostor_pipeline = shader::graphics_pipeline(
-            ctx,
-            draw_module,
-            *layout,
+        let graphics = |vertex, fragment, cull, label| {
+            shader::graphics_pipeline(
+                ctx,
+                draw_module,
+                *layout,
+                vertex,
+                fragment,
+                cull,
+                (COLOR_FORMAT, DEPTH_FORMAT),
+                label,
+            )
+        };
+        let impostor_pipeline = graphics(
             slots::CHARACTER_VERTEX,
             slots::CHARACTER_FRAGMENT,
             vk::CullModeFlags::NONE,
-            (COLOR_FORMAT, DEPTH_FORMAT),
             "character impostor pipeline",
+        )?;
+        let pipeline = graphics(
+            slots::MESH_VERTEX,
+            slots::MESH_FRAGMENT,
+            vk::CullModeFlags::BACK,
+            "mesh pipeline",
         )?;
         let skin_module = shader::create_module(ctx, "skin.wgsl", shaders::SKIN_SPV)?;
         let skin = ComputeEntry::new(
