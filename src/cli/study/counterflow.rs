@@ -39,7 +39,7 @@ struct CounterflowRun {
 
 /// Agents in each block at `rho`.
 fn block_count(args: &CounterflowArgs, rho: f32) -> usize {
-    (rho * (args.length / 2.0 - args.gap) * args.width)
+    (rho * (args.corridor.length / 2.0 - args.gap) * args.corridor.width)
         .round()
         .max(1.0) as usize
 }
@@ -47,32 +47,32 @@ fn block_count(args: &CounterflowArgs, rho: f32) -> usize {
 /// The corridor: the block walking +x packed hexagonally in its left half, the one walking -x
 /// in its right half, each at `rho`, [`CounterflowArgs::gap`] apart at both ends.
 fn corridor(args: &CounterflowArgs, rho: f32) -> Scenario {
-    let (half_l, half_w) = (args.length / 2.0, args.width / 2.0);
+    let (half_l, half_w) = (args.corridor.length / 2.0, args.corridor.width / 2.0);
     let (gap, count) = (args.gap, block_count(args, rho));
     let wall = |z: f32| vec![Vec2::new(-half_l - 5.0, z), Vec2::new(half_l + 5.0, z)];
     let block = |min_x: f32, heading: Vec2| Group {
         count,
         placement: Placement::Hexagonal {
-            min: Vec2::new(min_x + gap / 2.0, -half_w + args.radius),
-            max: Vec2::new(min_x + half_l - gap / 2.0, half_w - args.radius),
+            min: Vec2::new(min_x + gap / 2.0, -half_w + args.corridor.radius),
+            max: Vec2::new(min_x + half_l - gap / 2.0, half_w - args.corridor.radius),
         },
         goals: Goals::Heading(heading),
         speed: 1.3,
         speed_spread: 0.2,
         max_speed_factor: 2.0 / 1.3,
-        radius: args.radius,
+        radius: args.corridor.radius,
         arrive: 1.0,
     };
     Scenario {
         name: format!("counter-flow at {rho} /m^2"),
         dt: 1.0 / 30.0,
-        seconds: args.warmup + args.seconds,
+        seconds: args.corridor.warmup + args.corridor.seconds,
         avoidance: human_avoidance(CrowdModel::Pedestrian, KeepRight::Oncoming),
         groups: vec![block(-half_l, Vec2::X), block(0.0, -Vec2::X)],
         obstacles: vec![wall(half_w), wall(-half_w)],
         period: Some(Period {
             start: -half_l,
-            length: args.length,
+            length: args.corridor.length,
         }),
     }
 }
@@ -109,10 +109,10 @@ fn counterflow_run(
     ctx: Option<&GpuContext>,
 ) -> Result<CounterflowRun> {
     let scenario = corridor(args, rho);
-    let mut sim = Simulation::new(&scenario, args.seed).map_err(|e| {
+    let mut sim = Simulation::new(&scenario, args.corridor.seed).map_err(|e| {
         anyhow::anyhow!(
             "the counter-flow at {rho} per m^2 with radius {} m: {e}",
-            args.radius
+            args.corridor.radius
         )
     })?;
     // Agents come group by group: the first block walks +x.
@@ -120,8 +120,8 @@ fn counterflow_run(
     let ways: Vec<f32> = (0..sim.len())
         .map(|i| if i < first { 1.0 } else { -1.0 })
         .collect();
-    let warmup = (f64::from(args.warmup) / f64::from(sim.dt())).round() as usize;
-    let steps = (f64::from(args.seconds) / f64::from(sim.dt())).round() as usize;
+    let warmup = (f64::from(args.corridor.warmup) / f64::from(sim.dt())).round() as usize;
+    let steps = (f64::from(args.corridor.seconds) / f64::from(sim.dt())).round() as usize;
     let per_second = (1.0 / sim.dt()).round() as usize;
     step_through(&mut sim, ctx, warmup, |_| false)?;
     let (mut along, mut samples) = ([0.0f64; 2], 0usize);
@@ -165,24 +165,24 @@ pub(super) fn run(args: &CounterflowArgs) -> Result<()> {
     if args.densities.is_empty() {
         bail!("give one or more --densities");
     }
-    if args.gap >= args.length / 2.0 - 1.0 {
+    if args.gap >= args.corridor.length / 2.0 - 1.0 {
         bail!(
             "--gap {} m leaves no room for the blocks in halves of {} m",
             args.gap,
-            args.length / 2.0
+            args.corridor.length / 2.0
         );
     }
     asset::output::stop_on_signals();
     let ctx = args.backend.context()?;
     say!(
         "study       counter-flow: two blocks of pedestrians of radius {} m, each in half of a periodic corridor {} m long and {} m wide, {} m apart at both ends, walking into each other, {} s warm-up then {} s measured, seed {}, on {}",
-        args.radius,
-        args.length,
-        args.width,
+        args.corridor.radius,
+        args.corridor.length,
+        args.corridor.width,
         args.gap,
-        args.warmup,
-        args.seconds,
-        args.seed,
+        args.corridor.warmup,
+        args.corridor.seconds,
+        args.corridor.seed,
         device_name(ctx.as_ref())
     );
     say!(

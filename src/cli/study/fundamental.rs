@@ -42,31 +42,33 @@ fn weidmann_speed(rho: f64) -> f64 {
 /// The periodic corridor at `rho`: pedestrians packed hexagonally along its whole length,
 /// walking along +x, measured in an area 4 m long and across a line in its middle.
 fn corridor(args: &FundamentalArgs, rho: f32) -> (Scenario, Vec<Measure>) {
-    let (half_l, half_w) = (args.length / 2.0, args.width / 2.0);
-    let count = (rho * args.length * args.width).round().max(1.0) as usize;
+    let (half_l, half_w) = (args.corridor.length / 2.0, args.corridor.width / 2.0);
+    let count = (rho * args.corridor.length * args.corridor.width)
+        .round()
+        .max(1.0) as usize;
     let wall = |z: f32| vec![Vec2::new(-half_l - 5.0, z), Vec2::new(half_l + 5.0, z)];
     let scenario = Scenario {
         name: format!("periodic corridor at {rho} /m^2"),
         dt: 1.0 / 30.0,
-        seconds: args.warmup + args.seconds,
+        seconds: args.corridor.warmup + args.corridor.seconds,
         avoidance: human_avoidance(CrowdModel::Pedestrian, KeepRight::Oncoming),
         groups: vec![Group {
             count,
             placement: Placement::Hexagonal {
-                min: Vec2::new(-half_l, -half_w + args.radius),
-                max: Vec2::new(half_l, half_w - args.radius),
+                min: Vec2::new(-half_l, -half_w + args.corridor.radius),
+                max: Vec2::new(half_l, half_w - args.corridor.radius),
             },
             goals: Goals::Heading(Vec2::X),
             speed: 1.3,
             speed_spread: 0.2,
             max_speed_factor: 2.0 / 1.3,
-            radius: args.radius,
+            radius: args.corridor.radius,
             arrive: 1.0,
         }],
         obstacles: vec![wall(half_w), wall(-half_w)],
         period: Some(Period {
             start: -half_l,
-            length: args.length,
+            length: args.corridor.length,
         }),
     };
     let measures = vec![
@@ -90,14 +92,14 @@ fn corridor(args: &FundamentalArgs, rho: f32) -> (Scenario, Vec<Measure>) {
 
 fn density_run(args: &FundamentalArgs, rho: f32, ctx: Option<&GpuContext>) -> Result<DensityRun> {
     let (scenario, measures) = corridor(args, rho);
-    let mut sim = Simulation::new(&scenario, args.seed).map_err(|e| {
+    let mut sim = Simulation::new(&scenario, args.corridor.seed).map_err(|e| {
         anyhow::anyhow!(
             "the corridor at {rho} per m^2 with radius {} m: {e}",
-            args.radius
+            args.corridor.radius
         )
     })?;
-    let warmup = (f64::from(args.warmup) / f64::from(sim.dt())).round() as usize;
-    let steps = (f64::from(args.seconds) / f64::from(sim.dt())).round() as usize;
+    let warmup = (f64::from(args.corridor.warmup) / f64::from(sim.dt())).round() as usize;
+    let steps = (f64::from(args.corridor.seconds) / f64::from(sim.dt())).round() as usize;
     step_through(&mut sim, ctx, warmup, |_| false)?;
     let mut measured =
         Measurements::new(measures, sim.dt(), &sim.positions).with_period(sim.period());
@@ -113,7 +115,9 @@ fn density_run(args: &FundamentalArgs, rho: f32, ctx: Option<&GpuContext>) -> Re
     };
     let flow = match totals[1] {
         MeasureValue::Line { left, right, .. } => {
-            (left as f64 - right as f64).abs() / f64::from(args.seconds) / f64::from(args.width)
+            (left as f64 - right as f64).abs()
+                / f64::from(args.corridor.seconds)
+                / f64::from(args.corridor.width)
         }
         MeasureValue::Area { .. } => unreachable!("the second measure is the line"),
     };
@@ -137,11 +141,11 @@ pub(super) fn run(args: &FundamentalArgs) -> Result<()> {
     let ctx = args.backend.context()?;
     say!(
         "study       fundamental diagram: pedestrians of radius {} m round a periodic corridor {} m long and {} m wide, {} s warm-up then {} s measured, on {}",
-        args.radius,
-        args.length,
-        args.width,
-        args.warmup,
-        args.seconds,
+        args.corridor.radius,
+        args.corridor.length,
+        args.corridor.width,
+        args.corridor.warmup,
+        args.corridor.seconds,
         device_name(ctx.as_ref())
     );
     say!(

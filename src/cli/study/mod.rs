@@ -50,15 +50,9 @@ impl StudyBackend {
     }
 }
 
-/// People walk one way round a periodic corridor at each density: their speed and the flow
-/// per metre of width against the density, measured as the corridor experiments measure them
-/// (after a warm-up, in an area and across a line), beside Weidmann's fundamental diagram.
+/// The periodic corridor and the run the corridor studies share.
 #[derive(clap::Args)]
-pub struct FundamentalArgs {
-    /// Densities, per square metre, comma-separated (bodies of radius r pack hexagonally up
-    /// to 1 / (2 sqrt(3) r^2): 4.6 at 0.25 m).
-    #[arg(long, value_delimiter = ',', default_value = "0.5,1,1.5,2,2.5,3,3.5,4", allow_hyphen_values = true, value_parser = values::number(0.05, 8.0, "per square metre"))]
-    pub densities: Vec<f32>,
+pub struct CorridorArgs {
     /// The people's radius, metres.
     #[arg(long, default_value_t = 0.25, allow_hyphen_values = true, value_parser = values::number(0.1, 0.4, "metres"))]
     pub radius: f32,
@@ -74,6 +68,19 @@ pub struct FundamentalArgs {
     pub seconds: f32,
     #[arg(long, default_value_t = 1, allow_hyphen_values = true, value_parser = values::seed)]
     pub seed: u64,
+}
+
+/// People walk one way round a periodic corridor at each density: their speed and the flow
+/// per metre of width against the density, measured as the corridor experiments measure them
+/// (after a warm-up, in an area and across a line), beside Weidmann's fundamental diagram.
+#[derive(clap::Args)]
+pub struct FundamentalArgs {
+    /// Densities, per square metre, comma-separated (bodies of radius r pack hexagonally up
+    /// to 1 / (2 sqrt(3) r^2): 4.6 at 0.25 m).
+    #[arg(long, value_delimiter = ',', default_value = "0.5,1,1.5,2,2.5,3,3.5,4", allow_hyphen_values = true, value_parser = values::number(0.05, 8.0, "per square metre"))]
+    pub densities: Vec<f32>,
+    #[command(flatten)]
+    pub corridor: CorridorArgs,
     /// Each density's figures as CSV.
     #[arg(long, default_value = "out/study-fundamental-diagram.csv", value_parser = values::path)]
     pub csv: PathBuf,
@@ -92,25 +99,12 @@ pub struct CounterflowArgs {
     /// Each block's density in its half of the corridor, per square metre, comma-separated.
     #[arg(long, value_delimiter = ',', default_value = "0.5,1,1.5,2", allow_hyphen_values = true, value_parser = values::number(0.05, 4.0, "per square metre"))]
     pub densities: Vec<f32>,
-    /// The people's radius, metres.
-    #[arg(long, default_value_t = 0.25, allow_hyphen_values = true, value_parser = values::number(0.1, 0.4, "metres"))]
-    pub radius: f32,
-    /// The corridor's length (its period) and width, metres.
-    #[arg(long, default_value_t = 30.0, allow_hyphen_values = true, value_parser = values::number(20.0, 500.0, "metres"))]
-    pub length: f32,
-    #[arg(long, default_value_t = 4.0, allow_hyphen_values = true, value_parser = values::number(1.0, 20.0, "metres"))]
-    pub width: f32,
     /// How far apart the blocks start at both their ends, metres: they walk into each other,
     /// as the experiments' groups do, rather than start pressed together.
     #[arg(long, default_value_t = 5.0, allow_hyphen_values = true, value_parser = values::number(0.0, 200.0, "metres"))]
     pub gap: f32,
-    /// Seconds before measuring, and seconds measured.
-    #[arg(long, default_value_t = 20.0, allow_hyphen_values = true, value_parser = values::number(0.0, 600.0, "seconds"))]
-    pub warmup: f32,
-    #[arg(long, default_value_t = 40.0, allow_hyphen_values = true, value_parser = values::number(1.0, 3600.0, "seconds"))]
-    pub seconds: f32,
-    #[arg(long, default_value_t = 1, allow_hyphen_values = true, value_parser = values::seed)]
-    pub seed: u64,
+    #[command(flatten)]
+    pub corridor: CorridorArgs,
     /// Each density's figures as CSV.
     #[arg(long, default_value = "out/study-counterflow.csv", value_parser = values::path)]
     pub csv: PathBuf,
